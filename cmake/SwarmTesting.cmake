@@ -1,0 +1,24 @@
+# Test registration helpers shared by every tests/ subfolder.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# swarm_unit_test(name src...): a GoogleTest binary with no DDS and no Simbody.
+function(swarm_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  swarm_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+# swarm_functional_test(name src...): real DDS on loopback and/or real Simbody. Run as one
+# ctest entry (not split per test case) inside tools/lo-only, which puts the process and its
+# children in a network namespace holding only `lo` where unshare works, plain loopback
+# otherwise.
+function(swarm_functional_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  swarm_warnings(${name})
+  add_test(NAME ${name}
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/lo-only $<TARGET_FILE:${name}>)
+  set_tests_properties(${name} PROPERTIES LABELS functional TIMEOUT 600)
+endfunction()

@@ -1,0 +1,1 @@
+# flight/node: targets land here

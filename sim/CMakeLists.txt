@@ -1,0 +1,1 @@
+# sim/: Simbody swarm model (library) and the swarm_sim program.
