@@ -1,0 +1,77 @@
+#pragma once
+// Actor inference: float reference and int8 path, for both variants (actor_spec.hpp).
+//
+// WHAT IS INT8 AND WHAT IS FLOAT (int8 path):
+//   int8  : every weight matrix (Wq, Wk, Wv, Wo, W1, W2, W3), symmetric, one float scale
+//           per output row (w = scale_r * q, q in [-127, 127]); and the input vector of
+//           every matrix-vector product, quantised on the fly with one symmetric scale per
+//           vector (max|x| / 127, round to nearest). Products accumulate in int32
+//           (|acc| <= 57 * 127 * 127 * ... < 2^31 for in <= kMaxHidden).
+//   float : row scales, biases, normalisation, the attention scores q.k/sqrt(dk), softmax,
+//           the weighted value sum z, tanh, ReLU, and the output u.
+//   Why int8 activations too: int8 x int8 -> int32 maps to SMLAD on Cortex-M4 and to
+//   vpmaddwd on x86, and keeps the 2x256 MLP under the latency target; the error budget
+//   (max |du| <= 0.02 vs the float reference) is checked by tests/unit/core.
+#include <array>
+#include <cstdint>
+
+#include "flight/core/actor_spec.hpp"
+#include "flight/core/observation.hpp"
+#include "flight/core/status.hpp"
+
+namespace flight {
+
+// Float tensors in TensorId order (row-major, out x in); absent tensors may be null.
+// A non-owning view: the trainer keeps the storage.
+struct FloatTensors {
+  std::array<const float*, kTensorCount> t{};
+  const float* operator[](TensorId id) const { return t[static_cast<int>(id)]; }
+};
+
+// Float reference forward pass on a RAW observation (normalised inside with `norm`).
+// Used by the trainer to check its Eigen network and by tests as the oracle.
+// Returns kInvalidArgument if desc is invalid or a required tensor pointer is null.
+Status actorForwardFloat(const ActorDescriptor& desc, const FloatTensors& w,
+                         const Normalisation& norm, const Observation& raw, Action* u);
+// Same, on an already normalised observation.
+Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTensors& w,
+                                   const Observation& normalised, Action* u);
+
+// One int8 matrix with per-row scales and (optional) float bias; non-owning.
+struct QuantLinear {
+  const int8_t* w = nullptr;       // rows x cols, row-major
+  const float* row_scale = nullptr;  // rows
+  const float* bias = nullptr;     // rows, or null (no bias)
+  int rows = 0;
+  int cols = 0;
+};
+
+// The int8 actor as loaded from a weight file. Int8 matrices are zero-copy views into the
+// file buffer (char types may alias any storage, no alignment needed); the float scales
+// and biases are copied into fixed arrays here (the buffer may be unaligned, and a float*
+// into a byte buffer would be an aliasing violation). The buffer must outlive the actor.
+struct QuantizedActor {
+  ActorDescriptor desc{};
+  ObservationConfig obs_config{};
+  Normalisation norm{};
+  QuantLinear wq, wk, wv, wo, w1, w2, w3;
+  // Float storage the QuantLinear views above point into (sizes: capacities).
+  std::array<float, kMaxAttnDim> wq_scale{}, wk_scale{}, wv_scale{}, wo_scale{}, bo{};
+  std::array<float, kMaxHidden> w1_scale{}, b1{}, w2_scale{}, b2{};
+  std::array<float, kActionDim> w3_scale{}, b3{};
+  bool valid = false;
+
+  QuantizedActor() = default;
+  // The views point into this object's own arrays: copying must re-point them.
+  QuantizedActor(const QuantizedActor& other) { *this = other; }
+  QuantizedActor& operator=(const QuantizedActor& other);
+};
+
+// int8 forward pass on a RAW observation. Never allocates. Returns kNotInitialised if
+// !actor.valid. Output is finite and in [-1, 1] whenever the input is finite.
+Status actorForwardInt8(const QuantizedActor& actor, const Observation& raw, Action* u);
+
+// Building block, exposed for benchmarks/tests: y = diag(row_scale) * (Wq8 * q8(x)) * sx + b.
+void quantLinearForward(const QuantLinear& layer, const float* x, float* y);
+
+}  // namespace flight

@@ -1,0 +1,114 @@
+#pragma once
+// Decentralized Bertsekas epsilon-auction for the UAV -> slot assignment
+// (paper "Formation planning"; cost c_ik = ||p_i - slot_k||, benefit -c_ik).
+//
+// Protocol (synchronous rounds over an all-to-all channel, e.g. DDS reliable topic):
+//  * An epoch is one auction over one live set (uint64 mask of UAV ids, one slot per live
+//    UAV). When the live set changes, every node starts a new epoch (higher number).
+//  * In round r every live agent publishes exactly one BidMessage: if it is unassigned, a
+//    bid for its best slot at price p_best + (best - second_best) + epsilon (Jacobi bid,
+//    computed on the local price table); if assigned, a restatement of its slot/price.
+//  * An agent that holds all round-r messages of the live set resolves them
+//    deterministically: per slot the highest bid wins, ties by lower bidder id; winners
+//    take the slot at the bid price, displaced owners become unassigned. Every agent sees
+//    the same messages and applies the same rule, so all local tables stay identical
+//    without a coordinator. Then round r+1 starts.
+//  * Converged when every live agent holds a slot (known to all at the same round).
+// Bound (Bertsekas): the final assignment's total cost is within N * epsilon of optimal.
+// Termination: prices only rise, by >= epsilon per accepted bid, and bids stop once a
+// price exceeds the cost spread, so rounds are bounded; kMaxAuctionRounds is a hard cap.
+// An agent holds only its own position, the slot list and its local table.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "flight/core/formation.hpp"
+#include "flight/core/status.hpp"
+#include "flight/core/types.hpp"
+
+namespace flight {
+
+constexpr int kMaxAuctionRounds = 20000;
+
+struct BidMessage {
+  int32_t bidder = -1;     // UAV id, 0..kMaxAgents-1
+  uint32_t epoch = 0;
+  uint64_t live_mask = 0;  // the live set this epoch's auction is over
+  uint32_t round = 0;
+  int32_t slot = -1;       // bid slot, or the held slot if assigned
+  float price = 0.0f;      // bid price, or the held slot's current price if assigned
+  bool assigned = false;   // true: restatement of a held slot, not a bid
+};
+
+struct AuctionConfig {
+  float epsilon_m = 0.005f;  // bid increment; optimality within N * epsilon [m of total path]
+};
+
+class AuctionAgent {
+ public:
+  // kInvalidArgument for an id outside [0, kMaxAgents) or epsilon <= 0 / non-finite.
+  Status init(int32_t id, const AuctionConfig& config);
+
+  // Starts an auction over `live_mask` (must contain this id; popcount == slot_count).
+  // Slots as computed by formationSlots() by every agent alike; slot k is the k-th slot.
+  // Costs are evaluated from own_pos_m now and kept for the epoch.
+  Status startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f* slots, int slot_count,
+                    const Vec3f& own_pos_m);
+
+  // The message this agent must publish for the current round (idempotent: republishing
+  // it is harmless). Valid after startEpoch and until converged().
+  BidMessage outgoing() const;
+
+  // Feeds one message (own messages included). Returns kOk, or kStaleMessage (other
+  // epoch/live set or an old round: ignored), kUnknownBidder, kAuctionInconsistent, or
+  // kAuctionNotConverged when the round cap is reached. Resolves the round as soon as all
+  // live agents' messages are in; a message for the next round is buffered.
+  Status receive(const BidMessage& msg);
+
+  bool converged() const { return converged_; }
+  int32_t assignedSlot() const { return own_slot_; }  // -1 while unassigned
+  uint32_t round() const { return round_; }
+  uint32_t epoch() const { return epoch_; }
+  int32_t id() const { return id_; }
+  // Local table (identical on every agent of the epoch).
+  int32_t slotOwner(int slot) const { return owner_[static_cast<std::size_t>(slot)]; }
+  float slotPrice(int slot) const { return price_[static_cast<std::size_t>(slot)]; }
+  int slotCount() const { return slot_count_; }
+
+ private:
+  void computeBid();
+  Status resolveRound();
+
+  int32_t id_ = -1;
+  AuctionConfig config_{};
+  uint32_t epoch_ = 0;
+  uint64_t live_mask_ = 0;
+  int slot_count_ = 0;
+  uint32_t round_ = 0;
+  bool active_ = false;
+  bool converged_ = false;
+  int32_t own_slot_ = -1;
+  std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m]
+  std::array<float, kMaxAgents> price_{};   // slot prices
+  std::array<int32_t, kMaxAgents> owner_{};  // slot -> bidder id, -1 free
+  BidMessage own_msg_{};
+  // Two round buffers (current and next): a peer can be at most one round ahead.
+  std::array<std::array<BidMessage, kMaxAgents>, 2> inbox_{};
+  std::array<uint64_t, 2> received_mask_{};
+};
+
+struct AuctionResult {
+  std::array<int32_t, kMaxAgents> slot_of{};  // slot_of[i] for the i-th position given
+  uint32_t rounds = 0;
+  uint64_t messages = 0;
+  bool converged = false;
+  float total_cost_m = 0.0f;
+};
+
+// Synchronous driver for tests, benchmarks and the trainer: n agents with ids 0..n-1 at
+// pos_m[i], n slots, messages passed among them until converged. `agents` is caller
+// storage (>= n entries; no heap here). Returns kAuctionNotConverged if the cap is hit.
+Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionConfig& config,
+                  AuctionAgent* agents, AuctionResult* result, uint32_t epoch = 1);
+
+}  // namespace flight

@@ -1,0 +1,74 @@
+#pragma once
+// FlightCore: one UAV's onboard pipeline, observation -> actor (or PID) -> safety -> u.
+// init() may fail and returns a Status (it runs the weight file's boot self-test);
+// step() never allocates and never fails to produce a finite u in [-1, 1]^4.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "flight/core/actor.hpp"
+#include "flight/core/neighbour_table.hpp"
+#include "flight/core/observation.hpp"
+#include "flight/core/pid_controller.hpp"
+#include "flight/core/safety.hpp"
+#include "flight/core/status.hpp"
+#include "flight/core/weight_file.hpp"
+
+namespace flight {
+
+enum class ControllerMode : uint8_t { kActor = 0, kPid = 1 };
+
+struct FlightCoreConfig {
+  int32_t uav_id = 0;
+  ControllerMode mode = ControllerMode::kActor;
+  uint32_t neighbour_max_age_steps = 10;  // 0.1 s at 100 Hz: ~10 missed broadcasts
+  QuadParams quad{};
+  PidGains pid{};
+  float dt_s = 0.01f;
+};
+
+struct StepOutput {
+  Action u{};
+  uint32_t flags = kStepNominal;  // StepFlag bits
+  int neighbour_count = 0;        // neighbours in this step's observation
+};
+
+class FlightCore {
+ public:
+  // Actor mode: weights/size is a .qw file that must outlive the FlightCore (zero-copy);
+  // it is validated and self-tested here. PID mode: weights may be null (ignored if not).
+  Status init(const FlightCoreConfig& config, const uint8_t* weights, size_t size);
+
+  // Slot / hover target from the auction + formation geometry; a non-finite slot is
+  // ignored (the last valid one is kept) and reported in the next step's flags.
+  void setSlot(const Vec3f& slot_pos_m, float yaw_rad = 0.0f);
+  // A neighbour broadcast heard at control step `step`.
+  bool updateNeighbour(const NeighbourState& n, uint32_t step);
+  void removeNeighbour(int32_t id) { neighbours_.remove(id); }
+
+  // One control step at step index `step` (the lockstep stamp). Never allocates.
+  StepOutput step(const UavState& self, uint32_t step);
+
+  bool initialised() const { return initialised_; }
+  const QuantizedActor& actor() const { return actor_; }
+  const WeightFileInfo& weightInfo() const { return info_; }
+  // Boot self-test again (e.g. periodically); kNotInitialised in PID mode without weights.
+  Status selfTest() const;
+
+ private:
+  FlightCoreConfig config_{};
+  QuantizedActor actor_{};
+  WeightFileInfo info_{};
+  PidController pid_{};
+  NeighbourTable neighbours_{};
+  std::array<NeighbourState, kMaxAgents> fresh_{};
+  Vec3f slot_m_{};
+  float slot_yaw_rad_ = 0.0f;
+  bool slot_valid_ = false;
+  bool slot_rejected_ = false;
+  bool neighbour_rejected_ = false;
+  Action prev_u_{};
+  bool initialised_ = false;
+};
+
+}  // namespace flight

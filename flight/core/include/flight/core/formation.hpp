@@ -1,0 +1,41 @@
+#pragma once
+// Formation geometry: the virtual structure (paper "Formation planning"). Slots are
+// absolute world positions around a centre (the swarm centre or the mission target).
+#include <array>
+#include <cstdint>
+
+#include "flight/core/status.hpp"
+#include "flight/core/types.hpp"
+
+namespace flight {
+
+enum class FormationShape : uint8_t {
+  kPolygon = 0,  // regular N-gon of circumradius R (N=1: centre; N=2: two points 2R apart)
+  kLine = 1,     // along the heading axis' normal, spacing = size_m, centred
+  kV = 2,        // apex ahead, two arms trailing at +-45 deg, spacing = size_m, centroid at centre
+  kGrid = 3,     // ceil(sqrt(N)) columns, spacing = size_m, centred
+};
+
+struct FormationSpec {
+  FormationShape shape = FormationShape::kPolygon;
+  float size_m = 0.3f;       // polygon: circumradius R; others: spacing between neighbours
+  float heading_rad = 0.0f;  // rotation of the whole shape about world z
+};
+
+using SlotArray = std::array<Vec3f, kMaxAgents>;
+
+// Writes n slots (slot k for k < n) around `centre_m`, all at the centre's altitude.
+// Slot order is deterministic (counter-clockwise from the heading for polygons), so every
+// UAV computes the same list. kInvalidArgument for n outside [1, kMaxAgents] or a
+// non-finite / non-positive size; kNonFiniteInput for a non-finite centre.
+Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, SlotArray* slots);
+
+// Radius to use in the swarm error for this shape and count: R for polygons with N >= 2,
+// 0 for N = 1 (a single slot sits at the centre).
+float formationRadius(const FormationSpec& spec, int n);
+
+// Swarm error E = (1/N) sum_i | ||p_i - c|| - R |, c = (1/N) sum_j p_j (DESIGN.md, paper
+// Eq. 10). Returns 0 for n <= 0.
+float swarmError(const Vec3f* pos_m, int n, float radius_m);
+
+}  // namespace flight

@@ -1,0 +1,58 @@
+#pragma once
+// The one observation builder, used by the trainer's hot loop and by the onboard node.
+// Layout and normalisation: actor_spec.hpp. Pure functions, no state, no allocation.
+#include <array>
+#include <cstdint>
+
+#include "flight/core/actor_spec.hpp"
+#include "flight/core/types.hpp"
+
+namespace flight {
+
+// Geometry of the observation; stored in the weight file so the node observes exactly
+// what the network was trained on.
+struct ObservationConfig {
+  float comm_radius_m = 1.5f;  // d_c: neighbours farther than this are not seen
+  float goal_clip_m = 1.0f;    // ||p_slot - p_i|| is clipped to this
+};
+
+// Raw (physical units) or normalised observation; same struct for both.
+struct Observation {
+  std::array<float, kSelfDim> self{};
+  std::array<std::array<float, kNeighbourDim>, kMaxNeighbors> neighbours{};  // zero-padded
+  std::array<int32_t, kMaxNeighbors> neighbour_ids{-1, -1, -1};  // -1 for padding rows
+  int neighbour_count = 0;  // rows [0, count) are valid, nearest first
+};
+
+struct Normalisation {
+  std::array<float, kSelfDim> self_offset{};
+  std::array<float, kSelfDim> self_scale{};
+  std::array<float, kNeighbourDim> neighbour_offset{};
+  std::array<float, kNeighbourDim> neighbour_scale{};
+};
+
+// offset 0, scale 1 everywhere.
+Normalisation identityNormalisation();
+
+// Builds the raw observation of UAV `self_id` (ids matter only to exclude itself from the
+// candidates and to break distance ties). Candidates with a non-finite position or
+// velocity, with id == self_id or with id < 0 are skipped; the rest are filtered by
+// comm radius and the K nearest kept. A non-finite own state, slot or previous action
+// returns kNonFiniteInput and leaves `out` zeroed (the caller must not feed it to the
+// actor). The attitude quaternion is normalised first; a zero quaternion is non-finite
+// input. `prev_action` is clamped to [-1, 1].
+Status buildObservation(int32_t self_id, const UavState& self, const NeighbourState* candidates,
+                        int candidate_count, const Vec3f& slot_pos_m, const Action& prev_action,
+                        const ObservationConfig& config, Observation* out);
+
+// out = normalised copy of raw (padding rows stay zero). `out` may alias `raw`.
+void normaliseObservation(const Observation& raw, const Normalisation& norm, Observation* out);
+
+// The MLP variant's input x = [self (25), neighbours row-major zero-padded (18)], from an
+// already normalised observation.
+void flattenMlpInput(const Observation& normalised, std::array<float, kMlpInputDim>* x);
+
+// Rotation matrix body->world, row-major, from a unit quaternion (w, x, y, z).
+std::array<float, 9> rotationFromQuaternion(const Quatf& q);
+
+}  // namespace flight

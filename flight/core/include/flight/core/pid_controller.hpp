@@ -1,0 +1,82 @@
+#pragma once
+// Classical cascaded controller: position (PID) -> attitude (P, geometric on SO(3)) ->
+// body rate (PI) -> X-layout mixer -> normalised motor command u in [-1, 1]^4.
+// The baseline the learned policy is compared with, and the actor's fallback.
+// Motor map (DESIGN.md / PAPER.md): Omega_k = (1 + c u_k) Omega_hover, c = 0.8;
+// thrust_k = kf Omega_k^2, yaw reaction torque km Omega_k^2 with sign kRotorYawSign.
+#include <array>
+
+#include "flight/core/status.hpp"
+#include "flight/core/types.hpp"
+
+namespace flight {
+
+// Airframe; defaults: Crazyflie 2.x (CF2X) as in PAPER.md. rpm units because the public
+// kf/km constants are per rpm^2.
+struct QuadParams {
+  float mass_kg = 0.027f;
+  float arm_m = 0.0397f;           // centre to rotor axis; moment arm in X layout = arm/sqrt(2)
+  float kf_N_per_rpm2 = 3.16e-10f;
+  float km_Nm_per_rpm2 = 7.94e-12f;
+  std::array<float, 3> inertia_kg_m2{1.4e-5f, 1.4e-5f, 2.17e-5f};  // body diag
+  float hover_rpm = 14468.43f;     // Omega_hover of the motor map
+  float motor_gain = 0.8f;         // c
+  float gravity_m_s2 = 9.81f;
+};
+
+// Gains. Why these values: the position loop is a critically-damped-ish 2nd-order system
+// with omega_n ~ 3 rad/s (settles a 1 m step in ~2 s without overshooting the +-0.3 m
+// formation spacing); attitude and rate loops are ~4x and ~4x faster than the loop
+// outside them so the cascade separates, and the rate loop (omega_c ~ 25 rad/s) stays
+// below a Crazyflie motor lag pole (tau ~ 0.03..0.07 s => 14..33 rad/s) with margin.
+struct PidGains {
+  std::array<float, 3> pos_kp{9.0f, 9.0f, 12.0f};   // [1/s^2]  a = kp * e_p
+  std::array<float, 3> pos_ki{1.5f, 1.5f, 3.0f};    // [1/s^3]
+  std::array<float, 3> pos_kd{5.5f, 5.5f, 6.5f};    // [1/s]
+  float pos_i_limit_m_s2 = 2.0f;                     // |ki * integral| cap (anti-windup)
+  float max_accel_xy_m_s2 = 5.0f;                    // ~27 deg tilt at hover
+  float max_accel_z_m_s2 = 5.0f;
+  std::array<float, 3> att_kp{12.0f, 12.0f, 6.0f};  // [1/s]  omega_des = kp * e_R
+  std::array<float, 3> rate_kp{25.0f, 25.0f, 12.0f};  // [1/s]  alpha = kp * e_w
+  std::array<float, 3> rate_ki{5.0f, 5.0f, 2.0f};     // [1/s^2]
+  float rate_i_limit_rad_s2 = 50.0f;
+  float max_rate_rad_s = 8.0f;
+  float max_goal_dist_m = 1.0f;  // position error is clipped (large jumps stay sane)
+};
+
+struct PidSetpoint {
+  Vec3f pos_m{};
+  Vec3f vel_m_s{};      // feed-forward
+  float yaw_rad = 0.0f;
+};
+
+class PidController {
+ public:
+  // kInvalidArgument for non-finite / non-positive parameters or negative gains.
+  Status init(const QuadParams& params, const PidGains& gains, float dt_s);
+  void reset();
+  // One control step. Non-finite state or setpoint -> u = 0 (nominal hover speed, no
+  // torque), integrators untouched, returns kNonFiniteInput. Output always finite, in
+  // [-1, 1].
+  Status step(const UavState& state, const PidSetpoint& sp, Action* u);
+
+  const QuadParams& params() const { return params_; }
+  const PidGains& gains() const { return gains_; }
+
+ private:
+  QuadParams params_{};
+  PidGains gains_{};
+  float dt_s_ = 0.01f;
+  Vec3f pos_int_{};   // integral of position error [m s]
+  Vec3f rate_int_{};  // integral of rate error [rad]
+  bool initialised_ = false;
+};
+
+// Mixer for the X layout of frames.hpp: collective thrust [N] and body torques [N m] ->
+// rotor speeds [rpm] (clamped to the motor map's range) -> u. Exposed for tests and SITL.
+void mixToAction(const QuadParams& params, float thrust_N, const Vec3f& torque_Nm, Action* u);
+
+// Inverse of the motor map, per rotor: thrust [N] produced by command u_k.
+float rotorThrustN(const QuadParams& params, float u_k);
+
+}  // namespace flight

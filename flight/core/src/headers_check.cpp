@@ -1,0 +1,15 @@
+// Compiles every public header in the freestanding-ish core build (catches a header
+// that is not self-contained or pulls in something forbidden).
+#include "flight/core/actor.hpp"
+#include "flight/core/actor_spec.hpp"
+#include "flight/core/auction.hpp"
+#include "flight/core/flight_core.hpp"
+#include "flight/core/formation.hpp"
+#include "flight/core/frames.hpp"
+#include "flight/core/neighbour_table.hpp"
+#include "flight/core/observation.hpp"
+#include "flight/core/pid_controller.hpp"
+#include "flight/core/safety.hpp"
+#include "flight/core/status.hpp"
+#include "flight/core/types.hpp"
+#include "flight/core/weight_file.hpp"

@@ -1,0 +1,36 @@
+#include "flight/core/status.hpp"
+
+namespace flight {
+
+const char* statusMessage(Status status) {
+  switch (status) {
+    case Status::kOk: return "ok";
+    case Status::kInvalidArgument: return "invalid argument";
+    case Status::kNotInitialised: return "not initialised (init() missing or failed)";
+    case Status::kBufferTooSmall: return "output buffer too small";
+    case Status::kNonFiniteInput: return "non-finite input (NaN or inf)";
+    case Status::kCapacityExceeded: return "compile-time capacity exceeded";
+    case Status::kTruncated: return "weight file truncated";
+    case Status::kBadMagic: return "weight file: wrong magic (not a .qw file)";
+    case Status::kBadVersion: return "weight file: unsupported format version";
+    case Status::kSizeMismatch: return "weight file: size field disagrees with buffer or descriptor";
+    case Status::kCrcMismatch: return "weight file: CRC-32 mismatch (corrupted)";
+    case Status::kBadVariant: return "weight file: unknown actor variant";
+    case Status::kDimensionMismatch: return "weight file: dimension does not match this build's observation/action layout";
+    case Status::kInconsistentDescriptor: return "weight file: inconsistent architecture descriptor";
+    case Status::kAbsurdSize: return "weight file: dimension zero or above capacity";
+    case Status::kNonFiniteWeight: return "weight file: NaN/inf bias or normalisation constant";
+    case Status::kBadScale: return "weight file: int8 row scale NaN/inf, zero or negative";
+    case Status::kBadObservationConfig: return "weight file: comm radius / goal clip not finite and positive";
+    case Status::kBadProvenance: return "weight file: provenance string not NUL-terminated";
+    case Status::kGoldenMismatch: return "weight file: boot self-test failed (golden output mismatch)";
+    case Status::kMisaligned: return "weight file: non-zero padding or bad golden input";
+    case Status::kStaleMessage: return "auction: message from another epoch/live set or old round";
+    case Status::kUnknownBidder: return "auction: bidder not in the live set";
+    case Status::kAuctionInconsistent: return "auction: peer assignment disagrees with local table";
+    case Status::kAuctionNotConverged: return "auction: round cap reached without convergence";
+  }
+  return "unknown status";
+}
+
+}  // namespace flight
