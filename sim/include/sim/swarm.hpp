@@ -1,0 +1,158 @@
+#pragma once
+// sim::Swarm — the Simbody quadrotor swarm, stepped in-process at the 100 Hz control rate.
+//
+// Model: every UAV is a SimTK::MobilizedBody::Free; one Force::Custom applies, for every
+// live UAV, gravity, linear drag, rotor thrust kf*Omega_k^2 along body +z at each rotor arm
+// position, and the yaw reaction s_k*km*Omega_k^2 (rotor layout and signs:
+// flight/core/include/flight/core/frames.hpp). Motor command u_k in [-1, 1] maps to
+// Omega_cmd = (1 + c*u_k)*Omega_hover (c = 0.8); the rotor follows with a first-order lag
+// of time constant tau, solved in closed form inside each zero-order-hold control interval
+// (exact, no extra continuous state, deterministic).
+//
+// Groups: one Swarm may hold several independent swarms ("groups") in ONE Simbody system so
+// one integrator call steps all of them (the trainer's throughput lever). UAVs of different
+// groups never collide with each other; every group has the same map in its own local
+// coordinates. With a fixed-step integrator groups are numerically independent; with the
+// error-controlled RK-Merson the shared step size couples them at round-off level.
+//
+// Slots: bodies are pre-allocated, `capacity` per group. UAV ids are per group,
+// 0..capacity-1; slot index = group*capacity + id indexes actions and states.
+// A removed or crashed UAV is parked (far away, at rest, no forces) so it neither moves
+// nor disturbs anyone; addUav() re-uses the next free id.
+//
+// Frames (world ENU, body FLU, quaternion w,x,y,z body->world, Z-Y-X roll/pitch/yaw):
+// frames.hpp. The map is x, y in [-3, 3] m, z in [0, 3] m, ground z = 0.
+//
+// step() does not allocate (all buffers are sized in reset()).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sim/quad_params.hpp"
+
+namespace sim {
+
+using Vec3 = std::array<double, 3>;
+using Action = std::array<float, 4>;  // normalised motor commands u_k in [-1, 1]
+
+enum class IntegratorKind {
+  kRungeKutta3,         // fixed step (fixed_step_s), fast; the trainer's default
+  kSemiExplicitEuler2,  // fixed step, cheapest
+  kRungeKuttaMerson,    // error-controlled (accuracy), the reference
+};
+
+struct SimConfig {
+  QuadParams quad = crazyflieParams();
+  int groups = 1;          // independent swarms in one Simbody system
+  int uavs = 5;            // initial UAVs per group, ids 0..uavs-1
+  int capacity = 64;       // pre-allocated bodies per group (>= uavs); parked bodies still
+                           // cost integration time, so the trainer sets uavs + adds
+  std::vector<Vec3> start_pos_m;   // explicit initial positions (one per UAV, same for every
+                                   // group); empty = random in the air
+  double min_separation_m = 0.3;   // random start: minimum pairwise distance
+  double spawn_half_width_m = 2.0; // random start: x, y in [-w, w]
+  double spawn_z_min_m = 0.5;
+  double spawn_z_max_m = 1.5;
+
+  IntegratorKind integrator = IntegratorKind::kRungeKutta3;
+  double fixed_step_s = 0.005;     // internal step of the fixed-step integrators
+  double accuracy = 1e-4;          // RK-Merson relative accuracy
+
+  bool motor_lag = true;           // false: rotors jump to the commanded speed
+  // Crash rules. A touchdown faster than this is a crash: 1 m/s is the speed after a free
+  // fall of ~5 cm, above what a Crazyflie survives without bouncing off its legs.
+  double crash_speed_m_s = 1.0;
+  double max_tilt_rad = 1.5707963267948966;   // tilt (angle of body z from world z)
+  double collision_distance_m = 0.10;         // both UAVs crash when closer than this
+  bool detect_collisions = true;
+  bool detect_crashes = true;
+};
+
+struct UavState {
+  int id = -1;                 // per-group id
+  int group = 0;
+  bool alive = false;
+  Vec3 pos_m{};                // world ENU (group-local); last position when not alive
+  Vec3 vel_m_s{};              // world ENU
+  std::array<double, 4> quat_wxyz{1.0, 0.0, 0.0, 0.0};  // body -> world
+  double roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;  // Z-Y-X, yaw in (-pi, pi]
+  Vec3 omega_rad_s{};          // body FLU angular velocity
+  std::array<double, 4> rotor_rad_s{};  // rotor speeds at the end of the step
+  Action u{};                  // command applied during the step (after clamping)
+};
+
+enum class EventKind {
+  kRemoved,        // removeUav()
+  kAdded,          // addUav()
+  kCrashedGround,  // touched the ground faster than crash_speed_m_s
+  kCrashedTilt,    // tilted past max_tilt_rad
+  kLeftMap,        // left x, y in [-3, 3] or z above 3 m
+  kCollided,       // closer than collision_distance_m to `other_id`
+};
+const char* toString(EventKind kind);
+
+struct SimEvent {
+  EventKind kind = EventKind::kRemoved;
+  int group = 0;
+  int id = -1;
+  int other_id = -1;         // collision partner, else -1
+  std::uint64_t step = 0;    // the group's step count when it happened
+  Vec3 pos_m{};
+};
+
+struct StepResult {
+  std::vector<std::uint64_t> step;   // per group: control steps done since its reset
+  std::vector<double> time_s;        // per group: step * 0.01 s
+  std::vector<UavState> states;      // groups*capacity, slot = group*capacity + id
+  std::vector<SimEvent> events;      // what happened in this step (and topology changes
+                                     // requested since the previous step)
+};
+
+class Swarm {
+ public:
+  Swarm();
+  ~Swarm();
+  Swarm(const Swarm&) = delete;
+  Swarm& operator=(const Swarm&) = delete;
+
+  // (Re)builds the system when the layout (groups, capacity, integrator, parameters)
+  // changed, then places `uavs` UAVs per group at rest with rotors at hover speed:
+  // explicit start_pos_m or random positions from `seed`. Throws std::invalid_argument
+  // on a bad config (one-line reason).
+  void reset(std::uint64_t seed, const SimConfig& config);
+  // Re-spawns one group only (random positions from `seed` or start_pos_m); the other
+  // groups are not disturbed. Its step counter restarts at 0.
+  void resetGroup(int group, std::uint64_t seed);
+
+  // Advances every group by one 0.01 s control step with `actions` held constant.
+  // actions.size() must be groups*capacity (entries of parked slots are ignored).
+  const StepResult& step(const std::vector<Action>& actions);
+  const StepResult& step(const Action* actions, std::size_t count);
+
+  // Topology events, applied before the next step. removeUav parks the UAV (no-op with an
+  // exception if it is not alive). addUav places a new UAV at rest, rotors at hover, at
+  // pos_m and returns its id (lowest free id); throws std::runtime_error when full.
+  void removeUav(int group, int id);
+  int addUav(int group, const Vec3& pos_m);
+
+  const StepResult& result() const { return result_; }
+  const SimConfig& config() const { return config_; }
+  int groups() const { return config_.groups; }
+  int capacity() const { return config_.capacity; }
+  int slot(int group, int id) const { return group * config_.capacity + id; }
+  int liveCount(int group) const;
+  bool alive(int group, int id) const;
+  double omegaHoverRadS() const;
+
+  // Integrator statistics (for benchmarks and the accuracy test).
+  long long integratorSteps() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  SimConfig config_;
+  StepResult result_;
+};
+
+}  // namespace sim

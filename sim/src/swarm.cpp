@@ -1,0 +1,639 @@
+// sim::Swarm implementation: Simbody system construction, the rotor force, the control
+// step, crash/collision detection and topology events. See sim/swarm.hpp for the model.
+#include "sim/swarm.hpp"
+
+#include <Simbody.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "flight/core/frames.hpp"
+
+namespace sim {
+
+namespace {
+
+constexpr double kRadSPerRpm = 2.0 * M_PI / 60.0;
+// Rotor arm directions in body FLU (unit, in the rotor plane), frames.hpp order:
+// 0 front-right, 1 rear-right, 2 rear-left, 3 front-left.
+constexpr double kInvSqrt2 = 0.70710678118654752440;
+constexpr double kRotorDirX[flight::kRotorCount] = {+kInvSqrt2, -kInvSqrt2, -kInvSqrt2, +kInvSqrt2};
+constexpr double kRotorDirY[flight::kRotorCount] = {-kInvSqrt2, -kInvSqrt2, +kInvSqrt2, +kInvSqrt2};
+// Ground contact: a stiff penalty spring so that a slow touchdown rests on the ground
+// instead of sinking through it. 2 mm static compression keeps the contact frequency
+// (~70 rad/s) well inside the stability region of a 5 ms fixed RK3 step; critical damping.
+constexpr double kGroundStaticCompression_m = 0.002;
+constexpr double kGroundFrictionPerMass_1_s = 20.0;  // viscous sliding friction / mass
+// Parked bodies wait here: far from every map so nothing can be near them; they carry no
+// force and zero velocity, so every integrator keeps them bit-exactly still.
+constexpr double kParkOffset_m = 1000.0;
+constexpr double kParkSpacing_m = 10.0;
+
+std::uint64_t splitMix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// Uniform double in [lo, hi) from 53 random bits; written out (instead of
+// std::uniform_real_distribution) so positions are identical across standard libraries.
+double uniform(std::uint64_t& rng, double lo, double hi) {
+  const double u01 = static_cast<double>(splitMix64(rng) >> 11) * 0x1.0p-53;
+  return lo + (hi - lo) * u01;
+}
+
+}  // namespace
+
+const char* toString(EventKind kind) {
+  switch (kind) {
+    case EventKind::kRemoved: return "removed";
+    case EventKind::kAdded: return "added";
+    case EventKind::kCrashedGround: return "crashed_ground";
+    case EventKind::kCrashedTilt: return "crashed_tilt";
+    case EventKind::kLeftMap: return "left_map";
+    case EventKind::kCollided: return "collided";
+  }
+  return "unknown";
+}
+
+// Per-slot data the rotor force reads. Written only between integrator calls.
+struct RotorSlot {
+  bool active = false;
+  double omega0_rad_s[flight::kRotorCount] = {};   // rotor speed at the start of the step
+  double cmd_rad_s[flight::kRotorCount] = {};      // commanded speed (zero-order hold)
+};
+
+struct ForceData {
+  std::vector<SimTK::MobilizedBodyIndex> body;  // per slot
+  std::vector<RotorSlot> slot;
+  double mass_kg = 0.0;
+  double gravity_m_s2 = 0.0;
+  double kf_N_s2 = 0.0;      // per (rad/s)^2
+  double km_Nm_s2 = 0.0;     // per (rad/s)^2
+  double arm_m = 0.0;
+  double inv_tau_1_s = 0.0;  // 0 = no lag
+  double drag_N_s_per_m[3] = {};
+  double ground_k_N_m = 0.0;
+  double ground_c_N_s_m = 0.0;
+  double ground_friction_N_s_m = 0.0;
+};
+
+namespace {
+
+// The rotor, gravity, drag and ground force of every active UAV. Within a control
+// interval (time 0..dt, the system time restarts at 0 every step) the rotor speed follows
+// the closed-form first-order lag Omega(t) = cmd + (Omega0 - cmd) * exp(-t/tau).
+class RotorForceImpl : public SimTK::Force::Custom::Implementation {
+ public:
+  RotorForceImpl(const SimTK::SimbodyMatterSubsystem& matter, const ForceData& data)
+      : matter_(matter), data_(data) {}
+
+  void calcForce(const SimTK::State& state, SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+                 SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
+                 SimTK::Vector& /*mobility_forces*/) const override {
+    const ForceData& d = data_;
+    const double decay = d.inv_tau_1_s > 0.0 ? std::exp(-state.getTime() * d.inv_tau_1_s) : 0.0;
+    const std::size_t n = d.slot.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const RotorSlot& rs = d.slot[i];
+      if (!rs.active) continue;
+      const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(d.body[i]);
+      const SimTK::Rotation& r_gb = mb.getBodyRotation(state);
+      const SimTK::Vec3& p = mb.getBodyOriginLocation(state);
+      const SimTK::Vec3& v = mb.getBodyOriginVelocity(state);
+
+      double thrust_N = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+      for (int k = 0; k < flight::kRotorCount; ++k) {
+        const double om = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
+        const double om2 = om * om;
+        const double t_k = d.kf_N_s2 * om2;
+        thrust_N += t_k;
+        // r x (0, 0, T): (r_y*T, -r_x*T, 0)
+        tx += d.arm_m * kRotorDirY[k] * t_k;
+        ty -= d.arm_m * kRotorDirX[k] * t_k;
+        tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
+      }
+      const SimTK::Vec3 torque_G = r_gb * SimTK::Vec3(tx, ty, tz);
+      SimTK::Vec3 force_G = r_gb.z() * thrust_N;
+      force_G[2] -= d.mass_kg * d.gravity_m_s2;
+      for (int a = 0; a < 3; ++a) force_G[a] -= d.drag_N_s_per_m[a] * v[a];
+      if (p[2] < 0.0) {
+        const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
+        if (fn > 0.0) force_G[2] += fn;
+        force_G[0] -= d.ground_friction_N_s_m * v[0];
+        force_G[1] -= d.ground_friction_N_s_m * v[1];
+      }
+      body_forces[d.body[i]] += SimTK::SpatialVec(torque_G, force_G);
+    }
+  }
+
+  SimTK::Real calcPotentialEnergy(const SimTK::State& /*state*/) const override { return 0.0; }
+  bool dependsOnlyOnPositions() const override { return false; }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const ForceData& data_;
+};
+
+}  // namespace
+
+struct Swarm::Impl {
+  // Structural settings the system was built with (a change forces a rebuild).
+  int groups = 0;
+  int capacity = 0;
+  IntegratorKind integrator_kind = IntegratorKind::kRungeKutta3;
+  double fixed_step_s = 0.0;
+  double accuracy = 0.0;
+  double mass_kg = 0.0;
+  std::array<double, 3> inertia{};
+
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter{system};
+  SimTK::GeneralForceSubsystem forces{system};
+  std::unique_ptr<SimTK::Integrator> integ;
+  ForceData data;
+
+  double omega_hover_rad_s = 0.0;
+  double omega_max_rad_s = std::numeric_limits<double>::infinity();
+  std::vector<int> next_id;           // per group: next never-used id
+  std::vector<std::uint8_t> alive;    // per slot
+  std::vector<double> prev_vz_m_s;    // per slot, for the touchdown speed
+  std::vector<SimEvent> pending;      // topology events since the last step
+  std::vector<int> live_scratch;      // per group live slots (collision check)
+  bool need_restart = true;           // integrator must be (re)initialised
+  long long integrator_steps = 0;
+  Impl() = default;
+};
+
+Swarm::Swarm() : impl_(nullptr) {}
+Swarm::~Swarm() = default;
+
+namespace {
+
+void validate(const SimConfig& c) {
+  auto bad = [](const std::string& why) { throw std::invalid_argument("sim config: " + why); };
+  if (c.groups < 1 || c.groups > 4096) bad("groups must be in [1, 4096]");
+  if (c.capacity < 1 || c.capacity > 1024) bad("capacity must be in [1, 1024]");
+  if (c.uavs < 0 || c.uavs > c.capacity) bad("uavs must be in [0, capacity]");
+  if (!c.start_pos_m.empty() && static_cast<int>(c.start_pos_m.size()) != c.uavs) {
+    bad("start_pos_m must hold exactly `uavs` positions");
+  }
+  for (const Vec3& p : c.start_pos_m) {
+    if (std::fabs(p[0]) >= flight::kMapHalfWidth_m || std::fabs(p[1]) >= flight::kMapHalfWidth_m ||
+        p[2] < 0.0 || p[2] >= flight::kMapHeight_m) {
+      bad("start position outside the map");
+    }
+  }
+  if (!(c.fixed_step_s > 0.0 && c.fixed_step_s <= flight::kControlDt_s)) {
+    bad("fixed_step_s must be in (0, 0.01]");
+  }
+  if (!(c.accuracy > 0.0 && c.accuracy < 1.0)) bad("accuracy must be in (0, 1)");
+  if (!(c.spawn_z_min_m >= 0.0 && c.spawn_z_max_m >= c.spawn_z_min_m &&
+        c.spawn_z_max_m < flight::kMapHeight_m)) {
+    bad("spawn z range must satisfy 0 <= min <= max < 3");
+  }
+  if (!(c.spawn_half_width_m >= 0.0 && c.spawn_half_width_m < flight::kMapHalfWidth_m)) {
+    bad("spawn_half_width_m must be in [0, 3)");
+  }
+  if (!(c.min_separation_m >= 0.0)) bad("min_separation_m must be >= 0");
+  if (!(c.quad.mass_kg > 0.0 && c.quad.kf_N_per_rpm2 > 0.0)) bad("quad mass and kf must be > 0");
+}
+
+}  // namespace
+
+double Swarm::omegaHoverRadS() const { return impl_ ? impl_->omega_hover_rad_s : 0.0; }
+long long Swarm::integratorSteps() const { return impl_ ? impl_->integrator_steps : 0; }
+
+int Swarm::liveCount(int group) const {
+  int n = 0;
+  for (int i = 0; i < config_.capacity; ++i) n += impl_->alive[slot(group, i)];
+  return n;
+}
+
+bool Swarm::alive(int group, int id) const {
+  if (!impl_ || group < 0 || group >= config_.groups || id < 0 || id >= config_.capacity) {
+    return false;
+  }
+  return impl_->alive[slot(group, id)] != 0;
+}
+
+void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
+  validate(config);
+  const bool rebuild = !impl_ || impl_->groups != config.groups ||
+                       impl_->capacity != config.capacity ||
+                       impl_->integrator_kind != config.integrator ||
+                       impl_->fixed_step_s != config.fixed_step_s ||
+                       impl_->accuracy != config.accuracy ||
+                       impl_->mass_kg != config.quad.mass_kg ||
+                       impl_->inertia != config.quad.inertia_kg_m2;
+  config_ = config;
+  if (rebuild) {
+    impl_ = std::make_unique<Impl>();
+    Impl& m = *impl_;
+    m.groups = config.groups;
+    m.capacity = config.capacity;
+    m.integrator_kind = config.integrator;
+    m.fixed_step_s = config.fixed_step_s;
+    m.accuracy = config.accuracy;
+    m.mass_kg = config.quad.mass_kg;
+    m.inertia = config.quad.inertia_kg_m2;
+    const int slots = config.groups * config.capacity;
+    const SimTK::Body::Rigid body(SimTK::MassProperties(
+        config.quad.mass_kg, SimTK::Vec3(0),
+        SimTK::Inertia(config.quad.inertia_kg_m2[0], config.quad.inertia_kg_m2[1],
+                       config.quad.inertia_kg_m2[2])));
+    m.data.body.resize(slots);
+    m.data.slot.assign(slots, RotorSlot{});
+    for (int i = 0; i < slots; ++i) {
+      SimTK::MobilizedBody::Free mb(m.matter.Ground(), SimTK::Transform(), body,
+                                    SimTK::Transform());
+      m.data.body[i] = mb.getMobilizedBodyIndex();
+    }
+    SimTK::Force::Custom(m.forces, new RotorForceImpl(m.matter, m.data));
+    m.system.realizeTopology();
+    switch (config.integrator) {
+      case IntegratorKind::kRungeKutta3:
+        m.integ = std::make_unique<SimTK::RungeKutta3Integrator>(m.system);
+        m.integ->setFixedStepSize(config.fixed_step_s);
+        break;
+      case IntegratorKind::kSemiExplicitEuler2:
+        m.integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(m.system);
+        m.integ->setFixedStepSize(config.fixed_step_s);
+        break;
+      case IntegratorKind::kRungeKuttaMerson:
+        m.integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(m.system);
+        m.integ->setAccuracy(config.accuracy);
+        m.integ->setMaximumStepSize(flight::kControlDt_s);
+        break;
+    }
+    // Steps must end exactly at the control boundary, never at an interpolated state.
+    m.integ->setAllowInterpolation(false);
+    m.integ->setProjectEveryStep(false);
+    m.integ->initialize(m.system.getDefaultState());
+    m.alive.assign(slots, 0);
+    m.prev_vz_m_s.assign(slots, 0.0);
+    m.next_id.assign(config.groups, 0);
+    m.pending.reserve(static_cast<std::size_t>(slots) * 4 + 64);
+    m.live_scratch.reserve(config.capacity);
+    result_.step.assign(config.groups, 0);
+    result_.time_s.assign(config.groups, 0.0);
+    result_.states.assign(slots, UavState{});
+    result_.events.reserve(static_cast<std::size_t>(slots) * 4 + 64);
+    for (int i = 0; i < slots; ++i) {
+      result_.states[i].group = i / config.capacity;
+      result_.states[i].id = i % config.capacity;
+    }
+  }
+  Impl& m = *impl_;
+  const QuadParams& q = config.quad;
+  m.omega_hover_rad_s = q.omegaHoverRadS();
+  m.omega_max_rad_s = q.clamp_max_rpm ? q.max_rpm * kRadSPerRpm
+                                      : std::numeric_limits<double>::infinity();
+  ForceData& d = m.data;
+  d.mass_kg = q.mass_kg;
+  d.gravity_m_s2 = q.gravity_m_s2;
+  d.kf_N_s2 = q.kf_N_per_rpm2 / (kRadSPerRpm * kRadSPerRpm);
+  d.km_Nm_s2 = q.km_Nm_per_rpm2 / (kRadSPerRpm * kRadSPerRpm);
+  d.arm_m = q.arm_m;
+  d.inv_tau_1_s = (config.motor_lag && q.motor_tau_s > 0.0) ? 1.0 / q.motor_tau_s : 0.0;
+  for (int a = 0; a < 3; ++a) d.drag_N_s_per_m[a] = q.drag_N_s_per_m[a];
+  const double g = q.gravity_m_s2 > 0.0 ? q.gravity_m_s2 : 9.81;
+  d.ground_k_N_m = q.mass_kg * g / kGroundStaticCompression_m;
+  d.ground_c_N_s_m = 2.0 * std::sqrt(d.ground_k_N_m * q.mass_kg);
+  d.ground_friction_N_s_m = kGroundFrictionPerMass_1_s * q.mass_kg;
+  m.pending.clear();
+  for (int grp = 0; grp < config.groups; ++grp) resetGroup(grp, seed);
+  // A fresh reset() must not depend on what ran before: restart the integrator too.
+  m.need_restart = true;
+  m.integrator_steps = 0;
+}
+
+namespace {
+
+// Mixes the group index into the seed so reset(seed) and resetGroup(g, seed) agree.
+std::uint64_t groupSeed(std::uint64_t seed, int group) {
+  std::uint64_t x = seed ^ (0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(group + 1));
+  return splitMix64(x);
+}
+
+}  // namespace
+
+void Swarm::resetGroup(int group, std::uint64_t seed) {
+  if (!impl_) throw std::logic_error("Swarm::resetGroup before reset");
+  if (group < 0 || group >= config_.groups) {
+    throw std::invalid_argument("resetGroup: group " + std::to_string(group) + " out of range");
+  }
+  Impl& m = *impl_;
+  SimTK::State& s = m.integ->updAdvancedState();
+  const int cap = config_.capacity;
+  // Positions first (may throw) so a failure leaves the group untouched.
+  std::vector<Vec3> pos(config_.uavs);
+  if (!config_.start_pos_m.empty()) {
+    pos = config_.start_pos_m;
+  } else {
+    std::uint64_t rng = groupSeed(seed, group);
+    const double w = config_.spawn_half_width_m;
+    const double sep2 = config_.min_separation_m * config_.min_separation_m;
+    for (int i = 0; i < config_.uavs; ++i) {
+      bool placed = false;
+      for (int attempt = 0; attempt < 10000 && !placed; ++attempt) {
+        const Vec3 p{uniform(rng, -w, w), uniform(rng, -w, w),
+                     uniform(rng, config_.spawn_z_min_m, config_.spawn_z_max_m)};
+        placed = true;
+        for (int j = 0; j < i && placed; ++j) {
+          const double dx = p[0] - pos[j][0], dy = p[1] - pos[j][1], dz = p[2] - pos[j][2];
+          placed = dx * dx + dy * dy + dz * dz >= sep2;
+        }
+        if (placed) pos[i] = p;
+      }
+      if (!placed) {
+        throw std::invalid_argument("sim config: cannot place " + std::to_string(config_.uavs) +
+                                    " UAVs at min_separation_m in the spawn box");
+      }
+    }
+  }
+  for (int id = 0; id < cap; ++id) {
+    const int sl = slot(group, id);
+    const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
+    RotorSlot& rs = m.data.slot[sl];
+    UavState& st = result_.states[sl];
+    st = UavState{};
+    st.group = group;
+    st.id = id;
+    if (id < config_.uavs) {
+      const Vec3& p = pos[id];
+      mb.setQToFitTransform(s, SimTK::Transform(SimTK::Vec3(p[0], p[1], p[2])));
+      mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+      rs.active = true;
+      for (int k = 0; k < flight::kRotorCount; ++k) {
+        rs.omega0_rad_s[k] = rs.cmd_rad_s[k] = m.omega_hover_rad_s;
+        st.rotor_rad_s[k] = m.omega_hover_rad_s;
+      }
+      st.alive = true;
+      st.pos_m = p;
+      m.alive[sl] = 1;
+    } else {
+      mb.setQToFitTransform(
+          s, SimTK::Transform(SimTK::Vec3(kParkOffset_m + kParkSpacing_m * sl, 0.0, -kParkOffset_m)));
+      mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+      rs = RotorSlot{};
+      m.alive[sl] = 0;
+    }
+    m.prev_vz_m_s[sl] = 0.0;
+  }
+  m.next_id[group] = config_.uavs;
+  result_.step[group] = 0;
+  result_.time_s[group] = 0.0;
+  m.need_restart = true;
+}
+
+namespace {
+
+void parkBody(const SimTK::MobilizedBody& mb, SimTK::State& s, int sl) {
+  mb.setQToFitTransform(
+      s, SimTK::Transform(SimTK::Vec3(kParkOffset_m + kParkSpacing_m * sl, 0.0, -kParkOffset_m)));
+  mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+}
+
+}  // namespace
+
+void Swarm::removeUav(int group, int id) {
+  if (!alive(group, id)) {
+    throw std::invalid_argument("removeUav: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " is not alive");
+  }
+  Impl& m = *impl_;
+  const int sl = slot(group, id);
+  SimEvent e;
+  e.kind = EventKind::kRemoved;
+  e.group = group;
+  e.id = id;
+  e.step = result_.step[group];
+  e.pos_m = result_.states[sl].pos_m;
+  m.pending.push_back(e);
+  parkBody(m.matter.getMobilizedBody(m.data.body[sl]), m.integ->updAdvancedState(), sl);
+  m.data.slot[sl].active = false;
+  m.alive[sl] = 0;
+  result_.states[sl].alive = false;
+  m.need_restart = true;
+}
+
+int Swarm::addUav(int group, const Vec3& pos_m) {
+  if (!impl_ || group < 0 || group >= config_.groups) {
+    throw std::invalid_argument("addUav: group " + std::to_string(group) + " out of range");
+  }
+  if (std::fabs(pos_m[0]) >= flight::kMapHalfWidth_m ||
+      std::fabs(pos_m[1]) >= flight::kMapHalfWidth_m || pos_m[2] < 0.0 ||
+      pos_m[2] >= flight::kMapHeight_m || !std::isfinite(pos_m[0] + pos_m[1] + pos_m[2])) {
+    throw std::invalid_argument("addUav: position outside the map");
+  }
+  Impl& m = *impl_;
+  const int id = m.next_id[group];
+  if (id >= config_.capacity) {
+    throw std::runtime_error("addUav: group " + std::to_string(group) + " is full (capacity " +
+                             std::to_string(config_.capacity) + ")");
+  }
+  m.next_id[group] = id + 1;
+  const int sl = slot(group, id);
+  SimTK::State& s = m.integ->updAdvancedState();
+  const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
+  mb.setQToFitTransform(s, SimTK::Transform(SimTK::Vec3(pos_m[0], pos_m[1], pos_m[2])));
+  mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+  RotorSlot& rs = m.data.slot[sl];
+  rs.active = true;
+  UavState& st = result_.states[sl];
+  st = UavState{};
+  st.group = group;
+  st.id = id;
+  st.alive = true;
+  st.pos_m = pos_m;
+  for (int k = 0; k < flight::kRotorCount; ++k) {
+    rs.omega0_rad_s[k] = rs.cmd_rad_s[k] = m.omega_hover_rad_s;
+    st.rotor_rad_s[k] = m.omega_hover_rad_s;
+  }
+  m.alive[sl] = 1;
+  m.prev_vz_m_s[sl] = 0.0;
+  SimEvent e;
+  e.kind = EventKind::kAdded;
+  e.group = group;
+  e.id = id;
+  e.step = result_.step[group];
+  e.pos_m = pos_m;
+  m.pending.push_back(e);
+  m.need_restart = true;
+  return id;
+}
+
+const StepResult& Swarm::step(const std::vector<Action>& actions) {
+  return step(actions.data(), actions.size());
+}
+
+const StepResult& Swarm::step(const Action* actions, std::size_t count) {
+  if (!impl_) throw std::logic_error("Swarm::step before reset");
+  Impl& m = *impl_;
+  const int cap = config_.capacity;
+  const int slots = config_.groups * cap;
+  if (count != static_cast<std::size_t>(slots)) {
+    throw std::invalid_argument("Swarm::step: got " + std::to_string(count) +
+                                " actions, want groups*capacity = " + std::to_string(slots));
+  }
+  result_.events.clear();
+  for (const SimEvent& e : m.pending) result_.events.push_back(e);
+  m.pending.clear();
+
+  // Zero-order hold: latch the commands. Omega0 is the closed-form rotor speed at the end
+  // of the previous step (kept in the UavState).
+  const double c = config_.quad.action_scale;
+  for (int sl = 0; sl < slots; ++sl) {
+    if (!m.alive[sl]) continue;
+    RotorSlot& rs = m.data.slot[sl];
+    UavState& st = result_.states[sl];
+    for (int k = 0; k < flight::kRotorCount; ++k) {
+      const float a = actions[sl][k];
+      if (!std::isfinite(a)) {
+        throw std::invalid_argument("Swarm::step: non-finite action for group " +
+                                    std::to_string(sl / cap) + " UAV " + std::to_string(sl % cap));
+      }
+      const float u = std::min(1.0f, std::max(-1.0f, a));
+      st.u[k] = u;
+      rs.omega0_rad_s[k] = st.rotor_rad_s[k];
+      rs.cmd_rad_s[k] = std::min(m.omega_max_rad_s, (1.0 + c * static_cast<double>(u)) * m.omega_hover_rad_s);
+    }
+  }
+
+  // Every control interval runs over system time [0, dt]: time restarts at 0 so that the
+  // arithmetic of a step never depends on how long the simulation has run (determinism
+  // across groups and resets) and the lag's closed form uses t directly.
+  {
+    SimTK::State& s = m.integ->updAdvancedState();
+    s.setTime(0.0);
+    if (m.need_restart) {
+      m.integ->reinitialize(SimTK::Stage::Position, false);
+      m.need_restart = false;
+    } else {
+      m.integ->reinitialize(SimTK::Stage::Time, false);
+    }
+  }
+  const double dt = flight::kControlDt_s;
+  for (int guard = 0; m.integ->getTime() < dt; ++guard) {
+    // The first stepTo() after a (re)initialise returns at the start of the continuous
+    // interval without advancing, so loop until the boundary is reached.
+    m.integ->stepTo(dt);
+    if (guard > 100000) throw std::runtime_error("Swarm::step: integrator did not advance");
+  }
+  m.integrator_steps = m.integ->getNumStepsTaken();
+
+  const SimTK::State& s = m.integ->getState();
+  m.system.realize(s, SimTK::Stage::Velocity);
+  const double decay = m.data.inv_tau_1_s > 0.0 ? std::exp(-dt * m.data.inv_tau_1_s) : 0.0;
+  for (int grp = 0; grp < config_.groups; ++grp) {
+    result_.step[grp] += 1;
+    result_.time_s[grp] = static_cast<double>(result_.step[grp]) * dt;
+  }
+  for (int sl = 0; sl < slots; ++sl) {
+    if (!m.alive[sl]) continue;
+    const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
+    const SimTK::Transform& x = mb.getBodyTransform(s);
+    const SimTK::Vec3& v = mb.getBodyOriginVelocity(s);
+    const SimTK::Vec3 w_b = ~x.R() * mb.getBodyAngularVelocity(s);
+    const SimTK::Quaternion qt = x.R().convertRotationToQuaternion();
+    UavState& st = result_.states[sl];
+    for (int a = 0; a < 3; ++a) {
+      st.pos_m[a] = x.p()[a];
+      st.vel_m_s[a] = v[a];
+      st.omega_rad_s[a] = w_b[a];
+    }
+    // Simbody keeps w >= 0 in convertRotationToQuaternion; report as is.
+    const double qw = qt[0], qx = qt[1], qy = qt[2], qz = qt[3];
+    st.quat_wxyz = {qw, qx, qy, qz};
+    st.roll_rad = std::atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
+    st.pitch_rad = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (qw * qy - qz * qx))));
+    double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+    if (yaw <= -M_PI) yaw = M_PI;  // keep yaw in (-pi, pi]
+    st.yaw_rad = yaw;
+    const RotorSlot& rs = m.data.slot[sl];
+    for (int k = 0; k < flight::kRotorCount; ++k) {
+      st.rotor_rad_s[k] = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
+    }
+  }
+
+  // Crash and collision rules, evaluated on the state at the end of the step.
+  auto kill = [&](int sl, EventKind kind, int other) {
+    SimEvent e;
+    e.kind = kind;
+    e.group = sl / cap;
+    e.id = sl % cap;
+    e.other_id = other;
+    e.step = result_.step[e.group];
+    e.pos_m = result_.states[sl].pos_m;
+    result_.events.push_back(e);
+  };
+  std::vector<int>& dead = m.live_scratch;  // reused: slots to park after all checks
+  for (int grp = 0; grp < config_.groups; ++grp) {
+    dead.clear();
+    const int base = grp * cap;
+    if (config_.detect_crashes) {
+      for (int id = 0; id < cap; ++id) {
+        const int sl = base + id;
+        if (!m.alive[sl]) continue;
+        const UavState& st = result_.states[sl];
+        const double cos_tilt = 1.0 - 2.0 * (st.quat_wxyz[1] * st.quat_wxyz[1] +
+                                             st.quat_wxyz[2] * st.quat_wxyz[2]);
+        // Touchdown speed: the larger of the sink rates before and after the step (the
+        // contact spring already brakes within the step).
+        const double sink_m_s = std::max(-m.prev_vz_m_s[sl], -st.vel_m_s[2]);
+        m.prev_vz_m_s[sl] = st.vel_m_s[2];
+        if (std::fabs(st.pos_m[0]) > flight::kMapHalfWidth_m ||
+            std::fabs(st.pos_m[1]) > flight::kMapHalfWidth_m ||
+            st.pos_m[2] > flight::kMapHeight_m) {
+          kill(sl, EventKind::kLeftMap, -1);
+          dead.push_back(sl);
+        } else if (st.pos_m[2] <= 0.0 && sink_m_s > config_.crash_speed_m_s) {
+          kill(sl, EventKind::kCrashedGround, -1);
+          dead.push_back(sl);
+        } else if (std::acos(std::max(-1.0, std::min(1.0, cos_tilt))) > config_.max_tilt_rad) {
+          kill(sl, EventKind::kCrashedTilt, -1);
+          dead.push_back(sl);
+        }
+      }
+    }
+    if (config_.detect_collisions) {
+      const double d2min = config_.collision_distance_m * config_.collision_distance_m;
+      for (int i = 0; i < cap; ++i) {
+        const int si = base + i;
+        if (!m.alive[si]) continue;
+        const Vec3& pi = result_.states[si].pos_m;
+        for (int j = i + 1; j < cap; ++j) {
+          const int sj = base + j;
+          if (!m.alive[sj]) continue;
+          const Vec3& pj = result_.states[sj].pos_m;
+          const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+          if (dx * dx + dy * dy + dz * dz < d2min) {
+            kill(si, EventKind::kCollided, j);
+            kill(sj, EventKind::kCollided, i);
+            dead.push_back(si);
+            dead.push_back(sj);
+          }
+        }
+      }
+    }
+    if (!dead.empty()) {
+      SimTK::State& as = m.integ->updAdvancedState();
+      for (int sl : dead) {
+        if (!m.alive[sl]) continue;  // already parked (several rules at once)
+        parkBody(m.matter.getMobilizedBody(m.data.body[sl]), as, sl);
+        m.data.slot[sl].active = false;
+        m.alive[sl] = 0;
+        result_.states[sl].alive = false;
+      }
+      m.need_restart = true;
+    }
+  }
+  return result_;
+}
+
+}  // namespace sim
