@@ -1,0 +1,102 @@
+#include "swarm_dds/participant_factory.hpp"
+
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace swarm_dds {
+
+namespace dds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+namespace {
+
+Locator_t loopbackLocator() {
+  Locator_t loc;
+  loc.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(loc, 127, 0, 0, 1);
+  return loc;  // port 0: Fast DDS derives the well-known ports from domain and index
+}
+
+dds::DomainParticipantQos loopbackQos(const ParticipantOptions& opts) {
+  dds::DomainParticipantQos qos;
+  qos.name(opts.name);
+  qos.transport().use_builtin_transports = false;
+
+  auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
+  shm->maxInitialPeersRange = opts.max_peers;
+  auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = opts.max_peers;
+  qos.transport().user_transports.push_back(shm);
+  qos.transport().user_transports.push_back(udp);
+
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(loopbackLocator());
+  // Announce unicast loopback only: with a non-empty unicast list and an empty multicast
+  // list Fast DDS announces no multicast metatraffic locator.
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(loopbackLocator());
+  auto& def = qos.wire_protocol();
+  def.default_multicast_locator_list.clear();
+  return qos;
+}
+
+}  // namespace
+
+int domainFromEnv(int fallback) {
+  const char* env = std::getenv("SWARM_DDS_DOMAIN");
+  if (env == nullptr || *env == '\0') return fallback;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) {
+    throw std::runtime_error("SWARM_DDS_DOMAIN must be an integer in [0, 232]");
+  }
+  return static_cast<int>(v);
+}
+
+dds::DomainParticipant* createParticipant(const ParticipantOptions& opts) {
+  if (opts.domain_id < 0 || opts.domain_id > 232) {
+    throw std::runtime_error("DDS domain id must be in [0, 232], got " +
+                             std::to_string(opts.domain_id));
+  }
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos qos;
+  if (opts.profile_file.empty()) {
+    qos = loopbackQos(opts);
+  } else {
+    // Fast DDS 2.9 trap: a copy of PARTICIPANT_QOS_DEFAULT ignores loaded XML profiles; the
+    // default QoS has to be fetched again after load_XML_profiles_file().
+    if (factory->load_XML_profiles_file(opts.profile_file) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot load DDS profile '" + opts.profile_file + "'");
+    }
+    factory->get_default_participant_qos(qos);
+    qos.name(opts.name);
+  }
+  dds::DomainParticipant* p =
+      factory->create_participant(static_cast<dds::DomainId_t>(opts.domain_id), qos);
+  if (p == nullptr) {
+    throw std::runtime_error("cannot create DDS participant '" + opts.name + "' on domain " +
+                             std::to_string(opts.domain_id));
+  }
+  return p;
+}
+
+void destroyParticipant(dds::DomainParticipant* participant) {
+  if (participant == nullptr) return;
+  participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+}
+
+}  // namespace swarm_dds

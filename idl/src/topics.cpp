@@ -1,0 +1,75 @@
+#include "swarm_dds/topics.hpp"
+
+#include <cmath>
+
+namespace swarm_dds {
+
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr int kMaxUavs = 64;  // matches flight::kMaxAgents; bounds per-instance resources
+
+eprosima::fastrtps::Duration_t seconds(double s) {
+  const auto whole = static_cast<int32_t>(std::floor(s));
+  const auto nanos = static_cast<uint32_t>((s - whole) * 1e9);
+  return {whole, nanos};
+}
+
+template <class Qos>
+void applyKind(Qos& q, Kind kind) {
+  switch (kind) {
+    case Kind::State:
+      q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      q.deadline().period = seconds(kStateDeadline_s);
+      q.resource_limits().max_instances = kMaxUavs + 8;
+      q.resource_limits().max_samples_per_instance = 1;
+      q.resource_limits().max_samples = kMaxUavs + 8;
+      break;
+    case Kind::Command:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 8;
+      break;
+    case Kind::Mission:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+    case Kind::Auction:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 32;
+      break;
+    case Kind::Event:
+      q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 256;
+      break;
+  }
+}
+
+}  // namespace
+
+dds::DataWriterQos writerQos(Kind kind) {
+  dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+  applyKind(q, kind);
+  // Lockstep round trips are latency bound: publish synchronously, no batching thread.
+  q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  return q;
+}
+
+dds::DataReaderQos readerQos(Kind kind) {
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  applyKind(q, kind);
+  return q;
+}
+
+}  // namespace swarm_dds

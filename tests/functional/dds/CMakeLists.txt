@@ -1,0 +1,4 @@
+swarm_functional_test(dds_participant_factory_test participant_factory_test.cpp)
+target_link_libraries(dds_participant_factory_test PRIVATE swarm_dds)
+swarm_functional_test(dds_roundtrip_test roundtrip_test.cpp)
+target_link_libraries(dds_roundtrip_test PRIVATE swarm_dds)

@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+add_executable(dds_roundtrip_bench dds_roundtrip_bench.cpp)
+target_link_libraries(dds_roundtrip_bench PRIVATE swarm_dds benchmark::benchmark)
+set_property(GLOBAL APPEND PROPERTY SWARM_BENCHMARKS dds_roundtrip_bench)
