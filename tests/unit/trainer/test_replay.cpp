@@ -1,0 +1,183 @@
+// Sum tree and replay sampling: the empirical distribution must match the exact one.
+#include <trainer/replay.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace trainer {
+namespace {
+
+TEST(SumTree, TotalAndPrefixSearch) {
+  SumTree t(5);  // not a power of two on purpose
+  const double p[5] = {1.0, 0.0, 2.0, 3.0, 0.5};
+  for (int i = 0; i < 5; ++i) t.set(static_cast<std::size_t>(i), p[i]);
+  EXPECT_DOUBLE_EQ(t.total(), 6.5);
+  EXPECT_EQ(t.find(0.0), 0u);
+  EXPECT_EQ(t.find(0.999), 0u);
+  EXPECT_EQ(t.find(1.0), 2u);  // leaf 1 has zero mass and is never found
+  EXPECT_EQ(t.find(2.999), 2u);
+  EXPECT_EQ(t.find(3.0), 3u);
+  EXPECT_EQ(t.find(6.4), 4u);
+  t.set(3, 0.0);
+  EXPECT_DOUBLE_EQ(t.total(), 3.5);
+  EXPECT_EQ(t.find(3.2), 4u);
+}
+
+TEST(SumTree, ManyUpdatesKeepTheTotalExact) {
+  SumTree t(1000);
+  Rng rng(1);
+  std::uniform_real_distribution<double> u(0.0, 10.0);
+  std::vector<double> ref(1000, 0.0);
+  for (int k = 0; k < 200000; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k * 7919) % 1000;
+    ref[i] = u(rng);
+    t.set(i, ref[i]);
+  }
+  double sum = 0.0;
+  for (double r : ref) sum += r;
+  EXPECT_NEAR(t.total(), sum, 1e-7 * sum);
+}
+
+ReplayConfig smallConfig(bool prioritized, std::size_t rows) {
+  ReplayConfig c;
+  c.capacity_steps = rows;
+  c.agents = 2;
+  c.obs_dim = 3;
+  c.act_dim = 1;
+  c.prioritized = prioritized;
+  return c;
+}
+
+void fill(ReplayBuffer& rb, int rows) {
+  const float obs[6] = {0, 1, 2, 3, 4, 5};
+  const float act[2] = {0.5f, -0.5f};
+  const std::uint8_t order[4] = {0, 1, 1, 0};
+  for (int r = 0; r < rows; ++r) {
+    const float rew[2] = {static_cast<float>(r), static_cast<float>(-r)};
+    rb.add(obs, act, rew, obs, r % 7 == 0, order, order);
+  }
+}
+
+TEST(Replay, PrioritisedSamplingMatchesTheExactDistribution) {
+  ReplayBuffer rb(smallConfig(true, 20));
+  fill(rb, 20);
+  // Priorities p = (|td| + eps)^alpha with distinct td per leaf.
+  std::vector<ReplaySample> all;
+  for (std::size_t r = 0; r < 20; ++r)
+    for (int a = 0; a < 2; ++a) all.push_back({r, a, 1.0f});
+  std::vector<float> td;
+  for (std::size_t i = 0; i < all.size(); ++i) td.push_back(static_cast<float>(i % 9) * 0.3f);
+  rb.updatePriorities(all, td.data());
+  double psum = 0.0;
+  for (const auto& s : all) psum += rb.probability(s.row, s.agent);
+  EXPECT_NEAR(psum, 1.0, 1e-9);
+
+  Rng rng(3);
+  std::vector<double> counts(40, 0.0);
+  std::vector<ReplaySample> batch;
+  const int kBatches = 4000, kBatch = 32;
+  for (int k = 0; k < kBatches; ++k) {
+    rb.sample(kBatch, 0, rng, batch);
+    for (const auto& s : batch) counts[s.row * 2 + static_cast<std::size_t>(s.agent)] += 1.0;
+  }
+  double tv = 0.0;
+  for (std::size_t r = 0; r < 20; ++r)
+    for (int a = 0; a < 2; ++a)
+      tv += std::fabs(counts[r * 2 + static_cast<std::size_t>(a)] / (kBatches * kBatch) - rb.probability(r, a));
+  tv *= 0.5;
+  // 128k draws over 40 cells: sampling noise puts TV near 0.01; a wrong tree is >> 0.03.
+  EXPECT_LT(tv, 0.02);
+  // td = 0 leaves keep a small but nonzero probability (eps), so they are not starved.
+  EXPECT_GT(rb.probability(0, 0), 0.0);
+}
+
+TEST(Replay, ImportanceWeightsAreNormalisedByTheBatchMax) {
+  ReplayBuffer rb(smallConfig(true, 10));
+  fill(rb, 10);
+  std::vector<ReplaySample> all;
+  std::vector<float> td;
+  for (std::size_t r = 0; r < 10; ++r)
+    for (int a = 0; a < 2; ++a) {
+      all.push_back({r, a, 1.0f});
+      td.push_back(r == 3 ? 10.0f : 0.1f);
+    }
+  rb.updatePriorities(all, td.data());
+  Rng rng(4);
+  std::vector<ReplaySample> batch;
+  rb.sample(64, 0, rng, batch);
+  float max_w = 0.0f;
+  for (const auto& s : batch) {
+    EXPECT_GT(s.weight, 0.0f);
+    EXPECT_LE(s.weight, 1.0f);
+    max_w = std::max(max_w, s.weight);
+    // A high-priority sample is down-weighted relative to a low-priority one.
+    if (s.row == 3) {
+      EXPECT_LT(s.weight, 0.5f);
+    }
+  }
+  EXPECT_FLOAT_EQ(max_w, 1.0f);
+}
+
+TEST(Replay, NewSamplesGetMaxPriority) {
+  ReplayBuffer rb(smallConfig(true, 4));
+  fill(rb, 2);
+  std::vector<ReplaySample> s{{0, 0, 1.0f}};
+  const float big = 50.0f;
+  rb.updatePriorities(s, &big);
+  fill(rb, 1);  // row 2
+  EXPECT_DOUBLE_EQ(rb.probability(2, 0), rb.probability(0, 0));
+  EXPECT_DOUBLE_EQ(rb.probability(2, 1), rb.probability(0, 0));
+}
+
+TEST(Replay, BetaAnnealsToOne) {
+  ReplayConfig c = smallConfig(true, 4);
+  c.beta_steps = 100;
+  ReplayBuffer rb(c);
+  EXPECT_FLOAT_EQ(static_cast<float>(rb.beta(0)), 0.4f);
+  EXPECT_FLOAT_EQ(static_cast<float>(rb.beta(50)), 0.7f);
+  EXPECT_FLOAT_EQ(static_cast<float>(rb.beta(500)), 1.0f);
+}
+
+TEST(Replay, UniformIsUniformAndRingOverwritesOldest) {
+  ReplayBuffer rb(smallConfig(false, 8));
+  fill(rb, 12);  // rows 8..11 overwrite 0..3
+  EXPECT_EQ(rb.size(), 8u);
+  EXPECT_FLOAT_EQ(rb.reward(0, 0), 8.0f);
+  EXPECT_FLOAT_EQ(rb.reward(3, 1), -11.0f);
+  EXPECT_FLOAT_EQ(rb.reward(4, 0), 4.0f);
+  Rng rng(5);
+  std::vector<double> counts(16, 0.0);
+  std::vector<ReplaySample> batch;
+  for (int k = 0; k < 2000; ++k) {
+    rb.sample(32, 0, rng, batch);
+    for (const auto& s : batch) counts[s.row * 2 + static_cast<std::size_t>(s.agent)] += 1.0;
+  }
+  for (double c : counts) EXPECT_NEAR(c / 64000.0, 1.0 / 16.0, 0.006);
+}
+
+TEST(Replay, SaveLoadRoundTripsContentsAndPriorities) {
+  ReplayBuffer a(smallConfig(true, 6));
+  fill(a, 9);
+  std::vector<ReplaySample> s{{1, 1, 1.0f}};
+  const float td = 3.0f;
+  a.updatePriorities(s, &td);
+  std::stringstream ss;
+  a.save(ss);
+  ReplayBuffer b(smallConfig(true, 6));
+  b.load(ss);
+  EXPECT_EQ(b.size(), a.size());
+  for (std::size_t r = 0; r < 6; ++r) {
+    EXPECT_EQ(b.reward(r, 0), a.reward(r, 0));
+    EXPECT_EQ(b.terminal(r), a.terminal(r));
+    EXPECT_DOUBLE_EQ(b.probability(r, 1), a.probability(r, 1));
+  }
+  // The ring position survives too: the next add overwrites the same row in both.
+  fill(a, 1);
+  fill(b, 1);
+  for (std::size_t r = 0; r < 6; ++r) EXPECT_EQ(b.reward(r, 0), a.reward(r, 0));
+}
+
+}  // namespace
+}  // namespace trainer

@@ -1,0 +1,83 @@
+#pragma once
+// Multi-agent replay buffer, uniform or prioritised (PER on a SumTree).
+//
+// One row per swarm step holds all N agents' observations, actions, rewards, next
+// observations, the terminal flag and, per agent, the critic's agent order (own agent first,
+// then the others by distance) for the state and the next state. A sample is one
+// (row, agent) pair, so PER priorities are per agent transition: leaf = row * N + agent.
+#include <trainer/sum_tree.hpp>
+#include <trainer/params.hpp>
+
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+namespace trainer {
+
+struct ReplayConfig {
+  std::size_t capacity_steps = 200000;  // rows (swarm steps); agent transitions = rows * N
+  int agents = 5;
+  int obs_dim = 46;
+  int act_dim = 4;
+  bool prioritized = false;
+  float alpha = 0.6f;       // P(i) = p_i^alpha / sum p^alpha
+  float beta_start = 0.4f;  // importance-weight exponent, annealed to beta_end
+  float beta_end = 1.0f;
+  long long beta_steps = 1000000;  // gradient updates over which beta anneals
+  float eps = 1e-6f;        // p_i = |td_i| + eps, so no transition starves
+};
+
+struct ReplaySample {
+  std::size_t row = 0;
+  int agent = 0;
+  float weight = 1.0f;  // importance weight, normalised by the batch maximum (1 for uniform)
+};
+
+class ReplayBuffer {
+ public:
+  ReplayBuffer() = default;
+  explicit ReplayBuffer(const ReplayConfig& cfg);
+
+  /// Appends one swarm step (overwrites the oldest row when full). Arrays are agent-major.
+  void add(const float* obs, const float* act, const float* rew, const float* next_obs,
+           bool terminal, const std::uint8_t* order, const std::uint8_t* next_order);
+
+  /// Draws batch samples (stratified over the priority mass when prioritised).
+  void sample(int batch, long long update_step, Rng& rng, std::vector<ReplaySample>& out) const;
+  /// Sets p = (|td| + eps)^alpha for the given samples (no-op when uniform).
+  void updatePriorities(const std::vector<ReplaySample>& samples, const float* td_abs);
+
+  double beta(long long update_step) const;
+  /// Exact sampling probability of leaf (row, agent) (for tests).
+  double probability(std::size_t row, int agent) const;
+
+  std::size_t size() const { return size_; }        // rows filled
+  std::size_t transitions() const { return size_ * static_cast<std::size_t>(cfg_.agents); }
+  const ReplayConfig& config() const { return cfg_; }
+
+  const float* obs(std::size_t row, int agent) const { return &obs_[idx(row, agent, cfg_.obs_dim)]; }
+  const float* nextObs(std::size_t row, int agent) const { return &next_obs_[idx(row, agent, cfg_.obs_dim)]; }
+  const float* act(std::size_t row, int agent) const { return &act_[idx(row, agent, cfg_.act_dim)]; }
+  float reward(std::size_t row, int agent) const { return rew_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)]; }
+  bool terminal(std::size_t row) const { return term_[row] != 0; }
+  /// k-th agent in agent a's critic order.
+  int order(std::size_t row, int agent, int k) const { return ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
+  int nextOrder(std::size_t row, int agent, int k) const { return next_ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
+
+  void save(std::ostream& os) const;
+  void load(std::istream& is);
+
+ private:
+  std::size_t idx(std::size_t row, int agent, int dim) const {
+    return (row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)) * static_cast<std::size_t>(dim);
+  }
+  ReplayConfig cfg_;
+  std::size_t size_ = 0;
+  std::size_t next_ = 0;
+  double max_priority_ = 1.0;  // already raised to alpha
+  std::vector<float> obs_, next_obs_, act_, rew_;
+  std::vector<std::uint8_t> term_, ord_, next_ord_;
+  SumTree tree_;
+};
+
+}  // namespace trainer

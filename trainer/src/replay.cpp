@@ -1,0 +1,154 @@
+#include <trainer/replay.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+namespace trainer {
+
+ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg) : cfg_(cfg) {
+  if (cfg.agents < 1 || cfg.agents > 255 || cfg.capacity_steps == 0) {
+    throw std::invalid_argument("replay: agents must be 1..255 and capacity > 0");
+  }
+  const std::size_t rows = cfg.capacity_steps;
+  const std::size_t n = static_cast<std::size_t>(cfg.agents);
+  obs_.assign(rows * n * static_cast<std::size_t>(cfg.obs_dim), 0.0f);
+  next_obs_.assign(obs_.size(), 0.0f);
+  act_.assign(rows * n * static_cast<std::size_t>(cfg.act_dim), 0.0f);
+  rew_.assign(rows * n, 0.0f);
+  term_.assign(rows, 0);
+  ord_.assign(rows * n * n, 0);
+  next_ord_.assign(rows * n * n, 0);
+  if (cfg.prioritized) tree_.resize(rows * n);
+}
+
+void ReplayBuffer::add(const float* obs, const float* act, const float* rew, const float* next_obs,
+                       bool terminal, const std::uint8_t* order, const std::uint8_t* next_order) {
+  const std::size_t row = next_;
+  const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  std::copy(obs, obs + n * static_cast<std::size_t>(cfg_.obs_dim), &obs_[idx(row, 0, cfg_.obs_dim)]);
+  std::copy(next_obs, next_obs + n * static_cast<std::size_t>(cfg_.obs_dim), &next_obs_[idx(row, 0, cfg_.obs_dim)]);
+  std::copy(act, act + n * static_cast<std::size_t>(cfg_.act_dim), &act_[idx(row, 0, cfg_.act_dim)]);
+  std::copy(rew, rew + n, &rew_[row * n]);
+  term_[row] = terminal ? 1 : 0;
+  std::copy(order, order + n * n, &ord_[idx(row, 0, cfg_.agents)]);
+  std::copy(next_order, next_order + n * n, &next_ord_[idx(row, 0, cfg_.agents)]);
+  if (cfg_.prioritized) {
+    // New transitions get the current maximum priority so each is replayed at least once soon.
+    for (std::size_t a = 0; a < n; ++a) tree_.set(row * n + a, max_priority_);
+  }
+  next_ = (next_ + 1) % cfg_.capacity_steps;
+  size_ = std::min(size_ + 1, cfg_.capacity_steps);
+}
+
+double ReplayBuffer::beta(long long update_step) const {
+  const double f = cfg_.beta_steps > 0
+                       ? std::min(1.0, static_cast<double>(update_step) / static_cast<double>(cfg_.beta_steps))
+                       : 1.0;
+  return static_cast<double>(cfg_.beta_start) + f * static_cast<double>(cfg_.beta_end - cfg_.beta_start);
+}
+
+double ReplayBuffer::probability(std::size_t row, int agent) const {
+  const std::size_t leaf = row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent);
+  if (!cfg_.prioritized) return 1.0 / static_cast<double>(transitions());
+  return tree_.get(leaf) / tree_.total();
+}
+
+void ReplayBuffer::sample(int batch, long long update_step, Rng& rng,
+                          std::vector<ReplaySample>& out) const {
+  if (size_ == 0) throw std::logic_error("replay: sample from an empty buffer");
+  out.resize(static_cast<std::size_t>(batch));
+  const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  const std::size_t count = transitions();
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  if (!cfg_.prioritized) {
+    std::uniform_int_distribution<std::size_t> pick(0, count - 1);
+    for (auto& s : out) {
+      const std::size_t leaf = pick(rng);
+      s.row = leaf / n;
+      s.agent = static_cast<int>(leaf % n);
+      s.weight = 1.0f;
+    }
+    return;
+  }
+  const double total = tree_.total();
+  const double segment = total / batch;
+  const double b = beta(update_step);
+  float max_w = 0.0f;
+  for (int j = 0; j < batch; ++j) {
+    const double mass = std::min((j + u01(rng)) * segment, std::nextafter(total, 0.0));
+    std::size_t leaf = tree_.find(mass);
+    if (leaf >= count) leaf = count - 1;
+    ReplaySample& s = out[static_cast<std::size_t>(j)];
+    s.row = leaf / n;
+    s.agent = static_cast<int>(leaf % n);
+    const double p = tree_.get(leaf) / total;
+    s.weight = static_cast<float>(std::pow(static_cast<double>(count) * p, -b));
+    max_w = std::max(max_w, s.weight);
+  }
+  for (auto& s : out) s.weight /= max_w;
+}
+
+void ReplayBuffer::updatePriorities(const std::vector<ReplaySample>& samples, const float* td_abs) {
+  if (!cfg_.prioritized) return;
+  const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    const double p = std::pow(static_cast<double>(std::fabs(td_abs[j])) + static_cast<double>(cfg_.eps), static_cast<double>(cfg_.alpha));
+    tree_.set(samples[j].row * n + static_cast<std::size_t>(samples[j].agent), p);
+    max_priority_ = std::max(max_priority_, p);
+  }
+}
+
+namespace {
+template <typename T>
+void writeVec(std::ostream& os, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  os.write(reinterpret_cast<const char*>(&n), sizeof n);
+  os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+template <typename T>
+void readVec(std::istream& is, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  is.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!is || n != v.size()) throw std::runtime_error("replay checkpoint does not match the config");
+  is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+}  // namespace
+
+void ReplayBuffer::save(std::ostream& os) const {
+  const std::uint64_t hdr[3] = {size_, next_, 0};
+  os.write(reinterpret_cast<const char*>(hdr), sizeof hdr);
+  os.write(reinterpret_cast<const char*>(&max_priority_), sizeof max_priority_);
+  // Only the filled rows matter, but writing everything keeps the format trivial; the
+  // trainer sizes the buffer to the run, so this is the run's own data volume.
+  writeVec(os, obs_);
+  writeVec(os, next_obs_);
+  writeVec(os, act_);
+  writeVec(os, rew_);
+  writeVec(os, term_);
+  writeVec(os, ord_);
+  writeVec(os, next_ord_);
+  writeVec(os, tree_.raw());
+}
+
+void ReplayBuffer::load(std::istream& is) {
+  std::uint64_t hdr[3] = {0, 0, 0};
+  is.read(reinterpret_cast<char*>(hdr), sizeof hdr);
+  is.read(reinterpret_cast<char*>(&max_priority_), sizeof max_priority_);
+  size_ = hdr[0];
+  next_ = hdr[1];
+  readVec(is, obs_);
+  readVec(is, next_obs_);
+  readVec(is, act_);
+  readVec(is, rew_);
+  readVec(is, term_);
+  readVec(is, ord_);
+  readVec(is, next_ord_);
+  std::vector<double> raw = tree_.raw();
+  readVec(is, raw);
+  tree_.setRaw(raw);
+}
+
+}  // namespace trainer
