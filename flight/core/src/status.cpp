@@ -24,7 +24,8 @@ const char* statusMessage(Status status) {
     case Status::kBadObservationConfig: return "weight file: comm radius / goal clip not finite and positive";
     case Status::kBadProvenance: return "weight file: provenance string not NUL-terminated";
     case Status::kGoldenMismatch: return "weight file: boot self-test failed (golden output mismatch)";
-    case Status::kMisaligned: return "weight file: non-zero padding or bad golden input";
+    case Status::kBadPadding: return "weight file: non-zero padding bytes";
+    case Status::kBadGoldenInput: return "weight file: golden input/output not finite or out of range";
     case Status::kStaleMessage: return "auction: message from another epoch/live set or old round";
     case Status::kUnknownBidder: return "auction: bidder not in the live set";
     case Status::kAuctionInconsistent: return "auction: peer assignment disagrees with local table";

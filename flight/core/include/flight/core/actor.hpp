@@ -65,6 +65,9 @@ struct QuantizedActor {
   // The views point into this object's own arrays: copying must re-point them.
   QuantizedActor(const QuantizedActor& other) { *this = other; }
   QuantizedActor& operator=(const QuantizedActor& other);
+  // Re-points every QuantLinear's row_scale/bias at this object's arrays (after a copy or
+  // after filling the arrays).
+  void rebind();
 };
 
 // int8 forward pass on a RAW observation. Never allocates. Returns kNotInitialised if

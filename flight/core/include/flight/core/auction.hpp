@@ -59,8 +59,9 @@ class AuctionAgent {
   // it is harmless). Valid after startEpoch and until converged().
   BidMessage outgoing() const;
 
-  // Feeds one message (own messages included). Returns kOk, or kStaleMessage (other
-  // epoch/live set or an old round: ignored), kUnknownBidder, kAuctionInconsistent, or
+  // Feeds one message (own messages included). Returns kOk (used or buffered: a message of
+  // a later epoch is kept for startEpoch), or kStaleMessage (older epoch, other live set
+  // or an old round: ignored), kUnknownBidder, kAuctionInconsistent, or
   // kAuctionNotConverged when the round cap is reached. Resolves the round as soon as all
   // live agents' messages are in; a message for the next round is buffered.
   Status receive(const BidMessage& msg);
@@ -95,6 +96,10 @@ class AuctionAgent {
   // Two round buffers (current and next): a peer can be at most one round ahead.
   std::array<std::array<BidMessage, kMaxAgents>, 2> inbox_{};
   std::array<uint64_t, 2> received_mask_{};
+  // Round-0 messages of a later epoch that arrived before this node learned of it (its
+  // liveliness view lags a peer's): replayed by startEpoch() so nothing is lost.
+  std::array<BidMessage, kMaxAgents> early_{};
+  uint64_t early_mask_ = 0;
 };
 
 struct AuctionResult {

@@ -20,3 +20,12 @@ constexpr double kMapHeight_m = 3.0;
 constexpr int kRotorCount = 4;
 constexpr int kRotorYawSign[kRotorCount] = {+1, -1, +1, -1};
 }  // namespace flight
+
+namespace flight {
+// Rotor positions as signs of (x, y) in body FLU (same order as kRotorYawSign); the
+// rotor sits at arm * (sx, sy) / sqrt(2).
+constexpr int kRotorXSign[kRotorCount] = {+1, -1, -1, +1};
+constexpr int kRotorYSign[kRotorCount] = {-1, -1, +1, +1};
+// Motor map Omega_k = (1 + kMotorGain * u_k) * Omega_hover, u_k in [-1, 1] (PAPER.md).
+constexpr double kMotorGain = 0.8;
+}  // namespace flight

@@ -28,7 +28,8 @@ enum class Status : uint8_t {
   kBadObservationConfig,   // comm radius / goal clip not finite and positive
   kBadProvenance,          // algo string not NUL-terminated
   kGoldenMismatch,         // boot self-test: actor output != stored golden output
-  kMisaligned,             // reserved padding bytes are not zero
+  kBadPadding,             // reserved padding bytes are not zero
+  kBadGoldenInput,         // stored golden input/output not finite or out of range
   // --- auction -------------------------------------------------------------------------
   kStaleMessage,           // bid from another epoch / live set; ignored
   kUnknownBidder,          // bidder id not in the live mask

@@ -15,10 +15,10 @@
 //              neighbour_scale[6] (f32)
 //   304    64  provenance: config_hash (u64), seed (u64), train_steps (u64),
 //              algo (char[40], NUL-terminated, zero-filled)
-//   368   200  golden input: raw Observation = self[25], neighbours[3][6] (f32),
+//   368   188  golden input: raw Observation = self[25], neighbours[3][6] (f32),
 //              neighbour_count (u32), neighbour_ids[3] (i32)
-//   568    16  golden output u[4] (f32), computed by the int8 actor at write time
-//   584     -  tensors in TensorId order, only those present for the variant:
+//   556    16  golden output u[4] (f32), computed by the int8 actor at write time
+//   572     -  tensors in TensorId order, only those present for the variant:
 //              matrix: row_scale[rows] (f32), data[rows * cols] (int8), zero padding to a
 //              multiple of 4 bytes;  bias: values[rows] (f32)
 //   end-4   4  CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes [0, end-4)
@@ -35,7 +35,7 @@ namespace flight {
 
 constexpr uint32_t kWeightFormatVersion = 1;
 constexpr std::array<uint8_t, 4> kWeightMagic{{'S', 'W', 'Q', 'W'}};
-constexpr size_t kWeightHeaderSize = 584;
+constexpr size_t kWeightHeaderSize = 572;
 constexpr size_t kProvenanceAlgoLen = 40;
 // Boot self-test tolerance on each |u_k - golden_k|: the int8 path is deterministic, but a
 // different compiler/FPU (FMA contraction, libm tanh/exp) may move u by a few ulp and flip

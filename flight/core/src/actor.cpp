@@ -1,0 +1,230 @@
+#include "flight/core/actor.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace flight {
+
+namespace {
+
+// Scratch sizes; all on the stack (< 4 KB), no heap.
+using Vec = std::array<float, kMaxHidden>;
+
+void denseFloat(const float* w, const float* b, int rows, int cols, const float* x, float* y) {
+  for (int r = 0; r < rows; ++r) {
+    const float* wr = w + r * cols;
+    float acc = 0.0f;
+    for (int c = 0; c < cols; ++c) acc += wr[c] * x[c];
+    y[r] = acc + (b != nullptr ? b[r] : 0.0f);
+  }
+}
+
+void reluInPlace(float* y, int n) {
+  for (int i = 0; i < n; ++i) y[i] = y[i] > 0.0f ? y[i] : 0.0f;
+}
+
+void tanhInPlace(float* y, int n) {
+  for (int i = 0; i < n; ++i) y[i] = std::tanh(y[i]);
+}
+
+// Masked softmax with the self entry (score 0) as entry 0, then z = sum a_j v_j, where the
+// self entry's value is 0. Shared by both paths so they differ only in the matrix products.
+void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors>& v,
+            int count, int dk, float* z) {
+  float m = 0.0f;  // the self entry's score
+  for (int j = 0; j < count; ++j) m = e[j] > m ? e[j] : m;
+  float w[kMaxNeighbors];
+  float sum = std::exp(0.0f - m);
+  for (int j = 0; j < count; ++j) {
+    w[j] = std::exp(e[j] - m);
+    sum += w[j];
+  }
+  const float inv = 1.0f / sum;
+  for (int d = 0; d < dk; ++d) {
+    float acc = 0.0f;
+    for (int j = 0; j < count; ++j) acc += w[j] * v[j][d];
+    z[d] = acc * inv;
+  }
+}
+
+int clampCount(int n) { return n < 0 ? 0 : (n > kMaxNeighbors ? kMaxNeighbors : n); }
+
+bool tensorsPresent(const ActorDescriptor& desc, const FloatTensors& w) {
+  for (int i = 0; i < kTensorCount; ++i) {
+    if (tensorShape(desc, static_cast<TensorId>(i)).size() > 0 && w.t[i] == nullptr) return false;
+  }
+  return true;
+}
+
+// Symmetric per-vector quantisation of x[0, n) into q; returns the scale (x ~ scale * q).
+// A non-finite input returns NaN so the caller propagates NaN to the output (the safety
+// layer then falls back to PID) instead of casting NaN to int (undefined behaviour).
+float quantiseVector(const float* x, int n, int8_t* q) {
+  float max_abs = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    const float a = std::fabs(x[i]);
+    max_abs = a > max_abs ? a : max_abs;
+  }
+  if (!std::isfinite(max_abs)) return std::numeric_limits<float>::quiet_NaN();
+  if (max_abs == 0.0f) {
+    for (int i = 0; i < n; ++i) q[i] = 0;
+    return 0.0f;
+  }
+  const float inv = 127.0f / max_abs;
+  for (int i = 0; i < n; ++i) {
+    const float t = x[i] * inv;
+    int v = static_cast<int>(t + (t >= 0.0f ? 0.5f : -0.5f));  // round half away from 0
+    v = v > 127 ? 127 : (v < -127 ? -127 : v);
+    q[i] = static_cast<int8_t>(v);
+  }
+  return max_abs / 127.0f;
+}
+
+int32_t dotInt8(const int8_t* __restrict a, const int8_t* __restrict b, int n) {
+  // int16 products summed into int32: the pattern compilers map to pmaddwd / SMLAD.
+  int32_t acc = 0;
+  for (int i = 0; i < n; ++i) acc += static_cast<int16_t>(a[i]) * static_cast<int16_t>(b[i]);
+  return acc;
+}
+
+}  // namespace
+
+void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
+  alignas(32) int8_t xq[kMaxHidden];
+  const float sx = quantiseVector(x, layer.cols, xq);
+  if (!std::isfinite(sx)) {
+    for (int r = 0; r < layer.rows; ++r) y[r] = sx;
+    return;
+  }
+  for (int r = 0; r < layer.rows; ++r) {
+    const int32_t acc = dotInt8(layer.w + r * layer.cols, xq, layer.cols);
+    y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
+           (layer.bias != nullptr ? layer.bias[r] : 0.0f);
+  }
+}
+
+Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTensors& w,
+                                   const Observation& o, Action* u) {
+  if (u == nullptr || validateDescriptor(desc) != Status::kOk || !tensorsPresent(desc, w)) {
+    return Status::kInvalidArgument;
+  }
+  Vec x{};
+  int in1 = 0;
+  const int count = clampCount(o.neighbour_count);
+  if (desc.variant == ActorVariant::kGat) {
+    const int dk = static_cast<int>(desc.key_dim);
+    const int dh = static_cast<int>(desc.attn_dim);
+    const int dn = static_cast<int>(desc.neighbour_dim);
+    float q[kMaxAttnDim];
+    denseFloat(w[TensorId::kWq], nullptr, dk, kStateQueryDim, &o.self[kStateQueryOffset], q);
+    float e[kMaxNeighbors];
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v{};
+    const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
+    for (int j = 0; j < count; ++j) {
+      float k[kMaxAttnDim];
+      denseFloat(w[TensorId::kWk], nullptr, dk, dn, o.neighbours[j].data(), k);
+      denseFloat(w[TensorId::kWv], nullptr, dk, dn, o.neighbours[j].data(), v[j].data());
+      float s = 0.0f;
+      for (int d = 0; d < dk; ++d) s += q[d] * k[d];
+      e[j] = s * inv_sqrt_dk;
+    }
+    float z[kMaxAttnDim];
+    attend(e, v, count, dk, z);
+    for (int i = 0; i < kSelfDim; ++i) x[i] = o.self[i];
+    denseFloat(w[TensorId::kWo], w[TensorId::kBo], dh, dk, z, &x[kSelfDim]);
+    tanhInPlace(&x[kSelfDim], dh);
+    in1 = kSelfDim + dh;
+  } else {
+    std::array<float, kMlpInputDim> flat{};
+    flattenMlpInput(o, &flat);
+    for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
+    in1 = kMlpInputDim;
+  }
+  const int h1 = static_cast<int>(desc.hidden1);
+  const int h2 = static_cast<int>(desc.hidden2);
+  Vec y1{}, y2{};
+  denseFloat(w[TensorId::kW1], w[TensorId::kB1], h1, in1, x.data(), y1.data());
+  reluInPlace(y1.data(), h1);
+  denseFloat(w[TensorId::kW2], w[TensorId::kB2], h2, h1, y1.data(), y2.data());
+  reluInPlace(y2.data(), h2);
+  denseFloat(w[TensorId::kW3], w[TensorId::kB3], kActionDim, h2, y2.data(), u->data());
+  tanhInPlace(u->data(), kActionDim);
+  return Status::kOk;
+}
+
+Status actorForwardFloat(const ActorDescriptor& desc, const FloatTensors& w,
+                         const Normalisation& norm, const Observation& raw, Action* u) {
+  Observation n;
+  normaliseObservation(raw, norm, &n);
+  return actorForwardFloatNormalised(desc, w, n, u);
+}
+
+Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action* u) {
+  if (u == nullptr) return Status::kInvalidArgument;
+  if (!a.valid) return Status::kNotInitialised;
+  Observation o;
+  normaliseObservation(raw, a.norm, &o);
+  Vec x{};
+  const int count = clampCount(o.neighbour_count);
+  if (a.desc.variant == ActorVariant::kGat) {
+    const int dk = a.wq.rows;
+    float q[kMaxAttnDim];
+    quantLinearForward(a.wq, &o.self[kStateQueryOffset], q);
+    float e[kMaxNeighbors];
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v{};
+    const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
+    for (int j = 0; j < count; ++j) {
+      float k[kMaxAttnDim];
+      quantLinearForward(a.wk, o.neighbours[j].data(), k);
+      quantLinearForward(a.wv, o.neighbours[j].data(), v[j].data());
+      float s = 0.0f;
+      for (int d = 0; d < dk; ++d) s += q[d] * k[d];
+      e[j] = s * inv_sqrt_dk;
+    }
+    float z[kMaxAttnDim];
+    attend(e, v, count, dk, z);
+    for (int i = 0; i < kSelfDim; ++i) x[i] = o.self[i];
+    quantLinearForward(a.wo, z, &x[kSelfDim]);
+    tanhInPlace(&x[kSelfDim], a.wo.rows);
+  } else {
+    std::array<float, kMlpInputDim> flat{};
+    flattenMlpInput(o, &flat);
+    for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
+  }
+  Vec y1{}, y2{};
+  quantLinearForward(a.w1, x.data(), y1.data());
+  reluInPlace(y1.data(), a.w1.rows);
+  quantLinearForward(a.w2, y1.data(), y2.data());
+  reluInPlace(y2.data(), a.w2.rows);
+  quantLinearForward(a.w3, y2.data(), u->data());
+  tanhInPlace(u->data(), kActionDim);
+  return Status::kOk;
+}
+
+QuantizedActor& QuantizedActor::operator=(const QuantizedActor& other) {
+  if (this == &other) return *this;
+  desc = other.desc;
+  obs_config = other.obs_config;
+  norm = other.norm;
+  wq = other.wq; wk = other.wk; wv = other.wv; wo = other.wo;
+  w1 = other.w1; w2 = other.w2; w3 = other.w3;
+  wq_scale = other.wq_scale; wk_scale = other.wk_scale; wv_scale = other.wv_scale;
+  wo_scale = other.wo_scale; bo = other.bo;
+  w1_scale = other.w1_scale; b1 = other.b1; w2_scale = other.w2_scale; b2 = other.b2;
+  w3_scale = other.w3_scale; b3 = other.b3;
+  valid = other.valid;
+  rebind();
+  return *this;
+}
+
+void QuantizedActor::rebind() {
+  wq.row_scale = wq_scale.data(); wq.bias = nullptr;
+  wk.row_scale = wk_scale.data(); wk.bias = nullptr;
+  wv.row_scale = wv_scale.data(); wv.bias = nullptr;
+  wo.row_scale = wo_scale.data(); wo.bias = bo.data();
+  w1.row_scale = w1_scale.data(); w1.bias = b1.data();
+  w2.row_scale = w2_scale.data(); w2.bias = b2.data();
+  w3.row_scale = w3_scale.data(); w3.bias = b3.data();
+}
+
+}  // namespace flight

@@ -1,0 +1,236 @@
+#include "flight/core/auction.hpp"
+
+#include <cmath>
+
+#include "flight/core/safety.hpp"
+
+namespace flight {
+
+namespace {
+
+int popcount64(uint64_t m) {
+  int n = 0;
+  while (m != 0) {
+    m &= m - 1;
+    ++n;
+  }
+  return n;
+}
+
+uint64_t bit(int32_t id) { return uint64_t{1} << static_cast<unsigned>(id); }
+
+}  // namespace
+
+Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
+  if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m) || !(config.epsilon_m > 0.0f)) {
+    return Status::kInvalidArgument;
+  }
+  id_ = id;
+  config_ = config;
+  active_ = false;
+  converged_ = false;
+  epoch_ = 0;
+  early_mask_ = 0;
+  return Status::kOk;
+}
+
+Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f* slots,
+                                int slot_count, const Vec3f& own_pos_m) {
+  if (id_ < 0) return Status::kNotInitialised;
+  if (slots == nullptr || slot_count < 1 || slot_count > kMaxAgents ||
+      (live_mask & bit(id_)) == 0 || popcount64(live_mask) != slot_count) {
+    return Status::kInvalidArgument;
+  }
+  if (!isFinite(own_pos_m)) return Status::kNonFiniteInput;
+  for (int k = 0; k < slot_count; ++k) {
+    if (!isFinite(slots[k])) return Status::kNonFiniteInput;
+  }
+  epoch_ = epoch;
+  live_mask_ = live_mask;
+  slot_count_ = slot_count;
+  round_ = 0;
+  active_ = true;
+  converged_ = false;
+  own_slot_ = -1;
+  received_mask_ = {0, 0};
+  for (int k = 0; k < kMaxAgents; ++k) {
+    price_[k] = 0.0f;
+    owner_[k] = -1;
+    cost_[k] = 0.0f;
+  }
+  for (int k = 0; k < slot_count; ++k) {
+    const float dx = slots[k][0] - own_pos_m[0];
+    const float dy = slots[k][1] - own_pos_m[1];
+    const float dz = slots[k][2] - own_pos_m[2];
+    cost_[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  computeBid();
+  // Replay early messages of exactly this epoch; others are dropped.
+  const uint64_t early = early_mask_;
+  early_mask_ = 0;
+  for (int b = 0; b < kMaxAgents; ++b) {
+    if ((early & bit(b)) != 0 && early_[b].epoch == epoch) (void)receive(early_[b]);
+  }
+  return Status::kOk;
+}
+
+void AuctionAgent::computeBid() {
+  own_msg_ = BidMessage{};
+  own_msg_.bidder = id_;
+  own_msg_.epoch = epoch_;
+  own_msg_.live_mask = live_mask_;
+  own_msg_.round = round_;
+  if (own_slot_ >= 0) {
+    own_msg_.slot = own_slot_;
+    own_msg_.price = price_[own_slot_];
+    own_msg_.assigned = true;
+    return;
+  }
+  // Benefit of slot k = -cost - price. Best and second best; ties -> lower slot index.
+  int best = 0;
+  float v1 = -cost_[0] - price_[0];
+  float v2 = -INFINITY;
+  for (int k = 1; k < slot_count_; ++k) {
+    const float v = -cost_[k] - price_[k];
+    if (v > v1) {
+      v2 = v1;
+      v1 = v;
+      best = k;
+    } else if (v > v2) {
+      v2 = v;
+    }
+  }
+  // With one slot there is no competitor: the minimal raise epsilon is enough.
+  const float gap = slot_count_ > 1 ? v1 - v2 : 0.0f;
+  own_msg_.slot = best;
+  own_msg_.price = price_[best] + gap + config_.epsilon_m;
+  own_msg_.assigned = false;
+}
+
+BidMessage AuctionAgent::outgoing() const { return own_msg_; }
+
+Status AuctionAgent::receive(const BidMessage& msg) {
+  if (id_ < 0) return Status::kNotInitialised;
+  if (msg.bidder < 0 || msg.bidder >= kMaxAgents) return Status::kUnknownBidder;
+  if (!active_ || msg.epoch > epoch_) {
+    // Possibly a future epoch this node has not started yet: keep its round-0 message.
+    if (msg.round == 0 && (!active_ || msg.epoch > epoch_)) {
+      early_[msg.bidder] = msg;
+      early_mask_ |= bit(msg.bidder);
+      return Status::kOk;
+    }
+    return Status::kStaleMessage;
+  }
+  if (msg.epoch != epoch_ || msg.live_mask != live_mask_) return Status::kStaleMessage;
+  if ((live_mask_ & bit(msg.bidder)) == 0) return Status::kUnknownBidder;
+  if (converged_) return Status::kOk;  // late republish of the final round
+  if (msg.round < round_) return Status::kStaleMessage;
+  if (msg.round > round_ + 1) return Status::kAuctionInconsistent;  // protocol violation
+  const int buf = static_cast<int>(msg.round & 1u);
+  inbox_[buf][msg.bidder] = msg;
+  received_mask_[buf] |= bit(msg.bidder);
+  if (received_mask_[round_ & 1u] == live_mask_) return resolveRound();
+  return Status::kOk;
+}
+
+Status AuctionAgent::resolveRound() {
+  const int buf = static_cast<int>(round_ & 1u);
+  Status result = Status::kOk;
+  std::array<float, kMaxAgents> best_price{};
+  std::array<int32_t, kMaxAgents> best_bidder{};
+  best_bidder.fill(-1);
+  // Ascending bidder id: with ">" below, an equal price never displaces a lower id.
+  for (int b = 0; b < kMaxAgents; ++b) {
+    if ((live_mask_ & bit(b)) == 0) continue;
+    const BidMessage& m = inbox_[buf][b];
+    if (m.slot < 0 || m.slot >= slot_count_ || !isFinite(m.price)) {
+      result = Status::kAuctionInconsistent;
+      continue;
+    }
+    if (m.assigned) {
+      if (owner_[m.slot] != b) result = Status::kAuctionInconsistent;
+      continue;
+    }
+    if (!(m.price > price_[m.slot])) continue;  // stale view of the price: rebid next round
+    if (best_bidder[m.slot] < 0 || m.price > best_price[m.slot]) {
+      best_price[m.slot] = m.price;
+      best_bidder[m.slot] = b;
+    }
+  }
+  for (int k = 0; k < slot_count_; ++k) {
+    if (best_bidder[k] < 0) continue;
+    if (owner_[k] == id_) own_slot_ = -1;  // displaced
+    owner_[k] = best_bidder[k];
+    price_[k] = best_price[k];
+    if (best_bidder[k] == id_) own_slot_ = k;
+  }
+  received_mask_[buf] = 0;
+  ++round_;
+  int owned = 0;
+  for (int k = 0; k < slot_count_; ++k) owned += owner_[k] >= 0 ? 1 : 0;
+  converged_ = owned == slot_count_;
+  if (!converged_) {
+    computeBid();
+    if (round_ >= static_cast<uint32_t>(kMaxAuctionRounds)) return Status::kAuctionNotConverged;
+    // A next-round buffer already complete cannot happen (it needs our own message), but
+    // resolve it if the transport delivered ours early.
+    if (received_mask_[round_ & 1u] == live_mask_) {
+      const Status s = resolveRound();
+      if (result == Status::kOk) result = s;
+    }
+  } else {
+    own_msg_.round = round_;
+    own_msg_.assigned = true;
+    own_msg_.slot = own_slot_;
+    own_msg_.price = own_slot_ >= 0 ? price_[own_slot_] : 0.0f;
+  }
+  return result;
+}
+
+Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionConfig& config,
+                  AuctionAgent* agents, AuctionResult* result, uint32_t epoch) {
+  if (pos_m == nullptr || slots == nullptr || agents == nullptr || result == nullptr || n < 1 ||
+      n > kMaxAgents) {
+    return Status::kInvalidArgument;
+  }
+  *result = AuctionResult{};
+  result->slot_of.fill(-1);
+  const uint64_t mask = n == 64 ? ~uint64_t{0} : (uint64_t{1} << static_cast<unsigned>(n)) - 1u;
+  for (int i = 0; i < n; ++i) {
+    Status s = agents[i].init(i, config);
+    if (s != Status::kOk) return s;
+    s = agents[i].startEpoch(epoch, mask, slots, n, pos_m[i]);
+    if (s != Status::kOk) return s;
+  }
+  std::array<BidMessage, kMaxAgents> round_msgs{};
+  Status status = Status::kOk;
+  while (status == Status::kOk) {
+    bool all = true;
+    for (int i = 0; i < n; ++i) all = all && agents[i].converged();
+    if (all) break;
+    for (int i = 0; i < n; ++i) round_msgs[i] = agents[i].outgoing();
+    for (int i = 0; i < n && status == Status::kOk; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const Status s = agents[i].receive(round_msgs[j]);
+        ++result->messages;
+        if (s != Status::kOk) {
+          status = s;
+          break;
+        }
+      }
+    }
+    ++result->rounds;
+  }
+  if (status != Status::kOk) return status;
+  result->converged = true;
+  for (int i = 0; i < n; ++i) {
+    result->slot_of[i] = agents[i].assignedSlot();
+    const int k = result->slot_of[i];
+    const float dx = slots[k][0] - pos_m[i][0], dy = slots[k][1] - pos_m[i][1],
+                dz = slots[k][2] - pos_m[i][2];
+    result->total_cost_m += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  return Status::kOk;
+}
+
+}  // namespace flight
