@@ -76,6 +76,7 @@ struct ForceData {
   double km_Nm_s2 = 0.0;     // per (rad/s)^2
   double arm_m = 0.0;
   double inv_tau_1_s = 0.0;  // 0 = no lag
+  double step_start_s = 0.0; // system time at which the current control interval began
   double drag_N_s_per_m[3] = {};
   double ground_k_N_m = 0.0;
   double ground_c_N_s_m = 0.0;
@@ -96,7 +97,7 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
                  SimTK::Vector& /*mobility_forces*/) const override {
     const ForceData& d = data_;
-    const double decay = d.inv_tau_1_s > 0.0 ? std::exp(-state.getTime() * d.inv_tau_1_s) : 0.0;
+    const double decay = d.inv_tau_1_s > 0.0 ? std::exp(-(state.getTime() - d.step_start_s) * d.inv_tau_1_s) : 0.0;
     const std::size_t n = d.slot.size();
     for (std::size_t i = 0; i < n; ++i) {
       const RotorSlot& rs = d.slot[i];
@@ -507,22 +508,23 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
 
   // Every control interval runs over system time [0, dt]: time restarts at 0 so that the
   // arithmetic of a step never depends on how long the simulation has run (determinism
-  // across groups and resets) and the lag's closed form uses t directly.
+  // across groups and resets), and the lag's closed form uses t directly. This is also
+  // the cheapest variant measured (reinitialize at Stage::Time vs. continuing time).
+  const double dt = flight::kControlDt_s;
+  const double t_end = dt;
   {
     SimTK::State& s = m.integ->updAdvancedState();
     s.setTime(0.0);
-    if (m.need_restart) {
-      m.integ->reinitialize(SimTK::Stage::Position, false);
-      m.need_restart = false;
-    } else {
-      m.integ->reinitialize(SimTK::Stage::Time, false);
-    }
+    m.data.step_start_s = 0.0;
+    // Positions changed (spawn, park) need the Position stage redone; otherwise only the
+    // latched commands changed, which Simbody cannot see: Stage::Time invalidates them.
+    m.integ->reinitialize(m.need_restart ? SimTK::Stage::Position : SimTK::Stage::Time, false);
+    m.need_restart = false;
   }
-  const double dt = flight::kControlDt_s;
-  for (int guard = 0; m.integ->getTime() < dt; ++guard) {
+  for (int guard = 0; m.integ->getTime() < t_end; ++guard) {
     // The first stepTo() after a (re)initialise returns at the start of the continuous
     // interval without advancing, so loop until the boundary is reached.
-    m.integ->stepTo(dt);
+    m.integ->stepTo(t_end);
     if (guard > 100000) throw std::runtime_error("Swarm::step: integrator did not advance");
   }
   m.integrator_steps = m.integ->getNumStepsTaken();

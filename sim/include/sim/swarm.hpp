@@ -56,7 +56,8 @@ struct SimConfig {
   double spawn_z_max_m = 1.5;
 
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
-  double fixed_step_s = 0.005;     // internal step of the fixed-step integrators
+  double fixed_step_s = 0.01;      // internal step of the fixed-step integrators (one RK3
+                                   // step per control step; error vs RK-Merson: see tests)
   double accuracy = 1e-4;          // RK-Merson relative accuracy
 
   bool motor_lag = true;           // false: rotors jump to the commanded speed

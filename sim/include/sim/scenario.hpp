@@ -1,0 +1,79 @@
+#pragma once
+// Scenarios: the YAML schema of DESIGN.md ("Contracts other tools rely on"), strict.
+//
+//   name: node-loss          # default: the file stem ("custom" for text)
+//   uavs: 5                  # 1..64, ids 0..uavs-1                       (default 5)
+//   seed: 7                  # random start positions when `start` is absent (default 7)
+//   start: [[x, y, z], ...]  # optional, exactly `uavs` positions inside the map
+//   shape: polygon           # polygon | line | v | grid                   (default polygon)
+//   radius: 0.3              # R, m, (0, 3]                                (default 0.3)
+//   steps: 800               # episode length at 100 Hz, 1..1000000        (default 800)
+//   waypoints:               # formation-centre targets, visited in order
+//     - {pos: [0.0, 0.0, 1.0]}                # next when the centroid is within reach_m
+//     - {pos: [1.5, 0.0, 1.0], at_step: 400}  # or forced at a step       (default: one
+//                                             #  waypoint at [0, 0, 1])
+//   reach_m: 0.15            # (0, 3]                                      (default 0.15)
+//   events:                  # default: none
+//     - {step: 200, remove: 3}               # UAV 3 fails (stops, is removed)
+//     - {step: 200, add: [-1.0, 1.0, 1.0]}   # a new UAV appears there (next free id)
+//
+// Unknown keys are an error; every value is range-checked; errors are one line
+// "<source>: <key>: <reason>" (std::runtime_error). Built-in names: formation, line,
+// rectangle, node-loss, node-join — the files configs/scenarios/<name>.yaml, embedded in
+// the library at build time (one source of truth, usable from any working directory).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/swarm.hpp"
+
+namespace sim {
+
+enum class FormationShape { kPolygon, kLine, kV, kGrid };
+const char* toString(FormationShape shape);
+
+struct Waypoint {
+  Vec3 pos_m{};
+  long long at_step = -1;  // forced switch to this waypoint at this step; -1 = on reach
+};
+
+struct ScenarioEvent {
+  enum class Kind { kRemove, kAdd };
+  long long step = 0;
+  Kind kind = Kind::kRemove;
+  int remove_id = -1;  // kRemove
+  Vec3 add_pos_m{};    // kAdd
+};
+
+struct Scenario {
+  std::string name;
+  int uavs = 5;
+  std::uint64_t seed = 7;
+  std::vector<Vec3> start_m;  // empty = random from seed
+  FormationShape shape = FormationShape::kPolygon;
+  double radius_m = 0.3;
+  long long steps = 800;
+  std::vector<Waypoint> waypoints;  // never empty after parsing
+  double reach_m = 0.15;
+  std::vector<ScenarioEvent> events;  // sorted by step (stable: file order within a step)
+
+  int addCount() const;  // number of `add` events (bodies the sim must pre-allocate)
+};
+
+// A built-in name or a path to a YAML file.
+Scenario loadScenario(const std::string& name_or_path);
+// Parses YAML text; `source` names it in error messages and is the default name.
+Scenario parseScenario(const std::string& yaml_text, const std::string& source);
+std::vector<std::string> builtinScenarioNames();
+
+// The SimConfig for a scenario on top of `base`: uavs, start positions, and a capacity that
+// holds every UAV the scenario adds (base.capacity is kept when larger).
+SimConfig simConfigFor(const Scenario& scenario, SimConfig base = SimConfig{});
+
+// Applies the scenario's topology events scheduled at `step` (a group's step count before
+// it is stepped) to `swarm`. Returns the number applied. Removing a UAV that is already
+// dead is skipped (it crashed earlier), not an error.
+int applyScenarioEvents(const Scenario& scenario, long long step, Swarm& swarm, int group = 0);
+
+}  // namespace sim
