@@ -1,0 +1,109 @@
+#pragma once
+// NodeLogic: everything a flight node decides, without DDS. The flight_node program feeds
+// it the messages it hears (own and peer states, bids, mission) on one thread and
+// publishes what it returns. Kept free of DDS so that message handlers can be unit-tested
+// and fuzzed with hostile input (NaN, inf, unknown ids, stale steps).
+//
+// Liveness: a peer is live while its state keeps arriving with status ALIVE. It is failed
+// when its status says so (crashed/removed) or when no state of it was heard for
+// `fail_after_steps` of our own control steps (its deadline). A new alive id has joined.
+// Every change of the live set starts a new auction epoch.
+//
+// Epochs without a coordinator: a node that sees its live set change starts epoch
+// max(epoch seen) + 1. A node that hears a higher epoch over the same live set joins it.
+// So all nodes end up in the highest epoch over the agreed live set.
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flight/core/auction.hpp"
+#include "flight/core/flight_core.hpp"
+#include "flight/core/formation.hpp"
+#include "swarm_msgs/Swarm.h"
+
+namespace flight_node {
+
+namespace msg = swarm_msgs::msg;
+
+struct NodeConfig {
+  int32_t id = 0;
+  flight::ControllerMode mode = flight::ControllerMode::kActor;
+  uint32_t fail_after_steps = 25;    ///< peer silent this many own steps -> failed (0.25 s)
+  float epsilon_m = 0.005f;          ///< auction bid increment
+  float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
+  uint32_t max_step_jump = 100000;   ///< a state step this far from ours is rejected
+};
+
+/// Counters of what was received and rejected (printed at exit, asserted in tests).
+struct NodeCounters {
+  uint64_t states = 0, bids = 0, missions = 0;
+  uint64_t rejected_states = 0, rejected_bids = 0, rejected_missions = 0;
+  uint64_t stale_states = 0;
+  uint64_t epochs = 0, commands = 0, fallback_steps = 0;
+};
+
+class NodeLogic {
+ public:
+  /// weights may be null in PID mode; must outlive the NodeLogic in actor mode.
+  /// Returns the core's status (bad weight file, self-test failure ...).
+  flight::Status init(const NodeConfig& config, const uint8_t* weights, size_t size);
+
+  /// A state from the bus (own or a peer's). Returns false if rejected as invalid.
+  bool onState(const msg::UavState& s);
+  /// An auction message from the bus (own messages included). False if rejected.
+  bool onBid(const msg::AuctionBid& b);
+  /// A mission command. False if rejected (non-finite target, bad radius/shape).
+  bool onMission(const msg::FormationCommand& m);
+
+  /// The motor command answering the latest own state, once per own state step.
+  std::optional<msg::MotorCommand> takeCommand();
+  /// Bids to publish (in order).
+  std::vector<msg::AuctionBid> takeBids();
+
+  bool auctionConverged() const { return have_auction_ && agent_.converged(); }
+  int32_t assignedSlot() const { return auctionConverged() ? agent_.assignedSlot() : -1; }
+  uint64_t liveMask() const { return live_mask_; }
+  uint32_t epoch() const { return epoch_; }
+  bool ownAlive() const { return own_alive_; }
+  bool ownSeen() const { return own_seen_; }
+  uint32_t lastStep() const { return own_step_; }
+  const NodeCounters& counters() const { return counters_; }
+  std::optional<flight::Vec3f> currentTarget() const;
+
+ private:
+  bool validState(const msg::UavState& s) const;
+  void updateLiveness();
+  void startEpoch(uint32_t epoch);
+  void publishOwnBid();
+  void feedBid(const flight::BidMessage& b);
+  void computeCommand(const msg::UavState& s);
+
+  NodeConfig config_{};
+  flight::FlightCore core_{};
+  flight::AuctionAgent agent_{};
+  bool have_auction_ = false;
+  uint32_t epoch_ = 0;          // epoch of the running/finished auction
+  uint32_t max_epoch_seen_ = 0;
+  uint64_t live_mask_ = 0;      // our view of the live set
+  uint64_t epoch_mask_ = 0;     // live set of the running auction
+  std::array<int64_t, flight::kMaxAgents> last_seen_step_{};  // -1 never
+  std::array<flight::Vec3f, flight::kMaxAgents> last_pos_{};
+  bool own_seen_ = false, own_alive_ = true;
+  uint32_t own_step_ = 0;
+  flight::Vec3f own_pos_{};
+  flight::Vec3f hold_pos_{};    // hover point until a slot is assigned
+  bool have_mission_ = false;
+  flight::FormationSpec formation_{};
+  flight::Vec3f target_{};
+  uint32_t mission_seq_ = 0;
+  bool formation_changed_ = false;
+  std::deque<flight::BidMessage> pending_;  // bids of a future epoch, replayed on join
+  std::vector<msg::AuctionBid> out_bids_;
+  std::optional<msg::MotorCommand> out_cmd_;
+  NodeCounters counters_{};
+};
+
+}  // namespace flight_node

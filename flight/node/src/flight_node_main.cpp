@@ -1,0 +1,152 @@
+// flight_node: one UAV's onboard module on the DDS bus. Wires topics to NodeLogic, which
+// does the thinking; this file only moves messages between threads and the bus.
+#include <csignal>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "flight_node/node_logic.hpp"
+#include "swarm_dds/bus.hpp"
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+using Item = std::variant<msg::UavState, msg::AuctionBid, msg::FormationCommand>;
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+class Inbox {
+ public:
+  void push(Item item) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      q_.push_back(std::move(item));
+    }
+    cv_.notify_one();
+  }
+  // Moves everything queued into `out`; waits up to 50 ms for the first item.
+  void drain(std::deque<Item>& out) {
+    std::unique_lock<std::mutex> lock(m_);
+    cv_.wait_for(lock, std::chrono::milliseconds(50), [&] { return !q_.empty(); });
+    out.swap(q_);
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<Item> q_;
+};
+
+bool readFile(const std::string& path, std::vector<uint8_t>& out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  out.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flight_node: one UAV's onboard flight module (observation -> GAT actor or PID "
+               "-> motor command) with the decentralized slot auction, over DDS"};
+  int id = -1;
+  std::string weights_path, controller = "actor", profile;
+  int domain = -1;
+  flight_node::NodeConfig cfg;
+  bool verbose = false;
+  app.add_option("--id", id, "UAV id (0..63)")->required()->check(CLI::Range(0, 63));
+  app.add_option("--weights", weights_path, "int8 actor weight file (.qw); required for actor");
+  app.add_option("--controller", controller, "actor | pid")
+      ->check(CLI::IsMember({"actor", "pid"}));
+  app.add_option("--dds-profile", profile, "Fast DDS XML profile (default: loopback only)");
+  app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
+  app.add_option("--fail-after-steps", cfg.fail_after_steps,
+                 "a peer silent this many control steps is failed")->check(CLI::Range(1, 100000));
+  app.add_option("--epsilon", cfg.epsilon_m, "auction bid increment [m]")
+      ->check(CLI::Range(1e-6, 1.0));
+  app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
+  CLI11_PARSE(app, argc, argv);
+
+  cfg.id = id;
+  cfg.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
+  std::vector<uint8_t> weights;
+  if (cfg.mode == flight::ControllerMode::kActor) {
+    if (weights_path.empty()) {
+      std::fprintf(stderr, "flight_node %d: --weights is required with --controller actor\n", id);
+      return 2;
+    }
+  }
+  if (!weights_path.empty() && !readFile(weights_path, weights)) {
+    std::fprintf(stderr, "flight_node %d: cannot read weights '%s'\n", id, weights_path.c_str());
+    return 2;
+  }
+  flight_node::NodeLogic logic;
+  const flight::Status st =
+      logic.init(cfg, weights.empty() ? nullptr : weights.data(), weights.size());
+  if (st != flight::Status::kOk) {
+    std::fprintf(stderr, "flight_node %d: weights '%s' rejected: %s\n", id, weights_path.c_str(),
+                 flight::statusMessage(st));
+    return 3;
+  }
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    swarm_dds::ParticipantOptions opts;
+    opts.name = "flight_node_" + std::to_string(id);
+    opts.domain_id = domain >= 0 ? domain : swarm_dds::domainFromEnv(0);
+    opts.profile_file = profile;
+    swarm_dds::Bus bus(opts);
+    Inbox inbox;
+    auto cmd_writer = bus.writer<msg::MotorCommand>();
+    auto bid_writer = bus.writer<msg::AuctionBid>();
+    auto state_reader = bus.reader<msg::UavState>(
+        [&](const msg::UavState& s, const auto&) { inbox.push(s); });
+    auto bid_reader = bus.reader<msg::AuctionBid>(
+        [&](const msg::AuctionBid& b, const auto&) { inbox.push(b); });
+    auto mission_reader = bus.reader<msg::FormationCommand>(
+        [&](const msg::FormationCommand& m, const auto&) { inbox.push(m); });
+
+    std::deque<Item> items;
+    int32_t last_slot = -1;
+    while (!g_stop && logic.ownAlive()) {
+      inbox.drain(items);
+      for (const auto& item : items) {
+        if (const auto* s = std::get_if<msg::UavState>(&item)) logic.onState(*s);
+        else if (const auto* b = std::get_if<msg::AuctionBid>(&item)) logic.onBid(*b);
+        else logic.onMission(std::get<msg::FormationCommand>(item));
+        for (const auto& bid : logic.takeBids()) bid_writer->write(bid);
+        if (auto cmd = logic.takeCommand()) cmd_writer->write(*cmd);
+      }
+      items.clear();
+      if (verbose && logic.assignedSlot() != last_slot) {
+        last_slot = logic.assignedSlot();
+        std::fprintf(stderr, "flight_node %d: epoch %u slot %d (live mask 0x%llx)\n", id,
+                     logic.epoch(), last_slot, static_cast<unsigned long long>(logic.liveMask()));
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flight_node %d: %s\n", id, e.what());
+    return 1;
+  }
+  const auto& c = logic.counters();
+  if (verbose) {
+    std::fprintf(stderr,
+                 "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
+                 "commands %llu, fallback steps %llu, epochs %llu\n",
+                 id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
+                 (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
+                 (unsigned long long)c.rejected_bids, (unsigned long long)c.commands,
+                 (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs);
+  }
+  return 0;
+}

@@ -1,0 +1,285 @@
+#include "flight_node/node_logic.hpp"
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+
+namespace flight_node {
+
+namespace {
+
+constexpr size_t kMaxPendingBids = 4096;  // bids of future epochs kept for a late join
+constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim restarted
+
+bool finite3(const std::array<double, 3>& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+flight::Vec3f toVec3f(const std::array<double, 3>& v) {
+  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
+int popcount(uint64_t m) { return static_cast<int>(std::bitset<64>(m).count()); }
+
+flight::BidMessage toCore(const msg::AuctionBid& b) {
+  flight::BidMessage m;
+  m.bidder = b.bidder();
+  m.epoch = b.epoch();
+  m.live_mask = b.live_mask();
+  m.round = b.round();
+  m.slot = b.slot();
+  m.price = static_cast<float>(b.price());
+  m.assigned = b.assigned();
+  return m;
+}
+
+msg::AuctionBid toMsg(const flight::BidMessage& m) {
+  msg::AuctionBid b;
+  b.bidder(static_cast<uint16_t>(m.bidder));
+  b.epoch(m.epoch);
+  b.live_mask(m.live_mask);
+  b.round(m.round);
+  b.slot(static_cast<uint16_t>(m.slot < 0 ? 0xFFFF : m.slot));
+  b.price(m.price);
+  b.assigned(m.assigned);
+  return b;
+}
+
+}  // namespace
+
+flight::Status NodeLogic::init(const NodeConfig& config, const uint8_t* weights, size_t size) {
+  if (config.id < 0 || config.id >= flight::kMaxAgents) return flight::Status::kInvalidArgument;
+  config_ = config;
+  last_seen_step_.fill(-1);
+  flight::FlightCoreConfig cc;
+  cc.uav_id = config.id;
+  cc.mode = config.mode;
+  flight::Status st = core_.init(cc, weights, size);
+  if (st != flight::Status::kOk) return st;
+  flight::AuctionConfig ac;
+  ac.epsilon_m = config.epsilon_m;
+  return agent_.init(config.id, ac);
+}
+
+bool NodeLogic::validState(const msg::UavState& s) const {
+  if (s.id() >= flight::kMaxAgents) return false;
+  if (!finite3(s.pos_m()) || !finite3(s.vel_m_s()) || !finite3(s.omega_rad_s())) return false;
+  const auto& q = s.quat_wxyz();
+  for (double c : q)
+    if (!std::isfinite(c)) return false;
+  const double qn = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (qn < 0.25 || qn > 2.25) return false;  // not a rotation, whatever the noise
+  for (double c : s.pos_m())
+    if (std::fabs(c) > 1000.0) return false;
+  const auto& v = s.vel_m_s();
+  if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > config_.max_speed_m_s) return false;
+  if (s.status() > msg::UAV_LAGGING) return false;
+  return true;
+}
+
+bool NodeLogic::onState(const msg::UavState& s) {
+  if (!validState(s)) {
+    ++counters_.rejected_states;
+    return false;
+  }
+  ++counters_.states;
+  const int id = s.id();
+  const bool alive = s.status() == msg::UAV_ALIVE || s.status() == msg::UAV_LAGGING;
+
+  if (id == config_.id) {
+    if (!alive) {
+      own_alive_ = false;
+      return true;
+    }
+    if (own_seen_ && s.step() <= own_step_) {
+      if (own_step_ - s.step() < kRestartGapSteps) {
+        ++counters_.stale_states;  // duplicate or reordered: already answered
+        return true;
+      }
+      // The simulator restarted: forget peers' ages, keep the mission and assignment.
+      last_seen_step_.fill(-1);
+    }
+    own_seen_ = true;
+    own_step_ = s.step();
+    own_pos_ = toVec3f(s.pos_m());
+    if (counters_.commands == 0) hold_pos_ = own_pos_;
+    last_seen_step_[static_cast<size_t>(id)] = s.step();
+    updateLiveness();
+    if (have_mission_ && (live_mask_ != epoch_mask_ || formation_changed_)) {
+      // Join an epoch peers already started over this same live set, else open a new one.
+      uint32_t join = 0;
+      for (const auto& b : pending_)
+        if (b.live_mask == live_mask_ && b.epoch > epoch_) join = std::max(join, b.epoch);
+      startEpoch(join != 0 ? join : max_epoch_seen_ + 1);
+    }
+    computeCommand(s);
+    return true;
+  }
+
+  if (own_seen_ && s.step() + config_.max_step_jump < own_step_) {
+    ++counters_.stale_states;
+    return true;
+  }
+  if (alive) {
+    last_seen_step_[static_cast<size_t>(id)] = s.step();
+    last_pos_[static_cast<size_t>(id)] = toVec3f(s.pos_m());
+    flight::NeighbourState n;
+    n.id = id;
+    n.pos_m = toVec3f(s.pos_m());
+    n.vel_m_s = toVec3f(s.vel_m_s());
+    core_.updateNeighbour(n, s.step());
+  } else {
+    last_seen_step_[static_cast<size_t>(id)] = -1;
+    core_.removeNeighbour(id);
+  }
+  return true;
+}
+
+void NodeLogic::updateLiveness() {
+  uint64_t mask = 0;
+  for (int i = 0; i < flight::kMaxAgents; ++i) {
+    const int64_t seen = last_seen_step_[static_cast<size_t>(i)];
+    if (seen < 0) continue;
+    if (static_cast<int64_t>(own_step_) - seen > static_cast<int64_t>(config_.fail_after_steps)) {
+      last_seen_step_[static_cast<size_t>(i)] = -1;  // failed: silent past its deadline
+      core_.removeNeighbour(i);
+      continue;
+    }
+    mask |= uint64_t{1} << i;
+  }
+  live_mask_ = mask;
+}
+
+void NodeLogic::startEpoch(uint32_t epoch) {
+  const int n = popcount(live_mask_);
+  flight::SlotArray slots{};
+  if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk) return;
+  if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, own_pos_) != flight::Status::kOk) return;
+  have_auction_ = true;
+  epoch_ = epoch;
+  epoch_mask_ = live_mask_;
+  max_epoch_seen_ = std::max(max_epoch_seen_, epoch);
+  formation_changed_ = false;
+  ++counters_.epochs;
+  publishOwnBid();
+  // Replay what peers of this epoch already said; drop what is now stale.
+  std::deque<flight::BidMessage> keep;
+  std::deque<flight::BidMessage> replay;
+  for (const auto& b : pending_) {
+    if (b.epoch == epoch) replay.push_back(b);
+    else if (b.epoch > epoch) keep.push_back(b);
+  }
+  pending_.swap(keep);
+  for (const auto& b : replay) feedBid(b);
+}
+
+void NodeLogic::publishOwnBid() {
+  if (!have_auction_ || agent_.converged()) return;
+  const flight::BidMessage own = agent_.outgoing();
+  out_bids_.push_back(toMsg(own));
+  feedBid(own);  // our own message counts in the round; the bus echo is ignored
+}
+
+void NodeLogic::feedBid(const flight::BidMessage& b) {
+  const uint32_t round_before = agent_.round();
+  const bool was_converged = agent_.converged();
+  agent_.receive(b);
+  if (!was_converged && !agent_.converged() && agent_.round() != round_before) publishOwnBid();
+}
+
+bool NodeLogic::onBid(const msg::AuctionBid& b) {
+  if (b.bidder() >= flight::kMaxAgents || !std::isfinite(b.price()) ||
+      std::fabs(b.price()) > 1e6 || b.slot() >= flight::kMaxAgents ||
+      (b.live_mask() & (uint64_t{1} << b.bidder())) == 0) {
+    ++counters_.rejected_bids;
+    return false;
+  }
+  ++counters_.bids;
+  if (b.bidder() == config_.id) return true;  // fed locally when published
+  const flight::BidMessage m = toCore(b);
+  max_epoch_seen_ = std::max(max_epoch_seen_, m.epoch);
+  if (have_auction_ && m.epoch == epoch_) {
+    feedBid(m);
+  } else if (!have_auction_ || m.epoch > epoch_) {
+    if (have_mission_ && own_seen_ && m.live_mask == live_mask_) {
+      startEpoch(m.epoch);  // a peer opened an epoch over the live set we agree on
+      feedBid(m);
+    } else {
+      if (pending_.size() >= kMaxPendingBids) pending_.pop_front();
+      pending_.push_back(m);
+    }
+  }
+  return true;
+}
+
+bool NodeLogic::onMission(const msg::FormationCommand& m) {
+  const auto& t = m.target_m();
+  const bool ok = finite3(t) && std::fabs(t[0]) <= 3.0 && std::fabs(t[1]) <= 3.0 && t[2] > 0.0 &&
+                  t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() > 0.0 &&
+                  m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
+  if (!ok) {
+    ++counters_.rejected_missions;
+    return false;
+  }
+  if (have_mission_ && m.seq() <= mission_seq_) return true;  // old or repeated
+  ++counters_.missions;
+  flight::FormationSpec spec;
+  spec.shape = static_cast<flight::FormationShape>(m.shape());
+  spec.size_m = static_cast<float>(m.radius_m());
+  if (!have_mission_ || spec.shape != formation_.shape || spec.size_m != formation_.size_m)
+    formation_changed_ = true;
+  formation_ = spec;
+  target_ = toVec3f(t);
+  mission_seq_ = m.seq();
+  have_mission_ = true;
+  return true;
+}
+
+std::optional<flight::Vec3f> NodeLogic::currentTarget() const {
+  if (!auctionConverged()) return std::nullopt;
+  flight::SlotArray slots{};
+  if (formationSlots(formation_, popcount(epoch_mask_), target_, &slots) != flight::Status::kOk)
+    return std::nullopt;
+  return slots[static_cast<size_t>(agent_.assignedSlot())];
+}
+
+void NodeLogic::computeCommand(const msg::UavState& s) {
+  const auto target = currentTarget();
+  core_.setSlot(target ? *target : hold_pos_);
+  flight::UavState self;
+  self.pos_m = toVec3f(s.pos_m());
+  self.vel_m_s = toVec3f(s.vel_m_s());
+  self.omega_rad_s = toVec3f(s.omega_rad_s());
+  const auto& q = s.quat_wxyz();
+  self.att_q = {static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2]),
+                static_cast<float>(q[3])};
+  const flight::StepOutput out = core_.step(self, s.step());
+  msg::MotorCommand cmd;
+  cmd.id(static_cast<uint16_t>(config_.id));
+  cmd.step(s.step());
+  cmd.u({out.u[0], out.u[1], out.u[2], out.u[3]});
+  if ((out.flags & flight::kStepUsedPid) == 0) {
+    cmd.source(msg::CMD_ACTOR);
+  } else if (config_.mode == flight::ControllerMode::kPid) {
+    cmd.source(msg::CMD_PID);
+  } else {
+    cmd.source(msg::CMD_FALLBACK);
+    ++counters_.fallback_steps;
+  }
+  ++counters_.commands;
+  out_cmd_ = cmd;
+}
+
+std::optional<msg::MotorCommand> NodeLogic::takeCommand() {
+  auto c = out_cmd_;
+  out_cmd_.reset();
+  return c;
+}
+
+std::vector<msg::AuctionBid> NodeLogic::takeBids() {
+  std::vector<msg::AuctionBid> out;
+  out.swap(out_bids_);
+  return out;
+}
+
+}  // namespace flight_node

@@ -1,0 +1,2 @@
+swarm_unit_test(node_logic_test node_logic_test.cpp)
+target_link_libraries(node_logic_test PRIVATE flight_node_lib)

@@ -1,0 +1,225 @@
+// NodeLogic without DDS: several nodes exchange their bids directly, as the bus would
+// deliver them (every node hears every bid, own included).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <vector>
+
+#include "flight_node/node_logic.hpp"
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+using flight_node::NodeConfig;
+using flight_node::NodeLogic;
+
+msg::UavState state(int id, uint32_t step, double x, double y, double z,
+                    uint8_t status = msg::UAV_ALIVE) {
+  msg::UavState s;
+  s.id(static_cast<uint16_t>(id));
+  s.step(step);
+  s.time_s(step * 0.01);
+  s.pos_m({x, y, z});
+  s.vel_m_s({0, 0, 0});
+  s.quat_wxyz({1, 0, 0, 0});
+  s.omega_rad_s({0, 0, 0});
+  s.status(status);
+  return s;
+}
+
+msg::FormationCommand mission(uint32_t seq, double radius = 0.3) {
+  msg::FormationCommand m;
+  m.seq(seq);
+  m.target_m({0.0, 0.0, 1.0});
+  m.shape(msg::SHAPE_POLYGON);
+  m.radius_m(radius);
+  return m;
+}
+
+class Swarm {
+ public:
+  explicit Swarm(int n) : nodes_(static_cast<size_t>(n)), pos_(static_cast<size_t>(n)) {
+    for (int i = 0; i < n; ++i) {
+      NodeConfig c;
+      c.id = i;
+      c.mode = flight::ControllerMode::kPid;
+      EXPECT_EQ(nodes_[i].init(c, nullptr, 0), flight::Status::kOk);
+      const double a = 2.0 * M_PI * i / n + 0.4;
+      pos_[i] = {1.2 * std::cos(a), 1.2 * std::sin(a), 1.0};
+      alive_.push_back(true);
+    }
+    for (auto& node : nodes_) node.onMission(mission(1));
+  }
+  // One control step: every live node hears every live state, then bids flow until quiet.
+  void step() {
+    ++step_;
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      if (!alive_[i]) continue;
+      for (size_t j = 0; j < nodes_.size(); ++j) {
+        if (!alive_[j] || i == j) continue;
+        nodes_[i].onState(state(static_cast<int>(j), step_, pos_[j][0], pos_[j][1], pos_[j][2]));
+      }
+      nodes_[i].onState(state(static_cast<int>(i), step_, pos_[i][0], pos_[i][1], pos_[i][2]));
+      EXPECT_TRUE(nodes_[i].takeCommand().has_value());
+    }
+    flush();
+  }
+  void flush() {
+    for (int guard = 0; guard < 100000; ++guard) {
+      std::vector<msg::AuctionBid> bus;
+      for (size_t i = 0; i < nodes_.size(); ++i)
+        if (alive_[i])
+          for (auto& b : nodes_[i].takeBids()) bus.push_back(b);
+      if (bus.empty()) return;
+      for (const auto& b : bus)
+        for (size_t i = 0; i < nodes_.size(); ++i)
+          if (alive_[i]) nodes_[i].onBid(b);
+    }
+    FAIL() << "bids never stopped";
+  }
+  std::vector<NodeLogic> nodes_;
+  std::vector<std::array<double, 3>> pos_;
+  std::vector<bool> alive_;
+  uint32_t step_ = 0;
+};
+
+void expectPermutation(const Swarm& s, int n_live) {
+  std::set<int> slots;
+  for (size_t i = 0; i < s.nodes_.size(); ++i) {
+    if (!s.alive_[i]) continue;
+    ASSERT_TRUE(s.nodes_[i].auctionConverged()) << "node " << i;
+    slots.insert(s.nodes_[i].assignedSlot());
+  }
+  EXPECT_EQ(static_cast<int>(slots.size()), n_live);
+  EXPECT_EQ(*slots.begin(), 0);
+  EXPECT_EQ(*slots.rbegin(), n_live - 1);
+}
+
+TEST(NodeLogic, FiveNodesAgreeOnAPermutationOfFiveSlots) {
+  Swarm s(5);
+  for (int k = 0; k < 3; ++k) s.step();
+  expectPermutation(s, 5);
+  for (const auto& n : s.nodes_) EXPECT_EQ(n.liveMask(), 0b11111u);
+}
+
+TEST(NodeLogic, SilentPeerIsFailedAfterItsDeadlineAndTheRestReauction) {
+  Swarm s(5);
+  for (int k = 0; k < 3; ++k) s.step();
+  const uint32_t epoch_before = s.nodes_[0].epoch();
+  s.alive_[3] = false;  // node 3 stops talking (killed): no status message at all
+  const uint32_t fail_after = NodeConfig{}.fail_after_steps;
+  for (uint32_t k = 0; k < fail_after; ++k) s.step();
+  EXPECT_EQ(s.nodes_[0].liveMask(), 0b11111u) << "failed before its deadline";
+  s.step();
+  s.step();
+  expectPermutation(s, 4);
+  for (size_t i = 0; i < 5; ++i)
+    if (s.alive_[i]) {
+      EXPECT_EQ(s.nodes_[i].liveMask(), 0b10111u);
+      EXPECT_GT(s.nodes_[i].epoch(), epoch_before);
+    }
+}
+
+TEST(NodeLogic, NewIdJoinsAndSixSlotsAreAuctioned) {
+  Swarm s(5);
+  for (int k = 0; k < 3; ++k) s.step();
+  s.nodes_.emplace_back();
+  NodeConfig c;
+  c.id = 5;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(s.nodes_.back().init(c, nullptr, 0), flight::Status::kOk);
+  s.nodes_.back().onMission(mission(1));
+  s.pos_.push_back({-1.0, 1.0, 1.0});
+  s.alive_.push_back(true);
+  s.step();
+  s.step();
+  expectPermutation(s, 6);
+}
+
+TEST(NodeLogic, HostileStatesAreRejectedAndCounted) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(n.init(c, nullptr, 0), flight::Status::kOk);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(n.onState(state(0, 1, nan, 0, 1)));
+  EXPECT_FALSE(n.onState(state(0, 1, 0, inf, 1)));
+  EXPECT_FALSE(n.onState(state(0, 1, 1e9, 0, 1)));
+  EXPECT_FALSE(n.onState(state(64, 1, 0, 0, 1)));   // id beyond capacity
+  EXPECT_FALSE(n.onState(state(1, 1, 0, 0, 1, 9)));  // unknown status
+  auto bad_q = state(0, 1, 0, 0, 1);
+  bad_q.quat_wxyz({0, 0, 0, 0});
+  EXPECT_FALSE(n.onState(bad_q));
+  auto fast = state(1, 1, 0, 0, 1);
+  fast.vel_m_s({1e4, 0, 0});
+  EXPECT_FALSE(n.onState(fast));
+  EXPECT_EQ(n.counters().rejected_states, 7u);
+  EXPECT_FALSE(n.takeCommand().has_value()) << "a rejected state produced a command";
+
+  EXPECT_TRUE(n.onState(state(0, 5, 0, 0, 1)));
+  EXPECT_TRUE(n.takeCommand().has_value());
+  EXPECT_TRUE(n.onState(state(0, 5, 0, 0, 1)));  // duplicate step: no second command
+  EXPECT_FALSE(n.takeCommand().has_value());
+  EXPECT_TRUE(n.onState(state(0, 4, 0, 0, 1)));  // stale step
+  EXPECT_FALSE(n.takeCommand().has_value());
+  EXPECT_EQ(n.counters().stale_states, 2u);
+}
+
+TEST(NodeLogic, HostileBidsAndMissionsAreRejected) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(n.init(c, nullptr, 0), flight::Status::kOk);
+  msg::AuctionBid b;
+  b.bidder(2);
+  b.epoch(1);
+  b.live_mask(0b111);
+  b.slot(1);
+  b.price(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(n.onBid(b));
+  b.price(1e30);
+  EXPECT_FALSE(n.onBid(b));
+  b.price(0.1);
+  b.bidder(7);  // not in its own live mask
+  EXPECT_FALSE(n.onBid(b));
+  b.bidder(200);
+  EXPECT_FALSE(n.onBid(b));
+  EXPECT_EQ(n.counters().rejected_bids, 4u);
+
+  auto m = mission(1);
+  m.target_m({std::numeric_limits<double>::infinity(), 0, 1});
+  EXPECT_FALSE(n.onMission(m));
+  m = mission(1, -0.3);
+  EXPECT_FALSE(n.onMission(m));
+  m = mission(1);
+  m.shape(42);
+  EXPECT_FALSE(n.onMission(m));
+  EXPECT_EQ(n.counters().rejected_missions, 3u);
+  EXPECT_TRUE(n.onMission(mission(1)));
+}
+
+TEST(NodeLogic, OwnRemovalStopsTheNode) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(n.init(c, nullptr, 0), flight::Status::kOk);
+  n.onState(state(0, 1, 0, 0, 1));
+  EXPECT_TRUE(n.ownAlive());
+  n.onState(state(0, 2, 0, 0, 1, msg::UAV_REMOVED));
+  EXPECT_FALSE(n.ownAlive());
+}
+
+TEST(NodeLogic, ActorModeRefusesMissingOrCorruptWeights) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kActor;
+  EXPECT_NE(n.init(c, nullptr, 0), flight::Status::kOk);
+  std::vector<uint8_t> junk(512, 0xAB);
+  EXPECT_NE(n.init(c, junk.data(), junk.size()), flight::Status::kOk);
+}
+
+}  // namespace
