@@ -7,6 +7,8 @@ namespace flight {
 
 namespace {
 
+constexpr float kActivationQMax = 32767.0f;
+
 // Scratch sizes; all on the stack (< 4 KB), no heap.
 using Vec = std::array<float, kMaxHidden>;
 
@@ -19,8 +21,10 @@ void denseFloat(const float* w, const float* b, int rows, int cols, const float*
   }
 }
 
+// Written so that NaN passes through (NaN < 0 is false): a ReLU that maps NaN to 0 would
+// hide a corrupted input from the safety layer's non-finite check.
 void reluInPlace(float* y, int n) {
-  for (int i = 0; i < n; ++i) y[i] = y[i] > 0.0f ? y[i] : 0.0f;
+  for (int i = 0; i < n; ++i) y[i] = y[i] < 0.0f ? 0.0f : y[i];
 }
 
 void tanhInPlace(float* y, int n) {
@@ -56,48 +60,57 @@ bool tensorsPresent(const ActorDescriptor& desc, const FloatTensors& w) {
   return true;
 }
 
-// Symmetric per-vector quantisation of x[0, n) into q; returns the scale (x ~ scale * q).
+// Symmetric per-vector quantisation of x[0, n) to int16 (x ~ scale * q, |q| <= 32767).
+// Why int16 and not int8 activations: with int8 activations the 2x64 MLP misses the
+// 0.02 budget (measured max |du| 0.028 on 10k observations); int16 costs nothing on the
+// targets because int8 weights are sign-extended to 16 bit before the multiply anyway
+// (SXTB16 + SMLAD on Cortex-M4, vpmovsxbw + vpmaddwd on x86).
 // A non-finite input returns NaN so the caller propagates NaN to the output (the safety
 // layer then falls back to PID) instead of casting NaN to int (undefined behaviour).
-float quantiseVector(const float* x, int n, int8_t* q) {
+float quantiseVector(const float* x, int n, int16_t* q) {
   float max_abs = 0.0f;
+  bool finite = true;
   for (int i = 0; i < n; ++i) {
     const float a = std::fabs(x[i]);
+    finite = finite && std::isfinite(a);
     max_abs = a > max_abs ? a : max_abs;
   }
-  if (!std::isfinite(max_abs)) return std::numeric_limits<float>::quiet_NaN();
+  if (!finite) return std::numeric_limits<float>::quiet_NaN();
   if (max_abs == 0.0f) {
     for (int i = 0; i < n; ++i) q[i] = 0;
     return 0.0f;
   }
-  const float inv = 127.0f / max_abs;
+  const float inv = kActivationQMax / max_abs;
   for (int i = 0; i < n; ++i) {
     const float t = x[i] * inv;
     int v = static_cast<int>(t + (t >= 0.0f ? 0.5f : -0.5f));  // round half away from 0
-    v = v > 127 ? 127 : (v < -127 ? -127 : v);
-    q[i] = static_cast<int8_t>(v);
+    v = v > 32767 ? 32767 : (v < -32767 ? -32767 : v);
+    q[i] = static_cast<int16_t>(v);
   }
-  return max_abs / 127.0f;
+  return max_abs / kActivationQMax;
 }
 
-int32_t dotInt8(const int8_t* __restrict a, const int8_t* __restrict b, int n) {
-  // int16 products summed into int32: the pattern compilers map to pmaddwd / SMLAD.
+int32_t dotInt8x16(const int8_t* __restrict w, const int16_t* __restrict x, int n) {
+  // 16x16 -> 32 products: the pattern compilers map to pmaddwd / SMLAD.
+  // |sum| <= kMaxHidden * 127 * 32767 < 2^31 (static_assert below).
   int32_t acc = 0;
-  for (int i = 0; i < n; ++i) acc += static_cast<int16_t>(a[i]) * static_cast<int16_t>(b[i]);
+  for (int i = 0; i < n; ++i) acc += static_cast<int32_t>(static_cast<int16_t>(w[i]) * x[i]);
   return acc;
 }
+static_assert(static_cast<long long>(kMaxHidden) * 127 * 32767 < (1LL << 31),
+              "int32 accumulator would overflow");
 
 }  // namespace
 
 void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
-  alignas(32) int8_t xq[kMaxHidden];
+  alignas(32) int16_t xq[kMaxHidden];
   const float sx = quantiseVector(x, layer.cols, xq);
   if (!std::isfinite(sx)) {
     for (int r = 0; r < layer.rows; ++r) y[r] = sx;
     return;
   }
   for (int r = 0; r < layer.rows; ++r) {
-    const int32_t acc = dotInt8(layer.w + r * layer.cols, xq, layer.cols);
+    const int32_t acc = dotInt8x16(layer.w + r * layer.cols, xq, layer.cols);
     y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
            (layer.bias != nullptr ? layer.bias[r] : 0.0f);
   }

@@ -3,15 +3,19 @@
 //
 // WHAT IS INT8 AND WHAT IS FLOAT (int8 path):
 //   int8  : every weight matrix (Wq, Wk, Wv, Wo, W1, W2, W3), symmetric, one float scale
-//           per output row (w = scale_r * q, q in [-127, 127]); and the input vector of
-//           every matrix-vector product, quantised on the fly with one symmetric scale per
-//           vector (max|x| / 127, round to nearest). Products accumulate in int32
-//           (|acc| <= 57 * 127 * 127 * ... < 2^31 for in <= kMaxHidden).
+//           per output row (w = scale_r * q, q in [-127, 127]). This is what is stored:
+//           the file and flash footprint are ~1 byte per weight.
+//   int16 : the input vector of every matrix-vector product, quantised on the fly with
+//           one symmetric scale per vector (max|x| / 32767, round half away from zero).
+//           Products int8 x int16 accumulate exactly in int32 (|acc| < 256*127*32767).
+//           int16 rather than int8 activations: int8 ones measured max |du| = 0.028 on
+//           the 2x64 MLP (budget 0.02), and int16 costs nothing on the targets because
+//           int8 operands are widened to 16 bit before the multiply anyway (SXTB16+SMLAD
+//           on Cortex-M4, vpmovsxbw+vpmaddwd on x86).
 //   float : row scales, biases, normalisation, the attention scores q.k/sqrt(dk), softmax,
 //           the weighted value sum z, tanh, ReLU, and the output u.
-//   Why int8 activations too: int8 x int8 -> int32 maps to SMLAD on Cortex-M4 and to
-//   vpmaddwd on x86, and keeps the 2x256 MLP under the latency target; the error budget
-//   (max |du| <= 0.02 vs the float reference) is checked by tests/unit/core.
+//   The error budget (max |du| <= 0.02 vs the float reference on 10k random
+//   observations) is checked per variant by tests/unit/core/test_actor.cpp.
 #include <array>
 #include <cstdint>
 
@@ -74,7 +78,7 @@ struct QuantizedActor {
 // !actor.valid. Output is finite and in [-1, 1] whenever the input is finite.
 Status actorForwardInt8(const QuantizedActor& actor, const Observation& raw, Action* u);
 
-// Building block, exposed for benchmarks/tests: y = diag(row_scale) * (Wq8 * q8(x)) * sx + b.
+// Building block, exposed for benchmarks/tests: y = row_scale * sx * (W8 . q16(x)) + b.
 void quantLinearForward(const QuantLinear& layer, const float* x, float* y);
 
 }  // namespace flight
