@@ -1,6 +1,6 @@
 # tools/: programs (swarm_run, swarm_plot, ...) and benchmarks. Each area adds its own
 # subfolder; a folder joins the build once it has a CMakeLists.txt.
-foreach(d app plot)
+foreach(d plot app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()

@@ -1,0 +1,42 @@
+#pragma once
+// ChildProcess: a program the mission runner started, with its output in a log file.
+// Every child gets its own process group so that stopping it also stops anything it
+// started; the runner stops all of them on exit, failure or Ctrl-C.
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace swarm_tools {
+
+class ChildProcess {
+ public:
+  ChildProcess(std::string name, std::vector<std::string> argv, const std::string& log_path);
+  ~ChildProcess();  // stops the child if still running
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  /// True while running; reaps it (and records the exit code) once it has exited.
+  bool running();
+  /// Exit code once it exited normally, 128+signal when killed, -1 while running.
+  int exitCode() const { return exit_code_; }
+  /// SIGTERM, then SIGKILL after `grace_ms`. Safe to call repeatedly.
+  void stop(int grace_ms = 2000);
+  /// Sends a signal to the child's process group now.
+  void signal(int sig);
+  /// Waits up to `timeout_ms` for the child to exit by itself; true if it did.
+  bool waitExit(int timeout_ms);
+  const std::string& name() const { return name_; }
+  const std::string& logPath() const { return log_path_; }
+  pid_t pid() const { return pid_; }
+  /// The last non-empty line of its log (for one-line failure reasons).
+  std::string lastLogLine() const;
+
+ private:
+  std::string name_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+  int exit_code_ = -1;
+};
+
+}  // namespace swarm_tools

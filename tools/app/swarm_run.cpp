@@ -1,0 +1,313 @@
+// swarm_run: the mission runner. Starts swarm_sim, a ground station and one flight_node per
+// UAV as separate processes over DDS, runs a scenario to its end, stops every process it
+// started (also on failure or Ctrl-C), then writes metrics.json, swarm_error.csv and plots.
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "child_process.hpp"
+#include "flight/core/formation.hpp"
+#include "metrics/run_metrics.hpp"
+#include "sim/scenario.hpp"
+#include "swarm_dds/bus.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace msg = swarm_msgs::msg;
+using swarm_tools::ChildProcess;
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+struct Bins {
+  std::string sim = SWARM_BIN_SIM, node = SWARM_BIN_NODE, ground = SWARM_BIN_GROUND,
+              plot = SWARM_BIN_PLOT;
+};
+
+metrics::ScenarioInfo toInfo(const sim::Scenario& s) {
+  metrics::ScenarioInfo info;
+  info.name = s.name;
+  info.radius_m = s.radius_m;
+  info.steps = static_cast<int>(s.steps);
+  info.reach_m = s.reach_m;
+  for (const auto& w : s.waypoints) {
+    metrics::Waypoint mw;
+    mw.pos_m = {w.pos_m[0], w.pos_m[1], w.pos_m[2]};
+    if (w.at_step >= 0) mw.at_step = static_cast<int>(w.at_step);
+    info.waypoints.push_back(mw);
+  }
+  for (const auto& e : s.events) {
+    metrics::TopologyEvent te;
+    te.step = static_cast<int>(e.step);
+    te.kind = e.kind == sim::ScenarioEvent::Kind::kRemove ? metrics::TopologyEvent::Kind::kRemove
+                                                           : metrics::TopologyEvent::Kind::kAdd;
+    te.remove_id = e.remove_id;
+    te.add_pos_m = {e.add_pos_m[0], e.add_pos_m[1], e.add_pos_m[2]};
+    info.events.push_back(te);
+  }
+  return info;
+}
+
+flight::FormationShape coreShape(sim::FormationShape s) {
+  switch (s) {
+    case sim::FormationShape::kPolygon: return flight::FormationShape::kPolygon;
+    case sim::FormationShape::kLine: return flight::FormationShape::kLine;
+    case sim::FormationShape::kV: return flight::FormationShape::kV;
+    case sim::FormationShape::kGrid: return flight::FormationShape::kGrid;
+  }
+  return flight::FormationShape::kPolygon;
+}
+
+std::string fmtOpt(const std::optional<double>& v, const char* unit) {
+  if (!v) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4f%s", *v, unit);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"swarm_run: fly a scenario in SITL — swarm_sim + one flight_node per UAV + "
+               "ground station, as separate processes over DDS — and write metrics"};
+  std::string scenario_arg = "formation", controller = "actor", weights, out_dir, profile;
+  long long seed = -1;
+  int domain = -1;
+  bool video = false, realtime = false, no_plots = false;
+  double timeout_s = 0.0;
+  Bins bins;
+  app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
+                 "node-loss, node-join) or YAML file")->capture_default_str();
+  app.add_option("--controller", controller, "pid | actor")
+      ->check(CLI::IsMember({"pid", "actor"}))->capture_default_str();
+  app.add_option("--weights", weights, "actor weights (.qw); default: shipped PER-MADDPG-GAT")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "initial-position seed (default: the scenario's)");
+  app.add_option("--out", out_dir, "output directory")->required();
+  app.add_flag("--video", video, "also write DIR/video.mp4");
+  app.add_flag("--realtime", realtime, "run the simulator at 100 Hz wall clock (default lockstep)");
+  app.add_flag("--no-plots", no_plots, "skip the PNG figures");
+  app.add_option("--dds-profile", profile, "Fast DDS XML profile for every process");
+  app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)");
+  app.add_option("--timeout-s", timeout_s, "abort the run after this many seconds (default: "
+                 "generous, from the scenario length)");
+  app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
+  app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  sim::Scenario sc;
+  try {
+    sc = sim::loadScenario(scenario_arg);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarm_run: %s\n", e.what());
+    return 2;
+  }
+  if (seed >= 0) sc.seed = static_cast<std::uint64_t>(seed);
+  if (controller == "actor") {
+    if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;
+    if (!fs::is_regular_file(weights)) {
+      std::fprintf(stderr, "swarm_run: weights '%s' not found (train with swarm_train or pass "
+                   "--controller pid)\n", weights.c_str());
+      return 2;
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "logs", ec);
+  if (ec) {
+    std::fprintf(stderr, "swarm_run: cannot create %s: %s\n", out_dir.c_str(),
+                 ec.message().c_str());
+    return 2;
+  }
+  if (domain < 0) domain = 20 + static_cast<int>(::getpid() % 200);
+  if (timeout_s <= 0) timeout_s = 120.0 + sc.steps * (realtime ? 0.02 : 0.05);
+  const std::string log_dir = out_dir + "/logs/";
+  const std::string dom = std::to_string(domain);
+  std::vector<std::string> dds_args = {"--domain", dom};
+  if (!profile.empty()) dds_args.insert(dds_args.end(), {"--dds-profile", profile});
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  std::map<int, std::unique_ptr<ChildProcess>> nodes;
+  std::set<int> removed;  // ids whose UAV the sim removed or lost: their node may exit
+  std::unique_ptr<ChildProcess> ground, simproc;
+  auto startNode = [&](int id) {
+    std::vector<std::string> a = {bins.node, "--id", std::to_string(id), "--controller",
+                                  controller, "--verbose"};
+    if (controller == "actor") a.insert(a.end(), {"--weights", weights});
+    a.insert(a.end(), dds_args.begin(), dds_args.end());
+    nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
+                                               log_dir + "flight_node_" + std::to_string(id) + ".log");
+  };
+  auto stopAll = [&] {
+    if (simproc) simproc->stop();
+    for (auto& [id, n] : nodes) n->signal(SIGTERM);
+    for (auto& [id, n] : nodes) n->stop();
+    if (ground) ground->stop();
+  };
+
+  int rc = 0;
+  double wall_s = 0.0;
+  try {
+    swarm_dds::ParticipantOptions opts;
+    opts.name = "swarm_run";
+    opts.domain_id = domain;
+    opts.profile_file = profile;
+    swarm_dds::Bus bus(opts);
+    std::mutex m;
+    std::vector<int> joined;
+    auto events = bus.reader<msg::SimEvent>([&](const msg::SimEvent& e, const auto&) {
+      std::lock_guard<std::mutex> lock(m);
+      if (e.kind() == msg::EVENT_ADDED) joined.push_back(e.id());
+      if (e.kind() == msg::EVENT_REMOVED || e.kind() == msg::EVENT_CRASHED ||
+          e.kind() == msg::EVENT_COLLIDED || e.kind() == msg::EVENT_FAILED)
+        removed.insert(e.id());
+    });
+
+    std::vector<std::string> ga = {bins.ground, "--scenario", scenario_arg, "--out", out_dir};
+    ga.insert(ga.end(), dds_args.begin(), dds_args.end());
+    ground = std::make_unique<ChildProcess>("swarm_ground", ga, log_dir + "swarm_ground.log");
+    for (int id = 0; id < sc.uavs; ++id) startNode(id);
+
+    // A node that refuses to start (bad weights, self-test failure) exits at once: find it
+    // before anything flies.
+    const auto boot_until = Clock::now() + std::chrono::milliseconds(1500);
+    while (Clock::now() < boot_until && !g_stop) {
+      for (auto& [id, n] : nodes) {
+        if (!n->running()) {
+          std::fprintf(stderr, "swarm_run: %s refused to start (exit %d): %s\n",
+                       n->name().c_str(), n->exitCode(), n->lastLogLine().c_str());
+          stopAll();
+          return 3;
+        }
+      }
+      if (!ground->running()) {
+        std::fprintf(stderr, "swarm_run: swarm_ground failed: %s\n", ground->lastLogLine().c_str());
+        stopAll();
+        return 3;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+
+    std::vector<std::string> sa = {bins.sim, "--scenario", scenario_arg, "--seed",
+                                   std::to_string(sc.seed), "--out", out_dir, "--mode",
+                                   realtime ? "realtime" : "lockstep"};
+    sa.insert(sa.end(), dds_args.begin(), dds_args.end());
+    const auto t0 = Clock::now();
+    simproc = std::make_unique<ChildProcess>("swarm_sim", sa, log_dir + "swarm_sim.log");
+    std::fprintf(stderr, "swarm_run: %s, %d UAVs, %s, domain %d, logs in %s\n", sc.name.c_str(),
+                 sc.uavs, controller.c_str(), domain, log_dir.c_str());
+
+    while (simproc->running()) {
+      if (g_stop) {
+        std::fprintf(stderr, "swarm_run: interrupted, stopping every process\n");
+        stopAll();
+        return 130;
+      }
+      if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout_s) {
+        std::fprintf(stderr, "swarm_run: timed out after %.0f s, stopping\n", timeout_s);
+        stopAll();
+        return 4;
+      }
+      {
+        std::lock_guard<std::mutex> lock(m);
+        for (int id : joined)
+          if (!nodes.count(id)) startNode(id);
+        joined.clear();
+      }
+      for (auto& [id, n] : nodes) {
+        if (!n->running() && !removed.count(id) && n->exitCode() != 0) {
+          std::fprintf(stderr, "swarm_run: %s died (exit %d): %s\n", n->name().c_str(),
+                       n->exitCode(), n->lastLogLine().c_str());
+          removed.insert(id);  // report once; the sim sees it go silent and fails it
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (simproc->exitCode() != 0) {
+      std::fprintf(stderr, "swarm_run: swarm_sim failed (exit %d): %s\n", simproc->exitCode(),
+                   simproc->lastLogLine().c_str());
+      rc = 5;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarm_run: %s\n", e.what());
+    stopAll();
+    return 1;
+  }
+  stopAll();
+  if (rc != 0) return rc;
+
+  // Metrics from the simulator's ground truth.
+  try {
+    const auto traj = metrics::readTrajectoryCsv(out_dir + "/trajectory.csv");
+    metrics::RunInfo run;
+    run.controller = controller == "pid" ? "pid" : "actor";
+    if (controller == "actor") run.weights = weights;
+    run.wall_time_s = wall_s;
+    metrics::MetricsOptions mo;
+    const flight::FormationShape shape = coreShape(sc.shape);
+    mo.slot_geometry = [shape](int slot, int count, const metrics::Vec3& c, double r) {
+      flight::FormationSpec spec;
+      spec.shape = shape;
+      spec.size_m = static_cast<float>(r);
+      flight::SlotArray slots{};
+      flight::formationSlots(spec, count, {float(c.x), float(c.y), float(c.z)}, &slots);
+      const auto& s = slots[static_cast<size_t>(slot)];
+      return metrics::Vec3{s[0], s[1], s[2]};
+    };
+    const auto info = toInfo(sc);
+    const auto series = metrics::swarmErrorSeries(traj, sc.radius_m, mo.slot_geometry);
+    const auto mt = metrics::computeRunMetrics(traj, info, run, mo);
+    metrics::writeSwarmErrorCsv(out_dir + "/swarm_error.csv", series);
+    metrics::writeMetricsJson(out_dir + "/metrics.json", mt);
+    std::printf("scenario %s, controller %s: %d -> %d UAVs, %d steps in %.1f s (%.1fx real time)\n",
+                mt.scenario.c_str(), mt.controller.c_str(), mt.uavs_initial, mt.uavs_final,
+                mt.steps, wall_s, mt.real_time_factor.value_or(0.0));
+    std::printf("  swarm error final %s, slot error final %s, settle step %s, recovery %s\n",
+                fmtOpt(mt.swarm_error_final, " m").c_str(), fmtOpt(mt.slot_error_final, " m").c_str(),
+                mt.settle_step ? std::to_string(*mt.settle_step).c_str() : "n/a",
+                mt.recovery_steps ? (std::to_string(*mt.recovery_steps) + " steps").c_str() : "n/a");
+    std::printf("  collisions %d, crashes %d, min separation %s, goal error %s\n", mt.collisions,
+                mt.crashes, fmtOpt(mt.min_separation_m, " m").c_str(),
+                fmtOpt(mt.goal_error_final, " m").c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarm_run: metrics: %s\n", e.what());
+    return 6;
+  }
+  if (!no_plots || video) {
+    std::vector<std::vector<std::string>> plots;
+    if (!no_plots) {
+      plots.push_back({bins.plot, "trajectory", "--run", out_dir, "--out", out_dir + "/trajectory.png"});
+      plots.push_back({bins.plot, "error", "--run", out_dir, "--out", out_dir + "/swarm_error.png"});
+    }
+    if (video) plots.push_back({bins.plot, "video", "--run", out_dir, "--out", out_dir + "/video.mp4"});
+    for (auto& p : plots) {
+      ChildProcess proc("swarm_plot", p, log_dir + "swarm_plot_" + p[1] + ".log");
+      proc.waitExit(300000);
+      if (proc.exitCode() != 0) {
+        std::fprintf(stderr, "swarm_run: swarm_plot %s failed: %s\n", p[1].c_str(),
+                     proc.lastLogLine().c_str());
+        return 7;
+      }
+    }
+  }
+  return 0;
+}
