@@ -1,0 +1,110 @@
+#pragma once
+// The metrics of one run (DESIGN.md "metrics.json keys") and the per-step swarm error
+// series written to swarm_error.csv.
+//
+// swarm_error.csv columns: step,time_s,n_alive,swarm_error_m,slot_error_m
+//   n_alive        alive UAVs at that step
+//   swarm_error_m  E = (1/N) sum_i | ||p_i - c|| - R |, c = centroid of the N alive UAVs
+//                  (paper Eq. 10); "nan" when no UAV is alive
+//   slot_error_m   mean ||p_i - slot position|| over alive UAVs with a slot (slot >= 0);
+//                  "nan" when no alive UAV has a slot
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "metrics/scenario_info.hpp"
+#include "metrics/trajectory.hpp"
+
+namespace metrics {
+
+// World position of formation slot `slot` of `slot_count` around `centre_m` for radius R.
+// The flight core owns the real geometry; swarm_run should pass it in so slot_error uses
+// exactly the slots the UAVs flew to.
+using SlotGeometry =
+    std::function<Vec3(int slot, int slot_count, const Vec3& centre_m, double radius_m)>;
+
+// Regular polygon in the horizontal plane, slot k at angle 2*pi*k/n from +x (world ENU),
+// counter-clockwise seen from above; the fallback when no geometry is given.
+Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m);
+
+Vec3 centroid(const std::vector<Vec3>& positions_m);
+// Paper Eq. 10. NaN for an empty set.
+double swarmError(const std::vector<Vec3>& positions_m, double radius_m);
+
+struct StepError {
+  int step = 0;
+  double time_s = 0.0;
+  int n_alive = 0;
+  double swarm_error_m = 0.0;  // NaN when n_alive == 0
+  double slot_error_m = 0.0;   // NaN when no alive UAV has a slot
+};
+
+std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
+                                        const SlotGeometry& geometry = polygonSlot);
+
+struct MetricsOptions {
+  double settle_threshold_m = 0.05;     // E below this counts as "in formation"
+  double collision_distance_m = 0.10;   // closer than this is a contact
+  int final_window_steps = 100;         // "_final" metrics average the last this many steps
+  SlotGeometry slot_geometry = polygonSlot;
+};
+
+struct RunInfo {
+  std::string controller;               // "pid" or the actor variant
+  std::optional<std::string> weights;   // weight file path; null for pid
+  std::optional<double> wall_time_s;    // wall time of the run, for real_time_factor
+  double dt_s = 0.01;                   // control step
+};
+
+struct RunMetrics {
+  std::string scenario;
+  std::string controller;
+  std::optional<std::string> weights;
+  int uavs_initial = 0;
+  int uavs_final = 0;
+  int steps = 0;
+  std::optional<double> swarm_error_final;
+  std::optional<double> swarm_error_mean;
+  std::optional<double> slot_error_final;
+  std::optional<int> settle_step;
+  std::optional<int> recovery_steps;
+  int collisions = 0;
+  int crashes = 0;
+  std::optional<double> min_separation_m;
+  std::optional<double> goal_error_final;
+  std::optional<double> real_time_factor;
+};
+
+// Definitions (the DESIGN.md wording, made exact):
+// - steps: number of distinct steps in the trajectory.
+// - swarm_error_final / slot_error_final: mean of the per-step value over the last
+//   final_window_steps steps (steps where it is NaN are skipped); null if none is finite.
+// - settle_step: over the steps before the first topology event (all steps if none), the first
+//   step s with E < threshold at s and at every later step of that window; null if E is not
+//   below the threshold at the window's last step.
+// - recovery_steps: s - k for the last event step k, s the first step >= k after which E stays
+//   below the threshold to the end of the run; null without events or if E ends above it.
+// - collisions: onsets of contact, i.e. a pair of UAVs alive at this step (or just lost at this
+//   step, because the sim removes collided UAVs) closer than collision_distance_m that was not
+//   in contact at the previous step.
+// - crashes: UAVs that stop being alive without a scheduled `remove` event for that id at that
+//   step or the step before (ground hit, flip, left the map, or lost in a collision).
+// - min_separation_m: smallest distance between two alive UAVs over the run; null when there
+//   were never two.
+// - goal_error_final: distance from the centroid of the alive UAVs at the last step to the
+//   mission target, the last waypoint; null without waypoints.
+// - real_time_factor: steps * dt_s / wall_time_s; null without wall time.
+RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& scenario,
+                             const RunInfo& run, const MetricsOptions& options = {});
+
+// Every DESIGN.md key, nulls included.
+nlohmann::json toJson(const RunMetrics& m);
+void writeMetricsJson(const std::string& path, const RunMetrics& m);
+void writeSwarmErrorCsv(const std::string& path, const std::vector<StepError>& series);
+// Throws std::runtime_error on a missing column or a bad cell.
+std::vector<StepError> readSwarmErrorCsv(const std::string& path);
+
+}  // namespace metrics

@@ -1,0 +1,76 @@
+#include "metrics/scenario_info.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace metrics {
+
+namespace {
+
+Vec3 readVec3(const YAML::Node& node, const std::string& what) {
+  if (!node.IsSequence() || node.size() != 3) {
+    throw std::runtime_error(what + " must be [x, y, z]");
+  }
+  return {node[0].as<double>(), node[1].as<double>(), node[2].as<double>()};
+}
+
+}  // namespace
+
+ScenarioInfo readScenarioInfoYaml(const std::string& path) {
+  ScenarioInfo info;
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    if (!root.IsMap()) {
+      throw std::runtime_error("top level must be a map");
+    }
+    if (root["name"]) info.name = root["name"].as<std::string>();
+    if (root["radius"]) info.radius_m = root["radius"].as<double>();
+    if (root["steps"]) info.steps = root["steps"].as<int>();
+    if (root["reach_m"]) info.reach_m = root["reach_m"].as<double>();
+    if (const auto wps = root["waypoints"]) {
+      for (const auto& wp : wps) {
+        Waypoint w;
+        w.pos_m = readVec3(wp["pos"], "waypoints[].pos");
+        if (wp["at_step"]) w.at_step = wp["at_step"].as<int>();
+        info.waypoints.push_back(w);
+      }
+    }
+    if (const auto evs = root["events"]) {
+      for (const auto& ev : evs) {
+        TopologyEvent e;
+        if (!ev["step"]) throw std::runtime_error("events[] needs a step");
+        e.step = ev["step"].as<int>();
+        if (ev["remove"]) {
+          e.kind = TopologyEvent::Kind::kRemove;
+          e.remove_id = ev["remove"].as<int>();
+        } else if (ev["add"]) {
+          e.kind = TopologyEvent::Kind::kAdd;
+          e.add_pos_m = readVec3(ev["add"], "events[].add");
+        } else {
+          throw std::runtime_error("events[] needs remove or add");
+        }
+        info.events.push_back(e);
+      }
+    }
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  if (!(info.radius_m > 0.0)) {
+    throw std::runtime_error(path + ": radius must be > 0");
+  }
+  return info;
+}
+
+std::vector<int> eventSteps(const ScenarioInfo& scenario) {
+  std::vector<int> steps;
+  for (const auto& e : scenario.events) steps.push_back(e.step);
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
+}
+
+}  // namespace metrics

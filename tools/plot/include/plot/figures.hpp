@@ -1,0 +1,101 @@
+#pragma once
+// The paper's figures as functions returning an image (BGR, 8-bit), and the run video.
+// swarm_plot (src/main.cpp) only parses the command line and loads files into these inputs.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "metrics/run_metrics.hpp"
+#include "metrics/scenario_info.hpp"
+#include "metrics/trajectory.hpp"
+
+namespace plot {
+
+struct FigureSize {
+  int width_px = 1400;
+  int height_px = 850;
+  double supersample = 2.0;  // drawn at this multiple, then shrunk: smooth text and lines
+};
+
+// ---- Training curves (paper Figure 2) ----
+struct SeedCurve {
+  std::vector<double> x;  // e.g. env steps or episodes, increasing
+  std::vector<double> y;  // e.g. mean episode reward
+};
+struct AlgorithmCurves {
+  std::string label;
+  std::vector<SeedCurve> seeds;
+};
+struct TrainingFigureOptions {
+  std::string title = "Training curves (mean \xc2\xb1 std over seeds)";
+  std::string xlabel = "environment steps";
+  std::string ylabel = "episode reward";
+  int smooth_window = 0;  // centred moving average over this many log rows; 0 = rows / 50
+  int grid_points = 400;  // common x grid the seeds are interpolated onto
+  FigureSize size;
+};
+// Per algorithm: every seed smoothed, interpolated onto a common grid over the union of the
+// seeds' x ranges; the line is the mean over the seeds covering a grid point, the band
+// mean +- sample std where at least two seeds cover it.
+struct BandCurve {
+  std::vector<double> x, mean, std;
+  std::vector<int> count;  // seeds covering each grid point
+};
+BandCurve meanStdBand(const std::vector<SeedCurve>& seeds, int smooth_window, int grid_points);
+std::vector<double> movingAverage(const std::vector<double>& y, int window);
+cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const TrainingFigureOptions& opt);
+
+// ---- Swarm error against step (Figures 4, 7, 10) ----
+struct ErrorSeries {
+  std::string label;
+  std::vector<metrics::StepError> series;
+};
+struct ErrorFigureOptions {
+  std::string title = "Swarm error";
+  std::vector<int> event_steps;           // dashed vertical lines
+  std::optional<double> threshold_m;      // dotted horizontal line (e.g. 0.05 m settle bound)
+  std::optional<double> y_max_m;          // clip tall spikes; auto when absent
+  FigureSize size;
+};
+cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigureOptions& opt);
+
+// ---- Trajectories, top and side view (Figures 3, 5, 8) ----
+struct TrajectoryFigureOptions {
+  std::string title;
+  double radius_m = 0.3;                  // R, for the final formation ring and slots
+  metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
+  std::optional<metrics::ScenarioInfo> scenario;  // waypoints (goal markers), removal events
+  bool full_map = false;                  // show the whole 6 x 6 x 3 m map instead of the data
+  FigureSize size{1600, 820, 2.0};
+};
+cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const TrajectoryFigureOptions& opt);
+
+// ---- Video of a run ----
+struct RunVideoOptions {
+  double radius_m = 0.3;
+  metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
+  std::optional<metrics::ScenarioInfo> scenario;
+  double comm_radius_m = 1.0;  // neighbour links drawn within this distance (d_c)
+  int max_neighbors = 3;       // links to the K nearest inside d_c (the observation's K); 0 = all
+  int stride = 2;              // one video frame every this many steps
+  double fps = 50.0;           // 100 Hz / stride 2 at 50 fps = real time
+  double trail_s = 1.0;        // length of the fading track behind each UAV
+  int width_px = 1280;
+  int height_px = 720;
+  std::string fourcc = "mp4v";
+};
+// Writes the MP4; returns the number of frames written. Throws std::runtime_error when the
+// writer cannot be opened (codec missing) or the trajectory is empty.
+int writeRunVideo(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
+                  const std::string& out_path, const RunVideoOptions& opt);
+// One frame of that video (frame index = step index / stride), for tests and previews.
+cv::Mat renderRunVideoFrame(const metrics::Trajectory& trajectory,
+                            const std::vector<metrics::StepError>& errors, std::size_t frame_index,
+                            const RunVideoOptions& opt);
+
+// Writes a PNG; throws std::runtime_error naming the file if it cannot.
+void writePng(const std::string& path, const cv::Mat& image);
+
+}  // namespace plot

@@ -1,0 +1,259 @@
+// swarm_plot: the paper's figures and a run video from swarm_run / swarm_train output folders.
+// Parses the command line, loads the files, calls plot/figures.hpp; every failure is one line
+// on stderr and exit status 1 (CLI11 usage errors keep CLI11's own status).
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "metrics/csv_table.hpp"
+#include "metrics/run_metrics.hpp"
+#include "metrics/scenario_info.hpp"
+#include "metrics/trajectory.hpp"
+#include "plot/figures.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> splitComma(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur.push_back(c);
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+// The training log of one seed folder: DIR/<log> when --log is given, else its only *.csv.
+std::optional<fs::path> logInDir(const fs::path& dir, const std::string& log_name) {
+  if (!log_name.empty()) {
+    const fs::path p = dir / log_name;
+    if (fs::is_regular_file(p)) return p;
+    return std::nullopt;
+  }
+  std::vector<fs::path> csvs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".csv") csvs.push_back(e.path());
+  }
+  if (csvs.size() == 1) return csvs.front();
+  if (csvs.size() > 1) {
+    throw std::runtime_error(dir.string() + ": several *.csv files, pick the log with --log NAME");
+  }
+  return std::nullopt;
+}
+
+// One --runs value: comma-separated CSV files or seed folders, or one algorithm folder whose
+// subfolders are the seeds.
+std::vector<fs::path> seedLogs(const std::string& spec, const std::string& log_name) {
+  std::vector<fs::path> logs;
+  for (const auto& item : splitComma(spec)) {
+    const fs::path p(item);
+    if (fs::is_regular_file(p)) {
+      logs.push_back(p);
+      continue;
+    }
+    if (!fs::is_directory(p)) throw std::runtime_error(item + ": no such file or folder");
+    if (auto log = logInDir(p, log_name)) {
+      logs.push_back(*log);
+      continue;
+    }
+    std::vector<fs::path> subs;
+    for (const auto& e : fs::directory_iterator(p)) {
+      if (e.is_directory()) subs.push_back(e.path());
+    }
+    std::sort(subs.begin(), subs.end());
+    std::size_t found = 0;
+    for (const auto& sub : subs) {
+      if (auto log = logInDir(sub, log_name)) {
+        logs.push_back(*log);
+        ++found;
+      }
+    }
+    if (found == 0) {
+      throw std::runtime_error(item + ": no training log found" +
+                               (log_name.empty() ? std::string(" (name it with --log NAME)") : " named " + log_name));
+    }
+  }
+  return logs;
+}
+
+void checkLabels(std::vector<std::string>& labels, const std::vector<std::string>& runs, const char* what) {
+  if (labels.empty()) {
+    for (const auto& r : runs) labels.push_back(fs::path(r).filename().string());
+  }
+  if (labels.size() != runs.size()) {
+    throw std::runtime_error(fmt::format("{} {} given but {} --label", runs.size(), what, labels.size()));
+  }
+}
+
+std::optional<metrics::ScenarioInfo> findScenario(const std::string& explicit_path, const fs::path& run_dir) {
+  if (!explicit_path.empty()) return metrics::readScenarioInfoYaml(explicit_path);
+  // swarm_run may leave the scenario it flew next to the results.
+  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
+    if (fs::is_regular_file(run_dir / name)) return metrics::readScenarioInfoYaml((run_dir / name).string());
+  }
+  return std::nullopt;
+}
+
+std::vector<metrics::StepError> loadErrors(const fs::path& dir, double radius_m) {
+  if (fs::is_regular_file(dir / "swarm_error.csv")) return metrics::readSwarmErrorCsv((dir / "swarm_error.csv").string());
+  if (fs::is_regular_file(dir / "trajectory.csv")) {
+    return metrics::swarmErrorSeries(metrics::readTrajectoryCsv((dir / "trajectory.csv").string()), radius_m);
+  }
+  throw std::runtime_error(dir.string() + ": neither swarm_error.csv nor trajectory.csv");
+}
+
+fs::path trajectoryPath(const std::string& run) {
+  const fs::path p(run);
+  if (fs::is_regular_file(p)) return p;
+  if (fs::is_regular_file(p / "trajectory.csv")) return p / "trajectory.csv";
+  throw std::runtime_error(run + ": no trajectory.csv");
+}
+
+void addSize(CLI::App* cmd, plot::FigureSize& size) {
+  cmd->add_option("--width", size.width_px, "image width [px]")->check(CLI::Range(400, 8000));
+  cmd->add_option("--height", size.height_px, "image height [px]")->check(CLI::Range(300, 8000));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"swarm_plot: training curves, swarm error, trajectories (PNG) and run videos (MP4)"};
+  app.require_subcommand(1);
+
+  // training
+  std::vector<std::string> train_runs, train_labels;
+  std::string train_out, train_log, x_col = "env_steps", y_col = "reward_mean";
+  plot::TrainingFigureOptions train_opt;
+  auto* train = app.add_subcommand("training", "training curves, mean +- std over seeds per algorithm (paper Fig. 2)");
+  train->add_option("--runs", train_runs,
+                    "one per algorithm: an algorithm folder with one subfolder per seed, or seed folders / CSV "
+                    "files joined by commas")->required();
+  train->add_option("--label", train_labels, "legend label per --runs (default: folder name)");
+  train->add_option("--log", train_log, "log file name inside each seed folder (default: its only *.csv)");
+  train->add_option("--x", x_col, "column for x")->capture_default_str();
+  train->add_option("--y", y_col, "column for y")->capture_default_str();
+  train->add_option("--smooth", train_opt.smooth_window, "moving-average window in log rows (0 = rows/50)")
+      ->check(CLI::Range(0, 100000));
+  train->add_option("--title", train_opt.title, "figure title");
+  train->add_option("--xlabel", train_opt.xlabel, "x axis label");
+  train->add_option("--ylabel", train_opt.ylabel, "y axis label");
+  train->add_option("--out", train_out, "output PNG")->required();
+  addSize(train, train_opt.size);
+
+  // error
+  std::vector<std::string> err_runs, err_labels;
+  std::vector<int> err_events;
+  std::string err_out;
+  double err_radius = 0.3, err_threshold = 0.0, err_ymax = 0.0;
+  plot::ErrorFigureOptions err_opt;
+  auto* err = app.add_subcommand("error", "swarm error E against step for several runs (paper Figs. 4, 7, 10)");
+  err->add_option("--run", err_runs, "run folders (swarm_error.csv, else trajectory.csv)")->required();
+  err->add_option("--label", err_labels, "legend label per --run (default: folder name)");
+  err->add_option("--event-step", err_events, "step of a topology event, drawn dashed (repeatable)");
+  err->add_option("--threshold", err_threshold, "draw E = this [m] dotted (e.g. 0.05); 0 = none");
+  err->add_option("--ymax", err_ymax, "upper limit of E axis [m]; 0 = auto");
+  err->add_option("--radius", err_radius, "R [m], only when E is computed from trajectory.csv")->capture_default_str();
+  err->add_option("--title", err_opt.title, "figure title");
+  err->add_option("--out", err_out, "output PNG")->required();
+  addSize(err, err_opt.size);
+
+  // trajectory
+  std::string traj_run, traj_out, traj_scenario;
+  double traj_radius = 0.0;
+  plot::TrajectoryFigureOptions traj_opt;
+  auto* traj = app.add_subcommand("trajectory", "top (x-y) and side (x-z) views of one run (paper Figs. 3, 5, 8)");
+  traj->add_option("--run", traj_run, "run folder (or trajectory.csv)")->required();
+  traj->add_option("--scenario", traj_scenario,
+                   "scenario YAML for goals, R and removal events (default: RUN/scenario.yaml if present)");
+  traj->add_option("--radius", traj_radius, "R [m] (default: the scenario's, else 0.3)");
+  traj->add_flag("--full-map", traj_opt.full_map, "show the whole 6 x 6 x 3 m map");
+  traj->add_option("--title", traj_opt.title, "figure title");
+  traj->add_option("--out", traj_out, "output PNG")->required();
+  addSize(traj, traj_opt.size);
+
+  // video
+  std::string vid_run, vid_out, vid_scenario;
+  double vid_radius = 0.0;
+  plot::RunVideoOptions vid_opt;
+  auto* vid = app.add_subcommand("video", "MP4 of one run: top and side views, ids, slots, neighbour links, E");
+  vid->add_option("--run", vid_run, "run folder (trajectory.csv, swarm_error.csv optional)")->required();
+  vid->add_option("--scenario", vid_scenario, "scenario YAML (default: RUN/scenario.yaml if present)");
+  vid->add_option("--radius", vid_radius, "R [m] (default: the scenario's, else 0.3)");
+  vid->add_option("--comm-radius", vid_opt.comm_radius_m, "neighbour link distance d_c [m]")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  vid->add_option("--neighbors", vid_opt.max_neighbors, "links to the K nearest within d_c (0 = all)")
+      ->capture_default_str()->check(CLI::Range(0, 64));
+  vid->add_option("--stride", vid_opt.stride, "steps per video frame")->capture_default_str()->check(CLI::Range(1, 1000));
+  vid->add_option("--fps", vid_opt.fps, "frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
+  vid->add_option("--width", vid_opt.width_px, "frame width [px]")->capture_default_str()->check(CLI::Range(320, 3840));
+  vid->add_option("--height", vid_opt.height_px, "frame height [px]")->capture_default_str()->check(CLI::Range(240, 2160));
+  vid->add_option("--fourcc", vid_opt.fourcc, "codec fourcc")->capture_default_str();
+  vid->add_option("--out", vid_out, "output MP4")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*train) {
+      checkLabels(train_labels, train_runs, "--runs");
+      std::vector<plot::AlgorithmCurves> algos;
+      for (std::size_t i = 0; i < train_runs.size(); ++i) {
+        plot::AlgorithmCurves a;
+        a.label = train_labels[i];
+        for (const auto& log : seedLogs(train_runs[i], train_log)) {
+          const auto table = metrics::CsvTable::read(log.string());
+          a.seeds.push_back({table.column(x_col), table.column(y_col)});
+        }
+        algos.push_back(std::move(a));
+      }
+      if (train_opt.xlabel == plot::TrainingFigureOptions{}.xlabel && x_col != "env_steps") train_opt.xlabel = x_col;
+      if (train_opt.ylabel == plot::TrainingFigureOptions{}.ylabel && y_col != "reward_mean") train_opt.ylabel = y_col;
+      plot::writePng(train_out, plot::renderTrainingFigure(algos, train_opt));
+    } else if (*err) {
+      checkLabels(err_labels, err_runs, "--run");
+      std::vector<plot::ErrorSeries> runs;
+      for (std::size_t i = 0; i < err_runs.size(); ++i) {
+        runs.push_back({err_labels[i], loadErrors(err_runs[i], err_radius)});
+      }
+      err_opt.event_steps = err_events;
+      if (err_threshold > 0.0) err_opt.threshold_m = err_threshold;
+      if (err_ymax > 0.0) err_opt.y_max_m = err_ymax;
+      plot::writePng(err_out, plot::renderErrorFigure(runs, err_opt));
+    } else if (*traj) {
+      const fs::path path = trajectoryPath(traj_run);
+      traj_opt.scenario = findScenario(traj_scenario, path.parent_path());
+      traj_opt.radius_m = traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
+      plot::writePng(traj_out, plot::renderTrajectoryFigure(metrics::readTrajectoryCsv(path.string()), traj_opt));
+    } else if (*vid) {
+      const fs::path path = trajectoryPath(vid_run);
+      vid_opt.scenario = findScenario(vid_scenario, path.parent_path());
+      vid_opt.radius_m = vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
+      const auto trajectory = metrics::readTrajectoryCsv(path.string());
+      const fs::path err_csv = path.parent_path() / "swarm_error.csv";
+      const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())
+                                                       : metrics::swarmErrorSeries(trajectory, vid_opt.radius_m);
+      const int frames = plot::writeRunVideo(trajectory, errors, vid_out, vid_opt);
+      std::cout << fmt::format("{}: {} frames at {} fps\n", vid_out, frames, vid_opt.fps);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "swarm_plot: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
