@@ -1,1 +1,189 @@
+// Observation builder: layout, nearest-K selection, comm radius, masking, normalisation.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "flight/core/observation.hpp"
+
+namespace flight {
+namespace {
+
+NeighbourState nb(int32_t id, float x, float y, float z, float vx = 0.0f) {
+  NeighbourState n;
+  n.id = id;
+  n.pos_m = {x, y, z};
+  n.vel_m_s = {vx, 0.0f, 0.0f};
+  return n;
+}
+
+UavState hoverAt(float x, float y, float z) {
+  UavState s;
+  s.pos_m = {x, y, z};
+  return s;
+}
+
+Observation build(const UavState& self, const std::vector<NeighbourState>& c,
+                  const Vec3f& slot = {0.0f, 0.0f, 1.0f}, const ObservationConfig& cfg = {},
+                  const Action& prev = {}) {
+  Observation o;
+  EXPECT_EQ(buildObservation(0, self, c.data(), static_cast<int>(c.size()), slot, prev, cfg, &o),
+            Status::kOk);
+  return o;
+}
+
+TEST(Observation, SelfLayoutMatchesContract) {
+  UavState s;
+  s.pos_m = {0.5f, -0.5f, 1.2f};
+  s.vel_m_s = {0.1f, 0.2f, 0.3f};
+  s.omega_rad_s = {-1.0f, 2.0f, -3.0f};
+  const Action prev{0.25f, -0.5f, 0.75f, -1.0f};
+  const Observation o = build(s, {}, {0.6f, -0.4f, 1.0f}, {}, prev);
+  // Identity attitude -> identity matrix.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(o.self[kObsRotation + 3 * r + c], r == c ? 1.0f : 0.0f);
+  EXPECT_FLOAT_EQ(o.self[kObsPosition + 2], 1.2f);
+  EXPECT_FLOAT_EQ(o.self[kObsVelocity + 1], 0.2f);
+  EXPECT_FLOAT_EQ(o.self[kObsOmega + 2], -3.0f);
+  EXPECT_NEAR(o.self[kObsGoal + 0], 0.1f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 1], 0.1f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 2], -0.2f, 1e-6f);
+  for (int k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(o.self[kObsPrevAction + k], prev[k]);
+  EXPECT_EQ(o.neighbour_count, 0);
+}
+
+TEST(Observation, RotationIsRowMajorBodyToWorld) {
+  // 90 deg yaw: body x points to world y, so R * (1,0,0) = (0,1,0): R[1][0] = 1.
+  UavState s = hoverAt(0, 0, 1);
+  s.att_q = {std::cos(0.785398f), 0.0f, 0.0f, std::sin(0.785398f)};
+  const Observation o = build(s, {});
+  EXPECT_NEAR(o.self[kObsRotation + 3 * 1 + 0], 1.0f, 1e-6f);   // R[1][0]
+  EXPECT_NEAR(o.self[kObsRotation + 3 * 0 + 1], -1.0f, 1e-6f);  // R[0][1]
+  EXPECT_NEAR(o.self[kObsRotation + 3 * 2 + 2], 1.0f, 1e-6f);
+}
+
+TEST(Observation, UnnormalisedQuaternionIsNormalised) {
+  UavState a = hoverAt(0, 0, 1), b = a;
+  a.att_q = {0.9f, 0.1f, -0.2f, 0.3f};
+  b.att_q = {1.8f, 0.2f, -0.4f, 0.6f};
+  const Observation oa = build(a, {}), ob = build(b, {});
+  for (int e = 0; e < 9; ++e) EXPECT_NEAR(oa.self[e], ob.self[e], 1e-6f);
+  float n0 = 0;
+  for (int c = 0; c < 3; ++c) n0 += oa.self[c] * oa.self[c];
+  EXPECT_NEAR(n0, 1.0f, 1e-5f);  // rows of a rotation are unit
+}
+
+TEST(Observation, GoalIsClippedKeepingDirection) {
+  ObservationConfig cfg;
+  cfg.goal_clip_m = 1.0f;
+  const Observation o = build(hoverAt(0, 0, 1), {}, {3.0f, 4.0f, 1.0f}, cfg);
+  EXPECT_NEAR(o.self[kObsGoal + 0], 0.6f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 1], 0.8f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 2], 0.0f, 1e-6f);
+}
+
+TEST(Observation, PreviousActionIsClamped) {
+  const Observation o = build(hoverAt(0, 0, 1), {}, {0, 0, 1}, {}, {2.0f, -3.0f, 0.5f, 1.0f});
+  EXPECT_EQ(o.self[kObsPrevAction + 0], 1.0f);
+  EXPECT_EQ(o.self[kObsPrevAction + 1], -1.0f);
+  EXPECT_EQ(o.self[kObsPrevAction + 2], 0.5f);
+}
+
+TEST(Observation, KeepsTheThreeNearestSortedAndRelative) {
+  const UavState s = hoverAt(1.0f, 1.0f, 1.0f);
+  const std::vector<NeighbourState> c = {nb(5, 1.9f, 1.0f, 1.0f), nb(2, 1.2f, 1.0f, 1.0f, 0.5f),
+                                         nb(7, 1.0f, 1.5f, 1.0f), nb(3, 1.0f, 1.0f, 1.3f),
+                                         nb(9, 1.0f, 0.0f, 1.0f)};
+  const Observation o = build(s, c);
+  ASSERT_EQ(o.neighbour_count, 3);
+  EXPECT_EQ(o.neighbour_ids[0], 2);  // 0.2 m
+  EXPECT_EQ(o.neighbour_ids[1], 3);  // 0.3 m
+  EXPECT_EQ(o.neighbour_ids[2], 7);  // 0.5 m
+  EXPECT_NEAR(o.neighbours[0][0], 0.2f, 1e-6f);  // dp = p_j - p_i
+  EXPECT_NEAR(o.neighbours[0][3], 0.5f, 1e-6f);  // dv = v_j - v_i
+  EXPECT_NEAR(o.neighbours[1][2], 0.3f, 1e-6f);
+}
+
+TEST(Observation, DistanceTiesBrokenByLowerId) {
+  const std::vector<NeighbourState> c = {nb(8, 0.3f, 0, 1), nb(4, -0.3f, 0, 1), nb(6, 0, 0.3f, 1),
+                                         nb(1, 0, -0.3f, 1)};
+  const Observation o = build(hoverAt(0, 0, 1), c);
+  ASSERT_EQ(o.neighbour_count, 3);
+  EXPECT_EQ(o.neighbour_ids[0], 1);
+  EXPECT_EQ(o.neighbour_ids[1], 4);
+  EXPECT_EQ(o.neighbour_ids[2], 6);
+}
+
+TEST(Observation, CommRadiusIsInclusiveAndFilters) {
+  ObservationConfig cfg;
+  cfg.comm_radius_m = 1.0f;
+  const std::vector<NeighbourState> c = {nb(1, 1.0f, 0, 1), nb(2, 0, 1.001f, 1), nb(3, 0, 0, 3)};
+  const Observation o = build(hoverAt(0, 0, 1), c, {0, 0, 1}, cfg);
+  ASSERT_EQ(o.neighbour_count, 1);
+  EXPECT_EQ(o.neighbour_ids[0], 1);
+}
+
+TEST(Observation, SkipsSelfInvalidIdsAndNonFiniteCandidates) {
+  std::vector<NeighbourState> c = {nb(0, 0.1f, 0, 1), nb(-1, 0.1f, 0, 1), nb(4, NAN, 0, 1),
+                                   nb(5, 0.2f, 0, 1)};
+  c.push_back(nb(6, 0.15f, 0, 1));
+  c.back().vel_m_s[1] = INFINITY;
+  const Observation o = build(hoverAt(0, 0, 1), c);
+  ASSERT_EQ(o.neighbour_count, 1);
+  EXPECT_EQ(o.neighbour_ids[0], 5);
+}
+
+TEST(Observation, PaddingRowsAreZeroWithIdMinusOne) {
+  const Observation o = build(hoverAt(0, 0, 1), {nb(3, 0.2f, 0.1f, 1.1f, 0.3f)});
+  ASSERT_EQ(o.neighbour_count, 1);
+  for (int j = 1; j < kMaxNeighbors; ++j) {
+    EXPECT_EQ(o.neighbour_ids[j], -1);
+    for (float x : o.neighbours[j]) EXPECT_EQ(x, 0.0f);
+  }
+}
+
+TEST(Observation, NonFiniteOwnStateOrSlotIsAnError) {
+  Observation o;
+  UavState s = hoverAt(0, 0, 1);
+  s.vel_m_s[2] = NAN;
+  EXPECT_EQ(buildObservation(0, s, nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
+  s = hoverAt(0, 0, 1);
+  EXPECT_EQ(buildObservation(0, s, nullptr, 0, {INFINITY, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
+  s.att_q = {0, 0, 0, 0};
+  EXPECT_EQ(buildObservation(0, s, nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
+  EXPECT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 2, {0, 0, 1}, {}, {}, &o),
+            Status::kInvalidArgument);
+}
+
+TEST(Normalisation, AppliesOffsetThenScalePerElementAndKeepsPaddingZero) {
+  Normalisation n = identityNormalisation();
+  n.self_offset[kObsPosition + 2] = 1.0f;
+  n.self_scale[kObsPosition + 2] = 2.0f;
+  n.neighbour_offset[0] = 0.5f;
+  n.neighbour_scale[0] = 4.0f;
+  n.neighbour_offset[4] = 7.0f;  // would make padding non-zero if applied to it
+  const Observation raw = build(hoverAt(0, 0, 1.5f), {nb(1, 0.25f, 0, 1.5f)});
+  Observation o;
+  normaliseObservation(raw, n, &o);
+  EXPECT_FLOAT_EQ(o.self[kObsPosition + 2], (1.5f - 1.0f) * 2.0f);
+  EXPECT_FLOAT_EQ(o.neighbours[0][0], (0.25f - 0.5f) * 4.0f);
+  EXPECT_FLOAT_EQ(o.neighbours[0][4], (0.0f - 7.0f) * 1.0f);
+  for (float x : o.neighbours[1]) EXPECT_EQ(x, 0.0f);
+  // In place.
+  Observation inplace = raw;
+  normaliseObservation(inplace, n, &inplace);
+  EXPECT_EQ(inplace.self, o.self);
+}
+
+TEST(Normalisation, MlpInputIsSelfThenNeighboursRowMajor) {
+  const Observation raw = build(hoverAt(0, 0, 1), {nb(1, 0.1f, 0, 1), nb(2, 0, 0.2f, 1)});
+  std::array<float, kMlpInputDim> x{};
+  flattenMlpInput(raw, &x);
+  EXPECT_EQ(x[kObsPosition + 2], 1.0f);
+  EXPECT_NEAR(x[kSelfDim + 0], 0.1f, 1e-6f);
+  EXPECT_NEAR(x[kSelfDim + kNeighbourDim + 1], 0.2f, 1e-6f);
+  for (int i = kSelfDim + 2 * kNeighbourDim; i < kMlpInputDim; ++i) EXPECT_EQ(x[i], 0.0f);
+}
+
+}  // namespace
+}  // namespace flight

@@ -1,1 +1,359 @@
+// .qw writer/reader: round trip, and every corrupt-file case rejected with its own status.
+// Offsets below are the layout table in weight_file.hpp (the file format is the contract,
+// so the test pins it independently of the implementation's constants).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include "core_test_util.hpp"
+#include "flight/core/weight_file.hpp"
+
+namespace flight {
+namespace {
+
+constexpr size_t kOffVersion = 4;
+constexpr size_t kOffTotal = 8;
+constexpr size_t kOffDesc = 12;       // 9 x u32
+constexpr size_t kOffObsCfg = 48;
+constexpr size_t kOffNorm = 56;       // self_offset[25], self_scale[25], n_off[6], n_scale[6]
+constexpr size_t kOffAlgo = 304 + 24;
+constexpr size_t kOffGoldenIn = 368;
+constexpr size_t kOffGoldenOut = 556;
+constexpr size_t kOffTensors = 572;
+
+void putU32(std::vector<uint8_t>& b, size_t off, uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[off + static_cast<size_t>(i)] = static_cast<uint8_t>(v >> (8 * i));
+}
+uint32_t getU32(const std::vector<uint8_t>& b, size_t off) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(b[off + static_cast<size_t>(i)]) << (8 * i);
+  return v;
+}
+void putF32(std::vector<uint8_t>& b, size_t off, float f) {
+  uint32_t v;
+  std::memcpy(&v, &f, 4);
+  putU32(b, off, v);
+}
+float getF32(const std::vector<uint8_t>& b, size_t off) {
+  const uint32_t v = getU32(b, off);
+  float f;
+  std::memcpy(&f, &v, 4);
+  return f;
+}
+void reseal(std::vector<uint8_t>& b) { ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk); }
+
+// Odd dims so that the int8 blocks need padding (dk * 6 = 30 bytes -> 2 pad bytes).
+ActorDescriptor smallGat() { return test::gatDesc(9, 3, 5, 7); }
+
+class WeightFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    actor_ = std::make_unique<test::RandomActor>(smallGat(), 42);
+    file_ = test::makeWeightFile(*actor_);
+    ASSERT_FALSE(file_.empty());
+  }
+  Status load(const std::vector<uint8_t>& b) {
+    QuantizedActor a;
+    return loadWeightFile(b.data(), b.size(), &a, nullptr);
+  }
+  std::unique_ptr<test::RandomActor> actor_;
+  std::vector<uint8_t> file_;
+};
+
+TEST(Crc32, MatchesTheIeeeCheckValue) {
+  const uint8_t s[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(crc32(s, sizeof s), 0xCBF43926u);
+  // Chaining equals one pass.
+  EXPECT_EQ(crc32(s + 4, 5, crc32(s, 4)), 0xCBF43926u);
+}
+
+TEST(WeightFileWriter, SizeQueryWithZeroCapacity) {
+  const test::RandomActor a(test::gatDesc(256), 1);
+  WeightFileSource src;
+  src.desc = a.desc;
+  src.tensors = a.tensors();
+  src.norm = test::realisticNorm();
+  size_t need = 0;
+  EXPECT_EQ(writeWeightFile(src, nullptr, 0, &need), Status::kBufferTooSmall);
+  EXPECT_EQ(need, weightFileSize(a.desc));
+  // 2x256 GAT: ~80 KB, about one byte per weight.
+  EXPECT_GT(need, 256u * 256u);
+  EXPECT_LT(need, 256u * 256u + 30000u);
+}
+
+TEST(WeightFileWriter, RejectsNonFiniteFloatWeight) {
+  test::RandomActor a(test::mlpDesc(16), 2);
+  a.at(TensorId::kW2, 17) = NAN;
+  WeightFileSource src;
+  src.desc = a.desc;
+  src.tensors = a.tensors();
+  src.norm = test::realisticNorm();
+  std::vector<uint8_t> buf(weightFileSize(a.desc));
+  size_t w = 0;
+  EXPECT_EQ(writeWeightFile(src, buf.data(), buf.size(), &w), Status::kNonFiniteWeight);
+}
+
+TEST(WeightFileWriter, RejectsMissingTensorAndUnterminatedAlgo) {
+  const test::RandomActor a(test::mlpDesc(16), 3);
+  WeightFileSource src;
+  src.desc = a.desc;
+  src.tensors = a.tensors();
+  src.norm = test::realisticNorm();
+  std::vector<uint8_t> buf(weightFileSize(a.desc));
+  size_t w = 0;
+  src.provenance.algo.fill('x');
+  EXPECT_EQ(writeWeightFile(src, buf.data(), buf.size(), &w), Status::kBadProvenance);
+  src.provenance.algo.fill('\0');
+  src.tensors.t[static_cast<int>(TensorId::kB2)] = nullptr;
+  EXPECT_EQ(writeWeightFile(src, buf.data(), buf.size(), &w), Status::kInvalidArgument);
+}
+
+TEST_F(WeightFileTest, RoundTripKeepsEveryField) {
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
+  EXPECT_TRUE(a.valid);
+  EXPECT_EQ(a.desc.key_dim, 5u);
+  EXPECT_EQ(a.desc.attn_dim, 7u);
+  EXPECT_EQ(a.desc.hidden1, 9u);
+  EXPECT_EQ(info.format_version, kWeightFormatVersion);
+  EXPECT_EQ(info.provenance.config_hash, 0x1122334455667788ull);
+  EXPECT_EQ(info.provenance.seed, 7u);
+  EXPECT_EQ(info.provenance.train_steps, 123456u);
+  EXPECT_STREQ(info.provenance.algo.data(), "PER-MADDPG-GAT");
+  const Normalisation n = test::realisticNorm();
+  for (int e = 0; e < kSelfDim; ++e) EXPECT_EQ(a.norm.self_scale[e], n.self_scale[e]);
+  EXPECT_EQ(a.norm.self_offset[kObsPosition + 2], 1.0f);
+  EXPECT_EQ(a.obs_config.comm_radius_m, ObservationConfig{}.comm_radius_m);
+  // Dequantised weights are within half a quantisation step of the float ones.
+  const TensorShape s = tensorShape(a.desc, TensorId::kW1);
+  for (int r = 0; r < s.rows; ++r) {
+    for (int c = 0; c < s.cols; ++c) {
+      const float w = actor_->at(TensorId::kW1, r * s.cols + c);
+      const float dq = a.w1_scale[r] * static_cast<float>(a.w1.w[r * s.cols + c]);
+      EXPECT_NEAR(dq, w, 0.5f * a.w1_scale[r] + 1e-7f);
+    }
+  }
+  EXPECT_EQ(a.b1[3], actor_->at(TensorId::kB1, 3));  // biases stay float, bit-exact
+}
+
+TEST_F(WeightFileTest, GoldenOutputIsWhatTheReaderComputes) {
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(parseWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
+  Action u{};
+  ASSERT_EQ(actorForwardInt8(a, info.golden_input, &u), Status::kOk);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(u[k], info.golden_output[k]);
+  EXPECT_EQ(info.golden_input.neighbour_count, 2);  // built-in golden input has neighbours
+}
+
+TEST_F(WeightFileTest, CallerGoldenInputIsStored) {
+  std::mt19937 rng(8);
+  const Observation g = test::randomObservation(rng);
+  const auto f = test::makeWeightFile(*actor_, test::realisticNorm(), &g);
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(loadWeightFile(f.data(), f.size(), &a, &info), Status::kOk);
+  EXPECT_EQ(info.golden_input.self, g.self);
+  EXPECT_EQ(info.golden_input.neighbour_count, g.neighbour_count);
+}
+
+// ---- corrupt files: one test per defect, each with its own status --------------------
+
+TEST_F(WeightFileTest, Truncated) {
+  std::vector<uint8_t> b(file_.begin(), file_.end() - 1);
+  EXPECT_EQ(load(b), Status::kTruncated);
+  std::vector<uint8_t> head(file_.begin(), file_.begin() + 100);
+  EXPECT_EQ(load(head), Status::kTruncated);
+  EXPECT_EQ(load({}), Status::kInvalidArgument);  // empty vector: data() may be null
+}
+
+TEST_F(WeightFileTest, TrailingBytesAreASizeMismatch) {
+  std::vector<uint8_t> b = file_;
+  b.push_back(0);
+  EXPECT_EQ(load(b), Status::kSizeMismatch);
+}
+
+TEST_F(WeightFileTest, WrongMagic) {
+  std::vector<uint8_t> b = file_;
+  b[0] = 'X';
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadMagic);
+}
+
+TEST_F(WeightFileTest, WrongVersion) {
+  std::vector<uint8_t> b = file_;
+  putU32(b, kOffVersion, kWeightFormatVersion + 1);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadVersion);
+}
+
+TEST_F(WeightFileTest, CrcMismatchOnAnySingleBitFlip) {
+  // Flip one bit at several places (header, norm, int8 data, golden, CRC itself).
+  for (size_t off : {size_t{20}, kOffNorm + 8, kOffTensors + 40, kOffGoldenOut + 1, file_.size() - 2}) {
+    std::vector<uint8_t> b = file_;
+    b[off] ^= 0x10;
+    EXPECT_EQ(load(b), Status::kCrcMismatch) << "offset " << off;
+  }
+}
+
+TEST_F(WeightFileTest, TotalSizeFieldDisagrees) {
+  std::vector<uint8_t> b = file_;
+  putU32(b, kOffTotal, static_cast<uint32_t>(b.size() - 4));
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kSizeMismatch);
+}
+
+struct DescCase {
+  const char* name;
+  int field;       // index of the u32 in the descriptor
+  uint32_t value;
+  Status expect;
+};
+
+class DescriptorDefects : public WeightFileTest, public ::testing::WithParamInterface<DescCase> {};
+
+TEST_P(DescriptorDefects, RejectedWithItsStatus) {
+  std::vector<uint8_t> b = file_;
+  putU32(b, kOffDesc + 4 * static_cast<size_t>(GetParam().field), GetParam().value);
+  reseal(b);
+  EXPECT_EQ(load(b), GetParam().expect);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, DescriptorDefects,
+    ::testing::Values(DescCase{"unknown_variant", 0, 7, Status::kBadVariant},
+                      DescCase{"self_dim_24", 1, 24, Status::kDimensionMismatch},
+                      DescCase{"k_2", 3, 2, Status::kDimensionMismatch},
+                      DescCase{"action_dim_3", 8, 3, Status::kDimensionMismatch},
+                      DescCase{"gat_dn_4", 2, 4, Status::kInconsistentDescriptor},
+                      DescCase{"mlp_with_attention", 0, 1, Status::kInconsistentDescriptor},
+                      DescCase{"hidden1_huge", 6, 100000, Status::kAbsurdSize},
+                      DescCase{"hidden2_zero", 7, 0, Status::kAbsurdSize},
+                      DescCase{"dk_above_capacity", 4, 33, Status::kAbsurdSize},
+                      DescCase{"dh_zero", 5, 0, Status::kAbsurdSize},
+                      DescCase{"self_dim_absurd", 1, 0xFFFFFFFFu, Status::kAbsurdSize},
+                      DescCase{"hidden1_valid_but_wrong", 6, 10, Status::kSizeMismatch}),
+    [](const ::testing::TestParamInfo<DescCase>& i) { return std::string(i.param.name); });
+
+TEST_F(WeightFileTest, NanRowScale) {
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffTensors, NAN);  // first tensor Wq, row scale 0
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadScale);
+}
+
+TEST_F(WeightFileTest, ZeroAndNegativeAndInfRowScale) {
+  for (float bad : {0.0f, -0.01f, INFINITY}) {
+    std::vector<uint8_t> b = file_;
+    putF32(b, kOffTensors + 4, bad);
+    reseal(b);
+    EXPECT_EQ(load(b), Status::kBadScale) << bad;
+  }
+}
+
+TEST_F(WeightFileTest, NanBias) {
+  // bo follows Wq, Wk, Wv, Wo: find it from the shapes (dk = 5, dn = 3, dh = 7).
+  const size_t wq = 5 * 4 + 32;      // scales + 30 bytes int8 padded to 32
+  const size_t wk = 5 * 4 + 16;      // 15 -> 16
+  const size_t wo = 7 * 4 + 36;      // 35 -> 36
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffTensors + wq + wk + wk + wo + 8, NAN);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kNonFiniteWeight);
+}
+
+TEST_F(WeightFileTest, InfNormalisation) {
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffNorm + 4 * 30, INFINITY);  // a self_scale
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kNonFiniteWeight);
+}
+
+TEST_F(WeightFileTest, BadObservationConfig) {
+  for (float bad : {0.0f, -1.0f, NAN}) {
+    std::vector<uint8_t> b = file_;
+    putF32(b, kOffObsCfg, bad);
+    reseal(b);
+    EXPECT_EQ(load(b), Status::kBadObservationConfig);
+  }
+}
+
+TEST_F(WeightFileTest, NonZeroPadding) {
+  std::vector<uint8_t> b = file_;
+  b[kOffTensors + 5 * 4 + 30] = 1;  // first pad byte after Wq's 30 int8 values
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadPadding);
+}
+
+TEST_F(WeightFileTest, UnterminatedProvenance) {
+  std::vector<uint8_t> b = file_;
+  for (size_t i = 0; i < kProvenanceAlgoLen; ++i) b[kOffAlgo + i] = 'A';
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadProvenance);
+}
+
+TEST_F(WeightFileTest, NonFiniteGoldenInputOrOutOfRangeGoldenOutput) {
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffGoldenIn + 4, NAN);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadGoldenInput);
+  b = file_;
+  putF32(b, kOffGoldenOut, 1.5f);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadGoldenInput);
+}
+
+TEST_F(WeightFileTest, GoldenOutputMismatchFailsBootSelfTest) {
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffGoldenOut + 8, getF32(b, kOffGoldenOut + 8) + 0.05f);
+  reseal(b);
+  QuantizedActor a;
+  WeightFileInfo info;
+  EXPECT_EQ(parseWeightFile(b.data(), b.size(), &a, &info), Status::kOk);  // structurally fine
+  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a, &info), Status::kGoldenMismatch);
+  EXPECT_FALSE(a.valid);  // the node must not fly it
+}
+
+TEST_F(WeightFileTest, SealedButAlteredWeightsFailBootSelfTest) {
+  // A corruption that re-sealed the CRC (e.g. a bad export tool) is still caught: negate
+  // every int8 weight of the output layer W3 (the last matrix before b3).
+  std::vector<uint8_t> b = file_;
+  const size_t w3_data = b.size() - 4 - 4 * 4 /*b3*/ - 36 /*4x9 int8*/;
+  for (size_t i = 0; i < 36; ++i) b[w3_data + i] = static_cast<uint8_t>(-static_cast<int8_t>(b[w3_data + i]));
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kGoldenMismatch);
+}
+
+TEST_F(WeightFileTest, TinyGoldenDriftWithinToleranceIsAccepted) {
+  // The tolerance exists for cross-compiler float differences; a few ulp must pass.
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffGoldenOut, getF32(b, kOffGoldenOut) + 0.5f * kGoldenTolerance);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kOk);
+}
+
+TEST_F(WeightFileTest, FailedParseLeavesActorInvalid) {
+  QuantizedActor a;
+  ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, nullptr), Status::kOk);
+  std::vector<uint8_t> b = file_;
+  b[0] = 0;
+  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a, nullptr), Status::kBadMagic);
+  EXPECT_FALSE(a.valid);
+}
+
+TEST(WeightFileMlp, RoundTripAndSelfTest) {
+  const test::RandomActor a(test::mlpDesc(64), 9);
+  const auto f = test::makeWeightFile(a);
+  QuantizedActor q;
+  ASSERT_EQ(loadWeightFile(f.data(), f.size(), &q, nullptr), Status::kOk);
+  EXPECT_EQ(q.desc.variant, ActorVariant::kMlp);
+  EXPECT_EQ(q.w1.cols, kMlpInputDim);
+  EXPECT_EQ(q.wq.w, nullptr);
+}
+
+}  // namespace
+}  // namespace flight
