@@ -273,7 +273,7 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
     }
     // Steps must end exactly at the control boundary, never at an interpolated state.
     m.integ->setAllowInterpolation(false);
-    m.integ->setProjectEveryStep(false);
+    m.integ->setProjectEveryStep(true);
     m.integ->initialize(m.system.getDefaultState());
     m.alive.assign(slots, 0);
     m.prev_vz_m_s.assign(slots, 0.0);
@@ -516,9 +516,11 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
     SimTK::State& s = m.integ->updAdvancedState();
     s.setTime(0.0);
     m.data.step_start_s = 0.0;
-    // Positions changed (spawn, park) need the Position stage redone; otherwise only the
-    // latched commands changed, which Simbody cannot see: Stage::Time invalidates them.
-    m.integ->reinitialize(m.need_restart ? SimTK::Stage::Position : SimTK::Stage::Time, false);
+    // Stage::Time even after spawning or parking bodies: setQ/setU already invalidated
+    // their kinematics, and the positions written are exact (unit quaternions), so no
+    // projection is wanted. Reinitialising at Stage::Position would project the whole
+    // system and perturb every other UAV at round-off level (caught by the events test).
+    m.integ->reinitialize(SimTK::Stage::Time, false);
     m.need_restart = false;
   }
   for (int guard = 0; m.integ->getTime() < t_end; ++guard) {

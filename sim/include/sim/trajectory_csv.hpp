@@ -58,7 +58,7 @@ class TrajectoryCsvWriter {
   void write(const TrajectoryRow& r) {
     std::fprintf(file_,
                  "%llu,%.17g,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.9g,%.9g,%.9g,%.9g,%d\n",
+                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n",
                  static_cast<unsigned long long>(r.step), r.time_s, r.id, r.alive ? 1 : 0,
                  r.pos_m[0], r.pos_m[1], r.pos_m[2], r.vel_m_s[0], r.vel_m_s[1], r.vel_m_s[2],
                  r.quat_wxyz[0], r.quat_wxyz[1], r.quat_wxyz[2], r.quat_wxyz[3], r.roll_rad,

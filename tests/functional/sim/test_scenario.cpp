@@ -1,0 +1,183 @@
+// Scenario loader: built-ins, the shipped files, and rejection of bad input with the
+// offending key in a one-line message.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "sim/scenario.hpp"
+
+namespace {
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    sim::parseScenario(yaml, "t.yaml");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SimScenario, BuiltinsMatchThePaperSetups) {
+  const auto names = sim::builtinScenarioNames();
+  ASSERT_EQ(names.size(), 5u);
+  for (const char* n : {"formation", "line", "rectangle", "node-loss", "node-join"}) {
+    const sim::Scenario s = sim::loadScenario(n);
+    EXPECT_EQ(s.name, n);
+    EXPECT_EQ(s.uavs, 5);
+    EXPECT_DOUBLE_EQ(s.radius_m, 0.3);
+    EXPECT_EQ(s.shape, sim::FormationShape::kPolygon);
+    EXPECT_DOUBLE_EQ(s.waypoints.front().pos_m[2], 1.0);
+  }
+  const sim::Scenario loss = sim::loadScenario("node-loss");
+  ASSERT_EQ(loss.events.size(), 1u);
+  EXPECT_EQ(loss.events[0].kind, sim::ScenarioEvent::Kind::kRemove);
+  EXPECT_EQ(loss.events[0].remove_id, 3);
+  EXPECT_EQ(loss.events[0].step, 200);
+  const sim::Scenario join = sim::loadScenario("node-join");
+  ASSERT_EQ(join.events.size(), 1u);
+  EXPECT_EQ(join.events[0].kind, sim::ScenarioEvent::Kind::kAdd);
+  EXPECT_EQ(join.addCount(), 1);
+  EXPECT_EQ(sim::loadScenario("rectangle").waypoints.size(), 5u);
+  EXPECT_EQ(sim::loadScenario("line").waypoints.size(), 2u);
+}
+
+TEST(SimScenario, ShippedFilesLoadLikeTheBuiltins) {
+  for (const std::string& n : sim::builtinScenarioNames()) {
+    const std::string path = std::string(SWARM_SOURCE_DIR) + "/configs/scenarios/" + n + ".yaml";
+    const sim::Scenario f = sim::loadScenario(path);
+    const sim::Scenario b = sim::loadScenario(n);
+    EXPECT_EQ(f.name, b.name);
+    EXPECT_EQ(f.steps, b.steps);
+    EXPECT_EQ(f.events.size(), b.events.size());
+    EXPECT_EQ(f.waypoints.size(), b.waypoints.size());
+  }
+}
+
+TEST(SimScenario, DefaultsAsDocumented) {
+  const sim::Scenario s = sim::parseScenario("uavs: 3\n", "dir/my-mission.yaml");
+  EXPECT_EQ(s.name, "my-mission");
+  EXPECT_EQ(s.uavs, 3);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.steps, 800);
+  EXPECT_DOUBLE_EQ(s.radius_m, 0.3);
+  EXPECT_DOUBLE_EQ(s.reach_m, 0.15);
+  ASSERT_EQ(s.waypoints.size(), 1u);
+  EXPECT_EQ(s.waypoints[0].at_step, -1);
+  EXPECT_TRUE(s.events.empty());
+  EXPECT_TRUE(s.start_m.empty());
+}
+
+TEST(SimScenario, FullSchemaParses) {
+  const sim::Scenario s = sim::parseScenario(R"(
+name: x
+uavs: 2
+seed: 11
+start: [[0, 0, 1], [0.5, 0, 1]]
+shape: line
+radius: 0.5
+steps: 300
+waypoints:
+  - {pos: [0, 0, 1]}
+  - {pos: [1, 0, 1], at_step: 100}
+reach_m: 0.2
+events:
+  - {step: 150, add: [1, 1, 1]}
+  - {step: 50, remove: 1}
+  - {step: 160, remove: 2}
+)", "t.yaml");
+  EXPECT_EQ(s.shape, sim::FormationShape::kLine);
+  ASSERT_EQ(s.start_m.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.start_m[1][0], 0.5);
+  EXPECT_EQ(s.waypoints[1].at_step, 100);
+  ASSERT_EQ(s.events.size(), 3u);
+  EXPECT_EQ(s.events[0].step, 50);  // sorted by step
+  EXPECT_EQ(s.events[2].remove_id, 2);  // UAV 2 exists: added at step 150
+  const sim::SimConfig c = sim::simConfigFor(s, [] { sim::SimConfig b; b.capacity = 1; return b; }());
+  EXPECT_EQ(c.capacity, 3);
+  EXPECT_EQ(c.uavs, 2);
+}
+
+struct BadCase {
+  const char* yaml;
+  const char* must_contain;
+};
+
+class SimScenarioRejects : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(SimScenarioRejects, WithTheKeyInOneLine) {
+  const std::string err = errorOf(GetParam().yaml);
+  ASSERT_FALSE(err.empty()) << "accepted: " << GetParam().yaml;
+  EXPECT_NE(err.find(GetParam().must_contain), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  EXPECT_EQ(err.rfind("t.yaml", 0), 0u) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Table, SimScenarioRejects,
+    ::testing::Values(
+        BadCase{"uavs: 5\ncolour: red\n", "colour: unknown key"},
+        BadCase{"uavs: 0\n", "uavs: value 0 out of range"},
+        BadCase{"uavs: 65\n", "uavs: value 65 out of range"},
+        BadCase{"uavs: five\n", "uavs: must be an integer"},
+        BadCase{"radius: -0.3\n", "radius: value -0.3 out of range"},
+        BadCase{"steps: 0\n", "steps: value 0 out of range"},
+        BadCase{"reach_m: 9\n", "reach_m"},
+        BadCase{"shape: blob\n", "shape: unknown shape"},
+        BadCase{"uavs: 2\nstart: [[0, 0, 1]]\n", "start: has 1 positions"},
+        BadCase{"uavs: 1\nstart: [[5, 0, 1]]\n", "start[0]"},
+        BadCase{"uavs: 1\nstart: [[0, 0, -1]]\n", "start[0]"},
+        BadCase{"waypoints: []\n", "waypoints: must be a non-empty list"},
+        BadCase{"waypoints:\n  - {pos: [0, 0, 1], speed: 2}\n", "waypoints[0].speed: unknown key"},
+        BadCase{"waypoints:\n  - {pos: [0, 0]}\n", "waypoints[0].pos: must be a list of 3"},
+        BadCase{"steps: 100\nwaypoints:\n  - {pos: [0, 0, 1], at_step: 101}\n",
+                "waypoints[0].at_step: value 101 out of range"},
+        BadCase{"steps: 100\nevents:\n  - {step: 100, remove: 1}\n", "events[0].step"},
+        BadCase{"events:\n  - {step: 10}\n", "needs exactly one of 'remove' or 'add'"},
+        BadCase{"events:\n  - {step: 10, remove: 1, add: [0, 0, 1]}\n", "needs exactly one"},
+        BadCase{"uavs: 5\nevents:\n  - {step: 10, remove: 5}\n", "events[0].remove: UAV 5 does not exist"},
+        BadCase{"events:\n  - {step: 10, add: [0, 0, 4]}\n", "events[0].add"},
+        BadCase{"events:\n  - {step: 1, when: 2, remove: 0}\n", "events[0].when: unknown key"},
+        BadCase{"uavs: [1\n", "YAML syntax error"},
+        BadCase{"- 1\n- 2\n", "must be a mapping"}));
+
+TEST(SimScenario, UnknownNameListsTheBuiltins) {
+  try {
+    sim::loadScenario("no-such-scenario");
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("unknown scenario 'no-such-scenario'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("node-join"), std::string::npos) << msg;
+  }
+}
+
+TEST(SimScenario, EventsApplyToTheSwarm) {
+  const sim::Scenario s = sim::loadScenario("node-join");
+  sim::Swarm swarm;
+  swarm.reset(s.seed, sim::simConfigFor(s));
+  EXPECT_EQ(sim::applyScenarioEvents(s, 199, swarm), 0);
+  EXPECT_EQ(sim::applyScenarioEvents(s, 200, swarm), 1);
+  EXPECT_EQ(swarm.liveCount(0), 6);
+  EXPECT_TRUE(swarm.alive(0, 5));
+}
+
+TEST(SimScenario, QuadParamFileRejectsUnknownKeys) {
+  const std::string path = ::testing::TempDir() + "/quad_bad.yaml";
+  {
+    std::ifstream in(std::string(SWARM_SOURCE_DIR) + "/configs/quad/crazyflie.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::ofstream out(path);
+    out << text.str() << "propellers: 4\n";
+  }
+  try {
+    sim::loadQuadParams(path);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("propellers: unknown key"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
