@@ -1,1 +1,279 @@
+// Decentralized epsilon-auction: optimality bound against brute force, termination,
+// determinism, out-of-order delivery, epochs.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "flight/core/auction.hpp"
+
+namespace flight {
+namespace {
+
+float dist(const Vec3f& a, const Vec3f& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// Exact optimum by DP over subsets of slots: O(n 2^n), fine for n <= 8.
+double optimalCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
+  const int n = static_cast<int>(p.size());
+  std::vector<double> dp(size_t{1} << n, std::numeric_limits<double>::infinity());
+  dp[0] = 0;
+  for (unsigned m = 0; m < (1u << n); ++m) {
+    const int i = __builtin_popcount(m);  // next UAV to place
+    if (i >= n || !std::isfinite(dp[m])) continue;
+    for (int k = 0; k < n; ++k) {
+      if (m & (1u << k)) continue;
+      const double c = dp[m] + static_cast<double>(dist(p[static_cast<size_t>(i)], s[static_cast<size_t>(k)]));
+      dp[m | (1u << k)] = std::min(dp[m | (1u << k)], c);
+    }
+  }
+  return dp[(size_t{1} << n) - 1];
+}
+
+std::vector<Vec3f> randomPoints(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<float> xy(-3.0f, 3.0f), z(0.2f, 2.5f);
+  std::vector<Vec3f> v(static_cast<size_t>(n));
+  for (auto& p : v) p = {xy(rng), xy(rng), z(rng)};
+  return v;
+}
+
+TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
+  std::mt19937 rng(2026);
+  AuctionConfig cfg;
+  cfg.epsilon_m = 0.005f;
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  uint32_t worst_rounds = 0;
+  for (int n = 2; n <= 8; ++n) {
+    double worst_gap = 0;
+    for (int inst = 0; inst < 1000; ++inst) {
+      const auto p = randomPoints(rng, n);
+      // Half the instances use a real formation (many near-ties), half random slots.
+      std::vector<Vec3f> s;
+      if (inst % 2 == 0) {
+        s = randomPoints(rng, n);
+      } else {
+        SlotArray slots{};
+        ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+        s.assign(slots.begin(), slots.begin() + n);
+      }
+      AuctionResult r;
+      ASSERT_EQ(runAuction(p.data(), n, s.data(), cfg, agents.data(), &r), Status::kOk);
+      ASSERT_TRUE(r.converged);
+      std::vector<int> seen(static_cast<size_t>(n), 0);
+      for (int i = 0; i < n; ++i) {
+        ASSERT_GE(r.slot_of[i], 0);
+        ASSERT_LT(r.slot_of[i], n);
+        ++seen[static_cast<size_t>(r.slot_of[i])];
+      }
+      for (int c : seen) ASSERT_EQ(c, 1) << "not a permutation";
+      const double opt = optimalCost(p, s);
+      const double gap = static_cast<double>(r.total_cost_m) - opt;
+      // Bertsekas bound n*eps, plus float round-off on the sums.
+      ASSERT_LE(gap, n * static_cast<double>(cfg.epsilon_m) + 1e-4) << "n=" << n << " inst=" << inst;
+      worst_gap = std::max(worst_gap, gap);
+      worst_rounds = std::max(worst_rounds, r.rounds);
+    }
+    std::printf("n=%d worst gap to optimum %.5f m (bound %.3f)\n", n, worst_gap, n * 0.005);
+  }
+  EXPECT_LT(worst_rounds, static_cast<uint32_t>(kMaxAuctionRounds));
+}
+
+TEST(Auction, AllAgentsEndWithTheSameTable) {
+  std::mt19937 rng(3);
+  const int n = 20;
+  const auto p = randomPoints(rng, n);
+  const auto s = randomPoints(rng, n);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p.data(), n, s.data(), {}, agents.data(), &r), Status::kOk);
+  for (int i = 1; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      EXPECT_EQ(agents[static_cast<size_t>(i)].slotOwner(k), agents[0].slotOwner(k));
+      EXPECT_EQ(agents[static_cast<size_t>(i)].slotPrice(k), agents[0].slotPrice(k));
+    }
+    EXPECT_EQ(agents[0].slotOwner(agents[static_cast<size_t>(i)].assignedSlot()), i);
+  }
+}
+
+TEST(Auction, TiesAreBrokenDeterministically) {
+  // All UAVs at the same point, equidistant to every polygon slot: pure ties everywhere.
+  const int n = 6;
+  std::vector<Vec3f> p(n, Vec3f{0.0f, 0.0f, 1.0f});
+  SlotArray slots{};
+  ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult a, b;
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &a), Status::kOk);
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &b), Status::kOk);
+  for (int i = 0; i < n; ++i) EXPECT_EQ(a.slot_of[i], b.slot_of[i]);
+  // Round 0: everyone bids slot 0 (lowest index among equal benefits); the lowest id wins.
+  EXPECT_EQ(a.slot_of[0], 0);
+}
+
+TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
+  const Vec3f p{1, 1, 1}, s{0, 0, 1};
+  std::vector<AuctionAgent> agents(1);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(&p, 1, &s, {}, agents.data(), &r), Status::kOk);
+  EXPECT_EQ(r.slot_of[0], 0);
+  EXPECT_EQ(r.rounds, 1u);
+}
+
+// A transport that delivers every message to every agent in a random order, rounds
+// interleaved (a fast agent's round r+1 bid can reach a slow agent still in round r):
+// the result must equal the synchronous driver's.
+TEST(Auction, RandomDeliveryOrderGivesTheSameAssignment) {
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = 2 + trial % 10;
+    const auto p = randomPoints(rng, n);
+    const auto s = randomPoints(rng, n);
+    std::vector<AuctionAgent> sync_agents(kMaxAgents);
+    AuctionResult ref;
+    ASSERT_EQ(runAuction(p.data(), n, s.data(), {}, sync_agents.data(), &ref), Status::kOk);
+
+    std::vector<AuctionAgent> ag(static_cast<size_t>(n));
+    const uint64_t mask = (uint64_t{1} << n) - 1;
+    std::vector<std::deque<BidMessage>> inbox(static_cast<size_t>(n));
+    auto broadcast = [&](const BidMessage& m) {
+      for (auto& q : inbox) q.push_back(m);
+    };
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
+      ASSERT_EQ(ag[static_cast<size_t>(i)].startEpoch(3, mask, s.data(), n, p[static_cast<size_t>(i)]), Status::kOk);
+      broadcast(ag[static_cast<size_t>(i)].outgoing());
+    }
+    int steps = 0;
+    while (steps++ < 2000000) {
+      bool all = true;
+      for (auto& a : ag) all = all && a.converged();
+      if (all) break;
+      // Pick a random agent with mail; deliver a random one of its pending messages
+      // (FIFO per sender is what DDS reliable gives, so keep per-sender order).
+      std::vector<int> ready;
+      for (int i = 0; i < n; ++i) if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
+      ASSERT_FALSE(ready.empty()) << "deadlock";
+      const int i = ready[std::uniform_int_distribution<size_t>(0, ready.size() - 1)(rng)];
+      auto& q = inbox[static_cast<size_t>(i)];
+      // Choose the first pending message of a random sender.
+      const int sender = q[std::uniform_int_distribution<size_t>(0, q.size() - 1)(rng)].bidder;
+      auto it = std::find_if(q.begin(), q.end(), [&](const BidMessage& m) { return m.bidder == sender; });
+      const BidMessage m = *it;
+      q.erase(it);
+      AuctionAgent& a = ag[static_cast<size_t>(i)];
+      const uint32_t before = a.round();
+      const Status st = a.receive(m);
+      ASSERT_TRUE(st == Status::kOk) << statusMessage(st);
+      if (a.round() != before) broadcast(a.outgoing());  // next round's message
+    }
+    for (int i = 0; i < n; ++i) EXPECT_EQ(ag[static_cast<size_t>(i)].assignedSlot(), ref.slot_of[i]) << trial;
+  }
+}
+
+TEST(AuctionAgent, IgnoresStaleAndForeignMessages) {
+  const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
+  AuctionAgent a;
+  ASSERT_EQ(a.init(0, {}), Status::kOk);
+  ASSERT_EQ(a.startEpoch(5, 0b11, s, 2, {0, 0, 1}), Status::kOk);
+  BidMessage m;
+  m.bidder = 1;
+  m.epoch = 4;
+  m.live_mask = 0b11;
+  m.slot = 0;
+  m.price = 1.0f;
+  EXPECT_EQ(a.receive(m), Status::kStaleMessage);  // old epoch
+  m.epoch = 5;
+  m.live_mask = 0b111;
+  EXPECT_EQ(a.receive(m), Status::kStaleMessage);  // other live set
+  m.live_mask = 0b11;
+  m.bidder = 70;
+  EXPECT_EQ(a.receive(m), Status::kUnknownBidder);
+  m.bidder = 1;
+  m.round = 5;
+  EXPECT_EQ(a.receive(m), Status::kAuctionInconsistent);  // two rounds ahead: impossible
+  EXPECT_EQ(a.round(), 0u);
+}
+
+TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
+  // Agent 1 learned of the new live set first and already published its round-0 bid.
+  const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
+  AuctionAgent a0, a1;
+  ASSERT_EQ(a0.init(0, {}), Status::kOk);
+  ASSERT_EQ(a1.init(1, {}), Status::kOk);
+  ASSERT_EQ(a1.startEpoch(2, 0b11, s, 2, {1, 0, 1}), Status::kOk);
+  EXPECT_EQ(a0.receive(a1.outgoing()), Status::kOk);  // buffered, a0 not in epoch 2 yet
+  ASSERT_EQ(a0.startEpoch(2, 0b11, s, 2, {0, 0, 1}), Status::kOk);
+  // Only a0's own message is still missing for round 0 at a0.
+  const BidMessage a0_round0 = a0.outgoing();
+  EXPECT_EQ(a0.receive(a0_round0), Status::kOk);
+  EXPECT_EQ(a0.round(), 1u);
+  ASSERT_EQ(a1.receive(a0_round0), Status::kOk);
+  ASSERT_EQ(a1.receive(a1.outgoing()), Status::kOk);
+  ASSERT_TRUE(a0.converged());
+  EXPECT_EQ(a0.assignedSlot(), 0);
+  EXPECT_EQ(a1.assignedSlot(), 1);
+}
+
+TEST(AuctionAgent, NewEpochAfterNodeLossReassignsTheSurvivors) {
+  // 5 UAVs on a pentagon, UAV 3 fails: the 4 survivors (ids 0,1,2,4) re-auction a square.
+  SlotArray pent{}, square{};
+  ASSERT_EQ(formationSlots({}, 5, {0, 0, 1}, &pent), Status::kOk);
+  ASSERT_EQ(formationSlots({}, 4, {0, 0, 1}, &square), Status::kOk);
+  std::vector<AuctionAgent> ag(5);
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
+  const uint64_t live = 0b10111;
+  const int ids[4] = {0, 1, 2, 4};
+  for (int id : ids) ASSERT_EQ(ag[static_cast<size_t>(id)].startEpoch(2, live, square.data(), 4, pent[static_cast<size_t>(id)]), Status::kOk);
+  for (int round = 0; round < 100; ++round) {
+    BidMessage msgs[4];
+    for (int k = 0; k < 4; ++k) msgs[k] = ag[static_cast<size_t>(ids[k])].outgoing();
+    for (int id : ids)
+      for (const auto& m : msgs) ASSERT_EQ(ag[static_cast<size_t>(id)].receive(m), Status::kOk);
+    if (ag[0].converged()) break;
+  }
+  std::vector<int> used;
+  for (int id : ids) {
+    ASSERT_TRUE(ag[static_cast<size_t>(id)].converged());
+    used.push_back(ag[static_cast<size_t>(id)].assignedSlot());
+  }
+  std::sort(used.begin(), used.end());
+  EXPECT_EQ(used, (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(AuctionAgent, RejectsBadEpochArguments) {
+  AuctionAgent a;
+  const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
+  EXPECT_EQ(a.startEpoch(1, 0b11, s, 2, {0, 0, 1}), Status::kNotInitialised);
+  EXPECT_EQ(a.init(64, {}), Status::kInvalidArgument);
+  AuctionConfig bad;
+  bad.epsilon_m = 0.0f;
+  EXPECT_EQ(a.init(0, bad), Status::kInvalidArgument);
+  ASSERT_EQ(a.init(0, {}), Status::kOk);
+  EXPECT_EQ(a.startEpoch(1, 0b10, s, 1, {0, 0, 1}), Status::kInvalidArgument);  // not live
+  EXPECT_EQ(a.startEpoch(1, 0b111, s, 2, {0, 0, 1}), Status::kInvalidArgument);  // 3 live, 2 slots
+  EXPECT_EQ(a.startEpoch(1, 0b11, s, 2, {NAN, 0, 1}), Status::kNonFiniteInput);
+}
+
+TEST(Auction, SixtyFourUavsConverge) {
+  std::mt19937 rng(64);
+  const int n = 64;
+  const auto p = randomPoints(rng, n);
+  SlotArray slots{};
+  FormationSpec spec;
+  spec.size_m = 1.5f;
+  ASSERT_EQ(formationSlots(spec, n, {0, 0, 1}, &slots), Status::kOk);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &r), Status::kOk);
+  EXPECT_TRUE(r.converged);
+  std::printf("n=64: %u rounds, %llu messages\n", r.rounds, static_cast<unsigned long long>(r.messages));
+}
+
+}  // namespace
+}  // namespace flight

@@ -18,6 +18,9 @@
 // Termination: prices only rise, by >= epsilon per accepted bid, and bids stop once a
 // price exceeds the cost spread, so rounds are bounded; kMaxAuctionRounds is a hard cap.
 // An agent holds only its own position, the slot list and its local table.
+// Transport requirement: every round's message must reach every live peer (reliable, and
+// a history depth >= 2 per writer, since a peer may still need round r while the writer
+// already published round r+1).
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -30,15 +30,19 @@ struct QuadParams {
 // outside them so the cascade separates, and the rate loop (omega_c ~ 25 rad/s) stays
 // below a Crazyflie motor lag pole (tau ~ 0.03..0.07 s => 14..33 rad/s) with margin.
 struct PidGains {
-  std::array<float, 3> pos_kp{9.0f, 9.0f, 12.0f};   // [1/s^2]  a = kp * e_p
-  std::array<float, 3> pos_ki{1.5f, 1.5f, 3.0f};    // [1/s^3]
-  std::array<float, 3> pos_kd{5.5f, 5.5f, 6.5f};    // [1/s]
+  // Tuned in SITL against the Simbody model with its 72 ms rotor lag
+  // (tests/functional/node/pid_sitl_test.cpp): the rate loop must stay well below the lag's
+  // ~14 rad/s corner (rate_kp 25 oscillated in pitch and crashed), and the position
+  // integrators stay small because they wind up over a 1 m step and overshoot.
+  std::array<float, 3> pos_kp{9.0f, 9.0f, 10.0f};   // [1/s^2]  a = kp * e_p
+  std::array<float, 3> pos_ki{0.2f, 0.2f, 0.2f};    // [1/s^3]
+  std::array<float, 3> pos_kd{5.5f, 5.5f, 6.0f};    // [1/s]
   float pos_i_limit_m_s2 = 2.0f;                     // |ki * integral| cap (anti-windup)
   float max_accel_xy_m_s2 = 5.0f;                    // ~27 deg tilt at hover
   float max_accel_z_m_s2 = 5.0f;
-  std::array<float, 3> att_kp{12.0f, 12.0f, 6.0f};  // [1/s]  omega_des = kp * e_R
-  std::array<float, 3> rate_kp{25.0f, 25.0f, 12.0f};  // [1/s]  alpha = kp * e_w
-  std::array<float, 3> rate_ki{5.0f, 5.0f, 2.0f};     // [1/s^2]
+  std::array<float, 3> att_kp{7.0f, 7.0f, 6.0f};  // [1/s]  omega_des = kp * e_R
+  std::array<float, 3> rate_kp{14.0f, 14.0f, 12.0f};  // [1/s]  alpha = kp * e_w
+  std::array<float, 3> rate_ki{0.0f, 0.0f, 2.0f};     // [1/s^2]
   float rate_i_limit_rad_s2 = 50.0f;
   float max_rate_rad_s = 8.0f;
   float max_goal_dist_m = 1.0f;  // position error is clipped (large jumps stay sane)
