@@ -22,7 +22,12 @@ uint64_t bit(int32_t id) { return uint64_t{1} << static_cast<unsigned>(id); }
 }  // namespace
 
 Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
-  if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m) || !(config.epsilon_m > 0.0f)) {
+  if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m) || !(config.epsilon_m > 0.0f) ||
+      !isFinite(config.epsilon_start_m)) {
+    return Status::kInvalidArgument;
+  }
+  if (config.epsilon_start_m > config.epsilon_m &&
+      (!isFinite(config.scaling_factor) || !(config.scaling_factor > 1.0f))) {
     return Status::kInvalidArgument;
   }
   id_ = id;
@@ -52,6 +57,7 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   active_ = true;
   converged_ = false;
   own_slot_ = -1;
+  eps_m_ = config_.epsilon_start_m > config_.epsilon_m ? config_.epsilon_start_m : config_.epsilon_m;
   received_mask_ = {0, 0};
   for (int k = 0; k < kMaxAgents; ++k) {
     price_[k] = 0.0f;
@@ -103,7 +109,7 @@ void AuctionAgent::computeBid() {
   // With one slot there is no competitor: the minimal raise epsilon is enough.
   const float gap = slot_count_ > 1 ? v1 - v2 : 0.0f;
   own_msg_.slot = best;
-  own_msg_.price = price_[best] + gap + config_.epsilon_m;
+  own_msg_.price = price_[best] + gap + eps_m_;
   own_msg_.assigned = false;
 }
 
@@ -169,6 +175,14 @@ Status AuctionAgent::resolveRound() {
   int owned = 0;
   for (int k = 0; k < slot_count_; ++k) owned += owner_[k] >= 0 ? 1 : 0;
   converged_ = owned == slot_count_;
+  if (converged_ && eps_m_ > config_.epsilon_m) {
+    // Next epsilon-scaling phase: same prices, all slots free, finer increment.
+    eps_m_ = eps_m_ / config_.scaling_factor;
+    if (eps_m_ < config_.epsilon_m) eps_m_ = config_.epsilon_m;
+    for (int k = 0; k < slot_count_; ++k) owner_[k] = -1;
+    own_slot_ = -1;
+    converged_ = false;
+  }
   if (!converged_) {
     computeBid();
     if (round_ >= static_cast<uint32_t>(kMaxAuctionRounds)) return Status::kAuctionNotConverged;

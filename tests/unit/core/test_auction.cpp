@@ -50,6 +50,8 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
   std::vector<AuctionAgent> agents(kMaxAgents);
   uint32_t worst_rounds = 0;
   for (int n = 2; n <= 8; ++n) {
+   for (float eps_start : {0.16f, 0.0f}) {  // with and without epsilon-scaling
+    cfg.epsilon_start_m = eps_start;
     double worst_gap = 0;
     for (int inst = 0; inst < 1000; ++inst) {
       const auto p = randomPoints(rng, n);
@@ -79,7 +81,9 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
       worst_gap = std::max(worst_gap, gap);
       worst_rounds = std::max(worst_rounds, r.rounds);
     }
-    std::printf("n=%d worst gap to optimum %.5f m (bound %.3f)\n", n, worst_gap, n * 0.005);
+    std::printf("n=%d eps_start=%.2f worst gap to optimum %.5f m (bound %.3f)\n", n,
+                static_cast<double>(eps_start), worst_gap, n * 0.005);
+   }
   }
   EXPECT_LT(worst_rounds, static_cast<uint32_t>(kMaxAuctionRounds));
 }
@@ -112,17 +116,28 @@ TEST(Auction, TiesAreBrokenDeterministically) {
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &a), Status::kOk);
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &b), Status::kOk);
   for (int i = 0; i < n; ++i) EXPECT_EQ(a.slot_of[i], b.slot_of[i]);
-  // Round 0: everyone bids slot 0 (lowest index among equal benefits); the lowest id wins.
-  EXPECT_EQ(a.slot_of[0], 0);
+  // Without scaling, round 0: everyone bids slot 0 (lowest index among equal benefits)
+  // at the same price; the lowest id wins it and keeps it (later bids go elsewhere).
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;
+  AuctionResult c;
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), plain, agents.data(), &c), Status::kOk);
+  EXPECT_EQ(c.slot_of[0], 0);
 }
 
 TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   const Vec3f p{1, 1, 1}, s{0, 0, 1};
   std::vector<AuctionAgent> agents(1);
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;
   AuctionResult r;
-  ASSERT_EQ(runAuction(&p, 1, &s, {}, agents.data(), &r), Status::kOk);
+  ASSERT_EQ(runAuction(&p, 1, &s, plain, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 1u);
+  // With scaling 0.16 -> 0.04 -> 0.01 -> 0.005: one round per phase.
+  ASSERT_EQ(runAuction(&p, 1, &s, {}, agents.data(), &r), Status::kOk);
+  EXPECT_EQ(r.slot_of[0], 0);
+  EXPECT_EQ(r.rounds, 4u);
 }
 
 // A transport that delivers every message to every agent in a random order, rounds
@@ -204,8 +219,10 @@ TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
   // Agent 1 learned of the new live set first and already published its round-0 bid.
   const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
   AuctionAgent a0, a1;
-  ASSERT_EQ(a0.init(0, {}), Status::kOk);
-  ASSERT_EQ(a1.init(1, {}), Status::kOk);
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;  // one round suffices: keeps the script short
+  ASSERT_EQ(a0.init(0, plain), Status::kOk);
+  ASSERT_EQ(a1.init(1, plain), Status::kOk);
   ASSERT_EQ(a1.startEpoch(2, 0b11, s, 2, {1, 0, 1}), Status::kOk);
   EXPECT_EQ(a0.receive(a1.outgoing()), Status::kOk);  // buffered, a0 not in epoch 2 yet
   ASSERT_EQ(a0.startEpoch(2, 0b11, s, 2, {0, 0, 1}), Status::kOk);

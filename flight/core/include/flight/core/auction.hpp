@@ -44,12 +44,20 @@ struct BidMessage {
 };
 
 struct AuctionConfig {
-  float epsilon_m = 0.005f;  // bid increment; optimality within N * epsilon [m of total path]
+  float epsilon_m = 0.005f;  // final bid increment; optimality within N * epsilon [m total]
+  // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
+  // holds a slot, divide it by scaling_factor, free all slots and keep the prices, until
+  // epsilon_m is reached. Every agent does this at the same round, so no extra messages.
+  // Far fewer rounds for large N (price wars among near-equal slots are settled coarse
+  // first). epsilon_start_m <= epsilon_m disables it.
+  float epsilon_start_m = 0.16f;
+  float scaling_factor = 4.0f;
 };
 
 class AuctionAgent {
  public:
-  // kInvalidArgument for an id outside [0, kMaxAgents) or epsilon <= 0 / non-finite.
+  // kInvalidArgument for an id outside [0, kMaxAgents), epsilon <= 0 / non-finite, or a
+  // scaling factor <= 1 while scaling is enabled.
   Status init(int32_t id, const AuctionConfig& config);
 
   // Starts an auction over `live_mask` (must contain this id; popcount == slot_count).
@@ -72,6 +80,7 @@ class AuctionAgent {
   bool converged() const { return converged_; }
   int32_t assignedSlot() const { return own_slot_; }  // -1 while unassigned
   uint32_t round() const { return round_; }
+  float currentEpsilon() const { return eps_m_; }
   uint32_t epoch() const { return epoch_; }
   int32_t id() const { return id_; }
   // Local table (identical on every agent of the epoch).
@@ -92,6 +101,7 @@ class AuctionAgent {
   bool active_ = false;
   bool converged_ = false;
   int32_t own_slot_ = -1;
+  float eps_m_ = 0.0f;  // current phase's increment
   std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m]
   std::array<float, kMaxAgents> price_{};   // slot prices
   std::array<int32_t, kMaxAgents> owner_{};  // slot -> bidder id, -1 free
