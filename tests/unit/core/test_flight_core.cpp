@@ -1,1 +1,186 @@
+// FlightCore: init refuses bad weight files, actor/PID selection, fallback on non-finite
+// actor output, stale neighbours, guards on every input.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "core_test_util.hpp"
+#include "flight/core/flight_core.hpp"
+
+namespace flight {
+namespace {
+
+UavState hover(float x, float y, float z) {
+  UavState s;
+  s.pos_m = {x, y, z};
+  return s;
+}
+
+NeighbourState nb(int32_t id, float x, float y, float z) {
+  NeighbourState n;
+  n.id = id;
+  n.pos_m = {x, y, z};
+  return n;
+}
+
+class FlightCoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    actor_ = std::make_unique<test::RandomActor>(test::gatDesc(64, 3, 8, 8), 77);
+    file_ = test::makeWeightFile(*actor_);
+    ASSERT_FALSE(file_.empty());
+  }
+  FlightCoreConfig cfg(ControllerMode m) {
+    FlightCoreConfig c;
+    c.uav_id = 2;
+    c.mode = m;
+    c.neighbour_max_age_steps = 5;
+    return c;
+  }
+  std::unique_ptr<test::RandomActor> actor_;
+  std::vector<uint8_t> file_;
+};
+
+TEST_F(FlightCoreTest, ActorModeRunsTheInt8ActorOnTheBuiltObservation) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  EXPECT_EQ(core.selfTest(), Status::kOk);
+  core.setSlot({0.3f, 0.0f, 1.0f});
+  const UavState s = hover(0, 0, 1);
+  ASSERT_TRUE(core.updateNeighbour(nb(4, 0.2f, 0, 1), 0));
+  const StepOutput out = core.step(s, 0);
+  EXPECT_EQ(out.flags & kStepUsedPid, 0u);
+  EXPECT_EQ(out.neighbour_count, 1);
+  // Same u as calling the pieces by hand (prev action 0 on the first step).
+  Observation obs;
+  const NeighbourState n = nb(4, 0.2f, 0, 1);
+  ASSERT_EQ(buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, Action{}, core.actor().obs_config, &obs), Status::kOk);
+  Action u{};
+  ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(out.u[k], u[k]);
+  // Second step feeds this u back as the previous action.
+  const StepOutput out2 = core.step(s, 1);
+  ASSERT_EQ(buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, out.u, core.actor().obs_config, &obs), Status::kOk);
+  ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(out2.u[k], u[k]);
+}
+
+TEST_F(FlightCoreTest, RefusesToStartOnACorruptFile) {
+  FlightCore core;
+  std::vector<uint8_t> bad = file_;
+  bad[700] ^= 1;
+  EXPECT_EQ(core.init(cfg(ControllerMode::kActor), bad.data(), bad.size()), Status::kCrcMismatch);
+  EXPECT_FALSE(core.initialised());
+  EXPECT_EQ(core.init(cfg(ControllerMode::kActor), nullptr, 0), Status::kInvalidArgument);
+  const StepOutput out = core.step(hover(0, 0, 1), 0);
+  EXPECT_NE(out.flags & kStepSelfStateInvalid, 0u);
+  for (float x : out.u) EXPECT_EQ(x, 0.0f);
+}
+
+TEST_F(FlightCoreTest, PidModeNeedsNoWeights) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kPid), nullptr, 0), Status::kOk);
+  core.setSlot({0, 0, 1.3f});
+  const StepOutput out = core.step(hover(0, 0, 1), 0);
+  EXPECT_NE(out.flags & kStepUsedPid, 0u);
+  for (float x : out.u) EXPECT_GT(x, 0.0f);  // climbs to the slot
+  EXPECT_EQ(core.selfTest(), Status::kNotInitialised);
+}
+
+TEST_F(FlightCoreTest, NonFiniteActorOutputFallsBackToPid) {
+  // Scale position by 1e38: finite for the golden input (|p| < 1), inf in flight at
+  // |p| > 3.4 m, so the actor produces NaN and the PID must take over.
+  Normalisation n = test::realisticNorm();
+  n.self_scale[kObsPosition + 0] = 1e38f;
+  const auto f = test::makeWeightFile(*actor_, n);
+  ASSERT_FALSE(f.empty());
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), f.data(), f.size()), Status::kOk);
+  core.setSlot({2.9f, 0.0f, 1.0f});
+  StepOutput out = core.step(hover(0.5f, 0, 1), 0);
+  EXPECT_EQ(out.flags & kStepActorNonFinite, 0u);
+  out = core.step(hover(3.5f, 0, 1), 1);
+  EXPECT_NE(out.flags & kStepActorNonFinite, 0u);
+  EXPECT_NE(out.flags & kStepUsedPid, 0u);
+  for (float x : out.u) EXPECT_TRUE(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
+  // PID target is at -x: rear rotors must slow relative to front ones (pitch back).
+  EXPECT_LT(out.u[1], out.u[0]);
+}
+
+TEST_F(FlightCoreTest, NonFiniteOwnStateGivesZeroAndFlag) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  UavState s = hover(0, 0, 1);
+  s.att_q[2] = NAN;
+  const StepOutput out = core.step(s, 0);
+  EXPECT_NE(out.flags & kStepSelfStateInvalid, 0u);
+  for (float x : out.u) EXPECT_EQ(x, 0.0f);
+}
+
+TEST_F(FlightCoreTest, StaleNeighboursExpire) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  core.setSlot({0, 0, 1});
+  ASSERT_TRUE(core.updateNeighbour(nb(1, 0.3f, 0, 1), 10));
+  ASSERT_TRUE(core.updateNeighbour(nb(3, -0.3f, 0, 1), 10));
+  EXPECT_EQ(core.step(hover(0, 0, 1), 12).neighbour_count, 2);
+  ASSERT_TRUE(core.updateNeighbour(nb(3, -0.3f, 0, 1), 14));  // only 3 keeps talking
+  EXPECT_EQ(core.step(hover(0, 0, 1), 15).neighbour_count, 2);  // age 5 = max: still in
+  EXPECT_EQ(core.step(hover(0, 0, 1), 16).neighbour_count, 1);  // 1 is 6 steps old: gone
+  EXPECT_EQ(core.step(hover(0, 0, 1), 20).neighbour_count, 0);
+}
+
+TEST_F(FlightCoreTest, RejectsBadNeighboursAndOwnIdAndBadSlot) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  core.setSlot({0, 0, 1});
+  EXPECT_FALSE(core.updateNeighbour(nb(2, 0.3f, 0, 1), 0));  // own id
+  EXPECT_FALSE(core.updateNeighbour(nb(64, 0.3f, 0, 1), 0));
+  EXPECT_FALSE(core.updateNeighbour(nb(5, NAN, 0, 1), 0));
+  core.setSlot({NAN, 0, 1});
+  const StepOutput out = core.step(hover(0, 0, 1), 0);
+  EXPECT_EQ(out.neighbour_count, 0);
+  EXPECT_NE(out.flags & kStepNeighbourRejected, 0u);
+  EXPECT_NE(out.flags & kStepSlotInvalid, 0u);
+  // Flags are per step.
+  EXPECT_EQ(core.step(hover(0, 0, 1), 1).flags & (kStepSlotInvalid | kStepNeighbourRejected), 0u);
+}
+
+TEST_F(FlightCoreTest, FuzzedInputsNeverProduceAnOutOfRangeCommand) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  std::mt19937 rng(123);
+  const float specials[] = {NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f,
+                            std::numeric_limits<float>::denorm_min()};
+  std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+  std::uniform_int_distribution<int> pick(0, 9);
+  auto val = [&]() { const int p = pick(rng); return p < 7 && pick(rng) == 0 ? specials[p] : u(rng); };
+  for (uint32_t k = 0; k < 20000; ++k) {
+    UavState s;
+    for (auto& x : s.pos_m) x = val();
+    for (auto& x : s.vel_m_s) x = val();
+    for (auto& x : s.att_q) x = val();
+    for (auto& x : s.omega_rad_s) x = val();
+    NeighbourState n;
+    n.id = static_cast<int32_t>(pick(rng));
+    for (auto& x : n.pos_m) x = val();
+    for (auto& x : n.vel_m_s) x = val();
+    core.updateNeighbour(n, k);
+    if (k % 50 == 0) core.setSlot({val(), val(), val()});
+    const StepOutput out = core.step(s, k);
+    for (float x : out.u) ASSERT_TRUE(std::isfinite(x) && x >= -1.0f && x <= 1.0f) << k;
+  }
+}
+
+TEST_F(FlightCoreTest, PidModeHoldsPositionWithoutSlot) {
+  FlightCore core;
+  ASSERT_EQ(core.init(cfg(ControllerMode::kPid), nullptr, 0), Status::kOk);
+  // No setSlot: holds where it is, so the command is hover-like.
+  const StepOutput out = core.step(hover(1, 1, 1), 0);
+  for (float x : out.u) EXPECT_NEAR(x, 0.0f, 0.01f);
+}
+
+}  // namespace
+}  // namespace flight

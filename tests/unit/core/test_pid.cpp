@@ -1,1 +1,266 @@
+// Cascaded PID + mixer: response signs per axis (they pin the rotor layout of frames.hpp),
+// saturation, NaN handling, and closed loop on a minimal rigid-body quadrotor model with
+// first-order motor lag (not the project's Simbody model: a sign/tuning check that needs
+// no simulator; SITL tests in tests/functional use the real one).
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "flight/core/frames.hpp"
+#include "flight/core/pid_controller.hpp"
+
+namespace flight {
+namespace {
+
+PidController makePid() {
+  PidController c;
+  EXPECT_EQ(c.init({}, {}, 0.01f), Status::kOk);
+  return c;
+}
+
+UavState at(float x, float y, float z) {
+  UavState s;
+  s.pos_m = {x, y, z};
+  return s;
+}
+
+TEST(Pid, HoverAtSetpointGivesEqualNearZeroCommands) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1};
+  Action u{};
+  ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(u[k], u[0], 1e-6f);
+    EXPECT_NEAR(u[k], 0.0f, 0.01f);  // CF2X: 4 kf hover^2 ~ m g
+  }
+  // And that command really produces m g.
+  const QuadParams p;
+  EXPECT_NEAR(4.0f * rotorThrustN(p, u[0]), p.mass_kg * p.gravity_m_s2, 1e-5f);
+}
+
+TEST(Pid, BelowSetpointIncreasesAllRotors) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1.2f};
+  Action u{};
+  ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+  for (float x : u) EXPECT_GT(x, 0.05f);
+}
+
+// Target ahead (+x): pitch nose down = positive rotation about body +y, which needs
+// tau_y = -sum x_k F_k > 0: rear rotors (1, 2) faster than front (0, 3).
+TEST(Pid, TargetAheadSpeedsUpRearRotors) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0.5f, 0, 1};
+  Action u{};
+  ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+  EXPECT_GT(u[1], u[0]);
+  EXPECT_GT(u[2], u[3]);
+  EXPECT_NEAR(u[1], u[2], 1e-4f);
+}
+
+// Target left (+y): roll about body +x negative, tau_x = sum y_k F_k < 0: right rotors
+// (0, 1; y < 0) faster than left (2, 3).
+TEST(Pid, TargetLeftSpeedsUpRightRotors) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0.5f, 1};
+  Action u{};
+  ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+  EXPECT_GT(u[0], u[3]);
+  EXPECT_GT(u[1], u[2]);
+}
+
+// Yaw left (+z): tau_z = km sum s_k Omega_k^2 > 0 with s = (+1, -1, +1, -1): rotors 0, 2 up.
+TEST(Pid, YawLeftSpeedsUpRotorsWithPositiveYawSign) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1};
+  sp.yaw_rad = 0.5f;
+  Action u{};
+  ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+  for (int k = 0; k < 4; ++k) {
+    if (kRotorYawSign[k] > 0) {
+      EXPECT_GT(u[k], u[(k + 1) % 4]);
+    }
+  }
+}
+
+TEST(Pid, FarTargetIsClippedAndOutputSaturatesInRange) {
+  PidController a = makePid(), b = makePid();
+  PidSetpoint near, far;
+  near.pos_m = {1.0f, 0, 1};
+  far.pos_m = {100.0f, 0, 1};
+  Action ua{}, ub{};
+  ASSERT_EQ(a.step(at(0, 0, 1), near, &ua), Status::kOk);
+  ASSERT_EQ(b.step(at(0, 0, 1), far, &ub), Status::kOk);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(ua[k], ub[k], 1e-5f);
+  UavState s = at(0, 0, 1);
+  s.omega_rad_s = {200.0f, -300.0f, 100.0f};  // wild spin: torques far beyond the motors
+  Action u{};
+  ASSERT_EQ(a.step(s, near, &u), Status::kOk);
+  for (float x : u) {
+    EXPECT_GE(x, -1.0f);
+    EXPECT_LE(x, 1.0f);
+  }
+  EXPECT_TRUE(*std::max_element(u.begin(), u.end()) == 1.0f ||
+              *std::min_element(u.begin(), u.end()) == -1.0f);
+}
+
+TEST(Pid, NonFiniteStateOrSetpointGivesZeroCommand) {
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1};
+  UavState s = at(0, 0, 1);
+  s.omega_rad_s[1] = NAN;
+  Action u{0.5f, 0.5f, 0.5f, 0.5f};
+  EXPECT_EQ(c.step(s, sp, &u), Status::kNonFiniteInput);
+  for (float x : u) EXPECT_EQ(x, 0.0f);
+  sp.pos_m[0] = INFINITY;
+  EXPECT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kNonFiniteInput);
+  for (float x : u) EXPECT_EQ(x, 0.0f);
+}
+
+TEST(Pid, InitRejectsBadParameters) {
+  PidController c;
+  QuadParams p;
+  p.mass_kg = 0.0f;
+  EXPECT_EQ(c.init(p, {}, 0.01f), Status::kInvalidArgument);
+  p = QuadParams{};
+  p.motor_gain = 1.0f;  // Omega could reach 0
+  EXPECT_EQ(c.init(p, {}, 0.01f), Status::kInvalidArgument);
+  PidGains g;
+  g.pos_kp[0] = -1.0f;
+  EXPECT_EQ(c.init({}, g, 0.01f), Status::kInvalidArgument);
+  EXPECT_EQ(c.init({}, {}, 0.0f), Status::kInvalidArgument);
+  Action u{};
+  EXPECT_EQ(c.step(at(0, 0, 1), {}, &u), Status::kNotInitialised);
+}
+
+// ---- closed loop on a minimal rigid-body model ------------------------------------
+struct MiniQuad {
+  QuadParams p;
+  float motor_tau_s = 0.05f;  // first-order rotor lag (LEARNING.md: 0.03-0.15 s)
+  UavState s;
+  std::array<float, 4> rpm;
+  MiniQuad() { rpm.fill(p.hover_rpm); }
+
+  void step(const Action& u, float dt_s) {
+    const int sub = 10;
+    const float h = dt_s / static_cast<float>(sub);
+    const float a = p.arm_m * 0.70710678f;
+    for (int i = 0; i < sub; ++i) {
+      float F[4], T = 0, tx = 0, ty = 0, tz = 0;
+      for (int k = 0; k < 4; ++k) {
+        const float cmd = (1.0f + p.motor_gain * u[k]) * p.hover_rpm;
+        rpm[k] += (cmd - rpm[k]) * h / motor_tau_s;
+        F[k] = p.kf_N_per_rpm2 * rpm[k] * rpm[k];
+        T += F[k];
+        tx += a * static_cast<float>(kRotorYSign[k]) * F[k];
+        ty += -a * static_cast<float>(kRotorXSign[k]) * F[k];
+        tz += p.km_Nm_per_rpm2 * static_cast<float>(kRotorYawSign[k]) * rpm[k] * rpm[k];
+      }
+      const auto& q = s.att_q;
+      const float w = q[0], x = q[1], y = q[2], z = q[3];
+      // Third column of R (body z in world).
+      const float zb[3] = {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+      for (int k = 0; k < 3; ++k) {
+        const float acc = T * zb[k] / p.mass_kg - (k == 2 ? p.gravity_m_s2 : 0.0f);
+        s.vel_m_s[k] += acc * h;
+        s.pos_m[k] += s.vel_m_s[k] * h;
+      }
+      const auto& J = p.inertia_kg_m2;
+      const auto& om = s.omega_rad_s;
+      const float Jw[3] = {J[0] * om[0], J[1] * om[1], J[2] * om[2]};
+      const float gyro[3] = {om[1] * Jw[2] - om[2] * Jw[1], om[2] * Jw[0] - om[0] * Jw[2],
+                             om[0] * Jw[1] - om[1] * Jw[0]};
+      const float tau[3] = {tx, ty, tz};
+      for (int k = 0; k < 3; ++k) s.omega_rad_s[k] += (tau[k] - gyro[k]) / J[k] * h;
+      // q_dot = 1/2 q (x) (0, omega_body)
+      const float ox = s.omega_rad_s[0], oy = s.omega_rad_s[1], oz = s.omega_rad_s[2];
+      Quatf dq{-x * ox - y * oy - z * oz, w * ox + y * oz - z * oy, w * oy - x * oz + z * ox,
+               w * oz + x * oy - y * ox};
+      Quatf nq;
+      float n = 0;
+      for (int k = 0; k < 4; ++k) {
+        nq[k] = q[k] + 0.5f * h * dq[k];
+        n += nq[k] * nq[k];
+      }
+      n = std::sqrt(n);
+      for (int k = 0; k < 4; ++k) s.att_q[k] = nq[k] / n;
+    }
+  }
+};
+
+float distTo(const UavState& s, const Vec3f& p) {
+  float d = 0;
+  for (int k = 0; k < 3; ++k) d += (s.pos_m[k] - p[k]) * (s.pos_m[k] - p[k]);
+  return std::sqrt(d);
+}
+
+TEST(PidClosedLoop, HoldsHoverWithinTwoCentimetresForTenSeconds) {
+  MiniQuad q;
+  q.s.pos_m = {0.03f, -0.03f, 0.97f};
+  q.s.att_q = {0.999f, 0.04f, 0.0f, 0.0f};  // ~5 deg roll
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1};
+  float worst = 0;
+  for (int k = 0; k < 1300; ++k) {
+    Action u{};
+    ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
+    q.step(u, 0.01f);
+    if (k >= 300) worst = std::max(worst, distTo(q.s, sp.pos_m));  // after 3 s settling
+  }
+  EXPECT_LT(worst, 0.02f);
+}
+
+class PidStep : public ::testing::TestWithParam<Vec3f> {};
+
+TEST_P(PidStep, ReachesASlotOneMetreAwayWithinThreeSeconds) {
+  MiniQuad q;
+  q.s.pos_m = {0, 0, 1};
+  PidController c = makePid();
+  PidSetpoint sp;
+  for (int k = 0; k < 3; ++k) sp.pos_m[k] = q.s.pos_m[k] + GetParam()[k];
+  float max_dist_after_3s = 0, min_z = 10;
+  for (int k = 0; k < 600; ++k) {
+    Action u{};
+    ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
+    for (float x : u) ASSERT_TRUE(x >= -1.0f && x <= 1.0f);
+    q.step(u, 0.01f);
+    min_z = std::min(min_z, q.s.pos_m[2]);
+    if (k >= 300) max_dist_after_3s = std::max(max_dist_after_3s, distTo(q.s, sp.pos_m));
+  }
+  EXPECT_LT(max_dist_after_3s, 0.05f);  // there by 3 s and stays there
+  // No sag below the lower of start and target altitude on the way (10 cm margin).
+  EXPECT_GT(min_z, std::min(1.0f, sp.pos_m[2]) - 0.1f);
+}
+
+INSTANTIATE_TEST_SUITE_P(Directions, PidStep,
+                         ::testing::Values(Vec3f{1, 0, 0}, Vec3f{0, -1, 0}, Vec3f{0, 0, 1},
+                                           Vec3f{0.577f, 0.577f, -0.577f}));
+
+TEST(PidClosedLoop, TurnsToTheYawSetpoint) {
+  MiniQuad q;
+  q.s.pos_m = {0, 0, 1};
+  PidController c = makePid();
+  PidSetpoint sp;
+  sp.pos_m = {0, 0, 1};
+  sp.yaw_rad = 0.8f;
+  for (int k = 0; k < 400; ++k) {
+    Action u{};
+    ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
+    q.step(u, 0.01f);
+  }
+  const auto& a = q.s.att_q;
+  const float yaw = std::atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3]));
+  EXPECT_NEAR(yaw, 0.8f, 0.05f);
+  EXPECT_LT(distTo(q.s, sp.pos_m), 0.02f);
+}
+
+}  // namespace
+}  // namespace flight
