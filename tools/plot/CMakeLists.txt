@@ -8,13 +8,14 @@ add_library(swarm_metrics STATIC
   ${_metrics_dir}/src/trajectory.cpp
   ${_metrics_dir}/src/scenario_info.cpp
   ${_metrics_dir}/src/run_metrics.cpp
-  ${_metrics_dir}/src/welch.cpp)
+  ${_metrics_dir}/src/welch.cpp
+  ${_metrics_dir}/src/formation_geometry.cpp)
 target_include_directories(swarm_metrics PUBLIC ${_metrics_dir}/include
   # header-only trajectory.csv reader/writer; the sim library itself (Simbody) is not linked
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../sim/include)
 target_link_libraries(swarm_metrics
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt yaml-cpp Boost::headers)
+  PRIVATE flight_core fmt::fmt yaml-cpp Boost::headers)
 swarm_warnings(swarm_metrics)
 
 add_library(swarm_plot_lib STATIC
@@ -32,4 +33,7 @@ swarm_warnings(swarm_plot_lib)
 
 add_executable(swarm_plot src/main.cpp)
 target_link_libraries(swarm_plot PRIVATE swarm_plot_lib CLI11::CLI11 fmt::fmt)
+# Built-in scenario names resolve to these files when --scenario is not a path.
+target_compile_definitions(swarm_plot PRIVATE
+  SWARM_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../configs/scenarios")
 swarm_warnings(swarm_plot)

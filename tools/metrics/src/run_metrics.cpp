@@ -65,6 +65,7 @@ bool isScheduledRemoval(const ScenarioInfo& scenario, int id, int lost_step) {
 }  // namespace
 
 Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m) {
+  if (slot_count <= 1) return centre_m;  // as flight::formationSlots: one UAV holds the centre
   const double angle = 2.0 * kPi * slot / std::max(slot_count, 1);
   return {centre_m.x + radius_m * std::cos(angle), centre_m.y + radius_m * std::sin(angle), centre_m.z};
 }

@@ -26,6 +26,7 @@ ScenarioInfo readScenarioInfoYaml(const std::string& path) {
       throw std::runtime_error("top level must be a map");
     }
     if (root["name"]) info.name = root["name"].as<std::string>();
+    if (root["shape"]) info.shape = root["shape"].as<std::string>();
     if (root["radius"]) info.radius_m = root["radius"].as<double>();
     if (root["steps"]) info.steps = root["steps"].as<int>();
     if (root["reach_m"]) info.reach_m = root["reach_m"].as<double>();

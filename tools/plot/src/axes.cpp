@@ -78,6 +78,7 @@ std::string formatTick(double v, double step, double max_abs) {
   while (decimals < 6 && std::fabs(s * std::pow(10.0, decimals) - std::round(s * std::pow(10.0, decimals))) > 1e-6) {
     ++decimals;
   }
+  if (v == 0.0 && !suffix.empty()) return "0";  // not "0k"
   return fmt::format("{:.{}f}{}", v / div, decimals, suffix);
 }
 
@@ -363,7 +364,9 @@ void Axes::text(double x, double y, const std::string& s, const cv::Scalar& colo
   if (!std::isfinite(x) || !std::isfinite(y)) return;
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x, y);
-  putTextScaled(roi, s, {p.x + dx_px * scale_, p.y + dy_px * scale_}, font_scale, color, scale_);
+  const cv::Point2d org{p.x + dx_px * scale_, p.y + dy_px * scale_};
+  putTextScaled(roi, s, org, font_scale, kWhite, scale_, 4);
+  putTextScaled(roi, s, org, font_scale, color, scale_);
 }
 
 void Axes::circle(double x, double y, double r, const cv::Scalar& color, double thickness_px, LineStyle style) {
@@ -423,10 +426,27 @@ void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Po
 void Axes::legend(const std::vector<LegendEntry>& entries, Corner corner, double band_alpha) {
   const double pad = 8 * scale_;
   const cv::Size size = legendSize(entries, scale_);
-  double x = plot_.x + pad, y = plot_.y + pad;
-  if (corner == Corner::kTopRight || corner == Corner::kBottomRight) x = plot_.x + plot_.width - pad - size.width;
-  if (corner == Corner::kBottomLeft || corner == Corner::kBottomRight) y = plot_.y + plot_.height - pad - size.height;
-  drawLegend(canvas_, entries, cv::Point(static_cast<int>(x), static_cast<int>(y)), scale_, band_alpha);
+  auto origin = [&](Corner c) {
+    double x = plot_.x + pad, y = plot_.y + pad;
+    if (c == Corner::kTopRight || c == Corner::kBottomRight) x = plot_.x + plot_.width - pad - size.width;
+    if (c == Corner::kBottomLeft || c == Corner::kBottomRight) y = plot_.y + plot_.height - pad - size.height;
+    return cv::Point(static_cast<int>(x), static_cast<int>(y));
+  };
+  if (corner == Corner::kAuto) {
+    // Data pixels are whatever is neither white nor grid grey.
+    int best = -1;
+    for (Corner c : {Corner::kTopRight, Corner::kTopLeft, Corner::kBottomRight, Corner::kBottomLeft}) {
+      const cv::Rect box = cv::Rect(origin(c), size) & cv::Rect(0, 0, canvas_.cols, canvas_.rows);
+      cv::Mat gray;
+      cv::cvtColor(canvas_(box), gray, cv::COLOR_BGR2GRAY);
+      const int ink = cv::countNonZero(gray < 200);
+      if (best < 0 || ink < best) {
+        best = ink;
+        corner = c;
+      }
+    }
+  }
+  drawLegend(canvas_, entries, origin(corner), scale_, band_alpha);
 }
 
 }  // namespace plot

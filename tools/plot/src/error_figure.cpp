@@ -49,7 +49,7 @@ cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigur
     legend.push_back({fmt::format("E = {:.2f} m", *opt.threshold_m), kGrey, LineStyle::kDotted});
   }
   ax.drawFrame();
-  ax.legend(legend, Corner::kTopRight);
+  ax.legend(legend, Corner::kAuto);
   return downsample(canvas, s);
 }
 

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "metrics/csv_table.hpp"
+#include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
@@ -91,15 +92,25 @@ std::vector<fs::path> seedLogs(const std::string& spec, const std::string& log_n
 
 void checkLabels(std::vector<std::string>& labels, const std::vector<std::string>& runs, const char* what) {
   if (labels.empty()) {
-    for (const auto& r : runs) labels.push_back(fs::path(r).filename().string());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      const bool list = runs[i].find(',') != std::string::npos;
+      labels.push_back(list ? fmt::format("runs {}", i + 1) : fs::path(runs[i]).lexically_normal().filename().string());
+    }
   }
   if (labels.size() != runs.size()) {
     throw std::runtime_error(fmt::format("{} {} given but {} --label", runs.size(), what, labels.size()));
   }
 }
 
-std::optional<metrics::ScenarioInfo> findScenario(const std::string& explicit_path, const fs::path& run_dir) {
-  if (!explicit_path.empty()) return metrics::readScenarioInfoYaml(explicit_path);
+// --scenario is a YAML path or a built-in name (configs/scenarios/NAME.yaml); without it,
+// RUN/scenario.yaml when swarm_run left one there.
+std::optional<metrics::ScenarioInfo> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
+  if (!name_or_path.empty()) {
+    if (fs::is_regular_file(name_or_path)) return metrics::readScenarioInfoYaml(name_or_path);
+    const fs::path builtin = fs::path(SWARM_SCENARIO_DIR) / (name_or_path + ".yaml");
+    if (fs::is_regular_file(builtin)) return metrics::readScenarioInfoYaml(builtin.string());
+    throw std::runtime_error(name_or_path + ": no such scenario file or built-in scenario");
+  }
   // swarm_run may leave the scenario it flew next to the results.
   for (const char* name : {"scenario.yaml", "scenario.yml"}) {
     if (fs::is_regular_file(run_dir / name)) return metrics::readScenarioInfoYaml((run_dir / name).string());
@@ -162,7 +173,11 @@ int main(int argc, char** argv) {
   auto* err = app.add_subcommand("error", "swarm error E against step for several runs (paper Figs. 4, 7, 10)");
   err->add_option("--run", err_runs, "run folders (swarm_error.csv, else trajectory.csv)")->required();
   err->add_option("--label", err_labels, "legend label per --run (default: folder name)");
+  std::string err_scenario;
   err->add_option("--event-step", err_events, "step of a topology event, drawn dashed (repeatable)");
+  err->add_option("--scenario", err_scenario,
+                  "scenario YAML or built-in name: its event steps when --event-step is absent "
+                  "(default: FIRST_RUN/scenario.yaml if present)");
   err->add_option("--threshold", err_threshold, "draw E = this [m] dotted (e.g. 0.05); 0 = none");
   err->add_option("--ymax", err_ymax, "upper limit of E axis [m]; 0 = auto");
   err->add_option("--radius", err_radius, "R [m], only when E is computed from trajectory.csv")->capture_default_str();
@@ -177,7 +192,8 @@ int main(int argc, char** argv) {
   auto* traj = app.add_subcommand("trajectory", "top (x-y) and side (x-z) views of one run (paper Figs. 3, 5, 8)");
   traj->add_option("--run", traj_run, "run folder (or trajectory.csv)")->required();
   traj->add_option("--scenario", traj_scenario,
-                   "scenario YAML for goals, R and removal events (default: RUN/scenario.yaml if present)");
+                   "scenario YAML or built-in name, for goals, R, shape and removal events "
+                   "(default: RUN/scenario.yaml if present)");
   traj->add_option("--radius", traj_radius, "R [m] (default: the scenario's, else 0.3)");
   traj->add_flag("--full-map", traj_opt.full_map, "show the whole 6 x 6 x 3 m map");
   traj->add_option("--title", traj_opt.title, "figure title");
@@ -190,7 +206,8 @@ int main(int argc, char** argv) {
   plot::RunVideoOptions vid_opt;
   auto* vid = app.add_subcommand("video", "MP4 of one run: top and side views, ids, slots, neighbour links, E");
   vid->add_option("--run", vid_run, "run folder (trajectory.csv, swarm_error.csv optional)")->required();
-  vid->add_option("--scenario", vid_scenario, "scenario YAML (default: RUN/scenario.yaml if present)");
+  vid->add_option("--scenario", vid_scenario,
+                  "scenario YAML or built-in name (default: RUN/scenario.yaml if present)");
   vid->add_option("--radius", vid_radius, "R [m] (default: the scenario's, else 0.3)");
   vid->add_option("--comm-radius", vid_opt.comm_radius_m, "neighbour link distance d_c [m]")
       ->capture_default_str()->check(CLI::PositiveNumber);
@@ -201,7 +218,10 @@ int main(int argc, char** argv) {
   vid->add_option("--width", vid_opt.width_px, "frame width [px]")->capture_default_str()->check(CLI::Range(320, 3840));
   vid->add_option("--height", vid_opt.height_px, "frame height [px]")->capture_default_str()->check(CLI::Range(240, 2160));
   vid->add_option("--fourcc", vid_opt.fourcc, "codec fourcc")->capture_default_str();
-  vid->add_option("--out", vid_out, "output MP4")->required();
+  int vid_frame = -1;
+  vid->add_option("--frame", vid_frame, "with --out F.png: write this one frame as a still (default: the last)")
+      ->check(CLI::NonNegativeNumber);
+  vid->add_option("--out", vid_out, "output MP4 (or a .png for one still frame)")->required();
 
   try {
     app.parse(argc, argv);
@@ -232,6 +252,12 @@ int main(int argc, char** argv) {
         runs.push_back({err_labels[i], loadErrors(err_runs[i], err_radius)});
       }
       err_opt.event_steps = err_events;
+      if (err_events.empty()) {
+        const fs::path first(err_runs.front());
+        if (const auto sc = findScenario(err_scenario, fs::is_directory(first) ? first : first.parent_path())) {
+          err_opt.event_steps = metrics::eventSteps(*sc);
+        }
+      }
       if (err_threshold > 0.0) err_opt.threshold_m = err_threshold;
       if (err_ymax > 0.0) err_opt.y_max_m = err_ymax;
       plot::writePng(err_out, plot::renderErrorFigure(runs, err_opt));
@@ -239,17 +265,26 @@ int main(int argc, char** argv) {
       const fs::path path = trajectoryPath(traj_run);
       traj_opt.scenario = findScenario(traj_scenario, path.parent_path());
       traj_opt.radius_m = traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
+      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : "polygon");
       plot::writePng(traj_out, plot::renderTrajectoryFigure(metrics::readTrajectoryCsv(path.string()), traj_opt));
     } else if (*vid) {
       const fs::path path = trajectoryPath(vid_run);
       vid_opt.scenario = findScenario(vid_scenario, path.parent_path());
       vid_opt.radius_m = vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
+      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : "polygon");
       const auto trajectory = metrics::readTrajectoryCsv(path.string());
       const fs::path err_csv = path.parent_path() / "swarm_error.csv";
       const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())
                                                        : metrics::swarmErrorSeries(trajectory, vid_opt.radius_m);
-      const int frames = plot::writeRunVideo(trajectory, errors, vid_out, vid_opt);
-      std::cout << fmt::format("{}: {} frames at {} fps\n", vid_out, frames, vid_opt.fps);
+      if (fs::path(vid_out).extension() == ".png") {
+        const std::size_t stride = static_cast<std::size_t>(vid_opt.stride);
+        const std::size_t last = (trajectory.size() + stride - 1) / stride - 1;
+        const std::size_t k = vid_frame < 0 ? last : std::min(last, static_cast<std::size_t>(vid_frame));
+        plot::writePng(vid_out, plot::renderRunVideoFrame(trajectory, errors, k, vid_opt));
+      } else {
+        const int frames = plot::writeRunVideo(trajectory, errors, vid_out, vid_opt);
+        std::cout << fmt::format("{}: {} frames at {} fps\n", vid_out, frames, vid_opt.fps);
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "swarm_plot: " << e.what() << '\n';

@@ -135,7 +135,7 @@ cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const Tr
                       paletteColor(i), LineStyle::kSolid, true, Marker::kNone, true});
   }
   ax.drawFrame();
-  ax.legend(legend, Corner::kBottomRight, 0.22);
+  ax.legend(legend, Corner::kAuto, 0.22);
   return downsample(canvas, s);
 }
 

@@ -27,7 +27,8 @@ using SlotGeometry =
     std::function<Vec3(int slot, int slot_count, const Vec3& centre_m, double radius_m)>;
 
 // Regular polygon in the horizontal plane, slot k at angle 2*pi*k/n from +x (world ENU),
-// counter-clockwise seen from above; the fallback when no geometry is given.
+// counter-clockwise seen from above, one slot = the centre: flight::formationSlots for
+// shape polygon, heading 0. The fallback when no geometry is given.
 Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m);
 
 Vec3 centroid(const std::vector<Vec3>& positions_m);

@@ -24,7 +24,8 @@ struct Waypoint {
 
 struct ScenarioInfo {
   std::string name;
-  double radius_m = 0.3;  // R, the formation radius
+  std::string shape = "polygon";  // polygon | line | v | grid (sim/scenario.hpp)
+  double radius_m = 0.3;  // R, the formation radius (polygon) or spacing (other shapes)
   int steps = 0;          // scheduled length (0 = unknown)
   double reach_m = 0.15;
   std::vector<Waypoint> waypoints;

@@ -30,7 +30,8 @@ struct LegendEntry {
   bool band = false;  // a filled patch behind the line (mean +- std)
 };
 
-enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight };
+// kAuto: the corner whose box covers the fewest already drawn data pixels.
+enum class Corner { kTopLeft, kTopRight, kBottomLeft, kBottomRight, kAuto };
 
 // Tick positions: multiples of a 1-2-2.5-5 x 10^k step covering [lo, hi], about `target` of them.
 std::vector<double> niceTicks(double lo, double hi, int target = 6);
@@ -69,7 +70,8 @@ class Axes {
               double thickness_px = 2.0);
   void vline(double x, const cv::Scalar& color, LineStyle style, double thickness_px = 1.5);
   void hline(double y, const cv::Scalar& color, LineStyle style, double thickness_px = 1.5);
-  // Text at data point (x, y), offset by (dx, dy) output pixels, clipped to the plot area.
+  // Text at data point (x, y), offset by (dx, dy) output pixels, clipped to the plot area,
+  // on a white halo so it stays readable over lines.
   void text(double x, double y, const std::string& s, const cv::Scalar& color,
             double dx_px = 6.0, double dy_px = -6.0, double font_scale = 0.5);
   // Circle of radius r (data units of x) around (x, y).

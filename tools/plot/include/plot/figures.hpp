@@ -29,7 +29,7 @@ struct AlgorithmCurves {
   std::vector<SeedCurve> seeds;
 };
 struct TrainingFigureOptions {
-  std::string title = "Training curves (mean \xc2\xb1 std over seeds)";
+  std::string title = "Training curves (mean +/- std over seeds)";  // Hershey fonts are ASCII only
   std::string xlabel = "environment steps";
   std::string ylabel = "episode reward";
   int smooth_window = 0;  // centred moving average over this many log rows; 0 = rows / 50

@@ -1,0 +1,226 @@
+// swarm_plot end to end on synthetic run folders: every subcommand writes a file that decodes
+// and shows data (not a blank canvas); bad input fails with one line and a non-zero exit.
+// SWARM_PLOT_TEST_KEEP=DIR keeps the inputs and outputs in DIR for looking at them.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "metrics/run_metrics.hpp"
+#include "metrics/trajectory.hpp"
+#include "plot/axes.hpp"
+#include "synthetic_run.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string readAll(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class SwarmPlot : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const char* keep = std::getenv("SWARM_PLOT_TEST_KEEP");
+    dir_ = keep ? fs::path(keep) : fs::temp_directory_path() / ("swarm_plot_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    makeRun(dir_ / "gat", 0.0);
+    makeRun(dir_ / "pid", 0.04);
+    makeTraining();
+  }
+  static void TearDownTestSuite() {
+    if (!std::getenv("SWARM_PLOT_TEST_KEEP")) fs::remove_all(dir_);
+  }
+
+  // The flight of synthetic_run.hpp, optionally with a slow wobble on every UAV (a worse
+  // controller), plus its swarm_error.csv and scenario.yaml.
+  static void makeRun(const fs::path& run, double wobble_m) {
+    fs::create_directories(run);
+    auto t = tools_test::flightRun();
+    for (auto& f : t) {
+      for (auto& u : f.uavs) u.pos_m.x += wobble_m * std::sin(0.05 * f.step + u.id);
+    }
+    metrics::writeTrajectoryCsv((run / "trajectory.csv").string(), t);
+    metrics::writeSwarmErrorCsv((run / "swarm_error.csv").string(), metrics::swarmErrorSeries(t, 0.3));
+    std::ofstream(run / "scenario.yaml") << "name: synthetic\nuavs: 5\nshape: polygon\nradius: 0.3\nsteps: 600\n"
+                                            "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n  - {pos: [1.5, 0.0, 1.0], at_step: 400}\n"
+                                            "events:\n  - {step: 200, remove: 3}\n  - {step: 300, add: [-1.0, 1.0, 1.0]}\n";
+  }
+
+  // Two algorithms x 3 seeds of an episode log; the better one has a higher plateau.
+  static void makeTraining() {
+    std::mt19937 rng(1);
+    std::normal_distribution<double> noise(0.0, 4.0);
+    for (const auto& [algo, plateau] : {std::pair<std::string, double>{"per-maddpg-gat", -5.0}, {"maddpg", -20.0}}) {
+      for (int seed = 0; seed < 3; ++seed) {
+        const fs::path d = dir_ / "train" / algo / ("seed" + std::to_string(seed));
+        fs::create_directories(d);
+        std::ofstream log(d / "log.csv");
+        log << "episode,env_steps,wall_s,reward_mean,swarm_error\n";
+        for (int ep = 0; ep < 400 - 20 * seed; ++ep) {
+          const double x = ep * 500.0;
+          const double r = plateau - 60.0 * std::exp(-x / (30000.0 + 10000.0 * seed)) + noise(rng);
+          log << ep << ',' << x << ',' << ep * 0.5 << ',' << r << ',' << 0.3 * std::exp(-x / (20000.0 - 500.0 * plateau)) << '\n';
+        }
+      }
+    }
+  }
+
+  static Result run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(SWARM_PLOT_BIN) + " " + args + " > " + out.string() + " 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = readAll(out);
+    r.err = readAll(err);
+    return r;
+  }
+
+  // Pixels that are not (near) white, and pixels close to a given colour.
+  static int inkPixels(const cv::Mat& img) {
+    cv::Mat gray;
+    cv::cvtColor(img, gray, cv::COLOR_BGR2GRAY);
+    return cv::countNonZero(gray < 225);
+  }
+  static int colourPixels(const cv::Mat& img, const cv::Scalar& bgr, double tol = 40.0) {
+    cv::Mat mask;
+    cv::inRange(img, bgr - cv::Scalar(tol, tol, tol), bgr + cv::Scalar(tol, tol, tol), mask);
+    return cv::countNonZero(mask);
+  }
+  static void expectPlot(const fs::path& png, int width, int height) {
+    const cv::Mat img = cv::imread(png.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(img.empty()) << png << " does not decode";
+    EXPECT_EQ(img.cols, width);
+    EXPECT_EQ(img.rows, height);
+    const int total = img.cols * img.rows;
+    EXPECT_GT(inkPixels(img), total / 100) << "almost blank";
+    EXPECT_LT(inkPixels(img), total / 2) << "mostly ink: background not drawn?";
+    // The first data series is drawn in the first palette colour, the second in the second.
+    EXPECT_GT(colourPixels(img, plot::paletteColor(0)), 300) << "no first series";
+    EXPECT_GT(colourPixels(img, plot::paletteColor(1)), 300) << "no second series";
+  }
+
+  static fs::path dir_;
+};
+
+fs::path SwarmPlot::dir_;
+
+}  // namespace
+
+TEST_F(SwarmPlot, HelpListsTheSubcommands) {
+  const auto r = run("--help");
+  EXPECT_EQ(r.rc, 0);
+  for (const char* sub : {"training", "error", "trajectory", "video"}) {
+    EXPECT_NE(r.out.find(sub), std::string::npos) << sub;
+  }
+}
+
+TEST_F(SwarmPlot, TrainingCurvesPng) {
+  const fs::path out = dir_ / "training.png";
+  const auto r = run("training --runs " + (dir_ / "train/per-maddpg-gat").string() + " --runs " +
+                     (dir_ / "train/maddpg").string() + " --label PER-MADDPG-GAT --label MADDPG --out " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expectPlot(out, 1400, 850);
+}
+
+TEST_F(SwarmPlot, TrainingCurvesFromCommaSeparatedFilesAndAnotherColumn) {
+  const fs::path out = dir_ / "training_error.png";
+  const auto a = dir_ / "train/maddpg";
+  const auto r = run("training --runs " + (a / "seed0/log.csv").string() + "," + (a / "seed1").string() +
+                     " --runs " + (dir_ / "train/per-maddpg-gat/seed2").string() +
+                     " --x episode --y swarm_error --width 900 --height 600 --out " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expectPlot(out, 900, 600);
+}
+
+TEST_F(SwarmPlot, SwarmErrorPngWithEventLines) {
+  const fs::path out = dir_ / "swarm_error.png";
+  const auto r = run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
+                     " --label GAT --label PID --event-step 200 --event-step 300 --threshold 0.05 --out " +
+                     out.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expectPlot(out, 1400, 850);
+}
+
+TEST_F(SwarmPlot, TrajectoryPngTopAndSideView) {
+  const fs::path out = dir_ / "trajectory.png";
+  const auto r = run("trajectory --run " + (dir_ / "gat").string() + " --title synthetic --out " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  expectPlot(out, 1600, 820);
+}
+
+TEST_F(SwarmPlot, VideoDecodesWithOneFramePerStrideAndMotion) {
+  const fs::path out = dir_ / "run.mp4";
+  const auto r = run("video --run " + (dir_ / "gat").string() + " --stride 4 --out " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  cv::VideoCapture cap(out.string());
+  ASSERT_TRUE(cap.isOpened()) << "mp4 does not open";
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_WIDTH), 1280);
+  EXPECT_EQ(cap.get(cv::CAP_PROP_FRAME_HEIGHT), 720);
+  cv::Mat frame, first, last;
+  int frames = 0;
+  while (cap.read(frame)) {
+    if (frames == 0) first = frame.clone();
+    last = frame.clone();
+    ++frames;
+  }
+  EXPECT_EQ(frames, 150) << "600 steps / stride 4";
+  ASSERT_FALSE(first.empty());
+  EXPECT_GT(inkPixels(first), first.cols * first.rows / 100) << "blank frame";
+  EXPECT_GT(colourPixels(first, plot::paletteColor(0), 50.0), 40) << "UAV 0 not drawn";
+  cv::Mat diff;
+  cv::absdiff(first, last, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(diff > 40), 2000) << "first and last frames look the same";
+}
+
+TEST_F(SwarmPlot, MissingRunFolderFailsWithOneLine) {
+  const auto r = run("trajectory --run " + (dir_ / "nope").string() + " --out " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_EQ(r.err.rfind("swarm_plot: ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(SwarmPlot, UnknownColumnIsNamed) {
+  const auto r = run("training --runs " + (dir_ / "train/maddpg").string() + " --y no_such --out " +
+                     (dir_ / "x.png").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("no_such"), std::string::npos) << r.err;
+}
+
+TEST_F(SwarmPlot, LabelCountMustMatchRuns) {
+  const auto r = run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
+                     " --label only-one --out " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_NE(r.err.find("--label"), std::string::npos) << r.err;
+}
+
+TEST_F(SwarmPlot, UnwritableOutputFails) {
+  EXPECT_EQ(run("error --run " + (dir_ / "gat").string() + " --out /nonexistent/dir/x.png").rc, 1);
+  EXPECT_EQ(run("video --run " + (dir_ / "gat").string() + " --out /nonexistent/dir/x.mp4").rc, 1);
+}
+
+TEST_F(SwarmPlot, MissingSubcommandOrRequiredOptionIsAUsageError) {
+  EXPECT_NE(run("").rc, 0);
+  EXPECT_NE(run("error").rc, 0);
+}

@@ -1,0 +1,39 @@
+#include "metrics/formation_geometry.hpp"
+
+#include <limits>
+#include <stdexcept>
+
+#include "flight/core/formation.hpp"
+
+namespace metrics {
+
+SlotGeometry coreSlotGeometry(const std::string& shape) {
+  flight::FormationShape s = flight::FormationShape::kPolygon;
+  if (shape == "polygon") {
+    s = flight::FormationShape::kPolygon;
+  } else if (shape == "line") {
+    s = flight::FormationShape::kLine;
+  } else if (shape == "v") {
+    s = flight::FormationShape::kV;
+  } else if (shape == "grid") {
+    s = flight::FormationShape::kGrid;
+  } else {
+    throw std::runtime_error("unknown formation shape '" + shape + "' (polygon, line, v, grid)");
+  }
+  return [s](int slot, int count, const Vec3& centre_m, double size_m) {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    flight::FormationSpec spec;
+    spec.shape = s;
+    spec.size_m = static_cast<float>(size_m);
+    flight::SlotArray slots{};
+    const flight::Vec3f c = {static_cast<float>(centre_m.x), static_cast<float>(centre_m.y),
+                             static_cast<float>(centre_m.z)};
+    if (slot < 0 || slot >= count || flight::formationSlots(spec, count, c, &slots) != flight::Status::kOk) {
+      return Vec3{kNaN, kNaN, kNaN};
+    }
+    const auto& p = slots[static_cast<std::size_t>(slot)];
+    return Vec3{p[0], p[1], p[2]};
+  };
+}
+
+}  // namespace metrics
