@@ -143,7 +143,7 @@ TEST(Pid, InitRejectsBadParameters) {
 // ---- closed loop on a minimal rigid-body model ------------------------------------
 struct MiniQuad {
   QuadParams p;
-  float motor_tau_s = 0.05f;  // first-order rotor lag (LEARNING.md: 0.03-0.15 s)
+  float motor_tau_s = 0.072f;  // first-order rotor lag, as the Simbody model (LEARNING.md)
   UavState s;
   std::array<float, 4> rpm;
   MiniQuad() { rpm.fill(p.hover_rpm); }

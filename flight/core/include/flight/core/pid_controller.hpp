@@ -24,11 +24,10 @@ struct QuadParams {
   float gravity_m_s2 = 9.81f;
 };
 
-// Gains. Why these values: the position loop is a critically-damped-ish 2nd-order system
-// with omega_n ~ 3 rad/s (settles a 1 m step in ~2 s without overshooting the +-0.3 m
-// formation spacing); attitude and rate loops are ~4x and ~4x faster than the loop
-// outside them so the cascade separates, and the rate loop (omega_c ~ 25 rad/s) stays
-// below a Crazyflie motor lag pole (tau ~ 0.03..0.07 s => 14..33 rad/s) with margin.
+// Gains. Why these values: the position loop is a well-damped 2nd-order system with
+// omega_n ~ 3 rad/s (kp 9, kd 5.5: zeta ~ 0.9; settles a 1 m step in ~2 s without
+// overshooting the +-0.3 m formation spacing); the attitude loop is ~2x faster than the
+// position loop, and the rate loop sits at/below the rotor-lag corner.
 struct PidGains {
   // Tuned in SITL against the Simbody model with its 72 ms rotor lag
   // (tests/functional/node/pid_sitl_test.cpp): the rate loop must stay well below the lag's
