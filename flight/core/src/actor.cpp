@@ -97,6 +97,25 @@ int32_t dotInt8x16(const int8_t* __restrict w, const int16_t* __restrict x, int 
   for (int i = 0; i < n; ++i) acc += static_cast<int32_t>(static_cast<int16_t>(w[i]) * x[i]);
   return acc;
 }
+void dotInt8x16Rows4(const int8_t* __restrict w, int n, const int16_t* __restrict x,
+                     int32_t* acc) {
+  const int8_t* __restrict w0 = w;
+  const int8_t* __restrict w1 = w + n;
+  const int8_t* __restrict w2 = w + 2 * n;
+  const int8_t* __restrict w3 = w + 3 * n;
+  int32_t a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+  for (int i = 0; i < n; ++i) {
+    const int16_t xi = x[i];
+    a0 += static_cast<int32_t>(static_cast<int16_t>(w0[i]) * xi);
+    a1 += static_cast<int32_t>(static_cast<int16_t>(w1[i]) * xi);
+    a2 += static_cast<int32_t>(static_cast<int16_t>(w2[i]) * xi);
+    a3 += static_cast<int32_t>(static_cast<int16_t>(w3[i]) * xi);
+  }
+  acc[0] = a0;
+  acc[1] = a1;
+  acc[2] = a2;
+  acc[3] = a3;
+}
 static_assert(static_cast<long long>(kMaxHidden) * 127 * 32767 < (1LL << 31),
               "int32 accumulator would overflow");
 
@@ -109,8 +128,19 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
     for (int r = 0; r < layer.rows; ++r) y[r] = sx;
     return;
   }
-  for (int r = 0; r < layer.rows; ++r) {
-    const int32_t acc = dotInt8x16(layer.w + r * layer.cols, xq, layer.cols);
+  const int n = layer.cols;
+  int r = 0;
+  // Four rows per pass share each load of x (the kernel is load-bound).
+  for (; r + 4 <= layer.rows; r += 4) {
+    int32_t acc[4];
+    dotInt8x16Rows4(layer.w + r * n, n, xq, acc);
+    for (int k = 0; k < 4; ++k) {
+      y[r + k] = static_cast<float>(acc[k]) * (layer.row_scale[r + k] * sx) +
+                 (layer.bias != nullptr ? layer.bias[r + k] : 0.0f);
+    }
+  }
+  for (; r < layer.rows; ++r) {
+    const int32_t acc = dotInt8x16(layer.w + r * n, xq, n);
     y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
            (layer.bias != nullptr ? layer.bias[r] : 0.0f);
   }
