@@ -1,14 +1,19 @@
-# trainer/: networks, replay, MADDPG (trainer_nn: Eigen only, unit-testable without Simbody),
-# the in-process environment (trainer_env: sim + flight core) and the swarm_train program.
-add_library(trainer_nn STATIC src/layers.cpp src/networks.cpp src/replay.cpp)
+# trainer/: networks, replay, MADDPG learner (trainer_nn: Eigen only, unit-testable without
+# Simbody), weight export (trainer_export: + flight core writer), the in-process environment
+# and training loop (trainer_lib: + sim) and the swarm_train program.
+add_library(trainer_nn STATIC src/layers.cpp src/networks.cpp src/replay.cpp src/maddpg.cpp)
 target_include_directories(trainer_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(trainer_nn PUBLIC Eigen3::Eigen)
-# Eigen's own asserts cost ~2x in the update loop; RelWithDebInfo already defines NDEBUG.
+# flight_core for the observation/normalisation types the configs carry (header use only).
+target_link_libraries(trainer_nn PUBLIC Eigen3::Eigen flight_core)
 swarm_warnings(trainer_nn)
 
-if(TARGET swarm_sim_lib AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/env.cpp)
-  add_library(trainer_lib STATIC src/env.cpp src/maddpg.cpp src/config.cpp src/export.cpp)
-  target_link_libraries(trainer_lib PUBLIC trainer_nn swarm_sim_lib flight_core yaml-cpp
+add_library(trainer_export STATIC src/export.cpp)
+target_link_libraries(trainer_export PUBLIC trainer_nn flight_core)
+swarm_warnings(trainer_export)
+
+if(TARGET swarm_sim_lib)
+  add_library(trainer_lib STATIC src/env.cpp src/config.cpp src/train_loop.cpp)
+  target_link_libraries(trainer_lib PUBLIC trainer_export swarm_sim_lib yaml-cpp
                         nlohmann_json::nlohmann_json fmt::fmt)
   swarm_warnings(trainer_lib)
   add_executable(swarm_train apps/swarm_train.cpp)

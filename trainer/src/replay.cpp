@@ -103,51 +103,55 @@ void ReplayBuffer::updatePriorities(const std::vector<ReplaySample>& samples, co
 
 namespace {
 template <typename T>
-void writeVec(std::ostream& os, const std::vector<T>& v) {
-  const std::uint64_t n = v.size();
+void writeRows(std::ostream& os, const std::vector<T>& v, std::size_t count) {
+  const std::uint64_t n = count;
   os.write(reinterpret_cast<const char*>(&n), sizeof n);
   os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 template <typename T>
-void readVec(std::istream& is, std::vector<T>& v) {
+void readRows(std::istream& is, std::vector<T>& v) {
   std::uint64_t n = 0;
   is.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!is || n != v.size()) throw std::runtime_error("replay checkpoint does not match the config");
+  if (!is || n > v.size()) throw std::runtime_error("replay checkpoint does not match the config");
   is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!is) throw std::runtime_error("replay checkpoint is truncated");
 }
 }  // namespace
 
 void ReplayBuffer::save(std::ostream& os) const {
-  const std::uint64_t hdr[3] = {size_, next_, 0};
+  const std::uint64_t hdr[3] = {size_, next_, cfg_.capacity_steps};
   os.write(reinterpret_cast<const char*>(hdr), sizeof hdr);
   os.write(reinterpret_cast<const char*>(&max_priority_), sizeof max_priority_);
-  // Only the filled rows matter, but writing everything keeps the format trivial; the
-  // trainer sizes the buffer to the run, so this is the run's own data volume.
-  writeVec(os, obs_);
-  writeVec(os, next_obs_);
-  writeVec(os, act_);
-  writeVec(os, rew_);
-  writeVec(os, term_);
-  writeVec(os, ord_);
-  writeVec(os, next_ord_);
-  writeVec(os, tree_.raw());
+  // Rows [0, size_) are the filled ones (the ring fills from 0), so only those are written.
+  const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  writeRows(os, obs_, size_ * n * static_cast<std::size_t>(cfg_.obs_dim));
+  writeRows(os, next_obs_, size_ * n * static_cast<std::size_t>(cfg_.obs_dim));
+  writeRows(os, act_, size_ * n * static_cast<std::size_t>(cfg_.act_dim));
+  writeRows(os, rew_, size_ * n);
+  writeRows(os, term_, size_);
+  writeRows(os, ord_, size_ * n * n);
+  writeRows(os, next_ord_, size_ * n * n);
+  writeRows(os, tree_.raw(), tree_.raw().size());
 }
 
 void ReplayBuffer::load(std::istream& is) {
   std::uint64_t hdr[3] = {0, 0, 0};
   is.read(reinterpret_cast<char*>(hdr), sizeof hdr);
+  if (!is || hdr[2] != cfg_.capacity_steps || hdr[0] > cfg_.capacity_steps) {
+    throw std::runtime_error("replay checkpoint does not match the config");
+  }
   is.read(reinterpret_cast<char*>(&max_priority_), sizeof max_priority_);
   size_ = hdr[0];
   next_ = hdr[1];
-  readVec(is, obs_);
-  readVec(is, next_obs_);
-  readVec(is, act_);
-  readVec(is, rew_);
-  readVec(is, term_);
-  readVec(is, ord_);
-  readVec(is, next_ord_);
+  readRows(is, obs_);
+  readRows(is, next_obs_);
+  readRows(is, act_);
+  readRows(is, rew_);
+  readRows(is, term_);
+  readRows(is, ord_);
+  readRows(is, next_ord_);
   std::vector<double> raw = tree_.raw();
-  readVec(is, raw);
+  readRows(is, raw);
   tree_.setRaw(raw);
 }
 

@@ -1,0 +1,106 @@
+// MADDPG learner end to end on a one-step problem whose optimum is known: reward
+// -(|u - u*|^2), every transition terminal, so Q = r and the actor must find u*.
+#include <trainer/maddpg.hpp>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace trainer {
+namespace {
+
+LearnerConfig banditConfig(bool gat, bool per, bool twin, int agents) {
+  TrainConfig tc;
+  tc.env.uavs = agents;
+  tc.net.actor_hidden = {32, 32};
+  tc.net.critic_hidden = {64, 64};
+  tc.algo.batch = 64;
+  tc.algo.actor_lr = 3e-3f;
+  tc.algo.critic_lr = 3e-3f;
+  tc.algo.twin_critics = twin;
+  tc.algo.policy_delay = twin ? 2 : 1;
+  tc.algo.target_noise = twin ? 0.1f : 0.0f;
+  tc.algo.tau = 0.05f;
+  const Algo algo = gat ? (per ? Algo::kPerMaddpgGat : Algo::kMaddpgGat) : (per ? Algo::kPerMaddpg : Algo::kMaddpg);
+  return makeLearnerConfig(tc, algo, ObsLayout{}.dim());
+}
+
+ReplayBuffer banditReplay(const LearnerConfig& lc, const Eigen::Vector4f& u_star, Rng& rng) {
+  const int N = lc.critic.agents, D = lc.actor.obs.dim();
+  ReplayConfig rc;
+  rc.capacity_steps = 2000;
+  rc.agents = N;
+  rc.obs_dim = D;
+  rc.prioritized = lc.prioritized;
+  rc.beta_steps = 2000;  // the trainer anneals beta to 1 over the run; PER is biased until then
+  ReplayBuffer rb(rc);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> obs(static_cast<std::size_t>(N * D)), act(static_cast<std::size_t>(N * 4)), rew(static_cast<std::size_t>(N));
+  std::vector<std::uint8_t> order(static_cast<std::size_t>(N * N));
+  for (int i = 0; i < N; ++i)
+    for (int k = 0; k < N; ++k) order[static_cast<std::size_t>(i * N + k)] = static_cast<std::uint8_t>((i + k) % N);
+  for (std::size_t r = 0; r < rc.capacity_steps; ++r) {
+    for (float& x : obs) x = 0.3f * u(rng);
+    for (int i = 0; i < N; ++i) obs[static_cast<std::size_t>(i * D + ObsLayout{}.maskOffset())] = 1.0f;  // one neighbour
+    for (float& x : act) x = u(rng);
+    for (int i = 0; i < N; ++i) {
+      float c = 0.0f;
+      for (int k = 0; k < 4; ++k) {
+        const float d = act[static_cast<std::size_t>(i * 4 + k)] - u_star(k);
+        c += d * d;
+      }
+      rew[static_cast<std::size_t>(i)] = -c;
+    }
+    rb.add(obs.data(), act.data(), rew.data(), obs.data(), true, order.data(), order.data());
+  }
+  return rb;
+}
+
+struct Case {
+  bool gat, per, twin;
+  int agents;
+};
+
+class LearnerBandit : public ::testing::TestWithParam<Case> {};
+
+TEST_P(LearnerBandit, ActorConvergesToTheOptimalAction) {
+  const Case c = GetParam();
+  const LearnerConfig lc = banditConfig(c.gat, c.per, c.twin, c.agents);
+  Rng rng(31);
+  const Eigen::Vector4f u_star(0.5f, -0.3f, 0.1f, 0.6f);
+  ReplayBuffer rb = banditReplay(lc, u_star, rng);
+  Learner learner(lc, 32);
+  for (int i = 0; i < 3000; ++i) learner.update(rb);
+  Mat obs = Mat::Zero(lc.actor.obs.dim(), 1);
+  obs(lc.actor.obs.maskOffset(), 0) = 1.0f;
+  const Mat& u = learner.act(obs);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(u(k, 0), u_star(k), 0.12f) << "action " << k;
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, LearnerBandit,
+                         ::testing::Values(Case{true, true, true, 1}, Case{true, false, false, 3},
+                                           Case{false, true, true, 3}));
+
+TEST(Learner, SaveLoadRestoresNetworksAndOptimiser) {
+  const LearnerConfig lc = banditConfig(true, true, true, 2);
+  Rng rng(33);
+  ReplayBuffer rb = banditReplay(lc, Eigen::Vector4f::Zero(), rng);
+  Learner a(lc, 34);
+  for (int i = 0; i < 20; ++i) a.update(rb);
+  std::stringstream ss;
+  a.save(ss);
+  ReplayBuffer rb_copy = rb;  // PER priorities change with each update
+  Learner b(lc, 99);
+  b.load(ss);
+  EXPECT_EQ(b.updates(), a.updates());
+  EXPECT_EQ(b.actor().params().values(), a.actor().params().values());
+  // Same optimiser state and weights => the same next update (given the same samples).
+  a.rng().seed(5);
+  b.rng().seed(5);
+  a.update(rb);
+  b.update(rb_copy);
+  EXPECT_EQ(b.actor().params().values(), a.actor().params().values());
+}
+
+}  // namespace
+}  // namespace trainer

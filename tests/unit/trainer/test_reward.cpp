@@ -1,0 +1,92 @@
+// Composite reward: each term responds to its own input with its own weight.
+#include <trainer/reward.hpp>
+
+#include <gtest/gtest.h>
+
+namespace trainer {
+namespace {
+
+RewardConfig zeroWeights() {
+  RewardConfig c;
+  c.scale = 1.0f;
+  c.alive_bonus = 0.0f;
+  c.crash_penalty = 0.0f;
+  c.w_goal = c.w_step = c.w_alt = c.w_vel = c.w_att = c.w_ang = c.w_yaw = c.w_act = c.w_coll = 0.0f;
+  c.q_pos = c.q_ori = c.q_vel = c.q_omega = c.q_act = 0.0f;
+  return c;
+}
+
+TEST(Reward, CollisionRampIsMinusOneBelowDminAndZeroAboveDavoid) {
+  RewardConfig c;
+  c.coll_d_min_m = 0.1f;
+  c.coll_d_avoid_m = 0.3f;
+  EXPECT_FLOAT_EQ(collisionTerm(c, 0.05f), -1.0f);
+  EXPECT_FLOAT_EQ(collisionTerm(c, 0.1f), -1.0f);
+  EXPECT_NEAR(collisionTerm(c, 0.2f), -0.5f, 1e-6f);
+  EXPECT_FLOAT_EQ(collisionTerm(c, 0.3f), 0.0f);
+  EXPECT_FLOAT_EQ(collisionTerm(c, 5.0f), 0.0f);
+}
+
+struct TermCase {
+  const char* name;
+  float RewardConfig::*weight;
+  void (*set)(RewardInput&);
+  float expected_per_unit_weight;
+};
+
+class RewardTerm : public ::testing::TestWithParam<TermCase> {};
+
+TEST_P(RewardTerm, ScalesWithItsWeightOnly) {
+  const TermCase& tc = GetParam();
+  RewardInput in;
+  tc.set(in);
+  RewardConfig c = zeroWeights();
+  EXPECT_FLOAT_EQ(computeReward(c, in), 0.0f) << tc.name;
+  c.*tc.weight = 2.0f;
+  EXPECT_NEAR(computeReward(c, in), 2.0f * tc.expected_per_unit_weight, 1e-5f) << tc.name;
+  c.scale = 0.5f;
+  EXPECT_NEAR(computeReward(c, in), tc.expected_per_unit_weight, 1e-5f) << tc.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Terms, RewardTerm,
+    ::testing::Values(
+        TermCase{"goal", &RewardConfig::w_goal, [](RewardInput& i) { i.pos_err_m = {3.0f, 0.0f, 4.0f}; }, -5.0f},
+        TermCase{"progress", &RewardConfig::w_step,
+                 [](RewardInput& i) { i.pos_err_m = {1.0f, 0.0f, 0.0f}; i.prev_dist_m = 1.5f; }, 0.5f},
+        TermCase{"altitude", &RewardConfig::w_alt, [](RewardInput& i) { i.pos_err_m = {1.0f, 0.0f, -0.25f}; }, -0.25f},
+        TermCase{"velocity", &RewardConfig::w_vel, [](RewardInput& i) { i.vel_m_s = {0.0f, 3.0f, 4.0f}; }, -5.0f},
+        TermCase{"attitude", &RewardConfig::w_att, [](RewardInput& i) { i.roll_rad = -0.1f; i.pitch_rad = 0.2f; }, -0.3f},
+        TermCase{"omega", &RewardConfig::w_ang, [](RewardInput& i) { i.omega_rad_s = {0.0f, 0.0f, 2.0f}; }, -2.0f},
+        TermCase{"yaw", &RewardConfig::w_yaw, [](RewardInput& i) { i.yaw_rad = 0.0f; }, 1.0f},
+        TermCase{"smoothness", &RewardConfig::w_act,
+                 [](RewardInput& i) { i.u = {0.5f, 0.0f, 0.0f, 0.0f}; i.u_prev = {0.0f, 0.0f, 0.0f, 0.0f}; }, -0.25f},
+        TermCase{"collision", &RewardConfig::w_coll, [](RewardInput& i) { i.nearest_m = 0.01f; }, -1.0f},
+        TermCase{"q_pos", &RewardConfig::q_pos, [](RewardInput& i) { i.pos_err_m = {0.0f, 2.0f, 0.0f}; }, -4.0f},
+        TermCase{"q_ori", &RewardConfig::q_ori, [](RewardInput& i) { i.quat_w = 0.5f; }, -0.75f},
+        TermCase{"q_vel", &RewardConfig::q_vel, [](RewardInput& i) { i.vel_m_s = {1.0f, 1.0f, 0.0f}; }, -2.0f},
+        TermCase{"q_omega", &RewardConfig::q_omega, [](RewardInput& i) { i.omega_rad_s = {3.0f, 0.0f, 0.0f}; }, -9.0f},
+        TermCase{"q_act", &RewardConfig::q_act, [](RewardInput& i) { i.u = {1.0f, -1.0f, 0.0f, 0.0f}; }, -2.0f}));
+
+TEST(Reward, AliveBonusIsUnscaledAndCrashPenaltyApplies) {
+  RewardConfig c = zeroWeights();
+  c.alive_bonus = 2.0f;
+  c.scale = 0.1f;
+  c.crash_penalty = 50.0f;
+  RewardInput in;
+  EXPECT_FLOAT_EQ(computeReward(c, in), 2.0f);
+  in.crashed = true;
+  EXPECT_FLOAT_EQ(computeReward(c, in), -48.0f);
+}
+
+TEST(Reward, YawTermDecaysWithYaw) {
+  RewardConfig c = zeroWeights();
+  c.w_yaw = 1.0f;
+  c.l_psi = 2.0f;
+  RewardInput in;
+  in.yaw_rad = -0.5f;
+  EXPECT_NEAR(computeReward(c, in), std::exp(-1.0f), 1e-6f);
+}
+
+}  // namespace
+}  // namespace trainer

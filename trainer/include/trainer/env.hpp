@@ -1,0 +1,105 @@
+#pragma once
+// In-process training environment: sim::Swarm (same Simbody model as swarm_sim, no DDS),
+// the flight core's observation builder, formation slots and auction, and the composite
+// reward (reward.hpp). Several independent swarms ("groups") share one Simbody system, so
+// one integrator call steps all of them.
+#include <trainer/env_config.hpp>
+#include <trainer/params.hpp>
+#include <trainer/reward.hpp>
+
+#include <flight/core/formation.hpp>
+#include <flight/core/observation.hpp>
+#include <sim/swarm.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+namespace trainer {
+
+/// Observation normalisation (one source of truth: exported into the weight file).
+flight::Normalisation defaultNormalisation(const EnvConfig& cfg);
+
+/// Per-group episode statistics, filled when an episode ends.
+struct EpisodeStats {
+  double reward_mean = 0.0;    // return per agent (undiscounted sum over the episode)
+  double swarm_error_m = 0.0;  // E at the end of the episode (mean over the last 100 steps)
+  double slot_error_m = 0.0;   // mean distance UAV -> slot, last 100 steps
+  int steps = 0;
+  bool crashed = false;
+  int settle_step = -1;        // first step after which E (N>1) or slot error (N=1) stays < 0.05
+};
+
+class SwarmEnv {
+ public:
+  SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64_t seed);
+  ~SwarmEnv();
+
+  int groups() const { return cfg_.groups; }
+  int agents() const { return cfg_.uavs; }
+  static constexpr int kObsDim = 25 + 3 * 6 + 3;  // trainer ObsLayout: self | nbrs | mask
+  const EnvConfig& config() const { return cfg_; }
+  const flight::Normalisation& normalisation() const { return norm_; }
+
+  /// Resets every group (new random spawns).
+  void resetAll();
+  /// Normalised observations of group g, agent-major N x kObsDim.
+  const float* obs(int g) const { return &obs_[static_cast<std::size_t>(g) * stride()]; }
+  /// Critic agent order of group g (N x N, own agent first, then by distance).
+  const std::uint8_t* order(int g) const { return &order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)]; }
+
+  /// Steps every group with actions (groups x N x 4, in [-1, 1]). Afterwards, for each
+  /// group: rewards(g), nextObs(g), nextOrder(g) describe the transition, terminal(g) says
+  /// the episode ended in a crash (no bootstrap), done(g) that it ended (crash or time
+  /// limit). Finished groups are reset automatically; obs(g) is then the new episode's.
+  void step(const float* actions);
+  const float* rewards(int g) const { return &rew_[static_cast<std::size_t>(g * cfg_.uavs)]; }
+  const float* nextObs(int g) const { return &next_obs_[static_cast<std::size_t>(g) * stride()]; }
+  const std::uint8_t* nextOrder(int g) const { return &next_order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)]; }
+  bool terminal(int g) const { return terminal_[static_cast<std::size_t>(g)] != 0; }
+  bool done(int g) const { return done_[static_cast<std::size_t>(g)] != 0; }
+  const EpisodeStats& lastEpisode(int g) const { return last_[static_cast<std::size_t>(g)]; }
+  /// Current swarm error E of group g [m].
+  float swarmError(int g) const;
+  /// Deterministic seeds for evaluation: group g of an evaluation env spawns from
+  /// (eval_seed + g) so every evaluation uses the same start states.
+  void resetAllWithSeeds(std::uint64_t base_seed);
+  const sim::Swarm& sim() const { return *sim_; }
+  long long episodesDone() const { return episodes_done_; }
+  /// Slot of agent i in group g (world, m).
+  const flight::Vec3f& slot(int g, int i) const { return slots_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
+  /// Raw (unnormalised) observation of agent i in group g, as the onboard node builds it.
+  const flight::Observation& rawObs(int g, int i) const { return raw_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
+
+ private:
+  std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * kObsDim); }
+  void rebuildSim(std::uint64_t seed);
+  void startEpisode(int g);
+  void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
+  void assignSlots(int g);
+
+  EnvConfig cfg_;
+  RewardConfig reward_cfg_;
+  flight::Normalisation norm_;
+  std::unique_ptr<sim::Swarm> sim_;
+  sim::SimConfig sim_cfg_;
+  Rng rng_;
+  std::uint64_t next_seed_ = 0;
+  long long episodes_done_ = 0;
+  int rebuild_counter_ = 0;
+  std::vector<sim::Action> actions_;
+  std::vector<float> obs_, next_obs_, rew_;
+  std::vector<std::uint8_t> order_, next_order_, terminal_, done_;
+  std::vector<flight::Vec3f> slots_;
+  std::vector<flight::Observation> raw_;
+  std::vector<flight::Action> prev_u_;
+  std::vector<float> prev_goal_dist_;
+  std::vector<EpisodeStats> running_, last_;
+  std::vector<double> err_tail_, slot_tail_;
+  std::vector<int> tail_count_, settle_;
+  std::vector<int> steps_;
+};
+
+}  // namespace trainer

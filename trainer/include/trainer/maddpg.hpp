@@ -1,0 +1,71 @@
+#pragma once
+// MADDPG learner: one parameter-shared actor (every UAV runs the same policy) and a
+// centralized critic Q(x_i) on the joint features and actions ordered own-agent-first.
+// Optional TD3 parts: twin critics (min target), target policy smoothing, delayed actor and
+// target updates. Optional PER. Independent of the simulator (works on a ReplayBuffer).
+#include <trainer/adam.hpp>
+#include <trainer/config.hpp>
+#include <trainer/networks.hpp>
+#include <trainer/replay.hpp>
+
+#include <iosfwd>
+#include <memory>
+#include <vector>
+
+namespace trainer {
+
+struct LearnerConfig {
+  ActorConfig actor;
+  CriticConfig critic;
+  AlgoConfig algo;
+  bool prioritized = false;
+};
+
+/// Builds the learner's networks and algorithm settings from a training config.
+LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim);
+
+struct UpdateStats {
+  float critic_loss = 0.0f;
+  float q_mean = 0.0f;
+  float actor_objective = 0.0f;  // mean Q of the policy's own action (last actor update)
+};
+
+class Learner {
+ public:
+  Learner(const LearnerConfig& cfg, std::uint64_t seed);
+
+  /// One critic update (and, every policy_delay, one actor + target update) from rb.
+  /// allow_actor = false: critic-only warm-up (the actor stays at its initial weights).
+  UpdateStats update(ReplayBuffer& rb, bool allow_actor = true);
+  /// Deterministic actions for obs (obs_dim x B); returns 4 x B.
+  const Mat& act(const CMatRef& obs) { return actor_.forward(obs); }
+
+  Actor& actor() { return actor_; }
+  const Actor& actor() const { return actor_; }
+  Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
+  long long updates() const { return updates_; }
+  const LearnerConfig& config() const { return cfg_; }
+  Rng& rng() { return rng_; }
+
+  void save(std::ostream& os) const;
+  void load(std::istream& is);
+
+ private:
+  void gatherBatch(const ReplayBuffer& rb);
+
+  LearnerConfig cfg_;
+  Rng rng_;
+  Actor actor_, actor_target_;
+  std::vector<Critic> critics_, critic_targets_;
+  Adam actor_opt_;
+  std::vector<Adam> critic_opts_;
+  long long updates_ = 0;
+  float last_actor_objective_ = 0.0f;
+  // Batch buffers (sized once; the update loop does not allocate).
+  std::vector<ReplaySample> samples_;
+  Mat x_, x_next_, obs_next_all_, obs_own_, x_actor_, y_, dq_, dx_, du_;
+  Vec weights_, rew_, not_done_;
+  std::vector<float> td_abs_;
+};
+
+}  // namespace trainer

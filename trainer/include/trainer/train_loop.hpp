@@ -1,0 +1,44 @@
+#pragma once
+// The swarm_train run: data collection over several sim groups, MADDPG updates, per-episode
+// CSV log, periodic deterministic evaluation, atomic checkpoints and resume, export of
+// actor.qw (flight core writer) and manifest.json.
+#include <trainer/config.hpp>
+#include <trainer/maddpg.hpp>
+
+#include <string>
+
+namespace trainer {
+
+struct RunOptions {
+  std::string config_path;
+  std::string out_dir;
+  std::string resume_dir;  // non-empty: continue the run stored there
+  Algo algo = Algo::kPerMaddpgGat;
+  std::uint64_t seed = 1;
+  long long steps = 0;     // 0: config's algo.total_steps
+  std::string command_line;
+  // Beyond-paper switches (override the config when set).
+  std::string attention;   // "", distance, kinematic
+  int td3 = -1;            // -1 keep config, 0 plain DDPG critic, 1 twin + smoothing + delay
+  float obs_noise = -1.0f; // multiplier of L2F's noise levels (-1 keep config)
+  float randomise = -1.0f; // mass and motor-lag randomisation fraction (-1 keep config)
+  int groups = 0;          // 0 keep config
+  bool quiet = false;
+};
+
+struct EvalResult {
+  double swarm_error_m = 0.0;  // mean over episodes of E (last 100 steps)
+  double slot_error_m = 0.0;
+  double crash_rate = 0.0;
+  double settle_s = -1.0;      // mean settle time of the episodes that settled
+  int settled = 0;             // episodes with E (N>1) / slot error (N=1) < 0.05 m at the end, no crash
+  int episodes = 0;
+};
+
+/// Runs deterministic evaluation episodes (fixed seeds) with the learner's actor.
+EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed);
+
+/// Whole training run; returns the process exit code.
+int runTraining(const RunOptions& opt);
+
+}  // namespace trainer

@@ -1,0 +1,214 @@
+#include <trainer/config.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace trainer {
+namespace {
+
+struct Ctx {
+  std::string file;
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw std::runtime_error(file + ": " + key + ": " + why);
+  }
+};
+
+using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
+
+template <typename T>
+Setter num(const Ctx& c, T* dst, double lo, double hi) {
+  return [&c, dst, lo, hi](const YAML::Node& n, const std::string& key) {
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      c.fail(key, "not a number");
+    }
+    if (!(v >= lo && v <= hi)) {
+      std::ostringstream os;
+      os << "value " << v << " outside [" << lo << ", " << hi << "]";
+      c.fail(key, os.str());
+    }
+    *dst = static_cast<T>(v);
+  };
+}
+
+Setter flag(const Ctx& c, bool* dst) {
+  return [&c, dst](const YAML::Node& n, const std::string& key) {
+    try {
+      *dst = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      c.fail(key, "not a boolean");
+    }
+  };
+}
+
+Setter intList(const Ctx& c, std::vector<int>* dst) {
+  return [&c, dst](const YAML::Node& n, const std::string& key) {
+    if (!n.IsSequence() || n.size() < 1 || n.size() > 4) c.fail(key, "must be a list of 1-4 widths");
+    dst->clear();
+    for (const auto& e : n) {
+      const int w = e.as<int>();
+      if (w < 1 || w > 256) c.fail(key, "widths must be 1..256 (flight core capacity)");
+      dst->push_back(w);
+    }
+  };
+}
+
+void applySection(const Ctx& c, const YAML::Node& node, const std::string& section,
+                  const std::map<std::string, Setter>& setters) {
+  if (!node) return;
+  if (!node.IsMap()) c.fail(section, "must be a map");
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    auto it = setters.find(key);
+    if (it == setters.end()) c.fail(section + "." + key, "unknown key");
+    it->second(kv.second, section + "." + key);
+  }
+}
+
+}  // namespace
+
+TrainConfig loadTrainConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  TrainConfig cfg;
+  cfg.source_text = ss.str();
+  YAML::Node root;
+  try {
+    root = YAML::Load(cfg.source_text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": YAML parse error: " + e.what());
+  }
+  const Ctx c{path};
+  if (!root.IsMap()) c.fail("(root)", "must be a map");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "env" && k != "reward" && k != "network" && k != "algo" && k != "name" && k != "description") {
+      c.fail(k, "unknown section");
+    }
+  }
+  EnvConfig& e = cfg.env;
+  std::vector<int> centre_dummy;
+  applySection(c, root["env"], "env",
+               {{"uavs", num(c, &e.uavs, 1, 32)},
+                {"groups", num(c, &e.groups, 1, 64)},
+                {"episode_steps", num(c, &e.episode_steps, 10, 100000)},
+                {"radius_m", num(c, &e.radius_m, 0.05, 2.0)},
+                {"centre_x_m", num(c, &e.centre_m[0], -2.5, 2.5)},
+                {"centre_y_m", num(c, &e.centre_m[1], -2.5, 2.5)},
+                {"centre_z_m", num(c, &e.centre_m[2], 0.2, 2.8)},
+                {"spawn_half_width_m", num(c, &e.spawn_half_width_m, 0.0, 2.9)},
+                {"spawn_z_min_m", num(c, &e.spawn_z_min_m, 0.0, 2.9)},
+                {"spawn_z_max_m", num(c, &e.spawn_z_max_m, 0.0, 2.9)},
+                {"min_separation_m", num(c, &e.min_separation_m, 0.0, 2.0)},
+                {"comm_radius_m", num(c, &e.obs.comm_radius_m, 0.1, 10.0)},
+                {"goal_clip_m", num(c, &e.obs.goal_clip_m, 0.1, 10.0)},
+                {"obs_noise_pos_m", num(c, &e.obs_noise_pos_m, 0.0, 1.0)},
+                {"obs_noise_rot", num(c, &e.obs_noise_rot, 0.0, 1.0)},
+                {"obs_noise_vel_m_s", num(c, &e.obs_noise_vel_m_s, 0.0, 1.0)},
+                {"obs_noise_omega_rad_s", num(c, &e.obs_noise_omega_rad_s, 0.0, 5.0)},
+                {"mass_rand_frac", num(c, &e.mass_rand_frac, 0.0, 0.5)},
+                {"motor_tau_rand_frac", num(c, &e.motor_tau_rand_frac, 0.0, 0.9)},
+                {"rebuild_episodes", num(c, &e.rebuild_episodes, 1, 100000)},
+                {"motor_lag", flag(c, &e.motor_lag)},
+                {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)}});
+  RewardConfig& r = cfg.reward;
+  applySection(c, root["reward"], "reward",
+               {{"scale", num(c, &r.scale, 0.0, 1000.0)},
+                {"alive_bonus", num(c, &r.alive_bonus, -100.0, 100.0)},
+                {"crash_penalty", num(c, &r.crash_penalty, 0.0, 1e6)},
+                {"w_goal", num(c, &r.w_goal, 0.0, 1e4)},
+                {"w_step", num(c, &r.w_step, 0.0, 1e5)},
+                {"w_alt", num(c, &r.w_alt, 0.0, 1e4)},
+                {"w_vel", num(c, &r.w_vel, 0.0, 1e4)},
+                {"w_att", num(c, &r.w_att, 0.0, 1e4)},
+                {"w_ang", num(c, &r.w_ang, 0.0, 1e4)},
+                {"w_yaw", num(c, &r.w_yaw, 0.0, 1e4)},
+                {"l_psi", num(c, &r.l_psi, 0.0, 100.0)},
+                {"w_act", num(c, &r.w_act, 0.0, 1e4)},
+                {"w_coll", num(c, &r.w_coll, 0.0, 1e5)},
+                {"coll_d_min_m", num(c, &r.coll_d_min_m, 0.0, 2.0)},
+                {"coll_d_avoid_m", num(c, &r.coll_d_avoid_m, 0.0, 2.0)},
+                {"q_pos", num(c, &r.q_pos, 0.0, 1e4)},
+                {"q_ori", num(c, &r.q_ori, 0.0, 1e4)},
+                {"q_vel", num(c, &r.q_vel, 0.0, 1e4)},
+                {"q_omega", num(c, &r.q_omega, 0.0, 1e4)},
+                {"q_act", num(c, &r.q_act, 0.0, 1e4)}});
+  if (r.coll_d_avoid_m <= r.coll_d_min_m) c.fail("reward.coll_d_avoid_m", "must exceed coll_d_min_m");
+  NetworkConfig& n = cfg.net;
+  applySection(c, root["network"], "network",
+               {{"actor_hidden", intList(c, &n.actor_hidden)},
+                {"critic_hidden", intList(c, &n.critic_hidden)},
+                {"dk", num(c, &n.dk, 1, 32)},
+                {"dh", num(c, &n.dh, 1, 32)},
+                {"attention", [&c, &n](const YAML::Node& v, const std::string& key) {
+                   n.attention = v.as<std::string>();
+                   if (n.attention != "distance" && n.attention != "kinematic") c.fail(key, "distance or kinematic");
+                 }}});
+  if (n.actor_hidden.size() != 2) c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
+  AlgoConfig& a = cfg.algo;
+  applySection(c, root["algo"], "algo",
+               {{"gamma", num(c, &a.gamma, 0.0, 0.9999)},
+                {"tau", num(c, &a.tau, 1e-5, 1.0)},
+                {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},
+                {"critic_lr", num(c, &a.critic_lr, 1e-7, 1.0)},
+                {"batch", num(c, &a.batch, 1, 8192)},
+                {"buffer_transitions", num(c, &a.buffer_transitions, 1000, 2e7)},
+                {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
+                {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
+                {"warmup_actor_steps", num(c, &a.warmup_actor_steps, 0, 1e9)},
+                {"updates_per_step", num(c, &a.updates_per_step, 0.01, 64.0)},
+                {"twin_critics", flag(c, &a.twin_critics)},
+                {"policy_delay", num(c, &a.policy_delay, 1, 100)},
+                {"target_noise", num(c, &a.target_noise, 0.0, 2.0)},
+                {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
+                {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
+                {"noise_kind", [&c, &a](const YAML::Node& v, const std::string& key) {
+                   const std::string k = v.as<std::string>();
+                   if (k == "gaussian") a.noise.kind = NoiseKind::kGaussian;
+                   else if (k == "ou") a.noise.kind = NoiseKind::kOu;
+                   else c.fail(key, "gaussian or ou");
+                 }},
+                {"noise_sigma_start", num(c, &a.noise.sigma_start, 0.0, 2.0)},
+                {"noise_sigma_end", num(c, &a.noise.sigma_end, 0.0, 2.0)},
+                {"noise_anneal_steps", num(c, &a.noise.anneal_steps, 0, 1e10)},
+                {"noise_ou_theta", num(c, &a.noise.ou_theta, 0.0, 1.0)},
+                {"per_alpha", num(c, &a.per_alpha, 0.0, 1.0)},
+                {"per_beta_start", num(c, &a.per_beta_start, 0.0, 1.0)},
+                {"per_beta_steps", num(c, &a.per_beta_steps, 0, 1e10)},
+                {"per_eps", num(c, &a.per_eps, 1e-12, 1.0)},
+                {"eval_every_steps", num(c, &a.eval_every_steps, 1, 1e10)},
+                {"eval_episodes", num(c, &a.eval_episodes, 1, 64)},
+                {"checkpoint_every_steps", num(c, &a.checkpoint_every_steps, 1, 1e10)},
+                {"total_steps", num(c, &a.total_steps, 1, 1e10)}});
+  if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
+  return cfg;
+}
+
+Algo parseAlgo(const std::string& name) {
+  if (name == "maddpg") return Algo::kMaddpg;
+  if (name == "per-maddpg") return Algo::kPerMaddpg;
+  if (name == "maddpg-gat") return Algo::kMaddpgGat;
+  if (name == "per-maddpg-gat") return Algo::kPerMaddpgGat;
+  throw std::invalid_argument("unknown --algo '" + name + "' (maddpg|per-maddpg|maddpg-gat|per-maddpg-gat)");
+}
+
+const char* algoName(Algo a) {
+  switch (a) {
+    case Algo::kMaddpg: return "MADDPG";
+    case Algo::kPerMaddpg: return "PER-MADDPG";
+    case Algo::kMaddpgGat: return "MADDPG-GAT";
+    case Algo::kPerMaddpgGat: return "PER-MADDPG-GAT";
+  }
+  return "?";
+}
+
+}  // namespace trainer

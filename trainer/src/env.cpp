@@ -1,0 +1,325 @@
+#include <trainer/env.hpp>
+
+#include <flight/core/auction.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace trainer {
+namespace {
+
+constexpr float kSettleThreshold_m = 0.05f;  // DESIGN.md settle_step threshold
+constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
+
+bool isCrash(sim::EventKind k) {
+  return k == sim::EventKind::kCrashedGround || k == sim::EventKind::kCrashedTilt ||
+         k == sim::EventKind::kLeftMap || k == sim::EventKind::kCollided;
+}
+
+flight::UavState toCore(const sim::UavState& s) {
+  flight::UavState o;
+  for (int k = 0; k < 3; ++k) {
+    o.pos_m[static_cast<std::size_t>(k)] = static_cast<float>(s.pos_m[static_cast<std::size_t>(k)]);
+    o.vel_m_s[static_cast<std::size_t>(k)] = static_cast<float>(s.vel_m_s[static_cast<std::size_t>(k)]);
+    o.omega_rad_s[static_cast<std::size_t>(k)] = static_cast<float>(s.omega_rad_s[static_cast<std::size_t>(k)]);
+  }
+  for (int k = 0; k < 4; ++k) o.att_q[static_cast<std::size_t>(k)] = static_cast<float>(s.quat_wxyz[static_cast<std::size_t>(k)]);
+  return o;
+}
+
+float dist3(const flight::Vec3f& a, const flight::Vec3f& b) {
+  const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+}  // namespace
+
+flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
+  (void)cfg;
+  flight::Normalisation n = flight::identityNormalisation();
+  // Absolute position gets scale 0: the policy sees the slot only through the goal vector,
+  // so it is translation invariant and flies formations around any centre or waypoint.
+  for (int e = flight::kObsPosition; e < flight::kObsPosition + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.0f;
+  // Angular rates reach ~10 rad/s in a recovery; bring them to O(1).
+  for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
+  // Goal vector is clipped to 1 m; 2x makes the last 0.5 m (the precision range) visible.
+  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 2.0f;
+  // Neighbours live inside d_c = 1.5 m, pentagon sides are 0.35 m.
+  for (int e = 0; e < 3; ++e) n.neighbour_scale[static_cast<std::size_t>(e)] = 2.0f;
+  return n;
+}
+
+SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64_t seed)
+    : cfg_(cfg), reward_cfg_(reward), norm_(defaultNormalisation(cfg)), sim_(std::make_unique<sim::Swarm>()),
+      rng_(seed), next_seed_(seed * 1000003ULL + 17ULL) {
+  if (cfg.uavs < 1 || cfg.uavs > 32) throw std::invalid_argument("env: uavs must be 1..32");
+  if (cfg.groups < 1) throw std::invalid_argument("env: groups must be >= 1");
+  const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
+  actions_.assign(gn, sim::Action{});
+  obs_.assign(gn * kObsDim, 0.0f);
+  next_obs_ = obs_;
+  rew_.assign(gn, 0.0f);
+  order_.assign(gn * static_cast<std::size_t>(cfg.uavs), 0);
+  next_order_ = order_;
+  terminal_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  done_ = terminal_;
+  slots_.assign(gn, flight::Vec3f{});
+  raw_.assign(gn, flight::Observation{});
+  prev_u_.assign(gn, flight::Action{});
+  prev_goal_dist_.assign(gn, 0.0f);
+  running_.assign(static_cast<std::size_t>(cfg.groups), EpisodeStats{});
+  last_ = running_;
+  err_tail_.assign(static_cast<std::size_t>(cfg.groups), 0.0);
+  slot_tail_ = err_tail_;
+  tail_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  settle_ = tail_count_;
+  steps_ = tail_count_;
+  rebuildSim(next_seed_++);
+}
+
+SwarmEnv::~SwarmEnv() = default;
+
+void SwarmEnv::rebuildSim(std::uint64_t seed) {
+  sim_cfg_ = sim::SimConfig{};
+  sim_cfg_.groups = cfg_.groups;
+  sim_cfg_.uavs = cfg_.uavs;
+  sim_cfg_.capacity = cfg_.uavs;  // parked spare bodies would cost integration time
+  sim_cfg_.min_separation_m = cfg_.min_separation_m;
+  sim_cfg_.spawn_half_width_m = cfg_.spawn_half_width_m;
+  sim_cfg_.spawn_z_min_m = cfg_.spawn_z_min_m;
+  sim_cfg_.spawn_z_max_m = cfg_.spawn_z_max_m;
+  sim_cfg_.motor_lag = cfg_.motor_lag;
+  sim_cfg_.fixed_step_s = cfg_.fixed_step_s;
+  if (cfg_.mass_rand_frac > 0.0f || cfg_.motor_tau_rand_frac > 0.0f) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    sim_cfg_.quad.mass_kg *= 1.0 + static_cast<double>(cfg_.mass_rand_frac) * u(rng_);
+    sim_cfg_.quad.motor_tau_s *= 1.0 + static_cast<double>(cfg_.motor_tau_rand_frac) * u(rng_);
+  }
+  sim_->reset(seed, sim_cfg_);
+  for (int g = 0; g < cfg_.groups; ++g) startEpisode(g);
+}
+
+void SwarmEnv::resetAll() { rebuildSim(next_seed_++); }
+
+void SwarmEnv::resetAllWithSeeds(std::uint64_t base_seed) {
+  for (int g = 0; g < cfg_.groups; ++g) {
+    sim_->resetGroup(g, base_seed + static_cast<std::uint64_t>(g) * 7919ULL);
+    startEpisode(g);
+  }
+}
+
+void SwarmEnv::assignSlots(int g) {
+  const int n = cfg_.uavs;
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  flight::FormationSpec spec;
+  spec.shape = flight::FormationShape::kPolygon;
+  spec.size_m = cfg_.radius_m;
+  flight::SlotArray slots{};
+  const flight::Vec3f centre{cfg_.centre_m[0], cfg_.centre_m[1], cfg_.centre_m[2]};
+  if (flight::formationSlots(spec, n, centre, &slots) != flight::Status::kOk) {
+    throw std::runtime_error("env: formationSlots failed");
+  }
+  std::vector<flight::Vec3f> pos(static_cast<std::size_t>(n));
+  const auto& st = sim_->result().states;
+  for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+  // Auction agents are large (fixed inboxes); keep them off the stack.
+  static thread_local std::vector<flight::AuctionAgent> agents;
+  agents.resize(static_cast<std::size_t>(n));
+  flight::AuctionResult result;
+  if (flight::runAuction(pos.data(), n, slots.data(), flight::AuctionConfig{}, agents.data(), &result) !=
+      flight::Status::kOk) {
+    throw std::runtime_error("env: auction did not converge");
+  }
+  for (int i = 0; i < n; ++i) slots_[base + static_cast<std::size_t>(i)] = slots[static_cast<std::size_t>(result.slot_of[static_cast<std::size_t>(i)])];
+}
+
+void SwarmEnv::startEpisode(int g) {
+  const int n = cfg_.uavs;
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  assignSlots(g);
+  for (int i = 0; i < n; ++i) prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
+  running_[static_cast<std::size_t>(g)] = EpisodeStats{};
+  err_tail_[static_cast<std::size_t>(g)] = 0.0;
+  slot_tail_[static_cast<std::size_t>(g)] = 0.0;
+  tail_count_[static_cast<std::size_t>(g)] = 0;
+  settle_[static_cast<std::size_t>(g)] = 0;
+  steps_[static_cast<std::size_t>(g)] = 0;
+  buildObs(g, &obs_[static_cast<std::size_t>(g) * stride()], &order_[base * static_cast<std::size_t>(n)], true);
+  const auto& st = sim_->result().states;
+  for (int i = 0; i < n; ++i) {
+    prev_goal_dist_[base + static_cast<std::size_t>(i)] =
+        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, slots_[base + static_cast<std::size_t>(i)]);
+  }
+}
+
+void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise) {
+  const int n = cfg_.uavs;
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  const auto& st = sim_->result().states;
+  std::array<flight::NeighbourState, 32> cands{};
+  std::array<flight::UavState, 32> core{};
+  for (int i = 0; i < n; ++i) {
+    const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
+    core[static_cast<std::size_t>(i)] = toCore(s);
+    cands[static_cast<std::size_t>(i)].id = s.alive ? i : -1;
+    cands[static_cast<std::size_t>(i)].pos_m = core[static_cast<std::size_t>(i)].pos_m;
+    cands[static_cast<std::size_t>(i)].vel_m_s = core[static_cast<std::size_t>(i)].vel_m_s;
+  }
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  const bool noisy = add_noise && (cfg_.obs_noise_pos_m > 0.0f || cfg_.obs_noise_rot > 0.0f ||
+                                   cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
+  for (int i = 0; i < n; ++i) {
+    flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
+    const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
+                                                      slots_[base + static_cast<std::size_t>(i)],
+                                                      prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw);
+    if (s != flight::Status::kOk) raw = flight::Observation{};  // crashed/parked: zero obs
+    flight::Observation obs = raw;
+    if (noisy) {
+      for (int e = 0; e < 9; ++e) obs.self[static_cast<std::size_t>(e)] += cfg_.obs_noise_rot * normal(rng_);
+      for (int e = 0; e < 3; ++e) {
+        obs.self[static_cast<std::size_t>(flight::kObsPosition + e)] += cfg_.obs_noise_pos_m * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsGoal + e)] += cfg_.obs_noise_pos_m * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsVelocity + e)] += cfg_.obs_noise_vel_m_s * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsOmega + e)] += cfg_.obs_noise_omega_rad_s * normal(rng_);
+      }
+    }
+    flight::normaliseObservation(obs, norm_, &obs);
+    float* o = dst + static_cast<std::size_t>(i) * kObsDim;
+    for (int e = 0; e < flight::kSelfDim; ++e) o[e] = obs.self[static_cast<std::size_t>(e)];
+    for (int j = 0; j < flight::kMaxNeighbors; ++j) {
+      for (int e = 0; e < flight::kNeighbourDim; ++e) {
+        o[flight::kSelfDim + j * flight::kNeighbourDim + e] =
+            j < obs.neighbour_count ? obs.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)] : 0.0f;
+      }
+      o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
+    }
+    // Critic order: own agent first, then the others by distance (ties by id).
+    std::uint8_t* ord = order_dst + static_cast<std::size_t>(i * n);
+    std::array<int, 32> idx{};
+    std::iota(idx.begin(), idx.begin() + n, 0);
+    const flight::Vec3f pi = core[static_cast<std::size_t>(i)].pos_m;
+    std::sort(idx.begin(), idx.begin() + n, [&](int a, int b) {
+      if (a == i || b == i) return a == i && b != i;
+      const float da = dist3(core[static_cast<std::size_t>(a)].pos_m, pi), db = dist3(core[static_cast<std::size_t>(b)].pos_m, pi);
+      return da < db || (da == db && a < b);
+    });
+    for (int k = 0; k < n; ++k) ord[k] = static_cast<std::uint8_t>(idx[static_cast<std::size_t>(k)]);
+  }
+}
+
+float SwarmEnv::swarmError(int g) const {
+  const int n = cfg_.uavs;
+  std::array<flight::Vec3f, 32> pos{};
+  const auto& st = sim_->result().states;
+  for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+  flight::FormationSpec spec;
+  spec.size_m = cfg_.radius_m;
+  return flight::swarmError(pos.data(), n, flight::formationRadius(spec, n));
+}
+
+void SwarmEnv::step(const float* actions) {
+  const int n = cfg_.uavs;
+  const std::size_t gn = static_cast<std::size_t>(cfg_.groups * n);
+  for (std::size_t s = 0; s < gn; ++s) {
+    for (int k = 0; k < 4; ++k) actions_[s][static_cast<std::size_t>(k)] = std::clamp(actions[s * 4 + static_cast<std::size_t>(k)], -1.0f, 1.0f);
+  }
+  const sim::StepResult& res = sim_->step(actions_);
+  std::array<bool, 32> crashed{};
+  for (int g = 0; g < cfg_.groups; ++g) {
+    const std::size_t gi = static_cast<std::size_t>(g);
+    const std::size_t base = static_cast<std::size_t>(g * n);
+    crashed.fill(false);
+    bool any_crash = false;
+    for (const sim::SimEvent& ev : res.events) {
+      if (ev.group == g && isCrash(ev.kind) && ev.id >= 0 && ev.id < n) {
+        crashed[static_cast<std::size_t>(ev.id)] = true;
+        any_crash = true;
+      }
+    }
+    std::array<flight::Vec3f, 32> pos{};
+    for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+    double slot_err = 0.0;
+    double rew_sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const std::size_t ai = base + static_cast<std::size_t>(i);
+      const sim::UavState& s = res.states[static_cast<std::size_t>(sim_->slot(g, i))];
+      RewardInput in;
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t kk = static_cast<std::size_t>(k);
+        in.pos_err_m[kk] = pos[static_cast<std::size_t>(i)][kk] - slots_[ai][kk];
+        in.vel_m_s[kk] = static_cast<float>(s.vel_m_s[kk]);
+        in.omega_rad_s[kk] = static_cast<float>(s.omega_rad_s[kk]);
+      }
+      in.prev_dist_m = prev_goal_dist_[ai];
+      in.roll_rad = static_cast<float>(s.roll_rad);
+      in.pitch_rad = static_cast<float>(s.pitch_rad);
+      in.yaw_rad = static_cast<float>(s.yaw_rad);
+      in.quat_w = static_cast<float>(s.quat_wxyz[0]);
+      in.u = actions_[ai];
+      in.u_prev = prev_u_[ai];
+      float nearest = 1e9f;
+      for (int j = 0; j < n; ++j) {
+        if (j != i) nearest = std::min(nearest, dist3(pos[static_cast<std::size_t>(i)], pos[static_cast<std::size_t>(j)]));
+      }
+      in.nearest_m = nearest;
+      in.crashed = crashed[static_cast<std::size_t>(i)];
+      rew_[ai] = computeReward(reward_cfg_, in);
+      rew_sum += rew_[ai];
+      const float d = norm3(in.pos_err_m);
+      prev_goal_dist_[ai] = d;
+      slot_err += d;
+      prev_u_[ai] = actions_[ai];
+    }
+    slot_err /= n;
+    buildObs(g, &next_obs_[gi * stride()], &next_order_[base * static_cast<std::size_t>(n)], true);
+
+    EpisodeStats& ep = running_[gi];
+    ep.reward_mean += rew_sum / n;
+    ++steps_[gi];
+    ep.steps = steps_[gi];
+    const float err = swarmError(g);
+    const double metric = n > 1 ? static_cast<double>(err) : slot_err;
+    if (metric >= static_cast<double>(kSettleThreshold_m)) settle_[gi] = steps_[gi];
+    const int remaining = cfg_.episode_steps - steps_[gi];
+    if (remaining < kTailSteps) {
+      err_tail_[gi] += static_cast<double>(err);
+      slot_tail_[gi] += slot_err;
+      ++tail_count_[gi];
+    }
+    terminal_[gi] = any_crash ? 1 : 0;
+    done_[gi] = (any_crash || steps_[gi] >= cfg_.episode_steps) ? 1 : 0;
+    if (done_[gi]) {
+      ep.crashed = any_crash;
+      if (tail_count_[gi] > 0) {
+        ep.swarm_error_m = err_tail_[gi] / tail_count_[gi];
+        ep.slot_error_m = slot_tail_[gi] / tail_count_[gi];
+      } else {  // crashed before the tail window: report the state at the crash
+        ep.swarm_error_m = static_cast<double>(err);
+        ep.slot_error_m = slot_err;
+      }
+      ep.settle_step = (!any_crash && settle_[gi] < steps_[gi]) ? settle_[gi] : -1;
+      last_[gi] = ep;
+      ++episodes_done_;
+      ++rebuild_counter_;
+      sim_->resetGroup(g, next_seed_++);
+      startEpisode(g);
+    } else {
+      std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
+      std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,
+                &order_[base * static_cast<std::size_t>(n)]);
+    }
+  }
+  // Mass and motor lag live in the Simbody system, so randomising them means a rebuild; the
+  // groups' unfinished episodes restart (their transitions so far are already stored).
+  if ((cfg_.mass_rand_frac > 0.0f || cfg_.motor_tau_rand_frac > 0.0f) &&
+      rebuild_counter_ >= cfg_.rebuild_episodes * cfg_.groups) {
+    rebuild_counter_ = 0;
+    rebuildSim(next_seed_++);
+  }
+}
+
+}  // namespace trainer
