@@ -8,3 +8,16 @@ swarm_functional_test(sim_functional_tests
 target_link_libraries(sim_functional_tests PRIVATE swarm_sim_lib)
 target_compile_definitions(sim_functional_tests PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# swarm_sim over real DDS with a separate client process (needs swarm_sim and swarm_dds).
+if(TARGET swarm_sim)
+  add_executable(sim_lockstep_client lockstep_client.cpp)
+  target_link_libraries(sim_lockstep_client PRIVATE swarm_dds CLI11::CLI11 Threads::Threads)
+  swarm_warnings(sim_lockstep_client)
+  swarm_functional_test(sim_dds_tests test_lockstep_dds.cpp)
+  target_link_libraries(sim_dds_tests PRIVATE swarm_sim_lib)
+  target_compile_definitions(sim_dds_tests PRIVATE
+    SWARM_SIM_BIN="$<TARGET_FILE:swarm_sim>"
+    SIM_LOCKSTEP_CLIENT="$<TARGET_FILE:sim_lockstep_client>")
+  add_dependencies(sim_dds_tests swarm_sim sim_lockstep_client)
+endif()

@@ -1,0 +1,428 @@
+// swarm_sim: serves the Simbody swarm (sim::Swarm) over DDS.
+//
+// Every control step k it publishes the state of every live UAV (UavState, step = k) and
+// collects one MotorCommand per live UAV answering step k, then advances the physics by
+// 0.01 s with those commands held (zero-order hold).
+//   lockstep (default): step k+1 starts once every live UAV answered step k. A UAV silent
+//     past --lag-timeout-ms keeps its last command and is reported lagging (EVENT_LAGGING,
+//     status UAV_LAGGING); silent past --fail-timeout-ms it is treated as failed
+//     (EVENT_FAILED) and removed. A UAV that has not answered at all yet (its node is
+//     starting) gets --start-timeout-s instead.
+//   realtime: 100 Hz wall clock; whatever command arrived last is used; the same lagging
+//     and failure rules apply with the tick as the lag deadline.
+// Scenario events (remove / add at a step) are applied before publishing that step; crash
+// and collision events come from the physics. Ground truth goes to DIR/trajectory.csv
+// (sim/trajectory_csv.hpp). The DDS participant comes from the swarm_dds factory only.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "command_table.hpp"
+#include "sim/scenario.hpp"
+#include "sim/swarm.hpp"
+#include "sim/trajectory_csv.hpp"
+#include "swarm_dds/bus.hpp"
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+using swarm_sim::Clock;
+using Ms = std::chrono::milliseconds;
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+struct Options {
+  std::string scenario = "formation";
+  long long seed = -1;
+  std::string out_dir;
+  std::string mode = "lockstep";
+  int domain = -1;
+  std::string profile;
+  int lag_timeout_ms = 200;
+  int fail_timeout_ms = 2000;
+  double start_timeout_s = 30.0;
+  int resend_ms = 20;
+  long long steps = 0;
+  int capacity = 0;
+  std::string integrator = "rk3";
+  std::string quad_file;
+  bool open_loop = false;
+  bool verbose = false;
+};
+
+class Server {
+ public:
+  Server(const Options& o, const sim::Scenario& sc, const sim::SimConfig& cfg)
+      : opt_(o), sc_(sc), table_(cfg.capacity), existed_(static_cast<std::size_t>(cfg.capacity)) {
+    seed_ = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : sc.seed;
+    steps_ = o.steps > 0 ? o.steps : sc.steps;
+    swarm_.reset(seed_, cfg);
+    actions_.assign(static_cast<std::size_t>(cfg.capacity), sim::Action{});
+    slots_.assign(static_cast<std::size_t>(cfg.capacity), -1);
+    swarm_dds::ParticipantOptions po;
+    po.name = "swarm_sim";
+    po.domain_id = o.domain >= 0 ? o.domain : swarm_dds::domainFromEnv(0);
+    po.profile_file = o.profile;
+    bus_ = std::make_unique<swarm_dds::Bus>(po);
+    state_writer_ = bus_->writer<msg::UavState>();
+    event_writer_ = bus_->writer<msg::SimEvent>();
+    cmd_reader_ = bus_->reader<msg::MotorCommand>([this](const msg::MotorCommand& c, const auto&) {
+      if (!table_.offer(c.id(), static_cast<std::int64_t>(c.step()), c.u(), c.slot(), Clock::now())) {
+        rejected_.fetch_add(1, std::memory_order_relaxed);
+      }
+    });
+    if (!o.out_dir.empty()) {
+      std::filesystem::create_directories(o.out_dir);
+      csv_ = std::make_unique<sim::TrajectoryCsvWriter>(o.out_dir + "/trajectory.csv");
+    }
+    const auto now = Clock::now();
+    for (int id = 0; id < cfg.uavs; ++id) appear(id, now);
+  }
+
+  ~Server() {
+    // DDS entities first: the reader's listener (cmd_reader_) must outlive its DataReader.
+    bus_.reset();
+  }
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  int run() {
+    const bool lockstep = opt_.mode == "lockstep";
+    publishEvent(msg::EVENT_STARTED, 0xFFFF, {0, 0, 0}, 0);
+    const auto t0 = Clock::now();
+    auto tick = t0;
+    long long k = 0;
+    for (; k < steps_ && !g_stop; ++k) {
+      applyScenarioEvents(k);
+      table_.setCurrentStep(k);
+      publishStates(k);
+      if (opt_.open_loop) {
+        // no clients: everyone hovers on u = 0
+      } else if (lockstep) {
+        waitLockstep(k);
+      } else {
+        tick += Ms(10);
+        std::this_thread::sleep_until(tick);
+      }
+      resolveCommands(k);
+      writeCsv(k);
+      const sim::StepResult& r = swarm_.step(actions_);
+      for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
+    }
+    if (!g_stop) {
+      table_.setCurrentStep(k);
+      publishStates(k);
+      std::fill(actions_.begin(), actions_.end(), sim::Action{});
+      writeCsv(k);
+    }
+    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    publishEvent(msg::EVENT_FINISHED, 0xFFFF, {0, 0, 0}, static_cast<std::uint64_t>(k));
+    if (csv_) csv_->close();
+    // Reliable events (FINISHED above) must reach late readers before the participant dies.
+    event_writer_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+    std::fprintf(stderr,
+                 "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time), %d UAVs live, "
+                 "%d lagging reports, %d failed, %ld commands rejected\n",
+                 sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * 0.01 / wall_s : 0.0,
+                 swarm_.liveCount(0), lag_reports_, failed_, rejected_.load());
+    return g_stop ? 130 : 0;
+  }
+
+ private:
+  void appear(int id, Clock::time_point now) {
+    existed_[static_cast<std::size_t>(id)] = true;
+    if (!opt_.open_loop) table_.expect(id, now);
+    appeared_at_.resize(std::max<std::size_t>(appeared_at_.size(), static_cast<std::size_t>(id) + 1));
+    appeared_at_[static_cast<std::size_t>(id)] = now;
+  }
+
+  void applyScenarioEvents(long long k) {
+    for (const sim::ScenarioEvent& e : sc_.events) {
+      if (e.step != k) continue;
+      if (e.kind == sim::ScenarioEvent::Kind::kRemove) {
+        if (!swarm_.alive(0, e.remove_id)) continue;  // already crashed or failed
+        const sim::Vec3 pos = swarm_.result().states[static_cast<std::size_t>(e.remove_id)].pos_m;
+        swarm_.removeUav(0, e.remove_id);
+        table_.forget(e.remove_id);
+        publishFinalState(e.remove_id, k, msg::UAV_REMOVED);
+        publishEvent(msg::EVENT_REMOVED, e.remove_id, pos, k);
+        log("step %lld: UAV %d removed (scenario)", k, e.remove_id);
+      } else {
+        const int id = swarm_.addUav(0, e.add_pos_m);
+        appear(id, Clock::now());
+        publishEvent(msg::EVENT_ADDED, id, e.add_pos_m, k);
+        log("step %lld: UAV %d added at (%.2f, %.2f, %.2f)", k, id, e.add_pos_m[0],
+            e.add_pos_m[1], e.add_pos_m[2]);
+      }
+    }
+  }
+
+  // Lockstep: wait for all, re-publishing the states now and then (they are best effort).
+  void waitLockstep(long long k) {
+    const auto published = Clock::now();
+    for (;;) {
+      table_.missing(k, missing_);
+      if (missing_.empty() || g_stop) return;
+      Clock::time_point deadline = published;
+      for (int id : missing_) deadline = std::max(deadline, deadlineOf(id, published));
+      const auto now = Clock::now();
+      if (now >= deadline) return;
+      const auto until = std::min(deadline, now + Ms(opt_.resend_ms));
+      if (table_.waitAll(k, until)) return;
+      if (Clock::now() < deadline) publishStates(k);
+    }
+  }
+
+  Clock::time_point deadlineOf(int id, Clock::time_point published) const {
+    const swarm_sim::CommandEntry e = table_.get(id);
+    if (!e.ever_answered) {
+      return appeared_at_[static_cast<std::size_t>(id)] +
+             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.start_timeout_s));
+    }
+    return published + Ms(opt_.lag_timeout_ms);
+  }
+
+  // Decides lagging / failed for the UAVs that did not answer step k; fills actions_.
+  void resolveCommands(long long k) {
+    if (opt_.open_loop) return;
+    const auto now = Clock::now();
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (!swarm_.alive(0, id)) continue;
+      const swarm_sim::CommandEntry e = table_.get(id);
+      if (e.step >= k) {
+        if (e.lagging) {
+          table_.setLagging(id, false);
+          log("step %lld: UAV %d answers again", k, id);
+        }
+      } else {
+        const double silent_s = std::chrono::duration<double>(now - e.last_heard).count();
+        const bool failed = e.ever_answered ? silent_s * 1000.0 >= opt_.fail_timeout_ms
+                                            : silent_s >= opt_.start_timeout_s;
+        if (failed) {
+          const sim::Vec3 pos = swarm_.result().states[static_cast<std::size_t>(id)].pos_m;
+          swarm_.removeUav(0, id);
+          table_.forget(id);
+          publishFinalState(id, k, msg::UAV_REMOVED);
+          publishEvent(msg::EVENT_FAILED, id, pos, k);
+          ++failed_;
+          log("step %lld: UAV %d failed (silent %.2f s)", k, id, silent_s);
+          continue;
+        }
+        if (!e.lagging) {
+          table_.setLagging(id, true);
+          publishEvent(msg::EVENT_LAGGING, id,
+                       swarm_.result().states[static_cast<std::size_t>(id)].pos_m, k);
+          ++lag_reports_;
+          log("step %lld: UAV %d lagging (last command for step %lld)", k, id,
+              static_cast<long long>(e.step));
+        }
+      }
+      for (int j = 0; j < 4; ++j) actions_[static_cast<std::size_t>(id)][j] = e.u[j];
+      slots_[static_cast<std::size_t>(id)] = e.slot;
+    }
+  }
+
+  void onPhysicsEvent(const sim::SimEvent& e, long long k) {
+    std::uint8_t kind = 0, status = 0;
+    switch (e.kind) {
+      case sim::EventKind::kRemoved:
+      case sim::EventKind::kAdded:
+        return;  // published when applied
+      case sim::EventKind::kCollided:
+        kind = msg::EVENT_COLLIDED;
+        status = msg::UAV_COLLIDED;
+        break;
+      case sim::EventKind::kCrashedGround:
+      case sim::EventKind::kCrashedTilt:
+      case sim::EventKind::kLeftMap:
+        kind = msg::EVENT_CRASHED;
+        status = msg::UAV_CRASHED;
+        break;
+    }
+    table_.forget(e.id);
+    publishFinalState(e.id, k, status);
+    publishEvent(kind, e.id, e.pos_m, k);
+    log("step %lld: UAV %d %s", k, e.id, sim::toString(e.kind));
+  }
+
+  void fillState(msg::UavState& m, const sim::UavState& s, long long k, std::uint8_t status) const {
+    m.id(static_cast<std::uint16_t>(s.id));
+    m.step(static_cast<std::uint32_t>(k));
+    m.time_s(static_cast<double>(k) * 0.01);
+    m.pos_m(s.pos_m);
+    m.vel_m_s(s.vel_m_s);
+    m.quat_wxyz(s.quat_wxyz);
+    m.omega_rad_s(s.omega_rad_s);
+    m.status(status);
+  }
+
+  void publishStates(long long k) {
+    const auto& states = swarm_.result().states;
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (!swarm_.alive(0, id)) continue;
+      const bool lagging = !opt_.open_loop && table_.get(id).lagging;
+      fillState(state_msg_, states[static_cast<std::size_t>(id)], k,
+                lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
+      state_writer_->write(state_msg_);
+    }
+  }
+
+  void publishFinalState(int id, long long k, std::uint8_t status) {
+    fillState(state_msg_, swarm_.result().states[static_cast<std::size_t>(id)], k, status);
+    state_writer_->write(state_msg_);
+  }
+
+  void publishEvent(std::uint8_t kind, int id, const sim::Vec3& pos, long long k) {
+    msg::SimEvent ev;
+    ev.seq(event_seq_++);
+    ev.step(static_cast<std::uint32_t>(k));
+    ev.kind(kind);
+    ev.id(static_cast<std::uint16_t>(id));
+    ev.pos_m(pos);
+    event_writer_->write(ev);
+  }
+
+  void writeCsv(long long k) {
+    if (!csv_) return;
+    const auto& states = swarm_.result().states;
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (!existed_[static_cast<std::size_t>(id)]) continue;
+      const sim::UavState& s = states[static_cast<std::size_t>(id)];
+      sim::TrajectoryRow r;
+      r.step = static_cast<std::uint64_t>(k);
+      r.time_s = static_cast<double>(k) * 0.01;
+      r.id = id;
+      r.alive = s.alive;
+      r.pos_m = s.pos_m;
+      r.vel_m_s = s.vel_m_s;
+      r.quat_wxyz = s.quat_wxyz;
+      r.roll_rad = s.roll_rad;
+      r.pitch_rad = s.pitch_rad;
+      r.yaw_rad = s.yaw_rad;
+      r.omega_rad_s = s.omega_rad_s;
+      for (int j = 0; j < 4; ++j) r.u[j] = s.alive ? static_cast<double>(actions_[static_cast<std::size_t>(id)][j]) : 0.0;
+      r.slot = s.alive ? slots_[static_cast<std::size_t>(id)] : -1;
+      csv_->write(r);
+    }
+  }
+
+  template <class... Args>
+  void log(const char* fmt, Args... args) const {
+    if (!opt_.verbose) return;
+    std::fprintf(stderr, "swarm_sim: ");
+    std::fprintf(stderr, fmt, args...);
+    std::fprintf(stderr, "\n");
+  }
+
+  const Options& opt_;
+  const sim::Scenario& sc_;
+  std::uint64_t seed_ = 0;
+  long long steps_ = 0;
+  sim::Swarm swarm_;
+  swarm_sim::CommandTable table_;
+  std::vector<bool> existed_;
+  std::vector<Clock::time_point> appeared_at_;
+  std::vector<sim::Action> actions_;
+  std::vector<int> slots_;
+  std::vector<int> missing_;
+  std::unique_ptr<swarm_dds::Bus> bus_;
+  std::unique_ptr<swarm_dds::Writer<msg::UavState>> state_writer_;
+  std::unique_ptr<swarm_dds::Writer<msg::SimEvent>> event_writer_;
+  std::unique_ptr<swarm_dds::Reader<msg::MotorCommand>> cmd_reader_;
+  std::unique_ptr<sim::TrajectoryCsvWriter> csv_;
+  msg::UavState state_msg_;
+  std::uint32_t event_seq_ = 0;
+  int lag_reports_ = 0;
+  int failed_ = 0;
+  std::atomic<long> rejected_{0};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"swarm_sim: Simbody quadrotor swarm (SITL) served over DDS — publishes every "
+               "live UAV's state each 0.01 s step and applies the flight nodes' motor commands "
+               "(lockstep or 100 Hz real time); writes DIR/trajectory.csv"};
+  app.add_option("--scenario", o.scenario,
+                 "built-in name (formation, line, rectangle, node-loss, node-join) or YAML file")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "initial-position seed (default: the scenario's)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--out", o.out_dir, "output directory for trajectory.csv (default: none)");
+  app.add_option("--mode", o.mode, "lockstep | realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--dds-profile", o.profile, "Fast DDS XML profile (default: loopback only)");
+  app.add_option("--lag-timeout-ms", o.lag_timeout_ms,
+                 "lockstep: a UAV silent this long keeps its last command and is reported lagging")
+      ->check(CLI::Range(1, 600000))->capture_default_str();
+  app.add_option("--fail-timeout-ms", o.fail_timeout_ms,
+                 "a UAV silent this long is treated as failed and removed")
+      ->check(CLI::Range(1, 3600000))->capture_default_str();
+  app.add_option("--start-timeout-s", o.start_timeout_s,
+                 "how long a new UAV's node may take to send its first command")
+      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+  app.add_option("--steps", o.steps, "override the scenario's length (steps at 100 Hz)")
+      ->check(CLI::Range(1LL, 100000000LL));
+  app.add_option("--capacity", o.capacity,
+                 "pre-allocated UAV bodies (default: what the scenario needs; parked bodies "
+                 "cost integration time)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | se2 | merson")
+      ->check(CLI::IsMember({"rk3", "se2", "merson"}))->capture_default_str();
+  app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
+  app.add_flag("--open-loop", o.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
+  app.add_flag("-v,--verbose", o.verbose, "print events as they happen");
+  CLI11_PARSE(app, argc, argv);
+  if (o.lag_timeout_ms > o.fail_timeout_ms) {
+    std::fprintf(stderr, "swarm_sim: --lag-timeout-ms must not exceed --fail-timeout-ms\n");
+    return 2;
+  }
+
+  sim::Scenario sc;
+  sim::SimConfig cfg;
+  try {
+    sc = sim::loadScenario(o.scenario);
+    sim::SimConfig base;
+    if (!o.quad_file.empty()) base.quad = sim::loadQuadParams(o.quad_file);
+    base.capacity = 1;
+    base.integrator = o.integrator == "rk3"   ? sim::IntegratorKind::kRungeKutta3
+                      : o.integrator == "se2" ? sim::IntegratorKind::kSemiExplicitEuler2
+                                              : sim::IntegratorKind::kRungeKuttaMerson;
+    cfg = sim::simConfigFor(sc, base);
+    if (o.capacity > 0) {
+      if (o.capacity < cfg.capacity) {
+        std::fprintf(stderr, "swarm_sim: --capacity %d is below the %d UAVs scenario %s needs\n",
+                     o.capacity, cfg.capacity, sc.name.c_str());
+        return 2;
+      }
+      cfg.capacity = o.capacity;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarm_sim: %s\n", e.what());
+    return 2;
+  }
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    Server server(o, sc, cfg);
+    return server.run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarm_sim: %s\n", e.what());
+    return 1;
+  }
+}

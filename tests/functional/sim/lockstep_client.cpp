@@ -1,0 +1,119 @@
+// sim_lockstep_client: a stand-in for flight nodes in the swarm_sim lockstep tests. Answers
+// every UavState of its UAVs with a MotorCommand for the same step (u = 0.01*(id+1) on all
+// rotors, so the test can find it in trajectory.csv), and checks that the simulator never
+// publishes step k+1 before this client answered step k. Writes a report file:
+//   answered <id> <count> <first> <last>
+//   event <kind> <id> <step>
+//   violations <n>
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "swarm_dds/bus.hpp"
+
+namespace msg = swarm_msgs::msg;
+
+int main(int argc, char** argv) {
+  CLI::App app{"sim_lockstep_client: answers swarm_sim states with motor commands (test helper)"};
+  std::vector<int> ids;
+  int domain = 0, stop_id = -1;
+  long long stop_after = -1;
+  double timeout_s = 60.0;
+  std::string report;
+  app.add_option("--ids", ids, "UAV ids to answer for")->required()->delimiter(',');
+  app.add_option("--domain", domain, "DDS domain")->required();
+  app.add_option("--stop-id", stop_id, "stop answering for this UAV ...");
+  app.add_option("--stop-after", stop_after, "... after answering this step");
+  app.add_option("--report", report, "report file")->required();
+  app.add_option("--timeout-s", timeout_s, "give up after this long");
+  CLI11_PARSE(app, argc, argv);
+
+  std::mutex m;
+  std::condition_variable cv;
+  std::deque<msg::UavState> inbox;
+  std::vector<std::string> events;
+  bool finished = false;
+  swarm_dds::ParticipantOptions po;
+  po.name = "sim_lockstep_client";
+  po.domain_id = domain;
+  // The bus is destroyed explicitly before the reader listeners below (they must outlive
+  // their DataReaders).
+  auto bus = std::make_unique<swarm_dds::Bus>(po);
+  auto writer = bus->writer<msg::MotorCommand>();
+  auto states = bus->reader<msg::UavState>([&](const msg::UavState& s, const auto&) {
+    std::lock_guard<std::mutex> lock(m);
+    inbox.push_back(s);
+    cv.notify_one();
+  });
+  auto ev_reader = bus->reader<msg::SimEvent>([&](const msg::SimEvent& e, const auto&) {
+    std::lock_guard<std::mutex> lock(m);
+    events.push_back("event " + std::to_string(e.kind()) + " " + std::to_string(e.id()) + " " +
+                     std::to_string(e.step()));
+    if (e.kind() == msg::EVENT_FINISHED) finished = true;
+    cv.notify_one();
+  });
+
+  const std::set<int> mine(ids.begin(), ids.end());
+  std::map<int, long long> last, first, count;
+  long long violations = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  for (;;) {
+    std::deque<msg::UavState> batch;
+    {
+      std::unique_lock<std::mutex> lock(m);
+      cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !inbox.empty() || finished; });
+      batch.swap(inbox);
+      if (finished && batch.empty()) break;
+    }
+    if (std::chrono::steady_clock::now() > until) {
+      std::fprintf(stderr, "sim_lockstep_client: timed out\n");
+      return 3;
+    }
+    for (const msg::UavState& s : batch) {
+      const int id = s.id();
+      if (!mine.count(id) || (s.status() != msg::UAV_ALIVE && s.status() != msg::UAV_LAGGING)) continue;
+      const long long k = s.step();
+      auto it = last.find(id);
+      if (it != last.end() && k <= it->second) continue;  // re-published state: answered
+      // Lockstep: the simulator may only move on once we answered the previous step. A
+      // UAV we stopped answering for is exempt (the simulator's timeout path moves on).
+      const bool stopped = id == stop_id && stop_after >= 0 && it != last.end() && it->second >= stop_after;
+      if (stopped) continue;
+      if (it != last.end() && k != it->second + 1) ++violations;
+      msg::MotorCommand c;
+      c.id(static_cast<std::uint16_t>(id));
+      c.step(static_cast<std::uint32_t>(k));
+      const float u = 0.01f * static_cast<float>(id + 1);
+      c.u({u, u, u, u});
+      c.source(msg::CMD_PID);
+      c.slot(static_cast<std::int16_t>(id));
+      writer->write(c);
+      if (!first.count(id)) first[id] = k;
+      last[id] = k;
+      ++count[id];
+    }
+  }
+  bus.reset();
+  std::FILE* f = std::fopen(report.c_str(), "w");
+  if (f == nullptr) return 2;
+  for (int id : ids) {
+    std::fprintf(f, "answered %d %lld %lld %lld\n", id, count[id], first.count(id) ? first[id] : -1,
+                 last.count(id) ? last[id] : -1);
+  }
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (const auto& e : events) std::fprintf(f, "%s\n", e.c_str());
+  }
+  std::fprintf(f, "violations %lld\n", violations);
+  std::fclose(f);
+  return violations == 0 ? 0 : 1;
+}

@@ -1,0 +1,226 @@
+// swarm_sim over real DDS with a separate client process: lockstep advances exactly one
+// step per command round, commands are applied, and a silent UAV is first reported
+// lagging, then failed and removed while the others fly on.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sim/trajectory_csv.hpp"
+
+extern char** environ;
+
+namespace {
+
+// Child process with a deadline; killed if still running on destruction.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& argv) {
+    std::vector<char*> a;
+    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    if (posix_spawn(&pid_, a[0], nullptr, nullptr, a.data(), environ) != 0) pid_ = -1;
+  }
+  ~Child() {
+    if (pid_ > 0 && !done_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  // Exit code, or -1 on timeout / abnormal end.
+  int wait(double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < until) {
+      int st = 0;
+      const pid_t r = waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        done_ = true;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  }
+  bool started() const { return pid_ > 0; }
+
+ private:
+  pid_t pid_ = -1;
+  bool done_ = false;
+};
+
+std::string tempDir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name + "_" + std::to_string(getpid());
+  std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+  return d;
+}
+
+std::string writeScenario(const std::string& dir, int uavs, int steps) {
+  const std::string path = dir + "/s.yaml";
+  std::ofstream f(path);
+  f << "name: lockstep-test\nuavs: " << uavs << "\nsteps: " << steps << "\nseed: 3\n";
+  return path;
+}
+
+struct Report {
+  std::map<int, std::vector<long long>> answered;  // id -> count, first, last
+  std::vector<std::vector<long long>> events;      // kind, id, step
+  long long violations = -1;
+};
+
+Report readReport(const std::string& path) {
+  Report r;
+  std::ifstream f(path);
+  std::string word;
+  while (f >> word) {
+    if (word == "answered") {
+      long long id, c, a, b;
+      f >> id >> c >> a >> b;
+      r.answered[static_cast<int>(id)] = {c, a, b};
+    } else if (word == "event") {
+      long long k, id, s;
+      f >> k >> id >> s;
+      r.events.push_back({k, id, s});
+    } else if (word == "violations") {
+      f >> r.violations;
+    }
+  }
+  return r;
+}
+
+int domain() { return 100 + static_cast<int>(getpid() % 100); }
+
+TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
+  const std::string dir = tempDir("lockstep");
+  const int steps = 150;
+  const std::string dom = std::to_string(domain());
+  Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2", "--domain", dom, "--report",
+                dir + "/report.txt", "--timeout-s", "90"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
+             "--out", dir, "--mode", "lockstep", "--start-timeout-s", "30"});
+  ASSERT_TRUE(client.started() && sim.started());
+  EXPECT_EQ(sim.wait(120), 0);
+  EXPECT_EQ(client.wait(30), 0);
+
+  const Report rep = readReport(dir + "/report.txt");
+  EXPECT_EQ(rep.violations, 0);
+  for (int id = 0; id < 3; ++id) {
+    ASSERT_EQ(rep.answered.count(id), 1u);
+    // States 0..steps are published (the last one after the final physics step), each
+    // answered exactly once, in order (violations == 0 above).
+    EXPECT_EQ(rep.answered.at(id)[0], steps + 1) << "one answer per step, id " << id;
+    EXPECT_EQ(rep.answered.at(id)[1], 0);
+    EXPECT_EQ(rep.answered.at(id)[2], steps);
+  }
+  bool lagged = false;
+  for (const auto& e : rep.events) lagged = lagged || e[0] == 4 || e[0] == 5;  // LAGGING, FAILED
+  EXPECT_FALSE(lagged);
+
+  const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(3 * (steps + 1)));
+  for (const auto& r : rows) {
+    EXPECT_TRUE(r.alive);
+    if (r.step < static_cast<std::uint64_t>(steps)) {
+      // Every step used this step's command from the client (u = 0.01*(id+1)), not a
+      // stale or default one.
+      EXPECT_NEAR(r.u[0], 0.01 * (r.id + 1), 1e-7) << "step " << r.step << " id " << r.id;
+      EXPECT_EQ(r.slot, r.id);
+    }
+  }
+  // The commands were flown: u > 0 climbs, UAV 2 (u = 0.03) more than UAV 0 (u = 0.01).
+  const auto& last0 = rows[rows.size() - 3];
+  const auto& last2 = rows[rows.size() - 1];
+  const auto& first0 = rows[0];
+  const auto& first2 = rows[2];
+  EXPECT_GT(last2.pos_m[2] - first2.pos_m[2], last0.pos_m[2] - first0.pos_m[2]);
+  EXPECT_GT(last0.pos_m[2] - first0.pos_m[2], 0.0);
+}
+
+TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
+  const std::string dir = tempDir("timeout");
+  const int steps = 120, stop_after = 30;
+  const std::string dom = std::to_string(domain() + 1);
+  Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2", "--domain", dom, "--report",
+                dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
+                "--timeout-s", "90"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
+             "--out", dir, "--lag-timeout-ms", "40", "--fail-timeout-ms", "400",
+             "--start-timeout-s", "30"});
+  ASSERT_TRUE(client.started() && sim.started());
+  EXPECT_EQ(sim.wait(120), 0);
+  EXPECT_EQ(client.wait(30), 0);
+
+  const Report rep = readReport(dir + "/report.txt");
+  EXPECT_EQ(rep.violations, 0);
+  EXPECT_EQ(rep.answered.at(0)[0], steps + 1);
+  EXPECT_EQ(rep.answered.at(2)[0], steps + 1);
+  EXPECT_EQ(rep.answered.at(1)[2], stop_after);
+  long long lag_step = -1, fail_step = -1;
+  for (const auto& e : rep.events) {
+    if (e[1] != 1) continue;
+    if (e[0] == 4) lag_step = e[2];   // EVENT_LAGGING
+    if (e[0] == 5) fail_step = e[2];  // EVENT_FAILED
+  }
+  EXPECT_EQ(lag_step, stop_after + 1);
+  // Failed once 400 ms passed at >= 40 ms per lagging step: about 10 steps later.
+  EXPECT_GE(fail_step, lag_step + 5);
+  EXPECT_LE(fail_step, lag_step + 12);
+
+  const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
+  int alive_after = 0;
+  for (const auto& r : rows) {
+    if (r.id != 1) continue;
+    if (static_cast<long long>(r.step) > stop_after && static_cast<long long>(r.step) < fail_step) {
+      // While lagging it keeps its last command.
+      EXPECT_TRUE(r.alive);
+      EXPECT_NEAR(r.u[0], 0.02, 1e-7);
+    }
+    if (static_cast<long long>(r.step) > fail_step) alive_after += r.alive ? 1 : 0;
+  }
+  EXPECT_EQ(alive_after, 0);
+  for (const auto& r : rows) {
+    if (r.id != 1) {
+      EXPECT_TRUE(r.alive);
+    }
+  }
+}
+
+TEST(SimLockstepDds, BadInputFailsWithOneLine) {
+  const std::string dir = tempDir("badinput");
+  const std::string err = dir + "/err.txt";
+  auto runSim = [&](const std::string& args) {
+    return std::system((std::string(SWARM_SIM_BIN) + " " + args + " 2> '" + err + "'").c_str());
+  };
+  auto errText = [&] {
+    std::ifstream f(err);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  int rc = runSim("--scenario no-such-thing");
+  EXPECT_NE(rc, 0);
+  std::string text = errText();
+  EXPECT_NE(text.find("unknown scenario 'no-such-thing'"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  {
+    std::ofstream f(dir + "/bad.yaml");
+    f << "uavs: 5\nradius: 7\n";
+  }
+  rc = runSim("--scenario " + dir + "/bad.yaml");
+  EXPECT_NE(rc, 0);
+  text = errText();
+  EXPECT_NE(text.find("radius: value 7 out of range"), std::string::npos) << text;
+  EXPECT_NE(runSim("--mode sometimes"), 0);
+  EXPECT_EQ(runSim("--help > /dev/null"), 0);
+}
+
+}  // namespace
