@@ -3,6 +3,7 @@
 #include "flight/core/actor.hpp"
 #include "flight/core/actor_spec.hpp"
 #include "flight/core/auction.hpp"
+#include "flight/core/flight_c_api.h"
 #include "flight/core/flight_core.hpp"
 #include "flight/core/formation.hpp"
 #include "flight/core/frames.hpp"

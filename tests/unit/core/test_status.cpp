@@ -10,7 +10,7 @@ namespace {
 
 TEST(Status, EveryStatusHasItsOwnOneLineMessage) {
   std::set<std::string> seen;
-  for (int s = 0; s <= static_cast<int>(Status::kAuctionNotConverged); ++s) {
+  for (int s = 0; s <= static_cast<int>(kLastStatus); ++s) {
     const std::string m = statusMessage(static_cast<Status>(s));
     EXPECT_FALSE(m.empty());
     EXPECT_EQ(m.find('\n'), std::string::npos);

@@ -37,6 +37,9 @@ enum class Status : uint8_t {
   kAuctionNotConverged,    // round cap reached (should never happen; tested)
 };
 
+// Keep equal to the last enumerator (tables and the C facade iterate up to it).
+constexpr Status kLastStatus = Status::kAuctionNotConverged;
+
 // One-line, human-readable reason (static storage, never null).
 const char* statusMessage(Status status);
 
