@@ -74,12 +74,17 @@ class SwarmPlot : public ::testing::Test {
       for (int seed = 0; seed < 3; ++seed) {
         const fs::path d = dir_ / "train" / algo / ("seed" + std::to_string(seed));
         fs::create_directories(d);
-        std::ofstream log(d / "log.csv");
-        log << "episode,env_steps,wall_s,reward_mean,swarm_error\n";
+        // swarm_train's layout: episodes.csv with an evaluation row (eval = 1, reward 0) every
+        // 50 episodes, and eval.csv beside it.
+        std::ofstream log(d / "episodes.csv");
+        std::ofstream(d / "eval.csv") << "env_steps,swarm_error\n0,0.3\n";
+        log << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
         for (int ep = 0; ep < 400 - 20 * seed; ++ep) {
           const double x = ep * 500.0;
           const double r = plateau - 60.0 * std::exp(-x / (30000.0 + 10000.0 * seed)) + noise(rng);
-          log << ep << ',' << x << ',' << ep * 0.5 << ',' << r << ',' << 0.3 * std::exp(-x / (20000.0 - 500.0 * plateau)) << '\n';
+          const double e = 0.3 * std::exp(-x / (20000.0 - 500.0 * plateau));
+          log << ep << ',' << x << ',' << ep * 0.5 << ',' << r << ',' << e << ",0,0,500,0\n";
+          if (ep % 50 == 0) log << ep << ',' << x + 250.0 << ',' << ep * 0.5 << ",0.0," << e << ",0,0,500,1\n";
         }
       }
     }
@@ -146,7 +151,7 @@ TEST_F(SwarmPlot, TrainingCurvesPng) {
 TEST_F(SwarmPlot, TrainingCurvesFromCommaSeparatedFilesAndAnotherColumn) {
   const fs::path out = dir_ / "training_error.png";
   const auto a = dir_ / "train/maddpg";
-  const auto r = run("training --runs " + (a / "seed0/log.csv").string() + "," + (a / "seed1").string() +
+  const auto r = run("training --runs " + (a / "seed0/episodes.csv").string() + "," + (a / "seed1").string() +
                      " --runs " + (dir_ / "train/per-maddpg-gat/seed2").string() +
                      " --x episode --y swarm_error --width 900 --height 600 --out " + out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -199,6 +204,25 @@ TEST_F(SwarmPlot, MissingRunFolderFailsWithOneLine) {
   EXPECT_EQ(r.rc, 1);
   EXPECT_EQ(r.err.rfind("swarm_plot: ", 0), 0u) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(SwarmPlot, EvaluationRowsAreLeftOutOfTrainingCurves) {
+  // The eval = 1 rows carry reward 0: kept (--where length=500 keeps every row) they change
+  // the curve; by default they are dropped exactly as with --where eval=0.
+  const fs::path kept = dir_ / "training_eval_kept.png", dropped = dir_ / "training_eval_dropped.png",
+                 deflt = dir_ / "training_eval_default.png";
+  const std::string base = "training --runs " + (dir_ / "train/maddpg").string();
+  ASSERT_EQ(run(base + " --where eval=0 --out " + dropped.string()).rc, 0);
+  ASSERT_EQ(run(base + " --where length=500 --out " + kept.string()).rc, 0);
+  ASSERT_EQ(run(base + " --out " + deflt.string()).rc, 0);
+  const cv::Mat a = cv::imread(dropped.string()), b = cv::imread(kept.string()), c = cv::imread(deflt.string());
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  ASSERT_FALSE(c.empty());
+  EXPECT_GT(cv::norm(a, b, cv::NORM_L1), 0.0) << "the filter made no difference";
+  EXPECT_EQ(cv::norm(a, c, cv::NORM_L1), 0.0) << "default is not eval=0";
+  EXPECT_EQ(run(base + " --where eval --out " + dropped.string()).rc, 1);
+  EXPECT_EQ(run(base + " --where eval=2 --out " + dropped.string()).rc, 1) << "no rows left";
 }
 
 TEST_F(SwarmPlot, UnknownColumnIsNamed) {

@@ -37,13 +37,17 @@ std::vector<std::string> splitComma(const std::string& s) {
   return out;
 }
 
-// The training log of one seed folder: DIR/<log> when --log is given, else its only *.csv.
+constexpr const char* kDefaultLog = "episodes.csv";  // what swarm_train writes per run
+
+// The training log of one seed folder: DIR/<log> when --log is given, else DIR/episodes.csv,
+// else its only *.csv.
 std::optional<fs::path> logInDir(const fs::path& dir, const std::string& log_name) {
   if (!log_name.empty()) {
     const fs::path p = dir / log_name;
     if (fs::is_regular_file(p)) return p;
     return std::nullopt;
   }
+  if (fs::is_regular_file(dir / kDefaultLog)) return dir / kDefaultLog;
   std::vector<fs::path> csvs;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.is_regular_file() && e.path().extension() == ".csv") csvs.push_back(e.path());
@@ -88,6 +92,48 @@ std::vector<fs::path> seedLogs(const std::string& spec, const std::string& log_n
     }
   }
   return logs;
+}
+
+struct RowFilter {
+  std::string column;
+  double value = 0.0;
+};
+
+RowFilter parseFilter(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw std::runtime_error("--where wants COLUMN=VALUE, got '" + text + "'");
+  RowFilter f;
+  f.column = text.substr(0, eq);
+  try {
+    std::size_t used = 0;
+    f.value = std::stod(text.substr(eq + 1), &used);
+    if (used != text.size() - eq - 1) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw std::runtime_error("--where " + text + ": value is not a number");
+  }
+  return f;
+}
+
+// x and y of the rows that pass every filter. Without filters, rows with eval = 1 are dropped
+// when the log has that column: swarm_train puts evaluation rows (reward 0) among the episodes.
+plot::SeedCurve selectCurve(const metrics::CsvTable& table, const std::string& x_col, const std::string& y_col,
+                            const std::vector<RowFilter>& filters) {
+  std::vector<RowFilter> use = filters;
+  if (use.empty() && table.hasColumn("eval")) use.push_back({"eval", 0.0});
+  const auto xi = table.columnIndex(x_col);
+  const auto yi = table.columnIndex(y_col);
+  std::vector<std::size_t> fi;
+  for (const auto& f : use) fi.push_back(table.columnIndex(f.column));
+  plot::SeedCurve c;
+  for (std::size_t r = 0; r < table.rowCount(); ++r) {
+    bool keep = true;
+    for (std::size_t k = 0; k < use.size(); ++k) keep = keep && table.at(r, fi[k]) == use[k].value;
+    if (!keep) continue;
+    c.x.push_back(table.at(r, xi));
+    c.y.push_back(table.at(r, yi));
+  }
+  if (c.x.empty()) throw std::runtime_error(table.path() + ": no rows left after the --where filters");
+  return c;
 }
 
 void checkLabels(std::vector<std::string>& labels, const std::vector<std::string>& runs, const char* what) {
@@ -153,7 +199,11 @@ int main(int argc, char** argv) {
                     "one per algorithm: an algorithm folder with one subfolder per seed, or seed folders / CSV "
                     "files joined by commas")->required();
   train->add_option("--label", train_labels, "legend label per --runs (default: folder name)");
-  train->add_option("--log", train_log, "log file name inside each seed folder (default: its only *.csv)");
+  std::vector<std::string> train_where;
+  train->add_option("--log", train_log,
+                    "log file name inside each seed folder (default: episodes.csv, else the folder's only *.csv)");
+  train->add_option("--where", train_where,
+                    "keep rows with COLUMN=VALUE (repeatable; default: eval=0 when the log has an eval column)");
   train->add_option("--x", x_col, "column for x")->capture_default_str();
   train->add_option("--y", y_col, "column for y")->capture_default_str();
   train->add_option("--smooth", train_opt.smooth_window, "moving-average window in log rows (0 = rows/50)")
@@ -232,13 +282,15 @@ int main(int argc, char** argv) {
   try {
     if (*train) {
       checkLabels(train_labels, train_runs, "--runs");
+      std::vector<RowFilter> filters;
+      for (const auto& w : train_where) filters.push_back(parseFilter(w));
       std::vector<plot::AlgorithmCurves> algos;
       for (std::size_t i = 0; i < train_runs.size(); ++i) {
         plot::AlgorithmCurves a;
         a.label = train_labels[i];
         for (const auto& log : seedLogs(train_runs[i], train_log)) {
           const auto table = metrics::CsvTable::read(log.string());
-          a.seeds.push_back({table.column(x_col), table.column(y_col)});
+          a.seeds.push_back(selectCurve(table, x_col, y_col, filters));
         }
         algos.push_back(std::move(a));
       }
