@@ -357,3 +357,28 @@ TEST(WeightFileMlp, RoundTripAndSelfTest) {
 
 }  // namespace
 }  // namespace flight
+
+namespace flight {
+namespace {
+
+// A file written once on x86-64 and committed: every platform the tests run on (host,
+// aarch64 under qemu) must accept it and pass its boot self-test, and the format cannot
+// drift silently (a layout change breaks this test unless the version is bumped).
+const uint8_t kGoldenFile[] = {
+#include "golden_gat_small.qw.inc"
+};
+
+TEST(WeightFileFixture, FileWrittenOnX86LoadsAndSelfTestsHere) {
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(loadWeightFile(kGoldenFile, sizeof kGoldenFile, &a, &info), Status::kOk);
+  EXPECT_EQ(a.desc.variant, ActorVariant::kGat);
+  EXPECT_EQ(a.desc.neighbour_dim, 6u);
+  EXPECT_EQ(a.desc.key_dim, 5u);
+  EXPECT_EQ(info.provenance.seed, 7u);
+  EXPECT_EQ(info.total_size, 1408u);
+  EXPECT_EQ(weightFileSize(a.desc), sizeof kGoldenFile);  // layout arithmetic unchanged
+}
+
+}  // namespace
+}  // namespace flight
