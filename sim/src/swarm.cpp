@@ -273,6 +273,9 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
     }
     // Steps must end exactly at the control boundary, never at an interpolated state.
     m.integ->setAllowInterpolation(false);
+    // Project (normalise quaternions) every step, for every body. Projecting only "when
+    // needed" lets one fast-spinning UAV trigger a projection of the whole system, which
+    // perturbs every other UAV (and every other group) at round-off level. Costs ~6 %.
     m.integ->setProjectEveryStep(true);
     m.integ->initialize(m.system.getDefaultState());
     m.alive.assign(slots, 0);
