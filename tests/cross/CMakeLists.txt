@@ -12,3 +12,40 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64")
   target_link_libraries(flight_c_api_tests PRIVATE flight_core)
   target_include_directories(flight_c_api_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/core)
 endif()
+
+if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
+  # Every registered image (flight/firmware) boots in qemu-system-arm, passes the weight
+  # file's self-test, and its 64 control commands match the host's within
+  # kGoldenTolerance. Logs land next to the tests (<image>.log, <image>.check) for
+  # tools/cross/size-report.
+  set(_run_m4 ${PROJECT_SOURCE_DIR}/tools/cross/run-m4)
+  set(_images ${SWARM_FIRMWARE_IMAGES})
+  while(_images)
+    list(POP_FRONT _images _name _qw)
+    add_test(NAME m4_${_name}_qemu_matches_host
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_and_check.sh ${_run_m4} $<TARGET_FILE:${_name}>
+                     ${SWARM_QW_TOOL} ${_qw} ${CMAKE_CURRENT_BINARY_DIR}/${_name})
+    set_tests_properties(m4_${_name}_qemu_matches_host PROPERTIES LABELS cross TIMEOUT 120)
+  endwhile()
+
+  # A corrupt weight file: the image must refuse to fly (exit 1, INIT reports the CRC).
+  add_test(NAME m4_refuses_corrupt_weights
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_refusal.sh ${_run_m4}
+                   $<TARGET_FILE:fw_corrupt_gat_2x64> "CRC-32 mismatch")
+  set_tests_properties(m4_refuses_corrupt_weights PROPERTIES LABELS cross TIMEOUT 120)
+
+  # Flash budgets from issue 7 (text + data as arm-none-eabi-size counts them: everything
+  # the image stores in flash, weights included).
+  function(_m4_budget test image flash_max)
+    add_test(NAME ${test}
+             COMMAND ${CMAKE_COMMAND} -DELF=$<TARGET_FILE:${image}> -DSIZE=${SWARM_ARM_SIZE}
+                     -DFLASH_MAX=${flash_max} ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.cmake)
+    set_tests_properties(${test} PROPERTIES LABELS cross)
+  endfunction()
+  _m4_budget(m4_budget_gat_2x64_within_32KiB fw_gat_2x64 32768)
+  _m4_budget(m4_budget_mlp_2x64_within_32KiB fw_mlp_2x64 32768)
+  _m4_budget(m4_budget_gat_2x256_within_128KiB fw_gat_2x256 131072)
+  _m4_budget(m4_budget_mlp_2x256_within_128KiB fw_mlp_2x256 131072)
+  # The checker itself must be able to say no: the 2x256 image is over the 2x64 budget.
+  _m4_budget(m4_budget_check_rejects_oversize fw_gat_2x256 32768 -DEXPECT_OVER=ON)
+endif()

@@ -1,0 +1,31 @@
+# cmake -DELF=img.elf -DSIZE=arm-none-eabi-size -DFLASH_MAX=bytes [-DEXPECT_OVER=ON] -P check_budget.cmake
+# Flash = text + data of the Berkeley format (what the linker puts in flash: vectors, code,
+# .weights, rodata, init arrays, and the load image of .data). Fails when over FLASH_MAX,
+# or, with EXPECT_OVER, when NOT over (so the budget check is shown to be able to fail).
+foreach(v ELF SIZE FLASH_MAX)
+  if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
+    message(FATAL_ERROR "check_budget: -D${v}= is required")
+  endif()
+endforeach()
+execute_process(COMMAND ${SIZE} --format=berkeley ${ELF} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "check_budget: ${SIZE} failed on ${ELF}")
+endif()
+# second line: text data bss dec hex filename
+string(REGEX MATCH "\n[ \t]*([0-9]+)[ \t]+([0-9]+)[ \t]+([0-9]+)" m "${out}")
+if(NOT m)
+  message(FATAL_ERROR "check_budget: cannot parse size output:\n${out}")
+endif()
+math(EXPR flash "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")
+get_filename_component(name ${ELF} NAME)
+if(EXPECT_OVER)
+  if(flash LESS_EQUAL FLASH_MAX)
+    message(FATAL_ERROR "${name}: flash ${flash} B is within ${FLASH_MAX} B, expected over")
+  endif()
+  message(STATUS "${name}: flash ${flash} B > ${FLASH_MAX} B, rejected as expected")
+elseif(flash GREATER FLASH_MAX)
+  message(FATAL_ERROR "${name}: flash ${flash} B exceeds the budget of ${FLASH_MAX} B")
+else()
+  math(EXPR left "${FLASH_MAX} - ${flash}")
+  message(STATUS "${name}: flash ${flash} B <= ${FLASH_MAX} B (${left} B left)")
+endif()
