@@ -57,7 +57,9 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   active_ = true;
   converged_ = false;
   own_slot_ = -1;
-  eps_m_ = config_.epsilon_start_m > config_.epsilon_m ? config_.epsilon_start_m : config_.epsilon_m;
+  eps_m_ = (config_.epsilon_start_m > config_.epsilon_m && slot_count >= config_.scaling_min_agents)
+               ? config_.epsilon_start_m
+               : config_.epsilon_m;
   received_mask_ = {0, 0};
   for (int k = 0; k < kMaxAgents; ++k) {
     price_[k] = 0.0f;

@@ -52,6 +52,7 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
   for (int n = 2; n <= 8; ++n) {
    for (float eps_start : {0.16f, 0.0f}) {  // with and without epsilon-scaling
     cfg.epsilon_start_m = eps_start;
+    cfg.scaling_min_agents = 1;  // force scaling on at these small N
     double worst_gap = 0;
     for (int inst = 0; inst < 1000; ++inst) {
       const auto p = randomPoints(rng, n);
@@ -135,7 +136,9 @@ TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 1u);
   // With scaling 0.16 -> 0.04 -> 0.01 -> 0.005: one round per phase.
-  ASSERT_EQ(runAuction(&p, 1, &s, {}, agents.data(), &r), Status::kOk);
+  AuctionConfig scaled;
+  scaled.scaling_min_agents = 1;
+  ASSERT_EQ(runAuction(&p, 1, &s, scaled, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 4u);
 }
@@ -289,7 +292,14 @@ TEST(Auction, SixtyFourUavsConverge) {
   AuctionResult r;
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &r), Status::kOk);
   EXPECT_TRUE(r.converged);
-  std::printf("n=64: %u rounds, %llu messages\n", r.rounds, static_cast<unsigned long long>(r.messages));
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;
+  AuctionResult rp;
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), plain, agents.data(), &rp), Status::kOk);
+  std::printf("n=64: %u rounds with epsilon-scaling, %u without\n", r.rounds, rp.rounds);
+  EXPECT_LT(r.rounds, rp.rounds);  // the reason scaling is on by default at large N
+  // Both within the same bound of each other (each is within N*eps of the optimum).
+  EXPECT_NEAR(r.total_cost_m, rp.total_cost_m, 2.0f * n * plain.epsilon_m);
 }
 
 }  // namespace

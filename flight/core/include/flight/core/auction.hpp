@@ -4,7 +4,7 @@
 //
 // Protocol (synchronous rounds over an all-to-all channel, e.g. DDS reliable topic):
 //  * An epoch is one auction over one live set (uint64 mask of UAV ids, one slot per live
-//    UAV). When the live set changes, every node starts a new epoch (higher number).
+//    UAV). When the live set changes, every node starts the next epoch (higher number).
 //  * In round r every live agent publishes exactly one BidMessage: if it is unassigned, a
 //    bid for its best slot at price p_best + (best - second_best) + epsilon (Jacobi bid,
 //    computed on the local price table); if assigned, a restatement of its slot/price.
@@ -50,8 +50,12 @@ struct AuctionConfig {
   // epsilon_m is reached. Every agent does this at the same round, so no extra messages.
   // Far fewer rounds for large N (price wars among near-equal slots are settled coarse
   // first). epsilon_start_m <= epsilon_m disables it.
+  // Defaults measured over 20 random instances per N (tools/bench/core, /tmp sweep):
+  // N=64 mean 698 rounds without scaling, 226 with (0.16, x4); N=20 137 -> 69; but N=5
+  // 7.4 -> 13, hence scaling only from scaling_min_agents live UAVs up.
   float epsilon_start_m = 0.16f;
   float scaling_factor = 4.0f;
+  int scaling_min_agents = 10;
 };
 
 class AuctionAgent {
