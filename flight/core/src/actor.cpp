@@ -151,7 +151,8 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
   if (u == nullptr || validateDescriptor(desc) != Status::kOk || !tensorsPresent(desc, w)) {
     return Status::kInvalidArgument;
   }
-  Vec x{};
+  Vec buf_a, buf_b;  // x, then y2 (see actorForwardInt8)
+  float* x = buf_a.data();
   int in1 = 0;
   const int count = clampCount(o.neighbour_count);
   if (desc.variant == ActorVariant::kGat) {
@@ -161,7 +162,7 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
     float q[kMaxAttnDim];
     denseFloat(w[TensorId::kWq], nullptr, dk, kStateQueryDim, &o.self[kStateQueryOffset], q);
     float e[kMaxNeighbors];
-    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v{};
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
     const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
     for (int j = 0; j < count; ++j) {
       float k[kMaxAttnDim];
@@ -185,12 +186,13 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
   }
   const int h1 = static_cast<int>(desc.hidden1);
   const int h2 = static_cast<int>(desc.hidden2);
-  Vec y1{}, y2{};
-  denseFloat(w[TensorId::kW1], w[TensorId::kB1], h1, in1, x.data(), y1.data());
-  reluInPlace(y1.data(), h1);
-  denseFloat(w[TensorId::kW2], w[TensorId::kB2], h2, h1, y1.data(), y2.data());
-  reluInPlace(y2.data(), h2);
-  denseFloat(w[TensorId::kW3], w[TensorId::kB3], kActionDim, h2, y2.data(), u->data());
+  float* y1 = buf_b.data();
+  float* y2 = buf_a.data();
+  denseFloat(w[TensorId::kW1], w[TensorId::kB1], h1, in1, x, y1);
+  reluInPlace(y1, h1);
+  denseFloat(w[TensorId::kW2], w[TensorId::kB2], h2, h1, y1, y2);
+  reluInPlace(y2, h2);
+  denseFloat(w[TensorId::kW3], w[TensorId::kB3], kActionDim, h2, y2, u->data());
   tanhInPlace(u->data(), kActionDim);
   return Status::kOk;
 }
@@ -207,14 +209,17 @@ Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action*
   if (!a.valid) return Status::kNotInitialised;
   Observation o;
   normaliseObservation(raw, a.norm, &o);
-  Vec x{};
+  // Two scratch vectors: x (input of W1) is dead once y1 exists, so y2 reuses it. Not
+  // value-initialised: every element read is written first (saves 2 KB of memset/step).
+  Vec buf_a, buf_b;
+  float* x = buf_a.data();
   const int count = clampCount(o.neighbour_count);
   if (a.desc.variant == ActorVariant::kGat) {
     const int dk = a.wq.rows;
     float q[kMaxAttnDim];
     quantLinearForward(a.wq, &o.self[kStateQueryOffset], q);
     float e[kMaxNeighbors];
-    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v{};
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
     const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
     for (int j = 0; j < count; ++j) {
       float k[kMaxAttnDim];
@@ -234,12 +239,13 @@ Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action*
     flattenMlpInput(o, &flat);
     for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
   }
-  Vec y1{}, y2{};
-  quantLinearForward(a.w1, x.data(), y1.data());
-  reluInPlace(y1.data(), a.w1.rows);
-  quantLinearForward(a.w2, y1.data(), y2.data());
-  reluInPlace(y2.data(), a.w2.rows);
-  quantLinearForward(a.w3, y2.data(), u->data());
+  float* y1 = buf_b.data();
+  float* y2 = buf_a.data();
+  quantLinearForward(a.w1, x, y1);
+  reluInPlace(y1, a.w1.rows);
+  quantLinearForward(a.w2, y1, y2);
+  reluInPlace(y2, a.w2.rows);
+  quantLinearForward(a.w3, y2, u->data());
   tanhInPlace(u->data(), kActionDim);
   return Status::kOk;
 }

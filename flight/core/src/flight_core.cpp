@@ -4,7 +4,8 @@ namespace flight {
 
 Status FlightCore::init(const FlightCoreConfig& config, const uint8_t* weights, size_t size) {
   initialised_ = false;
-  actor_ = QuantizedActor{};
+  // Not `actor_ = QuantizedActor{}`: that temporary is ~6 KB of stack on the MCU.
+  actor_.valid = false;
   info_ = WeightFileInfo{};
   if (config.uav_id < 0 || config.uav_id >= kMaxAgents) return Status::kInvalidArgument;
   if (config.mode != ControllerMode::kActor && config.mode != ControllerMode::kPid) {

@@ -103,6 +103,29 @@ BENCHMARK(BM_Actor)
     ->ArgNames({"gat", "hidden", "int8"})
     ->ArgsProduct({{1, 0}, {64, 256}, {1, 0}});
 
+// One int8 x int16 layer (the actor's hot spot): rows x cols = H2 x H1.
+void BM_QuantLinear(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::vector<int8_t> w(static_cast<size_t>(n * n));
+  std::vector<float> scale(static_cast<size_t>(n), 0.01f), bias(static_cast<size_t>(n), 0.0f),
+      x(static_cast<size_t>(n)), y(static_cast<size_t>(n));
+  std::mt19937 rng(5);
+  for (auto& v : w) v = static_cast<int8_t>(static_cast<int>(rng() % 255u) - 127);
+  for (auto& v : x) v = static_cast<float>(rng() % 1000u) * 0.001f;
+  QuantLinear l;
+  l.w = w.data();
+  l.row_scale = scale.data();
+  l.bias = bias.data();
+  l.rows = n;
+  l.cols = n;
+  for (auto _ : state) {
+    quantLinearForward(l, x.data(), y.data());
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["MAC/s"] = benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_QuantLinear)->Arg(64)->Arg(256);
+
 // The whole core step: neighbour table -> observation -> int8 GAT 2x256 -> PID (warm) ->
 // safety. 20 neighbours heard each step (only the 3 nearest inside d_c are used).
 void BM_FlightCoreStep(benchmark::State& state) {
