@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -223,6 +224,33 @@ TEST_F(SwarmPlot, EvaluationRowsAreLeftOutOfTrainingCurves) {
   EXPECT_EQ(cv::norm(a, c, cv::NORM_L1), 0.0) << "default is not eval=0";
   EXPECT_EQ(run(base + " --where eval --out " + dropped.string()).rc, 1);
   EXPECT_EQ(run(base + " --where eval=2 --out " + dropped.string()).rc, 1) << "no rows left";
+}
+
+TEST_F(SwarmPlot, WelchOnValuesPrintsTheReferenceResult) {
+  const auto r = run("welch --a 1,2,3,4,5 --b 2,4,6,8,10");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["t"].get<double>(), -1.8973665961, 1e-9);
+  EXPECT_NEAR(j["p_two_sided"].get<double>(), 0.107531194931, 1e-9);
+}
+
+TEST_F(SwarmPlot, WelchOnTrainingRunsComparesConvergedRewardsPerSeed) {
+  const auto r = run("welch --runs " + (dir_ / "train/per-maddpg-gat").string() + " --runs " +
+                     (dir_ / "train/maddpg").string() + " --tail 0.2");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["a"]["values"].size(), 3u) << "one converged value per seed";
+  EXPECT_EQ(j["a"]["label"], "per-maddpg-gat");
+  // Plateaus -5 and -20 (minus a decaying term): A is clearly better.
+  EXPECT_GT(j["a"]["mean"].get<double>(), j["b"]["mean"].get<double>() + 5.0);
+  EXPECT_LT(j["p_two_sided"].get<double>(), 0.05);
+}
+
+TEST_F(SwarmPlot, WelchRejectsBadNumbersAndTooFewValues) {
+  EXPECT_EQ(run("welch --a 1,x --b 1,2").rc, 1);
+  EXPECT_EQ(run("welch --a 1 --b 1,2").rc, 1);
+  EXPECT_EQ(run("welch --a 1,2").rc, 1);
+  EXPECT_EQ(run("welch --runs " + (dir_ / "train/maddpg").string()).rc, 1) << "needs two";
 }
 
 TEST_F(SwarmPlot, UnknownColumnIsNamed) {

@@ -47,3 +47,12 @@ TEST(Welch, RejectsTooFewValuesNanAndZeroVariance) {
   EXPECT_THROW(metrics::welchTTest({1.0, NAN}, {1.0, 2.0}), std::invalid_argument);
   EXPECT_THROW(metrics::welchTTest({1.0, 1.0}, {2.0, 2.0}), std::invalid_argument);
 }
+
+TEST(TailMean, AveragesTheLastFractionOfTheEntries) {
+  const std::vector<double> y = {0, 0, 0, 0, 0, 0, 0, 0, 4, 6};
+  EXPECT_DOUBLE_EQ(metrics::tailMean(y, 0.2), 5.0);
+  EXPECT_DOUBLE_EQ(metrics::tailMean(y, 0.01), 6.0) << "at least one entry";
+  EXPECT_DOUBLE_EQ(metrics::tailMean(y, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(metrics::tailMean({1.0, NAN}, 1.0), 1.0);
+  EXPECT_THROW(metrics::tailMean(y, 0.0), std::invalid_argument);
+}

@@ -60,6 +60,10 @@ ScenarioInfo readScenarioInfoYaml(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
+  if (info.waypoints.empty()) {
+    // sim/scenario.hpp's default: hover at the map centre, 1 m up.
+    info.waypoints.push_back({{0.0, 0.0, 1.0}, std::nullopt});
+  }
   if (!(info.radius_m > 0.0)) {
     throw std::runtime_error(path + ": radius must be > 0");
   }

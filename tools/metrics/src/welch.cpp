@@ -1,6 +1,8 @@
 #include "metrics/welch.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -42,6 +44,21 @@ WelchResult welchTTest(const std::vector<double>& a, const std::vector<double>& 
   const boost::math::students_t dist(r.dof);
   r.p_two_sided = 2.0 * boost::math::cdf(boost::math::complement(dist, std::fabs(r.t)));
   return r;
+}
+
+double tailMean(const std::vector<double>& y, double fraction) {
+  if (!(fraction > 0.0 && fraction <= 1.0)) throw std::invalid_argument("tailMean: fraction must be in (0, 1]");
+  const std::size_t n = y.size();
+  const std::size_t count = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(n))));
+  double sum = 0.0;
+  int used = 0;
+  for (std::size_t i = n > count ? n - count : 0; i < n; ++i) {
+    if (std::isfinite(y[i])) {
+      sum += y[i];
+      ++used;
+    }
+  }
+  return used > 0 ? sum / used : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace metrics

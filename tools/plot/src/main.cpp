@@ -3,6 +3,7 @@
 // on stderr and exit status 1 (CLI11 usage errors keep CLI11's own status).
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -10,12 +11,14 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "metrics/csv_table.hpp"
 #include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
+#include "metrics/welch.hpp"
 #include "plot/figures.hpp"
 
 namespace fs = std::filesystem;
@@ -273,6 +276,24 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   vid->add_option("--out", vid_out, "output MP4 (or a .png for one still frame)")->required();
 
+  // welch
+  std::string welch_a, welch_b, welch_log, welch_y = "reward_mean", welch_out;
+  std::vector<std::string> welch_runs, welch_labels, welch_where;
+  double welch_tail = 0.1;
+  auto* welch = app.add_subcommand(
+      "welch", "Welch's t-test, as JSON: two samples given as values, or the converged training values of "
+               "two algorithms (one value per seed: mean of the last --tail of its log rows)");
+  welch->add_option("--a", welch_a, "sample A: comma-separated numbers");
+  welch->add_option("--b", welch_b, "sample B: comma-separated numbers");
+  welch->add_option("--runs", welch_runs, "two training run specs, as for `training --runs`");
+  welch->add_option("--label", welch_labels, "labels for the two --runs");
+  welch->add_option("--log", welch_log, "log file name inside each seed folder (default: episodes.csv)");
+  welch->add_option("--where", welch_where, "keep rows with COLUMN=VALUE (default: eval=0 when present)");
+  welch->add_option("--y", welch_y, "column whose converged value is compared")->capture_default_str();
+  welch->add_option("--tail", welch_tail, "fraction of the last log rows averaged per seed")
+      ->capture_default_str()->check(CLI::Range(1e-6, 1.0));
+  welch->add_option("--out", welch_out, "also write the JSON here");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -297,6 +318,62 @@ int main(int argc, char** argv) {
       if (train_opt.xlabel == plot::TrainingFigureOptions{}.xlabel && x_col != "env_steps") train_opt.xlabel = x_col;
       if (train_opt.ylabel == plot::TrainingFigureOptions{}.ylabel && y_col != "reward_mean") train_opt.ylabel = y_col;
       plot::writePng(train_out, plot::renderTrainingFigure(algos, train_opt));
+    } else if (*welch) {
+      std::vector<double> a, b;
+      std::string label_a = "a", label_b = "b";
+      auto numbers = [](const std::string& text, const char* what) {
+        std::vector<double> v;
+        for (const auto& item : splitComma(text)) {
+          std::size_t used = 0;
+          double x = 0.0;
+          try {
+            x = std::stod(item, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (used != item.size()) throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
+          v.push_back(x);
+        }
+        return v;
+      };
+      if (!welch_runs.empty()) {
+        if (!welch_a.empty() || !welch_b.empty()) throw std::runtime_error("give --runs or --a/--b, not both");
+        if (welch_runs.size() != 2) throw std::runtime_error("welch compares exactly two --runs");
+        checkLabels(welch_labels, welch_runs, "--runs");
+        std::vector<RowFilter> filters;
+        for (const auto& w : welch_where) filters.push_back(parseFilter(w));
+        std::vector<double>* out[2] = {&a, &b};
+        for (std::size_t i = 0; i < 2; ++i) {
+          for (const auto& log : seedLogs(welch_runs[i], welch_log)) {
+            const auto table = metrics::CsvTable::read(log.string());
+            const auto curve = selectCurve(table, welch_y, welch_y, filters);
+            out[i]->push_back(metrics::tailMean(curve.y, welch_tail));
+          }
+        }
+        label_a = welch_labels[0];
+        label_b = welch_labels[1];
+      } else {
+        if (welch_a.empty() || welch_b.empty()) throw std::runtime_error("welch needs --a and --b, or two --runs");
+        a = numbers(welch_a, "--a");
+        b = numbers(welch_b, "--b");
+      }
+      const auto r = metrics::welchTTest(a, b);
+      nlohmann::json j;
+      j["a"] = {{"label", label_a}, {"values", a}, {"mean", r.mean_a}, {"var", r.var_a}};
+      j["b"] = {{"label", label_b}, {"values", b}, {"mean", r.mean_b}, {"var", r.var_b}};
+      j["t"] = r.t;
+      j["dof"] = r.dof;
+      j["p_two_sided"] = r.p_two_sided;
+      if (!welch_runs.empty()) {
+        j["column"] = welch_y;
+        j["tail"] = welch_tail;
+      }
+      std::cout << j.dump(2) << '\n';
+      if (!welch_out.empty()) {
+        std::ofstream f(welch_out);
+        f << j.dump(2) << '\n';
+        if (!f) throw std::runtime_error(welch_out + ": cannot write");
+      }
     } else if (*err) {
       checkLabels(err_labels, err_runs, "--run");
       std::vector<plot::ErrorSeries> runs;

@@ -9,7 +9,8 @@ namespace metrics {
 
 // Geometry for a scenario shape name: polygon | line | v | grid (sim/scenario.hpp spelling).
 // Throws std::runtime_error for another name. A slot the core cannot place (index beyond the
-// count it was asked for, n outside 1..kMaxAgents) comes back as NaN, which the metrics skip.
+// count it was asked for, n outside 1..kMaxAgents) comes back as NaN: that step's slot error
+// is NaN and the slot_error_final mean skips it.
 SlotGeometry coreSlotGeometry(const std::string& shape);
 
 }  // namespace metrics

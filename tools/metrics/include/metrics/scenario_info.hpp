@@ -34,7 +34,8 @@ struct ScenarioInfo {
 
 // Reads the fields above from a scenario YAML file (DESIGN.md schema). This is a reader for
 // plotting and offline metrics only; it ignores keys it does not need and leaves full
-// validation to the scenario loader swarm_run uses. Throws std::runtime_error on a file that
+// validation to the scenario loader swarm_run uses (sim::loadScenario). Defaults follow it:
+// no `waypoints` means one at [0, 0, 1]. Throws std::runtime_error on a file that
 // is not YAML or a field of the wrong type.
 ScenarioInfo readScenarioInfoYaml(const std::string& path);
 

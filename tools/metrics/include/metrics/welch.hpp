@@ -20,4 +20,8 @@ struct WelchResult {
 // or both samples have zero variance (t undefined).
 WelchResult welchTTest(const std::vector<double>& a, const std::vector<double>& b);
 
+// The converged value of a training curve: mean of the finite values in the last `fraction`
+// (0, 1] of the entries (at least one entry). NaN when none is finite.
+double tailMean(const std::vector<double>& y, double fraction);
+
 }  // namespace metrics
