@@ -74,7 +74,8 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
   // K nearest inside d_c by insertion into a sorted K-array: O(N K), no sort of N.
   std::array<Candidate, kMaxNeighbors> best{};
   int n_best = 0;
-  const float r2 = config.comm_radius_m * config.comm_radius_m;
+  // A non-positive radius sees nobody (squaring it would silently make it positive).
+  const float r2 = config.comm_radius_m > 0.0f ? config.comm_radius_m * config.comm_radius_m : -1.0f;
   for (int i = 0; i < candidate_count; ++i) {
     const NeighbourState& c = candidates[i];
     if (c.id < 0 || c.id == self_id || !isFinite(c.pos_m) || !isFinite(c.vel_m_s)) continue;

@@ -123,6 +123,13 @@ TEST(Observation, CommRadiusIsInclusiveAndFilters) {
   EXPECT_EQ(o.neighbour_ids[0], 1);
 }
 
+TEST(Observation, NonPositiveCommRadiusSeesNobody) {
+  ObservationConfig cfg;
+  cfg.comm_radius_m = -2.0f;
+  const Observation o = build(hoverAt(0, 0, 1), {nb(1, 0.5f, 0, 1)}, {0, 0, 1}, cfg);
+  EXPECT_EQ(o.neighbour_count, 0);
+}
+
 TEST(Observation, SkipsSelfInvalidIdsAndNonFiniteCandidates) {
   std::vector<NeighbourState> c = {nb(0, 0.1f, 0, 1), nb(-1, 0.1f, 0, 1), nb(4, NAN, 0, 1),
                                    nb(5, 0.2f, 0, 1)};
