@@ -1,6 +1,7 @@
 #include "flight/core/actor.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace flight {
@@ -68,18 +69,24 @@ bool tensorsPresent(const ActorDescriptor& desc, const FloatTensors& w) {
 // A non-finite input returns NaN so the caller propagates NaN to the output (the safety
 // layer then falls back to PID) instead of casting NaN to int (undefined behaviour).
 float quantiseVector(const float* x, int n, int16_t* q) {
-  float max_abs = 0.0f;
-  bool finite = true;
+  // max |x| on the bit patterns: for non-NaN floats |a| < |b| iff (bits & 0x7fffffff)
+  // compare so as unsigned integers, and any NaN/inf has the exponent all ones, i.e. lands
+  // at >= 0x7f800000. One integer max-reduction (vectorisable, unlike a float max with
+  // NaN semantics) finds both the scale and a non-finite input.
+  uint32_t max_bits = 0;
   for (int i = 0; i < n; ++i) {
-    const float a = std::fabs(x[i]);
-    finite = finite && std::isfinite(a);
-    max_abs = a > max_abs ? a : max_abs;
+    uint32_t b;
+    std::memcpy(&b, &x[i], sizeof b);
+    b &= 0x7fffffffu;
+    max_bits = b > max_bits ? b : max_bits;
   }
-  if (!finite) return std::numeric_limits<float>::quiet_NaN();
-  if (max_abs == 0.0f) {
+  if (max_bits >= 0x7f800000u) return std::numeric_limits<float>::quiet_NaN();
+  if (max_bits == 0) {
     for (int i = 0; i < n; ++i) q[i] = 0;
     return 0.0f;
   }
+  float max_abs;
+  std::memcpy(&max_abs, &max_bits, sizeof max_abs);
   const float inv = kActivationQMax / max_abs;
   for (int i = 0; i < n; ++i) {
     const float t = x[i] * inv;
