@@ -133,7 +133,7 @@ TEST(RunMetrics, CountsAndFinalValuesOfTheKnownRun) {
   EXPECT_EQ(m.controller, "pid");
   EXPECT_EQ(m.uavs_initial, 5);
   EXPECT_EQ(m.uavs_final, 4);
-  EXPECT_EQ(m.steps, 600);
+  EXPECT_EQ(m.steps, 599) << "rows 0..599: 599 control steps after the initial state";
   ASSERT_TRUE(m.swarm_error_final);
   EXPECT_NEAR(*m.swarm_error_final, 0.0, 1e-12);
   ASSERT_TRUE(m.swarm_error_mean);
@@ -143,7 +143,7 @@ TEST(RunMetrics, CountsAndFinalValuesOfTheKnownRun) {
   ASSERT_TRUE(m.goal_error_final);
   EXPECT_NEAR(*m.goal_error_final, 0.5, 1e-12);
   ASSERT_TRUE(m.real_time_factor);
-  EXPECT_NEAR(*m.real_time_factor, 600 * 0.01 / 2.0, 1e-12);
+  EXPECT_NEAR(*m.real_time_factor, 599 * 0.01 / 2.0, 1e-12);
 }
 
 TEST(RunMetrics, SettleAndRecoverySteps) {

@@ -131,7 +131,9 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& s
   m.scenario = scenario.name;
   m.controller = run.controller;
   m.weights = run.weights;
-  m.steps = static_cast<int>(trajectory.size());
+  // Row k is the state after k control steps (row 0 = the initial state, swarm_sim), so a run
+  // of 800 steps has 801 frames.
+  m.steps = trajectory.back().step - trajectory.front().step;
   m.uavs_initial = static_cast<int>(aliveUavs(trajectory.front()).size());
   m.uavs_final = static_cast<int>(aliveUavs(trajectory.back()).size());
 

@@ -80,7 +80,8 @@ struct RunMetrics {
 };
 
 // Definitions (the DESIGN.md wording, made exact):
-// - steps: number of distinct steps in the trajectory.
+// - steps: control steps flown, last step - first step (swarm_sim writes the initial state as
+//   step 0, so 800 steps give rows 0..800). Per-step averages run over the rows.
 // - swarm_error_final / slot_error_final: mean of the per-step value over the last
 //   final_window_steps steps (steps where it is NaN are skipped); null if none is finite.
 // - settle_step: over the steps before the first topology event (all steps if none), the first
