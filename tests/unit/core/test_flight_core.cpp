@@ -184,3 +184,37 @@ TEST_F(FlightCoreTest, PidModeHoldsPositionWithoutSlot) {
 
 }  // namespace
 }  // namespace flight
+
+namespace flight {
+namespace {
+
+TEST(NeighbourTable, AgeSurvivesStepCounterWrapAndFutureStampsExpire) {
+  NeighbourTable t(5);
+  NeighbourState n;
+  n.id = 7;
+  ASSERT_TRUE(t.update(n, 0xFFFFFFFEu));
+  std::array<NeighbourState, kMaxAgents> out{};
+  EXPECT_EQ(t.collectFresh(2u, 0, &out), 1);  // age 4 across the wrap
+  EXPECT_EQ(out[0].id, 7);
+  n.id = 9;
+  ASSERT_TRUE(t.update(n, 100u));  // stamped in the future relative to "now" = 3
+  EXPECT_EQ(t.collectFresh(3u, 0, &out), 1);  // only 7; 9 treated as stale and evicted
+  EXPECT_EQ(t.collectFresh(100u, 0, &out), 0);  // 7 is old now, 9 was evicted
+}
+
+TEST(NeighbourTable, ExcludesSelfAndListsAscendingIds) {
+  NeighbourTable t(10);
+  for (int32_t id : {12, 3, 40, 5}) {
+    NeighbourState n;
+    n.id = id;
+    ASSERT_TRUE(t.update(n, 1));
+  }
+  std::array<NeighbourState, kMaxAgents> out{};
+  ASSERT_EQ(t.collectFresh(1, 5, &out), 3);
+  EXPECT_EQ(out[0].id, 3);
+  EXPECT_EQ(out[1].id, 12);
+  EXPECT_EQ(out[2].id, 40);
+}
+
+}  // namespace
+}  // namespace flight
