@@ -43,6 +43,9 @@ bool CommandTable::offer(int id, std::int64_t step, const std::array<float, 4>& 
     e.slot = slot;
     e.last_heard = now;
     e.ever_answered = true;
+    // Wake the simulation loop only when this answer completes the round: one wake-up per
+    // step instead of one per UAV (latency on a loaded host).
+    if (!allAnsweredLocked(current_step_)) return true;
   }
   cv_.notify_all();
   return true;

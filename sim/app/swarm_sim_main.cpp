@@ -8,8 +8,9 @@
 //     status UAV_LAGGING); silent past --fail-timeout-ms it is treated as failed
 //     (EVENT_FAILED) and removed. A UAV that has not answered at all yet (its node is
 //     starting) gets --start-timeout-s instead.
-//   realtime: 100 Hz wall clock; whatever command arrived last is used; the same lagging
-//     and failure rules apply with the tick as the lag deadline.
+//   realtime: 100 Hz wall clock (started once every node answered step 0); whatever
+//     command arrived last is used; the same lagging and failure rules apply with the tick
+//     as the lag deadline.
 // Scenario events (remove / add at a step) are applied before publishing that step; crash
 // and collision events come from the physics. Ground truth goes to DIR/trajectory.csv
 // (sim/trajectory_csv.hpp). The DDS participant comes from the swarm_dds factory only.
@@ -102,6 +103,7 @@ class Server {
     publishEvent(msg::EVENT_STARTED, 0xFFFF, {0, 0, 0}, 0);
     const auto t0 = Clock::now();
     auto tick = t0;
+    auto t_started = t0;
     long long k = 0;
     for (; k < steps_ && !g_stop; ++k) {
       applyScenarioEvents(k);
@@ -109,13 +111,17 @@ class Server {
       publishStates(k);
       if (opt_.open_loop) {
         // no clients: everyone hovers on u = 0
-      } else if (lockstep) {
+      } else if (lockstep || k == 0) {
+        // Real time starts its clock once every node has answered step 0 (or its start-up
+        // timeout passed), so discovery does not eat the first seconds of the mission.
         waitLockstep(k);
+        tick = Clock::now();
       } else {
         tick += Ms(10);
         std::this_thread::sleep_until(tick);
       }
       resolveCommands(k);
+      if (k == 0) t_started = Clock::now();  // every node answered once: start-up is over
       writeCsv(k);
       const sim::StepResult& r = swarm_.step(actions_);
       for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
@@ -126,15 +132,18 @@ class Server {
       std::fill(actions_.begin(), actions_.end(), sim::Action{});
       writeCsv(k);
     }
-    const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const auto t_end = Clock::now();
+    const double wall_s = std::chrono::duration<double>(t_end - t0).count();
+    const double run_s = std::chrono::duration<double>(t_end - t_started).count();
     publishEvent(msg::EVENT_FINISHED, 0xFFFF, {0, 0, 0}, static_cast<std::uint64_t>(k));
     if (csv_) csv_->close();
     // Reliable events (FINISHED above) must reach late readers before the participant dies.
     event_writer_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
     std::fprintf(stderr,
-                 "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time), %d UAVs live, "
-                 "%d lagging reports, %d failed, %ld commands rejected\n",
+                 "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
+                 "%d UAVs live, %d lagging reports, %d failed, %ld commands rejected\n",
                  sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * 0.01 / wall_s : 0.0,
+                 run_s > 0 && k > 1 ? (k - 1) * 0.01 / run_s : 0.0,
                  swarm_.liveCount(0), lag_reports_, failed_, rejected_.load());
     return g_stop ? 130 : 0;
   }

@@ -1,6 +1,6 @@
 // sim_lockstep_client: a stand-in for flight nodes in the swarm_sim lockstep tests. Answers
-// every UavState of its UAVs with a MotorCommand for the same step (u = 0.01*(id+1) on all
-// rotors, so the test can find it in trajectory.csv), and checks that the simulator never
+// every UAV state of its UAVs with a MotorCommand for the same step (u = 0.01*(id+1) on all
+// rotors, so the test can find it in trajectory.csv; --hover: u = 0), and checks that the simulator never
 // publishes step k+1 before this client answered step k. Writes a report file:
 //   answered <id> <count> <first> <last>
 //   event <kind> <id> <step>
@@ -29,31 +29,60 @@ int main(int argc, char** argv) {
   long long stop_after = -1;
   double timeout_s = 60.0;
   std::string report;
+  bool hover = false;
   app.add_option("--ids", ids, "UAV ids to answer for")->required()->delimiter(',');
   app.add_option("--domain", domain, "DDS domain")->required();
   app.add_option("--stop-id", stop_id, "stop answering for this UAV ...");
   app.add_option("--stop-after", stop_after, "... after answering this step");
   app.add_option("--report", report, "report file")->required();
   app.add_option("--timeout-s", timeout_s, "give up after this long");
+  app.add_flag("--hover", hover, "send u = 0 (hover) instead of 0.01*(id+1)");
   CLI11_PARSE(app, argc, argv);
 
   std::mutex m;
   std::condition_variable cv;
-  std::deque<msg::UavState> inbox;
   std::vector<std::string> events;
   bool finished = false;
+  const std::set<int> mine(ids.begin(), ids.end());
+  std::map<int, long long> last, first, count;
+  long long violations = 0;
+  std::unique_ptr<swarm_dds::Writer<msg::MotorCommand>> writer;
+
+  // Answers straight from the DDS listener thread: one thread hand-off less per round trip.
+  auto answer = [&](const msg::UavState& s) {
+    const int id = s.id();
+    if (!mine.count(id) || (s.status() != msg::UAV_ALIVE && s.status() != msg::UAV_LAGGING)) return;
+    const long long k = s.step();
+    std::lock_guard<std::mutex> lock(m);
+    auto it = last.find(id);
+    if (it != last.end() && k <= it->second) return;  // re-published state: answered
+    // Lockstep: the simulator may only move on once we answered the previous step. A UAV
+    // we stopped answering for is exempt (the simulator's timeout path moves on).
+    const bool stopped =
+        id == stop_id && stop_after >= 0 && it != last.end() && it->second >= stop_after;
+    if (stopped) return;
+    if (it != last.end() && k != it->second + 1) ++violations;
+    msg::MotorCommand c;
+    c.id(static_cast<std::uint16_t>(id));
+    c.step(static_cast<std::uint32_t>(k));
+    const float u = hover ? 0.0f : 0.01f * static_cast<float>(id + 1);
+    c.u({u, u, u, u});
+    c.source(msg::CMD_PID);
+    c.slot(static_cast<std::int16_t>(id));
+    writer->write(c);
+    if (!first.count(id)) first[id] = k;
+    last[id] = k;
+    ++count[id];
+  };
+
   swarm_dds::ParticipantOptions po;
   po.name = "sim_lockstep_client";
   po.domain_id = domain;
   // The bus is destroyed explicitly before the reader listeners below (they must outlive
   // their DataReaders).
   auto bus = std::make_unique<swarm_dds::Bus>(po);
-  auto writer = bus->writer<msg::MotorCommand>();
-  auto states = bus->reader<msg::UavState>([&](const msg::UavState& s, const auto&) {
-    std::lock_guard<std::mutex> lock(m);
-    inbox.push_back(s);
-    cv.notify_one();
-  });
+  writer = bus->writer<msg::MotorCommand>();
+  auto states = bus->reader<msg::UavState>([&](const msg::UavState& s, const auto&) { answer(s); });
   auto ev_reader = bus->reader<msg::SimEvent>([&](const msg::SimEvent& e, const auto&) {
     std::lock_guard<std::mutex> lock(m);
     events.push_back("event " + std::to_string(e.kind()) + " " + std::to_string(e.id()) + " " +
@@ -61,45 +90,11 @@ int main(int argc, char** argv) {
     if (e.kind() == msg::EVENT_FINISHED) finished = true;
     cv.notify_one();
   });
-
-  const std::set<int> mine(ids.begin(), ids.end());
-  std::map<int, long long> last, first, count;
-  long long violations = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  for (;;) {
-    std::deque<msg::UavState> batch;
-    {
-      std::unique_lock<std::mutex> lock(m);
-      cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return !inbox.empty() || finished; });
-      batch.swap(inbox);
-      if (finished && batch.empty()) break;
-    }
-    if (std::chrono::steady_clock::now() > until) {
+  {
+    std::unique_lock<std::mutex> lock(m);
+    if (!cv.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return finished; })) {
       std::fprintf(stderr, "sim_lockstep_client: timed out\n");
       return 3;
-    }
-    for (const msg::UavState& s : batch) {
-      const int id = s.id();
-      if (!mine.count(id) || (s.status() != msg::UAV_ALIVE && s.status() != msg::UAV_LAGGING)) continue;
-      const long long k = s.step();
-      auto it = last.find(id);
-      if (it != last.end() && k <= it->second) continue;  // re-published state: answered
-      // Lockstep: the simulator may only move on once we answered the previous step. A
-      // UAV we stopped answering for is exempt (the simulator's timeout path moves on).
-      const bool stopped = id == stop_id && stop_after >= 0 && it != last.end() && it->second >= stop_after;
-      if (stopped) continue;
-      if (it != last.end() && k != it->second + 1) ++violations;
-      msg::MotorCommand c;
-      c.id(static_cast<std::uint16_t>(id));
-      c.step(static_cast<std::uint32_t>(k));
-      const float u = 0.01f * static_cast<float>(id + 1);
-      c.u({u, u, u, u});
-      c.source(msg::CMD_PID);
-      c.slot(static_cast<std::int16_t>(id));
-      writer->write(c);
-      if (!first.count(id)) first[id] = k;
-      last[id] = k;
-      ++count[id];
     }
   }
   bus.reset();

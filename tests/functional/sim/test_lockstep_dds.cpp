@@ -3,6 +3,7 @@
 // lagging, then failed and removed while the others fly on.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -25,11 +26,17 @@ namespace {
 // Child process with a deadline; killed if still running on destruction.
 class Child {
  public:
-  explicit Child(const std::vector<std::string>& argv) {
+  explicit Child(const std::vector<std::string>& argv, const std::string& stderr_file = "") {
     std::vector<char*> a;
     for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
     a.push_back(nullptr);
-    if (posix_spawn(&pid_, a[0], nullptr, nullptr, a.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    if (!stderr_file.empty()) {
+      posix_spawn_file_actions_addopen(&fa, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
+    if (posix_spawn(&pid_, a[0], &fa, nullptr, a.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
   }
   ~Child() {
     if (pid_ > 0 && !done_) {
@@ -192,6 +199,35 @@ TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
       EXPECT_TRUE(r.alive);
     }
   }
+}
+
+TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
+  const std::string dir = tempDir("realtime");
+  const int steps = 100;
+  const std::string dom = std::to_string(domain() + 2);
+  Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--domain", dom, "--report",
+                dir + "/report.txt", "--timeout-s", "60"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom,
+             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "5000"},
+            dir + "/sim.err");
+  ASSERT_TRUE(client.started() && sim.started());
+  EXPECT_EQ(sim.wait(60), 0);
+  EXPECT_EQ(client.wait(30), 0);
+  // swarm_sim reports the time after start-up (step 0 answered): 99 ticks of 10 ms.
+  std::ifstream log(dir + "/sim.err");
+  std::stringstream text;
+  text << log.rdbuf();
+  const std::string line = text.str();
+  const auto pos = line.find("x after start-up");
+  ASSERT_NE(pos, std::string::npos) << line;
+  const double rtf = std::stod(line.substr(line.rfind(' ', pos - 1) + 1));
+  EXPECT_NEAR(rtf, 1.0, 0.05) << line;
+  const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(2 * (steps + 1)));
+  // Once discovered, the client's commands are used (it answers well within a tick).
+  int commanded = 0;
+  for (const auto& r : rows) commanded += r.u[0] > 0.0 ? 1 : 0;
+  EXPECT_GT(commanded, steps);
 }
 
 TEST(SimLockstepDds, BadInputFailsWithOneLine) {

@@ -1,0 +1,84 @@
+// DDS lockstep benchmark: swarm_sim in lockstep with N separate client processes (one per
+// UAV, like flight nodes; each answers every state at once), for N = 5 and 20. Prints the
+// real-time factor after start-up (discovery excluded) as reported by swarm_sim.
+// Target (issue 3): >= 20x real time for 5 UAVs.
+// Usage: bench_sim_dds [steps=1000] [N...]
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& err_file) {
+  std::vector<char*> a;
+  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+  a.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int waitFor(pid_t pid) {
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int steps = argc > 1 ? std::atoi(argv[1]) : 1000;
+  std::vector<int> counts;
+  for (int i = 2; i < argc; ++i) counts.push_back(std::atoi(argv[i]));
+  if (counts.empty()) counts = {5, 20};
+  const std::string dir = "/tmp/bench_sim_dds_" + std::to_string(getpid());
+  std::system(("mkdir -p " + dir).c_str());
+  std::printf("DDS lockstep, %d steps, one client process per UAV:\n", steps);
+  int domain = 150 + static_cast<int>(getpid() % 50);
+  for (int n : counts) {
+    const std::string scenario = dir + "/s" + std::to_string(n) + ".yaml";
+    {
+      std::ofstream f(scenario);
+      f << "name: bench-" << n << "\nuavs: " << n << "\nsteps: " << steps << "\nseed: 1\n";
+    }
+    const std::string dom = std::to_string(domain++);
+    std::vector<pid_t> clients;
+    for (int id = 0; id < n; ++id) {
+      clients.push_back(spawn({SIM_LOCKSTEP_CLIENT, "--ids", std::to_string(id), "--domain", dom,
+                               "--report", dir + "/r" + std::to_string(id) + ".txt",
+                               "--timeout-s", "300", "--hover"},
+                              dir + "/client" + std::to_string(id) + ".err"));
+    }
+    const std::string sim_err = dir + "/sim" + std::to_string(n) + ".err";
+    const pid_t sim = spawn({SWARM_SIM_BIN, "--scenario", scenario, "--domain", dom,
+                             "--start-timeout-s", "60"},
+                            sim_err);
+    const int rc = waitFor(sim);
+    int bad_clients = 0;
+    for (pid_t c : clients) bad_clients += waitFor(c) != 0;
+    std::ifstream f(sim_err);
+    std::stringstream text;
+    text << f.rdbuf();
+    std::string line = text.str();
+    while (!line.empty() && line.back() == '\n') line.pop_back();
+    line = line.substr(line.find_last_of('\n') + 1);
+    std::printf("  N = %2d: rc %d, %d clients failed: %s\n", n, rc, bad_clients, line.c_str());
+  }
+  std::system(("rm -rf " + dir).c_str());
+  return 0;
+}
