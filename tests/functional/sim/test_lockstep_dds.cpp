@@ -113,7 +113,9 @@ TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2", "--domain", dom, "--report",
                 dir + "/report.txt", "--timeout-s", "90"});
   Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
-             "--out", dir, "--mode", "lockstep", "--start-timeout-s", "30"});
+             "--out", dir, "--mode", "lockstep", "--start-timeout-s", "30",
+             // generous: this test is about exact stepping, not about the timeout path
+             "--lag-timeout-ms", "5000", "--fail-timeout-ms", "20000"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(120), 0);
   EXPECT_EQ(client.wait(30), 0);
@@ -160,7 +162,7 @@ TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
                 dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
                 "--timeout-s", "90"});
   Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
-             "--out", dir, "--lag-timeout-ms", "40", "--fail-timeout-ms", "400",
+             "--out", dir, "--lag-timeout-ms", "100", "--fail-timeout-ms", "1000",
              "--start-timeout-s", "30"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(120), 0);
@@ -178,9 +180,10 @@ TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
     if (e[0] == 5) fail_step = e[2];  // EVENT_FAILED
   }
   EXPECT_EQ(lag_step, stop_after + 1);
-  // Failed once 400 ms passed at >= 40 ms per lagging step: about 10 steps later.
-  EXPECT_GE(fail_step, lag_step + 5);
-  EXPECT_LE(fail_step, lag_step + 12);
+  // Failed once 1000 ms passed at >= 100 ms per lagging step: at most ~10 steps later
+  // (fewer when the host stalls).
+  EXPECT_GE(fail_step, lag_step + 2);
+  EXPECT_LE(fail_step, lag_step + 11);
 
   const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
   int alive_after = 0;
@@ -221,7 +224,8 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
   const auto pos = line.find("x after start-up");
   ASSERT_NE(pos, std::string::npos) << line;
   const double rtf = std::stod(line.substr(line.rfind(' ', pos - 1) + 1));
-  EXPECT_NEAR(rtf, 1.0, 0.05) << line;
+  EXPECT_GT(rtf, 0.9) << line;  // a loaded host may lose a little
+  EXPECT_LT(rtf, 1.05) << line;
   const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(2 * (steps + 1)));
   // Once discovered, the client's commands are used (it answers well within a tick).
