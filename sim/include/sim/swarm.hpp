@@ -9,6 +9,11 @@
 // of time constant tau, solved in closed form inside each zero-order-hold control interval
 // (exact, no extra continuous state, deterministic).
 //
+// Command signs (tested): left rotors (2, 3) faster than right (0, 1) -> positive roll rate
+// (about body +x, right side down); rear (1, 2) faster than front (0, 3) -> positive pitch
+// rate (nose down); the CW-spinning rotors 0, 2 (s = +1) faster than 1, 3 -> positive yaw
+// rate (counter-clockwise seen from above). Equal commands -> zero body rates.
+//
 // Groups: one Swarm may hold several independent swarms ("groups") in ONE Simbody system so
 // one integrator call steps all of them (the trainer's throughput lever). UAVs of different
 // groups never collide with each other; every group has the same map in its own local
