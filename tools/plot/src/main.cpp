@@ -143,7 +143,9 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
   if (labels.empty()) {
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const bool list = runs[i].find(',') != std::string::npos;
-      labels.push_back(list ? fmt::format("runs {}", i + 1) : fs::path(runs[i]).lexically_normal().filename().string());
+      fs::path p = fs::path(runs[i]).lexically_normal();
+      if (p.filename().empty()) p = p.parent_path();  // "out/" names the folder "out"
+      labels.push_back(list ? fmt::format("runs {}", i + 1) : p.filename().string());
     }
   }
   if (labels.size() != runs.size()) {

@@ -186,10 +186,16 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
     for (const auto* u : alive) {
       if (u->slot >= 0) by_slot.push_back(u);
     }
-    std::sort(by_slot.begin(), by_slot.end(), [](auto* a, auto* b) { return a->slot < b->slot; });
-    if (by_slot.size() >= 3) {
+    // Outline of the final polygon: the UAVs in angular order about the centroid (slot
+    // order would draw a star while slots are still duplicated or unassigned).
+    const bool polygon = !opt.scenario || opt.scenario->shape == "polygon";
+    if (polygon && alive.size() >= 3) {
+      std::vector<const metrics::UavSample*> ring(alive.begin(), alive.end());
+      std::sort(ring.begin(), ring.end(), [&](auto* a, auto* b) {
+        return std::atan2(a->pos_m.y - c.y, a->pos_m.x - c.x) < std::atan2(b->pos_m.y - c.y, b->pos_m.x - c.x);
+      });
       std::vector<double> px, py;
-      for (const auto* u : by_slot) {
+      for (const auto* u : ring) {
         px.push_back(u->pos_m.x);
         py.push_back(u->pos_m.y);
       }
