@@ -8,6 +8,9 @@
 include_guard(GLOBAL)
 set(SWARM_CROSS_TARGET "" CACHE STRING "aarch64 | cortex-m4 (set by the cross presets)")
 set_property(CACHE SWARM_CROSS_TARGET PROPERTY STRINGS aarch64 cortex-m4)
+# The top-level declares this option only after project(); declared here too (same name,
+# same default) so a fresh configure sees it already while this file runs.
+option(SWARM_BUILD_TESTS "Build tests" ON)
 
 if(SWARM_CROSS_TARGET STREQUAL "aarch64" AND SWARM_BUILD_TESTS)
   # Debian's libgtest-dev is host-only unless arm64 is added with multiarch
@@ -43,6 +46,33 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64" AND SWARM_BUILD_TESTS)
     endif()
     set(GTest_DIR ${_gt_pfx}/lib/cmake/GTest CACHE PATH "GoogleTest built for aarch64" FORCE)
   endif()
+endif()
+
+# flight_node for arm64 against an unpacked arm64 Fast DDS (tools/cross/arm64-dds-sysroot;
+# why not multiarch-installed: see that script). Only the node's own dependencies are
+# needed (Fast DDS, Fast CDR, CLI11), not the rest of the host stack.
+set(SWARM_CROSS_DDS_SYSROOT "" CACHE PATH
+    "aarch64: sysroot with arm64 Fast DDS 2.9 (tools/cross/arm64-dds-sysroot); builds flight_node")
+if(SWARM_CROSS_TARGET STREQUAL "aarch64" AND SWARM_CROSS_DDS_SYSROOT)
+  set(_dds_lib ${SWARM_CROSS_DDS_SYSROOT}/usr/lib/aarch64-linux-gnu)
+  list(APPEND CMAKE_PREFIX_PATH ${SWARM_CROSS_DDS_SYSROOT}/usr)
+  set(OPENSSL_ROOT_DIR ${SWARM_CROSS_DDS_SYSROOT}/usr)
+  # libfastrtps.so's own dependencies (foonathan, tinyxml2, ssl) resolve from the sysroot.
+  add_link_options(-Wl,-rpath-link,${_dds_lib})
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(Threads REQUIRED)
+  # What the top-level sets after project(), needed by idl/ and flight/node/ now.
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+  include(SwarmWarnings)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/idl ${CMAKE_BINARY_DIR}/idl)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/flight/node ${CMAKE_BINARY_DIR}/flight/node)
+  # The guest loader must find the sysroot's libraries too.
+  set(SWARM_CROSS_NODE_EMULATOR ${CMAKE_CROSSCOMPILING_EMULATOR} -E LD_LIBRARY_PATH=${_dds_lib})
 endif()
 
 # The cross-only folders join the build here, while project() runs: deferred calls
