@@ -1,0 +1,4 @@
+uavs: &n 4
+seed: *n
+shape: v
+steps: 1

@@ -1,0 +1,2 @@
+events:
+  - {step: 5, remove: 9}
