@@ -20,7 +20,17 @@ void note() {
 }
 }  // namespace
 
-#if defined(__GLIBC__)
+// Under AddressSanitizer the allocator belongs to ASan: replacing malloc would hand ASan
+// blocks it never allocated. There only operator new is counted.
+#if defined(__SANITIZE_ADDRESS__)
+#define SWARM_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SWARM_ASAN 1
+#endif
+#endif
+
+#if defined(__GLIBC__) && !defined(SWARM_ASAN)
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);

@@ -382,3 +382,56 @@ TEST(WeightFileFixture, FileWrittenOnX86LoadsAndSelfTestsHere) {
 
 }  // namespace
 }  // namespace flight
+
+namespace flight {
+namespace {
+
+// Random corruption never crashes the reader; an unsealed corruption is always refused;
+// a sealed one (CRC recomputed, as a buggy exporter would) is either refused or, when the
+// reader accepts it, flies only finite, in-range commands.
+TEST(WeightFileMutation, RandomCorruptionIsRefusedOrHarmless) {
+  const test::RandomActor actor(test::gatDesc(16, 6, 4, 4), 31);
+  const std::vector<uint8_t> good = test::makeWeightFile(actor);
+  ASSERT_FALSE(good.empty());
+  std::mt19937 rng(77);
+  std::uniform_int_distribution<size_t> pos(0, good.size() - 1);
+  std::uniform_int_distribution<int> byte(0, 255), count(1, 8), mode(0, 3);
+  int accepted_sealed = 0, refused_sealed = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    std::vector<uint8_t> b = good;
+    const int m = mode(rng);
+    if (m == 0) {
+      b.resize(pos(rng));  // truncation anywhere
+    } else {
+      const int k = count(rng);
+      for (int i = 0; i < k; ++i) b[pos(rng)] = static_cast<uint8_t>(byte(rng));
+    }
+    if (b == good) continue;
+    const bool sealed = m == 3 && b.size() == good.size();
+    if (sealed) {
+      ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk);
+    }
+    QuantizedActor a;
+    WeightFileInfo info;
+    const Status s = loadWeightFile(b.data(), b.size(), &a, &info);
+    if (!sealed) {
+      ASSERT_NE(s, Status::kOk) << "trial " << trial;
+      ASSERT_FALSE(a.valid);
+      continue;
+    }
+    if (s != Status::kOk) {
+      ++refused_sealed;
+      ASSERT_FALSE(a.valid);
+      continue;
+    }
+    ++accepted_sealed;
+    Action u{};
+    ASSERT_EQ(actorForwardInt8(a, info.golden_input, &u), Status::kOk);
+    for (float x : u) ASSERT_TRUE(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
+  }
+  // Most sealed corruptions are still caught (descriptor, scales, golden self-test...).
+  EXPECT_GT(refused_sealed, accepted_sealed);
+}
+
+}  // namespace
+}  // namespace flight
