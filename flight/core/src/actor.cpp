@@ -1,12 +1,11 @@
 #include "flight/core/actor.hpp"
 
+#include "flight/core/int8_kernels.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
 
 namespace flight {
 
@@ -101,72 +100,6 @@ float quantiseVector(const float* x, int n, int16_t* q) {
   return max_abs / kActivationQMax;
 }
 
-int32_t dotInt8x16(const int8_t* __restrict w, const int16_t* __restrict x, int n) {
-  // 16x16 -> 32 products: the pattern compilers map to pmaddwd / SMLAD.
-  // |sum| <= kMaxHidden * 127 * 32767 < 2^31 (static_assert below).
-  int32_t acc = 0;
-  for (int i = 0; i < n; ++i) acc += static_cast<int32_t>(static_cast<int16_t>(w[i]) * x[i]);
-  return acc;
-}
-void dotInt8x16Rows4(const int8_t* __restrict w, int n, const int16_t* __restrict x,
-                     int32_t* acc) {
-  const int8_t* __restrict w0 = w;
-  const int8_t* __restrict w1 = w + n;
-  const int8_t* __restrict w2 = w + 2 * n;
-  const int8_t* __restrict w3 = w + 3 * n;
-  int i = 0;
-  int32_t a0 = 0, a1 = 0, a2 = 0, a3 = 0;
-#if defined(__AVX2__)
-  // Same integer arithmetic as the portable loop below (exact, so results are
-  // bit-identical across paths); 16 columns x 4 rows per step.
-  __m256i s0 = _mm256_setzero_si256(), s1 = s0, s2 = s0, s3 = s0;
-  for (; i + 16 <= n; i += 16) {
-    const __m256i xv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(x + i));
-    const auto row = [&](const int8_t* wr) {
-      return _mm256_madd_epi16(
-          _mm256_cvtepi8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(wr + i))), xv);
-    };
-    s0 = _mm256_add_epi32(s0, row(w0));
-    s1 = _mm256_add_epi32(s1, row(w1));
-    s2 = _mm256_add_epi32(s2, row(w2));
-    s3 = _mm256_add_epi32(s3, row(w3));
-  }
-  // 8-column step for the remainder (e.g. W1's 25 + dh columns) with exact-size loads.
-  __m128i t0 = _mm_setzero_si128(), t1 = t0, t2 = t0, t3 = t0;
-  for (; i + 8 <= n; i += 8) {
-    const __m128i xv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(x + i));
-    const auto row = [&](const int8_t* wr) {
-      return _mm_madd_epi16(
-          _mm_cvtepi8_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(wr + i))), xv);
-    };
-    t0 = _mm_add_epi32(t0, row(w0));
-    t1 = _mm_add_epi32(t1, row(w1));
-    t2 = _mm_add_epi32(t2, row(w2));
-    t3 = _mm_add_epi32(t3, row(w3));
-  }
-  const auto fold = [](__m256i v, __m128i t) {
-    return _mm_add_epi32(_mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1)), t);
-  };
-  // One hadd tree for the four row sums instead of four horizontal reductions.
-  const __m128i r = _mm_hadd_epi32(_mm_hadd_epi32(fold(s0, t0), fold(s1, t1)),
-                                   _mm_hadd_epi32(fold(s2, t2), fold(s3, t3)));
-  a0 = _mm_extract_epi32(r, 0);
-  a1 = _mm_extract_epi32(r, 1);
-  a2 = _mm_extract_epi32(r, 2);
-  a3 = _mm_extract_epi32(r, 3);
-#endif
-  for (; i < n; ++i) {
-    const int16_t xi = x[i];
-    a0 += static_cast<int32_t>(static_cast<int16_t>(w0[i]) * xi);
-    a1 += static_cast<int32_t>(static_cast<int16_t>(w1[i]) * xi);
-    a2 += static_cast<int32_t>(static_cast<int16_t>(w2[i]) * xi);
-    a3 += static_cast<int32_t>(static_cast<int16_t>(w3[i]) * xi);
-  }
-  acc[0] = a0;
-  acc[1] = a1;
-  acc[2] = a2;
-  acc[3] = a3;
-}
 static_assert(static_cast<long long>(kMaxHidden) * 127 * 32767 < (1LL << 31),
               "int32 accumulator would overflow");
 
@@ -181,20 +114,29 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
   }
   const int n = layer.cols;
   int r = 0;
+#if defined(FLIGHT_CORE_ARM_DSP)
+  // Cortex-M4: SMLAD does two MACs per cycle; row blocking buys nothing with 13 registers.
+  for (; r < layer.rows; ++r) {
+    const int32_t acc = kernels::dotInt8x16Dsp(layer.w + r * n, xq, n);
+    y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
+           (layer.bias != nullptr ? layer.bias[r] : 0.0f);
+  }
+#else
   // Four rows per pass share each load of x (the kernel is load-bound).
   for (; r + 4 <= layer.rows; r += 4) {
     int32_t acc[4];
-    dotInt8x16Rows4(layer.w + r * n, n, xq, acc);
+    kernels::dotInt8x16Rows4(layer.w + r * n, n, xq, acc);
     for (int k = 0; k < 4; ++k) {
       y[r + k] = static_cast<float>(acc[k]) * (layer.row_scale[r + k] * sx) +
                  (layer.bias != nullptr ? layer.bias[r + k] : 0.0f);
     }
   }
   for (; r < layer.rows; ++r) {
-    const int32_t acc = dotInt8x16(layer.w + r * n, xq, n);
+    const int32_t acc = kernels::dotInt8x16(layer.w + r * n, xq, n);
     y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
            (layer.bias != nullptr ? layer.bias[r] : 0.0f);
   }
+#endif
 }
 
 Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTensors& w,

@@ -6,6 +6,7 @@
 #include "flight/core/flight_c_api.h"
 #include "flight/core/flight_core.hpp"
 #include "flight/core/formation.hpp"
+#include "flight/core/int8_kernels.hpp"
 #include "flight/core/frames.hpp"
 #include "flight/core/neighbour_table.hpp"
 #include "flight/core/observation.hpp"

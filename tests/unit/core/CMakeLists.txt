@@ -7,7 +7,8 @@ swarm_unit_test(flight_core_tests
   test_auction.cpp
   test_pid.cpp
   test_flight_core.cpp
-  test_status.cpp)
+  test_status.cpp
+  test_int8_kernels.cpp)
 target_link_libraries(flight_core_tests PRIVATE flight_core)
 target_include_directories(flight_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
