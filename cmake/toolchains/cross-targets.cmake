@@ -59,6 +59,9 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64" AND SWARM_CROSS_DDS_SYSROOT)
   set(OPENSSL_ROOT_DIR ${SWARM_CROSS_DDS_SYSROOT}/usr)
   # libfastrtps.so's own dependencies (foonathan, tinyxml2, ssl) resolve from the sysroot.
   add_link_options(-Wl,-rpath-link,${_dds_lib})
+  # Multiarch keeps the arch-specific headers (fastcdr/config.h, fastrtps/config.h) in
+  # include/<triplet>, a directory the cross compiler does not search by itself.
+  include_directories(SYSTEM ${SWARM_CROSS_DDS_SYSROOT}/usr/include/aarch64-linux-gnu)
   find_package(fastcdr REQUIRED)
   find_package(fastrtps 2.9 REQUIRED)
   find_package(CLI11 REQUIRED)

@@ -13,18 +13,23 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64")
   target_include_directories(flight_c_api_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/core)
 
   if(TARGET flight_node)  # -DSWARM_CROSS_DDS_SYSROOT=... (cross-targets.cmake)
-    # The arm64 node links and starts against arm64 Fast DDS: --help exits 0, and an
-    # unknown option is refused with a non-zero exit (what DESIGN.md asks of programs).
+    # The arm64 node links and starts against arm64 Fast DDS: --help exits 0, and bad
+    # input is refused with a one-line reason (what DESIGN.md asks of programs).
     add_test(NAME flight_node_arm64_help COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --help)
     add_test(NAME flight_node_arm64_rejects_bad_option
-             COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --no-such-option)
+             COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --id 0 --no-such-option)
+    add_test(NAME flight_node_arm64_refuses_missing_weights
+             COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --id 0 --weights /nonexistent.qw)
+    set_tests_properties(flight_node_arm64_refuses_missing_weights PROPERTIES
+                         PASS_REGULAR_EXPRESSION "cannot read weights"
+                         FAIL_REGULAR_EXPRESSION "error while loading shared libraries")
     # Exit status is not enough here (a loader failure is non-zero too): the refusal must
     # name the option.
     set_tests_properties(flight_node_arm64_rejects_bad_option PROPERTIES
                          PASS_REGULAR_EXPRESSION "no-such-option"
                          FAIL_REGULAR_EXPRESSION "error while loading shared libraries")
     set_tests_properties(flight_node_arm64_help flight_node_arm64_rejects_bad_option
-                         PROPERTIES LABELS cross TIMEOUT 120)
+                         flight_node_arm64_refuses_missing_weights PROPERTIES LABELS cross TIMEOUT 120)
   endif()
 endif()
 
