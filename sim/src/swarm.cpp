@@ -164,8 +164,7 @@ struct Swarm::Impl {
   std::vector<std::uint8_t> alive;    // per slot
   std::vector<double> prev_vz_m_s;    // per slot, for the touchdown speed
   std::vector<SimEvent> pending;      // topology events since the last step
-  std::vector<int> live_scratch;      // per group live slots (collision check)
-  bool need_restart = true;           // integrator must be (re)initialised
+  std::vector<int> dead_scratch;      // slots to park after a step's checks (reused)
   long long integrator_steps = 0;
   Impl() = default;
 };
@@ -282,7 +281,7 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
     m.prev_vz_m_s.assign(slots, 0.0);
     m.next_id.assign(config.groups, 0);
     m.pending.reserve(static_cast<std::size_t>(slots) * 4 + 64);
-    m.live_scratch.reserve(config.capacity);
+    m.dead_scratch.reserve(static_cast<std::size_t>(config.capacity) * 2);
     result_.step.assign(config.groups, 0);
     result_.time_s.assign(config.groups, 0.0);
     result_.states.assign(slots, UavState{});
@@ -311,8 +310,6 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
   d.ground_friction_N_s_m = kGroundFrictionPerMass_1_s * q.mass_kg;
   m.pending.clear();
   for (int grp = 0; grp < config.groups; ++grp) resetGroup(grp, seed);
-  // A fresh reset() must not depend on what ran before: restart the integrator too.
-  m.need_restart = true;
   m.integrator_steps = 0;
 }
 
@@ -392,7 +389,6 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
   m.next_id[group] = config_.uavs;
   result_.step[group] = 0;
   result_.time_s[group] = 0.0;
-  m.need_restart = true;
 }
 
 namespace {
@@ -423,7 +419,6 @@ void Swarm::removeUav(int group, int id) {
   m.data.slot[sl].active = false;
   m.alive[sl] = 0;
   result_.states[sl].alive = false;
-  m.need_restart = true;
 }
 
 int Swarm::addUav(int group, const Vec3& pos_m) {
@@ -468,7 +463,6 @@ int Swarm::addUav(int group, const Vec3& pos_m) {
   e.step = result_.step[group];
   e.pos_m = pos_m;
   m.pending.push_back(e);
-  m.need_restart = true;
   return id;
 }
 
@@ -519,12 +513,9 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
     SimTK::State& s = m.integ->updAdvancedState();
     s.setTime(0.0);
     m.data.step_start_s = 0.0;
-    // Stage::Time even after spawning or parking bodies: setQ/setU already invalidated
-    // their kinematics, and the positions written are exact (unit quaternions), so no
-    // projection is wanted. Reinitialising at Stage::Position would project the whole
-    // system and perturb every other UAV at round-off level (caught by the events test).
+    // Stage::Time suffices even after spawning or parking bodies: setQ/setU already
+    // invalidated their kinematics, and the quaternions written are exact unit ones.
     m.integ->reinitialize(SimTK::Stage::Time, false);
-    m.need_restart = false;
   }
   for (int guard = 0; m.integ->getTime() < t_end; ++guard) {
     // The first stepTo() after a (re)initialise returns at the start of the continuous
@@ -579,7 +570,7 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
     e.pos_m = result_.states[sl].pos_m;
     result_.events.push_back(e);
   };
-  std::vector<int>& dead = m.live_scratch;  // reused: slots to park after all checks
+  std::vector<int>& dead = m.dead_scratch;
   for (int grp = 0; grp < config_.groups; ++grp) {
     dead.clear();
     const int base = grp * cap;
@@ -637,7 +628,6 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
         m.alive[sl] = 0;
         result_.states[sl].alive = false;
       }
-      m.need_restart = true;
     }
   }
   return result_;
