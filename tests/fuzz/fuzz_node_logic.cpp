@@ -10,7 +10,8 @@
 //  * accept/reject agrees with an independent statement of each message's validity
 //    (validState / onMission / onBid rules of node_logic.cpp): nothing invalid is accepted;
 //  * a MotorCommand is produced only by an own state, carries the node's id and that
-//    state's step, and has finite u in [-1, 1]; in PID mode its source is CMD_PID;
+//    state's step, has finite u in [-1, 1] and the node's assigned slot (-1 while
+//    unassigned); in PID mode its source is CMD_PID;
 //  * assignedSlot() is -1 or in [0, popcount(liveMask()));
 //  * currentTarget(), when present, is finite;
 //  * every bid a node publishes passes its peers' onBid validation and names itself.
@@ -135,6 +136,7 @@ class Swarm {
       FUZZ_CHECK(cmd->id() == nd.cfg.id && cmd->step() == s.step());
       for (float u : cmd->u()) FUZZ_CHECK(std::isfinite(u) && u >= -1.0f && u <= 1.0f);
       FUZZ_CHECK(cmd->source() <= msg::CMD_FALLBACK);
+      FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 while unassigned
       if (nd.cfg.mode == flight::ControllerMode::kPid) FUZZ_CHECK(cmd->source() == msg::CMD_PID);
     }
     checkNode(nd);

@@ -1,0 +1,189 @@
+// Faults at the flight node's message boundary (NodeLogic, no DDS): what a node must do
+// when a peer's stream goes bad. Complements tests/unit/node (single hostile messages) with
+// long-running fault patterns and the findings of the NodeLogic fuzzer
+// (docs/reliability.md, tests/fuzz/fuzz_node_logic.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+#include <vector>
+
+#include "flight_node/node_logic.hpp"
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+using flight_node::NodeConfig;
+using flight_node::NodeLogic;
+
+msg::UavState state(int id, uint32_t step, const std::array<double, 3>& p,
+                    uint8_t status = msg::UAV_ALIVE) {
+  msg::UavState s;
+  s.id(static_cast<uint16_t>(id));
+  s.step(step);
+  s.time_s(step * 0.01);
+  s.pos_m(p);
+  s.vel_m_s({0, 0, 0});
+  s.quat_wxyz({1, 0, 0, 0});
+  s.omega_rad_s({0, 0, 0});
+  s.status(status);
+  return s;
+}
+
+// n PID nodes on a circle; every step each live node hears every live peer and itself,
+// then the bids are flooded until quiet (what the reliable bid topic delivers).
+class Swarm {
+ public:
+  explicit Swarm(int n) : nodes(static_cast<size_t>(n)), live(static_cast<size_t>(n), true) {
+    msg::FormationCommand m;
+    m.seq(1);
+    m.target_m({0.0, 0.0, 1.0});
+    m.shape(msg::SHAPE_POLYGON);
+    m.radius_m(0.4);
+    for (int i = 0; i < n; ++i) {
+      NodeConfig c;
+      c.id = i;
+      c.mode = flight::ControllerMode::kPid;
+      EXPECT_EQ(nodes[static_cast<size_t>(i)].init(c, nullptr, 0), flight::Status::kOk);
+      const double a = 2.0 * M_PI * i / n + 0.3;
+      pos.push_back({1.0 * std::cos(a), 1.0 * std::sin(a), 1.0});
+      nodes[static_cast<size_t>(i)].onMission(m);
+    }
+  }
+  // `extra(i)` may inject messages into node i's stream before its own state.
+  template <class Extra>
+  void step(Extra extra) {
+    ++k;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!live[i]) continue;
+      for (size_t j = 0; j < nodes.size(); ++j)
+        if (live[j] && j != i) nodes[i].onState(state(static_cast<int>(j), k, pos[j]));
+      extra(i);
+      nodes[i].onState(state(static_cast<int>(i), k, pos[i]));
+      last_cmd[i] = nodes[i].takeCommand();
+    }
+    for (int guard = 0; guard < 100000; ++guard) {
+      std::vector<msg::AuctionBid> bus;
+      for (size_t i = 0; i < nodes.size(); ++i)
+        if (live[i])
+          for (auto& b : nodes[i].takeBids()) bus.push_back(b);
+      if (bus.empty()) return;
+      for (const auto& b : bus)
+        for (size_t i = 0; i < nodes.size(); ++i)
+          if (live[i]) nodes[i].onBid(b);
+    }
+    ADD_FAILURE() << "bids never stopped";
+  }
+  void step() {
+    step([](size_t) {});
+  }
+  bool agreed(int n_live) const {
+    std::set<int> slots;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!live[i]) continue;
+      if (!nodes[i].auctionConverged()) return false;
+      slots.insert(nodes[i].assignedSlot());
+    }
+    return static_cast<int>(slots.size()) == n_live && *slots.begin() == 0 &&
+           *slots.rbegin() == n_live - 1;
+  }
+
+  std::vector<NodeLogic> nodes;
+  std::vector<bool> live;
+  std::vector<std::array<double, 3>> pos;
+  std::array<std::optional<msg::MotorCommand>, 8> last_cmd{};
+  uint32_t k = 0;
+};
+
+// A peer that keeps broadcasting garbage (NaN / inf / absurd positions) is as good as
+// silent: every such state is rejected, the others keep finite commands, and the peer is
+// failed at its deadline and the rest re-form over the remaining live set.
+TEST(NodeFaults, PeerBroadcastingGarbageIsFailedAtItsDeadline) {
+  Swarm s(4);
+  for (int i = 0; i < 3; ++i) s.step();
+  ASSERT_TRUE(s.agreed(4));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  s.live[2] = false;  // node 2 no longer delivers valid states ...
+  const uint32_t fail_after = NodeConfig{}.fail_after_steps;
+  uint32_t detected = 0;
+  for (uint32_t t = 1; t <= fail_after + 5; ++t) {
+    s.step([&](size_t i) {  // ... only garbage, every step, to every node
+      const std::array<double, 3> bad[] = {{nan, 0, 1}, {0, inf, 1}, {1e9, 0, 1}};
+      for (const auto& p : bad) EXPECT_FALSE(s.nodes[i].onState(state(2, s.k, p)));
+    });
+    for (size_t i = 0; i < 4; ++i) {
+      if (!s.live[i]) continue;
+      ASSERT_TRUE(s.last_cmd[i].has_value());
+      for (float u : s.last_cmd[i]->u()) EXPECT_TRUE(std::isfinite(u) && std::fabs(u) <= 1.0f);
+    }
+    if (detected == 0 && (s.nodes[0].liveMask() & 0b100u) == 0) detected = t;
+  }
+  EXPECT_EQ(detected, fail_after + 1) << "garbage must not count as a sign of life";
+  EXPECT_TRUE(s.agreed(3));
+  EXPECT_EQ(s.nodes[0].counters().rejected_states, 3u * (fail_after + 5));
+}
+
+// FINDING F2 (docs/reliability.md): a single accepted state of a peer stamped far in the
+// future (a corrupt or replayed `step`) sets its last-seen step ahead of ours, and the
+// deadline check `own_step - last_seen > fail_after_steps` is then negative for as long as
+// the bogus step lies ahead: the peer can die and is never failed, so the swarm never
+// re-forms. NodeConfig::max_step_jump says "a state step this far from ours is rejected"
+// but only the past direction is checked (flight/node/src/node_logic.cpp, onState, peer
+// branch). Fails until future steps beyond max_step_jump are rejected too.
+TEST(NodeFaults, PeerStateFromTheFarFutureDoesNotKeepADeadPeerAlive) {
+  Swarm s(3);
+  for (int i = 0; i < 3; ++i) s.step();
+  ASSERT_TRUE(s.agreed(3));
+  // One corrupt state of peer 2, step 4e9, delivered to node 0; then peer 2 dies silently.
+  s.nodes[0].onState(state(2, 4000000000u, s.pos[2]));
+  s.live[2] = false;
+  for (uint32_t t = 0; t < NodeConfig{}.fail_after_steps + 5; ++t) s.step();
+  EXPECT_EQ(s.nodes[1].liveMask() & 0b100u, 0u) << "control: node 1 did fail peer 2";
+  EXPECT_EQ(s.nodes[0].liveMask() & 0b100u, 0u)
+      << "node 0 still believes dead peer 2 is alive (its last-seen step is in the future)";
+}
+
+// F3 (docs/reliability.md): MotorCommand.slot is "formation slot the node flies to; -1
+// while unassigned" (idl/Swarm.idl) and swarm_sim writes it to trajectory.csv. Commit
+// 85c2b6c never set it (every command said slot 0); the guard against that coming back.
+TEST(NodeFaults, MotorCommandCarriesTheAssignedSlot) {
+  NodeLogic lone;
+  NodeConfig c;
+  c.id = 0;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(lone.init(c, nullptr, 0), flight::Status::kOk);
+  ASSERT_TRUE(lone.onState(state(0, 1, {0.0, 0.0, 1.0})));
+  auto cmd = lone.takeCommand();
+  ASSERT_TRUE(cmd.has_value());
+  EXPECT_EQ(cmd->slot(), -1) << "no mission, no auction: the command must say unassigned";
+
+  Swarm s(3);
+  for (int i = 0; i < 4; ++i) s.step();
+  ASSERT_TRUE(s.agreed(3));
+  for (size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(s.last_cmd[i].has_value());
+    EXPECT_EQ(s.last_cmd[i]->slot(), s.nodes[i].assignedSlot()) << "node " << i;
+  }
+}
+
+// A state arriving for a step we already answered (duplicate / reordered by the bus) must
+// not produce a second command for the same step, and a burst of them must not stall the
+// node: the next fresh step is answered.
+TEST(NodeFaults, DuplicateAndReorderedOwnStatesAreAnsweredOnce) {
+  Swarm s(2);
+  for (int i = 0; i < 15; ++i) s.step();  // k >= 10: the replayed steps below stay positive
+  NodeLogic& n = s.nodes[0];
+  const uint32_t k = s.k;
+  for (uint32_t back = 0; back < 50; ++back) {
+    EXPECT_TRUE(n.onState(state(0, k - back % 10, s.pos[0])));
+    EXPECT_FALSE(n.takeCommand().has_value()) << "second command for step " << k - back % 10;
+  }
+  EXPECT_EQ(n.counters().stale_states, 50u);
+  s.step();
+  ASSERT_TRUE(s.last_cmd[0].has_value());
+  EXPECT_EQ(s.last_cmd[0]->step(), k + 1);
+}
+
+}  // namespace
