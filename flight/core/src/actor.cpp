@@ -115,7 +115,16 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
   const int n = layer.cols;
   int r = 0;
 #if defined(FLIGHT_CORE_ARM_DSP)
-  // Cortex-M4: SMLAD does two MACs per cycle; row blocking buys nothing with 13 registers.
+  // Cortex-M4: SXTB16 + SMLAD, x in DSP order (int8_kernels.hpp).
+  kernels::reorderForDsp(xq, n);
+  for (; r + 4 <= layer.rows; r += 4) {
+    int32_t acc[4];
+    kernels::dotInt8x16DspRows4(layer.w + r * n, n, xq, acc);
+    for (int k = 0; k < 4; ++k) {
+      y[r + k] = static_cast<float>(acc[k]) * (layer.row_scale[r + k] * sx) +
+                 (layer.bias != nullptr ? layer.bias[r + k] : 0.0f);
+    }
+  }
   for (; r < layer.rows; ++r) {
     const int32_t acc = kernels::dotInt8x16Dsp(layer.w + r * n, xq, n);
     y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +

@@ -27,17 +27,27 @@ TEST(Int8Kernels, AllPathsEqualTheExactSumAtExtremeValues) {
       for (auto& v : wbuf) v = static_cast<int8_t>(pick(rng) == 0 ? (wd(rng) > 0 ? 127 : -127) : wd(rng));
       for (auto& v : x) v = static_cast<int16_t>(pick(rng) == 0 ? (xd(rng) > 0 ? 32767 : -32767) : xd(rng));
       const int8_t* w = wbuf.data() + 1;
-      int32_t rows4[4];
+      int32_t rows4[4], dsp4[4];
       kernels::dotInt8x16Rows4(w, n, x.data(), rows4);
+      std::vector<int16_t> xr = x;
+      kernels::reorderForDsp(xr.data(), n);
+      kernels::dotInt8x16DspRows4(w, n, xr.data(), dsp4);
       for (int r = 0; r < 4; ++r) {
         const int8_t* wr = w + r * n;
         const int32_t ref = reference(wr, x.data(), n);
         ASSERT_EQ(kernels::dotInt8x16(wr, x.data(), n), ref) << n;
         ASSERT_EQ(rows4[r], ref) << n;
-        ASSERT_EQ(kernels::dotInt8x16Dsp(wr, x.data(), n), ref) << n;
+        ASSERT_EQ(kernels::dotInt8x16Dsp(wr, xr.data(), n), ref) << n;
+        ASSERT_EQ(dsp4[r], ref) << n;
       }
     }
   }
+}
+
+TEST(Int8Kernels, DspOrderSwapsTheMiddleOfCompleteGroupsOnly) {
+  std::vector<int16_t> x = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+  kernels::reorderForDsp(x.data(), 10);
+  EXPECT_EQ(x, (std::vector<int16_t>{0, 2, 1, 3, 4, 6, 5, 7, 8, 9}));
 }
 
 TEST(Int8Kernels, Simd32HelpersMatchTheirArmDefinitions) {

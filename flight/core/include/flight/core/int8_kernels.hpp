@@ -118,25 +118,56 @@ inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
 }
 #endif
 
-// One row: 4 MACs per step as 2 SMLADs. Weight word [w0 w1 w2 w3] -> (w0,w2), (w1,w3) by
-// SXTB16, repacked with PKHBT/PKHTB into (w0,w1), (w2,w3) to meet x pairs (x0,x1), (x2,x3)
-// as they lie in memory. memcpy loads: no alignment requirement on the zero-copy weights.
-inline int32_t dotInt8x16Dsp(const int8_t* __restrict w, const int16_t* __restrict x, int n) {
-  int32_t acc = 0;
-  int i = 0;
-  for (; i + 4 <= n; i += 4) {
-    uint32_t wq, x01, x23;
-    std::memcpy(&wq, w + i, 4);
-    std::memcpy(&x01, x + i, 4);
-    std::memcpy(&x23, x + i + 2, 4);
-    const uint32_t even = sxtb16(wq);      // (w0, w2)
-    const uint32_t odd = sxtb16Ror8(wq);   // (w1, w3)
-    const uint32_t w01 = (even & 0xFFFFu) | (odd << 16);          // PKHBT
-    const uint32_t w23 = (odd & 0xFFFF0000u) | (even >> 16);      // PKHTB
-    acc = smlad(w01, x01, acc);
-    acc = smlad(w23, x23, acc);
+// The SMLAD kernels want x in "DSP order": inside every complete group of 4 the middle
+// two swapped, (x0, x2, x1, x3), so that the two lanes SXTB16 extracts from a weight word,
+// (w0, w2) and (w1, w3), meet (x0, x2) and (x1, x3) without repacking (the CMSIS-NN
+// trick). The tail (n % 4 elements) stays in natural order.
+inline void reorderForDsp(int16_t* x, int n) {
+  for (int i = 0; i + 4 <= n; i += 4) {
+    const int16_t t = x[i + 1];
+    x[i + 1] = x[i + 2];
+    x[i + 2] = t;
   }
-  for (; i < n; ++i) acc += static_cast<int32_t>(static_cast<int16_t>(w[i]) * x[i]);
+}
+
+// Four rows per pass: per 4 columns, 2 loads of x shared by 4 rows, then per row one word
+// load, two SXTB16 and two SMLAD (4 MACs). memcpy loads: the zero-copy weights may be
+// unaligned (LDR tolerates that on Cortex-M4; memcpy keeps it defined C++).
+inline void dotInt8x16DspRows4(const int8_t* __restrict w, int n, const int16_t* __restrict xr,
+                               int32_t* acc) {
+  int32_t a[4] = {0, 0, 0, 0};
+  const int n4 = n & ~3;
+  for (int i = 0; i < n4; i += 4) {
+    uint32_t x02, x13;
+    std::memcpy(&x02, xr + i, 4);
+    std::memcpy(&x13, xr + i + 2, 4);
+    // Unrolled even at -Os (MinSizeRel, the MCU build): otherwise a[] lives on the stack.
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) {
+      uint32_t wq;
+      std::memcpy(&wq, w + r * n + i, 4);
+      a[r] = smlad(sxtb16(wq), x02, a[r]);
+      a[r] = smlad(sxtb16Ror8(wq), x13, a[r]);
+    }
+  }
+  for (int i = n4; i < n; ++i) {
+    for (int r = 0; r < 4; ++r) a[r] += static_cast<int32_t>(static_cast<int16_t>(w[r * n + i]) * xr[i]);
+  }
+  for (int r = 0; r < 4; ++r) acc[r] = a[r];
+}
+
+inline int32_t dotInt8x16Dsp(const int8_t* __restrict w, const int16_t* __restrict xr, int n) {
+  int32_t acc = 0;
+  const int n4 = n & ~3;
+  for (int i = 0; i < n4; i += 4) {
+    uint32_t wq, x02, x13;
+    std::memcpy(&wq, w + i, 4);
+    std::memcpy(&x02, xr + i, 4);
+    std::memcpy(&x13, xr + i + 2, 4);
+    acc = smlad(sxtb16(wq), x02, acc);
+    acc = smlad(sxtb16Ror8(wq), x13, acc);
+  }
+  for (int i = n4; i < n; ++i) acc += static_cast<int32_t>(static_cast<int16_t>(w[i]) * xr[i]);
   return acc;
 }
 
