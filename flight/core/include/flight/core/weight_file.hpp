@@ -85,8 +85,9 @@ struct WeightFileInfo {
 
 // Validates every field of data[0, size) and fills *actor (views into `data`, which must
 // outlive it) and *info (optional). Checks, in order: truncated header, magic, version,
-// total_size vs size, CRC, descriptor, sizes, observation config, normalisation, scales,
-// biases, padding, provenance, golden input. Does NOT run the golden self-test.
+// total_size vs size, CRC, descriptor, descriptor vs size, observation config,
+// normalisation, provenance, golden input/output, then per tensor: biases, row scales,
+// padding. The first defect found is returned. Does NOT run the golden self-test.
 Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
                        WeightFileInfo* info);
 
