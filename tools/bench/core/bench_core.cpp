@@ -184,4 +184,27 @@ BENCHMARK(BM_Auction)
     ->ArgsProduct({{5, 20, 64}, {1, 0}})
     ->Unit(benchmark::kMicrosecond);
 
+// Node loss, the re-auction the paper's scenario needs: N UAVs hold an N-gon, the middle
+// one fails, the N-1 survivors auction the (N-1)-gon from where they are.
+void BM_AuctionNodeLoss(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  static std::array<AuctionAgent, kMaxAgents> agents;
+  FormationSpec spec;
+  spec.size_m = std::max(0.3f, 0.3f * static_cast<float>(n) / 6.2832f);
+  SlotArray before{}, after{};
+  (void)formationSlots(spec, n, {0.0f, 0.0f, 1.0f}, &before);
+  (void)formationSlots(spec, n - 1, {0.0f, 0.0f, 1.0f}, &after);
+  std::vector<Vec3f> pos;
+  for (int i = 0; i < n; ++i) {
+    if (i != n / 2) pos.push_back(before[static_cast<size_t>(i)]);
+  }
+  AuctionResult r;
+  for (auto _ : state) {
+    if (runAuction(pos.data(), n - 1, after.data(), {}, agents.data(), &r) != Status::kOk) std::abort();
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["rounds"] = static_cast<double>(r.rounds);
+}
+BENCHMARK(BM_AuctionNodeLoss)->Arg(5)->Arg(20)->Arg(64)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
