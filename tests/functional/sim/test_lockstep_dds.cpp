@@ -234,6 +234,32 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
   EXPECT_GT(commanded, steps);
 }
 
+// The scenario's topology events reach trajectory.csv at the right step (no clients: every
+// UAV hovers on u = 0).
+TEST(SimOpenLoop, ScenarioEventsShowInTheTrajectory) {
+  for (const std::string name : {"node-loss", "node-join"}) {
+    const std::string dir = tempDir("openloop_" + name);
+    Child sim({SWARM_SIM_BIN, "--scenario", name, "--open-loop", "--steps", "260", "--out", dir,
+               "--domain", std::to_string(domain() + 3)});
+    ASSERT_EQ(sim.wait(60), 0) << name;
+    const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
+    std::map<int, int> alive_rows, first_step;
+    for (const auto& r : rows) {
+      if (r.alive) ++alive_rows[r.id];
+      if (!first_step.count(r.id)) first_step[r.id] = static_cast<int>(r.step);
+    }
+    if (name == "node-loss") {
+      EXPECT_EQ(alive_rows[3], 200) << "UAV 3 alive for steps 0..199";
+      EXPECT_EQ(alive_rows[0], 261);
+      EXPECT_EQ(first_step.count(5), 0u);
+    } else {
+      EXPECT_EQ(first_step[5], 200) << "UAV 5 appears at step 200";
+      EXPECT_EQ(alive_rows[5], 61);
+      EXPECT_EQ(alive_rows[3], 261);
+    }
+  }
+}
+
 TEST(SimLockstepDds, BadInputFailsWithOneLine) {
   const std::string dir = tempDir("badinput");
   const std::string err = dir + "/err.txt";
