@@ -66,10 +66,17 @@ void BM_Rk3Groups(benchmark::State& st) {
   runSteps(st, config(n, n, sim::IntegratorKind::kRungeKutta3, g));
 }
 
+void BM_Se2Groups(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const int g = static_cast<int>(st.range(1));
+  runSteps(st, config(n, n, sim::IntegratorKind::kSemiExplicitEuler2, g));
+}
+
 BENCHMARK(BM_Rk3)->Arg(1)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Rk3Capacity64)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SemiExplicitEuler2)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RkMerson1e4)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Rk3Groups)->Args({1, 16})->Args({5, 8})->Args({1, 64})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Rk3Groups)->Args({1, 16})->Args({5, 8})->Args({1, 64})->Args({1, 256})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Se2Groups)->Args({1, 64})->Args({5, 8})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
