@@ -2,9 +2,15 @@
 # presets (CMAKE_PROJECT_swarm_formation_INCLUDE in CMakePresets.json), so the top-level
 # CMakeLists.txt needs no cross-specific lines.
 #   SWARM_CROSS_TARGET = aarch64   : GoogleTest for arm64 (unit tests run under qemu-aarch64)
-#                                    + tests/cross (C facade test)
+#                                    + tests/cross (C facade test); with
+#                                    SWARM_CROSS_DDS_SYSROOT also idl/ + flight/node/
 #   SWARM_CROSS_TARGET = cortex-m4 : flight/firmware (bare-metal images) + tests/cross
-#                                    (qemu-system-arm runs, flash/RAM budgets)
+#                                    (qemu-system-arm runs, flash budgets)
+# Folders join the build from here, while project() runs (deferred calls,
+# cmake_language(DEFER), may not add subdirectories). So they must not rely on anything the
+# top-level CMakeLists.txt sets after project(): each sets its own C++ standard and
+# includes the project's cmake/ helpers by path. Targets they name (flight_core) may be
+# defined later; CMake resolves target names at generate time.
 include_guard(GLOBAL)
 set(SWARM_CROSS_TARGET "" CACHE STRING "aarch64 | cortex-m4 (set by the cross presets)")
 set_property(CACHE SWARM_CROSS_TARGET PROPERTY STRINGS aarch64 cortex-m4)
@@ -78,11 +84,6 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64" AND SWARM_CROSS_DDS_SYSROOT)
   set(SWARM_CROSS_NODE_EMULATOR ${CMAKE_CROSSCOMPILING_EMULATOR} -E LD_LIBRARY_PATH=${_dds_lib})
 endif()
 
-# The cross-only folders join the build here, while project() runs: deferred calls
-# (cmake_language(DEFER)) may not add subdirectories. So they must not rely on anything the
-# top-level CMakeLists.txt sets after project(): each sets its own C++ standard and
-# includes the project's cmake/ helpers by path. Targets they name (flight_core) may be
-# defined later; CMake resolves target names at generate time.
 if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # SWARM_BUILD_TESTS is OFF here (GoogleTest does not run on bare metal), so the
   # top-level enable_testing() does not run; the qemu and budget tests need it.
