@@ -3,6 +3,7 @@
 // started (also on failure or Ctrl-C), then writes metrics.json, swarm_error.csv and plots.
 #include <sys/stat.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
   int domain = -1;
   bool video = false, realtime = false, no_plots = false;
   double timeout_s = 0.0;
+  std::vector<std::string> kills;
   Bins bins;
   app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")->capture_default_str();
@@ -107,6 +109,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)");
   app.add_option("--timeout-s", timeout_s, "abort the run after this many seconds (default: "
                  "generous, from the scenario length)");
+  app.add_option("--kill", kills, "fault injection: SIGKILL flight_node ID when the sim reaches "
+                 "STEP (ID:STEP, repeatable)");
   app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -117,6 +121,17 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarm_run: %s\n", e.what());
     return 2;
+  }
+  std::vector<std::pair<int, uint32_t>> kill_plan;  // (id, step)
+  for (const auto& k : kills) {
+    int id = -1;
+    unsigned step = 0;
+    char extra = 0;
+    if (std::sscanf(k.c_str(), "%d:%u%c", &id, &step, &extra) != 2 || id < 0 || id > 63) {
+      std::fprintf(stderr, "swarm_run: --kill wants ID:STEP (e.g. 3:400), got '%s'\n", k.c_str());
+      return 2;
+    }
+    kill_plan.emplace_back(id, step);
   }
   if (seed >= 0) sc.seed = static_cast<std::uint64_t>(seed);
   if (controller == "actor") {
@@ -172,13 +187,17 @@ int main(int argc, char** argv) {
     opts.profile_file = profile;
     swarm_dds::Bus bus(opts);
     std::mutex m;
-    std::vector<int> joined;
+    std::vector<int> joined, lost;  // filled on the DDS thread under m
+    std::atomic<uint32_t> sim_step{0};
+    auto states = bus.reader<msg::UavState>([&](const msg::UavState& st, const auto&) {
+      if (st.step() > sim_step.load()) sim_step.store(st.step());
+    });
     auto events = bus.reader<msg::SimEvent>([&](const msg::SimEvent& e, const auto&) {
       std::lock_guard<std::mutex> lock(m);
       if (e.kind() == msg::EVENT_ADDED) joined.push_back(e.id());
       if (e.kind() == msg::EVENT_REMOVED || e.kind() == msg::EVENT_CRASHED ||
           e.kind() == msg::EVENT_COLLIDED || e.kind() == msg::EVENT_FAILED)
-        removed.insert(e.id());
+        lost.push_back(e.id());
     });
 
     std::vector<std::string> ga = {bins.ground, "--scenario", scenario_arg, "--out", out_dir};
@@ -226,11 +245,24 @@ int main(int argc, char** argv) {
         stopAll();
         return 4;
       }
+      for (auto it = kill_plan.begin(); it != kill_plan.end();) {
+        if (sim_step.load() >= it->second && nodes.count(it->first)) {
+          std::fprintf(stderr, "swarm_run: fault injection: SIGKILL flight_node %d at step %u\n",
+                       it->first, sim_step.load());
+          nodes[it->first]->signal(SIGKILL);
+          removed.insert(it->first);
+          it = kill_plan.erase(it);
+        } else {
+          ++it;
+        }
+      }
       {
         std::lock_guard<std::mutex> lock(m);
         for (int id : joined)
           if (!nodes.count(id)) startNode(id);
         joined.clear();
+        removed.insert(lost.begin(), lost.end());
+        lost.clear();
       }
       for (auto& [id, n] : nodes) {
         if (!n->running() && !removed.count(id) && n->exitCode() != 0) {

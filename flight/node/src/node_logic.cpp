@@ -72,7 +72,7 @@ bool NodeLogic::validState(const msg::UavState& s) const {
   for (double c : s.pos_m())
     if (std::fabs(c) > 1000.0) return false;
   const auto& v = s.vel_m_s();
-  if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > config_.max_speed_m_s) return false;
+  if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > double{config_.max_speed_m_s}) return false;
   if (s.status() > msg::UAV_LAGGING) return false;
   return true;
 }
@@ -258,6 +258,7 @@ void NodeLogic::computeCommand(const msg::UavState& s) {
   cmd.id(static_cast<uint16_t>(config_.id));
   cmd.step(s.step());
   cmd.u({out.u[0], out.u[1], out.u[2], out.u[3]});
+  cmd.slot(static_cast<int16_t>(target ? agent_.assignedSlot() : -1));
   if ((out.flags & flight::kStepUsedPid) == 0) {
     cmd.source(msg::CMD_ACTOR);
   } else if (config_.mode == flight::ControllerMode::kPid) {

@@ -1,3 +1,10 @@
 # Closed-loop SITL: the flight core against the Simbody model, in-process and over DDS.
 swarm_functional_test(pid_sitl_test pid_sitl_test.cpp)
 target_link_libraries(pid_sitl_test PRIVATE flight_core swarm_sim_lib)
+
+if(TARGET swarm_run)
+  swarm_functional_test(closed_loop_test closed_loop_test.cpp)
+  target_link_libraries(closed_loop_test PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(closed_loop_test PRIVATE SWARM_RUN_BIN="$<TARGET_FILE:swarm_run>")
+  add_dependencies(closed_loop_test swarm_run swarm_sim flight_node swarm_ground swarm_plot)
+endif()

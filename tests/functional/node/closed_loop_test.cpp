@@ -1,0 +1,155 @@
+// Closed loop over real DDS: swarm_sim + one flight_node process per UAV (PID) + ground
+// station, started by swarm_run, on loopback. The swarm forms the pentagon; after one
+// node is killed (SIGKILL, no goodbye) the other four detect it, re-auction and form a
+// square. Afterwards no process of the run may remain.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ErrRow {
+  int step;
+  int n_alive;
+  double e;
+};
+
+std::vector<ErrRow> readSwarmError(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);  // header: step,time_s,n_alive,swarm_error_m,slot_error_m
+  std::vector<ErrRow> rows;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string c[5];
+    for (auto& x : c) std::getline(ss, x, ',');
+    rows.push_back({std::stoi(c[0]), std::stoi(c[2]), std::strtod(c[3].c_str(), nullptr)});
+  }
+  return rows;
+}
+
+double meanE(const std::vector<ErrRow>& rows, int from, int to, int want_alive) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    if (r.step >= from && r.step < to) {
+      EXPECT_EQ(r.n_alive, want_alive) << "at step " << r.step;
+      sum += r.e;
+      ++n;
+    }
+  EXPECT_GT(n, 0);
+  return n ? sum / n : NAN;
+}
+
+int run(const std::string& cmd) {
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+bool processesOfDomainRemain(int domain) {
+  // Every child of swarm_run carries "--domain D" on its command line.
+  const std::string cmd = "pgrep -f -- '--domain " + std::to_string(domain) + "( |$)' >/dev/null";
+  return run(cmd) == 0;
+}
+
+fs::path freshDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(ClosedLoopDds, PidFormsPentagonThenSquareAfterANodeIsKilled) {
+  const fs::path dir = freshDir("closed_loop");
+  const fs::path scenario = dir / "pentagon-kill.yaml";
+  std::ofstream(scenario) << "name: pentagon-kill\nuavs: 5\nseed: 11\nshape: polygon\n"
+                             "radius: 0.3\nsteps: 1500\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+  const int domain = 150 + ::getpid() % 50;
+  const std::string cmd = std::string(SWARM_RUN_BIN) + " --scenario " + scenario.string() +
+                          " --controller pid --no-plots --kill 3:700 --domain " +
+                          std::to_string(domain) + " --out " + (dir / "out").string() +
+                          " > " + (dir / "run.log").string() + " 2>&1";
+  ASSERT_EQ(run(cmd), 0) << "swarm_run failed, see " << (dir / "run.log");
+  EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
+
+  const auto rows = readSwarmError(dir / "out" / "swarm_error.csv");
+  ASSERT_FALSE(rows.empty());
+  const double e_pentagon = meanE(rows, 600, 700, 5);
+  const double e_square = meanE(rows, 1400, 1500, 4);
+  RecordProperty("E_pentagon_m", std::to_string(e_pentagon));
+  RecordProperty("E_square_m", std::to_string(e_square));
+  std::printf("E pentagon (steps 600-699) = %.4f m, E square (1400-1499) = %.4f m\n", e_pentagon,
+              e_square);
+  EXPECT_LT(e_pentagon, 0.02);
+  EXPECT_LT(e_square, 0.02);
+
+  std::ifstream mf(dir / "out" / "metrics.json");
+  const auto m = nlohmann::json::parse(mf);
+  EXPECT_EQ(m["uavs_initial"], 5);
+  EXPECT_EQ(m["uavs_final"], 4);
+  EXPECT_EQ(m["collisions"], 0);
+  fs::remove_all(dir);
+}
+
+TEST(ClosedLoopDds, SwarmRunNodeLossScenarioEndToEnd) {
+  const fs::path dir = freshDir("node_loss");
+  const int domain = 100 + ::getpid() % 50;
+  const std::string cmd = std::string(SWARM_RUN_BIN) +
+                          " --scenario node-loss --controller pid --no-plots --domain " +
+                          std::to_string(domain) + " --out " + (dir / "out").string() + " > " +
+                          (dir / "run.log").string() + " 2>&1";
+  ASSERT_EQ(run(cmd), 0) << "swarm_run failed, see " << (dir / "run.log");
+  EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
+  for (const char* f : {"metrics.json", "trajectory.csv", "swarm_error.csv", "ground.csv"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  std::ifstream mf(dir / "out" / "metrics.json");
+  const auto m = nlohmann::json::parse(mf);
+  EXPECT_EQ(m["scenario"], "node-loss");
+  EXPECT_EQ(m["controller"], "pid");
+  EXPECT_EQ(m["uavs_initial"], 5);
+  EXPECT_EQ(m["uavs_final"], 4);
+  EXPECT_EQ(m["crashes"], 0);
+  EXPECT_EQ(m["collisions"], 0);
+  ASSERT_TRUE(m["swarm_error_final"].is_number());
+  EXPECT_LT(m["swarm_error_final"].get<double>(), 0.05);
+  EXPECT_TRUE(m["recovery_steps"].is_number()) << "never recovered after the loss";
+  EXPECT_GT(m["min_separation_m"].get<double>(), 0.10);
+  fs::remove_all(dir);
+}
+
+TEST(ClosedLoopDds, CorruptWeightFileStopsTheRunBeforeFlight) {
+  const fs::path dir = freshDir("corrupt_weights");
+  const fs::path bad = dir / "bad.qw";
+  std::ofstream(bad, std::ios::binary) << std::string(300, 'x');
+  const int domain = 200 + ::getpid() % 30;
+  const std::string log = (dir / "run.log").string();
+  const std::string cmd = std::string(SWARM_RUN_BIN) +
+                          " --scenario formation --controller actor --no-plots --weights " +
+                          bad.string() + " --domain " + std::to_string(domain) + " --out " +
+                          (dir / "out").string() + " > " + log + " 2>&1";
+  EXPECT_EQ(run(cmd), 3);
+  std::ifstream lf(log);
+  const std::string text((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("refused to start"), std::string::npos) << text;
+  EXPECT_NE(text.find("flight_node"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv")) << "the simulator flew anyway";
+  EXPECT_FALSE(processesOfDomainRemain(domain));
+  fs::remove_all(dir);
+}
+
+}  // namespace

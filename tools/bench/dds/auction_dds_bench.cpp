@@ -1,0 +1,213 @@
+// Decentralized epsilon-auction over loopback DDS: N AuctionAgents spread over up to four
+// participants (as separate flight nodes would be), every bid a real AuctionBid sample on
+// the reliable transient-local topic. Reports wall time from epoch start until every agent
+// holds a slot, the rounds and the messages. Baseline in the same run: the same auction
+// with messages passed in memory (runAuction), so the DDS overhead reads as a ratio.
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "flight/core/auction.hpp"
+#include "flight/core/formation.hpp"
+#include "swarm_dds/bus.hpp"
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+struct Instance {
+  std::vector<flight::Vec3f> pos;
+  flight::SlotArray slots{};
+};
+
+Instance makeInstance(int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-2.5f, 2.5f);
+  Instance in;
+  for (int i = 0; i < n; ++i) in.pos.push_back({u(rng), u(rng), 1.0f});
+  flight::FormationSpec spec;
+  spec.size_m = n <= 6 ? 0.3f : 0.05f * n;
+  flight::formationSlots(spec, n, {0.0f, 0.0f, 1.0f}, &in.slots);
+  return in;
+}
+
+msg::AuctionBid toMsg(const flight::BidMessage& m) {
+  msg::AuctionBid b;
+  b.bidder(static_cast<uint16_t>(m.bidder));
+  b.epoch(m.epoch);
+  b.live_mask(m.live_mask);
+  b.round(m.round);
+  b.slot(static_cast<uint16_t>(m.slot < 0 ? 0xFFFF : m.slot));
+  b.price(m.price);
+  b.assigned(m.assigned);
+  return b;
+}
+
+flight::BidMessage fromMsg(const msg::AuctionBid& b) {
+  flight::BidMessage m;
+  m.bidder = b.bidder();
+  m.epoch = b.epoch();
+  m.live_mask = b.live_mask();
+  m.round = b.round();
+  m.slot = b.slot() == 0xFFFF ? -1 : b.slot();
+  m.price = static_cast<float>(b.price());
+  m.assigned = b.assigned();
+  return m;
+}
+
+// One participant hosting some of the agents; a worker thread feeds them what the bus
+// delivers and publishes their answers.
+class Host {
+ public:
+  Host(int index, int domain) {
+    swarm_dds::ParticipantOptions o;
+    o.name = "auction_host_" + std::to_string(index);
+    o.domain_id = domain;
+    bus_ = std::make_unique<swarm_dds::Bus>(o);
+    writer_ = bus_->writer<msg::AuctionBid>();
+    reader_ = bus_->reader<msg::AuctionBid>([this](const msg::AuctionBid& b, const auto&) {
+      std::lock_guard<std::mutex> lock(m_);
+      q_.push_back(b);
+      cv_.notify_one();
+    });
+  }
+  ~Host() { stop(); }
+  std::vector<flight::AuctionAgent*> agents;
+  swarm_dds::Writer<msg::AuctionBid>& writer() { return *writer_; }
+  swarm_dds::Reader<msg::AuctionBid>& reader() { return *reader_; }
+
+  void start(uint32_t epoch) {
+    epoch_ = epoch;
+    running_ = true;
+    worker_ = std::thread([this] { loop(); });
+    for (auto* a : agents) writer_->write(toMsg(a->outgoing()));
+  }
+  void stop() {
+    running_ = false;
+    cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+  bool converged() const {
+    for (auto* a : agents)
+      if (!a->converged()) return false;
+    return true;
+  }
+
+ private:
+  void loop() {
+    std::deque<msg::AuctionBid> batch;
+    while (running_) {
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait_for(lock, 5ms, [&] { return !q_.empty() || !running_; });
+        batch.swap(q_);
+      }
+      for (const auto& b : batch) {
+        const flight::BidMessage m = fromMsg(b);
+        if (m.epoch != epoch_) continue;  // transient-local history of earlier runs
+        for (auto* a : agents) {
+          if (a->converged()) continue;
+          const uint32_t before = a->round();
+          a->receive(m);
+          if (!a->converged() && a->round() != before) writer_->write(toMsg(a->outgoing()));
+        }
+      }
+      batch.clear();
+    }
+  }
+  std::unique_ptr<swarm_dds::Bus> bus_;
+  std::unique_ptr<swarm_dds::Writer<msg::AuctionBid>> writer_;
+  std::unique_ptr<swarm_dds::Reader<msg::AuctionBid>> reader_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<msg::AuctionBid> q_;
+  std::thread worker_;
+  std::atomic<bool> running_{false};
+  uint32_t epoch_ = 0;
+};
+
+void BM_AuctionOverDds(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const int hosts = std::min(n, 4);
+  const int domain = swarm_dds::domainFromEnv(31);
+  std::vector<std::unique_ptr<Host>> hs;
+  for (int h = 0; h < hosts; ++h) hs.push_back(std::make_unique<Host>(h, domain));
+  for (auto& h : hs) {
+    if (!h->writer().waitMatched(hosts, 10s) || !h->reader().waitMatched(hosts, 10s)) {
+      state.SkipWithError("participants did not match");
+      return;
+    }
+  }
+  std::vector<flight::AuctionAgent> agents(static_cast<size_t>(n));
+  uint64_t mask = n == 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+  uint32_t epoch = 0;
+  double total_ms = 0, rounds = 0;
+  int runs = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    ++epoch;
+    const Instance in = makeInstance(n, epoch);
+    for (auto& h : hs) h->agents.clear();
+    for (int i = 0; i < n; ++i) {
+      flight::AuctionConfig cfg;
+      agents[i].init(i, cfg);
+      agents[i].startEpoch(epoch, mask, in.slots.data(), n, in.pos[i]);
+      hs[static_cast<size_t>(i % hosts)]->agents.push_back(&agents[i]);
+    }
+    state.ResumeTiming();
+    const auto t0 = Clock::now();
+    for (auto& h : hs) h->start(epoch);
+    bool done = false;
+    while (!done && Clock::now() - t0 < 20s) {
+      done = true;
+      for (auto& h : hs) done = done && h->converged();
+      if (!done) std::this_thread::sleep_for(50us);
+    }
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    for (auto& h : hs) h->stop();
+    if (!done) {
+      state.SkipWithError("auction did not converge over DDS within 20 s");
+      return;
+    }
+    total_ms += ms;
+    rounds += agents[0].round();
+    ++runs;
+  }
+  state.counters["converge_ms"] = total_ms / runs;
+  state.counters["rounds"] = rounds / runs;
+  state.counters["participants"] = hosts;
+}
+BENCHMARK(BM_AuctionOverDds)->Arg(5)->Arg(20)->Arg(64)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+void BM_AuctionInMemoryBaseline(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::vector<flight::AuctionAgent> agents(static_cast<size_t>(n));
+  uint32_t epoch = 0;
+  double rounds = 0;
+  int runs = 0;
+  for (auto _ : state) {
+    const Instance in = makeInstance(n, ++epoch);
+    flight::AuctionResult r;
+    flight::AuctionConfig cfg;
+    flight::runAuction(in.pos.data(), n, in.slots.data(), cfg, agents.data(), &r, epoch);
+    rounds += r.rounds;
+    ++runs;
+  }
+  state.counters["rounds"] = rounds / runs;
+}
+BENCHMARK(BM_AuctionInMemoryBaseline)->Arg(5)->Arg(20)->Arg(64)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
