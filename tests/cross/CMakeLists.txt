@@ -35,16 +35,23 @@ endif()
 
 if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # Every registered image (flight/firmware) boots in qemu-system-arm, passes the weight
-  # file's self-test, and its 64 control commands match the host's within
-  # kGoldenTolerance. Logs land next to the tests (<image>.log, <image>.check) for
+  # file's self-test, its 64 control commands match the host's within kGoldenTolerance,
+  # and its measured stack high-water mark (boot + steps) stays within
+  # SWARM_M4_STACK_MAX. Logs land next to the tests (<image>.log, <image>.check) for
   # tools/cross/size-report.
+  # RAM budgets (ours, not the issue's): they keep the core inside what a Crazyflie
+  # controller task can give it (STM32F405: 192 KiB in all, shared with the rest of the
+  # firmware). Measured: ~5 KiB stack, 9.6 KiB static.
+  set(SWARM_M4_STACK_MAX 8192 CACHE STRING "Cortex-M4 stack budget of boot + control steps [B]")
+  set(SWARM_M4_STATIC_RAM_MAX 16384 CACHE STRING "Cortex-M4 static RAM budget (.data + .bss) [B]")
   set(_run_m4 ${PROJECT_SOURCE_DIR}/tools/cross/run-m4)
   set(_images ${SWARM_FIRMWARE_IMAGES})
   while(_images)
     list(POP_FRONT _images _name _qw)
     add_test(NAME m4_${_name}_qemu_matches_host
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_and_check.sh ${_run_m4} $<TARGET_FILE:${_name}>
-                     ${SWARM_QW_TOOL} ${_qw} ${CMAKE_CURRENT_BINARY_DIR}/${_name})
+                     ${SWARM_QW_TOOL} ${_qw} ${CMAKE_CURRENT_BINARY_DIR}/${_name}
+                     --max-stack ${SWARM_M4_STACK_MAX})
     set_tests_properties(m4_${_name}_qemu_matches_host PROPERTIES LABELS cross TIMEOUT 120)
   endwhile()
 
@@ -55,11 +62,12 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   set_tests_properties(m4_refuses_corrupt_weights PROPERTIES LABELS cross TIMEOUT 120)
 
   # Flash budgets from issue 7 (text + data as arm-none-eabi-size counts them: everything
-  # the image stores in flash, weights included).
+  # the image stores in flash, weights included), and the static RAM budget.
   function(_m4_budget test image flash_max)
     add_test(NAME ${test}
              COMMAND ${CMAKE_COMMAND} -DELF=$<TARGET_FILE:${image}> -DSIZE=${SWARM_ARM_SIZE}
-                     -DFLASH_MAX=${flash_max} ${ARGN} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.cmake)
+                     -DFLASH_MAX=${flash_max} -DRAM_MAX=${SWARM_M4_STATIC_RAM_MAX} ${ARGN}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.cmake)
     set_tests_properties(${test} PROPERTIES LABELS cross)
   endfunction()
   _m4_budget(m4_budget_gat_2x64_within_32KiB fw_gat_2x64 32768)

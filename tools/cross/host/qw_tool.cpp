@@ -5,11 +5,13 @@
 //       the trainer's file exists (flight/firmware embeds it; SWARM_FIRMWARE_WEIGHTS swaps
 //       in a real one). --flip-byte inverts one byte after sealing: a corrupt file for the
 //       firmware's refuse-to-fly test.
-//   qw_tool check --qw FILE.qw --log FW.log [--tol T]
+//   qw_tool check --qw FILE.qw --log FW.log [--tol T] [--max-stack BYTES]
 //       Replays firmware::DemoScenario through the same extern "C" facade on the host and
 //       compares every STEP line of the firmware's semihosting log: rc, flags, neighbour
-//       count equal, |u_host - u_fw| <= T (default kGoldenTolerance). Prints the max |du|
-//       and, from the BENCH line, instructions per step and per inference.
+//       count equal, |u_host - u_fw| <= T (default kGoldenTolerance). With --max-stack,
+//       the firmware's measured stack high-water mark (STACK line) must not exceed it.
+//       Prints the max |du| and, from the BENCH line, instructions per step and per
+//       inference.
 //   qw_tool expect --qw FILE.qw
 //       Prints the STEP lines the firmware must produce (debugging aid).
 // Exit status: 0 ok, 1 mismatch or bad input (one-line reason on stderr).
@@ -211,7 +213,7 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
   const std::vector<StepLine> ref = replay(qw);
   std::vector<bool> seen(ref.size(), false);
   bool init_ok = false, self_ok = false, done = false;
-  std::map<std::string, std::string> bench;
+  std::map<std::string, std::string> bench, stack;
   double max_du = 0.0;
   int bad = 0, exact = 0;
   std::string line;
@@ -223,6 +225,7 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     if (tag == "SELFTEST") self_ok = fields(line)["rc"] == "0";
     if (tag == "DONE") done = true;
     if (tag == "BENCH") bench = fields(line);
+    if (tag == "STACK") stack = fields(line);
     if (tag == "FAULT") die("firmware faulted");
     if (tag != "STEP") continue;
     size_t k = 0;
@@ -263,6 +266,15 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     if (!seen[k]) die("firmware log lacks STEP " + std::to_string(k));
   }
   if (!done) die("firmware did not reach DONE");
+  if (a.count("max-stack")) {
+    const unsigned long limit = toUnsigned(a.at("max-stack"), "--max-stack");
+    if (stack.count("used_bytes") == 0) die("firmware log has no STACK line");
+    const unsigned long used = toUnsigned(stack["used_bytes"], "STACK used_bytes");
+    if (used > limit) {
+      die("stack high-water mark " + std::to_string(used) + " B exceeds --max-stack " + std::to_string(limit) + " B");
+    }
+    std::printf("stack_used=%lu max_stack=%lu\n", used, limit);
+  }
   std::printf("steps=%zu bit_identical=%d max_abs_du=%.3g tol=%.3g mismatches=%d\n", ref.size(), exact, max_du, tol, bad);
   if (!bench.empty()) {
     // ticks -> instructions with the in-run calibration (only meaningful under -icount).
