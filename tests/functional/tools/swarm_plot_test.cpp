@@ -190,7 +190,7 @@ TEST_F(SwarmPlot, VideoDecodesWithOneFramePerStrideAndMotion) {
     last = frame.clone();
     ++frames;
   }
-  EXPECT_EQ(frames, 150) << "600 steps / stride 4";
+  EXPECT_EQ(frames, 151) << "rows 0..599 at stride 4: 0, 4, ..., 596 and the last row 599";
   ASSERT_FALSE(first.empty());
   EXPECT_GT(inkPixels(first), first.cols * first.rows / 100) << "blank frame";
   EXPECT_GT(colourPixels(first, plot::paletteColor(0), 50.0), 40) << "UAV 0 not drawn";

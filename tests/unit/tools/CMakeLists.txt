@@ -3,5 +3,6 @@ swarm_unit_test(tools_metrics_test metrics_test.cpp welch_test.cpp)
 target_link_libraries(tools_metrics_test PRIVATE swarm_metrics)
 target_include_directories(tools_metrics_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-swarm_unit_test(tools_plot_math_test plot_math_test.cpp)
-target_link_libraries(tools_plot_math_test PRIVATE swarm_plot_lib)
+swarm_unit_test(tools_plot_test plot_math_test.cpp figures_test.cpp)
+target_link_libraries(tools_plot_test PRIVATE swarm_plot_lib)
+target_include_directories(tools_plot_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

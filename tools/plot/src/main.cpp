@@ -408,8 +408,7 @@ int main(int argc, char** argv) {
       const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())
                                                        : metrics::swarmErrorSeries(trajectory, vid_opt.radius_m);
       if (fs::path(vid_out).extension() == ".png") {
-        const std::size_t stride = static_cast<std::size_t>(vid_opt.stride);
-        const std::size_t last = (trajectory.size() + stride - 1) / stride - 1;
+        const std::size_t last = plot::videoFrameCount(trajectory.size(), vid_opt.stride) - 1;
         const std::size_t k = vid_frame < 0 ? last : std::min(last, static_cast<std::size_t>(vid_frame));
         plot::writePng(vid_out, plot::renderRunVideoFrame(trajectory, errors, k, vid_opt));
       } else {

@@ -92,10 +92,7 @@ class VideoRenderer {
     }
   }
 
-  std::size_t frameCount() const {
-    const std::size_t stride = static_cast<std::size_t>(std::max(1, opt_.stride));
-    return (traj_.size() + stride - 1) / stride;
-  }
+  std::size_t frameCount() const { return videoFrameCount(traj_.size(), opt_.stride); }
 
   cv::Mat render(std::size_t frame_index) const {
     const std::size_t i = std::min(traj_.size() - 1, frame_index * static_cast<std::size_t>(std::max(1, opt_.stride)));
@@ -254,6 +251,16 @@ class VideoRenderer {
   std::vector<metrics::TopologyChange> changes_;
   cv::Mat base_;
 };
+
+}  // namespace
+
+std::size_t videoFrameCount(std::size_t rows, int stride) {
+  if (rows == 0) return 0;
+  const std::size_t s = static_cast<std::size_t>(std::max(1, stride));
+  return (rows - 1 + s - 1) / s + 1;
+}
+
+namespace {
 
 void checkOptions(const RunVideoOptions& opt) {
   if (opt.width_px < 320 || opt.height_px < 240) throw std::runtime_error("video: frame size must be at least 320x240");

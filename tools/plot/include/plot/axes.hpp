@@ -19,7 +19,7 @@ inline const cv::Scalar kBlack(0, 0, 0);
 inline const cv::Scalar kGrey(150, 150, 150);
 inline const cv::Scalar kLightGrey(225, 225, 225);
 inline const cv::Scalar kWhite(255, 255, 255);
-inline const cv::Scalar kRed(40, 39, 214);
+inline const cv::Scalar kRed(0, 0, 150);  // dark red: palette entry 3 is the plain red of UAV 3
 
 struct LegendEntry {
   std::string label;

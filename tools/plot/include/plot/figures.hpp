@@ -90,7 +90,11 @@ struct RunVideoOptions {
 // writer cannot be opened (codec missing) or the trajectory is empty.
 int writeRunVideo(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
                   const std::string& out_path, const RunVideoOptions& opt);
-// One frame of that video (frame index = step index / stride), for tests and previews.
+// Frames of a video of `rows` trajectory rows: every stride-th row, and the last row always
+// (a run of 800 steps has rows 0..800; at stride 2 that is 401 frames ending on step 800).
+std::size_t videoFrameCount(std::size_t rows, int stride);
+// One frame of that video (frame k shows row min(k * stride, rows - 1)), for tests and
+// previews.
 cv::Mat renderRunVideoFrame(const metrics::Trajectory& trajectory,
                             const std::vector<metrics::StepError>& errors, std::size_t frame_index,
                             const RunVideoOptions& opt);
