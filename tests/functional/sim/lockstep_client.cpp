@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   const std::set<int> mine(ids.begin(), ids.end());
   std::map<int, long long> last, first, count;
   long long violations = 0;
+  long long resent = 0;
   std::unique_ptr<swarm_dds::Writer<msg::MotorCommand>> writer;
 
   // Answers straight from the DDS listener thread: one thread hand-off less per round trip.
@@ -55,13 +56,17 @@ int main(int argc, char** argv) {
     const long long k = s.step();
     std::lock_guard<std::mutex> lock(m);
     auto it = last.find(id);
-    if (it != last.end() && k <= it->second) return;  // re-published state: answered
+    if (it != last.end() && k < it->second) return;  // stale
+    // The simulator re-publishes a state it has no answer for. Our answer may have been
+    // written before our command writer had matched its reader (volatile: lost), so send
+    // it again; a duplicate is harmless.
+    const bool resend = it != last.end() && k == it->second;
     // Lockstep: the simulator may only move on once we answered the previous step. A UAV
     // we stopped answering for is exempt (the simulator's timeout path moves on).
     const bool stopped =
         id == stop_id && stop_after >= 0 && it != last.end() && it->second >= stop_after;
     if (stopped) return;
-    if (it != last.end() && k != it->second + 1) ++violations;
+    if (it != last.end() && !resend && k != it->second + 1) ++violations;
     msg::MotorCommand c;
     c.id(static_cast<std::uint16_t>(id));
     c.step(static_cast<std::uint32_t>(k));
@@ -70,6 +75,10 @@ int main(int argc, char** argv) {
     c.source(msg::CMD_PID);
     c.slot(static_cast<std::int16_t>(id));
     writer->write(c);
+    if (resend) {
+      ++resent;
+      return;
+    }
     if (!first.count(id)) first[id] = k;
     last[id] = k;
     ++count[id];
@@ -109,6 +118,7 @@ int main(int argc, char** argv) {
     for (const auto& e : events) std::fprintf(f, "%s\n", e.c_str());
   }
   std::fprintf(f, "violations %lld\n", violations);
+  std::fprintf(f, "resent %lld\n", resent);
   std::fclose(f);
   return violations == 0 ? 0 : 1;
 }
