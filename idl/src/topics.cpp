@@ -25,9 +25,6 @@ void applyKind(Qos& q, Kind kind) {
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 1;
       q.deadline().period = seconds(kStateDeadline_s);
-      q.resource_limits().max_instances = kMaxUavs + 8;
-      q.resource_limits().max_samples_per_instance = 1;
-      q.resource_limits().max_samples = kMaxUavs + 8;
       break;
     case Kind::Command:
       q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
@@ -54,6 +51,12 @@ void applyKind(Qos& q, Kind kind) {
       q.history().depth = 256;
       break;
   }
+  // Fast DDS defaults to 10 instances per reader/writer: every keyed topic here has one
+  // instance per UAV, so a swarm above 10 would silently lose samples. Size for capacity.
+  const int32_t depth = q.history().depth;
+  q.resource_limits().max_instances = kMaxUavs + 8;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.resource_limits().max_samples = (kMaxUavs + 8) * depth;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include "swarm_dds/bus.hpp"
 
@@ -175,6 +176,33 @@ TEST_F(Roundtrip, SimEventReliableTransientLocal) {
   EXPECT_EQ(in.last->kind(), msg::EVENT_REMOVED);
   EXPECT_EQ(in.last->id(), 3);
   EXPECT_EQ(in.last->step(), 200u);
+}
+
+TEST_F(Roundtrip, EveryKeyedTopicCarriesAFullSwarmOfInstances) {
+  // Fast DDS defaults to 10 instances per endpoint; a 64-UAV swarm must not lose any.
+  std::mutex m;
+  std::set<int> ids;
+  std::condition_variable cv;
+  auto r = sub_.reader<msg::AuctionBid>([&](const msg::AuctionBid& b, const dds::SampleInfo&) {
+    std::lock_guard<std::mutex> lock(m);
+    ids.insert(b.bidder());
+    cv.notify_all();
+  });
+  auto w = pub_.writer<msg::AuctionBid>();
+  ASSERT_TRUE(w->waitMatched(1, 5s));
+  ASSERT_TRUE(r->waitMatched(1, 5s));
+  for (int id = 0; id < 64; ++id) {
+    msg::AuctionBid b;
+    b.bidder(static_cast<uint16_t>(id));
+    b.epoch(1);
+    b.live_mask(~0ull);
+    ASSERT_TRUE(w->write(b)) << "writer refused instance " << id;
+  }
+  std::unique_lock<std::mutex> lock(m);
+  EXPECT_TRUE(cv.wait_for(lock, 5s, [&] { return ids.size() == 64; }))
+      << "only " << ids.size() << " of 64 bidders arrived";
+  EXPECT_EQ(r->raw()->get_qos().resource_limits().max_instances,
+            w->raw()->get_qos().resource_limits().max_instances);
 }
 
 }  // namespace

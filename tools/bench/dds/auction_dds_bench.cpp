@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -139,7 +140,7 @@ class Host {
 
 void BM_AuctionOverDds(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const int hosts = std::min(n, 4);
+  const int hosts = std::min(n, static_cast<int>(state.range(1)));
   const int domain = swarm_dds::domainFromEnv(31);
   std::vector<std::unique_ptr<Host>> hs;
   for (int h = 0; h < hosts; ++h) hs.push_back(std::make_unique<Host>(h, domain));
@@ -177,6 +178,14 @@ void BM_AuctionOverDds(benchmark::State& state) {
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     for (auto& h : hs) h->stop();
     if (!done) {
+      int unconverged = 0;
+      uint32_t min_round = UINT32_MAX, max_round = 0;
+      for (const auto& a : agents) {
+        unconverged += a.converged() ? 0 : 1;
+        min_round = std::min(min_round, a.round());
+        max_round = std::max(max_round, a.round());
+      }
+      std::fprintf(stderr, "not converged: %d agents, rounds %u..%u\n", unconverged, min_round, max_round);
       state.SkipWithError("auction did not converge over DDS within 20 s");
       return;
     }
@@ -188,7 +197,7 @@ void BM_AuctionOverDds(benchmark::State& state) {
   state.counters["rounds"] = rounds / runs;
   state.counters["participants"] = hosts;
 }
-BENCHMARK(BM_AuctionOverDds)->Arg(5)->Arg(20)->Arg(64)->Iterations(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AuctionOverDds)->Args({5, 4})->Args({20, 1})->Args({20, 4})->Args({64, 4})->Iterations(5)->Unit(benchmark::kMillisecond);
 
 void BM_AuctionInMemoryBaseline(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
