@@ -78,11 +78,7 @@ class Server {
     bus_ = std::make_unique<swarm_dds::Bus>(po);
     state_writer_ = bus_->writer<msg::UavState>();
     event_writer_ = bus_->writer<msg::SimEvent>();
-    cmd_reader_ = bus_->reader<msg::MotorCommand>([this](const msg::MotorCommand& c, const auto&) {
-      if (!table_.offer(c.id(), static_cast<std::int64_t>(c.step()), c.u(), c.slot(), Clock::now())) {
-        rejected_.fetch_add(1, std::memory_order_relaxed);
-      }
-    });
+    createCommandReader(cfg.capacity);
     if (!o.out_dir.empty()) {
       std::filesystem::create_directories(o.out_dir);
       csv_ = std::make_unique<sim::TrajectoryCsvWriter>(o.out_dir + "/trajectory.csv");
@@ -92,7 +88,7 @@ class Server {
   }
 
   ~Server() {
-    // DDS entities first: the reader's listener (cmd_reader_) must outlive its DataReader.
+    // DDS entities first: the reader's listener (cmd_listener_) must outlive its DataReader.
     bus_.reset();
   }
   Server(const Server&) = delete;
@@ -149,6 +145,45 @@ class Server {
   }
 
  private:
+  // The command reader, created here rather than with Bus::reader() for one reason: its
+  // QoS must hold one instance per UAV (MotorCommand is keyed by id) and Fast DDS's default
+  // resource limit is 10 instances, so an 11th UAV's commands would be silently dropped.
+  // Everything else (reliability, history, topic name, type) comes from swarm_dds.
+  void createCommandReader(int capacity) {
+    namespace dds = eprosima::fastdds::dds;
+    using Traits = swarm_dds::TopicTraits<msg::MotorCommand>;
+    dds::DomainParticipant* p = bus_->participant();
+    dds::TypeSupport type(new Traits::PubSub());
+    type.register_type(p);
+    dds::Topic* topic = p->create_topic(Traits::kName, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr) throw std::runtime_error(std::string("cannot create topic ") + Traits::kName);
+    dds::DataReaderQos q = swarm_dds::readerQos(Traits::kKind);
+    auto& rl = q.resource_limits();
+    const int instances = capacity + 8;
+    if (rl.max_instances > 0 && rl.max_instances < instances) rl.max_instances = instances;
+    if (q.history().kind == dds::KEEP_LAST_HISTORY_QOS) {
+      rl.max_samples_per_instance = q.history().depth;
+    }
+    if (rl.max_samples > 0 && rl.max_samples_per_instance > 0 &&
+        rl.max_samples < rl.max_instances * rl.max_samples_per_instance) {
+      rl.max_samples = rl.max_instances * rl.max_samples_per_instance;
+    }
+    cmd_listener_ = std::make_unique<swarm_dds::Reader<msg::MotorCommand>>(
+        [this](const msg::MotorCommand& c, const dds::SampleInfo&) {
+          if (!table_.offer(c.id(), static_cast<std::int64_t>(c.step()), c.u(), c.slot(),
+                            Clock::now())) {
+            rejected_.fetch_add(1, std::memory_order_relaxed);
+          }
+        });
+    cmd_subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    dds::DataReader* r = cmd_subscriber_ == nullptr
+                             ? nullptr
+                             : cmd_subscriber_->create_datareader(topic, q, cmd_listener_.get(),
+                                                                  dds::StatusMask::all());
+    if (r == nullptr) throw std::runtime_error(std::string("cannot create reader on ") + Traits::kName);
+    cmd_listener_->attach(r);
+  }
+
   void appear(int id, Clock::time_point now) {
     existed_[static_cast<std::size_t>(id)] = true;
     if (!opt_.open_loop) table_.expect(id, now);
@@ -348,7 +383,8 @@ class Server {
   std::unique_ptr<swarm_dds::Bus> bus_;
   std::unique_ptr<swarm_dds::Writer<msg::UavState>> state_writer_;
   std::unique_ptr<swarm_dds::Writer<msg::SimEvent>> event_writer_;
-  std::unique_ptr<swarm_dds::Reader<msg::MotorCommand>> cmd_reader_;
+  std::unique_ptr<swarm_dds::Reader<msg::MotorCommand>> cmd_listener_;
+  eprosima::fastdds::dds::Subscriber* cmd_subscriber_ = nullptr;  // owned by the participant
   std::unique_ptr<sim::TrajectoryCsvWriter> csv_;
   msg::UavState state_msg_;
   std::uint32_t event_seq_ = 0;
