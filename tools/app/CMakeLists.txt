@@ -17,3 +17,7 @@ target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_PLOT="$<TARGET_FILE:swarm_plot>"
   SWARM_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/configs/weights/per-maddpg-gat/actor.qw")
 swarm_warnings(swarm_run)
+
+add_executable(swarm_report swarm_report.cpp)
+target_link_libraries(swarm_report PRIVATE swarm_metrics CLI11::CLI11 nlohmann_json::nlohmann_json)
+swarm_warnings(swarm_report)
