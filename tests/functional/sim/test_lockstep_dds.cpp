@@ -154,6 +154,25 @@ TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
   EXPECT_GT(last0.pos_m[2] - first0.pos_m[2], 0.0);
 }
 
+// More UAVs than Fast DDS's default of 10 instances per keyed reader.
+TEST(SimLockstepDds, TwelveUavsAreAllServed) {
+  const std::string dir = tempDir("twelve");
+  const int steps = 50;
+  const std::string dom = std::to_string(domain() + 4);
+  Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2,3,4,5,6,7,8,9,10,11", "--hover", "--domain",
+                dom, "--report", dir + "/report.txt", "--timeout-s", "90"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 12, steps), "--domain", dom,
+             "--out", dir, "--start-timeout-s", "30", "--lag-timeout-ms", "5000",
+             "--fail-timeout-ms", "20000"});
+  ASSERT_TRUE(client.started() && sim.started());
+  EXPECT_EQ(sim.wait(120), 0);
+  EXPECT_EQ(client.wait(30), 0);
+  const Report rep = readReport(dir + "/report.txt");
+  EXPECT_EQ(rep.violations, 0);
+  for (int id = 0; id < 12; ++id) EXPECT_GE(rep.answered.at(id)[0], steps) << id;
+  for (const auto& e : rep.events) EXPECT_NE(e[0], 5) << "EVENT_FAILED for UAV " << e[1];
+}
+
 TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
   const std::string dir = tempDir("timeout");
   const int steps = 120, stop_after = 30;
