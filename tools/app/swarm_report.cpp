@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
       if (mf) {
         try {
           const json m = json::parse(mf);
-          train_steps[algo].push_back(num(m, "steps"));
-          train_wall[algo].push_back(num(m, "wall_time_s"));
+          train_steps[algo].push_back(num(m, "env_steps"));
+          train_wall[algo].push_back(num(m, "wall_s"));
         } catch (...) {
         }
       }
