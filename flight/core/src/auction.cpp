@@ -36,6 +36,7 @@ Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
   converged_ = false;
   epoch_ = 0;
   early_mask_ = 0;
+  newest_epoch_seen_ = 0;
   return Status::kOk;
 }
 
@@ -51,6 +52,7 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
     if (!isFinite(slots[k])) return Status::kNonFiniteInput;
   }
   epoch_ = epoch;
+  if (epoch > newest_epoch_seen_) newest_epoch_seen_ = epoch;
   live_mask_ = live_mask;
   slot_count_ = slot_count;
   round_ = 0;
@@ -120,6 +122,7 @@ BidMessage AuctionAgent::outgoing() const { return own_msg_; }
 Status AuctionAgent::receive(const BidMessage& msg) {
   if (id_ < 0) return Status::kNotInitialised;
   if (msg.bidder < 0 || msg.bidder >= kMaxAgents) return Status::kUnknownBidder;
+  if (msg.epoch > newest_epoch_seen_) newest_epoch_seen_ = msg.epoch;
   if (!active_ || msg.epoch > epoch_) {
     // Possibly a future epoch this node has not started yet: keep its round-0 message.
     if (msg.round == 0 && (!active_ || msg.epoch > epoch_)) {

@@ -228,6 +228,7 @@ TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
   ASSERT_EQ(a1.init(1, plain), Status::kOk);
   ASSERT_EQ(a1.startEpoch(2, 0b11, s, 2, {1, 0, 1}), Status::kOk);
   EXPECT_EQ(a0.receive(a1.outgoing()), Status::kOk);  // buffered, a0 not in epoch 2 yet
+  EXPECT_EQ(a0.newestEpochSeen(), 2u);                 // the node can see it is behind
   ASSERT_EQ(a0.startEpoch(2, 0b11, s, 2, {0, 0, 1}), Status::kOk);
   // Only a0's own message is still missing for round 0 at a0.
   const BidMessage a0_round0 = a0.outgoing();

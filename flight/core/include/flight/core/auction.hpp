@@ -85,6 +85,9 @@ class AuctionAgent {
   int32_t assignedSlot() const { return own_slot_; }  // -1 while unassigned
   uint32_t round() const { return round_; }
   float currentEpsilon() const { return eps_m_; }
+  // Highest epoch number seen in any message: above epoch(), a peer already started an
+  // auction over another live set, so this node's liveliness view is behind.
+  uint32_t newestEpochSeen() const { return newest_epoch_seen_; }
   uint32_t epoch() const { return epoch_; }
   int32_t id() const { return id_; }
   // Local table (identical on every agent of the epoch).
@@ -117,6 +120,7 @@ class AuctionAgent {
   // liveliness view lags a peer's): replayed by startEpoch() so nothing is lost.
   std::array<BidMessage, kMaxAgents> early_{};
   uint64_t early_mask_ = 0;
+  uint32_t newest_epoch_seen_ = 0;
 };
 
 struct AuctionResult {
