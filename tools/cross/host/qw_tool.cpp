@@ -7,8 +7,8 @@
 //       firmware's refuse-to-fly test.
 //   qw_tool check --qw FILE.qw --log FW.log [--tol T] [--max-stack BYTES]
 //       Replays firmware::DemoScenario through the same extern "C" facade on the host and
-//       compares every STEP line of the firmware's semihosting log: rc, flags, neighbour
-//       count equal, |u_host - u_fw| <= T (default kGoldenTolerance). With --max-stack,
+//       compares every STEP (actor) and PID (PID mode) line of the firmware's semihosting
+//       log: rc, flags, neighbour count equal, |u_host - u_fw| <= T (default kGoldenTolerance). With --max-stack,
 //       the firmware's measured stack high-water mark (STACK line) must not exceed it.
 //       Prints the max |du| and, from the BENCH line, instructions per step and per
 //       inference.
@@ -154,11 +154,13 @@ float fromBits(uint32_t b) {
 }
 
 // The host's answer for the demo run, through the facade the firmware calls.
-std::vector<StepLine> replay(const std::vector<uint8_t>& qw) {
+// use_pid: the firmware's second pass (PID mode, no weights).
+std::vector<StepLine> replay(const std::vector<uint8_t>& qw, bool use_pid) {
   swarm_flight_config_t config;
   swarm_flight_default_config(&config);
   config.uav_id = firmware::kDemoUavId;
-  const int rc = swarm_flight_init(&config, qw.data(), qw.size());
+  config.use_pid = use_pid ? 1 : 0;
+  const int rc = use_pid ? swarm_flight_init(&config, nullptr, 0) : swarm_flight_init(&config, qw.data(), qw.size());
   if (rc != SWARM_FLIGHT_OK) die(std::string("host init: ") + swarm_flight_status_message(rc));
   firmware::DemoScenario scenario;
   firmware::DemoStep s{};
@@ -179,7 +181,7 @@ std::vector<StepLine> replay(const std::vector<uint8_t>& qw) {
 }
 
 int cmdExpect(const std::map<std::string, std::string>& a) {
-  const std::vector<StepLine> ref = replay(readFile(need(a, "qw")));
+  const std::vector<StepLine> ref = replay(readFile(need(a, "qw")), false);
   for (size_t k = 0; k < ref.size(); ++k) {
     std::printf("STEP %zu rc=%d flags=%08x n=%d", k, ref[k].rc, ref[k].flags, ref[k].n);
     for (float u : ref[k].u) {
@@ -210,12 +212,15 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
                                     : static_cast<double>(flight::kGoldenTolerance);
   std::ifstream log(need(a, "log"));
   if (!log) die("cannot open " + a.at("log"));
-  const std::vector<StepLine> ref = replay(qw);
-  std::vector<bool> seen(ref.size(), false);
-  bool init_ok = false, self_ok = false, done = false;
+  // Actor run ("STEP" lines) and PID run ("PID" lines), each against its host replay.
+  std::map<std::string, std::vector<StepLine>> refs{{"STEP", replay(qw, false)}, {"PID", replay(qw, true)}};
+  std::map<std::string, std::vector<bool>> seen;
+  std::map<std::string, double> max_du;
+  std::map<std::string, int> exact;
+  for (const auto& r : refs) seen[r.first].assign(r.second.size(), false);
+  bool init_ok = false, self_ok = false, pid_init_ok = false, done = false;
   std::map<std::string, std::string> bench, stack;
-  double max_du = 0.0;
-  int bad = 0, exact = 0;
+  int bad = 0;
   std::string line;
   while (std::getline(log, line)) {
     std::istringstream in(line);
@@ -223,11 +228,13 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     in >> tag;
     if (tag == "INIT") init_ok = fields(line)["rc"] == "0";
     if (tag == "SELFTEST") self_ok = fields(line)["rc"] == "0";
+    if (tag == "PIDINIT") pid_init_ok = fields(line)["rc"] == "0";
     if (tag == "DONE") done = true;
     if (tag == "BENCH") bench = fields(line);
     if (tag == "STACK") stack = fields(line);
     if (tag == "FAULT") die("firmware faulted");
-    if (tag != "STEP") continue;
+    if (refs.count(tag) == 0) continue;
+    const std::vector<StepLine>& ref = refs[tag];
     size_t k = 0;
     in >> k;
     auto f = fields(line);
@@ -241,20 +248,20 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     got.n = std::atoi(f["n"].c_str());
     for (int i = 0; i < 4; ++i) got.u[i] = fromBits(static_cast<uint32_t>(std::strtoul(toks[3 + i].c_str(), nullptr, 16)));
     const StepLine& r = ref[k];
-    seen[k] = true;
+    seen[tag][k] = true;
     bool ok = got.rc == r.rc && got.flags == r.flags && got.n == r.n;
     bool same_bits = ok;
     for (int i = 0; i < 4; ++i) {
       const double du = std::fabs(static_cast<double>(got.u[i]) - static_cast<double>(r.u[i]));
       if (!(du <= tol)) ok = false;  // NaN fails too
-      if (du > max_du) max_du = du;
+      if (du > max_du[tag]) max_du[tag] = du;
       if (std::memcmp(&got.u[i], &r.u[i], sizeof(float)) != 0) same_bits = false;
     }
-    exact += same_bits ? 1 : 0;
+    exact[tag] += same_bits ? 1 : 0;
     if (!ok) {
       ++bad;
-      std::fprintf(stderr, "step %zu: firmware rc=%d flags=%08x n=%d u=(%g %g %g %g), host rc=%d flags=%08x n=%d u=(%g %g %g %g)\n",
-                   k, got.rc, got.flags, got.n, static_cast<double>(got.u[0]), static_cast<double>(got.u[1]),
+      std::fprintf(stderr, "%s %zu: firmware rc=%d flags=%08x n=%d u=(%g %g %g %g), host rc=%d flags=%08x n=%d u=(%g %g %g %g)\n",
+                   tag.c_str(), k, got.rc, got.flags, got.n, static_cast<double>(got.u[0]), static_cast<double>(got.u[1]),
                    static_cast<double>(got.u[2]), static_cast<double>(got.u[3]), r.rc, r.flags, r.n,
                    static_cast<double>(r.u[0]), static_cast<double>(r.u[1]), static_cast<double>(r.u[2]),
                    static_cast<double>(r.u[3]));
@@ -262,8 +269,11 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
   }
   if (!init_ok) die("firmware INIT did not report rc=0");
   if (!self_ok) die("firmware SELFTEST did not report rc=0");
-  for (size_t k = 0; k < seen.size(); ++k) {
-    if (!seen[k]) die("firmware log lacks STEP " + std::to_string(k));
+  if (!pid_init_ok) die("firmware PIDINIT did not report rc=0");
+  for (const auto& sv : seen) {
+    for (size_t k = 0; k < sv.second.size(); ++k) {
+      if (!sv.second[k]) die("firmware log lacks " + sv.first + " " + std::to_string(k));
+    }
   }
   if (!done) die("firmware did not reach DONE");
   if (a.count("max-stack")) {
@@ -275,7 +285,8 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     }
     std::printf("stack_used=%lu max_stack=%lu\n", used, limit);
   }
-  std::printf("steps=%zu bit_identical=%d max_abs_du=%.3g tol=%.3g mismatches=%d\n", ref.size(), exact, max_du, tol, bad);
+  std::printf("steps=%zu bit_identical=%d max_abs_du=%.3g pid_bit_identical=%d pid_max_abs_du=%.3g tol=%.3g mismatches=%d\n",
+              refs["STEP"].size(), exact["STEP"], max_du["STEP"], exact["PID"], max_du["PID"], tol, bad);
   if (!bench.empty()) {
     // ticks -> instructions with the in-run calibration (only meaningful under -icount).
     const double ci = std::strtod(bench["calib_insns"].c_str(), nullptr);
@@ -284,10 +295,11 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
       const double ipt = ci / ct;
       const double steps = std::strtod(bench["steps"].c_str(), nullptr);
       const double inf = std::strtod(bench["inferences"].c_str(), nullptr);
-      std::printf("insns_per_tick=%.2f insns_per_step=%.0f insns_per_inference=%.0f insns_init=%.0f\n", ipt,
-                  ipt * std::strtod(bench["step_ticks"].c_str(), nullptr) / steps,
+      std::printf("insns_per_tick=%.2f insns_per_step=%.0f insns_per_inference=%.0f insns_init=%.0f insns_per_pid_step=%.0f\n",
+                  ipt, ipt * std::strtod(bench["step_ticks"].c_str(), nullptr) / steps,
                   ipt * std::strtod(bench["actor_ticks"].c_str(), nullptr) / inf,
-                  ipt * std::strtod(bench["init_ticks"].c_str(), nullptr));
+                  ipt * std::strtod(bench["init_ticks"].c_str(), nullptr),
+                  ipt * std::strtod(bench["pid_step_ticks"].c_str(), nullptr) / steps);
     }
   }
   return bad == 0 ? 0 : 1;
