@@ -283,11 +283,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> welch_runs, welch_labels, welch_where;
   double welch_tail = 0.1;
   auto* welch = app.add_subcommand(
-      "welch", "Welch's t-test, as JSON: two samples given as values, or the converged training values of "
-               "two algorithms (one value per seed: mean of the last --tail of its log rows)");
+      "welch", "Welch's t-test (JSON) on two samples, or on two algorithms' converged training values");
   welch->add_option("--a", welch_a, "sample A: comma-separated numbers");
   welch->add_option("--b", welch_b, "sample B: comma-separated numbers");
-  welch->add_option("--runs", welch_runs, "two training run specs, as for `training --runs`");
+  welch->add_option("--runs", welch_runs,
+                    "two training run specs, as for `training --runs`; one value per seed: the mean of "
+                    "the last --tail of its log rows");
   welch->add_option("--label", welch_labels, "labels for the two --runs");
   welch->add_option("--log", welch_log, "log file name inside each seed folder (default: episodes.csv)");
   welch->add_option("--where", welch_where, "keep rows with COLUMN=VALUE (default: eval=0 when present)");
