@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 
@@ -26,11 +27,14 @@ double QuadParams::omegaHoverRpm() const {
 double QuadParams::omegaHoverRadS() const { return omegaHoverRpm() * kRadSPerRpm; }
 
 QuadParams loadQuadParams(const std::string& yaml_path) {
+  std::ifstream in(yaml_path);
+  if (!in) throw std::runtime_error("cannot read quadrotor parameter file " + yaml_path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yaml_path);
+    root = YAML::Load(in);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(yaml_path + ": " + e.msg);
+    throw std::runtime_error(yaml_path + ": YAML syntax error at line " +
+                             std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   detail::YamlReader r(yaml_path, root);
   r.allowOnly({"mass_kg", "inertia_kg_m2", "arm_m", "kf_N_per_rpm2", "km_Nm_per_rpm2",
