@@ -165,7 +165,8 @@ struct Swarm::Impl {
   std::vector<double> prev_vz_m_s;    // per slot, for the touchdown speed
   std::vector<SimEvent> pending;      // topology events since the last step
   std::vector<int> dead_scratch;      // slots to park after a step's checks (reused)
-  long long integrator_steps = 0;
+  long long integrator_steps = 0;     // internal steps since the last reset()
+  long long integrator_steps_base = 0; // Simbody's running count at that reset()
   Impl() = default;
 };
 
@@ -311,6 +312,7 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
   m.pending.clear();
   for (int grp = 0; grp < config.groups; ++grp) resetGroup(grp, seed);
   m.integrator_steps = 0;
+  m.integrator_steps_base = m.integ->getNumStepsTaken();
 }
 
 namespace {
@@ -523,7 +525,7 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
     m.integ->stepTo(t_end);
     if (guard > 100000) throw std::runtime_error("Swarm::step: integrator did not advance");
   }
-  m.integrator_steps = m.integ->getNumStepsTaken();
+  m.integrator_steps = m.integ->getNumStepsTaken() - m.integrator_steps_base;
 
   const SimTK::State& s = m.integ->getState();
   m.system.realize(s, SimTK::Stage::Velocity);

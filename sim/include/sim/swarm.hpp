@@ -151,7 +151,7 @@ class Swarm {
   bool alive(int group, int id) const;
   double omegaHoverRadS() const;
 
-  // Integrator statistics (for benchmarks and the accuracy test).
+  // Internal integrator steps since the last reset() (for benchmarks and the accuracy test).
   long long integratorSteps() const;
 
  private:
