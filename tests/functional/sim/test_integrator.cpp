@@ -86,3 +86,21 @@ TEST(SimIntegrator, FixedStepErrorAgainstTightMersonIsBoundedAndReported) {
 }
 
 }  // namespace
+
+namespace {
+
+// The default is one RK3 step per 10 ms control step (what the speed figures assume).
+TEST(SimIntegrator, DefaultTakesOneInternalStepPerControlStep) {
+  sim::Swarm swarm;
+  swarm.reset(1, simtest::explicitConfig({{0.0, 0.0, 1.0}}));
+  const auto a = simtest::actions(swarm, {0.01f, 0.0f, 0.0f, 0.0f});
+  for (int k = 0; k < 25; ++k) swarm.step(a);
+  EXPECT_EQ(swarm.integratorSteps(), 25);
+  sim::SimConfig c = swarm.config();
+  c.fixed_step_s = 0.0025;
+  swarm.reset(1, c);
+  for (int k = 0; k < 25; ++k) swarm.step(a);
+  EXPECT_EQ(swarm.integratorSteps(), 100);
+}
+
+}  // namespace
