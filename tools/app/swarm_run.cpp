@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   bool video = false, realtime = false, no_plots = false;
   double timeout_s = 0.0;
   std::vector<std::string> kills;
+  double state_loss = 0.0, state_delay_ms = 0.0;
   Bins bins;
   app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")->capture_default_str();
@@ -111,6 +112,10 @@ int main(int argc, char** argv) {
                  "generous, from the scenario length)");
   app.add_option("--kill", kills, "fault injection: SIGKILL flight_node ID when the sim reaches "
                  "STEP (ID:STEP, repeatable)");
+  app.add_option("--state-loss", state_loss, "fault injection: every node drops this % of "
+                 "neighbour states")->check(CLI::Range(0.0, 100.0));
+  app.add_option("--state-delay-ms", state_delay_ms, "fault injection: neighbour states arrive "
+                 "this late")->check(CLI::Range(0.0, 10000.0));
   app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -167,6 +172,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> a = {bins.node, "--id", std::to_string(id), "--controller",
                                   controller, "--verbose"};
     if (controller == "actor") a.insert(a.end(), {"--weights", weights});
+    if (state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(state_loss)});
+    if (state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(state_delay_ms)});
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
                                                log_dir + "flight_node_" + std::to_string(id) + ".log");
@@ -327,8 +334,10 @@ int main(int argc, char** argv) {
   if (!no_plots || video) {
     std::vector<std::vector<std::string>> plots;
     if (!no_plots) {
-      plots.push_back({bins.plot, "trajectory", "--run", out_dir, "--out", out_dir + "/trajectory.png"});
-      plots.push_back({bins.plot, "error", "--run", out_dir, "--out", out_dir + "/swarm_error.png"});
+      plots.push_back({bins.plot, "trajectory", "--run", out_dir, "--scenario", scenario_arg,
+                       "--out", out_dir + "/trajectory.png"});
+      plots.push_back({bins.plot, "error", "--run", out_dir, "--scenario", scenario_arg,
+                       "--threshold", "0.05", "--out", out_dir + "/swarm_error.png"});
     }
     if (video) plots.push_back({bins.plot, "video", "--run", out_dir, "--out", out_dir + "/video.mp4"});
     for (auto& p : plots) {

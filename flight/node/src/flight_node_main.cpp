@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "flight_node/node_logic.hpp"
+#include "flight_node/transport_faults.hpp"
 #include "swarm_dds/bus.hpp"
 
 namespace {
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
   int domain = -1;
   flight_node::NodeConfig cfg;
   bool verbose = false;
+  double state_loss_pct = 0.0;
+  double state_delay_ms = 0.0;
   app.add_option("--id", id, "UAV id (0..63)")->required()->check(CLI::Range(0, 63));
   app.add_option("--weights", weights_path, "int8 actor weight file (.qw); required for actor");
   app.add_option("--controller", controller, "actor | pid")
@@ -73,6 +76,12 @@ int main(int argc, char** argv) {
                  "a peer silent this many control steps is failed")->check(CLI::Range(1, 100000));
   app.add_option("--epsilon", cfg.epsilon_m, "auction bid increment [m]")
       ->check(CLI::Range(1e-6, 1.0));
+  app.add_option("--state-loss", state_loss_pct,
+                 "fault injection: drop this % of neighbour state messages")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--state-delay-ms", state_delay_ms,
+                 "fault injection: deliver neighbour states this late (rounded to 10 ms steps)")
+      ->check(CLI::Range(0.0, 10000.0));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
 
@@ -100,6 +109,9 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  flight_node::TransportFaults faults(state_loss_pct,
+                                      static_cast<uint32_t>(state_delay_ms / 10.0 + 0.5),
+                                      0x5eed0000u + static_cast<uint64_t>(id));
   try {
     swarm_dds::ParticipantOptions opts;
     opts.name = "flight_node_" + std::to_string(id);
@@ -121,7 +133,14 @@ int main(int argc, char** argv) {
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
       for (const auto& item : items) {
-        if (const auto* s = std::get_if<msg::UavState>(&item)) logic.onState(*s);
+        if (const auto* s = std::get_if<msg::UavState>(&item)) {
+          if (s->id() != id) {
+            if (!faults.active() || faults.admit(*s)) logic.onState(*s);
+          } else {
+            faults.release(s->step(), [&](const msg::UavState& late) { logic.onState(late); });
+            logic.onState(*s);
+          }
+        }
         else if (const auto* b = std::get_if<msg::AuctionBid>(&item)) logic.onBid(*b);
         else logic.onMission(std::get<msg::FormationCommand>(item));
         for (const auto& bid : logic.takeBids()) bid_writer->write(bid);
@@ -142,11 +161,12 @@ int main(int argc, char** argv) {
   if (verbose) {
     std::fprintf(stderr,
                  "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
-                 "commands %llu, fallback steps %llu, epochs %llu\n",
+                 "commands %llu, fallback steps %llu, epochs %llu, peer states dropped %llu/%llu\n",
                  id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
                  (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
                  (unsigned long long)c.rejected_bids, (unsigned long long)c.commands,
-                 (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs);
+                 (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
+                 (unsigned long long)faults.dropped(), (unsigned long long)faults.offered());
   }
   return 0;
 }

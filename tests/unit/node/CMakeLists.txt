@@ -1,2 +1,4 @@
 swarm_unit_test(node_logic_test node_logic_test.cpp)
 target_link_libraries(node_logic_test PRIVATE flight_node_lib)
+swarm_unit_test(transport_faults_test transport_faults_test.cpp)
+target_link_libraries(transport_faults_test PRIVATE flight_node_lib)
