@@ -12,10 +12,10 @@ reward:
   # r = alive_bonus + scale * (-cost) - crash_penalty (LEARNING.md shaping). alive_bonus
   # exceeds the largest distance cost, so staying airborne always pays.
   scale: 0.5
-  alive_bonus: 2.0
+  alive_bonus: 3.0
   crash_penalty: 100.0
-  w_goal: 1.0
-  w_step: 0.0
+  w_goal: 2.5
+  w_step: 50.0
   w_alt: 0.0
   w_vel: 0.0
   w_att: 0.0
@@ -39,7 +39,7 @@ algo:
   warmup_random_steps: 10000
   warmup_critic_steps: 10000
   warmup_actor_steps: 20000
-  updates_per_step: 1.0
+  updates_per_step: 0.5
   twin_critics: true
   policy_delay: 2
   target_noise: 0.2

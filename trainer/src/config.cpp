@@ -164,6 +164,14 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"buffer_transitions", num(c, &a.buffer_transitions, 1000, 2e7)},
                 {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
                 {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
+                {"warmup_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
+                   a.warmup_policy = v.as<std::string>();
+                   if (a.warmup_policy != "random" && a.warmup_policy != "pid") c.fail(key, "random or pid");
+                 }},
+                {"pid_noise", num(c, &a.pid_noise, 0.0, 1.0)},
+                {"bc_updates_per_step", num(c, &a.bc_updates_per_step, 0.0, 64.0)},
+                {"bc_lr", num(c, &a.bc_lr, 1e-7, 1.0)},
+                {"bc_during_rl", flag(c, &a.bc_during_rl)},
                 {"warmup_actor_steps", num(c, &a.warmup_actor_steps, 0, 1e9)},
                 {"updates_per_step", num(c, &a.updates_per_step, 0.01, 64.0)},
                 {"twin_critics", flag(c, &a.twin_critics)},

@@ -77,10 +77,29 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   tail_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
   settle_ = tail_count_;
   steps_ = tail_count_;
+  pid_.resize(gn);
+  for (auto& c : pid_) {
+    if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
+  }
   rebuildSim(next_seed_++);
 }
 
 SwarmEnv::~SwarmEnv() = default;
+
+void SwarmEnv::pidActions(float* out) {
+  const int n = cfg_.uavs;
+  const auto& st = sim_->result().states;
+  for (int g = 0; g < cfg_.groups; ++g) {
+    for (int i = 0; i < n; ++i) {
+      const std::size_t ai = static_cast<std::size_t>(g * n + i);
+      flight::PidSetpoint sp;
+      sp.pos_m = slots_[ai];
+      flight::Action u{};
+      pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
+      for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = u[static_cast<std::size_t>(k)];
+    }
+  }
+}
 
 void SwarmEnv::rebuildSim(std::uint64_t seed) {
   sim_cfg_ = sim::SimConfig{};
@@ -140,7 +159,10 @@ void SwarmEnv::startEpisode(int g) {
   const int n = cfg_.uavs;
   const std::size_t base = static_cast<std::size_t>(g * n);
   assignSlots(g);
-  for (int i = 0; i < n; ++i) prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
+  for (int i = 0; i < n; ++i) {
+    prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
+    if (!pid_.empty()) pid_[base + static_cast<std::size_t>(i)].reset();
+  }
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
   slot_tail_[static_cast<std::size_t>(g)] = 0.0;

@@ -146,6 +146,19 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
   return st;
 }
 
+float Learner::bcUpdate(const CMatRef& obs, const CMatRef& target, float lr, bool sync_target) {
+  if (bc_opt_.m().size() != actor_.params().size()) bc_opt_ = Adam(actor_.params().size(), lr);
+  const Mat& u = actor_.forward(obs);
+  const float inv_b = 1.0f / static_cast<float>(obs.cols());
+  du_ = (u - target) * (2.0f * inv_b);
+  const float loss = (u - target).squaredNorm() * inv_b;
+  actor_.params().zeroGrad();
+  actor_.backward(du_);
+  bc_opt_.step(actor_.params());
+  if (sync_target) actor_target_.params().values() = actor_.params().values();
+  return loss;
+}
+
 namespace {
 void writeFloats(std::ostream& os, const std::vector<float>& v) {
   const std::uint64_t n = v.size();

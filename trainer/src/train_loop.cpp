@@ -265,6 +265,20 @@ int runTraining(const RunOptions& opt_in) {
   std::vector<float> obs_prev(static_cast<std::size_t>(G * N * D));
   std::vector<std::uint8_t> order_prev(static_cast<std::size_t>(G * N * N));
   std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
+  std::normal_distribution<float> gauss(0.0f, 1.0f);
+  const bool pid_warmup = cfg.algo.warmup_policy == "pid";
+  std::vector<float> pid_u(actions.size());
+  // Behaviour-cloning set (obs, PID command) of the warm-up, a ring over agent samples.
+  const std::size_t bc_cap = static_cast<std::size_t>(std::max<long long>(1, cfg.algo.warmup_random_steps)) * static_cast<std::size_t>(N);
+  std::vector<float> bc_obs, bc_act;
+  std::size_t bc_size = 0, bc_next = 0;
+  if (pid_warmup) {
+    bc_obs.resize(bc_cap * static_cast<std::size_t>(D));
+    bc_act.resize(bc_cap * 4);
+  }
+  Mat bc_o(D, cfg.algo.batch), bc_t(A, cfg.algo.batch);
+  double bc_credit = 0.0;
+  float bc_loss = 0.0f;
   const auto t0 = std::chrono::steady_clock::now();
   const double wall0 = rs.wall_s;
   auto wall = [&] { return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -307,7 +321,20 @@ int runTraining(const RunOptions& opt_in) {
       std::copy(env.obs(g), env.obs(g) + N * D, &obs_prev[static_cast<std::size_t>(g * N * D)]);
       std::copy(env.order(g), env.order(g) + N * N, &order_prev[static_cast<std::size_t>(g * N * N)]);
     }
-    if (rs.env_steps < cfg.algo.warmup_random_steps) {
+    const bool in_warmup = rs.env_steps < cfg.algo.warmup_random_steps;
+    if (pid_warmup) env.pidActions(pid_u.data());  // keeps the PID integrators in step
+    if (in_warmup && pid_warmup) {
+      const bool dagger = rs.env_steps >= cfg.algo.warmup_random_steps / 2;
+      if (dagger) {
+        obs = Eigen::Map<const Mat>(obs_prev.data(), D, G * N);
+        const Mat& u = learner.act(obs);
+        for (int c = 0; c < G * N; ++c)
+          for (int k = 0; k < A; ++k) actions[static_cast<std::size_t>(c * A + k)] = u(k, c);
+      } else {
+        actions = pid_u;
+      }
+      for (float& a : actions) a = std::clamp(a + cfg.algo.pid_noise * gauss(rng), -1.0f, 1.0f);
+    } else if (in_warmup) {
       for (float& a : actions) a = uni(rng);
     } else {
       obs = Eigen::Map<const Mat>(obs_prev.data(), D, G * N);
@@ -315,6 +342,25 @@ int runTraining(const RunOptions& opt_in) {
       for (int c = 0; c < G * N; ++c)
         for (int k = 0; k < A; ++k)
           actions[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise.sample(c * A + k, rs.env_steps, rng), -1.0f, 1.0f);
+    }
+    if (pid_warmup && (in_warmup || cfg.algo.bc_during_rl)) {
+      for (int c = 0; c < G * N; ++c) {
+        std::copy(&obs_prev[static_cast<std::size_t>(c * D)], &obs_prev[static_cast<std::size_t>(c * D)] + D, &bc_obs[bc_next * static_cast<std::size_t>(D)]);
+        std::copy(&pid_u[static_cast<std::size_t>(c * A)], &pid_u[static_cast<std::size_t>(c * A)] + A, &bc_act[bc_next * 4]);
+        bc_next = (bc_next + 1) % bc_cap;
+        bc_size = std::min(bc_size + 1, bc_cap);
+      }
+      bc_credit += static_cast<double>(cfg.algo.bc_updates_per_step) * G;
+      std::uniform_int_distribution<std::size_t> pick(0, bc_size - 1);
+      while (bc_credit >= 1.0 && bc_size >= static_cast<std::size_t>(cfg.algo.batch)) {
+        bc_credit -= 1.0;
+        for (int b = 0; b < cfg.algo.batch; ++b) {
+          const std::size_t j = pick(rng);
+          bc_o.col(b) = Eigen::Map<const Vec>(&bc_obs[j * static_cast<std::size_t>(D)], D);
+          bc_t.col(b) = Eigen::Map<const Vec>(&bc_act[j * 4], A);
+        }
+        bc_loss = learner.bcUpdate(bc_o, bc_t, cfg.algo.bc_lr, in_warmup);
+      }
     }
     env.step(actions.data());
     for (int g = 0; g < G; ++g) {
@@ -355,9 +401,9 @@ int runTraining(const RunOptions& opt_in) {
     if (!opt.quiet && now - last_print > 5.0) {
       const double sps = static_cast<double>(rs.env_steps - last_print_steps) / std::max(1e-9, now - last_print_wall);
       const double eta = sps > 0 ? static_cast<double>(total - rs.env_steps) / sps : 0.0;
-      fmt::print("steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} | ETA {:>5.0f} s\n",
+      fmt::print("steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} | bc {:.4f} | ETA {:>5.0f} s\n",
                  rs.env_steps, rs.episodes, recent_n ? recent_reward / recent_n : 0.0, recent_n ? recent_err / recent_n : 0.0,
-                 recent_n ? recent_slot / recent_n : 0.0, sps, learner.updates(), eta);
+                 recent_n ? recent_slot / recent_n : 0.0, sps, learner.updates(), bc_loss, eta);
       std::fflush(stdout);
       recent_reward = recent_err = recent_slot = 0.0;
       recent_n = 0;

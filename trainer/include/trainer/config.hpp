@@ -19,7 +19,18 @@ struct AlgoConfig {
   float critic_lr = 1e-3f;
   int batch = 256;
   std::size_t buffer_transitions = 1000000;  // agent transitions (rows = this / N)
-  long long warmup_random_steps = 3000;   // env steps with uniform random actions
+  long long warmup_random_steps = 3000;   // env steps of warm-up data collection
+  // Warm-up policy: "random" (uniform actions, L2F) or "pid" (the flight core's PID
+  // fallback + Gaussian noise pid_noise; its clean commands also train the actor by
+  // behaviour cloning, bc_updates_per_step per env step; the second half of the warm-up
+  // flies the actor itself with PID labels, DAgger-style, against distribution shift).
+  std::string warmup_policy = "random";
+  float pid_noise = 0.1f;
+  float bc_updates_per_step = 0.0f;
+  float bc_lr = 1e-3f;
+  // Keep cloning the PID after the warm-up (a DAgger-style anchor under the RL updates;
+  // without it the RL phase destroyed the cloned policy, see trainer/README.md).
+  bool bc_during_rl = false;
   long long warmup_critic_steps = 3000;   // no updates before this many env steps
   long long warmup_actor_steps = 6000;    // no actor updates before this many env steps
   float updates_per_step = 1.0f;          // gradient updates per env step (all groups)

@@ -8,6 +8,7 @@
 #include <trainer/reward.hpp>
 
 #include <flight/core/formation.hpp>
+#include <flight/core/pid_controller.hpp>
 #include <flight/core/observation.hpp>
 #include <sim/swarm.hpp>
 
@@ -68,6 +69,9 @@ class SwarmEnv {
   void resetAllWithSeeds(std::uint64_t base_seed);
   const sim::Swarm& sim() const { return *sim_; }
   long long episodesDone() const { return episodes_done_; }
+  /// PID fallback commands (flight core) for every agent, groups x N x 4; steps the PID
+  /// integrators, so call it once per env step while it is in use.
+  void pidActions(float* out);
   /// Slot of agent i in group g (world, m).
   const flight::Vec3f& slot(int g, int i) const { return slots_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
   /// Raw (unnormalised) observation of agent i in group g, as the onboard node builds it.
@@ -95,6 +99,7 @@ class SwarmEnv {
   std::vector<flight::Vec3f> slots_;
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
+  std::vector<flight::PidController> pid_;
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;
   std::vector<double> err_tail_, slot_tail_;

@@ -37,6 +37,10 @@ class Learner {
   /// One critic update (and, every policy_delay, one actor + target update) from rb.
   /// allow_actor = false: critic-only warm-up (the actor stays at its initial weights).
   UpdateStats update(ReplayBuffer& rb, bool allow_actor = true);
+  /// One behaviour-cloning step: actor(obs) -> target actions (4 x B), MSE, own Adam.
+  /// sync_target: copy the actor into its target (warm-up); otherwise the RL schedule's
+  /// soft updates move the target.
+  float bcUpdate(const CMatRef& obs, const CMatRef& target, float lr, bool sync_target = true);
   /// Deterministic actions for obs (obs_dim x B); returns 4 x B.
   const Mat& act(const CMatRef& obs) { return actor_.forward(obs); }
 
@@ -58,6 +62,7 @@ class Learner {
   Actor actor_, actor_target_;
   std::vector<Critic> critics_, critic_targets_;
   Adam actor_opt_;
+  Adam bc_opt_;
   std::vector<Adam> critic_opts_;
   long long updates_ = 0;
   float last_actor_objective_ = 0.0f;

@@ -3,6 +3,7 @@
 // CSV log, periodic deterministic evaluation, atomic checkpoints and resume, export of
 // actor.qw (flight core writer) and manifest.json.
 #include <trainer/config.hpp>
+#include <trainer/env.hpp>
 #include <trainer/maddpg.hpp>
 
 #include <string>
