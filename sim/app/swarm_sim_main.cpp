@@ -426,8 +426,8 @@ int main(int argc, char** argv) {
                  "pre-allocated UAV bodies (default: what the scenario needs; parked bodies "
                  "cost integration time)")
       ->check(CLI::Range(1, 1024));
-  app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | se2 | merson")
-      ->check(CLI::IsMember({"rk3", "se2", "merson"}))->capture_default_str();
+  app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | rk2 | se2 | merson")
+      ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))->capture_default_str();
   app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
   app.add_flag("--open-loop", o.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
   app.add_flag("-v,--verbose", o.verbose, "print events as they happen");
@@ -445,6 +445,7 @@ int main(int argc, char** argv) {
     if (!o.quad_file.empty()) base.quad = sim::loadQuadParams(o.quad_file);
     base.capacity = 1;
     base.integrator = o.integrator == "rk3"   ? sim::IntegratorKind::kRungeKutta3
+                      : o.integrator == "rk2" ? sim::IntegratorKind::kRungeKutta2
                       : o.integrator == "se2" ? sim::IntegratorKind::kSemiExplicitEuler2
                                               : sim::IntegratorKind::kRungeKuttaMerson;
     cfg = sim::simConfigFor(sc, base);

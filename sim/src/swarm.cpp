@@ -265,6 +265,10 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
         m.integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(m.system);
         m.integ->setFixedStepSize(config.fixed_step_s);
         break;
+      case IntegratorKind::kRungeKutta2:
+        m.integ = std::make_unique<SimTK::RungeKutta2Integrator>(m.system);
+        m.integ->setFixedStepSize(config.fixed_step_s);
+        break;
       case IntegratorKind::kRungeKuttaMerson:
         m.integ = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(m.system);
         m.integ->setAccuracy(config.accuracy);

@@ -45,6 +45,7 @@ enum class IntegratorKind {
   kRungeKutta3,         // fixed step (fixed_step_s), fast; the trainer's default
   kSemiExplicitEuler2,  // fixed step, cheapest
   kRungeKuttaMerson,    // error-controlled (accuracy), the reference
+  kRungeKutta2,         // fixed step, two evaluations per step
 };
 
 struct SimConfig {

@@ -11,7 +11,8 @@
 namespace {
 
 // Bounds at ~3-5x the errors measured when the test was written (RelWithDebInfo, x86-64-v3):
-// RK3 1.8e-6 m / 2.0e-6 rad, SemiExplicitEuler2 5.1e-4 m, RK-Merson 1e-4 2.1e-8 m.
+// RK3 1.8e-6 m / 2.0e-6 rad, SemiExplicitEuler2 5.1e-4 m, RK2 4.2e-4 m, RK-Merson 1e-4
+// 2.1e-8 m.
 constexpr double kRk3PosBound_m = 1e-5;
 constexpr double kRk3AttBound_rad = 1e-5;
 constexpr double kSe2PosBound_m = 2e-3;
@@ -66,21 +67,25 @@ TEST(SimIntegrator, FixedStepErrorAgainstTightMersonIsBoundedAndReported) {
   ASSERT_GT(std::fabs(ref[2 * steps - 2].roll_rad) + std::fabs(ref[2 * steps - 2].pitch_rad), 0.05);
   const Errors rk3 = compare(fly(sim::IntegratorKind::kRungeKutta3, 1e-4, steps), ref);
   const Errors se2 = compare(fly(sim::IntegratorKind::kSemiExplicitEuler2, 1e-4, steps), ref);
+  const Errors rk2 = compare(fly(sim::IntegratorKind::kRungeKutta2, 1e-4, steps), ref);
   const Errors mer = compare(fly(sim::IntegratorKind::kRungeKuttaMerson, 1e-4, steps), ref);
   std::printf("integrator error over 0.6 s vs RK-Merson 1e-10 (max over the run):\n"
               "  RK3 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
               "  SemiExplicitEuler2: pos %.3e m  vel %.3e m/s  att %.3e rad\n"
+              "  RK2 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
               "  RK-Merson 1e-4:     pos %.3e m  vel %.3e m/s  att %.3e rad\n",
               rk3.pos_m, rk3.vel_m_s, rk3.att_rad, se2.pos_m, se2.vel_m_s, se2.att_rad,
-              mer.pos_m, mer.vel_m_s, mer.att_rad);
+              rk2.pos_m, rk2.vel_m_s, rk2.att_rad, mer.pos_m, mer.vel_m_s, mer.att_rad);
   RecordProperty("rk3_pos_err_m", std::to_string(rk3.pos_m));
   RecordProperty("se2_pos_err_m", std::to_string(se2.pos_m));
+  RecordProperty("rk2_pos_err_m", std::to_string(rk2.pos_m));
   RecordProperty("merson_1e-4_pos_err_m", std::to_string(mer.pos_m));
   // Bounds: a 1 mm position error over a 0.6 s aggressive manoeuvre is far below the 0.05 m
   // formation tolerance; the reference must itself be self-consistent.
   EXPECT_LT(rk3.pos_m, kRk3PosBound_m);
   EXPECT_LT(rk3.att_rad, kRk3AttBound_rad);
   EXPECT_LT(se2.pos_m, kSe2PosBound_m);
+  EXPECT_LT(rk2.pos_m, kSe2PosBound_m);
   EXPECT_LT(mer.pos_m, 1e-3);
   EXPECT_GT(rk3.pos_m, 0.0);  // the comparison compares something
 }

@@ -56,6 +56,10 @@ void BM_SemiExplicitEuler2(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   runSteps(st, config(n, n, sim::IntegratorKind::kSemiExplicitEuler2));
 }
+void BM_Rk2(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  runSteps(st, config(n, n, sim::IntegratorKind::kRungeKutta2));
+}
 void BM_RkMerson1e4(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   runSteps(st, config(n, n, sim::IntegratorKind::kRungeKuttaMerson));
@@ -75,6 +79,7 @@ void BM_Se2Groups(benchmark::State& st) {
 BENCHMARK(BM_Rk3)->Arg(1)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Rk3Capacity64)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SemiExplicitEuler2)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Rk2)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RkMerson1e4)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Rk3Groups)->Args({1, 16})->Args({5, 8})->Args({1, 64})->Args({1, 256})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Se2Groups)->Args({1, 64})->Args({5, 8})->Unit(benchmark::kMicrosecond);
