@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
 
     std::vector<std::string> sa = {bins.sim, "--scenario", scenario_arg, "--seed",
                                    std::to_string(sc.seed), "--out", out_dir, "--mode",
-                                   realtime ? "realtime" : "lockstep"};
+                                   realtime ? "realtime" : "lockstep", "--verbose"};
     sa.insert(sa.end(), dds_args.begin(), dds_args.end());
     const auto t0 = Clock::now();
     simproc = std::make_unique<ChildProcess>("swarm_sim", sa, log_dir + "swarm_sim.log");
