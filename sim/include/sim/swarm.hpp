@@ -23,12 +23,13 @@
 // Slots: bodies are pre-allocated, `capacity` per group. UAV ids are per group,
 // 0..capacity-1; slot index = group*capacity + id indexes actions and states.
 // A removed or crashed UAV is parked (far away, at rest, no forces) so it neither moves
-// nor disturbs anyone; addUav() re-uses the next free id.
+// nor disturbs anyone; addUav() takes the next never-used id of the group.
 //
 // Frames (world ENU, body FLU, quaternion w,x,y,z body->world, Z-Y-X roll/pitch/yaw):
 // frames.hpp. The map is x, y in [-3, 3] m, z in [0, 3] m, ground z = 0.
 //
-// step() does not allocate (all buffers are sized in reset()).
+// sim's own code in step() does not allocate (buffers are sized in reset()); Simbody's
+// integrator allocates small temporaries internally (tests/functional/sim/test_allocations).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -43,9 +44,9 @@ using Action = std::array<float, 4>;  // normalised motor commands u_k in [-1, 1
 
 enum class IntegratorKind {
   kRungeKutta3,         // fixed step (fixed_step_s), fast; the trainer's default
-  kSemiExplicitEuler2,  // fixed step, cheapest
+  kSemiExplicitEuler2,  // fixed step, ~25 % cheaper than RK3, ~300x its error
   kRungeKuttaMerson,    // error-controlled (accuracy), the reference
-  kRungeKutta2,         // fixed step, two evaluations per step
+  kRungeKutta2,         // fixed step, two evaluations per step (like SemiExplicitEuler2)
 };
 
 struct SimConfig {
@@ -67,8 +68,8 @@ struct SimConfig {
   double accuracy = 1e-4;          // RK-Merson relative accuracy
 
   bool motor_lag = true;           // false: rotors jump to the commanded speed
-  // Crash rules. A touchdown faster than this is a crash: 1 m/s is the speed after a free
-  // fall of ~5 cm, above what a Crazyflie survives without bouncing off its legs.
+  // Crash rules. A touchdown with a sink rate above this is a crash: 1 m/s is the speed
+  // after a 5 cm free fall, a hard landing (our threshold, not a measured airframe limit).
   double crash_speed_m_s = 1.0;
   double max_tilt_rad = 1.5707963267948966;   // tilt (angle of body z from world z)
   double collision_distance_m = 0.10;         // both UAVs crash when closer than this
