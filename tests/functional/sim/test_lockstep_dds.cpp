@@ -253,6 +253,33 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
   EXPECT_GT(commanded, steps);
 }
 
+TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
+  const std::string dir = tempDir("realtime_fail");
+  const int steps = 150, stop_after = 30;
+  const std::string dom = std::to_string(domain() + 5);
+  Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--domain", dom, "--report",
+                dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
+                "--timeout-s", "60"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom,
+             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "300"});
+  ASSERT_TRUE(client.started() && sim.started());
+  EXPECT_EQ(sim.wait(60), 0);
+  EXPECT_EQ(client.wait(30), 0);
+  const Report rep = readReport(dir + "/report.txt");
+  long long lag_step = -1, fail_step = -1;
+  for (const auto& e : rep.events) {
+    // (a loaded host may make it lag briefly before it stops: take the lag after the stop)
+    if (e[1] == 1 && e[0] == 4 && e[2] > stop_after && lag_step < 0) lag_step = e[2];
+    if (e[1] == 1 && e[0] == 5) fail_step = e[2];
+  }
+  EXPECT_GT(lag_step, stop_after);
+  EXPECT_LE(lag_step, stop_after + 2);
+  // 300 ms of silence at 100 Hz: about 30 ticks after the last answer.
+  EXPECT_GE(fail_step, stop_after + 25);
+  EXPECT_LE(fail_step, stop_after + 36);
+  EXPECT_GE(rep.answered.at(0)[0], steps);  // the other UAV flew on
+}
+
 // The scenario's topology events reach trajectory.csv at the right step (no clients: every
 // UAV hovers on u = 0).
 TEST(SimOpenLoop, ScenarioEventsShowInTheTrajectory) {
