@@ -60,7 +60,13 @@ endfunction()
 swarm_fuzz_target(weight_file SOURCES fuzz_weight_file.cpp LIBS flight_core)
 swarm_fuzz_target(weight_file_mutate SOURCES fuzz_weight_file_mutate.cpp LIBS flight_core)
 if(TARGET swarm_sim_lib)
-  swarm_fuzz_target(scenario SOURCES fuzz_scenario.cpp LIBS swarm_sim_lib)
+  swarm_fuzz_target(scenario SOURCES fuzz_scenario.cpp LIBS swarm_sim_lib yaml-cpp)
+endif()
+if(TARGET trainer_nn)
+  # config.cpp compiled in directly: trainer_lib would drag in the whole environment and
+  # training loop (Simbody, Eigen learners) for one YAML parser.
+  swarm_fuzz_target(train_config SOURCES fuzz_train_config.cpp ../../trainer/src/config.cpp
+                    LIBS trainer_nn yaml-cpp)
 endif()
 if(TARGET flight_node_lib)
   swarm_fuzz_target(node_logic SOURCES fuzz_node_logic.cpp LIBS flight_node_lib)

@@ -22,6 +22,8 @@
 #include <bitset>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "flight_node/node_logic.hpp"
@@ -71,6 +73,18 @@ bool missionShouldBeAccepted(const msg::FormationCommand& m) {
          m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
 }
 
+// Finding F6: a radius that is positive as a double but 0 as the float the core uses
+// (below ~1.4e-45, e.g. a denormal) passes onMission, and every later formationSlots()
+// fails: no new epoch can start, currentTarget() is empty while assignedSlot() is not.
+bool degenerateRadius(const msg::FormationCommand& m) {
+  return m.radius_m() > 0.0 && !(static_cast<float>(m.radius_m()) > 0.0f);
+}
+
+bool strictMode() {
+  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
+  return strict;
+}
+
 bool bidShouldBeAccepted(const msg::AuctionBid& b) {
   return b.bidder() < flight::kMaxAgents && std::isfinite(b.price()) &&
          std::fabs(b.price()) <= 1e6 && b.slot() < flight::kMaxAgents &&
@@ -81,6 +95,9 @@ struct Node {
   NodeConfig cfg;
   NodeLogic logic;
   bool alive = true;     // the harness still delivers its own state
+  bool have_mission = false;
+  uint32_t mission_seq = 0;
+  bool degenerate = false;  // its current mission has a float-zero radius (F6)
   std::array<double, 3> pos{};
 };
 
@@ -136,7 +153,13 @@ class Swarm {
       FUZZ_CHECK(cmd->id() == nd.cfg.id && cmd->step() == s.step());
       for (float u : cmd->u()) FUZZ_CHECK(std::isfinite(u) && u >= -1.0f && u <= 1.0f);
       FUZZ_CHECK(cmd->source() <= msg::CMD_FALLBACK);
-      FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 while unassigned
+      if (cmd->slot() != nd.logic.assignedSlot() && std::getenv("SWARM_FUZZ_VERBOSE") != nullptr)
+        std::fprintf(stderr, "node %d step %u: command slot %d, assignedSlot %d, converged %d, "
+                     "target %d, live 0x%llx epoch %u\n", nd.cfg.id, s.step(), cmd->slot(),
+                     nd.logic.assignedSlot(), nd.logic.auctionConverged(),
+                     nd.logic.currentTarget().has_value(),
+                     static_cast<unsigned long long>(nd.logic.liveMask()), nd.logic.epoch());
+      if (!nd.degenerate) FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 unassigned
       if (nd.cfg.mode == flight::ControllerMode::kPid) FUZZ_CHECK(cmd->source() == msg::CMD_PID);
     }
     checkNode(nd);
@@ -275,6 +298,12 @@ class Swarm {
       if ((sel & 16u) != 0 && &nd != &target) continue;  // only one node hears it
       const bool ok = nd.logic.onMission(m);
       FUZZ_CHECK(ok == missionShouldBeAccepted(m));
+      if (strictMode()) FUZZ_CHECK(!(ok && degenerateRadius(m)));  // F6
+      if (ok && (!nd.have_mission || m.seq() > nd.mission_seq)) {  // applied, not a repeat
+        nd.have_mission = true;
+        nd.mission_seq = m.seq();
+        nd.degenerate = degenerateRadius(m);
+      }
       FUZZ_CHECK(!nd.logic.takeCommand());
       checkNode(nd);
     }

@@ -13,6 +13,7 @@
 //    int8 actor itself gives finite u in [-1, 1] on the stored (finite) golden input.
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 
 #include "flight/core/flight_core.hpp"
 #include "flight/core/weight_file.hpp"
@@ -42,6 +43,17 @@ void checkFlies(const uint8_t* data, size_t size, const flight::QuantizedActor& 
   uint32_t step = 1;
   for (const auto& s : states) {
     const flight::StepOutput out = core.step(s, step++);
+    for (float x : out.u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
+  }
+  // Finding F7: a finite own state whose velocity is a float denormal makes the GAT
+  // query's activation scale overflow (actor.cpp, activation quantisation: inv = inf,
+  // float->int of +-inf/NaN is UB). Strict mode only: it fires on every GAT file.
+  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
+  if (strict) {
+    flight::UavState tiny;
+    tiny.pos_m = {0.0f, 0.0f, 1.0f};
+    tiny.vel_m_s = {1e-40f, 0.0f, 0.0f};
+    const flight::StepOutput out = core.step(tiny, step++);
     for (float x : out.u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
   }
 }

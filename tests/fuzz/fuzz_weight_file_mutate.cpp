@@ -13,9 +13,13 @@
 //  * accepted  <=>  the independent oracle accepts (weight_file_oracle.hpp);
 //  * without re-sealing, an edit confined to one burst of <= 32 bits that changes the file
 //    is always rejected (CRC-32 detects every burst error of length <= 32);
-//  * an unedited base file is accepted and passes its golden self-test.
+//  * an unedited base file is accepted and passes its golden self-test;
+//  * an accepted file's int8 actor runs on its golden input without UB (edits of
+//    normalisation constants reach the activation quantisation) and (SWARM_FUZZ_STRICT=1)
+//    gives finite u in [-1, 1].
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -103,6 +107,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(flight::loadWeightFile(buf.data(), buf.size(), &loaded, nullptr) ==
                flight::Status::kOk);
   }
-  if (ps == flight::Status::kOk) FUZZ_CHECK(swarm_fuzz::viewsInside(actor, buf.data(), buf.size()));
+  if (ps == flight::Status::kOk) {
+    FUZZ_CHECK(swarm_fuzz::viewsInside(actor, buf.data(), buf.size()));
+    // Runs the int8 forward pass on what parsing accepts (UB here is always a finding).
+    // actor.hpp promises "Output is finite and in [-1, 1] whenever the input is finite";
+    // extreme-but-finite scales break that (finding F8; the boot self-test and the PID
+    // fallback catch it): checked in strict mode only.
+    flight::Action u{};
+    FUZZ_CHECK(flight::actorForwardInt8(actor, info.golden_input, &u) == flight::Status::kOk);
+    static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
+    if (strict)
+      for (float x : u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
+  }
   return 0;
 }

@@ -4,6 +4,7 @@
 set(_fuzz_helpers ${PROJECT_SOURCE_DIR}/tests/fuzz)  # weight_file_oracle.hpp: valid-file writer
 
 swarm_unit_test(reliability_node_fault_test node_fault_test.cpp)
+target_include_directories(reliability_node_fault_test PRIVATE ${_fuzz_helpers})
 target_link_libraries(reliability_node_fault_test PRIVATE flight_node_lib)
 
 swarm_unit_test(reliability_weight_file_fault_test weight_file_fault_test.cpp)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flight_node/node_logic.hpp"
+#include "weight_file_oracle.hpp"
 
 namespace {
 
@@ -166,6 +167,54 @@ TEST(NodeFaults, MotorCommandCarriesTheAssignedSlot) {
     ASSERT_TRUE(s.last_cmd[i].has_value());
     EXPECT_EQ(s.last_cmd[i]->slot(), s.nodes[i].assignedSlot()) << "node " << i;
   }
+}
+
+// FINDING F6 (docs/reliability.md, found by tests/fuzz/fuzz_node_logic): onMission checks
+// radius_m > 0 on the double, but the core uses it as a float; a tiny positive radius
+// (1e-300, a denormal) becomes 0.0f, formationSlots() then refuses it, and every later
+// startEpoch() silently returns: after that mission the node never re-auctions (a failed
+// peer is never replaced) and flies to its hold point while assignedSlot() still names a
+// slot. Fails until onMission checks the float value (or a physical minimum radius).
+TEST(NodeFaults, MissionWithARadiusThatIsZeroAsAFloatIsRejected) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(n.init(c, nullptr, 0), flight::Status::kOk);
+  for (double r : {1e-300, std::numeric_limits<double>::denorm_min(), 1e-46}) {
+    msg::FormationCommand m;
+    m.seq(1);
+    m.target_m({0.0, 0.0, 1.0});
+    m.shape(msg::SHAPE_POLYGON);
+    m.radius_m(r);
+    EXPECT_FALSE(n.onMission(m)) << "radius " << r << " is 0 as a float";
+  }
+}
+
+// FINDING F7 (docs/reliability.md): a finite own state whose velocity is a float denormal
+// (|v| < 1.2e-38 m/s; the DDS double 1e-40 passes validState) gives the GAT query vector a
+// denormal max |x|; the activation quantisation (flight/core/src/actor.cpp, `inv =
+// kActivationQMax / max_abs` then `static_cast<int>(x * inv)`) computes inv = inf and
+// converts +-inf / NaN to int: undefined behaviour (x86 yields INT_MIN, Arm saturates, so
+// hosts and the MCU disagree). Observable as a failure only under clang's
+// -fsanitize=undefined or GCC's -fsanitize=float-cast-overflow (not in the `debug`
+// preset's -fsanitize=undefined for GCC); otherwise the test checks the command equals
+// the one for v = 0.
+TEST(NodeFaults, DenormalOwnVelocityGivesTheSameCommandAsZeroVelocity) {
+  static const std::vector<uint8_t> w =
+      swarm_fuzz::makeValidFile(swarm_fuzz::gatDescriptor(6, 5, 7, 9), 2026);
+  auto command = [&](double vx) {
+    NodeLogic n;
+    NodeConfig c;
+    c.mode = flight::ControllerMode::kActor;
+    EXPECT_EQ(n.init(c, w.data(), w.size()), flight::Status::kOk);
+    auto s = state(0, 1, {0.0, 0.0, 1.0});
+    s.vel_m_s({vx, 0.0, 0.0});
+    EXPECT_TRUE(n.onState(s));
+    return n.takeCommand();
+  };
+  const auto ref = command(0.0), tiny = command(1e-40);
+  ASSERT_TRUE(ref && tiny);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(tiny->u()[k], ref->u()[k], 1e-4f);
 }
 
 // A state arriving for a step we already answered (duplicate / reordered by the bus) must

@@ -1,0 +1,3 @@
+network:
+  dk: 8
+  dk: 16
