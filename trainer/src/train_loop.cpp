@@ -18,7 +18,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint32_t kCheckpointVersion = 2;
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -94,6 +94,8 @@ void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& 
   os.write(reinterpret_cast<const char*>(&rs.update_credit), sizeof rs.update_credit);
   os.write(reinterpret_cast<const char*>(&rs.best_score), sizeof rs.best_score);
   os.write(reinterpret_cast<const char*>(&rs.best_step), sizeof rs.best_step);
+  os.write(reinterpret_cast<const char*>(&rs.best_eval), sizeof rs.best_eval);  // plain struct
+  os.write(reinterpret_cast<const char*>(&rs.last_eval), sizeof rs.last_eval);
   const std::uint64_t nb = rs.best_actor.size();
   os.write(reinterpret_cast<const char*>(&nb), sizeof nb);
   os.write(reinterpret_cast<const char*>(rs.best_actor.data()), static_cast<std::streamsize>(nb * sizeof(float)));
@@ -121,6 +123,8 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   is.read(reinterpret_cast<char*>(&rs.update_credit), sizeof rs.update_credit);
   is.read(reinterpret_cast<char*>(&rs.best_score), sizeof rs.best_score);
   is.read(reinterpret_cast<char*>(&rs.best_step), sizeof rs.best_step);
+  is.read(reinterpret_cast<char*>(&rs.best_eval), sizeof rs.best_eval);
+  is.read(reinterpret_cast<char*>(&rs.last_eval), sizeof rs.last_eval);
   std::uint64_t nb = 0;
   is.read(reinterpret_cast<char*>(&nb), sizeof nb);
   rs.best_actor.resize(nb);
@@ -412,14 +416,21 @@ int runTraining(const RunOptions& opt_in) {
       last_print_wall = now;
     }
   }
-  runEval();
+  if (next_eval - cfg.algo.eval_every_steps != rs.env_steps) runEval();  // not just evaluated
   rs.wall_s = wall();
   csv.flush();
   saveCheckpoint(ckpt, rs, learner, rb, rng);
 
-  // Export the best evaluated policy (what flies), not merely the last one.
+  // Export the final policy when it passes the evaluation (no crash, every episode settled);
+  // otherwise the best evaluated one (what flies), not merely the last.
   const EvalResult final_eval = rs.last_eval;
-  if (!rs.best_actor.empty()) learner.actor().params().values() = rs.best_actor;
+  const bool final_passes = final_eval.episodes > 0 && final_eval.crash_rate == 0.0 && final_eval.settled == final_eval.episodes;
+  if (final_passes) {
+    rs.best_step = rs.env_steps;
+    rs.best_eval = final_eval;
+  } else if (!rs.best_actor.empty()) {
+    learner.actor().params().values() = rs.best_actor;
+  }
   flight::Provenance prov;
   prov.config_hash = fnv1a(cfg.source_text);
   prov.seed = opt.seed;
@@ -433,6 +444,7 @@ int runTraining(const RunOptions& opt_in) {
       {"seed", opt.seed},
       {"env_steps", rs.env_steps},
       {"exported_step", prov.train_steps},
+      {"exported", final_passes ? "final policy (passes the evaluation)" : "best evaluated policy"},
       {"updates", learner.updates()},
       {"episodes", rs.episodes},
       {"wall_s", rs.wall_s},

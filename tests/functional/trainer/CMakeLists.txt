@@ -1,0 +1,5 @@
+# Closed-loop flight of the shipped PER-MADDPG-GAT weights (flight core reader + int8 actor
+# + in-process Simbody sim).
+swarm_functional_test(trainer_shipped_weights_test test_shipped_weights.cpp)
+target_link_libraries(trainer_shipped_weights_test PRIVATE swarm_sim_lib flight_core)
+target_compile_definitions(trainer_shipped_weights_test PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
