@@ -9,7 +9,8 @@
 //  * no crash / UB / hang (every loop here is bounded; libFuzzer -timeout catches the rest);
 //  * accept/reject agrees with an independent statement of each message's validity
 //    (validState / onMission / onBid rules of node_logic.cpp): nothing invalid is accepted;
-//  * a MotorCommand is produced only by an own state, carries the node's id and that
+//  * a MotorCommand is produced only by an own state (a repeat of the last answered step
+//    may be answered again, with the identical command), carries the node's id and that
 //    state's step, has finite u in [-1, 1] and the node's assigned slot (-1 while
 //    unassigned); in PID mode its source is CMD_PID;
 //  * assignedSlot() is -1 or in [0, popcount(liveMask()));
@@ -24,6 +25,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <vector>
 
 #include "flight_node/node_logic.hpp"
@@ -95,6 +97,7 @@ struct Node {
   NodeConfig cfg;
   NodeLogic logic;
   bool alive = true;     // the harness still delivers its own state
+  std::optional<msg::MotorCommand> last_cmd;  // the last new command it produced
   bool have_mission = false;
   uint32_t mission_seq = 0;
   bool degenerate = false;  // its current mission has a float-zero radius (F6)
@@ -148,7 +151,14 @@ class Swarm {
     const bool ok = nd.logic.onState(s);
     FUZZ_CHECK(ok == stateShouldBeAccepted(s, nd.cfg));
     auto cmd = nd.logic.takeCommand();
-    if (cmd) {
+    if (cmd && nd.last_cmd && cmd->step() == nd.last_cmd->step()) {
+      // A repeated state of the step last answered may be answered again (the simulator
+      // re-publishes a state it got no answer to), but only with the very same command.
+      FUZZ_CHECK(ok && s.id() == nd.cfg.id);
+      FUZZ_CHECK(cmd->u() == nd.last_cmd->u() && cmd->slot() == nd.last_cmd->slot() &&
+                 cmd->source() == nd.last_cmd->source());
+    } else if (cmd) {
+      nd.last_cmd = cmd;
       FUZZ_CHECK(ok && s.id() == nd.cfg.id);
       FUZZ_CHECK(cmd->id() == nd.cfg.id && cmd->step() == s.step());
       for (float u : cmd->u()) FUZZ_CHECK(std::isfinite(u) && u >= -1.0f && u <= 1.0f);

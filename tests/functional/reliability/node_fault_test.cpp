@@ -217,17 +217,28 @@ TEST(NodeFaults, DenormalOwnVelocityGivesTheSameCommandAsZeroVelocity) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(tiny->u()[k], ref->u()[k], 1e-4f);
 }
 
-// A state arriving for a step we already answered (duplicate / reordered by the bus) must
-// not produce a second command for the same step, and a burst of them must not stall the
-// node: the next fresh step is answered.
-TEST(NodeFaults, DuplicateAndReorderedOwnStatesAreAnsweredOnce) {
+// States arriving for steps already answered (duplicated / reordered by the bus): an
+// older step is never answered again; a repeat of the latest step may be (the simulator
+// re-publishes a state it got no answer to) but only with the identical command; a burst
+// of them does not stall the node: the next fresh step is answered.
+TEST(NodeFaults, DuplicateAndReorderedOwnStatesNeverGiveADifferentCommand) {
   Swarm s(2);
   for (int i = 0; i < 15; ++i) s.step();  // k >= 10: the replayed steps below stay positive
   NodeLogic& n = s.nodes[0];
   const uint32_t k = s.k;
+  ASSERT_TRUE(s.last_cmd[0].has_value());
+  const msg::MotorCommand answered = *s.last_cmd[0];
   for (uint32_t back = 0; back < 50; ++back) {
-    EXPECT_TRUE(n.onState(state(0, k - back % 10, s.pos[0])));
-    EXPECT_FALSE(n.takeCommand().has_value()) << "second command for step " << k - back % 10;
+    const uint32_t step = k - back % 10;
+    EXPECT_TRUE(n.onState(state(0, step, s.pos[0])));
+    const auto again = n.takeCommand();
+    if (step != k) {
+      EXPECT_FALSE(again.has_value()) << "old step " << step << " answered again";
+    } else if (again) {
+      EXPECT_EQ(again->step(), k);
+      EXPECT_EQ(again->u(), answered.u()) << "a different command for an answered step";
+      EXPECT_EQ(again->slot(), answered.slot());
+    }
   }
   EXPECT_EQ(n.counters().stale_states, 50u);
   s.step();
