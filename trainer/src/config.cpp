@@ -5,6 +5,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,21 +15,36 @@ namespace {
 struct Ctx {
   std::string file;
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw std::runtime_error(file + ": " + key + ": " + why);
+    std::string msg = file + ": " + key + ": " + why;
+    for (char& ch : msg) {
+      if (ch == '\n' || ch == '\r') ch = ' ';  // one-line errors (STYLE.md)
+    }
+    throw std::runtime_error(msg);
   }
 };
+
+// Every as<T>() goes through here so that a yaml-cpp conversion error becomes our
+// "<file>: <key>: <reason>" message instead of escaping raw.
+template <typename T>
+T as(const Ctx& c, const YAML::Node& n, const std::string& key, const char* what) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    c.fail(key, std::string("not ") + what);
+  }
+}
+
+std::string keyOf(const Ctx& c, const YAML::Node& k, const std::string& section) {
+  if (!k.IsScalar()) c.fail(section, "keys must be plain names");
+  return k.Scalar();
+}
 
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
 template <typename T>
 Setter num(const Ctx& c, T* dst, double lo, double hi) {
   return [&c, dst, lo, hi](const YAML::Node& n, const std::string& key) {
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      c.fail(key, "not a number");
-    }
+    const double v = as<double>(c, n, key, "a number");
     if (!(v >= lo && v <= hi)) {
       std::ostringstream os;
       os << "value " << v << " outside [" << lo << ", " << hi << "]";
@@ -40,11 +56,7 @@ Setter num(const Ctx& c, T* dst, double lo, double hi) {
 
 Setter flag(const Ctx& c, bool* dst) {
   return [&c, dst](const YAML::Node& n, const std::string& key) {
-    try {
-      *dst = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      c.fail(key, "not a boolean");
-    }
+    *dst = as<bool>(c, n, key, "a boolean");
   };
 }
 
@@ -53,7 +65,7 @@ Setter intList(const Ctx& c, std::vector<int>* dst) {
     if (!n.IsSequence() || n.size() < 1 || n.size() > 4) c.fail(key, "must be a list of 1-4 widths");
     dst->clear();
     for (const auto& e : n) {
-      const int w = e.as<int>();
+      const int w = as<int>(c, e, key, "an integer list");
       if (w < 1 || w > 256) c.fail(key, "widths must be 1..256 (flight core capacity)");
       dst->push_back(w);
     }
@@ -64,8 +76,10 @@ void applySection(const Ctx& c, const YAML::Node& node, const std::string& secti
                   const std::map<std::string, Setter>& setters) {
   if (!node) return;
   if (!node.IsMap()) c.fail(section, "must be a map");
+  std::set<std::string> seen;
   for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = keyOf(c, kv.first, section);
+    if (!seen.insert(key).second) c.fail(section + "." + key, "repeated key");
     auto it = setters.find(key);
     if (it == setters.end()) c.fail(section + "." + key, "unknown key");
     it->second(kv.second, section + "." + key);
@@ -85,12 +99,14 @@ TrainConfig loadTrainConfig(const std::string& path) {
   try {
     root = YAML::Load(cfg.source_text);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(path + ": YAML parse error: " + e.what());
+    Ctx{path}.fail("(file)", std::string("YAML parse error: ") + e.what());
   }
   const Ctx c{path};
   if (!root.IsMap()) c.fail("(root)", "must be a map");
+  std::set<std::string> sections;
   for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = keyOf(c, kv.first, "(root)");
+    if (!sections.insert(k).second) c.fail(k, "repeated section");
     if (k != "env" && k != "reward" && k != "network" && k != "algo" && k != "name" && k != "description") {
       c.fail(k, "unknown section");
     }
@@ -150,7 +166,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"dk", num(c, &n.dk, 1, 32)},
                 {"dh", num(c, &n.dh, 1, 32)},
                 {"attention", [&c, &n](const YAML::Node& v, const std::string& key) {
-                   n.attention = v.as<std::string>();
+                   n.attention = as<std::string>(c, v, key, "a string");
                    if (n.attention != "distance" && n.attention != "kinematic") c.fail(key, "distance or kinematic");
                  }}});
   if (n.actor_hidden.size() != 2) c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
@@ -165,7 +181,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
                 {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
                 {"warmup_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.warmup_policy = v.as<std::string>();
+                   a.warmup_policy = as<std::string>(c, v, key, "a string");
                    if (a.warmup_policy != "random" && a.warmup_policy != "pid") c.fail(key, "random or pid");
                  }},
                 {"pid_noise", num(c, &a.pid_noise, 0.0, 1.0)},
@@ -180,7 +196,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
                 {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
                 {"noise_kind", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   const std::string k = v.as<std::string>();
+                   const std::string k = as<std::string>(c, v, key, "a string");
                    if (k == "gaussian") a.noise.kind = NoiseKind::kGaussian;
                    else if (k == "ou") a.noise.kind = NoiseKind::kOu;
                    else c.fail(key, "gaussian or ou");

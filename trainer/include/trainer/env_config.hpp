@@ -31,8 +31,6 @@ struct EnvConfig {
   int rebuild_episodes = 20;
   bool motor_lag = true;
   double fixed_step_s = 0.005;
-  // Varying N: each group's UAV count drawn from [uavs_min, uavs] when uavs_min > 0
-  // (the critic is fixed-size, so varying N is for the GAT actor's data only).
 };
 
 }  // namespace trainer

@@ -1,0 +1,86 @@
+// Config loader: shipped configs load; bad input fails with one "<file>: <key>: <reason>" line.
+#include <trainer/config.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace trainer {
+namespace {
+
+std::string writeTemp(const std::string& text) {
+  const std::string path = ::testing::TempDir() + "trainer_cfg_test.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string loadError(const std::string& text) {
+  const std::string path = writeTemp(text);
+  try {
+    loadTrainConfig(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, ShippedConfigsLoad) {
+  for (const char* f : {"configs/paper.yaml", "configs/train/hover_2x64.yaml", "configs/train/pentagon_2x64.yaml",
+                        "configs/train/pentagon_2x256.yaml"}) {
+    SCOPED_TRACE(f);
+    const TrainConfig c = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/" + f);
+    EXPECT_EQ(c.net.actor_hidden.size(), 2u);
+  }
+  const TrainConfig paper = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/configs/paper.yaml");
+  // Table 1 as mapped in trainer/README.md.
+  EXPECT_EQ(paper.env.uavs, 5);
+  EXPECT_FLOAT_EQ(paper.env.radius_m, 0.3f);
+  EXPECT_FLOAT_EQ(paper.reward.w_goal, 3.0f);
+  EXPECT_FLOAT_EQ(paper.reward.w_step, 300.0f);
+  EXPECT_FLOAT_EQ(paper.reward.w_alt, 1.0f);
+  EXPECT_FLOAT_EQ(paper.reward.w_vel, 1.0f);
+  EXPECT_FLOAT_EQ(paper.reward.w_att, 10.0f);
+  EXPECT_FLOAT_EQ(paper.reward.w_act, 0.02f);
+  EXPECT_EQ(paper.algo.batch, 256);
+  EXPECT_EQ(paper.net.actor_hidden, (std::vector<int>{256, 256}));
+}
+
+struct BadCase {
+  const char* yaml;
+  const char* key;  // expected in the message
+};
+
+class ConfigRejects : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ConfigRejects, WithOneLineNamingFileAndKey) {
+  const std::string err = loadError(GetParam().yaml);
+  ASSERT_FALSE(err.empty()) << "accepted: " << GetParam().yaml;
+  EXPECT_EQ(err.rfind(::testing::TempDir(), 0), 0u) << err;
+  EXPECT_NE(err.find(GetParam().key), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ConfigRejects,
+    ::testing::Values(BadCase{"env:\n  uavs: 0\n", "env.uavs"}, BadCase{"env:\n  bogus: 1\n", "env.bogus"},
+                      BadCase{"reward:\n  w_goal: abc\n", "reward.w_goal"},
+                      BadCase{"network:\n  dk: 8\n  dk: 16\n", "network.dk"},
+                      BadCase{"network:\n  critic_hidden: [a]\n", "network.critic_hidden"},
+                      BadCase{"network:\n  actor_hidden: [64, 64, 64]\n", "network.actor_hidden"},
+                      BadCase{"network:\n  attention: both\n", "network.attention"},
+                      BadCase{"reward:\n  coll_d_min_m: 0.3\n  coll_d_avoid_m: 0.2\n", "coll_d_avoid_m"},
+                      BadCase{"algo: [1, 2]\n", "algo"}, BadCase{"env: {uavs: [\n", "YAML"},
+                      BadCase{"mystery: 1\n", "mystery"}));
+
+TEST(Config, AlgoNamesRoundTrip) {
+  EXPECT_EQ(parseAlgo("per-maddpg-gat"), Algo::kPerMaddpgGat);
+  EXPECT_STREQ(algoName(parseAlgo("maddpg")), "MADDPG");
+  EXPECT_TRUE(algoUsesPer(parseAlgo("per-maddpg")));
+  EXPECT_FALSE(algoUsesGat(parseAlgo("per-maddpg")));
+  EXPECT_THROW(parseAlgo("ppo"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trainer
