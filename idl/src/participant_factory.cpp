@@ -50,6 +50,11 @@ dds::DomainParticipantQos loopbackQos(const ParticipantOptions& opts) {
   builtin.metatrafficUnicastLocatorList.push_back(loopbackLocator());
   auto& def = qos.wire_protocol();
   def.default_multicast_locator_list.clear();
+  // Participants announce themselves every 3 s by default; a late joiner (a UAV added
+  // mid-flight) whose first announcements crossed with a peer's then waited up to 3 s for
+  // its mission and bids. 0.5 s bounds that; the lease stays 10 announcements long.
+  builtin.discovery_config.leaseDuration_announcementperiod = {0, 500000000};
+  builtin.discovery_config.leaseDuration = {5, 0};
   return qos;
 }
 

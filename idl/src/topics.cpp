@@ -66,6 +66,12 @@ dds::DataWriterQos writerQos(Kind kind) {
   applyKind(q, kind);
   // Lockstep round trips are latency bound: publish synchronously, no batching thread.
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Fast DDS repairs a reliable sample lost in the discovery race (written before the reader
+  // was matched, or dropped) only on the writer's next heartbeat: 3 s by default, which stalled
+  // a late joiner's auction for hundreds of control steps. 50 ms keeps repairs within ~5 steps.
+  if (kind != Kind::State) {
+    q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.05);
+  }
   return q;
 }
 

@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
         [&](const msg::FormationCommand& m, const auto&) { inbox.push(m); });
 
     std::deque<Item> items;
+    const auto boot = std::chrono::steady_clock::now();
+    bool reported_matches = false;
     int32_t last_slot = -1;
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
@@ -147,10 +149,20 @@ int main(int argc, char** argv) {
         if (auto cmd = logic.takeCommand()) cmd_writer->write(*cmd);
       }
       items.clear();
+      if (verbose && !reported_matches && logic.lastStep() > 0 &&
+          std::chrono::steady_clock::now() - boot > std::chrono::seconds(1)) {
+        reported_matches = true;
+        std::fprintf(stderr,
+                     "flight_node %d: 1 s after boot: matched state %d, mission %d, bids in %d / "
+                     "out %d, commands out %d\n",
+                     id, state_reader->matched(), mission_reader->matched(), bid_reader->matched(),
+                     bid_writer->matched(), cmd_writer->matched());
+      }
       if (verbose && logic.assignedSlot() != last_slot) {
         last_slot = logic.assignedSlot();
-        std::fprintf(stderr, "flight_node %d: epoch %u slot %d (live mask 0x%llx)\n", id,
-                     logic.epoch(), last_slot, static_cast<unsigned long long>(logic.liveMask()));
+        std::fprintf(stderr, "flight_node %d: step %u epoch %u slot %d (live mask 0x%llx)\n", id,
+                     logic.lastStep(), logic.epoch(), last_slot,
+                     static_cast<unsigned long long>(logic.liveMask()));
       }
     }
   } catch (const std::exception& e) {
@@ -161,10 +173,12 @@ int main(int argc, char** argv) {
   if (verbose) {
     std::fprintf(stderr,
                  "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
-                 "commands %llu, fallback steps %llu, epochs %llu, peer states dropped %llu/%llu\n",
+                 "missions %llu, commands %llu, fallback steps %llu, epochs %llu, peer states dropped "
+                 "%llu/%llu\n",
                  id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
                  (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
-                 (unsigned long long)c.rejected_bids, (unsigned long long)c.commands,
+                 (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
+                 (unsigned long long)c.commands,
                  (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
                  (unsigned long long)faults.dropped(), (unsigned long long)faults.offered());
   }

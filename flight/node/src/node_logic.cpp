@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bitset>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace flight_node {
 
@@ -94,6 +96,9 @@ bool NodeLogic::onState(const msg::UavState& s) {
     if (own_seen_ && s.step() <= own_step_) {
       if (own_step_ - s.step() < kRestartGapSteps) {
         ++counters_.stale_states;  // duplicate or reordered: already answered
+        // The simulator re-publishes a state it got no answer to: our command may have been
+        // written before its reader matched. Answer again with the same command.
+        if (s.step() == own_step_ && last_cmd_) out_cmd_ = last_cmd_;
         return true;
       }
       // The simulator restarted: forget peers' ages, keep the mission and assignment.
@@ -154,8 +159,16 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   const int n = popcount(live_mask_);
   flight::SlotArray slots{};
   if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk) return;
+  // Until this epoch assigns a slot, hover where we are: the last slot may be taken by
+  // someone else now, and flying back to the start position would break the formation.
+  const auto previous = currentTarget();
+  hold_pos_ = previous ? *previous : own_pos_;
   if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, own_pos_) != flight::Status::kOk) return;
   have_auction_ = true;
+  if (std::getenv("SWARM_NODE_TRACE"))
+    std::fprintf(stderr, "node %d: step %u start epoch %u mask 0x%llx (max seen %u, pending %zu)\n",
+                 config_.id, own_step_, epoch, (unsigned long long)live_mask_, max_epoch_seen_,
+                 pending_.size());
   epoch_ = epoch;
   epoch_mask_ = live_mask_;
   max_epoch_seen_ = std::max(max_epoch_seen_, epoch);
@@ -183,7 +196,11 @@ void NodeLogic::publishOwnBid() {
 void NodeLogic::feedBid(const flight::BidMessage& b) {
   const uint32_t round_before = agent_.round();
   const bool was_converged = agent_.converged();
-  agent_.receive(b);
+  const flight::Status st = agent_.receive(b);
+  if (std::getenv("SWARM_NODE_TRACE"))
+    std::fprintf(stderr, "node %d: step %u bid from %d epoch %u round %u mask 0x%llx: %s\n",
+                 config_.id, own_step_, b.bidder, b.epoch, b.round,
+                 (unsigned long long)b.live_mask, flight::statusMessage(st));
   if (!was_converged && !agent_.converged() && agent_.round() != round_before) publishOwnBid();
 }
 
@@ -269,6 +286,7 @@ void NodeLogic::computeCommand(const msg::UavState& s) {
   }
   ++counters_.commands;
   out_cmd_ = cmd;
+  last_cmd_ = cmd;
 }
 
 std::optional<msg::MotorCommand> NodeLogic::takeCommand() {

@@ -161,9 +161,14 @@ TEST(NodeLogic, HostileStatesAreRejectedAndCounted) {
   EXPECT_FALSE(n.takeCommand().has_value()) << "a rejected state produced a command";
 
   EXPECT_TRUE(n.onState(state(0, 5, 0, 0, 1)));
-  EXPECT_TRUE(n.takeCommand().has_value());
-  EXPECT_TRUE(n.onState(state(0, 5, 0, 0, 1)));  // duplicate step: no second command
-  EXPECT_FALSE(n.takeCommand().has_value());
+  const auto first = n.takeCommand();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_TRUE(n.onState(state(0, 5, 0, 0, 1)));  // re-published step: the same answer again
+  const auto again = n.takeCommand();
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->step(), 5u);
+  EXPECT_EQ(again->u(), first->u());
+  EXPECT_EQ(n.counters().commands, 1u) << "a re-sent answer is not a new control step";
   EXPECT_TRUE(n.onState(state(0, 4, 0, 0, 1)));  // stale step
   EXPECT_FALSE(n.takeCommand().has_value());
   EXPECT_EQ(n.counters().stale_states, 2u);

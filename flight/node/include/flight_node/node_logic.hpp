@@ -103,6 +103,7 @@ class NodeLogic {
   std::deque<flight::BidMessage> pending_;  // bids of a future epoch, replayed on join
   std::vector<msg::AuctionBid> out_bids_;
   std::optional<msg::MotorCommand> out_cmd_;
+  std::optional<msg::MotorCommand> last_cmd_;  // re-sent when the same state comes again
   NodeCounters counters_{};
 };
 
