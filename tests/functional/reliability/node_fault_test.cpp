@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "flight_node/node_logic.hpp"
+#include "flight_node/transport_faults.hpp"
 #include "weight_file_oracle.hpp"
 
 namespace {
@@ -244,6 +245,44 @@ TEST(NodeFaults, DuplicateAndReorderedOwnStatesNeverGiveADifferentCommand) {
   s.step();
   ASSERT_TRUE(s.last_cmd[0].has_value());
   EXPECT_EQ(s.last_cmd[0]->step(), k + 1);
+}
+
+// FINDING F13 (docs/reliability.md, found by tests/fuzz/fuzz_node_logic): validState bounds
+// position, speed and the quaternion norm but not the angular rate, and checks finiteness
+// on the doubles only. An own state with omega = 1e300 rad/s (finite) is accepted, becomes
+// inf as a float, FlightCore refuses the self state (u = 0, kStepSelfStateInvalid) and
+// computeCommand labels that command CMD_ACTOR even in PID mode: a bogus state silently
+// becomes "the actor commanded hover thrust". Fails until validState bounds |omega| (and
+// checks the float conversion) or the invalid-self-state command gets its own label.
+TEST(NodeFaults, AbsurdAngularRateIsRejectedNotFlownAsAnActorCommand) {
+  NodeLogic n;
+  NodeConfig c;
+  c.mode = flight::ControllerMode::kPid;
+  ASSERT_EQ(n.init(c, nullptr, 0), flight::Status::kOk);
+  auto s = state(0, 1, {0.0, 0.0, 1.0});
+  s.omega_rad_s({1e300, 0.0, 0.0});
+  const bool accepted = n.onState(s);
+  const auto cmd = n.takeCommand();
+  EXPECT_FALSE(accepted) << "|omega| = 1e300 rad/s accepted as a valid state";
+  if (cmd) EXPECT_EQ(cmd->source(), msg::CMD_PID) << "PID node labelled its command " << int(cmd->source());
+}
+
+// FINDING F12 (docs/reliability.md): TransportFaults (the --state-delay injection, commit
+// c5e5f5b) releases held states from the front of a FIFO while `front().step() + delay
+// <= own_step`. One held state stamped ahead of the node (a peer ahead after a simulator
+// restart, or F2's corrupt step) blocks every state queued behind it until its step comes
+// (up to 1000 steps, the clear() threshold): all peers go silent and are failed after
+// fail_after_steps. Fails until release() orders by due step or future stamps are
+// dropped on admission.
+TEST(NodeFaults, DelayInjectionIsNotBlockedByOneFutureStampedState) {
+  flight_node::TransportFaults tf(0.0, 2, 1);  // no loss, 2 steps (20 ms) delay
+  tf.admit(state(1, 500, {0.0, 0.0, 1.0}));    // peer 1, stamped 500 steps ahead
+  size_t delivered = 0;
+  for (uint32_t k = 1; k <= 50; ++k) {
+    tf.admit(state(2, k, {0.5, 0.0, 1.0}));    // peer 2, on time
+    tf.release(k, [&](const msg::UavState& st) { delivered += st.id() == 2 ? 1 : 0; });
+  }
+  EXPECT_EQ(delivered, 48u) << "peer 2's states (due at own step k + 2) were held back";
 }
 
 }  // namespace
