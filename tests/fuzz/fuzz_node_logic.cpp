@@ -13,7 +13,7 @@
 //    may be answered again, with the identical command), carries the node's id and that
 //    state's step, has finite u in [-1, 1] and the node's assigned slot (-1 while
 //    unassigned); in PID mode its source is CMD_PID;
-//  * assignedSlot() is -1 or in [0, popcount(liveMask()));
+//  * assignedSlot() is -1 or in [0, popcount(liveMask())), and >= 0 once converged;
 //  * currentTarget(), when present, is finite;
 //  * every bid a node publishes passes its peers' onBid validation and names itself.
 //
@@ -205,6 +205,8 @@ class Swarm {
     // keeps the old assignment: checked there in strict mode only.
     if (!nd.degenerate || strictMode())
       FUZZ_CHECK(slot == -1 || (slot >= 0 && slot < popcount(nd.logic.liveMask())));
+    // F14: an agent can be "converged" without a slot; currentTarget() then indexes -1.
+    FUZZ_CHECK(!nd.logic.auctionConverged() || nd.logic.assignedSlot() >= 0);
     if (const auto t = nd.logic.currentTarget()) {
       FUZZ_CHECK(std::isfinite((*t)[0]) && std::isfinite((*t)[1]) && std::isfinite((*t)[2]));
     }
