@@ -23,9 +23,23 @@ class ByteReader {
   size_t remaining() const { return i_ < n_ ? n_ - i_ : 0; }
 
   uint8_t u8() { return i_ < n_ ? p_[i_++] : 0; }
-  uint16_t u16() { return static_cast<uint16_t>(u8() | (u8() << 8)); }
-  uint32_t u32() { return static_cast<uint32_t>(u16()) | (static_cast<uint32_t>(u16()) << 16); }
-  uint64_t u64() { return static_cast<uint64_t>(u32()) | (static_cast<uint64_t>(u32()) << 32); }
+  // Low part first, in separate statements: the operands of `|` are unsequenced, and GCC
+  // and clang order them differently, which would make a reproducer compiler-dependent.
+  uint16_t u16() {
+    const uint16_t lo = u8();
+    const uint16_t hi = u8();
+    return static_cast<uint16_t>(lo | (hi << 8));
+  }
+  uint32_t u32() {
+    const uint32_t lo = u16();
+    const uint32_t hi = u16();
+    return lo | (hi << 16);
+  }
+  uint64_t u64() {
+    const uint64_t lo = u32();
+    const uint64_t hi = u32();
+    return lo | (hi << 32);
+  }
   bool boolean() { return (u8() & 1u) != 0; }
 
   // A double biased towards what breaks numeric code: a selector byte picks a special
@@ -57,7 +71,7 @@ class ByteReader {
       }
     }
   }
-  float valueF(float lo, float hi) { return static_cast<float>(value(lo, hi)); }
+  float valueF(double lo, double hi) { return static_cast<float>(value(lo, hi)); }
 
  private:
   const uint8_t* p_;

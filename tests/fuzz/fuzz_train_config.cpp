@@ -3,12 +3,11 @@
 // validates; throws std::runtime_error("<file>: <key>: <reason>").
 // Invariants checked:
 //  * no crash / UB / hang; only std::runtime_error escapes;
-//  * (SWARM_FUZZ_STRICT=1) the message starts with the file name (a raw yaml-cpp "bad
-//    conversion" from an unchecked as<T>() does not: finding F1b) and is one line;
+//  * the message starts with the file name and is one line (F1b, fixed in 57031cc);
 //  * an accepted config has what the trainer relies on: actor_hidden of exactly two
 //    widths in 1..256 (the flight core's capacity), critic widths in 1..256, dk/dh in
 //    1..32, attention distance|kinematic, spawn_z_max >= spawn_z_min, coll_d_avoid >
-//    coll_d_min, and (SWARM_FUZZ_STRICT=1) no repeated key.
+//    coll_d_min, and no repeated key (F5, fixed in 57031cc).
 // loadTrainConfig takes a path: the input is written to a per-process file in /dev/shm
 // (or /tmp) once per execution.
 #include <unistd.h>
@@ -40,17 +39,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 0) std::fwrite(data, 1, size, f);
   std::fclose(f);
   const std::string text(reinterpret_cast<const char*>(data), size);
-  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
   trainer::TrainConfig c;
   try {
     c = trainer::loadTrainConfig(path());
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "rejected: %s\n", e.what());
-    if (strict) {  // F1b / F1: raw yaml-cpp messages, multi-line messages
-      FUZZ_CHECK(what.rfind(path() + ": ", 0) == 0);
-      FUZZ_CHECK(what.find('\n') == std::string::npos);
-    }
+    // F1b / F5 fixed in 57031cc: always checked now.
+    FUZZ_CHECK(what.rfind(path() + ": ", 0) == 0);
+    FUZZ_CHECK(what.find('\n') == std::string::npos);
     return 0;
   }
   FUZZ_CHECK(c.net.actor_hidden.size() == 2);
@@ -62,6 +59,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(c.env.spawn_z_max_m >= c.env.spawn_z_min_m);
   FUZZ_CHECK(c.reward.coll_d_avoid_m > c.reward.coll_d_min_m);
   FUZZ_CHECK(c.source_text == text);
-  if (strict) FUZZ_CHECK(!swarm_fuzz::textHasDuplicateKey(text));
+  FUZZ_CHECK(!swarm_fuzz::textHasDuplicateKey(text));
   return 0;
 }
