@@ -1,0 +1,3 @@
+name:
+  anything: [1, 2]
+  dk: 999
