@@ -188,6 +188,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"bc_updates_per_step", num(c, &a.bc_updates_per_step, 0.0, 64.0)},
                 {"bc_lr", num(c, &a.bc_lr, 1e-7, 1.0)},
                 {"bc_during_rl", flag(c, &a.bc_during_rl)},
+                {"bc_rl_updates_per_step", num(c, &a.bc_rl_updates_per_step, -1.0, 64.0)},
                 {"warmup_actor_steps", num(c, &a.warmup_actor_steps, 0, 1e9)},
                 {"updates_per_step", num(c, &a.updates_per_step, 0.01, 64.0)},
                 {"twin_critics", flag(c, &a.twin_critics)},

@@ -144,9 +144,9 @@ void SwarmEnv::assignSlots(int g) {
   std::vector<flight::Vec3f> pos(static_cast<std::size_t>(n));
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
-  // Auction agents are large (fixed inboxes); keep them off the stack.
-  static thread_local std::vector<flight::AuctionAgent> agents;
-  agents.resize(static_cast<std::size_t>(n));
+  // Auction agents are large (fixed inboxes): heap, and fresh for every auction so that no
+  // state of an earlier episode (or of another env in this thread) can leak into this one.
+  std::vector<flight::AuctionAgent> agents(static_cast<std::size_t>(n));
   flight::AuctionResult result;
   if (flight::runAuction(pos.data(), n, slots.data(), flight::AuctionConfig{}, agents.data(), &result) !=
       flight::Status::kOk) {

@@ -171,8 +171,7 @@ void readFloats(std::istream& is, std::vector<float>& v) {
   if (!is || n != v.size()) throw std::runtime_error("checkpoint: network shape differs from the config");
   is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(float)));
 }
-void saveAdam(std::ostream& os, const Adam& opt) {
-  Adam& o = const_cast<Adam&>(opt);  // m()/v() are non-const accessors; nothing is modified
+void saveAdam(std::ostream& os, const Adam& o) {
   writeFloats(os, o.m());
   writeFloats(os, o.v());
   const long long t = o.t();

@@ -354,7 +354,9 @@ int runTraining(const RunOptions& opt_in) {
         bc_next = (bc_next + 1) % bc_cap;
         bc_size = std::min(bc_size + 1, bc_cap);
       }
-      bc_credit += static_cast<double>(cfg.algo.bc_updates_per_step) * G;
+      const float bc_rate = (!in_warmup && cfg.algo.bc_rl_updates_per_step >= 0.0f) ? cfg.algo.bc_rl_updates_per_step
+                                                                                  : cfg.algo.bc_updates_per_step;
+      bc_credit += static_cast<double>(bc_rate) * G;
       std::uniform_int_distribution<std::size_t> pick(0, bc_size - 1);
       while (bc_credit >= 1.0 && bc_size >= static_cast<std::size_t>(cfg.algo.batch)) {
         bc_credit -= 1.0;

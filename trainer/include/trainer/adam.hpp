@@ -41,6 +41,8 @@ class Adam {
   // State access for checkpoints.
   std::vector<float>& m() { return m_; }
   std::vector<float>& v() { return v_; }
+  const std::vector<float>& m() const { return m_; }
+  const std::vector<float>& v() const { return v_; }
   void setT(long long t) { t_ = t; }
 
  private:

@@ -31,6 +31,7 @@ struct AlgoConfig {
   // Keep cloning the PID after the warm-up (a DAgger-style anchor under the RL updates;
   // without it the RL phase destroyed the cloned policy, see trainer/README.md).
   bool bc_during_rl = false;
+  float bc_rl_updates_per_step = -1.0f;  // BC rate after the warm-up (-1: bc_updates_per_step)
   long long warmup_critic_steps = 3000;   // no updates before this many env steps
   long long warmup_actor_steps = 6000;    // no actor updates before this many env steps
   float updates_per_step = 1.0f;          // gradient updates per env step (all groups)
