@@ -65,13 +65,15 @@ bool stateShouldBeAccepted(const msg::UavState& s, const NodeConfig& c) {
     if (!(std::fabs(p) <= 1000.0)) return false;
   const auto& v = s.vel_m_s();
   if (!(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= c.max_speed_m_s)) return false;
+  for (double w : s.omega_rad_s())  // F13 fix: |omega| bounded (gyro range)
+    if (!(std::fabs(w) <= c.max_rate_rad_s)) return false;
   return s.status() <= msg::UAV_LAGGING;
 }
 
 bool missionShouldBeAccepted(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
   return fin3(t) && std::fabs(t[0]) <= 3.0 && std::fabs(t[1]) <= 3.0 && t[2] > 0.0 &&
-         t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() > 0.0 &&
+         t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() >= 0.05 &&  // F6 fix
          m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
 }
 

@@ -212,10 +212,25 @@ int main(int argc, char** argv) {
     ground = std::make_unique<ChildProcess>("swarm_ground", ga, log_dir + "swarm_ground.log");
     for (int id = 0; id < sc.uavs; ++id) startNode(id);
 
-    // A node that refuses to start (bad weights, self-test failure) exits at once: find it
-    // before anything flies.
-    const auto boot_until = Clock::now() + std::chrono::milliseconds(1500);
-    while (Clock::now() < boot_until && !g_stop) {
+    // Start the simulator only once every node reported "ready" (weights validated and
+    // self-tested, endpoints created). A node that refuses its weights exits instead: find
+    // it before anything flies, however long its boot takes.
+    auto ready = [](ChildProcess& n) {
+      std::ifstream f(n.logPath());
+      std::string line;
+      while (std::getline(f, line))
+        if (line.find(": ready") != std::string::npos) return true;
+      return false;
+    };
+    const auto boot_until = Clock::now() + std::chrono::seconds(60);
+    for (bool all_ready = false; !all_ready;) {
+      if (g_stop || Clock::now() > boot_until) {
+        std::fprintf(stderr, "swarm_run: %s\n", g_stop ? "interrupted during boot"
+                                                        : "flight nodes not ready after 60 s");
+        stopAll();
+        return g_stop ? 130 : 3;
+      }
+      all_ready = true;
       for (auto& [id, n] : nodes) {
         if (!n->running()) {
           std::fprintf(stderr, "swarm_run: %s refused to start (exit %d): %s\n",
@@ -223,13 +238,14 @@ int main(int argc, char** argv) {
           stopAll();
           return 3;
         }
+        all_ready = all_ready && ready(*n);
       }
       if (!ground->running()) {
         std::fprintf(stderr, "swarm_run: swarm_ground failed: %s\n", ground->lastLogLine().c_str());
         stopAll();
         return 3;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (!all_ready) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
 
     std::vector<std::string> sa = {bins.sim, "--scenario", scenario_arg, "--seed",

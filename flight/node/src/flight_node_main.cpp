@@ -128,6 +128,11 @@ int main(int argc, char** argv) {
     auto mission_reader = bus.reader<msg::FormationCommand>(
         [&](const msg::FormationCommand& m, const auto&) { inbox.push(m); });
 
+    // The mission runner starts the simulator only after every node said this (its weights
+    // passed validation and the self-test, its endpoints exist).
+    std::fprintf(stderr, "flight_node %d: ready (%s)\n", id,
+                 cfg.mode == flight::ControllerMode::kPid ? "pid" : "actor, weights ok");
+    std::fflush(stderr);
     std::deque<Item> items;
     const auto boot = std::chrono::steady_clock::now();
     bool reported_matches = false;

@@ -12,6 +12,9 @@ namespace {
 
 constexpr size_t kMaxPendingBids = 4096;  // bids of future epochs kept for a late join
 constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim restarted
+// Smallest formation size accepted [m]: below the 0.10 m collision distance a formation is
+// meaningless, and it keeps the value far from float underflow (the core works in float).
+constexpr double kMinRadius_m = 0.05;
 
 bool finite3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
@@ -75,6 +78,10 @@ bool NodeLogic::validState(const msg::UavState& s) const {
     if (std::fabs(c) > 1000.0) return false;
   const auto& v = s.vel_m_s();
   if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > double{config_.max_speed_m_s}) return false;
+  // A Crazyflie's gyro saturates at 2000 deg/s (35 rad/s); anything far above is corrupt
+  // (and would overflow the core's float arithmetic).
+  for (double w : s.omega_rad_s())
+    if (std::fabs(w) > double{config_.max_rate_rad_s}) return false;
   if (s.status() > msg::UAV_LAGGING) return false;
   return true;
 }
@@ -121,7 +128,10 @@ bool NodeLogic::onState(const msg::UavState& s) {
     return true;
   }
 
-  if (own_seen_ && s.step() + config_.max_step_jump < own_step_) {
+  if (own_seen_ && (s.step() + config_.max_step_jump < own_step_ ||
+                    s.step() > own_step_ + config_.max_future_steps)) {
+    // Far behind: stale. Far ahead: corrupt or from another timeline; accepting it would put
+    // the peer's last-seen step in our future and keep it "alive" after it died.
     ++counters_.stale_states;
     return true;
   }
@@ -232,7 +242,7 @@ bool NodeLogic::onBid(const msg::AuctionBid& b) {
 bool NodeLogic::onMission(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
   const bool ok = finite3(t) && std::fabs(t[0]) <= 3.0 && std::fabs(t[1]) <= 3.0 && t[2] > 0.0 &&
-                  t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() > 0.0 &&
+                  t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() >= kMinRadius_m &&
                   m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
   if (!ok) {
     ++counters_.rejected_missions;
@@ -254,8 +264,11 @@ bool NodeLogic::onMission(const msg::FormationCommand& m) {
 
 std::optional<flight::Vec3f> NodeLogic::currentTarget() const {
   if (!auctionConverged()) return std::nullopt;
+  const int n = popcount(epoch_mask_);
+  const int slot = agent_.assignedSlot();
+  if (slot < 0 || slot >= n) return std::nullopt;  // never index with a forged assignment
   flight::SlotArray slots{};
-  if (formationSlots(formation_, popcount(epoch_mask_), target_, &slots) != flight::Status::kOk)
+  if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk)
     return std::nullopt;
   return slots[static_cast<size_t>(agent_.assignedSlot())];
 }
@@ -276,10 +289,10 @@ void NodeLogic::computeCommand(const msg::UavState& s) {
   cmd.step(s.step());
   cmd.u({out.u[0], out.u[1], out.u[2], out.u[3]});
   cmd.slot(static_cast<int16_t>(target ? agent_.assignedSlot() : -1));
-  if ((out.flags & flight::kStepUsedPid) == 0) {
-    cmd.source(msg::CMD_ACTOR);
-  } else if (config_.mode == flight::ControllerMode::kPid) {
+  if (config_.mode == flight::ControllerMode::kPid) {
     cmd.source(msg::CMD_PID);
+  } else if ((out.flags & (flight::kStepUsedPid | flight::kStepSelfStateInvalid)) == 0) {
+    cmd.source(msg::CMD_ACTOR);
   } else {
     cmd.source(msg::CMD_FALLBACK);
     ++counters_.fallback_steps;

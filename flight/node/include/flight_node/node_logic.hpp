@@ -34,7 +34,9 @@ struct NodeConfig {
   uint32_t fail_after_steps = 25;    ///< peer silent this many own steps -> failed (0.25 s)
   float epsilon_m = 0.005f;          ///< auction bid increment
   float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
-  uint32_t max_step_jump = 100000;   ///< a state step this far from ours is rejected
+  uint32_t max_step_jump = 100000;   ///< a peer state this far behind ours is stale
+  uint32_t max_future_steps = 1000;  ///< a peer state this far ahead of ours is rejected
+  float max_rate_rad_s = 100.0f;     ///< states spinning faster than this are corrupt
 };
 
 /// Counters of what was received and rejected (printed at exit, asserted in tests).
@@ -71,7 +73,7 @@ class NodeLogic {
   bool ownSeen() const { return own_seen_; }
   uint32_t lastStep() const { return own_step_; }
   const NodeCounters& counters() const { return counters_; }
-  std::optional<flight::Vec3f> currentTarget() const;
+  std::optional<flight::Vec3f> currentTarget() const;  ///< assigned slot position, if any
 
  private:
   bool validState(const msg::UavState& s) const;

@@ -29,6 +29,10 @@ class TransportFaults {
       return false;
     }
     if (delay_steps_ > 0) {
+      if (held_.size() >= kMaxHeld) {
+        ++dropped_;  // bounded: a flood cannot grow the queue without limit
+        return false;
+      }
       held_.push_back(s);
       return false;  // delivered later by release()
     }
@@ -38,18 +42,29 @@ class TransportFaults {
   /// Peer states due at own step `own_step`, in arrival order.
   template <class Fn>
   void release(uint32_t own_step, Fn&& deliver) {
-    while (!held_.empty() && held_.front().step() + delay_steps_ <= own_step) {
-      deliver(held_.front());
-      held_.pop_front();
+    // Every held state is checked (not only the head): one state stamped ahead of us must
+    // not hold back the others. Stamps far ahead (a restarted simulator, a corrupt step)
+    // can never become due and are dropped.
+    for (auto it = held_.begin(); it != held_.end();) {
+      const uint64_t due = uint64_t{it->step()} + delay_steps_;
+      if (due <= own_step) {
+        deliver(*it);
+        it = held_.erase(it);
+      } else if (it->step() > uint64_t{own_step} + kMaxAheadSteps) {
+        ++dropped_;
+        it = held_.erase(it);
+      } else {
+        ++it;
+      }
     }
-    // A restarted simulator starts again at step 0: nothing held can ever become due.
-    if (!held_.empty() && held_.front().step() > own_step + 1000) held_.clear();
   }
 
   uint64_t offered() const { return offered_; }
   uint64_t dropped() const { return dropped_; }
 
  private:
+  static constexpr size_t kMaxHeld = 64 * 1024;
+  static constexpr uint32_t kMaxAheadSteps = 1000;
   double loss_;
   uint32_t delay_steps_;
   std::mt19937_64 rng_;
