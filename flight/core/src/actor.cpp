@@ -84,12 +84,15 @@ float quantiseVector(const float* x, int n, int16_t* q) {
     max_bits = b > max_bits ? b : max_bits;
   }
   if (max_bits >= 0x7f800000u) return std::numeric_limits<float>::quiet_NaN();
-  if (max_bits == 0) {
+  float max_abs;
+  std::memcpy(&max_abs, &max_bits, sizeof max_abs);
+  // Below ~1e-34 the inverse scale kActivationQMax / max_abs overflows to inf and the int
+  // conversion below is undefined (reliability finding F7: a denormal velocity). Such a
+  // vector is zero for the network: quantise it as zero.
+  if (max_abs < 1e-30f) {
     for (int i = 0; i < n; ++i) q[i] = 0;
     return 0.0f;
   }
-  float max_abs;
-  std::memcpy(&max_abs, &max_bits, sizeof max_abs);
   const float inv = kActivationQMax / max_abs;
   for (int i = 0; i < n; ++i) {
     const float t = x[i] * inv;
