@@ -29,8 +29,11 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", opt.quiet, "no progress lines");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "swarm_train: " << e.what() << "\n";  // one line, non-zero exit
+    return 2;
   }
   for (int i = 0; i < argc; ++i) opt.command_line += (i ? " " : "") + std::string(argv[i]);
   try {

@@ -1,4 +1,4 @@
-// Closed loop: the shipped PER-MADDPG-GAT weight file, loaded through the flight core reader
+// Closed loop: each shipped weight file (PER-MADDPG-GAT first), loaded through the flight core reader
 // (CRC, validation, golden self-test) and run with the int8 actor exactly as onboard, flies
 // 5 UAVs in the in-process Simbody sim from random starts to the pentagon (R = 0.3 m around
 // (0, 0, 1)): E < 0.05 m after settling and no crash.
@@ -115,21 +115,41 @@ FlightResult fly(const flight::QuantizedActor& actor, std::uint64_t seed) {
   return r;
 }
 
-TEST(ShippedWeights, PerMaddpgGatFormsAndHoldsThePentagon) {
-  const auto bytes = readAll(std::string(SWARM_SOURCE_DIR) + "/configs/weights/per-maddpg-gat/actor.qw");
-  ASSERT_FALSE(bytes.empty()) << "configs/weights/per-maddpg-gat/actor.qw missing";
+struct Shipped {
+  const char* algo;
+  flight::ActorVariant variant;
+};
+
+class ShippedWeights : public ::testing::TestWithParam<Shipped> {};
+
+TEST_P(ShippedWeights, FormAndHoldThePentagon) {
+  const Shipped sw = GetParam();
+  const auto bytes = readAll(std::string(SWARM_SOURCE_DIR) + "/configs/weights/" + sw.algo + "/actor.qw");
+  ASSERT_FALSE(bytes.empty()) << "configs/weights/" << sw.algo << "/actor.qw missing";
   flight::QuantizedActor actor;
   flight::WeightFileInfo info;
   ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &actor, &info), flight::Status::kOk);
-  EXPECT_EQ(actor.desc.variant, flight::ActorVariant::kGat);
+  EXPECT_EQ(actor.desc.variant, sw.variant);
   for (std::uint64_t seed : {11u, 12u, 13u}) {
     const FlightResult r = fly(actor, seed);
-    std::printf("seed %u: E %.4f m, slot error %.4f m, crashes %d\n", static_cast<unsigned>(seed), r.tail_swarm_error_m,
-                r.tail_slot_error_m, r.crashes);
+    std::printf("%s seed %u: E %.4f m, slot error %.4f m, crashes %d\n", sw.algo, static_cast<unsigned>(seed),
+                r.tail_swarm_error_m, r.tail_slot_error_m, r.crashes);
     EXPECT_EQ(r.crashes, 0) << "seed " << seed;
     EXPECT_LT(r.tail_swarm_error_m, 0.05) << "seed " << seed;
     EXPECT_LT(r.tail_slot_error_m, 0.10) << "seed " << seed;
   }
 }
+
+// PER-MADDPG-GAT is the product; the baselines are shipped for comparison and must fly too.
+INSTANTIATE_TEST_SUITE_P(Algorithms, ShippedWeights,
+                         ::testing::Values(Shipped{"per-maddpg-gat", flight::ActorVariant::kGat},
+                                           Shipped{"maddpg-gat", flight::ActorVariant::kGat},
+                                           Shipped{"per-maddpg", flight::ActorVariant::kMlp},
+                                           Shipped{"maddpg", flight::ActorVariant::kMlp}),
+                         [](const ::testing::TestParamInfo<Shipped>& i) {
+                           std::string n = i.param.algo;
+                           for (char& c : n) if (c == '-') c = '_';
+                           return n;
+                         });
 
 }  // namespace
