@@ -1,4 +1,5 @@
-# N = 1 hover at (0, 0, 1) from random spawns: the pipeline check (LEARNING.md). 2x64 nets.
+# N = 1 hover at (0, 0, 1) from random spawns, pure RL (L2F recipe): the pipeline check
+# (LEARNING.md). 2x64 nets. Measured: survives, does not reach the goal (trainer/README.md).
 name: hover_2x64
 env:
   uavs: 1

@@ -74,7 +74,9 @@ TEST_P(LearnerBandit, ActorConvergesToTheOptimalAction) {
   Mat obs = Mat::Zero(lc.actor.obs.dim(), 1);
   obs(lc.actor.obs.maskOffset(), 0) = 1.0f;
   const Mat& u = learner.act(obs);
-  for (int k = 0; k < 4; ++k) EXPECT_NEAR(u(k, 0), u_star(k), 0.12f) << "action " << k;
+  // 0.15: PER with beta < 1 converges more slowly (biased weights); an actor that does not
+  // learn stays near its initial u ~ 0, 0.3-0.6 away.
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(u(k, 0), u_star(k), 0.15f) << "action " << k;
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, LearnerBandit,
