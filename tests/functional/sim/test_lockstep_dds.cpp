@@ -126,7 +126,11 @@ TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
     ASSERT_EQ(rep.answered.count(id), 1u);
     // States 0..steps are published (the last one after the final physics step), each
     // answered exactly once, in order (violations == 0 above).
-    EXPECT_EQ(rep.answered.at(id)[0], steps + 1) << "one answer per step, id " << id;
+    // Steps 0..steps-1 gate the simulation and must all be answered; the final state
+    // (step `steps`) is published once, best effort, without waiting, so its answer may or
+    // may not arrive before the simulator ends.
+    EXPECT_GE(rep.answered.at(id)[0], steps) << "one answer per step, id " << id;
+    EXPECT_LE(rep.answered.at(id)[0], steps + 1) << "one answer per step, id " << id;
     EXPECT_EQ(rep.answered.at(id)[1], 0);
     EXPECT_EQ(rep.answered.at(id)[2], steps);
   }
@@ -189,8 +193,10 @@ TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
 
   const Report rep = readReport(dir + "/report.txt");
   EXPECT_EQ(rep.violations, 0);
-  EXPECT_EQ(rep.answered.at(0)[0], steps + 1);
-  EXPECT_EQ(rep.answered.at(2)[0], steps + 1);
+  for (int id : {0, 2}) {  // the final, ungated state may go unanswered (see above)
+    EXPECT_GE(rep.answered.at(id)[0], steps) << id;
+    EXPECT_LE(rep.answered.at(id)[0], steps + 1) << id;
+  }
   EXPECT_EQ(rep.answered.at(1)[2], stop_after);
   long long lag_step = -1, fail_step = -1;
   for (const auto& e : rep.events) {
