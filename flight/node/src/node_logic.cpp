@@ -1,5 +1,7 @@
 #include "flight_node/node_logic.hpp"
 
+#include "flight_node/bid_codec.hpp"
+
 #include <algorithm>
 #include <bitset>
 #include <cmath>
@@ -25,30 +27,6 @@ flight::Vec3f toVec3f(const std::array<double, 3>& v) {
 }
 
 int popcount(uint64_t m) { return static_cast<int>(std::bitset<64>(m).count()); }
-
-flight::BidMessage toCore(const msg::AuctionBid& b) {
-  flight::BidMessage m;
-  m.bidder = b.bidder();
-  m.epoch = b.epoch();
-  m.live_mask = b.live_mask();
-  m.round = b.round();
-  m.slot = b.slot();
-  m.price = static_cast<float>(b.price());
-  m.assigned = b.assigned();
-  return m;
-}
-
-msg::AuctionBid toMsg(const flight::BidMessage& m) {
-  msg::AuctionBid b;
-  b.bidder(static_cast<uint16_t>(m.bidder));
-  b.epoch(m.epoch);
-  b.live_mask(m.live_mask);
-  b.round(m.round);
-  b.slot(static_cast<uint16_t>(m.slot < 0 ? 0xFFFF : m.slot));
-  b.price(m.price);
-  b.assigned(m.assigned);
-  return b;
-}
 
 }  // namespace
 
@@ -199,7 +177,7 @@ void NodeLogic::startEpoch(uint32_t epoch) {
 void NodeLogic::publishOwnBid() {
   if (!have_auction_ || agent_.converged()) return;
   const flight::BidMessage own = agent_.outgoing();
-  out_bids_.push_back(toMsg(own));
+  out_bids_.push_back(toWire(own));
   feedBid(own);  // our own message counts in the round; the bus echo is ignored
 }
 
@@ -223,7 +201,7 @@ bool NodeLogic::onBid(const msg::AuctionBid& b) {
   }
   ++counters_.bids;
   if (b.bidder() == config_.id) return true;  // fed locally when published
-  const flight::BidMessage m = toCore(b);
+  const flight::BidMessage m = fromWire(b);
   max_epoch_seen_ = std::max(max_epoch_seen_, m.epoch);
   if (have_auction_ && m.epoch == epoch_) {
     feedBid(m);

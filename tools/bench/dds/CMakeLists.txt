@@ -4,5 +4,5 @@ target_link_libraries(dds_roundtrip_bench PRIVATE swarm_dds benchmark::benchmark
 set_property(GLOBAL APPEND PROPERTY SWARM_BENCHMARKS dds_roundtrip_bench)
 
 add_executable(auction_dds_bench auction_dds_bench.cpp)
-target_link_libraries(auction_dds_bench PRIVATE swarm_dds flight_core benchmark::benchmark)
+target_link_libraries(auction_dds_bench PRIVATE swarm_dds flight_node_lib benchmark::benchmark)
 set_property(GLOBAL APPEND PROPERTY SWARM_BENCHMARKS auction_dds_bench)

@@ -19,6 +19,7 @@
 
 #include "flight/core/auction.hpp"
 #include "flight/core/formation.hpp"
+#include "flight_node/bid_codec.hpp"
 #include "swarm_dds/bus.hpp"
 
 namespace {
@@ -41,30 +42,6 @@ Instance makeInstance(int n, uint32_t seed) {
   spec.size_m = n <= 6 ? 0.3f : 0.05f * n;
   flight::formationSlots(spec, n, {0.0f, 0.0f, 1.0f}, &in.slots);
   return in;
-}
-
-msg::AuctionBid toMsg(const flight::BidMessage& m) {
-  msg::AuctionBid b;
-  b.bidder(static_cast<uint16_t>(m.bidder));
-  b.epoch(m.epoch);
-  b.live_mask(m.live_mask);
-  b.round(m.round);
-  b.slot(static_cast<uint16_t>(m.slot < 0 ? 0xFFFF : m.slot));
-  b.price(m.price);
-  b.assigned(m.assigned);
-  return b;
-}
-
-flight::BidMessage fromMsg(const msg::AuctionBid& b) {
-  flight::BidMessage m;
-  m.bidder = b.bidder();
-  m.epoch = b.epoch();
-  m.live_mask = b.live_mask();
-  m.round = b.round();
-  m.slot = b.slot() == 0xFFFF ? -1 : b.slot();
-  m.price = static_cast<float>(b.price());
-  m.assigned = b.assigned();
-  return m;
 }
 
 // One participant hosting some of the agents; a worker thread feeds them what the bus
@@ -92,7 +69,7 @@ class Host {
     epoch_ = epoch;
     running_ = true;
     worker_ = std::thread([this] { loop(); });
-    for (auto* a : agents) writer_->write(toMsg(a->outgoing()));
+    for (auto* a : agents) writer_->write(flight_node::toWire(a->outgoing()));
   }
   void stop() {
     running_ = false;
@@ -115,13 +92,13 @@ class Host {
         batch.swap(q_);
       }
       for (const auto& b : batch) {
-        const flight::BidMessage m = fromMsg(b);
+        const flight::BidMessage m = flight_node::fromWire(b);
         if (m.epoch != epoch_) continue;  // transient-local history of earlier runs
         for (auto* a : agents) {
           if (a->converged()) continue;
           const uint32_t before = a->round();
           a->receive(m);
-          if (!a->converged() && a->round() != before) writer_->write(toMsg(a->outgoing()));
+          if (!a->converged() && a->round() != before) writer_->write(flight_node::toWire(a->outgoing()));
         }
       }
       batch.clear();
