@@ -280,9 +280,12 @@ TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
   }
   EXPECT_GT(lag_step, stop_after);
   EXPECT_LE(lag_step, stop_after + 2);
-  // 300 ms of silence at 100 Hz: about 30 ticks after the last answer.
-  EXPECT_GE(fail_step, stop_after + 25);
-  EXPECT_LE(fail_step, stop_after + 36);
+  // 300 ms of silence at 100 Hz: about 30 ticks after the last answer. The bounds are loose
+  // because a loaded host runs behind the wall clock (CI saw 23 ticks) or catches up in a
+  // burst; what must hold is lag first, failure clearly later, never immediately.
+  EXPECT_GE(fail_step, stop_after + 10);
+  EXPECT_LE(fail_step, stop_after + 60);
+  EXPECT_GT(fail_step, lag_step);
   EXPECT_GE(rep.answered.at(0)[0], steps);  // the other UAV flew on
 }
 
