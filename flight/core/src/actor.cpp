@@ -116,11 +116,6 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
     return;
   }
   const int n = layer.cols;
-  // int32 dot product -> float output of one row: weight row scale x activation scale, + bias.
-  const auto dequantise = [&](int row, int32_t acc) {
-    return static_cast<float>(acc) * (layer.row_scale[row] * sx) +
-           (layer.bias != nullptr ? layer.bias[row] : 0.0f);
-  };
   int r = 0;
 #if defined(FLIGHT_CORE_ARM_DSP)
   // Cortex-M4: SXTB16 + SMLAD, x in DSP order (int8_kernels.hpp).
@@ -129,12 +124,14 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
     int32_t acc[4];
     kernels::dotInt8x16DspRows4(layer.w + r * n, n, xq, acc);
     for (int k = 0; k < 4; ++k) {
-      y[r + k] = dequantise(r + k, acc[k]);
+      y[r + k] = static_cast<float>(acc[k]) * (layer.row_scale[r + k] * sx) +
+                 (layer.bias != nullptr ? layer.bias[r + k] : 0.0f);
     }
   }
   for (; r < layer.rows; ++r) {
     const int32_t acc = kernels::dotInt8x16Dsp(layer.w + r * n, xq, n);
-    y[r] = dequantise(r, acc);
+    y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
+           (layer.bias != nullptr ? layer.bias[r] : 0.0f);
   }
 #else
   // Four rows per pass share each load of x (the kernel is load-bound).
@@ -142,12 +139,14 @@ void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
     int32_t acc[4];
     kernels::dotInt8x16Rows4(layer.w + r * n, n, xq, acc);
     for (int k = 0; k < 4; ++k) {
-      y[r + k] = dequantise(r + k, acc[k]);
+      y[r + k] = static_cast<float>(acc[k]) * (layer.row_scale[r + k] * sx) +
+                 (layer.bias != nullptr ? layer.bias[r + k] : 0.0f);
     }
   }
   for (; r < layer.rows; ++r) {
     const int32_t acc = kernels::dotInt8x16(layer.w + r * n, xq, n);
-    y[r] = dequantise(r, acc);
+    y[r] = static_cast<float>(acc) * (layer.row_scale[r] * sx) +
+           (layer.bias != nullptr ? layer.bias[r] : 0.0f);
   }
 #endif
 }
