@@ -7,7 +7,9 @@ function(swarm_unit_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
   swarm_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  # NO_PRETTY_VALUES: a parameter struct with padding would otherwise put its stray padding
+  # bytes into the ctest name, and the name would change from one build to the next.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS unit)
 endfunction()
 
 # swarm_functional_test(name src...): real DDS on loopback and/or real Simbody. Run as one

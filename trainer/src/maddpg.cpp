@@ -160,12 +160,14 @@ float Learner::bcUpdate(const CMatRef& obs, const CMatRef& target, float lr, boo
 }
 
 namespace {
-void writeFloats(std::ostream& os, const std::vector<float>& v) {
+template <class Floats>
+void writeFloats(std::ostream& os, const Floats& v) {
   const std::uint64_t n = v.size();
   os.write(reinterpret_cast<const char*>(&n), sizeof n);
   os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(float)));
 }
-void readFloats(std::istream& is, std::vector<float>& v) {
+template <class Floats>
+void readFloats(std::istream& is, Floats& v) {
   std::uint64_t n = 0;
   is.read(reinterpret_cast<char*>(&n), sizeof n);
   if (!is || n != v.size()) throw std::runtime_error("checkpoint: network shape differs from the config");

@@ -80,7 +80,7 @@ struct RunState {
   long long best_step = -1;
   EvalResult best_eval;
   EvalResult last_eval;
-  std::vector<float> best_actor;
+  FloatBuffer best_actor;
 };
 
 void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& learner, const ReplayBuffer& rb,

@@ -261,13 +261,15 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
 
 TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
   const std::string dir = tempDir("realtime_fail");
-  const int steps = 150, stop_after = 30;
+  // 1 s fail timeout: with 300 ms a CI host that stalled the healthy client's process for a
+  // third of a second failed that UAV too (both failed, 101 of 150 steps answered).
+  const int steps = 300, stop_after = 30;
   const std::string dom = std::to_string(domain() + 5);
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--domain", dom, "--report",
                 dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
                 "--timeout-s", "60"});
   Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom,
-             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "300"});
+             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "1000"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(60), 0);
   EXPECT_EQ(client.wait(30), 0);
@@ -280,11 +282,12 @@ TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
   }
   EXPECT_GT(lag_step, stop_after);
   EXPECT_LE(lag_step, stop_after + 2);
-  // 300 ms of silence at 100 Hz: about 30 ticks after the last answer. The bounds are loose
-  // because a loaded host runs behind the wall clock (CI saw 23 ticks) or catches up in a
-  // burst; what must hold is lag first, failure clearly later, never immediately.
-  EXPECT_GE(fail_step, stop_after + 10);
-  EXPECT_LE(fail_step, stop_after + 60);
+  // 1 s of silence at 100 Hz: about 100 ticks after the last answer. The bounds are loose
+  // because a loaded host runs behind the wall clock (CI once saw 23 ticks for 300 ms) or
+  // catches up in a burst; what must hold is lag first, failure clearly later, never
+  // immediately.
+  EXPECT_GE(fail_step, stop_after + 50);
+  EXPECT_LE(fail_step, stop_after + 160);
   EXPECT_GT(fail_step, lag_step);
   EXPECT_GE(rep.answered.at(0)[0], steps);  // the other UAV flew on
 }

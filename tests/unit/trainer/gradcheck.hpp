@@ -39,7 +39,7 @@ inline bool crossesKink(double lp, double l0, double lm, float eps) {
 /// of parameters checked.
 inline int expectParamGradsMatch(ParamSet& p, const std::function<double()>& loss,
                                  float eps = 1e-3f, double abs_tol = 2e-3, double rel_tol = 2e-2) {
-  const std::vector<float> analytic = p.grads();
+  const FloatBuffer analytic = p.grads();
   auto& w = p.values();
   const std::size_t stride = w.size() > 600 ? w.size() / 600 : 1;
   int checked = 0;

@@ -57,7 +57,7 @@ TEST(Mlp, GradientsAccumulateUntilZeroed) {
   p.zeroGrad();
   mlp.forward(p, x);
   mlp.backward(p, c, nullptr);
-  const std::vector<float> once = p.grads();
+  const FloatBuffer once = p.grads();
   mlp.forward(p, x);
   mlp.backward(p, c, nullptr);
   for (std::size_t i = 0; i < once.size(); ++i) EXPECT_FLOAT_EQ(p.grads()[i], 2.0f * once[i]);

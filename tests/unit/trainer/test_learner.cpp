@@ -70,13 +70,19 @@ TEST_P(LearnerBandit, ActorConvergesToTheOptimalAction) {
   const Eigen::Vector4f u_star(0.5f, -0.3f, 0.1f, 0.6f);
   ReplayBuffer rb = banditReplay(lc, u_star, rng);
   Learner learner(lc, 32);
-  for (int i = 0; i < 3000; ++i) learner.update(rb);
   Mat obs = Mat::Zero(lc.actor.obs.dim(), 1);
   obs(lc.actor.obs.maskOffset(), 0) = 1.0f;
-  const Mat& u = learner.act(obs);
-  // 0.15: PER with beta < 1 converges more slowly (biased weights); an actor that does not
-  // learn stays near its initial u ~ 0, 0.3-0.6 away.
-  for (int k = 0; k < 4; ++k) EXPECT_NEAR(u(k, 0), u_star(k), 0.15f) << "action " << k;
+  const auto cost = [&](const Mat& u) { return (u.col(0) - u_star).squaredNorm(); };
+  const float cost_before = cost(learner.act(obs));
+  for (int i = 0; i < 3000; ++i) learner.update(rb);
+  const Mat u = learner.act(obs);
+  // The actor follows the gradient of a learned critic, so it settles near u* rather than on
+  // it (each action wanders by up to ~0.2 with the update count). What must hold: the
+  // bandit's true cost ||u - u*||^2 drops from ~0.7 at the untrained output to a small
+  // fraction of it, and no action is left where it started.
+  EXPECT_GT(cost_before, 0.4f);
+  EXPECT_LT(cost(u), 0.1f * cost_before) << u.transpose();
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(u(k, 0), u_star(k), 0.25f) << "action " << k;
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, LearnerBandit,

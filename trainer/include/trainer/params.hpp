@@ -17,6 +17,11 @@ using CMatRef = Eigen::Ref<const Mat>;
 using MatMap = Eigen::Map<Mat>;
 using CMatMap = Eigen::Map<const Mat>;
 using Rng = std::mt19937_64;
+/// Float storage that Eigen maps: allocated at Eigen's packet alignment so that the
+/// vectorised paths (and so the rounding of every reduction) do not depend on where the
+/// heap happened to put the buffer. With plain std::vector the same seed trained to
+/// different weights in two processes whose heaps differed by 16 bytes.
+using FloatBuffer = std::vector<float, Eigen::aligned_allocator<float>>;
 
 /// A tensor inside a ParamSet: column-major rows x cols starting at offset.
 struct Block {
@@ -43,10 +48,10 @@ class ParamSet {
   MatMap grad(const Block& b) { return MatMap(grad_.data() + b.offset, b.rows, b.cols); }
 
   void zeroGrad() { std::fill(grad_.begin(), grad_.end(), 0.0f); }
-  std::vector<float>& values() { return value_; }
-  const std::vector<float>& values() const { return value_; }
-  std::vector<float>& grads() { return grad_; }
-  const std::vector<float>& grads() const { return grad_; }
+  FloatBuffer& values() { return value_; }
+  const FloatBuffer& values() const { return value_; }
+  FloatBuffer& grads() { return grad_; }
+  const FloatBuffer& grads() const { return grad_; }
 
   /// target <- (1 - tau) target + tau source (Polyak averaging of target networks).
   void softUpdateFrom(const ParamSet& source, float tau) {
@@ -55,8 +60,8 @@ class ParamSet {
 
  private:
   std::size_t size_ = 0;
-  std::vector<float> value_;
-  std::vector<float> grad_;
+  FloatBuffer value_;
+  FloatBuffer grad_;
 };
 
 }  // namespace trainer
