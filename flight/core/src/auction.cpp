@@ -58,14 +58,17 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   round_ = 0;
   active_ = true;
   converged_ = false;
+  phase_start_ = false;
   own_slot_ = -1;
   eps_m_ = (config_.epsilon_start_m > config_.epsilon_m && slot_count >= config_.scaling_min_agents)
                ? config_.epsilon_start_m
                : config_.epsilon_m;
-  received_mask_ = {0, 0};
+  received_mask_.fill(0);
   for (int k = 0; k < kMaxAgents; ++k) {
     price_[k] = 0.0f;
     owner_[k] = -1;
+    slot_of_[k] = -1;
+    last_spoke_[k] = 0;
     cost_[k] = 0.0f;
   }
   for (int k = 0; k < slot_count; ++k) {
@@ -74,6 +77,7 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
     const float dz = slots[k][2] - own_pos_m[2];
     cost_[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
   }
+  computeExpected();  // round 0: nobody holds a slot, everyone bids
   computeBid();
   // Replay early messages of exactly this epoch; others are dropped.
   const uint64_t early = early_mask_;
@@ -84,18 +88,24 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   return Status::kOk;
 }
 
+void AuctionAgent::computeExpected() {
+  uint64_t e = 0;
+  for (int b = 0; b < kMaxAgents; ++b) {
+    if ((live_mask_ & bit(b)) == 0) continue;
+    if (phase_start_ || slot_of_[b] < 0 ||
+        round_ - last_spoke_[b] >= static_cast<uint32_t>(kAuctionSyncRounds)) {
+      e |= bit(b);
+    }
+  }
+  expected_mask_ = e;
+}
+
 void AuctionAgent::computeBid() {
   own_msg_ = BidMessage{};
   own_msg_.bidder = id_;
   own_msg_.epoch = epoch_;
   own_msg_.live_mask = live_mask_;
   own_msg_.round = round_;
-  if (own_slot_ >= 0) {
-    own_msg_.slot = own_slot_;
-    own_msg_.price = price_[own_slot_];
-    own_msg_.assigned = true;
-    return;
-  }
   // Benefit of slot k = -cost - price. Best and second best; ties -> lower slot index.
   int best = 0;
   float v1 = -cost_[0] - price_[0];
@@ -109,6 +119,16 @@ void AuctionAgent::computeBid() {
     } else if (v > v2) {
       v2 = v;
     }
+  }
+  // A holder keeps its slot while it is within epsilon of the best benefit (epsilon-CS).
+  // Outside a phase start that always holds (it did when won, and later price rises of
+  // other slots only help); at a phase start it is checked against the finer epsilon.
+  if (own_slot_ >= 0 &&
+      (!phase_start_ || -cost_[own_slot_] - price_[own_slot_] >= v1 - eps_m_)) {
+    own_msg_.slot = own_slot_;
+    own_msg_.price = price_[own_slot_];
+    own_msg_.assigned = true;
+    return;
   }
   // With one slot there is no competitor: the minimal raise epsilon is enough.
   const float gap = slot_count_ > 1 ? v1 - v2 : 0.0f;
@@ -136,74 +156,110 @@ Status AuctionAgent::receive(const BidMessage& msg) {
   if ((live_mask_ & bit(msg.bidder)) == 0) return Status::kUnknownBidder;
   if (converged_) return Status::kOk;  // late republish of the final round
   if (msg.round < round_) return Status::kStaleMessage;
-  if (msg.round > round_ + 1) return Status::kAuctionInconsistent;  // protocol violation
-  const int buf = static_cast<int>(msg.round & 1u);
-  inbox_[buf][msg.bidder] = msg;
+  if (msg.round > round_ + static_cast<uint32_t>(kAuctionSyncRounds)) {
+    return Status::kAuctionInconsistent;  // protocol violation: no peer can be that far ahead
+  }
+  // In the current round only the expected set may speak; for a later round that is known
+  // only once it starts (resolveRound ignores the others then).
+  if (msg.round == round_ && (expected_mask_ & bit(msg.bidder)) == 0) {
+    return Status::kAuctionInconsistent;
+  }
+  if (msg.slot < -1 || msg.slot >= kMaxAgents) return Status::kAuctionInconsistent;
+  const int buf = static_cast<int>(msg.round % static_cast<uint32_t>(kInboxRounds));
+  InboxEntry& e = inbox_[buf][msg.bidder];
+  e.price = msg.price;
+  e.slot = static_cast<int16_t>(msg.slot);
+  e.assigned = msg.assigned;
   received_mask_[buf] |= bit(msg.bidder);
-  if (received_mask_[round_ & 1u] == live_mask_) return resolveRound();
+  const int cur = static_cast<int>(round_ % static_cast<uint32_t>(kInboxRounds));
+  if ((received_mask_[cur] & expected_mask_) == expected_mask_) return resolveRound();
   return Status::kOk;
 }
 
 Status AuctionAgent::resolveRound() {
-  const int buf = static_cast<int>(round_ & 1u);
   Status result = Status::kOk;
-  std::array<float, kMaxAgents> best_price{};
-  std::array<int32_t, kMaxAgents> best_bidder{};
-  best_bidder.fill(-1);
-  // Ascending bidder id: with ">" below, an equal price never displaces a lower id.
-  for (int b = 0; b < kMaxAgents; ++b) {
-    if ((live_mask_ & bit(b)) == 0) continue;
-    const BidMessage& m = inbox_[buf][b];
-    if (m.slot < 0 || m.slot >= slot_count_ || !isFinite(m.price)) {
-      result = Status::kAuctionInconsistent;
-      continue;
+  // Resolve this round and every later buffered round that is complete as well.
+  for (;;) {
+    const int buf = static_cast<int>(round_ % static_cast<uint32_t>(kInboxRounds));
+    std::array<float, kMaxAgents> best_price{};
+    std::array<int32_t, kMaxAgents> best_bidder{};
+    best_bidder.fill(-1);
+    // Ascending bidder id: with ">" below, an equal price never displaces a lower id.
+    for (int b = 0; b < kMaxAgents; ++b) {
+      if ((live_mask_ & bit(b)) == 0) continue;
+      if ((received_mask_[buf] & bit(b)) == 0) continue;
+      if ((expected_mask_ & bit(b)) == 0) {
+        result = Status::kAuctionInconsistent;  // spoke out of turn (buffered ahead): ignored
+        continue;
+      }
+      last_spoke_[b] = round_;
+      const InboxEntry& m = inbox_[buf][b];
+      if (m.slot < 0 || m.slot >= slot_count_ || !isFinite(m.price)) {
+        result = Status::kAuctionInconsistent;
+        continue;
+      }
+      if (m.assigned) {
+        if (owner_[m.slot] != b) result = Status::kAuctionInconsistent;
+        continue;
+      }
+      if (slot_of_[b] >= 0) {
+        if (!phase_start_) {
+          // A bid from an agent the table says holds a slot (forged or corrupt): honouring
+          // it would let one agent hold two slots (F14). Ignored.
+          result = Status::kAuctionInconsistent;
+          continue;
+        }
+        // Phase start: a holder failing the finer epsilon-CS gives its slot up and bids.
+        owner_[slot_of_[b]] = -1;
+        slot_of_[b] = -1;
+      }
+      if (!(m.price > price_[m.slot])) continue;  // stale view of the price: rebid next round
+      if (best_bidder[m.slot] < 0 || m.price > best_price[m.slot]) {
+        best_price[m.slot] = m.price;
+        best_bidder[m.slot] = b;
+      }
     }
-    if (m.assigned) {
-      if (owner_[m.slot] != b) result = Status::kAuctionInconsistent;
-      continue;
+    for (int k = 0; k < slot_count_; ++k) {
+      const int32_t w = best_bidder[k];
+      if (w < 0) continue;
+      if (owner_[k] >= 0) slot_of_[owner_[k]] = -1;    // displaced
+      if (slot_of_[w] >= 0) owner_[slot_of_[w]] = -1;  // never two slots per agent
+      owner_[k] = w;
+      slot_of_[w] = k;
+      price_[k] = best_price[k];
     }
-    if (!(m.price > price_[m.slot])) continue;  // stale view of the price: rebid next round
-    if (best_bidder[m.slot] < 0 || m.price > best_price[m.slot]) {
-      best_price[m.slot] = m.price;
-      best_bidder[m.slot] = b;
+    own_slot_ = slot_of_[id_];
+    received_mask_[buf] = 0;
+    ++round_;
+    // Converged when every live agent holds a slot (agents, not slots, are counted: F14).
+    int holders = 0;
+    for (int b = 0; b < kMaxAgents; ++b) {
+      holders += ((live_mask_ & bit(b)) != 0 && slot_of_[b] >= 0) ? 1 : 0;
     }
-  }
-  for (int k = 0; k < slot_count_; ++k) {
-    if (best_bidder[k] < 0) continue;
-    if (owner_[k] == id_) own_slot_ = -1;  // displaced
-    owner_[k] = best_bidder[k];
-    price_[k] = best_price[k];
-    if (best_bidder[k] == id_) own_slot_ = k;
-  }
-  received_mask_[buf] = 0;
-  ++round_;
-  int owned = 0;
-  for (int k = 0; k < slot_count_; ++k) owned += owner_[k] >= 0 ? 1 : 0;
-  converged_ = owned == slot_count_;
-  if (converged_ && eps_m_ > config_.epsilon_m) {
-    // Next epsilon-scaling phase: same prices, all slots free, finer increment.
-    eps_m_ = eps_m_ / config_.scaling_factor;
-    if (eps_m_ < config_.epsilon_m) eps_m_ = config_.epsilon_m;
-    for (int k = 0; k < slot_count_; ++k) owner_[k] = -1;
-    own_slot_ = -1;
-    converged_ = false;
-  }
-  if (!converged_) {
+    converged_ = holders == slot_count_;
+    phase_start_ = false;
+    if (converged_ && eps_m_ > config_.epsilon_m) {
+      // Next epsilon-scaling phase: same prices and assignment, finer increment; in its
+      // first round every agent says whether its slot passes the finer epsilon-CS.
+      eps_m_ = eps_m_ / config_.scaling_factor;
+      if (eps_m_ < config_.epsilon_m) eps_m_ = config_.epsilon_m;
+      phase_start_ = true;
+      converged_ = false;
+    }
+    if (converged_) {
+      expected_mask_ = 0;
+      own_msg_.round = round_;
+      own_msg_.assigned = true;
+      own_msg_.slot = own_slot_;
+      own_msg_.price = own_slot_ >= 0 ? price_[own_slot_] : 0.0f;
+      return result;
+    }
+    computeExpected();
     computeBid();
     if (round_ >= static_cast<uint32_t>(kMaxAuctionRounds)) return Status::kAuctionNotConverged;
-    // A next-round buffer already complete cannot happen (it needs our own message), but
-    // resolve it if the transport delivered ours early.
-    if (received_mask_[round_ & 1u] == live_mask_) {
-      const Status s = resolveRound();
-      if (result == Status::kOk) result = s;
-    }
-  } else {
-    own_msg_.round = round_;
-    own_msg_.assigned = true;
-    own_msg_.slot = own_slot_;
-    own_msg_.price = own_slot_ >= 0 ? price_[own_slot_] : 0.0f;
+    const int next = static_cast<int>(round_ % static_cast<uint32_t>(kInboxRounds));
+    if ((received_mask_[next] & expected_mask_) != expected_mask_) return result;
   }
-  return result;
 }
 
 Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionConfig& config,
@@ -227,11 +283,15 @@ Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionCo
     bool all = true;
     for (int i = 0; i < n; ++i) all = all && agents[i].converged();
     if (all) break;
-    for (int i = 0; i < n; ++i) round_msgs[i] = agents[i].outgoing();
+    int sent = 0;
+    for (int i = 0; i < n; ++i) {
+      if (agents[i].mustPublish()) round_msgs[sent++] = agents[i].outgoing();
+    }
+    if (sent == 0) return Status::kAuctionInconsistent;  // cannot happen: unassigned agents bid
+    result->messages += static_cast<uint64_t>(sent);
     for (int i = 0; i < n && status == Status::kOk; ++i) {
-      for (int j = 0; j < n; ++j) {
+      for (int j = 0; j < sent; ++j) {
         const Status s = agents[i].receive(round_msgs[j]);
-        ++result->messages;
         if (s != Status::kOk) {
           status = s;
           break;

@@ -175,7 +175,8 @@ void NodeLogic::startEpoch(uint32_t epoch) {
 }
 
 void NodeLogic::publishOwnBid() {
-  if (!have_auction_ || agent_.converged()) return;
+  // Only in rounds where this agent must speak: a holder is silent between its sync turns.
+  if (!have_auction_ || !agent_.mustPublish()) return;
   const flight::BidMessage own = agent_.outgoing();
   out_bids_.push_back(toWire(own));
   feedBid(own);  // our own message counts in the round; the bus echo is ignored

@@ -188,10 +188,104 @@ TEST(Auction, RandomDeliveryOrderGivesTheSameAssignment) {
       const uint32_t before = a.round();
       const Status st = a.receive(m);
       ASSERT_TRUE(st == Status::kOk) << statusMessage(st);
-      if (a.round() != before) broadcast(a.outgoing());  // next round's message
+      if (a.round() != before && a.mustPublish()) broadcast(a.outgoing());  // its next turn
     }
     for (int i = 0; i < n; ++i) EXPECT_EQ(ag[static_cast<size_t>(i)].assignedSlot(), ref.slot_of[i]) << trial;
   }
+}
+
+// Holders are silent, so peers can run ahead of a slow agent that holds a slot, but never
+// past a round in which it must speak: at most kAuctionSyncRounds rounds (its inbox and the
+// DDS history depth rely on that). A starved agent must still end with the same result.
+TEST(Auction, PeersRunAheadOfASlowHolderByAtMostTheSyncWindow) {
+  std::mt19937 rng(23);
+  uint32_t max_lead = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const int n = 24;
+    const auto p = randomPoints(rng, n);
+    SlotArray slots{};
+    ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+    std::vector<AuctionAgent> sync_agents(kMaxAgents);
+    AuctionResult ref;
+    ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, sync_agents.data(), &ref), Status::kOk);
+    std::vector<AuctionAgent> ag(static_cast<size_t>(n));
+    const uint64_t mask = (uint64_t{1} << n) - 1;
+    std::vector<std::deque<BidMessage>> inbox(static_cast<size_t>(n));
+    auto broadcast = [&](const BidMessage& m) {
+      for (auto& q : inbox) q.push_back(m);
+    };
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
+      ASSERT_EQ(ag[static_cast<size_t>(i)].startEpoch(4, mask, slots.data(), n, p[static_cast<size_t>(i)]), Status::kOk);
+      broadcast(ag[static_cast<size_t>(i)].outgoing());
+    }
+    std::bernoulli_distribution serve_slow(0.01);
+    for (int steps = 0; steps < 5000000; ++steps) {
+      bool all = true;
+      for (auto& a : ag) all = all && a.converged();
+      if (all) break;
+      std::vector<int> ready;
+      for (int i = 0; i < n; ++i) if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
+      ASSERT_FALSE(ready.empty()) << "deadlock";
+      int i = ready[std::uniform_int_distribution<size_t>(0, ready.size() - 1)(rng)];
+      if (i == 0 && ready.size() > 1 && !serve_slow(rng)) i = ready[1];  // agent 0 is starved
+      auto& q = inbox[static_cast<size_t>(i)];
+      const BidMessage m = q.front();  // FIFO, as one DDS reader sees it
+      q.pop_front();
+      AuctionAgent& a = ag[static_cast<size_t>(i)];
+      const uint32_t before = a.round();
+      const Status st = a.receive(m);
+      ASSERT_TRUE(st == Status::kOk) << statusMessage(st);
+      if (a.round() != before && a.mustPublish()) broadcast(a.outgoing());
+      for (int j = 1; j < n; ++j) {
+        const uint32_t r0 = ag[0].round(), rj = ag[static_cast<size_t>(j)].round();
+        if (!ag[0].converged() && rj > r0) max_lead = std::max(max_lead, rj - r0);
+      }
+    }
+    for (int i = 0; i < n; ++i) {
+      ASSERT_TRUE(ag[static_cast<size_t>(i)].converged()) << trial;
+      EXPECT_EQ(ag[static_cast<size_t>(i)].assignedSlot(), ref.slot_of[i]) << trial;
+    }
+  }
+  std::printf("largest lead of a peer over the starved agent: %u rounds\n", max_lead);
+  EXPECT_LE(max_lead, static_cast<uint32_t>(kAuctionSyncRounds));
+  EXPECT_GT(max_lead, 1u);  // the test does exercise buffering beyond the next round
+}
+
+// Holders stay silent between their sync turns: far fewer messages than one per agent and
+// round, and every round's speakers are exactly its expected set.
+TEST(Auction, OnlyTheExpectedSetSpeaks) {
+  std::mt19937 rng(5);
+  const int n = 40;
+  const auto p = randomPoints(rng, n);
+  SlotArray slots{};
+  ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &r), Status::kOk);
+  std::printf("n=%d: %u rounds, %llu messages (%.1f per round)\n", n, r.rounds,
+              static_cast<unsigned long long>(r.messages), double(r.messages) / r.rounds);
+  EXPECT_LT(r.messages, static_cast<uint64_t>(n) * r.rounds / 2);
+  // A holder outside a phase start and its sync turn is not expected, and refuses to be heard.
+  AuctionAgent a;
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;
+  const Vec3f s3[3] = {{0, 0, 1}, {1, 0, 1}, {2, 0, 1}};
+  ASSERT_EQ(a.init(0, plain), Status::kOk);
+  ASSERT_EQ(a.startEpoch(1, 0b111, s3, 3, {0, 0, 1}), Status::kOk);
+  BidMessage m1, m2;
+  m1.bidder = 1; m1.epoch = 1; m1.live_mask = 0b111; m1.round = 0; m1.slot = 0; m1.price = 0.5f;
+  m2 = m1;
+  m2.bidder = 2; m2.slot = 2; m2.price = 0.5f;
+  ASSERT_EQ(a.receive(m1), Status::kOk);
+  ASSERT_EQ(a.receive(m2), Status::kOk);
+  ASSERT_EQ(a.receive(a.outgoing()), Status::kOk);  // 0 bid slot 0 at ~1.0 and won it
+  ASSERT_EQ(a.round(), 1u);
+  EXPECT_EQ(a.expectedMask(), 0b010u);  // only the displaced agent 1 bids in round 1
+  EXPECT_FALSE(a.mustPublish());
+  BidMessage restate = m2;
+  restate.round = 1; restate.assigned = true;
+  EXPECT_EQ(a.receive(restate), Status::kAuctionInconsistent);
 }
 
 TEST(AuctionAgent, IgnoresStaleAndForeignMessages) {
@@ -213,9 +307,43 @@ TEST(AuctionAgent, IgnoresStaleAndForeignMessages) {
   m.bidder = 70;
   EXPECT_EQ(a.receive(m), Status::kUnknownBidder);
   m.bidder = 1;
-  m.round = 5;
-  EXPECT_EQ(a.receive(m), Status::kAuctionInconsistent);  // two rounds ahead: impossible
+  m.round = kAuctionSyncRounds + 1;
+  EXPECT_EQ(a.receive(m), Status::kAuctionInconsistent);  // beyond the sync window: impossible
   EXPECT_EQ(a.round(), 0u);
+}
+
+// F14 (docs/reliability.md): a peer that already holds a slot "bids" again (forged, or a
+// corrupted table). Converged used to count owned slots: that peer owned both slots, so
+// this agent reported converged while holding none (the node then indexed slots[-1]).
+TEST(AuctionAgent, BidFromAPeerThatHoldsASlotCannotLeaveThisAgentConvergedWithoutOne) {
+  const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
+  AuctionAgent a;
+  AuctionConfig plain;
+  plain.epsilon_start_m = 0.0f;
+  ASSERT_EQ(a.init(0, plain), Status::kOk);
+  ASSERT_EQ(a.startEpoch(1, 0b11, s, 2, {0, 0, 1}), Status::kOk);
+  BidMessage forged;
+  forged.bidder = 1;
+  forged.epoch = 1;
+  forged.live_mask = 0b11;
+  forged.round = 0;
+  forged.slot = 0;
+  forged.price = 100.0f;  // outbids agent 0 for slot 0
+  ASSERT_EQ(a.receive(forged), Status::kOk);
+  ASSERT_EQ(a.receive(a.outgoing()), Status::kOk);
+  ASSERT_EQ(a.round(), 1u);
+  ASSERT_EQ(a.slotOwner(0), 1);
+  ASSERT_EQ(a.assignedSlot(), -1);
+  forged.round = 1;
+  forged.slot = 1;  // peer 1 holds slot 0 and now also takes slot 1
+  (void)a.receive(forged);
+  (void)a.receive(a.outgoing());
+  if (a.converged()) {
+    EXPECT_GE(a.assignedSlot(), 0);
+  }
+  int held_by_1 = 0;
+  for (int k = 0; k < 2; ++k) held_by_1 += a.slotOwner(k) == 1 ? 1 : 0;
+  EXPECT_LE(held_by_1, 1) << "one agent holds two slots";
 }
 
 TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
@@ -252,8 +380,9 @@ TEST(AuctionAgent, NewEpochAfterNodeLossReassignsTheSurvivors) {
   const int ids[4] = {0, 1, 2, 4};
   for (int id : ids) ASSERT_EQ(ag[static_cast<size_t>(id)].startEpoch(2, live, square.data(), 4, pent[static_cast<size_t>(id)]), Status::kOk);
   for (int round = 0; round < 100; ++round) {
-    BidMessage msgs[4];
-    for (int k = 0; k < 4; ++k) msgs[k] = ag[static_cast<size_t>(ids[k])].outgoing();
+    std::vector<BidMessage> msgs;  // holders are silent: only the round's expected set speaks
+    for (int id : ids)
+      if (ag[static_cast<size_t>(id)].mustPublish()) msgs.push_back(ag[static_cast<size_t>(id)].outgoing());
     for (int id : ids)
       for (const auto& m : msgs) ASSERT_EQ(ag[static_cast<size_t>(id)].receive(m), Status::kOk);
     if (ag[0].converged()) break;

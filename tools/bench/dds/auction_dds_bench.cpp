@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -67,20 +68,24 @@ class Host {
 
   void start(uint32_t epoch) {
     epoch_ = epoch;
+    done_ = false;
+    written_ = 0;
     running_ = true;
     worker_ = std::thread([this] { loop(); });
-    for (auto* a : agents) writer_->write(flight_node::toWire(a->outgoing()));
+    for (auto* a : agents) {
+      writer_->write(flight_node::toWire(a->outgoing()));
+      ++written_;
+    }
   }
   void stop() {
     running_ = false;
     cv_.notify_all();
     if (worker_.joinable()) worker_.join();
   }
-  bool converged() const {
-    for (auto* a : agents)
-      if (!a->converged()) return false;
-    return true;
-  }
+  // Set by the worker (after its agents' last update) once all of them hold a slot.
+  bool done() const { return done_.load(std::memory_order_acquire); }
+  Clock::time_point doneAt() const { return done_at_; }  // valid once done()
+  long written() const { return written_.load(); }
 
  private:
   void loop() {
@@ -98,10 +103,22 @@ class Host {
           if (a->converged()) continue;
           const uint32_t before = a->round();
           a->receive(m);
-          if (!a->converged() && a->round() != before) writer_->write(flight_node::toWire(a->outgoing()));
+          // Only in its turns (the round's expected set), as flight_node does.
+          if (a->round() != before && a->mustPublish()) {
+            writer_->write(flight_node::toWire(a->outgoing()));
+            ++written_;
+          }
         }
       }
       batch.clear();
+      if (!done_.load(std::memory_order_relaxed)) {
+        bool all = true;
+        for (auto* a : agents) all = all && a->converged();
+        if (all) {
+          done_at_ = Clock::now();
+          done_.store(true, std::memory_order_release);
+        }
+      }
     }
   }
   std::unique_ptr<swarm_dds::Bus> bus_;
@@ -112,6 +129,9 @@ class Host {
   std::deque<msg::AuctionBid> q_;
   std::thread worker_;
   std::atomic<bool> running_{false};
+  std::atomic<bool> done_{false};
+  std::atomic<long> written_{0};
+  Clock::time_point done_at_{};
   uint32_t epoch_ = 0;
 };
 
@@ -130,7 +150,7 @@ void BM_AuctionOverDds(benchmark::State& state) {
   std::vector<flight::AuctionAgent> agents(static_cast<size_t>(n));
   uint64_t mask = n == 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
   uint32_t epoch = 0;
-  double total_ms = 0, rounds = 0;
+  double total_ms = 0, rounds = 0, messages = 0;
   int runs = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -149,10 +169,13 @@ void BM_AuctionOverDds(benchmark::State& state) {
     bool done = false;
     while (!done && Clock::now() - t0 < 20s) {
       done = true;
-      for (auto& h : hs) done = done && h->converged();
+      for (auto& h : hs) done = done && h->done();
       if (!done) std::this_thread::sleep_for(50us);
     }
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    // Time to the last agent's convergence, as its own worker saw it (not this poll).
+    Clock::time_point t_end = t0;
+    for (auto& h : hs) t_end = std::max(t_end, h->doneAt());
+    const double ms = std::chrono::duration<double, std::milli>(t_end - t0).count();
     for (auto& h : hs) h->stop();
     if (!done) {
       int unconverged = 0;
@@ -166,12 +189,35 @@ void BM_AuctionOverDds(benchmark::State& state) {
       state.SkipWithError("auction did not converge over DDS within 20 s");
       return;
     }
+    // Count only a valid result: every UAV a distinct slot, every local table the same.
+    std::vector<int> owner_of(static_cast<size_t>(n), -1);
+    for (int i = 0; i < n; ++i) {
+      const int k = agents[static_cast<size_t>(i)].assignedSlot();
+      if (k < 0 || k >= n || owner_of[static_cast<size_t>(k)] >= 0) {
+        state.SkipWithError("auction over DDS: not a permutation");
+        return;
+      }
+      owner_of[static_cast<size_t>(k)] = i;
+    }
+    for (const auto& a : agents) {
+      for (int k = 0; k < n; ++k) {
+        if (a.slotOwner(k) != owner_of[static_cast<size_t>(k)] || a.slotPrice(k) != agents[0].slotPrice(k)) {
+          state.SkipWithError("auction over DDS: agents disagree on the table");
+          return;
+        }
+      }
+    }
+    if (std::getenv("AUCTION_BENCH_TRACE")) {
+      std::fprintf(stderr, "n=%d run %d: %.2f ms, %u rounds\n", n, runs, ms, agents[0].round());
+    }
     total_ms += ms;
     rounds += agents[0].round();
+    for (auto& h : hs) messages += static_cast<double>(h->written());
     ++runs;
   }
   state.counters["converge_ms"] = total_ms / runs;
   state.counters["rounds"] = rounds / runs;
+  state.counters["messages"] = messages / runs;  // bids published per auction
   state.counters["participants"] = hosts;
 }
 BENCHMARK(BM_AuctionOverDds)->Args({5, 4})->Args({20, 1})->Args({20, 4})->Args({64, 4})->Iterations(5)->Unit(benchmark::kMillisecond);

@@ -5,22 +5,31 @@
 // Protocol (synchronous rounds over an all-to-all channel, e.g. DDS reliable topic):
 //  * An epoch is one auction over one live set (uint64 mask of UAV ids, one slot per live
 //    UAV). When the live set changes, every node starts the next epoch (higher number).
-//  * In round r every live agent publishes exactly one BidMessage: if it is unassigned, a
-//    bid for its best slot at price p_best + (best - second_best) + epsilon (Jacobi bid,
-//    computed on the local price table); if assigned, a restatement of its slot/price.
-//  * An agent that holds all round-r messages of the live set resolves them
+//  * Every agent keeps the same table (slot -> owner, price; owner -> slot), so every agent
+//    knows, for each round r, which agents must speak in it (the round's expected set):
+//      - every unassigned agent: a bid for its best slot at price
+//        p_best + (best - second_best) + epsilon (Jacobi bid on the local price table);
+//      - in the first round of an epsilon-scaling phase, every agent: a holder whose slot
+//        still satisfies epsilon-complementary slackness for the new epsilon restates it
+//        (assigned = true, keeps it), any other holder gives it up and bids;
+//      - a holder silent for kAuctionSyncRounds rounds: a restatement of its slot/price.
+//    Holders are otherwise silent: a restatement carries nothing the table does not hold.
+//    The last rule only bounds how far peers can run ahead of a silent agent (see below).
+//  * An agent that holds all round-r messages of the expected set resolves them
 //    deterministically: per slot the highest bid wins, ties by lower bidder id; winners
 //    take the slot at the bid price, displaced owners become unassigned. Every agent sees
 //    the same messages and applies the same rule, so all local tables stay identical
 //    without a coordinator. Then round r+1 starts.
 //  * Converged when every live agent holds a slot (known to all at the same round).
-// Bound (Bertsekas): the final assignment's total cost is within N * epsilon of optimal.
+// Bound (Bertsekas): the final assignment's total cost is within N * epsilon of optimal
+// (every final pair satisfies epsilon-CS: bid pairs by construction, pairs kept across a
+// phase were checked against the new epsilon, and later price rises only help them).
 // Termination: prices only rise, by >= epsilon per accepted bid, and bids stop once a
 // price exceeds the cost spread, so rounds are bounded; kMaxAuctionRounds is a hard cap.
 // An agent holds only its own position, the slot list and its local table.
-// Transport requirement: every round's message must reach every live peer (reliable, and
-// a history depth >= 2 per writer, since a peer may still need round r while the writer
-// already published round r+1).
+// Transport requirement: every message must reach every live peer (reliable). A peer can
+// be at most kAuctionSyncRounds rounds ahead of any agent (it cannot pass a round in which
+// that agent must speak), so a writer history depth >= kAuctionSyncRounds + 1 suffices.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -32,6 +41,10 @@
 namespace flight {
 
 constexpr int kMaxAuctionRounds = 20000;
+// A holder restates its slot at least every this many rounds. Bounds how far ahead of
+// this agent a peer can be, hence the inbox (kAuctionSyncRounds + 1 rounds) and the DDS
+// history depth the transport needs. Costs ~N / kAuctionSyncRounds messages per round.
+constexpr int kAuctionSyncRounds = 16;
 
 struct BidMessage {
   int32_t bidder = -1;     // UAV id, 0..kMaxAgents-1
@@ -46,8 +59,10 @@ struct BidMessage {
 struct AuctionConfig {
   float epsilon_m = 0.005f;  // final bid increment; optimality within N * epsilon [m total]
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
-  // holds a slot, divide it by scaling_factor, free all slots and keep the prices, until
-  // epsilon_m is reached. Every agent does this at the same round, so no extra messages.
+  // holds a slot, divide it by scaling_factor and keep the prices; a holder keeps its slot
+  // only if it passes epsilon-CS for the finer increment (it says so in the phase's first
+  // round), the others give theirs up and bid, until epsilon_m is reached. Every agent
+  // does this at the same round.
   // Far fewer rounds for large N (price wars among near-equal slots are settled coarse
   // first). epsilon_start_m <= epsilon_m disables it.
   // Defaults measured over 20 random instances per N (tools/bench/core, /tmp sweep):
@@ -70,20 +85,30 @@ class AuctionAgent {
   Status startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f* slots, int slot_count,
                     const Vec3f& own_pos_m);
 
-  // The message this agent must publish for the current round (idempotent: republishing
-  // it is harmless). Valid after startEpoch and until converged().
+  // True when this agent must speak in the current round (it is in the round's expected
+  // set): publish outgoing() once per such round (and feed it to receive() unless the
+  // transport echoes it). False while silent, and once converged.
+  bool mustPublish() const {
+    return active_ && !converged_ && (expected_mask_ & (uint64_t{1} << static_cast<unsigned>(id_))) != 0;
+  }
+  // The message for the current round (idempotent: republishing it is harmless). Valid
+  // after startEpoch and until converged(); only meaningful while mustPublish().
   BidMessage outgoing() const;
 
   // Feeds one message (own messages included). Returns kOk (used or buffered: a message of
-  // a later epoch is kept for startEpoch), or kStaleMessage (older epoch, other live set
-  // or an old round: ignored), kUnknownBidder, kAuctionInconsistent, or
-  // kAuctionNotConverged when the round cap is reached. Resolves the round as soon as all
-  // live agents' messages are in; a message for the next round is buffered.
+  // a later epoch is kept for startEpoch, one of a later round of this epoch for that
+  // round), or kStaleMessage (older epoch, other live set or an old round: ignored),
+  // kUnknownBidder, kAuctionInconsistent (a message from an agent not expected to speak,
+  // or more than kAuctionSyncRounds rounds ahead: ignored), or kAuctionNotConverged when
+  // the round cap is reached. Resolves the round as soon as the expected set's messages
+  // are in, then any buffered later round that is complete too.
   Status receive(const BidMessage& msg);
 
   bool converged() const { return converged_; }
   int32_t assignedSlot() const { return own_slot_; }  // -1 while unassigned
   uint32_t round() const { return round_; }
+  // Agents that must speak in the current round (bit per id).
+  uint64_t expectedMask() const { return expected_mask_; }
   float currentEpsilon() const { return eps_m_; }
   // Highest epoch number seen in any message: above epoch(), a peer already started an
   // auction over another live set, so this node's liveliness view is behind.
@@ -96,7 +121,16 @@ class AuctionAgent {
   int slotCount() const { return slot_count_; }
 
  private:
+  // One buffered message; epoch, live set and round are implied by where it is stored.
+  struct InboxEntry {
+    float price = 0.0f;
+    int16_t slot = -1;
+    bool assigned = false;
+  };
+  static constexpr int kInboxRounds = kAuctionSyncRounds + 1;
+
   void computeBid();
+  void computeExpected();
   Status resolveRound();
 
   int32_t id_ = -1;
@@ -107,15 +141,20 @@ class AuctionAgent {
   uint32_t round_ = 0;
   bool active_ = false;
   bool converged_ = false;
+  bool phase_start_ = false;  // current round opens an epsilon-scaling phase: all speak
   int32_t own_slot_ = -1;
   float eps_m_ = 0.0f;  // current phase's increment
+  uint64_t expected_mask_ = 0;
   std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m]
   std::array<float, kMaxAgents> price_{};   // slot prices
   std::array<int32_t, kMaxAgents> owner_{};  // slot -> bidder id, -1 free
+  std::array<int32_t, kMaxAgents> slot_of_{};  // bidder id -> slot, -1 none (inverse of owner_)
+  std::array<uint32_t, kMaxAgents> last_spoke_{};  // bidder id -> last round it spoke in
   BidMessage own_msg_{};
-  // Two round buffers (current and next): a peer can be at most one round ahead.
-  std::array<std::array<BidMessage, kMaxAgents>, 2> inbox_{};
-  std::array<uint64_t, 2> received_mask_{};
+  // Ring of round buffers (round % kInboxRounds): a peer is at most kAuctionSyncRounds
+  // rounds ahead.
+  std::array<std::array<InboxEntry, kMaxAgents>, kInboxRounds> inbox_{};
+  std::array<uint64_t, kInboxRounds> received_mask_{};
   // Round-0 messages of a later epoch that arrived before this node learned of it (its
   // liveliness view lags a peer's): replayed by startEpoch() so nothing is lost.
   std::array<BidMessage, kMaxAgents> early_{};
@@ -126,7 +165,7 @@ class AuctionAgent {
 struct AuctionResult {
   std::array<int32_t, kMaxAgents> slot_of{};  // slot_of[i] for the i-th position given
   uint32_t rounds = 0;
-  uint64_t messages = 0;
+  uint64_t messages = 0;  // messages published (each reaches all n agents)
   bool converged = false;
   float total_cost_m = 0.0f;
 };
