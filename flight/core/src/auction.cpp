@@ -27,7 +27,8 @@ Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
     return Status::kInvalidArgument;
   }
   if (config.epsilon_start_m > config.epsilon_m &&
-      (!isFinite(config.scaling_factor) || !(config.scaling_factor > 1.0f))) {
+      (!isFinite(config.scaling_factor) || !(config.scaling_factor > 1.0f) ||
+       config.phase_end_max_free < 0)) {
     return Status::kInvalidArgument;
   }
   id_ = id;
@@ -238,7 +239,12 @@ Status AuctionAgent::resolveRound() {
     }
     converged_ = holders == slot_count_;
     phase_start_ = false;
-    if (converged_ && eps_m_ > config_.epsilon_m) {
+    // A coarse phase need not be finished: its tail (the last free agent's displacement
+    // chain, one step per round) is largely redone at the finer epsilon. Only the final
+    // phase must assign everyone; the bound rests on it alone.
+    const bool coarse_done =
+        eps_m_ > config_.epsilon_m && slot_count_ - holders <= config_.phase_end_max_free;
+    if ((converged_ || coarse_done) && eps_m_ > config_.epsilon_m) {
       // Next epsilon-scaling phase: same prices and assignment, finer increment; in its
       // first round every agent says whether its slot passes the finer epsilon-CS.
       eps_m_ = eps_m_ / config_.scaling_factor;

@@ -50,7 +50,7 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
   std::vector<AuctionAgent> agents(kMaxAgents);
   uint32_t worst_rounds = 0;
   for (int n = 2; n <= 8; ++n) {
-   for (float eps_start : {0.16f, 0.0f}) {  // with and without epsilon-scaling
+   for (float eps_start : {0.32f, 0.16f, 0.0f}) {  // with and without epsilon-scaling
     cfg.epsilon_start_m = eps_start;
     cfg.scaling_min_agents = 1;  // force scaling on at these small N
     double worst_gap = 0;
@@ -135,7 +135,7 @@ TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   ASSERT_EQ(runAuction(&p, 1, &s, plain, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 1u);
-  // With scaling 0.16 -> 0.04 -> 0.01 -> 0.005: one round per phase.
+  // With scaling 0.32 -> 0.08 -> 0.02 -> 0.005: one round per phase.
   AuctionConfig scaled;
   scaled.scaling_min_agents = 1;
   ASSERT_EQ(runAuction(&p, 1, &s, scaled, agents.data(), &r), Status::kOk);

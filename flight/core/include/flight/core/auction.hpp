@@ -59,24 +59,29 @@ struct BidMessage {
 struct AuctionConfig {
   float epsilon_m = 0.005f;  // final bid increment; optimality within N * epsilon [m total]
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
-  // holds a slot, divide it by scaling_factor and keep the prices; a holder keeps its slot
+  // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor and keep the prices; a holder keeps its slot
   // only if it passes epsilon-CS for the finer increment (it says so in the phase's first
   // round), the others give theirs up and bid, until epsilon_m is reached. Every agent
   // does this at the same round.
   // Far fewer rounds for large N (price wars among near-equal slots are settled coarse
   // first). epsilon_start_m <= epsilon_m disables it.
-  // Defaults measured over 20 random instances per N (tools/bench/core, /tmp sweep):
-  // N=64 mean 698 rounds without scaling, 226 with (0.16, x4); N=20 137 -> 69; but N=5
-  // 7.4 -> 13, hence scaling only from scaling_min_agents live UAVs up.
-  float epsilon_start_m = 0.16f;
+  // Defaults measured over 100 random instances per N (bench instances: UAVs uniform in
+  // [-2.5, 2.5]^2, ring of radius 0.05 N; /tmp sweep with runAuction): N=64 mean 265 rounds
+  // with (0.16, x4, coarse phases run to the end), 186 with (0.32, x4, coarse phase ends at
+  // <= 1 free UAV); N=20 87 -> 67; without scaling N=64 takes ~730. N=5 is faster without
+  // (9 vs 19 rounds), hence scaling only from scaling_min_agents live UAVs up.
+  float epsilon_start_m = 0.32f;
   float scaling_factor = 4.0f;
   int scaling_min_agents = 10;
+  // A coarse (not the final) phase ends once at most this many live UAVs are still free;
+  // they bid in the next phase's first round like everyone else.
+  int phase_end_max_free = 1;
 };
 
 class AuctionAgent {
  public:
   // kInvalidArgument for an id outside [0, kMaxAgents), epsilon <= 0 / non-finite, or a
-  // scaling factor <= 1 while scaling is enabled.
+  // scaling factor <= 1 or a negative phase_end_max_free while scaling is enabled.
   Status init(int32_t id, const AuctionConfig& config);
 
   // Starts an auction over `live_mask` (must contain this id; popcount == slot_count).
