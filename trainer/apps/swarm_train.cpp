@@ -26,6 +26,10 @@ int main(int argc, char** argv) {
   app.add_option("--randomise", opt.randomise, "randomise mass and motor lag by +- this fraction")
       ->check(CLI::Range(0.0f, 0.5f));
   app.add_option("--groups", opt.groups, "independent swarms in one Simbody system")->check(CLI::Range(1, 64));
+  app.add_option("--uavs", opt.uavs, "UAVs per swarm (the centralized critic's size)")->check(CLI::Range(1, 32));
+  app.add_option("--uavs-min", opt.uavs_min,
+                 "varying N: each episode flies between this many and --uavs UAVs in the matching polygon")
+      ->check(CLI::Range(1, 32));
   app.add_flag("--quiet", opt.quiet, "no progress lines");
   try {
     app.parse(argc, argv);

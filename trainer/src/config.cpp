@@ -115,6 +115,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
   std::vector<int> centre_dummy;
   applySection(c, root["env"], "env",
                {{"uavs", num(c, &e.uavs, 1, 32)},
+                {"uavs_min", num(c, &e.uavs_min, 0, 32)},
                 {"groups", num(c, &e.groups, 1, 64)},
                 {"episode_steps", num(c, &e.episode_steps, 10, 100000)},
                 {"radius_m", num(c, &e.radius_m, 0.05, 2.0)},
@@ -215,6 +216,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"checkpoint_every_steps", num(c, &a.checkpoint_every_steps, 1, 1e10)},
                 {"total_steps", num(c, &a.total_steps, 1, 1e10)}});
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
+  if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
   return cfg;
 }
 

@@ -57,6 +57,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
       rng_(seed), next_seed_(seed * 1000003ULL + 17ULL) {
   if (cfg.uavs < 1 || cfg.uavs > 32) throw std::invalid_argument("env: uavs must be 1..32");
   if (cfg.groups < 1) throw std::invalid_argument("env: groups must be >= 1");
+  if (cfg.uavs_min < 0 || cfg.uavs_min > cfg.uavs) throw std::invalid_argument("env: uavs_min must be 0 (fixed) or 1..uavs");
   const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
   actions_.assign(gn, sim::Action{});
   obs_.assign(gn * kObsDim, 0.0f);
@@ -77,6 +78,8 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   tail_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
   settle_ = tail_count_;
   steps_ = tail_count_;
+  live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
+  present_.assign(gn, 1);
   pid_.resize(gn);
   for (auto& c : pid_) {
     if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
@@ -92,6 +95,10 @@ void SwarmEnv::pidActions(float* out) {
   for (int g = 0; g < cfg_.groups; ++g) {
     for (int i = 0; i < n; ++i) {
       const std::size_t ai = static_cast<std::size_t>(g * n + i);
+      if (!present(g, i)) {
+        for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = 0.0f;
+        continue;
+      }
       flight::PidSetpoint sp;
       sp.pos_m = slots_[ai];
       flight::Action u{};
@@ -118,7 +125,7 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
     sim_cfg_.quad.motor_tau_s *= 1.0 + static_cast<double>(cfg_.motor_tau_rand_frac) * u(rng_);
   }
   sim_->reset(seed, sim_cfg_);
-  for (int g = 0; g < cfg_.groups; ++g) startEpisode(g);
+  for (int g = 0; g < cfg_.groups; ++g) startEpisode(g, seed + static_cast<std::uint64_t>(g) * 7919ULL);
 }
 
 void SwarmEnv::resetAll() { rebuildSim(next_seed_++); }
@@ -126,13 +133,13 @@ void SwarmEnv::resetAll() { rebuildSim(next_seed_++); }
 void SwarmEnv::resetAllWithSeeds(std::uint64_t base_seed) {
   for (int g = 0; g < cfg_.groups; ++g) {
     sim_->resetGroup(g, base_seed + static_cast<std::uint64_t>(g) * 7919ULL);
-    startEpisode(g);
+    startEpisode(g, base_seed + static_cast<std::uint64_t>(g) * 7919ULL);
   }
 }
 
 void SwarmEnv::assignSlots(int g) {
-  const int n = cfg_.uavs;
-  const std::size_t base = static_cast<std::size_t>(g * n);
+  const int n = liveCount(g);  // the present agents are 0..n-1
+  const std::size_t base = static_cast<std::size_t>(g * cfg_.uavs);
   flight::FormationSpec spec;
   spec.shape = flight::FormationShape::kPolygon;
   spec.size_m = cfg_.radius_m;
@@ -153,11 +160,24 @@ void SwarmEnv::assignSlots(int g) {
     throw std::runtime_error("env: auction did not converge");
   }
   for (int i = 0; i < n; ++i) slots_[base + static_cast<std::size_t>(i)] = slots[static_cast<std::size_t>(result.slot_of[static_cast<std::size_t>(i)])];
+  for (int i = n; i < cfg_.uavs; ++i) slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
-void SwarmEnv::startEpisode(int g) {
+void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   const int n = cfg_.uavs;
   const std::size_t base = static_cast<std::size_t>(g * n);
+  int live = n;
+  if (cfg_.uavs_min > 0 && cfg_.uavs_min < n) {
+    // Its own generator (not rng_), so a fixed-N run draws exactly what it always drew and
+    // an evaluation seed always gives the same swarm sizes.
+    Rng size_rng(seed ^ 0x5eed51ce0f5a3a11ULL);
+    live = std::uniform_int_distribution<int>(cfg_.uavs_min, n)(size_rng);
+    for (int i = live; i < n; ++i) {
+      if (sim_->alive(g, i)) sim_->removeUav(g, i);
+    }
+  }
+  live_n_[static_cast<std::size_t>(g)] = live;
+  for (int i = 0; i < n; ++i) present_[base + static_cast<std::size_t>(i)] = i < live ? 1 : 0;
   assignSlots(g);
   for (int i = 0; i < n; ++i) {
     prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
@@ -186,7 +206,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
   for (int i = 0; i < n; ++i) {
     const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
     core[static_cast<std::size_t>(i)] = toCore(s);
-    cands[static_cast<std::size_t>(i)].id = s.alive ? i : -1;
+    cands[static_cast<std::size_t>(i)].id = (s.alive && present(g, i)) ? i : -1;
     cands[static_cast<std::size_t>(i)].pos_m = core[static_cast<std::size_t>(i)].pos_m;
     cands[static_cast<std::size_t>(i)].vel_m_s = core[static_cast<std::size_t>(i)].vel_m_s;
   }
@@ -198,7 +218,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
                                                       slots_[base + static_cast<std::size_t>(i)],
                                                       prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw);
-    if (s != flight::Status::kOk) raw = flight::Observation{};  // crashed/parked: zero obs
+    if (s != flight::Status::kOk || !present(g, i)) raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
     if (noisy) {
       for (int e = 0; e < 9; ++e) obs.self[static_cast<std::size_t>(e)] += cfg_.obs_noise_rot * normal(rng_);
@@ -219,6 +239,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
       }
       o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
     }
+    if (!present(g, i)) std::fill(o, o + kObsDim, 0.0f);  // (noise was drawn all the same)
     // Critic order: own agent first, then the others by distance (ties by id).
     std::uint8_t* ord = order_dst + static_cast<std::size_t>(i * n);
     std::array<int, 32> idx{};
@@ -226,6 +247,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     const flight::Vec3f pi = core[static_cast<std::size_t>(i)].pos_m;
     std::sort(idx.begin(), idx.begin() + n, [&](int a, int b) {
       if (a == i || b == i) return a == i && b != i;
+      if (present(g, a) != present(g, b)) return present(g, a);  // absent agents last
       const float da = dist3(core[static_cast<std::size_t>(a)].pos_m, pi), db = dist3(core[static_cast<std::size_t>(b)].pos_m, pi);
       return da < db || (da == db && a < b);
     });
@@ -234,7 +256,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
 }
 
 float SwarmEnv::swarmError(int g) const {
-  const int n = cfg_.uavs;
+  const int n = liveCount(g);
   std::array<flight::Vec3f, 32> pos{};
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
@@ -262,11 +284,13 @@ void SwarmEnv::step(const float* actions) {
         any_crash = true;
       }
     }
+    const int live = liveCount(g);
     std::array<flight::Vec3f, 32> pos{};
     for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
     double slot_err = 0.0;
     double rew_sum = 0.0;
-    for (int i = 0; i < n; ++i) {
+    for (int i = live; i < n; ++i) rew_[base + static_cast<std::size_t>(i)] = 0.0f;  // absent
+    for (int i = 0; i < live; ++i) {
       const std::size_t ai = base + static_cast<std::size_t>(i);
       const sim::UavState& s = res.states[static_cast<std::size_t>(sim_->slot(g, i))];
       RewardInput in;
@@ -284,27 +308,28 @@ void SwarmEnv::step(const float* actions) {
       in.u = actions_[ai];
       in.u_prev = prev_u_[ai];
       float nearest = 1e9f;
-      for (int j = 0; j < n; ++j) {
+      for (int j = 0; j < live; ++j) {
         if (j != i) nearest = std::min(nearest, dist3(pos[static_cast<std::size_t>(i)], pos[static_cast<std::size_t>(j)]));
       }
       in.nearest_m = nearest;
       in.crashed = crashed[static_cast<std::size_t>(i)];
       rew_[ai] = computeReward(reward_cfg_, in);
-      rew_sum += rew_[ai];
+      rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
-      slot_err += d;
+      slot_err += static_cast<double>(d);
       prev_u_[ai] = actions_[ai];
     }
-    slot_err /= n;
+    slot_err /= live;
     buildObs(g, &next_obs_[gi * stride()], &next_order_[base * static_cast<std::size_t>(n)], true);
 
     EpisodeStats& ep = running_[gi];
-    ep.reward_mean += rew_sum / n;
+    ep.reward_mean += rew_sum / live;
     ++steps_[gi];
     ep.steps = steps_[gi];
+    ep.uavs = live;
     const float err = swarmError(g);
-    const double metric = n > 1 ? static_cast<double>(err) : slot_err;
+    const double metric = live > 1 ? static_cast<double>(err) : slot_err;
     if (metric >= static_cast<double>(kSettleThreshold_m)) settle_[gi] = steps_[gi];
     const int remaining = cfg_.episode_steps - steps_[gi];
     if (remaining < kTailSteps) {
@@ -327,8 +352,9 @@ void SwarmEnv::step(const float* actions) {
       last_[gi] = ep;
       ++episodes_done_;
       ++rebuild_counter_;
-      sim_->resetGroup(g, next_seed_++);
-      startEpisode(g);
+      const std::uint64_t seed = next_seed_++;
+      sim_->resetGroup(g, seed);
+      startEpisode(g, seed);
     } else {
       std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
       std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,

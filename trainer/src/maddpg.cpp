@@ -51,13 +51,21 @@ void Learner::gatherBatch(const ReplayBuffer& rb) {
   rew_.resize(B);
   not_done_.resize(B);
   weights_.resize(B);
+  present_.resize(static_cast<std::size_t>(B) * static_cast<std::size_t>(N));
   for (int b = 0; b < B; ++b) {
     const ReplaySample& s = samples_[static_cast<std::size_t>(b)];
     for (int k = 0; k < N; ++k) {
       const int j = rb.order(s.row, s.agent, k);
+      // An absent agent (varying N) enters the critic as zero features and a zero action.
+      const bool present = rb.live(s.row, j);
       x_.col(b).segment(k * F, F) = Eigen::Map<const Vec>(rb.obs(s.row, j), F);
-      x_.col(b).segment(cfg_.critic.actRow(k), A) = Eigen::Map<const Vec>(rb.act(s.row, j), A);
+      if (present) {
+        x_.col(b).segment(cfg_.critic.actRow(k), A) = Eigen::Map<const Vec>(rb.act(s.row, j), A);
+      } else {
+        x_.col(b).segment(cfg_.critic.actRow(k), A).setZero();
+      }
       const int jn = rb.nextOrder(s.row, s.agent, k);
+      present_[static_cast<std::size_t>(b * N + k)] = rb.live(s.row, jn) ? 1 : 0;
       obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn), D);
       x_next_.col(b).segment(k * F, F) = obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k).head(F);
     }
@@ -81,6 +89,10 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
   std::normal_distribution<float> normal(0.0f, 1.0f);
   for (int b = 0; b < B; ++b) {
     for (int k = 0; k < N; ++k) {
+      if (present_[static_cast<std::size_t>(b * N + k)] == 0) {
+        x_next_.block(cfg_.critic.actRow(k), b, A, 1).setZero();
+        continue;
+      }
       for (int c = 0; c < A; ++c) {
         float u = a_next(c, static_cast<Eigen::Index>(b) * N + k);
         if (a.target_noise > 0.0f) {

@@ -21,13 +21,23 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg) : cfg_(cfg) {
   term_.assign(rows, 0);
   ord_.assign(rows * n * n, 0);
   next_ord_.assign(rows * n * n, 0);
+  live_.assign(rows * n, 0);
   if (cfg.prioritized) tree_.resize(rows * n);
 }
 
 void ReplayBuffer::add(const float* obs, const float* act, const float* rew, const float* next_obs,
-                       bool terminal, const std::uint8_t* order, const std::uint8_t* next_order) {
+                       bool terminal, const std::uint8_t* order, const std::uint8_t* next_order,
+                       const std::uint8_t* live) {
   const std::size_t row = next_;
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  if (live != nullptr && live[0] == 0) throw std::invalid_argument("replay: agent 0 of a row must be present");
+  if (size_ == cfg_.capacity_steps) {  // overwriting the oldest row
+    for (std::size_t a = 0; a < n; ++a) live_transitions_ -= live_[row * n + a];
+  }
+  for (std::size_t a = 0; a < n; ++a) {
+    live_[row * n + a] = (live == nullptr || live[a] != 0) ? 1 : 0;
+    live_transitions_ += live_[row * n + a];
+  }
   std::copy(obs, obs + n * static_cast<std::size_t>(cfg_.obs_dim), &obs_[idx(row, 0, cfg_.obs_dim)]);
   std::copy(next_obs, next_obs + n * static_cast<std::size_t>(cfg_.obs_dim), &next_obs_[idx(row, 0, cfg_.obs_dim)]);
   std::copy(act, act + n * static_cast<std::size_t>(cfg_.act_dim), &act_[idx(row, 0, cfg_.act_dim)]);
@@ -37,7 +47,8 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
   std::copy(next_order, next_order + n * n, &next_ord_[idx(row, 0, cfg_.agents)]);
   if (cfg_.prioritized) {
     // New transitions get the current maximum priority so each is replayed at least once soon.
-    for (std::size_t a = 0; a < n; ++a) tree_.set(row * n + a, max_priority_);
+    // Absent agents get priority 0: never sampled.
+    for (std::size_t a = 0; a < n; ++a) tree_.set(row * n + a, live_[row * n + a] ? max_priority_ : 0.0);
   }
   next_ = (next_ + 1) % cfg_.capacity_steps;
   size_ = std::min(size_ + 1, cfg_.capacity_steps);
@@ -52,7 +63,7 @@ double ReplayBuffer::beta(long long update_step) const {
 
 double ReplayBuffer::probability(std::size_t row, int agent) const {
   const std::size_t leaf = row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent);
-  if (!cfg_.prioritized) return 1.0 / static_cast<double>(transitions());
+  if (!cfg_.prioritized) return live_[leaf] ? 1.0 / static_cast<double>(live_transitions_) : 0.0;
   return tree_.get(leaf) / tree_.total();
 }
 
@@ -66,7 +77,8 @@ void ReplayBuffer::sample(int batch, long long update_step, Rng& rng,
   if (!cfg_.prioritized) {
     std::uniform_int_distribution<std::size_t> pick(0, count - 1);
     for (auto& s : out) {
-      const std::size_t leaf = pick(rng);
+      std::size_t leaf = pick(rng);
+      while (live_[leaf] == 0) leaf = pick(rng);  // agent 0 of every row is present
       s.row = leaf / n;
       s.agent = static_cast<int>(leaf % n);
       s.weight = 1.0f;
@@ -81,11 +93,12 @@ void ReplayBuffer::sample(int batch, long long update_step, Rng& rng,
     const double mass = std::min((j + u01(rng)) * segment, std::nextafter(total, 0.0));
     std::size_t leaf = tree_.find(mass);
     if (leaf >= count) leaf = count - 1;
+    while (leaf > 0 && live_[leaf] == 0) --leaf;  // round-off at an absent agent's edge
     ReplaySample& s = out[static_cast<std::size_t>(j)];
     s.row = leaf / n;
     s.agent = static_cast<int>(leaf % n);
     const double p = tree_.get(leaf) / total;
-    s.weight = static_cast<float>(std::pow(static_cast<double>(count) * p, -b));
+    s.weight = static_cast<float>(std::pow(static_cast<double>(live_transitions_) * p, -b));
     max_w = std::max(max_w, s.weight);
   }
   for (auto& s : out) s.weight /= max_w;
@@ -96,7 +109,9 @@ void ReplayBuffer::updatePriorities(const std::vector<ReplaySample>& samples, co
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
   for (std::size_t j = 0; j < samples.size(); ++j) {
     const double p = std::pow(static_cast<double>(std::fabs(td_abs[j])) + static_cast<double>(cfg_.eps), static_cast<double>(cfg_.alpha));
-    tree_.set(samples[j].row * n + static_cast<std::size_t>(samples[j].agent), p);
+    const std::size_t leaf = samples[j].row * n + static_cast<std::size_t>(samples[j].agent);
+    if (live_[leaf] == 0) continue;  // (sample() never returns one; keep absent agents at 0)
+    tree_.set(leaf, p);
     max_priority_ = std::max(max_priority_, p);
   }
 }
@@ -131,6 +146,7 @@ void ReplayBuffer::save(std::ostream& os) const {
   writeRows(os, term_, size_);
   writeRows(os, ord_, size_ * n * n);
   writeRows(os, next_ord_, size_ * n * n);
+  writeRows(os, live_, size_ * n);
   writeRows(os, tree_.raw(), tree_.raw().size());
 }
 
@@ -150,6 +166,9 @@ void ReplayBuffer::load(std::istream& is) {
   readRows(is, term_);
   readRows(is, ord_);
   readRows(is, next_ord_);
+  readRows(is, live_);
+  live_transitions_ = 0;
+  for (std::size_t i = 0; i < size_ * static_cast<std::size_t>(cfg_.agents); ++i) live_transitions_ += live_[i];
   std::vector<double> raw = tree_.raw();
   readRows(is, raw);
   tree_.setRaw(raw);

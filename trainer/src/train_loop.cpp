@@ -18,7 +18,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr std::uint32_t kCheckpointVersion = 3;  // 3: replay rows carry the present-agent mask
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -68,6 +68,11 @@ void applyOverrides(const RunOptions& opt, TrainConfig& cfg) {
     cfg.env.motor_tau_rand_frac = opt.randomise;
   }
   if (opt.groups > 0) cfg.env.groups = opt.groups;
+  if (opt.uavs > 0) cfg.env.uavs = opt.uavs;
+  if (opt.uavs_min >= 0) cfg.env.uavs_min = opt.uavs_min;
+  if (cfg.env.uavs_min > cfg.env.uavs) {
+    throw std::runtime_error("--uavs-min " + std::to_string(cfg.env.uavs_min) + " exceeds the swarm size " + std::to_string(cfg.env.uavs));
+  }
   if (opt.steps > 0) cfg.algo.total_steps = opt.steps;
 }
 
@@ -116,7 +121,11 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   std::uint32_t magic = 0, version = 0;
   is.read(reinterpret_cast<char*>(&magic), 4);
   is.read(reinterpret_cast<char*>(&version), 4);
-  if (magic != kCheckpointMagic || version != kCheckpointVersion) throw std::runtime_error(path + ": not a checkpoint");
+  if (magic != kCheckpointMagic) throw std::runtime_error(path + ": not a checkpoint");
+  if (version != kCheckpointVersion) {
+    throw std::runtime_error(path + ": checkpoint format " + std::to_string(version) + ", this swarm_train reads format " +
+                             std::to_string(kCheckpointVersion) + " (resume with the trainer that wrote it)");
+  }
   is.read(reinterpret_cast<char*>(&rs.env_steps), sizeof rs.env_steps);
   is.read(reinterpret_cast<char*>(&rs.episodes), sizeof rs.episodes);
   is.read(reinterpret_cast<char*>(&rs.wall_s), sizeof rs.wall_s);
@@ -168,7 +177,7 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
         r.swarm_error_m += ep.swarm_error_m;
         r.slot_error_m += ep.slot_error_m;
         r.crash_rate += ep.crashed ? 1.0 : 0.0;
-        const double metric = N > 1 ? ep.swarm_error_m : ep.slot_error_m;
+        const double metric = ep.uavs > 1 ? ep.swarm_error_m : ep.slot_error_m;
         if (!ep.crashed && metric < 0.05) ++r.settled;
         if (ep.settle_step >= 0) {
           settle_sum += ep.settle_step * 0.01;
@@ -205,6 +214,8 @@ int runTraining(const RunOptions& opt_in) {
     opt.obs_noise = j.value("obs_noise", -1.0f);
     opt.randomise = j.value("randomise", -1.0f);
     opt.groups = j.value("groups", 0);
+    opt.uavs = j.value("uavs", 0);
+    opt.uavs_min = j.value("uavs_min", -1);
   }
   TrainConfig cfg = loadTrainConfig(opt.config_path);
   applyOverrides(opt, cfg);
@@ -222,6 +233,8 @@ int runTraining(const RunOptions& opt_in) {
                         {"obs_noise", opt.obs_noise},
                         {"randomise", opt.randomise},
                         {"groups", opt.groups},
+                        {"uavs", opt.uavs},
+                        {"uavs_min", opt.uavs_min},
                         {"command", opt.command_line}};
     writeFileAtomic((dir / "run.json").string(), j.dump(2));
   }
@@ -268,6 +281,7 @@ int runTraining(const RunOptions& opt_in) {
   std::vector<float> actions(static_cast<std::size_t>(G * N * A));
   std::vector<float> obs_prev(static_cast<std::size_t>(G * N * D));
   std::vector<std::uint8_t> order_prev(static_cast<std::size_t>(G * N * N));
+  std::vector<std::uint8_t> present_prev(static_cast<std::size_t>(G * N), 1);
   std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
   std::normal_distribution<float> gauss(0.0f, 1.0f);
   const bool pid_warmup = cfg.algo.warmup_policy == "pid";
@@ -324,6 +338,7 @@ int runTraining(const RunOptions& opt_in) {
     for (int g = 0; g < G; ++g) {
       std::copy(env.obs(g), env.obs(g) + N * D, &obs_prev[static_cast<std::size_t>(g * N * D)]);
       std::copy(env.order(g), env.order(g) + N * N, &order_prev[static_cast<std::size_t>(g * N * N)]);
+      std::copy(env.presentMask(g), env.presentMask(g) + N, &present_prev[static_cast<std::size_t>(g * N)]);
     }
     const bool in_warmup = rs.env_steps < cfg.algo.warmup_random_steps;
     if (pid_warmup) env.pidActions(pid_u.data());  // keeps the PID integrators in step
@@ -347,8 +362,13 @@ int runTraining(const RunOptions& opt_in) {
         for (int k = 0; k < A; ++k)
           actions[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise.sample(c * A + k, rs.env_steps, rng), -1.0f, 1.0f);
     }
+    // Absent agents (varying N) fly nothing; their stored action is zero like the critic's.
+    for (int c = 0; c < G * N; ++c) {
+      if (!present_prev[static_cast<std::size_t>(c)]) std::fill_n(&actions[static_cast<std::size_t>(c * A)], A, 0.0f);
+    }
     if (pid_warmup && (in_warmup || cfg.algo.bc_during_rl)) {
       for (int c = 0; c < G * N; ++c) {
+        if (!present_prev[static_cast<std::size_t>(c)]) continue;
         std::copy(&obs_prev[static_cast<std::size_t>(c * D)], &obs_prev[static_cast<std::size_t>(c * D)] + D, &bc_obs[bc_next * static_cast<std::size_t>(D)]);
         std::copy(&pid_u[static_cast<std::size_t>(c * A)], &pid_u[static_cast<std::size_t>(c * A)] + A, &bc_act[bc_next * 4]);
         bc_next = (bc_next + 1) % bc_cap;
@@ -371,7 +391,8 @@ int runTraining(const RunOptions& opt_in) {
     env.step(actions.data());
     for (int g = 0; g < G; ++g) {
       rb.add(&obs_prev[static_cast<std::size_t>(g * N * D)], &actions[static_cast<std::size_t>(g * N * A)], env.rewards(g),
-             env.nextObs(g), env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g));
+             env.nextObs(g), env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g),
+             &present_prev[static_cast<std::size_t>(g * N)]);
       if (env.done(g)) {
         const EpisodeStats& ep = env.lastEpisode(g);
         ++rs.episodes;
@@ -456,6 +477,8 @@ int runTraining(const RunOptions& opt_in) {
       {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
                    {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
                    {"twin_critics", cfg.algo.twin_critics}, {"policy_delay", cfg.algo.policy_delay}}},
+      {"swarm", {{"uavs", cfg.env.uavs}, {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
+                 {"groups", cfg.env.groups}}},
       {"eval_best", evalJson(rs.best_eval)},
       {"eval_final", evalJson(final_eval)},
       {"eval_seed", kEvalSeed},

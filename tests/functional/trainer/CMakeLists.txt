@@ -10,3 +10,7 @@ target_link_libraries(trainer_kill_resume_test PRIVATE nlohmann_json::nlohmann_j
 target_compile_definitions(trainer_kill_resume_test PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SWARM_TRAIN_BIN="$<TARGET_FILE:swarm_train>")
 add_dependencies(trainer_kill_resume_test swarm_train)
+
+# Varying swarm size in the training env (real Simbody).
+swarm_functional_test(trainer_varying_n_test test_varying_n.cpp)
+target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)

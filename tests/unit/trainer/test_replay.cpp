@@ -179,5 +179,70 @@ TEST(Replay, SaveLoadRoundTripsContentsAndPriorities) {
   for (std::size_t r = 0; r < 6; ++r) EXPECT_EQ(b.reward(r, 0), a.reward(r, 0));
 }
 
+// Varying N: agents absent from a row are never sampled, under either sampler, and the
+// mask survives a checkpoint and the ring overwriting rows.
+void fillWithAbsent(ReplayBuffer& rb, int rows) {
+  const float obs[6] = {0, 1, 2, 3, 4, 5};
+  const float act[2] = {0.5f, 0.0f};
+  const std::uint8_t order[4] = {0, 1, 1, 0};
+  for (int r = 0; r < rows; ++r) {
+    const float rew[2] = {static_cast<float>(r), 0.0f};
+    const std::uint8_t live[2] = {1, static_cast<std::uint8_t>(r % 2)};  // agent 1 flies on odd rows
+    rb.add(obs, act, rew, obs, false, order, order, live);
+  }
+}
+
+TEST(Replay, AbsentAgentsAreNeverSampled) {
+  for (const bool per : {false, true}) {
+    ReplayBuffer rb(smallConfig(per, 8));
+    fillWithAbsent(rb, 12);  // ring: rows hold r = 8..11, 4..7
+    EXPECT_EQ(rb.liveTransitions(), 12u) << per;  // 8 rows x agent 0 + 4 odd rows x agent 1
+    double psum = 0.0;
+    for (std::size_t r = 0; r < 8; ++r) {
+      for (int a = 0; a < 2; ++a) {
+        EXPECT_EQ(rb.live(r, a), a == 0 || r % 2 == 1) << per << " row " << r;
+        psum += rb.probability(r, a);
+        if (!rb.live(r, a)) {
+          EXPECT_EQ(rb.probability(r, a), 0.0);
+        }
+      }
+    }
+    EXPECT_NEAR(psum, 1.0, 1e-9) << per;
+    Rng rng(9);
+    std::vector<ReplaySample> batch;
+    int agent1 = 0;
+    for (int k = 0; k < 500; ++k) {
+      rb.sample(32, 0, rng, batch);
+      for (const auto& s : batch) {
+        ASSERT_TRUE(rb.live(s.row, s.agent)) << per << " sampled absent agent of row " << s.row;
+        agent1 += s.agent;
+      }
+      // Priorities raised on every sample must not bring an absent agent back either.
+      std::vector<float> td(batch.size(), 5.0f);
+      rb.updatePriorities(batch, td.data());
+    }
+    EXPECT_GT(agent1, 0) << per;  // the present ones still are
+  }
+  ReplayBuffer a(smallConfig(true, 8));
+  fillWithAbsent(a, 5);
+  std::stringstream ss;
+  a.save(ss);
+  ReplayBuffer b(smallConfig(true, 8));
+  b.load(ss);
+  EXPECT_EQ(b.liveTransitions(), a.liveTransitions());
+  for (std::size_t r = 0; r < 5; ++r) EXPECT_EQ(b.live(r, 1), a.live(r, 1));
+}
+
+TEST(Replay, RowWithoutAgentZeroIsRefused) {
+  ReplayBuffer rb(smallConfig(false, 4));
+  const float obs[6] = {};
+  const float act[2] = {};
+  const float rew[2] = {};
+  const std::uint8_t order[4] = {0, 1, 1, 0};
+  const std::uint8_t live[2] = {0, 1};
+  EXPECT_THROW(rb.add(obs, act, rew, obs, false, order, order, live), std::invalid_argument);
+  EXPECT_EQ(rb.size(), 0u);
+}
+
 }  // namespace
 }  // namespace trainer

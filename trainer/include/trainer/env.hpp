@@ -29,6 +29,7 @@ struct EpisodeStats {
   double swarm_error_m = 0.0;  // E at the end of the episode (mean over the last 100 steps)
   double slot_error_m = 0.0;   // mean distance UAV -> slot, last 100 steps
   int steps = 0;
+  int uavs = 0;                // UAVs that flew the episode (varying N)
   bool crashed = false;
   int settle_step = -1;        // first step after which E (N>1) or slot error (N=1) stays < 0.05
 };
@@ -62,6 +63,12 @@ class SwarmEnv {
   bool terminal(int g) const { return terminal_[static_cast<std::size_t>(g)] != 0; }
   bool done(int g) const { return done_[static_cast<std::size_t>(g)] != 0; }
   const EpisodeStats& lastEpisode(int g) const { return last_[static_cast<std::size_t>(g)]; }
+  /// Whether agent i of group g flies in this episode (varying N: agents >= liveCount are absent).
+  bool present(int g, int i) const { return i < live_n_[static_cast<std::size_t>(g)]; }
+  /// Agents flying in group g's current episode (uavs unless uavs_min < uavs).
+  int liveCount(int g) const { return live_n_[static_cast<std::size_t>(g)]; }
+  /// N presence flags of group g (the replay's live mask).
+  const std::uint8_t* presentMask(int g) const { return &present_[static_cast<std::size_t>(g * cfg_.uavs)]; }
   /// Current swarm error E of group g [m].
   float swarmError(int g) const;
   /// Deterministic seeds for evaluation: group g of an evaluation env spawns from
@@ -80,7 +87,8 @@ class SwarmEnv {
  private:
   std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * kObsDim); }
   void rebuildSim(std::uint64_t seed);
-  void startEpisode(int g);
+  // seed: draws the episode's swarm size when uavs_min < uavs.
+  void startEpisode(int g, std::uint64_t seed);
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
 
@@ -105,6 +113,8 @@ class SwarmEnv {
   std::vector<double> err_tail_, slot_tail_;
   std::vector<int> tail_count_, settle_;
   std::vector<int> steps_;
+  std::vector<int> live_n_;
+  std::vector<std::uint8_t> present_;
 };
 
 }  // namespace trainer

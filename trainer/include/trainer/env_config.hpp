@@ -8,7 +8,11 @@
 namespace trainer {
 
 struct EnvConfig {
-  int uavs = 5;
+  int uavs = 5;          // agents per group (the critic's size)
+  // Varying swarm size (beyond the paper): each episode of a group flies n ~ U{uavs_min..uavs}
+  // UAVs in the n-gon; the others are absent (parked, zero observation, zero action, never
+  // sampled). 0 = always uavs.
+  int uavs_min = 0;
   int groups = 4;
   int episode_steps = 500;        // 5 s at 100 Hz (paper Table 1)
   float radius_m = 0.3f;          // pentagon circumradius R

@@ -10,6 +10,7 @@
 
 #include <iosfwd>
 #include <memory>
+#include <cstdint>
 #include <vector>
 
 namespace trainer {
@@ -71,6 +72,7 @@ class Learner {
   Mat x_, x_next_, obs_next_all_, obs_own_, x_actor_, y_, dq_, dx_, du_;
   Vec weights_, rew_, not_done_;
   std::vector<float> td_abs_;
+  std::vector<std::uint8_t> present_;  // batch x N: agent k of sample b was flying (critic order)
 };
 
 }  // namespace trainer

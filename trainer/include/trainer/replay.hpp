@@ -5,6 +5,8 @@
 // observations, the terminal flag and, per agent, the critic's agent order (own agent first,
 // then the others by distance) for the state and the next state. A sample is one
 // (row, agent) pair, so PER priorities are per agent transition: leaf = row * N + agent.
+// With varying swarm size (env.uavs_min < env.uavs) a row also says which of its N agents
+// were flying; absent agents are never sampled (uniform: skipped; PER: priority 0).
 #include <trainer/sum_tree.hpp>
 #include <trainer/params.hpp>
 
@@ -39,8 +41,10 @@ class ReplayBuffer {
   explicit ReplayBuffer(const ReplayConfig& cfg);
 
   /// Appends one swarm step (overwrites the oldest row when full). Arrays are agent-major.
+  /// live: N flags (nullptr = every agent present); agent 0 must be present.
   void add(const float* obs, const float* act, const float* rew, const float* next_obs,
-           bool terminal, const std::uint8_t* order, const std::uint8_t* next_order);
+           bool terminal, const std::uint8_t* order, const std::uint8_t* next_order,
+           const std::uint8_t* live = nullptr);
 
   /// Draws batch samples (stratified over the priority mass when prioritised).
   void sample(int batch, long long update_step, Rng& rng, std::vector<ReplaySample>& out) const;
@@ -53,6 +57,8 @@ class ReplayBuffer {
 
   std::size_t size() const { return size_; }        // rows filled
   std::size_t transitions() const { return size_ * static_cast<std::size_t>(cfg_.agents); }
+  /// Agent transitions that can be sampled (present agents only).
+  std::size_t liveTransitions() const { return live_transitions_; }
   const ReplayConfig& config() const { return cfg_; }
 
   const float* obs(std::size_t row, int agent) const { return &obs_[idx(row, agent, cfg_.obs_dim)]; }
@@ -60,6 +66,8 @@ class ReplayBuffer {
   const float* act(std::size_t row, int agent) const { return &act_[idx(row, agent, cfg_.act_dim)]; }
   float reward(std::size_t row, int agent) const { return rew_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)]; }
   bool terminal(std::size_t row) const { return term_[row] != 0; }
+  /// Whether agent was present (flying) in this row.
+  bool live(std::size_t row, int agent) const { return live_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)] != 0; }
   /// k-th agent in agent a's critic order.
   int order(std::size_t row, int agent, int k) const { return ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
   int nextOrder(std::size_t row, int agent, int k) const { return next_ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
@@ -76,7 +84,8 @@ class ReplayBuffer {
   std::size_t next_ = 0;
   double max_priority_ = 1.0;  // already raised to alpha
   std::vector<float> obs_, next_obs_, act_, rew_;
-  std::vector<std::uint8_t> term_, ord_, next_ord_;
+  std::vector<std::uint8_t> term_, ord_, next_ord_, live_;
+  std::size_t live_transitions_ = 0;  // present agent transitions among the filled rows
   SumTree tree_;
 };
 

@@ -24,6 +24,8 @@ struct RunOptions {
   float obs_noise = -1.0f; // multiplier of L2F's noise levels (-1 keep config)
   float randomise = -1.0f; // mass and motor-lag randomisation fraction (-1 keep config)
   int groups = 0;          // 0 keep config
+  int uavs = 0;            // 0 keep config: agents per group (the critic's size)
+  int uavs_min = -1;       // -1 keep config: varying N, each episode flies U{uavs_min..uavs}
   bool quiet = false;
 };
 
