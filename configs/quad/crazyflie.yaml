@@ -9,8 +9,8 @@ arm_m: 0.0397
 kf_N_per_rpm2: 3.16e-10
 km_Nm_per_rpm2: 7.94e-12
 # Hover speed is derived, not stored: Omega_hover = sqrt(m*g / (4*kf)).
-# With g = 9.81 that is 14476.3 rpm; the published 14468.43 rpm is the same formula with
-# g = 9.8 (0.07 % thrust difference). We keep g = 9.81 and the derived value so that
+# With g = 9.81 that is 14475.8 rpm; the published 14468.43 rpm is the same formula with
+# g = 9.8 (0.1 % thrust difference). We keep g = 9.81 and the derived value so that
 # u = 0 hovers exactly.
 gravity_m_s2: 9.81
 # First-order rotor lag. 0.072 s: system identification of a Crazyflie in

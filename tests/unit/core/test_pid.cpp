@@ -40,6 +40,15 @@ TEST(Pid, HoverAtSetpointGivesEqualNearZeroCommands) {
   EXPECT_NEAR(4.0f * rotorThrustN(p, u[0]), p.mass_kg * p.gravity_m_s2, 1e-5f);
 }
 
+// The flight core's hover speed must be the simulator's (sqrt(m g / (4 kf))): with the
+// published 14468.43 rpm (g = 9.8) u = 0 lifted 0.1 % less than m g and the position
+// integrator had to carry the difference.
+TEST(Pid, DefaultHoverSpeedLiftsExactlyTheDefaultWeight) {
+  const QuadParams p;
+  const float thrust = 4.0f * p.kf_N_per_rpm2 * p.hover_rpm * p.hover_rpm;
+  EXPECT_NEAR(thrust / (p.mass_kg * p.gravity_m_s2), 1.0f, 2e-5f);
+}
+
 TEST(Pid, BelowSetpointIncreasesAllRotors) {
   PidController c = makePid();
   PidSetpoint sp;

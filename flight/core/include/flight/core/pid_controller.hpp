@@ -19,7 +19,9 @@ struct QuadParams {
   float kf_N_per_rpm2 = 3.16e-10f;
   float km_Nm_per_rpm2 = 7.94e-12f;
   std::array<float, 3> inertia_kg_m2{1.4e-5f, 1.4e-5f, 2.17e-5f};  // body diag
-  float hover_rpm = 14468.43f;     // Omega_hover of the motor map
+  // Omega_hover of the motor map: sqrt(m g / (4 kf)) with the g below, as the simulator
+  // derives it (the published 14468.43 rpm is the same formula with g = 9.8).
+  float hover_rpm = 14475.81f;
   float motor_gain = 0.8f;         // c
   float gravity_m_s2 = 9.81f;
 };
