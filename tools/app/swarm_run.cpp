@@ -94,6 +94,8 @@ int main(int argc, char** argv) {
   double timeout_s = 0.0;
   std::vector<std::string> kills;
   double state_loss = 0.0, state_delay_ms = 0.0;
+  long long restart_sim_at = -1;
+  int restart_gap_ms = 500;
   Bins bins;
   app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")->capture_default_str();
@@ -116,6 +118,12 @@ int main(int argc, char** argv) {
                  "neighbour states")->check(CLI::Range(0.0, 100.0));
   app.add_option("--state-delay-ms", state_delay_ms, "fault injection: neighbour states arrive "
                  "this late")->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--restart-sim", restart_sim_at, "fault injection: SIGKILL swarm_sim when it "
+                 "reaches STEP and start a fresh one (the world restarts from the scenario's "
+                 "start; the flight nodes keep running); the first run's ground truth is kept as "
+                 "trajectory_before_restart.csv")->check(CLI::Range(0LL, 10000000LL));
+  app.add_option("--restart-gap-ms", restart_gap_ms, "time without a simulator between the kill "
+                 "and the restart")->check(CLI::Range(0, 60000))->capture_default_str();
   app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -257,7 +265,28 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "swarm_run: %s, %d UAVs, %s, domain %d, logs in %s\n", sc.name.c_str(),
                  sc.uavs, controller.c_str(), domain, log_dir.c_str());
 
+    bool restarted = false;
     while (simproc->running()) {
+      if (!restarted && restart_sim_at >= 0 && sim_step.load() >= restart_sim_at) {
+        restarted = true;
+        std::fprintf(stderr, "swarm_run: fault injection: SIGKILL swarm_sim at step %u, restart in %d ms\n",
+                     sim_step.load(), restart_gap_ms);
+        simproc->signal(SIGKILL);
+        simproc->waitExit(5000);
+        std::error_code rename_ec;
+        fs::rename(out_dir + "/trajectory.csv", out_dir + "/trajectory_before_restart.csv", rename_ec);
+        std::this_thread::sleep_for(std::chrono::milliseconds(restart_gap_ms));
+        for (auto& [id, n] : nodes) {
+          if (!n->running()) {
+            std::fprintf(stderr, "swarm_run: %s died while the simulator was down (exit %d): %s\n",
+                         n->name().c_str(), n->exitCode(), n->lastLogLine().c_str());
+            rc = 6;
+          }
+        }
+        sim_step.store(0);
+        simproc = std::make_unique<ChildProcess>("swarm_sim", sa, log_dir + "swarm_sim_restarted.log");
+        continue;
+      }
       if (g_stop) {
         std::fprintf(stderr, "swarm_run: interrupted, stopping every process\n");
         stopAll();
@@ -297,7 +326,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (simproc->exitCode() != 0) {
+    if (rc == 0 && simproc->exitCode() != 0) {
       std::fprintf(stderr, "swarm_run: swarm_sim failed (exit %d): %s\n", simproc->exitCode(),
                    simproc->lastLogLine().c_str());
       rc = 5;

@@ -20,7 +20,19 @@
 namespace {
 
 namespace msg = swarm_msgs::msg;
-using Item = std::variant<msg::UavState, msg::AuctionBid, msg::FormationCommand>;
+// A state with the simulator instance that wrote it (see NodeLogic::onState).
+struct StateIn {
+  msg::UavState state;
+  uint64_t source = 0;
+};
+using Item = std::variant<StateIn, msg::AuctionBid, msg::FormationCommand>;
+
+// FNV-1a of the writer's GUID: a non-zero id per simulator instance.
+uint64_t writerId(const eprosima::fastdds::dds::SampleInfo& info) {
+  uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < 16; ++i) h = (h ^ info.publication_handle.value[i]) * 1099511628211ULL;
+  return h != 0 ? h : 1;
+}
 
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
@@ -122,7 +134,7 @@ int main(int argc, char** argv) {
     auto cmd_writer = bus.writer<msg::MotorCommand>();
     auto bid_writer = bus.writer<msg::AuctionBid>();
     auto state_reader = bus.reader<msg::UavState>(
-        [&](const msg::UavState& s, const auto&) { inbox.push(s); });
+        [&](const msg::UavState& s, const auto& info) { inbox.push(StateIn{s, writerId(info)}); });
     auto bid_reader = bus.reader<msg::AuctionBid>(
         [&](const msg::AuctionBid& b, const auto&) { inbox.push(b); });
     auto mission_reader = bus.reader<msg::FormationCommand>(
@@ -140,12 +152,13 @@ int main(int argc, char** argv) {
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
       for (const auto& item : items) {
-        if (const auto* s = std::get_if<msg::UavState>(&item)) {
+        if (const auto* in = std::get_if<StateIn>(&item)) {
+          const msg::UavState* s = &in->state;
           if (s->id() != id) {
-            if (!faults.active() || faults.admit(*s)) logic.onState(*s);
+            if (!faults.active() || faults.admit(*s)) logic.onState(*s, in->source);
           } else {
-            faults.release(s->step(), [&](const msg::UavState& late) { logic.onState(late); });
-            logic.onState(*s);
+            faults.release(s->step(), [&](const msg::UavState& late) { logic.onState(late, in->source); });
+            logic.onState(*s, in->source);
           }
         }
         else if (const auto* b = std::get_if<msg::AuctionBid>(&item)) logic.onBid(*b);
@@ -178,13 +191,14 @@ int main(int argc, char** argv) {
   if (verbose) {
     std::fprintf(stderr,
                  "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
-                 "missions %llu, commands %llu, fallback steps %llu, epochs %llu, peer states dropped "
-                 "%llu/%llu\n",
+                 "missions %llu, commands %llu, fallback steps %llu, epochs %llu, simulator restarts "
+                 "%llu, peer states dropped %llu/%llu\n",
                  id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
                  (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
                  (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
                  (unsigned long long)c.commands,
                  (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
+                 (unsigned long long)c.sim_restarts,
                  (unsigned long long)faults.dropped(), (unsigned long long)faults.offered());
   }
   return 0;

@@ -64,7 +64,7 @@ bool NodeLogic::validState(const msg::UavState& s) const {
   return true;
 }
 
-bool NodeLogic::onState(const msg::UavState& s) {
+bool NodeLogic::onState(const msg::UavState& s, uint64_t source) {
   if (!validState(s)) {
     ++counters_.rejected_states;
     return false;
@@ -78,17 +78,29 @@ bool NodeLogic::onState(const msg::UavState& s) {
       own_alive_ = false;
       return true;
     }
-    if (own_seen_ && s.step() <= own_step_) {
-      if (own_step_ - s.step() < kRestartGapSteps) {
+    if (own_seen_) {
+      // A restarted simulator is a new writer (known from the first own state on) or, when
+      // the transport cannot tell, a step counter that jumped far back. A simulator
+      // restarted before it reached kRestartGapSteps is only recognisable by its writer:
+      // by the step counter alone its states would be taken for stale ones and never
+      // answered, and the lockstep simulator would wait on us until it failed the UAV.
+      const bool new_writer = source != 0 && own_source_ != 0 && source != own_source_;
+      const bool went_back = s.step() <= own_step_ && own_step_ - s.step() >= kRestartGapSteps;
+      if (new_writer || went_back) {
+        // Forget peers' ages and the controller's history (they belong to the old run);
+        // keep the mission and assignment until the re-auction replaces it.
+        last_seen_step_.fill(-1);
+        core_.resetController();
+        ++counters_.sim_restarts;
+      } else if (s.step() <= own_step_) {
         ++counters_.stale_states;  // duplicate or reordered: already answered
         // The simulator re-publishes a state it got no answer to: our command may have been
         // written before its reader matched. Answer again with the same command.
         if (s.step() == own_step_ && last_cmd_) out_cmd_ = last_cmd_;
         return true;
       }
-      // The simulator restarted: forget peers' ages, keep the mission and assignment.
-      last_seen_step_.fill(-1);
     }
+    if (source != 0) own_source_ = source;
     own_seen_ = true;
     own_step_ = s.step();
     own_pos_ = toVec3f(s.pos_m());

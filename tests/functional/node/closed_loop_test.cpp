@@ -132,6 +132,44 @@ TEST(ClosedLoopDds, SwarmRunNodeLossScenarioEndToEnd) {
   fs::remove_all(dir);
 }
 
+// swarm_sim killed at step 60 and started again 0.5 s later (the world restarts from the
+// scenario's start): the flight nodes keep running, recognise the new simulator, re-auction
+// and fly the pentagon again. Step 60 is before the nodes' step-counter heuristic
+// (kRestartGapSteps = 100) could tell a restart from stale states.
+TEST(ClosedLoopDds, SimulatorRestartedMidRunIsFlownAgain) {
+  const fs::path dir = freshDir("sim_restart");
+  const fs::path scenario = dir / "pentagon-restart.yaml";
+  std::ofstream(scenario) << "name: pentagon-restart\nuavs: 5\nseed: 11\nshape: polygon\n"
+                             "radius: 0.3\nsteps: 800\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+  const int domain = 60 + ::getpid() % 30;
+  const std::string log = (dir / "run.log").string();
+  const std::string cmd = std::string(SWARM_RUN_BIN) + " --scenario " + scenario.string() +
+                          " --controller pid --no-plots --restart-sim 60 --domain " +
+                          std::to_string(domain) + " --out " + (dir / "out").string() + " > " +
+                          log + " 2>&1";
+  ASSERT_EQ(run(cmd), 0) << "swarm_run failed, see " << log;
+  EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
+  std::ifstream lf(log);
+  const std::string text((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("SIGKILL swarm_sim"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir / "out" / "trajectory_before_restart.csv"));
+  for (int id = 0; id < 5; ++id) {
+    std::ifstream nf(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
+    const std::string nl((std::istreambuf_iterator<char>(nf)), std::istreambuf_iterator<char>());
+    EXPECT_NE(nl.find("simulator restarts 1,"), std::string::npos) << "node " << id << ":\n" << nl;
+  }
+  std::ifstream mf(dir / "out" / "metrics.json");
+  const auto m = nlohmann::json::parse(mf);
+  EXPECT_EQ(m["uavs_initial"], 5);
+  EXPECT_EQ(m["uavs_final"], 5) << "a UAV was failed after the restart";
+  EXPECT_EQ(m["crashes"], 0);
+  EXPECT_EQ(m["collisions"], 0);
+  EXPECT_EQ(m["steps"], 800);
+  ASSERT_TRUE(m["swarm_error_final"].is_number());
+  EXPECT_LT(m["swarm_error_final"].get<double>(), 0.02);
+  fs::remove_all(dir);
+}
+
 TEST(ClosedLoopDds, CorruptWeightFileStopsTheRunBeforeFlight) {
   const fs::path dir = freshDir("corrupt_weights");
   const fs::path bad = dir / "bad.qw";

@@ -174,6 +174,38 @@ TEST_F(FlightCoreTest, FuzzedInputsNeverProduceAnOutOfRangeCommand) {
   }
 }
 
+// After resetController() the core answers a state exactly as a freshly initialised one
+// does: 200 steps held 0.8 m below the slot wind the position integrators up, and that
+// history must not survive a simulator restart.
+TEST_F(FlightCoreTest, ResetControllerForgetsTheIntegratorsAndPreviousAction) {
+  for (const ControllerMode mode : {ControllerMode::kPid, ControllerMode::kActor}) {
+    FlightCore used, fresh;
+    const bool actor = mode == ControllerMode::kActor;
+    ASSERT_EQ(used.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0), Status::kOk);
+    ASSERT_EQ(fresh.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0), Status::kOk);
+    used.setSlot({0, 0, 1.0f});
+    fresh.setSlot({0, 0, 1.0f});
+    NeighbourState n;
+    n.id = 4;
+    n.pos_m = {0.3f, 0.0f, 0.2f};
+    for (uint32_t k = 0; k < 200; ++k) {
+      used.updateNeighbour(n, k);
+      used.step(hover(0, 0, 0.2f), k);
+    }
+    const StepOutput before = used.step(hover(0.1f, 0, 0.9f), 200);
+    used.resetController();
+    const StepOutput after = used.step(hover(0.1f, 0, 0.9f), 0);
+    const StepOutput reference = fresh.step(hover(0.1f, 0, 0.9f), 0);
+    bool differed = false;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(after.u[k], reference.u[k]) << "mode " << static_cast<int>(mode) << " rotor " << k;
+      differed = differed || before.u[k] != reference.u[k];
+    }
+    EXPECT_TRUE(differed) << "the history made no difference: the test shows nothing";
+    EXPECT_EQ(after.neighbour_count, 0);
+  }
+}
+
 TEST_F(FlightCoreTest, PidModeHoldsPositionWithoutSlot) {
   FlightCore core;
   ASSERT_EQ(core.init(cfg(ControllerMode::kPid), nullptr, 0), Status::kOk);

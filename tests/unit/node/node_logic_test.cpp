@@ -207,6 +207,43 @@ TEST(NodeLogic, HostileBidsAndMissionsAreRejected) {
   EXPECT_TRUE(n.onMission(mission(1)));
 }
 
+// A simulator restarted early (its step counter back at 0 before it ever reached the
+// restart gap) is recognised by its new writer and answered from its first state; the same
+// states from an unknown source are indistinguishable from stale ones and stay unanswered.
+TEST(NodeLogic, SimulatorRestartIsRecognisedByItsNewWriter) {
+  for (const bool with_source : {true, false}) {
+    NodeLogic node;
+    NodeConfig c;
+    c.id = 0;
+    c.mode = flight::ControllerMode::kPid;
+    ASSERT_EQ(node.init(c, nullptr, 0), flight::Status::kOk);
+    node.onMission(mission(1));
+    const uint64_t old_sim = with_source ? 0xA11CE : 0, new_sim = with_source ? 0xB0B : 0;
+    for (uint32_t k = 0; k <= 40; ++k) {
+      ASSERT_TRUE(node.onState(state(0, k, 0.5, 0.0, 1.0), old_sim));
+      ASSERT_TRUE(node.takeCommand().has_value()) << "step " << k;
+      node.takeBids();
+    }
+    // The restarted simulator: step 0 again, a new spawn position.
+    ASSERT_TRUE(node.onState(state(0, 0, -0.4, 0.2, 0.8), new_sim));
+    const auto cmd = node.takeCommand();
+    EXPECT_EQ(cmd.has_value(), with_source);
+    if (cmd) {
+      EXPECT_EQ(cmd->step(), 0u);
+    }
+    EXPECT_EQ(node.counters().sim_restarts, with_source ? 1u : 0u);
+    // From then on the new run is followed step by step.
+    if (with_source) {
+      node.takeBids();
+      ASSERT_TRUE(node.onState(state(0, 1, -0.4, 0.2, 0.8), new_sim));
+      const auto next = node.takeCommand();
+      ASSERT_TRUE(next.has_value());
+      EXPECT_EQ(next->step(), 1u);
+      EXPECT_EQ(node.counters().sim_restarts, 1u);
+    }
+  }
+}
+
 TEST(NodeLogic, OwnRemovalStopsTheNode) {
   NodeLogic n;
   NodeConfig c;

@@ -44,6 +44,7 @@ struct NodeCounters {
   uint64_t states = 0, bids = 0, missions = 0;
   uint64_t rejected_states = 0, rejected_bids = 0, rejected_missions = 0;
   uint64_t stale_states = 0;
+  uint64_t sim_restarts = 0;  // simulator restarts seen (new state writer or step counter back)
   uint64_t epochs = 0, commands = 0, fallback_steps = 0;
 };
 
@@ -54,7 +55,10 @@ class NodeLogic {
   flight::Status init(const NodeConfig& config, const uint8_t* weights, size_t size);
 
   /// A state from the bus (own or a peer's). Returns false if rejected as invalid.
-  bool onState(const msg::UavState& s);
+  /// source: a non-zero id of the simulator instance that published it (the DDS writer);
+  /// 0 = unknown. A new source for the own state means the simulator restarted, whatever
+  /// its step counter says.
+  bool onState(const msg::UavState& s, uint64_t source = 0);
   /// An auction message from the bus (own messages included). False if rejected.
   bool onBid(const msg::AuctionBid& b);
   /// A mission command. False if rejected (non-finite target, bad radius/shape).
@@ -95,6 +99,7 @@ class NodeLogic {
   std::array<flight::Vec3f, flight::kMaxAgents> last_pos_{};
   bool own_seen_ = false, own_alive_ = true;
   uint32_t own_step_ = 0;
+  uint64_t own_source_ = 0;  // simulator instance of the last own state (0 = unknown)
   flight::Vec3f own_pos_{};
   flight::Vec3f hold_pos_{};    // hover point until a slot is assigned
   bool have_mission_ = false;

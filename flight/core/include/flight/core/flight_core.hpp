@@ -45,6 +45,14 @@ class FlightCore {
   // A neighbour broadcast heard at control step `step`.
   bool updateNeighbour(const NeighbourState& n, uint32_t step);
   void removeNeighbour(int32_t id) { neighbours_.remove(id); }
+  // The vehicle's state jumped (the simulator restarted, an estimator reset): forget the
+  // PID integrators and derivative history, the previous action and every neighbour, so
+  // nothing learned about the old trajectory biases the new one. Slot and weights stay.
+  void resetController() {
+    pid_.reset();
+    neighbours_.clear();
+    prev_u_ = Action{};
+  }
 
   // One control step at step index `step` (the lockstep stamp). Never allocates.
   // Actor mode: fresh neighbours -> buildObservation (config from the weight file, previous
