@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,7 +38,10 @@ std::string gitCommit() {
     pclose(p);
   }
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? "unknown" : out;
+  if (out.empty()) return "unknown";
+  // Uncommitted changes to tracked files: the commit alone does not reproduce this run.
+  if (std::system("git diff --quiet HEAD -- 2>/dev/null") != 0) out += "-dirty";
+  return out;
 }
 
 nlohmann::json evalJson(const EvalResult& e) {
