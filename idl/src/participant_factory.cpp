@@ -1,12 +1,18 @@
 #include "swarm_dds/participant_factory.hpp"
 
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -25,6 +31,31 @@ Locator_t loopbackLocator() {
   loc.kind = LOCATOR_KIND_UDPv4;
   IPLocator::setIPv4(loc, 127, 0, 0, 1);
   return loc;  // port 0: Fast DDS derives the well-known ports from domain and index
+}
+
+// The shared-memory unicast locator for this participant's user data. Its address carries
+// the host id that peers check, which only the transport knows how to form, so a transport
+// object is asked for it. Empty when shared memory is not usable here.
+//
+// Its port is unique per process and participant instead of the well-known port Fast DDS
+// derives from the participant index: a participant that was SIGKILLed leaves its port
+// behind, and a restarted one that got the same index (swarm_run --restart-sim) would
+// reopen that port number while every peer keeps pushing into its cached mapping of the dead
+// one (the restarted simulator then never heard a command). Ports above 65535 cannot clash
+// with the well-known ones, which are UDP port numbers.
+std::vector<Locator_t> shmUnicastLocator(const rtps::SharedMemTransportDescriptor& shm) {
+  std::vector<Locator_t> out;
+  if (::access("/dev/shm", W_OK) != 0) return out;
+  static std::atomic<std::uint32_t> instance{0};
+  const std::uint32_t port = 65536u + (static_cast<std::uint32_t>(::getpid()) << 8) +
+                             (instance.fetch_add(1) & 0xFFu);
+  std::unique_ptr<rtps::TransportInterface> t(shm.create_transport());
+  eprosima::fastrtps::rtps::LocatorList_t list;
+  if (t == nullptr || !t->getDefaultUnicastLocators(list, port)) return out;
+  for (const Locator_t& loc : list) {
+    if (loc.kind == LOCATOR_KIND_SHM) out.push_back(loc);
+  }
+  return out;
 }
 
 dds::DomainParticipantQos loopbackQos(const ParticipantOptions& opts) {
@@ -50,6 +81,16 @@ dds::DomainParticipantQos loopbackQos(const ParticipantOptions& opts) {
   builtin.metatrafficUnicastLocatorList.push_back(loopbackLocator());
   auto& def = qos.wire_protocol();
   def.default_multicast_locator_list.clear();
+  // User data over shared memory only; UDP stays for discovery (metatraffic above). With
+  // both transports in the endpoints' locators Fast DDS 2.9 sent every best-effort sample
+  // twice, once per transport (strace: 25 UDP sends per 5-UAV lockstep round from swarm_sim),
+  // each copy waking every subscriber's UDP receive thread only to be dropped as a
+  // duplicate. All participants of this default live on this host, so SHM reaches them all;
+  // without /dev/shm the transports' default locators (SHM + UDP) are kept.
+  def.default_unicast_locator_list.clear();
+  for (const Locator_t& loc : shmUnicastLocator(*shm)) {
+    def.default_unicast_locator_list.push_back(loc);
+  }
   // Participants announce themselves every 3 s by default; a late joiner (a UAV added
   // mid-flight) whose first announcements crossed with a peer's then waited up to 3 s for
   // its mission and bids. 0.5 s bounds that; the lease stays 10 announcements long.

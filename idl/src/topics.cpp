@@ -75,9 +75,15 @@ dds::DataWriterQos writerQos(Kind kind) {
   return q;
 }
 
-dds::DataReaderQos readerQos(Kind kind) {
+dds::DataReaderQos readerQos(Kind kind, bool watch_deadline) {
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   applyKind(q, kind);
+  // A requested deadline costs Fast DDS 2.9 a timer cancel + restart on the participant's
+  // event thread for every sample of a keyed topic (the next-to-expire instance changes with
+  // every UAV's state): 5 event-thread wake-ups per reader per 5-UAV lockstep round, for a
+  // status nobody reads. The writer still offers the deadline; readers that act on a missed
+  // deadline request it (RxO: offered 0.5 s <= requested 0.5 s still matches).
+  if (!watch_deadline) q.deadline().period = eprosima::fastrtps::c_TimeInfinite;
   return q;
 }
 

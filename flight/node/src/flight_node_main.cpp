@@ -39,12 +39,15 @@ void onSignal(int) { g_stop = 1; }
 
 class Inbox {
  public:
-  void push(Item item) {
+  // `wake`: the main loop has something to do now. A neighbour's state only matters at our
+  // own next state (computeCommand), so it is queued without waking the loop: one wake-up per
+  // control step instead of one per UAV in the swarm (5-UAV lockstep: 5 -> 1 per node).
+  void push(Item item, bool wake = true) {
     {
       std::lock_guard<std::mutex> lock(m_);
       q_.push_back(std::move(item));
     }
-    cv_.notify_one();
+    if (wake) cv_.notify_one();
   }
   // Moves everything queued into `out`; waits up to 50 ms for the first item.
   void drain(std::deque<Item>& out) {
@@ -134,7 +137,9 @@ int main(int argc, char** argv) {
     auto cmd_writer = bus.writer<msg::MotorCommand>();
     auto bid_writer = bus.writer<msg::AuctionBid>();
     auto state_reader = bus.reader<msg::UavState>(
-        [&](const msg::UavState& s, const auto& info) { inbox.push(StateIn{s, writerId(info)}); });
+        [&](const msg::UavState& s, const auto& info) {
+          inbox.push(StateIn{s, writerId(info)}, /*wake=*/s.id() == id);
+        });
     auto bid_reader = bus.reader<msg::AuctionBid>(
         [&](const msg::AuctionBid& b, const auto&) { inbox.push(b); });
     auto mission_reader = bus.reader<msg::FormationCommand>(

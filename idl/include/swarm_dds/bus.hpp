@@ -133,14 +133,16 @@ class Bus {
     return std::make_unique<Writer<T>>(w);
   }
 
-  /// A reader on T's topic; `cb` runs for every valid sample on a DDS thread.
+  /// A reader on T's topic; `cb` runs for every valid sample on a DDS thread. With
+  /// `on_deadline` the reader requests the topic's deadline and reports each miss to it.
   template <class T>
   std::unique_ptr<Reader<T>> reader(typename Reader<T>::Callback cb,
                                     typename Reader<T>::DeadlineCallback on_deadline = {}) {
     dds::Topic* t = topic<T>();
+    const bool watch_deadline = static_cast<bool>(on_deadline);
     auto r = std::make_unique<Reader<T>>(std::move(cb), std::move(on_deadline));
-    dds::DataReader* dr = subscriber_->create_datareader(t, readerQos(TopicTraits<T>::kKind),
-                                                         r.get(), dds::StatusMask::all());
+    dds::DataReader* dr = subscriber_->create_datareader(
+        t, readerQos(TopicTraits<T>::kKind, watch_deadline), r.get(), dds::StatusMask::all());
     if (dr == nullptr) throw std::runtime_error(std::string("cannot create reader on ") + t->get_name());
     r->attach(dr);
     return r;

@@ -2,7 +2,8 @@
 // The one DDS participant factory of the project. Every program creates its participant
 // here, so that the default keeps all traffic on this machine:
 //   - built-in transports off;
-//   - shared memory + UDPv4 white-listed to 127.0.0.1;
+//   - shared memory + UDPv4 white-listed to 127.0.0.1 (user data over shared memory only,
+//     discovery over UDP loopback);
 //   - initial peer 127.0.0.1 (unicast discovery, no multicast locator announced);
 //   - domain id configurable.
 // A real network is opted into only with an explicit Fast DDS XML profile file

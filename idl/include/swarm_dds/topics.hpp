@@ -13,7 +13,7 @@ namespace msg = swarm_msgs::msg;
 
 /// The QoS families of DESIGN.md.
 enum class Kind {
-  State,    ///< best effort, keep last 1 per UAV, deadline
+  State,    ///< best effort, keep last 1 per UAV, deadline (offered; requested by watchers)
   Command,  ///< reliable, keep last
   Mission,  ///< reliable, transient local, keep last 1
   Auction,  ///< reliable, transient local
@@ -26,7 +26,9 @@ enum class Kind {
 inline constexpr double kStateDeadline_s = 0.5;
 
 eprosima::fastdds::dds::DataWriterQos writerQos(Kind kind);
-eprosima::fastdds::dds::DataReaderQos readerQos(Kind kind);
+/// `watch_deadline`: request the kind's deadline (State only) so that missed deadlines are
+/// reported; readers that ignore the status leave it off (see topics.cpp for the cost).
+eprosima::fastdds::dds::DataReaderQos readerQos(Kind kind, bool watch_deadline = false);
 
 template <class T>
 struct TopicTraits;

@@ -25,6 +25,7 @@ using eprosima::fastrtps::rtps::Locator_t;
 
 struct Seen {
   std::vector<Locator_t> locators;
+  std::vector<Locator_t> user;  // default (user data) unicast locators
   std::string name;
 };
 
@@ -41,6 +42,7 @@ class DiscoveryProbe : public dds::DomainParticipantListener {
     for (const auto& l : p.metatraffic_locators.unicast) s.locators.push_back(l);
     for (const auto& l : p.metatraffic_locators.multicast) s.locators.push_back(l);
     for (const auto& l : p.default_locators.unicast) s.locators.push_back(l);
+    for (const auto& l : p.default_locators.unicast) s.user.push_back(l);
     for (const auto& l : p.default_locators.multicast) s.locators.push_back(l);
     seen_.push_back(s);
     cv_.notify_all();
@@ -93,6 +95,31 @@ TEST(ParticipantFactory, DefaultParticipantAnnouncesOnlyLoopbackAndShm) {
     has_shm = has_shm || l.kind == LOCATOR_KIND_SHM;
   }
   EXPECT_TRUE(has_shm) << "shared memory transport is not in use";
+
+  observer->set_listener(nullptr);
+  swarm_dds::destroyParticipant(subject);
+  swarm_dds::destroyParticipant(observer);
+}
+
+// User data goes over shared memory only (UDP carries discovery): with both transports in
+// the endpoints' locators Fast DDS 2.9 sent every best-effort sample once per transport.
+TEST(ParticipantFactory, DefaultParticipantSendsUserDataOverShmOnly) {
+  swarm_dds::ParticipantOptions probe_opts;
+  probe_opts.name = "probe";
+  probe_opts.domain_id = swarm_dds::domainFromEnv(11);
+  DiscoveryProbe probe;
+  dds::DomainParticipant* observer = swarm_dds::createParticipant(probe_opts);
+  ASSERT_NE(observer, nullptr);
+  observer->set_listener(&probe);
+  swarm_dds::ParticipantOptions opts = probe_opts;
+  opts.name = "subject-user";
+  dds::DomainParticipant* subject = swarm_dds::createParticipant(opts);
+  ASSERT_NE(subject, nullptr);
+
+  Seen seen;
+  ASSERT_TRUE(probe.waitFor("subject-user", seen, std::chrono::seconds(10)));
+  ASSERT_FALSE(seen.user.empty()) << "no user-data locator announced";
+  for (const auto& l : seen.user) EXPECT_EQ(l.kind, LOCATOR_KIND_SHM) << l;
 
   observer->set_listener(nullptr);
   swarm_dds::destroyParticipant(subject);

@@ -61,7 +61,9 @@ TEST_F(Roundtrip, UavStateBestEffortKeepLastOneWithDeadline) {
   EXPECT_EQ(wq.history().depth, 1);
   EXPECT_GT(wq.deadline().period.seconds, -1);
   EXPECT_LT(wq.deadline().period.to_ns(), static_cast<int64_t>(10e9));
-  EXPECT_EQ(r->raw()->get_qos().deadline().period, wq.deadline().period);
+  // A reader without a deadline callback does not request the deadline (each requested
+  // deadline costs an event-thread wake-up per sample) yet matches the offering writer.
+  EXPECT_EQ(r->raw()->get_qos().deadline().period, eprosima::fastrtps::c_TimeInfinite);
 
   msg::UavState s;
   s.id(7);
@@ -83,6 +85,34 @@ TEST_F(Roundtrip, UavStateBestEffortKeepLastOneWithDeadline) {
   EXPECT_EQ(in.last->step(), 42u);
   EXPECT_DOUBLE_EQ(in.last->pos_m()[1], -2.0);
   EXPECT_DOUBLE_EQ(in.last->omega_rad_s()[2], 0.03);
+}
+
+TEST_F(Roundtrip, UavStateReaderWatchingTheDeadlineHearsASilentWriter) {
+  Inbox<msg::UavState> in;
+  std::mutex m;
+  std::condition_variable cv;
+  int missed = 0;
+  auto r = sub_.reader<msg::UavState>(in.callback(), [&](const dds::InstanceHandle_t&) {
+    std::lock_guard<std::mutex> lock(m);
+    ++missed;
+    cv.notify_all();
+  });
+  auto w = pub_.writer<msg::UavState>();
+  ASSERT_TRUE(w->waitMatched(1, 5s));
+  EXPECT_EQ(r->raw()->get_qos().deadline().period, w->raw()->get_qos().deadline().period);
+
+  msg::UavState s;
+  s.id(2);
+  s.status(msg::UAV_ALIVE);
+  for (int i = 0; i < 50 && in.count == 0; ++i) {
+    w->write(s);
+    in.waitCount(1, 20ms);
+  }
+  ASSERT_GE(in.count, 1);
+  // Silent from here on: the deadline (kStateDeadline_s) must be reported as missed.
+  std::unique_lock<std::mutex> lock(m);
+  EXPECT_TRUE(cv.wait_for(lock, std::chrono::duration<double>(4 * swarm_dds::kStateDeadline_s),
+                          [&] { return missed > 0; }));
 }
 
 TEST_F(Roundtrip, MotorCommandReliableDeliversEveryStepInOrder) {
