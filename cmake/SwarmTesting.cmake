@@ -24,3 +24,16 @@ function(swarm_functional_test name)
            COMMAND ${PROJECT_SOURCE_DIR}/tools/lo-only $<TARGET_FILE:${name}>)
   set_tests_properties(${name} PROPERTIES LABELS functional TIMEOUT 600)
 endfunction()
+
+# swarm_dds_test(test...): marks ctest entries whose processes (the test and the programs it
+# starts, which inherit the environment) create Fast DDS participants. Under ASan, Debian's
+# libfastrtps.so.2.9 itself deletes an object with a sized delete of the wrong size when a
+# participant is torn down (RTPSReader::~RTPSReader: allocated 64 bytes, deleted as 56;
+# finding F10, docs/reliability.md), which aborts every such process. ASan's suppression
+# files cannot name this kind of report, so exactly this one check is switched off, for these
+# entries only; every other ASan check and UBSan stay on. Harmless without ASan. Re-check when
+# Fast DDS is upgraded: drop the call and run the `debug` preset.
+function(swarm_dds_test)
+  set_property(TEST ${ARGN} APPEND PROPERTY ENVIRONMENT_MODIFICATION
+               "ASAN_OPTIONS=string_append::new_delete_type_mismatch=0")
+endfunction()

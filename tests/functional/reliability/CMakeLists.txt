@@ -21,4 +21,5 @@ if(TARGET swarm_run AND TARGET flight_node)
                              SWARM_RUN_BIN="$<TARGET_FILE:swarm_run>"
                              FLIGHT_NODE_BIN="$<TARGET_FILE:flight_node>")
   add_dependencies(reliability_swarm_run_fault_test swarm_run swarm_sim flight_node swarm_ground)
+  swarm_dds_test(reliability_swarm_run_fault_test)
 endif()

@@ -24,4 +24,5 @@ if(TARGET swarm_sim)
     SWARM_SIM_BIN="$<TARGET_FILE:swarm_sim>"
     SIM_LOCKSTEP_CLIENT="$<TARGET_FILE:sim_lockstep_client>")
   add_dependencies(sim_dds_tests swarm_sim sim_lockstep_client)
+  swarm_dds_test(sim_dds_tests)
 endif()

@@ -16,13 +16,37 @@ namespace {
 std::atomic<long long> g_allocs{0};
 }
 
-void* operator new(std::size_t n) {
+// The whole non-aligned family is replaced, not just operator new(size_t): every block the
+// replaced deletes free() must come from these news' malloc(). With only the plain new
+// replaced, libstdc++'s nothrow new (std::stable_sort's get_temporary_buffer, via
+// sim::parseScenario) was served by ASan's own operator new and then freed here:
+// ASan alloc-dealloc-mismatch, finding F11 (docs/reliability.md). The align_val_t forms
+// stay the library's (or ASan's) on both sides.
+namespace {
+void* countedAlloc(std::size_t n) noexcept {
   g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
+  return std::malloc(n ? n : 1);
+}
+}  // namespace
+
+// GCC -O1 and up inlines these deletes into gtest and then sees free() of a `new` result.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  if (void* p = countedAlloc(n)) return p;
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t n) {
+  if (void* p = countedAlloc(n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return countedAlloc(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return countedAlloc(n); }
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace {
 

@@ -86,7 +86,9 @@ TEST(NoAlloc, TheCounterWorks) {
   // Without this, a broken counter would make every test below pass vacuously.
   // volatile sinks: the pointers escape, so the compiler cannot elide the allocations.
   static int* volatile sink_new;
+#ifdef COUNTS_MALLOC
   static void* volatile sink_malloc;
+#endif
   long n = 0;
   {
     Counting c;
