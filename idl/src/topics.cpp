@@ -61,11 +61,19 @@ void applyKind(Qos& q, Kind kind) {
 
 }  // namespace
 
-dds::DataWriterQos writerQos(Kind kind) {
+dds::DataWriterQos writerQos(Kind kind, int readers) {
   dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
   applyKind(q, kind);
   // Lockstep round trips are latency bound: publish synchronously, no batching thread.
   q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+  // Except a swarm's states: written synchronously, N states reach N readers as N*N separate
+  // shared-memory messages and wake-ups per step; Fast DDS's asynchronous writer thread packs
+  // the states queued for one reader into one message (N per step) at the cost of one thread
+  // hand-off. Measured on 2 cores (bench_sim_dds): 5 UAVs 10.3x sync / 7.3x async,
+  // 10 UAVs 4.3x / 3.9x, 20 UAVs 1.4x / 3.0x real time.
+  if (kind == Kind::State && readers >= kGroupStatesFromReaders) {
+    q.publish_mode().kind = dds::ASYNCHRONOUS_PUBLISH_MODE;
+  }
   // Fast DDS repairs a reliable sample lost in the discovery race (written before the reader
   // was matched, or dropped) only on the writer's next heartbeat: 3 s by default, which stalled
   // a late joiner's auction for hundreds of control steps. 50 ms keeps repairs within ~5 steps.

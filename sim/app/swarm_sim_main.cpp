@@ -76,7 +76,7 @@ class Server {
     po.domain_id = o.domain >= 0 ? o.domain : swarm_dds::domainFromEnv(0);
     po.profile_file = o.profile;
     bus_ = std::make_unique<swarm_dds::Bus>(po);
-    state_writer_ = bus_->writer<msg::UavState>();
+    state_writer_ = bus_->writer<msg::UavState>(cfg.capacity);  // one node per UAV reads
     event_writer_ = bus_->writer<msg::SimEvent>();
     createCommandReader(cfg.capacity);
     if (!o.out_dir.empty()) {

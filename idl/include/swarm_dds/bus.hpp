@@ -124,11 +124,12 @@ class Bus {
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
-  /// A writer on T's topic with T's QoS (topics.hpp).
+  /// A writer on T's topic with T's QoS (topics.hpp); `readers`: expected reader count.
   template <class T>
-  std::unique_ptr<Writer<T>> writer() {
+  std::unique_ptr<Writer<T>> writer(int readers = 0) {
     dds::Topic* t = topic<T>();
-    dds::DataWriter* w = publisher_->create_datawriter(t, writerQos(TopicTraits<T>::kKind));
+    dds::DataWriter* w =
+        publisher_->create_datawriter(t, writerQos(TopicTraits<T>::kKind, readers));
     if (w == nullptr) throw std::runtime_error(std::string("cannot create writer on ") + t->get_name());
     return std::make_unique<Writer<T>>(w);
   }

@@ -25,7 +25,12 @@ enum class Kind {
 /// stall or a dead simulator trips it.
 inline constexpr double kStateDeadline_s = 0.5;
 
-eprosima::fastdds::dds::DataWriterQos writerQos(Kind kind);
+/// From this many expected readers on, a State writer publishes asynchronously (one message
+/// per reader per step instead of one per state; topics.cpp has the measurements).
+inline constexpr int kGroupStatesFromReaders = 12;
+
+/// `readers`: how many readers the writer expects (0: unknown, few).
+eprosima::fastdds::dds::DataWriterQos writerQos(Kind kind, int readers = 0);
 /// `watch_deadline`: request the kind's deadline (State only) so that missed deadlines are
 /// reported; readers that ignore the status leave it off (see topics.cpp for the cost).
 eprosima::fastdds::dds::DataReaderQos readerQos(Kind kind, bool watch_deadline = false);

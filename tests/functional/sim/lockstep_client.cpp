@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   std::condition_variable cv;
   std::vector<std::string> events;
   bool finished = false;
+  long long finished_step = -1;
+  std::set<int> gone;  // removed, crashed, collided or failed: no final state for them
   const std::set<int> mine(ids.begin(), ids.end());
   std::map<int, long long> last, first, count;
   long long violations = 0;
@@ -54,7 +56,7 @@ int main(int argc, char** argv) {
     const int id = s.id();
     if (!mine.count(id) || (s.status() != msg::UAV_ALIVE && s.status() != msg::UAV_LAGGING)) return;
     const long long k = s.step();
-    std::lock_guard<std::mutex> lock(m);
+    std::unique_lock<std::mutex> lock(m);
     auto it = last.find(id);
     if (it != last.end() && k < it->second) return;  // stale
     // The simulator re-publishes a state it has no answer for. Our answer may have been
@@ -82,6 +84,8 @@ int main(int argc, char** argv) {
     if (!first.count(id)) first[id] = k;
     last[id] = k;
     ++count[id];
+    lock.unlock();
+    cv.notify_one();
   };
 
   swarm_dds::ParticipantOptions po;
@@ -96,7 +100,15 @@ int main(int argc, char** argv) {
     std::lock_guard<std::mutex> lock(m);
     events.push_back("event " + std::to_string(e.kind()) + " " + std::to_string(e.id()) + " " +
                      std::to_string(e.step()));
-    if (e.kind() == msg::EVENT_FINISHED) finished = true;
+    const int id = e.id();
+    if (e.kind() == msg::EVENT_REMOVED || e.kind() == msg::EVENT_CRASHED ||
+        e.kind() == msg::EVENT_COLLIDED || e.kind() == msg::EVENT_FAILED) {
+      gone.insert(id);
+    }
+    if (e.kind() == msg::EVENT_FINISHED) {
+      finished = true;
+      finished_step = static_cast<long long>(e.step());
+    }
     cv.notify_one();
   });
   {
@@ -105,6 +117,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sim_lockstep_client: timed out\n");
       return 3;
     }
+    // FINISHED (SimEvent: unkeyed, so Fast DDS delivers it by data sharing on its own
+    // thread) can overtake the final state, which was published just before it on the state
+    // topic's transport. Give that state a moment to arrive before tearing down.
+    cv.wait_for(lock, std::chrono::milliseconds(500), [&] {
+      for (int id : mine) {
+        if (gone.count(id) || id == stop_id) continue;
+        auto it = last.find(id);
+        if (it == last.end() || it->second < finished_step) return false;
+      }
+      return true;
+    });
   }
   bus.reset();
   std::FILE* f = std::fopen(report.c_str(), "w");
