@@ -154,6 +154,7 @@ int main(int argc, char** argv) {
     const auto boot = std::chrono::steady_clock::now();
     bool reported_matches = false;
     int32_t last_slot = -1;
+    uint64_t restarts_reported = 0;
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
       for (const auto& item : items) {
@@ -180,6 +181,13 @@ int main(int argc, char** argv) {
                      "out %d, commands out %d\n",
                      id, state_reader->matched(), mission_reader->matched(), bid_reader->matched(),
                      bid_writer->matched(), cmd_writer->matched());
+      }
+      if (logic.counters().sim_restarts != restarts_reported) {
+        restarts_reported = logic.counters().sim_restarts;
+        std::fprintf(stderr, "flight_node %d: simulator restarted (%llu so far) at its step %u: "
+                     "controller reset, re-auctioning\n", id,
+                     static_cast<unsigned long long>(restarts_reported), logic.lastStep());
+        std::fflush(stderr);
       }
       if (verbose && logic.assignedSlot() != last_slot) {
         last_slot = logic.assignedSlot();

@@ -156,7 +156,10 @@ TEST(ClosedLoopDds, SimulatorRestartedMidRunIsFlownAgain) {
   for (int id = 0; id < 5; ++id) {
     std::ifstream nf(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
     const std::string nl((std::istreambuf_iterator<char>(nf)), std::istreambuf_iterator<char>());
-    EXPECT_NE(nl.find("simulator restarts 1,"), std::string::npos) << "node " << id << ":\n" << nl;
+    // Printed when the restart is detected (not at exit: a node's DDS teardown after the
+    // dead simulator can outlast swarm_run's SIGTERM grace, and its summary line with it).
+    EXPECT_NE(nl.find("simulator restarted (1 so far)"), std::string::npos) << "node " << id << ":\n" << nl;
+    EXPECT_EQ(nl.find("simulator restarted (2 so far)"), std::string::npos) << "node " << id << ":\n" << nl;
   }
   std::ifstream mf(dir / "out" / "metrics.json");
   const auto m = nlohmann::json::parse(mf);
