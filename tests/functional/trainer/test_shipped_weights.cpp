@@ -145,7 +145,8 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, ShippedWeights,
                          ::testing::Values(Shipped{"per-maddpg-gat", flight::ActorVariant::kGat},
                                            Shipped{"maddpg-gat", flight::ActorVariant::kGat},
                                            Shipped{"per-maddpg", flight::ActorVariant::kMlp},
-                                           Shipped{"maddpg", flight::ActorVariant::kMlp}),
+                                           Shipped{"maddpg", flight::ActorVariant::kMlp},
+                                           Shipped{"per-maddpg-gat-varying-n", flight::ActorVariant::kGat}),
                          [](const ::testing::TestParamInfo<Shipped>& i) {
                            std::string n = i.param.algo;
                            for (char& c : n) if (c == '-') c = '_';
