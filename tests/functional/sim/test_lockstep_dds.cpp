@@ -249,7 +249,8 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
   const auto pos = line.find("x after start-up");
   ASSERT_NE(pos, std::string::npos) << line;
   const double rtf = std::stod(line.substr(line.rfind(' ', pos - 1) + 1));
-  EXPECT_GT(rtf, 0.9) << line;  // a loaded host may lose a little
+  // swarm_sim prints one decimal; a loaded host may lose a little (CI printed "0.9x").
+  EXPECT_GE(rtf, 0.85) << line;
   EXPECT_LT(rtf, 1.05) << line;
   const auto rows = sim::readTrajectoryCsv(dir + "/trajectory.csv");
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(2 * (steps + 1)));
@@ -275,12 +276,14 @@ TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
   EXPECT_EQ(client.wait(30), 0);
   const Report rep = readReport(dir + "/report.txt");
   long long lag_step = -1, fail_step = -1;
-  for (const auto& e : rep.events) {
-    // (a loaded host may make it lag briefly before it stops: take the lag after the stop)
-    if (e[1] == 1 && e[0] == 4 && e[2] > stop_after && lag_step < 0) lag_step = e[2];
+  for (const auto& e : rep.events)
     if (e[1] == 1 && e[0] == 5) fail_step = e[2];
-  }
-  EXPECT_GT(lag_step, stop_after);
+  // The lag episode that ended in the failure: the last lag report of UAV 1 before it. On a
+  // loaded host that episode may have begun a few ticks before the client stopped (CI: UAV 1
+  // already lagging at the stop, so no new report came after it).
+  for (const auto& e : rep.events)
+    if (e[1] == 1 && e[0] == 4 && (fail_step < 0 || e[2] < fail_step)) lag_step = e[2];
+  EXPECT_GT(lag_step, stop_after - 10);
   EXPECT_LE(lag_step, stop_after + 2);
   // 1 s of silence at 100 Hz: about 100 ticks after the last answer. The bounds are loose
   // because a loaded host runs behind the wall clock (CI once saw 23 ticks for 300 ms) or
