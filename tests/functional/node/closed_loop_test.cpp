@@ -56,6 +56,11 @@ double meanE(const std::vector<ErrRow>& rows, int from, int to, int want_alive) 
   return n ? sum / n : NAN;
 }
 
+std::string readText(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
 int run(const std::string& cmd) {
   const int st = std::system(cmd.c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -149,13 +154,11 @@ TEST(ClosedLoopDds, SimulatorRestartedMidRunIsFlownAgain) {
                           log + " 2>&1";
   ASSERT_EQ(run(cmd), 0) << "swarm_run failed, see " << log;
   EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
-  std::ifstream lf(log);
-  const std::string text((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  const std::string text = readText(log);
   EXPECT_NE(text.find("SIGKILL swarm_sim"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "out" / "trajectory_before_restart.csv"));
   for (int id = 0; id < 5; ++id) {
-    std::ifstream nf(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
-    const std::string nl((std::istreambuf_iterator<char>(nf)), std::istreambuf_iterator<char>());
+    const std::string nl = readText(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
     // Printed when the restart is detected (not at exit: a node's DDS teardown after the
     // dead simulator can outlast swarm_run's SIGTERM grace, and its summary line with it).
     EXPECT_NE(nl.find("simulator restarted (1 so far)"), std::string::npos) << "node " << id << ":\n" << nl;
@@ -184,8 +187,7 @@ TEST(ClosedLoopDds, CorruptWeightFileStopsTheRunBeforeFlight) {
                           bad.string() + " --domain " + std::to_string(domain) + " --out " +
                           (dir / "out").string() + " > " + log + " 2>&1";
   EXPECT_EQ(run(cmd), 3);
-  std::ifstream lf(log);
-  const std::string text((std::istreambuf_iterator<char>(lf)), std::istreambuf_iterator<char>());
+  const std::string text = readText(log);
   EXPECT_NE(text.find("refused to start"), std::string::npos) << text;
   EXPECT_NE(text.find("flight_node"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv")) << "the simulator flew anyway";
