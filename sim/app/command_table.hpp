@@ -22,6 +22,13 @@ struct CommandEntry {
   int slot = -1;                  // formation slot reported by the node
   Clock::time_point last_heard;   // reception of the latest command (or appearance)
   bool lagging = false;           // currently reported as lagging
+  // Failed for silence and out of the round, but listened to: a command for a step >=
+  // suspended_from (an answer to the UAV_FAILED state swarm_sim keeps publishing for it)
+  // asks for re-admission.
+  bool suspended = false;
+  std::int64_t suspended_from = 0;
+  bool readmit_requested = false; // such a command arrived and was not yet taken
+  std::int64_t readmit_step = -1;  // the step the latest such command answered
 };
 
 class CommandTable {
@@ -30,8 +37,18 @@ class CommandTable {
 
   // A UAV appeared (start or add event): expect commands from it from now on.
   void expect(int id, Clock::time_point now);
-  // A UAV left (removed, crashed, failed): ignore it from now on.
+  // A UAV left (removed, crashed): ignore it from now on.
   void forget(int id);
+  // A UAV failed for silence at step `step`: out of the round like forget(), but a command
+  // of its node for a step >= `step` is taken as a request to re-admit it (see
+  // takeReadmitRequests). expect() or forget() end the suspension.
+  void suspend(int id, std::int64_t step);
+  // Suspended ids whose node answered since the last call (each reported until readmit()).
+  void takeReadmitRequests(std::vector<int>& out);
+  // Back in the round: expected again, and counted as a node that answers (ordinary lag and
+  // failure timeouts from `now`, not the start-up one); holds hover (u = 0) until its first
+  // command.
+  void readmit(int id, Clock::time_point now);
 
   // From the DDS thread. Returns false when the command was rejected (unknown/dead UAV,
   // a step in the future, an older step than already held, or a non-finite value).

@@ -8,6 +8,14 @@
 //     status UAV_LAGGING); silent past --fail-timeout-ms it is treated as failed
 //     (EVENT_FAILED) and removed. A UAV that has not answered at all yet (its node is
 //     starting) gets --start-timeout-s instead.
+//   re-admission: a UAV failed for silence (not one removed by the scenario or crashed) is
+//     taken out of the physics where it was, but its node is still listened to: every step
+//     its state is published with status UAV_FAILED at that position, at rest. A command of
+//     its node answering one of those states (a cut link restored, a stalled process
+//     resumed) re-admits it at the start of the next step: the body is put back at that
+//     position (raised in kReadmitRaise_m steps while closer than kReadmitClearance_m to a
+//     live UAV), at rest, level, rotors at hover, under its old id; EVENT_READMITTED, and
+//     the nodes see a join. --no-readmit turns this off (failed stays failed).
 //   realtime: 100 Hz wall clock (started once every node answered step 0); whatever
 //     command arrived last is used; the same lagging and failure rules apply with the tick
 //     as the lag deadline.
@@ -29,6 +37,7 @@
 #include <vector>
 
 #include "command_table.hpp"
+#include "flight/core/frames.hpp"
 #include "sim/scenario.hpp"
 #include "sim/swarm.hpp"
 #include "sim/trajectory_csv.hpp"
@@ -59,8 +68,16 @@ struct Options {
   std::string integrator = "rk3";
   std::string quad_file;
   bool open_loop = false;
+  bool readmit = true;
   bool verbose = false;
 };
+
+// Re-admission placement: a re-admitted UAV must not appear inside the formation that
+// re-formed without it. Clearance = the random start's minimum separation (SimConfig); the
+// UAV is raised until it has it (the formation flies in one plane), and waits a step when
+// no height on the map gives it.
+constexpr double kReadmitClearance_m = 0.3;
+constexpr double kReadmitRaise_m = 0.3;
 
 class Server {
  public:
@@ -71,6 +88,9 @@ class Server {
     swarm_.reset(seed_, cfg);
     actions_.assign(static_cast<std::size_t>(cfg.capacity), sim::Action{});
     slots_.assign(static_cast<std::size_t>(cfg.capacity), -1);
+    failed_pos_.assign(static_cast<std::size_t>(cfg.capacity), sim::Vec3{});
+    suspended_.assign(static_cast<std::size_t>(cfg.capacity), false);
+    readmit_seen_.assign(static_cast<std::size_t>(cfg.capacity), false);
     swarm_dds::ParticipantOptions po;
     po.name = "swarm_sim";
     po.domain_id = o.domain >= 0 ? o.domain : swarm_dds::domainFromEnv(0);
@@ -103,6 +123,7 @@ class Server {
     long long k = 0;
     for (; k < steps_ && !g_stop; ++k) {
       applyScenarioEvents(k);
+      readmitAnswered(k);
       table_.setCurrentStep(k);
       publishStates(k);
       if (opt_.open_loop) {
@@ -137,10 +158,10 @@ class Server {
     event_writer_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
     std::fprintf(stderr,
                  "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
-                 "%d UAVs live, %d lagging reports, %d failed, %ld commands rejected\n",
+                 "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
                  sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * 0.01 / wall_s : 0.0,
                  run_s > 0 && k > 1 ? (k - 1) * 0.01 / run_s : 0.0,
-                 swarm_.liveCount(0), lag_reports_, failed_, rejected_.load());
+                 swarm_.liveCount(0), lag_reports_, failed_, readmitted_, rejected_.load());
     return g_stop ? 130 : 0;
   }
 
@@ -256,8 +277,16 @@ class Server {
         if (failed) {
           const sim::Vec3 pos = swarm_.result().states[static_cast<std::size_t>(id)].pos_m;
           swarm_.removeUav(0, id);
-          table_.forget(id);
-          publishFinalState(id, k, msg::UAV_REMOVED);
+          if (opt_.readmit) {
+            // Listened to from the next step's UAV_FAILED state on (see the top comment).
+            table_.suspend(id, k + 1);
+            suspended_[static_cast<std::size_t>(id)] = true;
+            failed_pos_[static_cast<std::size_t>(id)] = pos;
+            publishFailedState(id, k);
+          } else {
+            table_.forget(id);
+            publishFinalState(id, k, msg::UAV_REMOVED);
+          }
           publishEvent(msg::EVENT_FAILED, id, pos, k);
           ++failed_;
           log("step %lld: UAV %d failed (silent %.2f s)", k, id, silent_s);
@@ -312,6 +341,9 @@ class Server {
   }
 
   void publishStates(long long k) {
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (suspended_[static_cast<std::size_t>(id)]) publishFailedState(id, k);
+    }
     const auto& states = swarm_.result().states;
     for (int id = 0; id < swarm_.capacity(); ++id) {
       if (!swarm_.alive(0, id)) continue;
@@ -320,6 +352,52 @@ class Server {
                 lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
       state_writer_->write(state_msg_);
     }
+  }
+
+  // The state of a UAV failed for silence: where it was taken out, at rest, level.
+  void publishFailedState(int id, long long k) {
+    sim::UavState s;
+    s.id = id;
+    s.pos_m = failed_pos_[static_cast<std::size_t>(id)];
+    fillState(state_msg_, s, k, msg::UAV_FAILED);
+    state_writer_->write(state_msg_);
+  }
+
+  // Re-admits, before step k is published, the suspended UAVs whose node answered.
+  void readmitAnswered(long long k) {
+    if (!opt_.readmit) return;
+    table_.takeReadmitRequests(readmit_);
+    for (int id : readmit_) {
+      if (!readmit_seen_[static_cast<std::size_t>(id)]) {
+        readmit_seen_[static_cast<std::size_t>(id)] = true;
+        log("step %lld: UAV %d answers again (command for step %lld)", k, id,
+            static_cast<long long>(table_.get(id).readmit_step));
+      }
+      sim::Vec3 pos = failed_pos_[static_cast<std::size_t>(id)];
+      bool clear = false;
+      for (; pos[2] < flight::kMapHeight_m - kReadmitClearance_m; pos[2] += kReadmitRaise_m) {
+        if ((clear = clearOfLiveUavs(pos))) break;
+      }
+      if (!clear) continue;  // asked again next step
+      swarm_.readmitUav(0, id, pos);
+      suspended_[static_cast<std::size_t>(id)] = false;
+      readmit_seen_[static_cast<std::size_t>(id)] = false;
+      table_.readmit(id, Clock::now());
+      ++readmitted_;
+      publishEvent(msg::EVENT_READMITTED, id, pos, k);
+      log("step %lld: UAV %d re-admitted at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
+    }
+  }
+
+  bool clearOfLiveUavs(const sim::Vec3& p) const {
+    const auto& states = swarm_.result().states;
+    for (int j = 0; j < swarm_.capacity(); ++j) {
+      if (!swarm_.alive(0, j)) continue;
+      const sim::Vec3& q = states[static_cast<std::size_t>(j)].pos_m;
+      const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+      if (dx * dx + dy * dy + dz * dz < kReadmitClearance_m * kReadmitClearance_m) return false;
+    }
+    return true;
   }
 
   void publishFinalState(int id, long long k, std::uint8_t status) {
@@ -380,6 +458,10 @@ class Server {
   std::vector<sim::Action> actions_;
   std::vector<int> slots_;
   std::vector<int> missing_;
+  std::vector<int> readmit_;
+  std::vector<sim::Vec3> failed_pos_;  // where each UAV failed for silence was taken out
+  std::vector<bool> suspended_;        // failed for silence, listened to for re-admission
+  std::vector<bool> readmit_seen_;     // its node's answer was seen (logged once)
   std::unique_ptr<swarm_dds::Bus> bus_;
   std::unique_ptr<swarm_dds::Writer<msg::UavState>> state_writer_;
   std::unique_ptr<swarm_dds::Writer<msg::SimEvent>> event_writer_;
@@ -390,6 +472,7 @@ class Server {
   std::uint32_t event_seq_ = 0;
   int lag_reports_ = 0;
   int failed_ = 0;
+  int readmitted_ = 0;
   std::atomic<long> rejected_{0};
 };
 
@@ -430,6 +513,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))->capture_default_str();
   app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
   app.add_flag("--open-loop", o.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
+  app.add_flag("!--no-readmit", o.readmit,
+               "a UAV failed for silence stays failed even when its node answers again "
+               "(default: re-admitted at the place it was taken out)");
   app.add_flag("-v,--verbose", o.verbose, "print events as they happen");
   CLI11_PARSE(app, argc, argv);
   if (o.lag_timeout_ms > o.fail_timeout_ms) {

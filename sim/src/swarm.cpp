@@ -427,15 +427,20 @@ void Swarm::removeUav(int group, int id) {
   result_.states[sl].alive = false;
 }
 
+namespace {
+
+bool insideMap(const Vec3& p) {
+  return std::fabs(p[0]) < flight::kMapHalfWidth_m && std::fabs(p[1]) < flight::kMapHalfWidth_m &&
+         p[2] >= 0.0 && p[2] < flight::kMapHeight_m && std::isfinite(p[0] + p[1] + p[2]);
+}
+
+}  // namespace
+
 int Swarm::addUav(int group, const Vec3& pos_m) {
   if (!impl_ || group < 0 || group >= config_.groups) {
     throw std::invalid_argument("addUav: group " + std::to_string(group) + " out of range");
   }
-  if (std::fabs(pos_m[0]) >= flight::kMapHalfWidth_m ||
-      std::fabs(pos_m[1]) >= flight::kMapHalfWidth_m || pos_m[2] < 0.0 ||
-      pos_m[2] >= flight::kMapHeight_m || !std::isfinite(pos_m[0] + pos_m[1] + pos_m[2])) {
-    throw std::invalid_argument("addUav: position outside the map");
-  }
+  if (!insideMap(pos_m)) throw std::invalid_argument("addUav: position outside the map");
   Impl& m = *impl_;
   const int id = m.next_id[group];
   if (id >= config_.capacity) {
@@ -443,6 +448,26 @@ int Swarm::addUav(int group, const Vec3& pos_m) {
                              std::to_string(config_.capacity) + ")");
   }
   m.next_id[group] = id + 1;
+  placeUav(group, id, pos_m);
+  return id;
+}
+
+void Swarm::readmitUav(int group, int id, const Vec3& pos_m) {
+  if (!impl_ || group < 0 || group >= config_.groups) {
+    throw std::invalid_argument("readmitUav: group " + std::to_string(group) + " out of range");
+  }
+  if (id < 0 || id >= impl_->next_id[group] || alive(group, id)) {
+    throw std::invalid_argument("readmitUav: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " is not a UAV that left");
+  }
+  if (!insideMap(pos_m)) throw std::invalid_argument("readmitUav: position outside the map");
+  placeUav(group, id, pos_m);
+}
+
+// Puts the parked body of (group, id) at pos_m, at rest, level, rotors at hover speed, and
+// reports it as added.
+void Swarm::placeUav(int group, int id, const Vec3& pos_m) {
+  Impl& m = *impl_;
   const int sl = slot(group, id);
   SimTK::State& s = m.integ->updAdvancedState();
   const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
@@ -469,7 +494,6 @@ int Swarm::addUav(int group, const Vec3& pos_m) {
   e.step = result_.step[group];
   e.pos_m = pos_m;
   m.pending.push_back(e);
-  return id;
 }
 
 const StepResult& Swarm::step(const std::vector<Action>& actions) {

@@ -2,6 +2,8 @@
 // UAV as separate processes over DDS, runs a scenario to its end, stops every process it
 // started (also on failure or Ctrl-C), then writes metrics.json, swarm_error.csv and plots.
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -96,6 +98,8 @@ int main(int argc, char** argv) {
   double state_loss = 0.0, state_delay_ms = 0.0;
   long long restart_sim_at = -1;
   int restart_gap_ms = 500;
+  std::string node_netns;
+  std::vector<std::string> at_step, pauses;
   Bins bins;
   app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")->capture_default_str();
@@ -114,6 +118,9 @@ int main(int argc, char** argv) {
                  "generous, from the scenario length)");
   app.add_option("--kill", kills, "fault injection: SIGKILL flight_node ID when the sim reaches "
                  "STEP (ID:STEP, repeatable)");
+  app.add_option("--pause", pauses, "fault injection: SIGSTOP flight_node ID when the sim "
+                 "reaches STEP, SIGCONT at STEP2 (ID:STEP:STEP2, repeatable; a stalled node the "
+                 "sim fails for silence and re-admits once it answers again)");
   app.add_option("--state-loss", state_loss, "fault injection: every node drops this % of "
                  "neighbour states")->check(CLI::Range(0.0, 100.0));
   app.add_option("--state-delay-ms", state_delay_ms, "fault injection: neighbour states arrive "
@@ -124,6 +131,11 @@ int main(int argc, char** argv) {
                  "trajectory_before_restart.csv")->check(CLI::Range(0LL, 10000000LL));
   app.add_option("--restart-gap-ms", restart_gap_ms, "time without a simulator between the kill "
                  "and the restart")->check(CLI::Range(0, 60000))->capture_default_str();
+  app.add_option("--node-netns", node_netns, "start flight_node ID inside the network namespace "
+                 "named by this pattern, '%d' replaced by ID (as `ip netns exec NAME ...`; root; "
+                 "tools/netns-swarm sets them up)");
+  app.add_option("--at-step", at_step, "run a shell command when the sim reaches STEP "
+                 "(STEP:COMMAND, repeatable; e.g. cut a link); its exit status is logged");
   app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -145,6 +157,52 @@ int main(int argc, char** argv) {
       return 2;
     }
     kill_plan.emplace_back(id, step);
+  }
+  struct Pause {
+    int id;
+    uint32_t stop, resume;
+    bool stopped;
+  };
+  std::vector<Pause> pause_plan;
+  for (const auto& p : pauses) {
+    int id = -1;
+    unsigned a = 0, b = 0;
+    char extra = 0;
+    if (std::sscanf(p.c_str(), "%d:%u:%u%c", &id, &a, &b, &extra) != 3 || id < 0 || id > 63 ||
+        b <= a) {
+      std::fprintf(stderr, "swarm_run: --pause wants ID:STEP:STEP2 with STEP2 > STEP (e.g. "
+                   "3:600:1000), got '%s'\n", p.c_str());
+      return 2;
+    }
+    pause_plan.push_back({id, a, b, false});
+  }
+  std::vector<std::pair<uint32_t, std::string>> step_commands;  // (step, shell command)
+  for (const auto& a : at_step) {
+    const auto colon = a.find(':');
+    unsigned step = 0;
+    char extra = 0;
+    if (colon == std::string::npos || colon + 1 >= a.size() ||
+        std::sscanf(a.substr(0, colon).c_str(), "%u%c", &step, &extra) != 1) {
+      std::fprintf(stderr, "swarm_run: --at-step wants STEP:COMMAND, got '%s'\n", a.c_str());
+      return 2;
+    }
+    step_commands.emplace_back(step, a.substr(colon + 1));
+  }
+  std::string ip_bin;  // ChildProcess execs without a PATH search
+  if (!node_netns.empty()) {
+    for (const char* c : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"})
+      if (ip_bin.empty() && ::access(c, X_OK) == 0) ip_bin = c;
+    if (ip_bin.empty()) {
+      std::fprintf(stderr, "swarm_run: --node-netns needs iproute2's ip, not found\n");
+      return 2;
+    }
+    const auto pos = node_netns.find("%d");
+    if (pos == std::string::npos || node_netns.find('%', pos + 2) != std::string::npos ||
+        node_netns.find('%') != pos) {
+      std::fprintf(stderr, "swarm_run: --node-netns wants a name pattern with one %%d, got '%s'\n",
+                   node_netns.c_str());
+      return 2;
+    }
   }
   if (seed >= 0) sc.seed = static_cast<std::uint64_t>(seed);
   if (controller == "actor") {
@@ -177,8 +235,15 @@ int main(int argc, char** argv) {
   std::set<int> removed;  // ids whose UAV the sim removed or lost: their node may exit
   std::unique_ptr<ChildProcess> ground, simproc;
   auto startNode = [&](int id) {
-    std::vector<std::string> a = {bins.node, "--id", std::to_string(id), "--controller",
-                                  controller, "--verbose"};
+    std::vector<std::string> a;
+    if (!node_netns.empty()) {
+      // `ip netns exec` execs the command in place: the child's pid is the node's.
+      std::string ns = node_netns;
+      ns.replace(ns.find("%d"), 2, std::to_string(id));
+      a = {ip_bin, "netns", "exec", ns};
+    }
+    a.insert(a.end(), {bins.node, "--id", std::to_string(id), "--controller", controller,
+                       "--verbose"});
     if (controller == "actor") a.insert(a.end(), {"--weights", weights});
     if (state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(state_loss)});
     if (state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(state_delay_ms)});
@@ -187,6 +252,7 @@ int main(int argc, char** argv) {
                                                log_dir + "flight_node_" + std::to_string(id) + ".log");
   };
   auto stopAll = [&] {
+    for (auto& [id, n] : nodes) n->signal(SIGCONT);  // a paused node must see its SIGTERM
     if (simproc) simproc->stop();
     for (auto& [id, n] : nodes) n->signal(SIGTERM);
     for (auto& [id, n] : nodes) n->stop();
@@ -202,7 +268,7 @@ int main(int argc, char** argv) {
     opts.profile_file = profile;
     swarm_dds::Bus bus(opts);
     std::mutex m;
-    std::vector<int> joined, lost;  // filled on the DDS thread under m
+    std::vector<int> joined, lost, back;  // filled on the DDS thread under m
     std::atomic<uint32_t> sim_step{0};
     auto states = bus.reader<msg::UavState>([&](const msg::UavState& st, const auto&) {
       if (st.step() > sim_step.load()) sim_step.store(st.step());
@@ -210,6 +276,7 @@ int main(int argc, char** argv) {
     auto events = bus.reader<msg::SimEvent>([&](const msg::SimEvent& e, const auto&) {
       std::lock_guard<std::mutex> lock(m);
       if (e.kind() == msg::EVENT_ADDED) joined.push_back(e.id());
+      if (e.kind() == msg::EVENT_READMITTED) back.push_back(e.id());
       if (e.kind() == msg::EVENT_REMOVED || e.kind() == msg::EVENT_CRASHED ||
           e.kind() == msg::EVENT_COLLIDED || e.kind() == msg::EVENT_FAILED)
         lost.push_back(e.id());
@@ -297,6 +364,36 @@ int main(int argc, char** argv) {
         stopAll();
         return 4;
       }
+      for (auto it = step_commands.begin(); it != step_commands.end();) {
+        if (sim_step.load() >= it->first) {
+          const uint32_t at = sim_step.load();
+          const int st = std::system(it->second.c_str());
+          std::fprintf(stderr, "swarm_run: step %u: ran '%s' (exit %d)\n", at, it->second.c_str(),
+                       WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+          it = step_commands.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      for (auto it = pause_plan.begin(); it != pause_plan.end();) {
+        const uint32_t at = sim_step.load();
+        if (!nodes.count(it->id)) {
+          ++it;
+        } else if (!it->stopped && at >= it->stop) {
+          std::fprintf(stderr, "swarm_run: fault injection: SIGSTOP flight_node %d at step %u\n",
+                       it->id, at);
+          nodes[it->id]->signal(SIGSTOP);
+          it->stopped = true;
+          ++it;
+        } else if (it->stopped && at >= it->resume) {
+          std::fprintf(stderr, "swarm_run: fault injection: SIGCONT flight_node %d at step %u\n",
+                       it->id, at);
+          nodes[it->id]->signal(SIGCONT);
+          it = pause_plan.erase(it);
+        } else {
+          ++it;
+        }
+      }
       for (auto it = kill_plan.begin(); it != kill_plan.end();) {
         if (sim_step.load() >= it->second && nodes.count(it->first)) {
           std::fprintf(stderr, "swarm_run: fault injection: SIGKILL flight_node %d at step %u\n",
@@ -315,6 +412,8 @@ int main(int argc, char** argv) {
         joined.clear();
         removed.insert(lost.begin(), lost.end());
         lost.clear();
+        for (int id : back) removed.erase(id);  // re-admitted: its node matters again
+        back.clear();
       }
       for (auto& [id, n] : nodes) {
         if (!n->running() && !removed.count(id) && n->exitCode() != 0) {

@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
     bool reported_matches = false;
     int32_t last_slot = -1;
     uint64_t restarts_reported = 0;
+    uint64_t failures_reported = 0, readmissions_reported = 0;
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
       for (const auto& item : items) {
@@ -189,6 +190,18 @@ int main(int argc, char** argv) {
                      static_cast<unsigned long long>(restarts_reported), logic.lastStep());
         std::fflush(stderr);
       }
+      if (logic.counters().sim_failures != failures_reported) {
+        failures_reported = logic.counters().sim_failures;
+        std::fprintf(stderr, "flight_node %d: simulator failed this UAV for silence (seen at its "
+                     "step %u): answering to be re-admitted\n", id, logic.lastStep());
+        std::fflush(stderr);
+      }
+      if (logic.counters().readmissions != readmissions_reported) {
+        readmissions_reported = logic.counters().readmissions;
+        std::fprintf(stderr, "flight_node %d: re-admitted at step %u: rejoining the formation\n",
+                     id, logic.lastStep());
+        std::fflush(stderr);
+      }
       if (verbose && logic.assignedSlot() != last_slot) {
         last_slot = logic.assignedSlot();
         std::fprintf(stderr, "flight_node %d: step %u epoch %u slot %d (live mask 0x%llx)\n", id,
@@ -205,13 +218,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
                  "missions %llu, commands %llu, fallback steps %llu, epochs %llu, simulator restarts "
-                 "%llu, peer states dropped %llu/%llu\n",
+                 "%llu, failed by the simulator %llu, re-admitted %llu, peer states dropped "
+                 "%llu/%llu\n",
                  id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
                  (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
                  (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
                  (unsigned long long)c.commands,
                  (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
-                 (unsigned long long)c.sim_restarts,
+                 (unsigned long long)c.sim_restarts, (unsigned long long)c.sim_failures,
+                 (unsigned long long)c.readmissions,
                  (unsigned long long)faults.dropped(), (unsigned long long)faults.offered());
   }
   return 0;

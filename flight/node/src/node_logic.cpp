@@ -60,7 +60,7 @@ bool NodeLogic::validState(const msg::UavState& s) const {
   // (and would overflow the core's float arithmetic).
   for (double w : s.omega_rad_s())
     if (std::fabs(w) > double{config_.max_rate_rad_s}) return false;
-  if (s.status() > msg::UAV_LAGGING) return false;
+  if (s.status() > msg::UAV_FAILED) return false;
   return true;
 }
 
@@ -74,7 +74,10 @@ bool NodeLogic::onState(const msg::UavState& s, uint64_t source) {
   const bool alive = s.status() == msg::UAV_ALIVE || s.status() == msg::UAV_LAGGING;
 
   if (id == config_.id) {
-    if (!alive) {
+    // UAV_FAILED: the simulator failed us for silence (a cut link, a stall) and listens for
+    // an answer to re-admit us; every other non-alive status is final.
+    const bool failed_by_sim = s.status() == msg::UAV_FAILED;
+    if (!alive && !failed_by_sim) {
       own_alive_ = false;
       return true;
     }
@@ -104,6 +107,17 @@ bool NodeLogic::onState(const msg::UavState& s, uint64_t source) {
     own_seen_ = true;
     own_step_ = s.step();
     own_pos_ = toVec3f(s.pos_m());
+    if (failed_by_sim) {
+      answerWhileFailed(s);
+      return true;
+    }
+    if (failed_by_sim_) {
+      // Re-admitted: a UAV placed back at rest, i.e. a join. The controller's history
+      // belongs to the flight before the failure.
+      failed_by_sim_ = false;
+      core_.resetController();
+      ++counters_.readmissions;
+    }
     if (counters_.commands == 0) hold_pos_ = own_pos_;
     last_seen_step_[static_cast<size_t>(id)] = s.step();
     updateLiveness();
@@ -262,6 +276,29 @@ std::optional<flight::Vec3f> NodeLogic::currentTarget() const {
   if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk)
     return std::nullopt;
   return slots[static_cast<size_t>(agent_.assignedSlot())];
+}
+
+void NodeLogic::answerWhileFailed(const msg::UavState& s) {
+  if (!failed_by_sim_) {
+    // Out of the swarm: the peers re-auction without us, so our slot is void. Coming back
+    // is a join (a new epoch once we see ourselves alive again).
+    failed_by_sim_ = true;
+    have_auction_ = false;
+    epoch_mask_ = 0;
+    ++counters_.sim_failures;
+  }
+  // The simulator holds the UAV out of the physics; this command only says "here again".
+  // Hover (u = 0), the state the simulator re-admits the UAV in, without stepping the core:
+  // its integrators must not wind up against a frozen state.
+  msg::MotorCommand cmd;
+  cmd.id(static_cast<uint16_t>(config_.id));
+  cmd.step(s.step());
+  cmd.u({0.0f, 0.0f, 0.0f, 0.0f});
+  cmd.slot(-1);
+  cmd.source(config_.mode == flight::ControllerMode::kPid ? msg::CMD_PID : msg::CMD_FALLBACK);
+  ++counters_.commands;
+  out_cmd_ = cmd;
+  last_cmd_ = cmd;
 }
 
 void NodeLogic::computeCommand(const msg::UavState& s) {

@@ -143,6 +143,10 @@ class Swarm {
   // pos_m and returns its id (lowest free id); throws std::runtime_error when full.
   void removeUav(int group, int id);
   int addUav(int group, const Vec3& pos_m);
+  // Brings back a UAV that left (removed, crashed or failed) under its old id: placed like
+  // addUav (at rest, level, rotors at hover) at pos_m, reported as kAdded. Throws
+  // std::invalid_argument when the id never existed, is alive, or pos_m is off the map.
+  void readmitUav(int group, int id, const Vec3& pos_m);
 
   const StepResult& result() const { return result_; }
   const SimConfig& config() const { return config_; }
@@ -157,6 +161,8 @@ class Swarm {
   long long integratorSteps() const;
 
  private:
+  void placeUav(int group, int id, const Vec3& pos_m);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   SimConfig config_;

@@ -54,4 +54,49 @@ TEST(SimCommandTable, WaitAllReturnsWhenTheLastAnswerArrives) {
   EXPECT_EQ(missing.size(), 2u);  // nobody answered step 1 yet
 }
 
+// A UAV failed for silence is out of the round but listened to: an answer to a state
+// published after the failure asks for re-admission; a late command of the old run does not.
+TEST(SimCommandTable, SuspendedUavAsksForReadmissionOnlyWithAFreshAnswer) {
+  CommandTable t(3);
+  const auto now = Clock::now();
+  t.expect(0, now);
+  t.expect(1, now);
+  t.setCurrentStep(10);
+  ASSERT_TRUE(t.offer(0, 10, {0, 0, 0, 0}, 0, now));
+  t.suspend(1, 11);  // failed at step 10, UAV_FAILED states from step 11 on
+  std::vector<int> out;
+  t.missing(10, out);
+  EXPECT_TRUE(out.empty()) << "a suspended UAV does not hold the round";
+  EXPECT_TRUE(t.waitAll(10, now));
+  t.setCurrentStep(12);
+  EXPECT_FALSE(t.offer(1, 9, {0, 0, 0, 0}, 1, now)) << "stuck in the cut link: old run";
+  EXPECT_FALSE(t.offer(1, 10, {0, 0, 0, 0}, 1, now)) << "answers a state from before the failure";
+  EXPECT_FALSE(t.offer(1, 13, {0, 0, 0, 0}, 1, now)) << "a step not published yet";
+  t.takeReadmitRequests(out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_TRUE(t.offer(1, 12, {0, 0, 0, 0}, -1, now));
+  t.takeReadmitRequests(out);
+  EXPECT_EQ(out, std::vector<int>{1});
+  EXPECT_EQ(t.get(1).readmit_step, 12);
+  EXPECT_FALSE(t.get(1).expected) << "not in the round before readmit()";
+
+  const auto later = now + std::chrono::seconds(1);
+  t.readmit(1, later);
+  t.takeReadmitRequests(out);
+  EXPECT_TRUE(out.empty());
+  const auto e = t.get(1);
+  EXPECT_TRUE(e.expected);
+  EXPECT_TRUE(e.ever_answered) << "ordinary lag/fail timeouts, not the start-up one";
+  EXPECT_EQ(e.last_heard, later);
+  EXPECT_EQ(e.u, (std::array<float, 4>{0, 0, 0, 0})) << "hover until its first command";
+  ASSERT_TRUE(t.offer(0, 12, {0, 0, 0, 0}, 0, later));
+  t.missing(12, out);
+  EXPECT_EQ(out, std::vector<int>{1}) << "back in the round: step 12 waits for it";
+  EXPECT_TRUE(t.offer(1, 12, {0.1f, 0, 0, 0}, 2, later));
+
+  t.suspend(2, 5);
+  t.forget(2);
+  EXPECT_FALSE(t.offer(2, 12, {0, 0, 0, 0}, -1, now)) << "forget() ends the suspension";
+}
+
 }  // namespace

@@ -241,4 +241,34 @@ TEST(SimEvents, CloserThanTenCentimetresIsACollisionOfBoth) {
   EXPECT_TRUE(swarm.alive(0, 2));
 }
 
+// readmitUav brings a UAV that left back under its old id, at rest, level, rotors at hover,
+// and flies like a fresh add; it refuses ids that never existed or are alive.
+TEST(SimEvents, ReadmitPutsAUavThatLeftBackUnderItsOldId) {
+  sim::Swarm sw;
+  sw.reset(3, explicitConfig(kFive, 6));
+  auto a = actions(sw);
+  for (int k = 0; k < 5; ++k) sw.step(a);
+  sw.removeUav(0, 2);
+  sw.step(a);
+  EXPECT_FALSE(sw.alive(0, 2));
+  EXPECT_THROW(sw.readmitUav(0, 1, {0.5, 0.5, 1.0}), std::invalid_argument) << "alive";
+  EXPECT_THROW(sw.readmitUav(0, 5, {0.5, 0.5, 1.0}), std::invalid_argument) << "never existed";
+  EXPECT_THROW(sw.readmitUav(0, 2, {9.0, 0.0, 1.0}), std::invalid_argument) << "off the map";
+  const sim::Vec3 back{0.1, -0.5, 1.3};
+  sw.readmitUav(0, 2, back);
+  EXPECT_TRUE(sw.alive(0, 2));
+  EXPECT_EQ(sw.liveCount(0), 5);
+  const sim::StepResult& r = sw.step(a);
+  bool reported = false;
+  for (const auto& e : r.events) reported = reported || (e.kind == sim::EventKind::kAdded && e.id == 2);
+  EXPECT_TRUE(reported);
+  const sim::UavState& s = r.states[2];
+  EXPECT_TRUE(s.alive);
+  // Hover from rest: it stays where it was put (a 10 ms step at hover thrust).
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(s.pos_m[c], back[c], 1e-3) << c;
+  EXPECT_NEAR(std::fabs(s.quat_wxyz[0]), 1.0, 1e-6);
+  EXPECT_NEAR(s.rotor_rad_s[0], sw.omegaHoverRadS(), 1e-6 * sw.omegaHoverRadS());
+  EXPECT_EQ(sw.addUav(0, {-0.5, 0.5, 1.0}), 5) << "ids are never reused by addUav";
+}
+
 }  // namespace

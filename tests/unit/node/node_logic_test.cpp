@@ -50,6 +50,7 @@ class Swarm {
       const double a = 2.0 * M_PI * i / n + 0.4;
       pos_[i] = {1.2 * std::cos(a), 1.2 * std::sin(a), 1.0};
       alive_.push_back(true);
+      status_.push_back(msg::UAV_ALIVE);
     }
     for (auto& node : nodes_) node.onMission(mission(1));
   }
@@ -60,9 +61,11 @@ class Swarm {
       if (!alive_[i]) continue;
       for (size_t j = 0; j < nodes_.size(); ++j) {
         if (!alive_[j] || i == j) continue;
-        nodes_[i].onState(state(static_cast<int>(j), step_, pos_[j][0], pos_[j][1], pos_[j][2]));
+        nodes_[i].onState(
+            state(static_cast<int>(j), step_, pos_[j][0], pos_[j][1], pos_[j][2], status_[j]));
       }
-      nodes_[i].onState(state(static_cast<int>(i), step_, pos_[i][0], pos_[i][1], pos_[i][2]));
+      nodes_[i].onState(
+          state(static_cast<int>(i), step_, pos_[i][0], pos_[i][1], pos_[i][2], status_[i]));
       EXPECT_TRUE(nodes_[i].takeCommand().has_value());
     }
     flush();
@@ -83,6 +86,7 @@ class Swarm {
   std::vector<NodeLogic> nodes_;
   std::vector<std::array<double, 3>> pos_;
   std::vector<bool> alive_;
+  std::vector<uint8_t> status_;  // what the simulator says of each UAV (alive_: it talks)
   uint32_t step_ = 0;
 };
 
@@ -242,6 +246,58 @@ TEST(NodeLogic, SimulatorRestartIsRecognisedByItsNewWriter) {
       EXPECT_EQ(node.counters().sim_restarts, 1u);
     }
   }
+}
+
+// swarm_sim failed UAV 3 for silence (a cut link) and publishes UAV_FAILED for it; its node
+// hears that once the link is back, answers with hover to be re-admitted, and after the
+// re-admission (ALIVE again) comes back like a joining UAV: five slots again.
+TEST(NodeLogic, FailedBySimulatorAnswersWithHoverAndRejoinsWhenReadmitted) {
+  Swarm s(5);
+  for (int k = 0; k < 3; ++k) s.step();
+  expectPermutation(s, 5);
+  const uint32_t epoch_before = s.nodes_[0].epoch();
+  s.status_[3] = msg::UAV_FAILED;
+  for (int k = 0; k < 3; ++k) {
+    ++s.step_;
+    for (size_t i = 0; i < 5; ++i) {
+      for (size_t j = 0; j < 5; ++j)
+        if (j != i)
+          s.nodes_[i].onState(state(static_cast<int>(j), s.step_, s.pos_[j][0], s.pos_[j][1],
+                                    s.pos_[j][2], s.status_[j]));
+      ASSERT_TRUE(s.nodes_[i].onState(state(static_cast<int>(i), s.step_, s.pos_[i][0],
+                                            s.pos_[i][1], s.pos_[i][2], s.status_[i])));
+      const auto cmd = s.nodes_[i].takeCommand();
+      ASSERT_TRUE(cmd.has_value()) << "node " << i << " answers its state";
+      if (i == 3) {
+        EXPECT_EQ(cmd->step(), s.step_);
+        for (float u : cmd->u()) EXPECT_EQ(u, 0.0f) << "hover while out of the physics";
+        EXPECT_EQ(cmd->slot(), -1);
+        EXPECT_EQ(cmd->source(), msg::CMD_PID);
+      }
+    }
+    s.flush();
+  }
+  const NodeLogic& failed = s.nodes_[3];
+  EXPECT_TRUE(failed.ownAlive()) << "UAV_FAILED is not final, unlike UAV_REMOVED";
+  EXPECT_TRUE(failed.failedBySim());
+  EXPECT_EQ(failed.assignedSlot(), -1) << "its slot went to the re-auction";
+  EXPECT_EQ(failed.counters().sim_failures, 1u);
+  std::set<int> slots;
+  for (size_t i : {0u, 1u, 2u, 4u}) {
+    EXPECT_EQ(s.nodes_[i].liveMask(), 0b10111u) << "peers count a UAV_FAILED UAV as failed";
+    EXPECT_GT(s.nodes_[i].epoch(), epoch_before);
+    ASSERT_TRUE(s.nodes_[i].auctionConverged());
+    slots.insert(s.nodes_[i].assignedSlot());
+  }
+  EXPECT_EQ(slots, (std::set<int>{0, 1, 2, 3}));
+
+  s.status_[3] = msg::UAV_ALIVE;  // re-admitted
+  s.step();
+  s.step();
+  expectPermutation(s, 5);
+  EXPECT_FALSE(failed.failedBySim());
+  EXPECT_EQ(failed.counters().readmissions, 1u);
+  for (const auto& n : s.nodes_) EXPECT_EQ(n.liveMask(), 0b11111u);
 }
 
 TEST(NodeLogic, OwnRemovalStopsTheNode) {

@@ -9,6 +9,12 @@
 // `fail_after_steps` of our own control steps (its deadline). A new alive id has joined.
 // Every change of the live set starts a new auction epoch.
 //
+// Own state UAV_FAILED: the simulator failed this UAV for silence and took it out, but
+// listens for it. The node answers every such state with a hover command (asking to be
+// re-admitted), drops its slot (the peers re-auction without it) and, once its state says
+// alive again, comes back as a joining UAV (controller reset, new epoch). Peers count a
+// UAV_FAILED UAV as failed.
+//
 // Epochs without a coordinator: a node that sees its live set change starts epoch
 // max(epoch seen) + 1. A node that hears a higher epoch over the same live set joins it.
 // So all nodes end up in the highest epoch over the agreed live set.
@@ -45,6 +51,8 @@ struct NodeCounters {
   uint64_t rejected_states = 0, rejected_bids = 0, rejected_missions = 0;
   uint64_t stale_states = 0;
   uint64_t sim_restarts = 0;  // simulator restarts seen (new state writer or step counter back)
+  uint64_t sim_failures = 0;  // times the simulator failed this UAV for silence (UAV_FAILED)
+  uint64_t readmissions = 0;  // times it was re-admitted after that
   uint64_t epochs = 0, commands = 0, fallback_steps = 0;
 };
 
@@ -75,6 +83,8 @@ class NodeLogic {
   uint32_t epoch() const { return epoch_; }
   bool ownAlive() const { return own_alive_; }
   bool ownSeen() const { return own_seen_; }
+  /// The simulator failed this UAV for silence and has not re-admitted it yet.
+  bool failedBySim() const { return failed_by_sim_; }
   uint32_t lastStep() const { return own_step_; }
   const NodeCounters& counters() const { return counters_; }
   std::optional<flight::Vec3f> currentTarget() const;  ///< assigned slot position, if any
@@ -86,6 +96,7 @@ class NodeLogic {
   void publishOwnBid();
   void feedBid(const flight::BidMessage& b);
   void computeCommand(const msg::UavState& s);
+  void answerWhileFailed(const msg::UavState& s);
 
   NodeConfig config_{};
   flight::FlightCore core_{};
@@ -98,6 +109,7 @@ class NodeLogic {
   std::array<int64_t, flight::kMaxAgents> last_seen_step_{};  // -1 never
   std::array<flight::Vec3f, flight::kMaxAgents> last_pos_{};
   bool own_seen_ = false, own_alive_ = true;
+  bool failed_by_sim_ = false;  // own state says UAV_FAILED (see the top comment)
   uint32_t own_step_ = 0;
   uint64_t own_source_ = 0;  // simulator instance of the last own state (0 = unknown)
   flight::Vec3f own_pos_{};
