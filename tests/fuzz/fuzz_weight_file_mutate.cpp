@@ -15,8 +15,8 @@
 //    is always rejected (CRC-32 detects every burst error of length <= 32);
 //  * an unedited base file is accepted and passes its golden self-test;
 //  * an accepted file's int8 actor runs on its golden input without UB (edits of
-//    normalisation constants reach the activation quantisation) and (SWARM_FUZZ_STRICT=1)
-//    gives finite u in [-1, 1].
+//    normalisation constants reach the activation quantisation) and gives finite u in
+//    [-1, 1] with status kOk, or kActorOverflow where the finite input overflowed inside.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -110,17 +110,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (ps == flight::Status::kOk) {
     FUZZ_CHECK(swarm_fuzz::viewsInside(actor, buf.data(), buf.size()));
     // Runs the int8 forward pass on what parsing accepts (UB here is always a finding).
-    // actor.hpp promises "Output is finite and in [-1, 1] whenever the input is finite";
-    // extreme-but-finite scales break that (finding F8; the boot self-test and the PID
-    // fallback catch it): checked in strict mode only.
-    // Strict mode only while F7 (UB in the activation quantisation on denormal inputs,
-    // reached here through edited normalisation constants) is open.
-    static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-    if (strict) {
-      flight::Action u{};
-      FUZZ_CHECK(flight::actorForwardInt8(actor, info.golden_input, &u) == flight::Status::kOk);
-      for (float x : u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
-    }
+    // actor.hpp: finite input => u finite in [-1, 1]; an overflow inside (F8, fixed:
+    // extreme-but-finite scales reached through edited constants) is reported as
+    // kActorOverflow with saturated u.
+    flight::Action u{};
+    const flight::Status fs = flight::actorForwardInt8(actor, info.golden_input, &u);
+    FUZZ_CHECK(fs == flight::Status::kOk || fs == flight::Status::kActorOverflow);
+    for (float x : u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
   }
   return 0;
 }

@@ -106,6 +106,102 @@ float quantiseVector(const float* x, int n, int16_t* q) {
 static_assert(static_cast<long long>(kMaxHidden) * 127 * 32767 < (1LL << 31),
               "int32 accumulator would overflow");
 
+constexpr float kFloatMax = std::numeric_limits<float>::max();
+
+// +-inf -> +-FLT_MAX, NaN -> nan_value: for the saturating pass of actorForwardInt8.
+float saturate(float v, float nan_value) {
+  if (std::isnan(v)) return nan_value;
+  return v > kFloatMax ? kFloatMax : (v < -kFloatMax ? -kFloatMax : v);
+}
+
+bool observationFinite(const Observation& raw) {
+  for (const float x : raw.self) {
+    if (!std::isfinite(x)) return false;
+  }
+  const int count = clampCount(raw.neighbour_count);
+  for (int j = 0; j < count; ++j) {
+    for (const float x : raw.neighbours[j]) {
+      if (!std::isfinite(x)) return false;
+    }
+  }
+  return true;
+}
+
+// quantLinearForward; in the saturating pass its input is finite, so y leaves the floats
+// only by overflow: +-inf, or NaN from 0 * inf (acc == 0 times an overflowed
+// row_scale * sx), whose exact value is the bias.
+void linear(const QuantLinear& layer, const float* x, float* y, bool saturating) {
+  quantLinearForward(layer, x, y);
+  if (!saturating) return;
+  for (int r = 0; r < layer.rows; ++r) {
+    y[r] = saturate(y[r], layer.bias != nullptr ? layer.bias[r] : 0.0f);
+  }
+}
+
+// One int8 forward pass. saturating == false is the flight path, unchanged. saturating ==
+// true (finite raw input only) clamps every value that overflowed to +-FLT_MAX, so that no
+// inf or NaN reaches the next quantisation (which would return NaN) or the softmax.
+void forwardInt8(const QuantizedActor& a, const Observation& raw, bool saturating, Action* u) {
+  Observation o;
+  normaliseObservation(raw, a.norm, &o);
+  const int count = clampCount(o.neighbour_count);
+  if (saturating) {
+    // (raw - offset) * scale overflows for raw near FLT_MAX; inf * 0 (scale 0) is NaN,
+    // taken as 0.
+    for (float& x : o.self) x = saturate(x, 0.0f);
+    for (int j = 0; j < count; ++j) {
+      for (float& x : o.neighbours[j]) x = saturate(x, 0.0f);
+    }
+  }
+  // Two scratch vectors: x (input of W1) is dead once y1 exists, so y2 reuses it. Not
+  // value-initialised: every element read is written first (saves 2 KB of memset/step).
+  Vec buf_a, buf_b;
+  float* x = buf_a.data();
+  if (a.desc.variant == ActorVariant::kGat) {
+    const int dk = a.wq.rows;
+    float q[kMaxAttnDim];
+    linear(a.wq, &o.self[kStateQueryOffset], q, saturating);
+    float e[kMaxNeighbors];
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
+    const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
+    for (int j = 0; j < count; ++j) {
+      float k[kMaxAttnDim];
+      linear(a.wk, o.neighbours[j].data(), k, saturating);
+      linear(a.wv, o.neighbours[j].data(), v[j].data(), saturating);
+      float s = 0.0f;
+      for (int d = 0; d < dk; ++d) s += q[d] * k[d];
+      if (saturating && !std::isfinite(s)) {
+        // q and k are finite: each product is finite or +-inf, never NaN; inf - inf in
+        // the sum is what has to be avoided.
+        s = 0.0f;
+        for (int d = 0; d < dk; ++d) s = saturate(s + saturate(q[d] * k[d], 0.0f), 0.0f);
+      }
+      e[j] = s * inv_sqrt_dk;
+    }
+    float z[kMaxAttnDim];
+    attend(e, v, count, dk, z);
+    if (saturating) {
+      // Finite scores and values: the weighted sum can overflow to +-inf, not give NaN.
+      for (int d = 0; d < dk; ++d) z[d] = saturate(z[d], 0.0f);
+    }
+    for (int i = 0; i < kSelfDim; ++i) x[i] = o.self[i];
+    linear(a.wo, z, &x[kSelfDim], saturating);
+    tanhInPlace(&x[kSelfDim], a.wo.rows);
+  } else {
+    std::array<float, kMlpInputDim> flat{};
+    flattenMlpInput(o, &flat);
+    for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
+  }
+  float* y1 = buf_b.data();
+  float* y2 = buf_a.data();
+  linear(a.w1, x, y1, saturating);
+  reluInPlace(y1, a.w1.rows);
+  linear(a.w2, y1, y2, saturating);
+  reluInPlace(y2, a.w2.rows);
+  linear(a.w3, y2, u->data(), saturating);
+  tanhInPlace(u->data(), kActionDim);
+}
+
 }  // namespace
 
 void quantLinearForward(const QuantLinear& layer, const float* x, float* y) {
@@ -212,47 +308,16 @@ Status actorForwardFloat(const ActorDescriptor& desc, const FloatTensors& w,
 Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action* u) {
   if (u == nullptr) return Status::kInvalidArgument;
   if (!a.valid) return Status::kNotInitialised;
-  Observation o;
-  normaliseObservation(raw, a.norm, &o);
-  // Two scratch vectors: x (input of W1) is dead once y1 exists, so y2 reuses it. Not
-  // value-initialised: every element read is written first (saves 2 KB of memset/step).
-  Vec buf_a, buf_b;
-  float* x = buf_a.data();
-  const int count = clampCount(o.neighbour_count);
-  if (a.desc.variant == ActorVariant::kGat) {
-    const int dk = a.wq.rows;
-    float q[kMaxAttnDim];
-    quantLinearForward(a.wq, &o.self[kStateQueryOffset], q);
-    float e[kMaxNeighbors];
-    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
-    const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
-    for (int j = 0; j < count; ++j) {
-      float k[kMaxAttnDim];
-      quantLinearForward(a.wk, o.neighbours[j].data(), k);
-      quantLinearForward(a.wv, o.neighbours[j].data(), v[j].data());
-      float s = 0.0f;
-      for (int d = 0; d < dk; ++d) s += q[d] * k[d];
-      e[j] = s * inv_sqrt_dk;
-    }
-    float z[kMaxAttnDim];
-    attend(e, v, count, dk, z);
-    for (int i = 0; i < kSelfDim; ++i) x[i] = o.self[i];
-    quantLinearForward(a.wo, z, &x[kSelfDim]);
-    tanhInPlace(&x[kSelfDim], a.wo.rows);
-  } else {
-    std::array<float, kMlpInputDim> flat{};
-    flattenMlpInput(o, &flat);
-    for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
-  }
-  float* y1 = buf_b.data();
-  float* y2 = buf_a.data();
-  quantLinearForward(a.w1, x, y1);
-  reluInPlace(y1, a.w1.rows);
-  quantLinearForward(a.w2, y1, y2);
-  reluInPlace(y2, a.w2.rows);
-  quantLinearForward(a.w3, y2, u->data());
-  tanhInPlace(u->data(), kActionDim);
-  return Status::kOk;
+  forwardInt8(a, raw, false, u);
+  bool finite = true;
+  for (const float x : *u) finite = finite && std::isfinite(x);
+  // A non-finite input keeps its non-finite output (the safety layer falls back to PID).
+  // A finite one can still overflow inside (finding F8: FLT_MAX-scale input, normalisation
+  // or row scales): only then a second pass saturates, so every other output is the first
+  // pass's, bit for bit.
+  if (finite || !observationFinite(raw)) return Status::kOk;
+  forwardInt8(a, raw, true, u);
+  return Status::kActorOverflow;
 }
 
 QuantizedActor& QuantizedActor::operator=(const QuantizedActor& other) {

@@ -30,6 +30,7 @@ const char* statusMessage(Status status) {
     case Status::kUnknownBidder: return "auction: bidder not in the live set";
     case Status::kAuctionInconsistent: return "auction: peer assignment disagrees with local table";
     case Status::kAuctionNotConverged: return "auction: round cap reached without convergence";
+    case Status::kActorOverflow: return "actor: finite input overflowed inside the int8 network (output saturated)";
   }
   return "unknown status";
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "core_test_util.hpp"
@@ -214,6 +215,58 @@ TEST(Int8Actor, NonFiniteObservationPropagatesSoTheGuardCanCatchIt) {
   bool any_nan = false;
   for (float x : u) any_nan = any_nan || !std::isfinite(x);
   EXPECT_TRUE(any_nan);
+}
+
+bool finiteInUnitBox(const Action& u) {
+  for (float x : u) {
+    if (!(std::isfinite(x) && x >= -1.0f && x <= 1.0f)) return false;
+  }
+  return true;
+}
+
+// Finding F8: actor.hpp promises finite u in [-1, 1] for every finite input; FLT_MAX-scale
+// observations (and extreme but well-formed normalisation or row scales) overflowed inside
+// the int8 pass and gave NaN. Now saturated, and reported as kActorOverflow.
+TEST(Int8Actor, FiniteButExtremeInputGivesFiniteBoundedOutput) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  for (const ActorDescriptor& d : {gatDesc(64, 3, 8, 8), mlpDesc(64)}) {
+    const RandomActor a(d, 9);
+    const std::vector<uint8_t> file = test::makeWeightFile(a);
+    QuantizedActor q;
+    ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
+    std::mt19937 rng(5);
+    Observation raw = test::randomObservation(rng);
+    raw.neighbour_count = 2;
+    Action u{};
+    // The fuzz reproducer's case: one neighbour component at FLT_MAX, scale 2.
+    raw.neighbours[0][1] = kMax;
+    ASSERT_EQ(actorForwardInt8(q, raw, &u), Status::kActorOverflow);
+    EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
+    // Everything at +-FLT_MAX.
+    for (size_t i = 0; i < raw.self.size(); ++i) raw.self[i] = i % 2 == 0 ? kMax : -kMax;
+    for (auto& n : raw.neighbours) n.fill(-kMax);
+    ASSERT_EQ(actorForwardInt8(q, raw, &u), Status::kActorOverflow);
+    EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
+    // inf * 0 in the normalisation: (FLT_MAX - -FLT_MAX) * 0.
+    QuantizedActor zero_scale = q;
+    zero_scale.norm.neighbour_offset[1] = -kMax;
+    zero_scale.norm.neighbour_scale[1] = 0.0f;
+    zero_scale.norm.self_offset[kObsVelocity] = kMax;
+    zero_scale.norm.self_scale[kObsVelocity] = 0.0f;
+    ASSERT_EQ(actorForwardInt8(zero_scale, raw, &u), Status::kActorOverflow);
+    EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
+    // Ordinary input, but row scales so large that row_scale * sx overflows.
+    QuantizedActor big_rows = q;
+    big_rows.w1_scale.fill(1e38f);
+    big_rows.w2_scale.fill(1e38f);
+    raw = test::randomObservation(rng);
+    ASSERT_EQ(actorForwardInt8(big_rows, raw, &u), Status::kActorOverflow);
+    EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
+    // A non-finite input still comes out non-finite, for the safety layer.
+    raw.self[kObsPosition] = std::numeric_limits<float>::infinity();
+    ASSERT_EQ(actorForwardInt8(big_rows, raw, &u), Status::kOk);
+    EXPECT_FALSE(finiteInUnitBox(u));
+  }
 }
 
 TEST(Int8Actor, RefusesWithoutValidModel) {

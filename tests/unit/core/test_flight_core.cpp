@@ -91,7 +91,7 @@ TEST_F(FlightCoreTest, PidModeNeedsNoWeights) {
 
 TEST_F(FlightCoreTest, NonFiniteActorOutputFallsBackToPid) {
   // Scale position by 1e38: finite for the golden input (|p| < 1), inf in flight at
-  // |p| > 3.4 m, so the actor produces NaN and the PID must take over.
+  // |p| > 3.4 m: the actor overflows (kActorOverflow, F8) and the PID must take over.
   Normalisation n = test::realisticNorm();
   n.self_scale[kObsPosition + 0] = 1e38f;
   const auto f = test::makeWeightFile(*actor_, n);

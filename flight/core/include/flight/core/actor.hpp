@@ -75,7 +75,12 @@ struct QuantizedActor {
 };
 
 // int8 forward pass on a RAW observation. Never allocates. Returns kNotInitialised if
-// !actor.valid. Output is finite and in [-1, 1] whenever the input is finite.
+// !actor.valid. Output is finite and in [-1, 1] whenever the input is finite; a NaN/inf
+// input gives a non-finite output (status kOk), for the caller's non-finite check.
+// kActorOverflow: the input is finite but a value overflowed inside the network (an
+// FLT_MAX-scale input, normalisation or row scale); u is then the result of a second,
+// saturating pass (every inf clamped to +-FLT_MAX): in [-1, 1], but far outside what the
+// network was trained on, so FlightCore flies PID instead.
 Status actorForwardInt8(const QuantizedActor& actor, const Observation& raw, Action* u);
 
 // Building block, exposed for benchmarks/tests: y = row_scale * sx * (W8 . q16(x)) + b.

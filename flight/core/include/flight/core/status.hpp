@@ -35,10 +35,12 @@ enum class Status : uint8_t {
   kUnknownBidder,          // bidder id not in the live mask
   kAuctionInconsistent,    // a peer's claimed assignment disagrees with the local table
   kAuctionNotConverged,    // round cap reached (should never happen; tested)
+  // --- actor ---------------------------------------------------------------------------
+  kActorOverflow,          // a finite input overflowed inside the int8 actor; u saturated
 };
 
 // Keep equal to the last enumerator (tables and the C facade iterate up to it).
-constexpr Status kLastStatus = Status::kAuctionNotConverged;
+constexpr Status kLastStatus = Status::kActorOverflow;
 
 // One-line, human-readable reason (static storage, never null).
 const char* statusMessage(Status status);
