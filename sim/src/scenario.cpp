@@ -59,8 +59,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw std::runtime_error(source + ": YAML syntax error at line " +
-                             std::to_string(e.mark.line + 1) + ": " + e.msg);
+    detail::throwOneLine(source + ": YAML syntax error at line " +
+                         std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root || root.IsNull()) throw std::runtime_error(source + ": empty scenario");
   detail::YamlReader r(source, root);

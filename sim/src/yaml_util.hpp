@@ -6,11 +6,44 @@
 #include <array>
 #include <cmath>
 #include <initializer_list>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace sim::detail {
+
+// Errors quote raw input (values, keys, yaml-cpp's messages), which may hold newlines or
+// any byte: escaped here, once per message, so the error stays one printable line.
+// A backslash becomes two, so an escape in the message cannot be mistaken for input text.
+inline std::string escapeForMessage(const std::string& s) {
+  static const char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(s.size());
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\\') {
+      out += "\\\\";
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c >= 0x7f) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+[[noreturn]] inline void throwOneLine(const std::string& message) {
+  throw std::runtime_error(escapeForMessage(message));
+}
 
 class YamlReader {
  public:
@@ -20,18 +53,25 @@ class YamlReader {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw std::runtime_error(file_ + ": " + key + ": " + why);
+    throwOneLine(file_ + ": " + key + ": " + why);
   }
   std::string keyName(const std::string& key) const {
     return prefix_.empty() ? key : prefix_ + "." + key;
   }
 
+  // Also refuses a repeated key: node_[key] finds only the first of them, so a second
+  // "uavs: 70" after "uavs: 3" would be neither read nor range-checked.
   void allowOnly(std::initializer_list<const char*> keys) const {
+    std::set<std::string> seen;
     for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) {
+        fail(prefix_.empty() ? "document" : prefix_, "keys must be plain names, not lists or mappings");
+      }
+      const std::string& k = kv.first.Scalar();
       bool known = false;
       for (const char* a : keys) known = known || k == a;
       if (!known) fail(keyName(k), "unknown key");
+      if (!seen.insert(k).second) fail(keyName(k), "repeated key");
     }
   }
   bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }

@@ -6,13 +6,14 @@
 // Invariants checked:
 //  * no crash / UB / hang, and nothing but std::runtime_error escapes (a YAML::Exception,
 //    std::bad_alloc, std::out_of_range ... escaping is a finding);
-//  * (SWARM_FUZZ_STRICT=1) the error message starts with the source name and is one line;
+//  * the error message starts with the source name and is one printable line (F1, F1b
+//    fixed: raw input is escaped, a non-scalar key is refused with its section);
 //  * an accepted scenario satisfies every documented range: 1 <= uavs <= 64, start empty
 //    or exactly `uavs` positions strictly inside the map, radius and reach_m in (0, 3],
 //    steps in [1, 1e6], waypoints non-empty with z above the ground and forced steps
 //    non-decreasing and <= steps, events sorted by step with step < steps, removes
 //    naming an id that exists at that step;
-//  * (SWARM_FUZZ_STRICT=1) a document that repeats a key is not accepted;
+//  * a document that repeats a key is not accepted (F5, fixed);
 //  * parsing is deterministic (a second parse of the same text gives the same result).
 #include <cmath>
 #include <cstdio>
@@ -102,23 +103,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
     if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "rejected: %s\n", e.what());
-    // A raw yaml-cpp "bad conversion" (non-scalar key, finding F1b) lacks the prefix:
-    // strict mode only, like the one-line check below.
-    static const bool strict_prefix = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-    if (strict_prefix) FUZZ_CHECK(what.rfind(std::string(kSource) + ": ", 0) == 0);
-    // "errors are one line": checked where SWARM_FUZZ_STRICT=1 (the findings replay test),
-    // not while fuzzing, so the known finding (docs/reliability.md, F1) does not stop
-    // every run at its first few hundred inputs.
-    static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-    if (strict) FUZZ_CHECK(what.find('\n') == std::string::npos);
+    FUZZ_CHECK(what.rfind(std::string(kSource) + ": ", 0) == 0);
+    for (const char ch : what) {
+      const auto b = static_cast<unsigned char>(ch);
+      FUZZ_CHECK(b >= 0x20 && b < 0x7f);  // no newline, no raw byte of the input
+    }
     return 0;
   }
   // Anything else escaping (YAML::Exception, std::bad_alloc, std::logic_error ...) is not
   // caught here: libFuzzer reports it as a crash with the exception's type.
   checkAccepted(s);
-  // A repeated key's second value is never range-checked (finding F5): strict mode only.
-  static const bool strict_dup = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-  if (strict_dup) FUZZ_CHECK(!swarm_fuzz::textHasDuplicateKey(text));
+  // A repeated key's second value would be neither read nor range-checked (F5).
+  FUZZ_CHECK(!swarm_fuzz::textHasDuplicateKey(text));
   FUZZ_CHECK(same(s, sim::parseScenario(text, kSource)));
   return 0;
 }

@@ -140,7 +140,39 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"events:\n  - {step: 10, add: [0, 0, 4]}\n", "events[0].add"},
         BadCase{"events:\n  - {step: 1, when: 2, remove: 0}\n", "events[0].when: unknown key"},
         BadCase{"uavs: [1\n", "YAML syntax error"},
-        BadCase{"- 1\n- 2\n", "must be a mapping"}));
+        BadCase{"- 1\n- 2\n", "must be a mapping"},
+        // F5: the second value would be neither read nor range-checked.
+        BadCase{"uavs: 3\nuavs: 70\n", "uavs: repeated key"},
+        BadCase{"waypoints:\n  - {pos: [0, 0, 1], pos: [9, 9, 9]}\n", "waypoints[0].pos: repeated key"},
+        // F1b: a non-scalar key used to escape as yaml-cpp's bare "bad conversion".
+        BadCase{"? [a]\n: 1\n", "document: keys must be plain names"},
+        BadCase{"events:\n  - {? {x: 1} : 2}\n", "events[0]: keys must be plain names"},
+        // No truncation of fractions for integer keys.
+        BadCase{"uavs: 1.9\n", "uavs: must be an integer, got '1.9'"},
+        BadCase{"steps: 0.5e3\n", "steps: must be an integer"}));
+
+// F1: raw input in a message (a quoted value, a yaml-cpp syntax error) is escaped, so the
+// error stays one line and names the key.
+TEST(SimScenario, RawInputInAnErrorIsEscapedToOneLine) {
+  const struct {
+    std::string yaml;
+    const char* expected;
+  } cases[] = {
+      {"uavs: \"1\\n2\"\n", "t.yaml: uavs: must be an integer, got '1\\n2'"},
+      {"uavs: 3\n\"a\\tb\\x01\\\\\": 1\n", "t.yaml: a\\tb\\x01\\\\: unknown key"},
+      {"shape: \"\\xff\\r\"\n", "t.yaml: shape: unknown shape '\\xc3\\xbf\\r'"},
+      {std::string("\xff\x00\n", 3), "t.yaml: YAML syntax error at line "},
+  };
+  for (const auto& c : cases) {
+    const std::string err = errorOf(c.yaml);
+    EXPECT_EQ(err.rfind(c.expected, 0), 0u) << err;
+    EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+    for (const char ch : err) {
+      const auto b = static_cast<unsigned char>(ch);
+      EXPECT_TRUE(b >= 0x20 && b < 0x7f) << "raw byte " << static_cast<int>(b) << " in: " << err;
+    }
+  }
+}
 
 TEST(SimScenario, UnknownNameListsTheBuiltins) {
   try {
