@@ -8,7 +8,7 @@
 //    widths in 1..256 (the flight core's capacity), critic widths in 1..256, dk/dh in
 //    1..32, attention distance|kinematic, spawn_z_max >= spawn_z_min, coll_d_avoid >
 //    coll_d_min, and no repeated key in what the loader reads (F5, fixed in 57031cc);
-//    (SWARM_FUZZ_STRICT=1) `name` / `description` are scalars (F15).
+//    `name` / `description` are scalars (F15, fixed).
 // loadTrainConfig takes a path: the input is written to a per-process file in /dev/shm
 // (or /tmp) once per execution.
 #include <unistd.h>
@@ -62,16 +62,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(c.reward.coll_d_avoid_m > c.reward.coll_d_min_m);
   FUZZ_CHECK(c.source_text == text);
   // Repeated keys anywhere the loader reads (F5, fixed in 57031cc). `name` and
-  // `description` are never read, nor type-checked: a mapping there is accepted whatever
-  // it holds (finding F15, low): strict mode only.
-  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
+  // `description` are never read: they must be scalars, or a mapping there would hide
+  // whatever it holds (F15, fixed).
   const YAML::Node root = YAML::Load(text);
   std::set<std::string> top;
   for (const auto& kv : root) {
     const std::string k = kv.first.Scalar();
     FUZZ_CHECK(top.insert(k).second);
     if (k == "name" || k == "description") {
-      if (strict) FUZZ_CHECK(kv.second.IsScalar() || kv.second.IsNull());
+      FUZZ_CHECK(kv.second.IsScalar() || kv.second.IsNull());
       continue;
     }
     FUZZ_CHECK(!swarm_fuzz::hasDuplicateKey(kv.second));

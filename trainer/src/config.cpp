@@ -2,12 +2,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 namespace trainer {
 namespace {
@@ -49,6 +51,10 @@ Setter num(const Ctx& c, T* dst, double lo, double hi) {
       std::ostringstream os;
       os << "value " << v << " outside [" << lo << ", " << hi << "]";
       c.fail(key, os.str());
+    }
+    // The cast below would truncate 1.9 to 1; a whole number in any notation (1e6) is fine.
+    if constexpr (std::is_integral_v<T>) {
+      if (v != std::floor(v)) c.fail(key, "value " + n.Scalar() + " is not an integer");
     }
     *dst = static_cast<T>(v);
   };
@@ -109,6 +115,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
     if (!sections.insert(k).second) c.fail(k, "repeated section");
     if (k != "env" && k != "reward" && k != "network" && k != "algo" && k != "name" && k != "description") {
       c.fail(k, "unknown section");
+    }
+    // Never read, but a mapping here would hide whatever it holds (repeated or bogus keys).
+    if ((k == "name" || k == "description") && !kv.second.IsScalar() && !kv.second.IsNull()) {
+      c.fail(k, "must be a string");
     }
   }
   EnvConfig& e = cfg.env;

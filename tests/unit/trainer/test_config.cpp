@@ -2,6 +2,7 @@
 #include <trainer/config.hpp>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -11,7 +12,8 @@ namespace trainer {
 namespace {
 
 std::string writeTemp(const std::string& text) {
-  const std::string path = ::testing::TempDir() + "trainer_cfg_test.yaml";
+  // One file per process: ctest -j runs the cases of this table in parallel processes.
+  const std::string path = ::testing::TempDir() + "trainer_cfg_test_" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
@@ -73,7 +75,23 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"network:\n  attention: both\n", "network.attention"},
                       BadCase{"reward:\n  coll_d_min_m: 0.3\n  coll_d_avoid_m: 0.2\n", "coll_d_avoid_m"},
                       BadCase{"algo: [1, 2]\n", "algo"}, BadCase{"env: {uavs: [\n", "YAML"},
-                      BadCase{"mystery: 1\n", "mystery"}));
+                      BadCase{"mystery: 1\n", "mystery"},
+                      // F15: never read, so a mapping there hid whatever it held.
+                      BadCase{"name:\n  anything: [1, 2]\n  dk: 999\n", "name: must be a string"},
+                      BadCase{"description: [a, b]\n", "description: must be a string"},
+                      // Integer keys: 1.9 used to be truncated to 1.
+                      BadCase{"env:\n  uavs: 1.9\n", "env.uavs: value 1.9 is not an integer"},
+                      BadCase{"algo:\n  batch: 2.5e0\n", "algo.batch: value 2.5e0 is not an integer"},
+                      BadCase{"algo:\n  total_steps: 1000.5\n", "algo.total_steps: value 1000.5 is not an integer"}));
+
+TEST(Config, WholeNumbersInAnyNotationFillIntegerKeys) {
+  const TrainConfig c = loadTrainConfig(writeTemp(
+      "name: plain\ndescription: one line\nalgo:\n  batch: 0.5e1\n  total_steps: 1e6\n"
+      "  gamma: 0.5\n"));
+  EXPECT_EQ(c.algo.batch, 5);
+  EXPECT_EQ(c.algo.total_steps, 1000000);
+  EXPECT_FLOAT_EQ(c.algo.gamma, 0.5f);  // fractions stay fine for real-valued keys
+}
 
 TEST(Config, AlgoNamesRoundTrip) {
   EXPECT_EQ(parseAlgo("per-maddpg-gat"), Algo::kPerMaddpgGat);
