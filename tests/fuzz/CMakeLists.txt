@@ -45,8 +45,10 @@ function(swarm_fuzz_target name)
   swarm_warnings(${exe})
   set_tests_properties(fuzz_${name}_corpus PROPERTIES LABELS fuzz TIMEOUT 300)
   # findings/<name>/: minimised reproducers of open findings (docs/reliability.md). This
-  # test fails until the finding is fixed; the input then moves to corpus/<name>/.
-  if(EXISTS ${_fuzz_dir}/findings/${name})
+  # test fails until the finding is fixed; the input then moves to corpus/<name>/ (an
+  # emptied folder left behind in a checkout adds no test).
+  file(GLOB _open_findings ${_fuzz_dir}/findings/${name}/*)
+  if(_open_findings)
     if(SWARM_FUZZ)
       add_test(NAME fuzz_${name}_findings COMMAND ${exe} -runs=0 ${_fuzz_dir}/findings/${name})
     else()

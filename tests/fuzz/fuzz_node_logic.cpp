@@ -84,19 +84,6 @@ bool degenerateRadius(const msg::FormationCommand& m) {
   return m.radius_m() > 0.0 && !(static_cast<float>(m.radius_m()) > 0.0f);
 }
 
-bool floatFinite(const msg::UavState& s) {
-  auto ok = [](double d) { return std::isfinite(static_cast<float>(d)); };
-  for (double d : s.pos_m()) if (!ok(d)) return false;
-  for (double d : s.vel_m_s()) if (!ok(d)) return false;
-  for (double d : s.quat_wxyz()) if (!ok(d)) return false;
-  for (double d : s.omega_rad_s()) if (!ok(d)) return false;
-  return true;
-}
-
-bool strictMode() {
-  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-  return strict;
-}
 
 bool bidShouldBeAccepted(const msg::AuctionBid& b) {
   return b.bidder() < flight::kMaxAgents && std::isfinite(b.price()) &&
@@ -111,7 +98,6 @@ struct Node {
   std::optional<msg::MotorCommand> last_cmd;  // the last new command it produced
   bool have_mission = false;
   uint32_t mission_seq = 0;
-  bool degenerate = false;  // its current mission has a float-zero radius (F6)
   std::array<double, 3> pos{};
 };
 
@@ -180,11 +166,10 @@ class Swarm {
                      nd.logic.assignedSlot(), nd.logic.auctionConverged(),
                      nd.logic.currentTarget().has_value(),
                      static_cast<unsigned long long>(nd.logic.liveMask()), nd.logic.epoch());
-      if (!nd.degenerate) FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 unassigned
-      // F13: an accepted state that overflows as a float (e.g. omega = 1e300) is refused
-      // by the core and labelled CMD_ACTOR: strict mode only for such states.
-      if (nd.cfg.mode == flight::ControllerMode::kPid && (floatFinite(s) || strictMode()))
-        FUZZ_CHECK(cmd->source() == msg::CMD_PID);
+      FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 unassigned
+      // F13 (fixed): also for a state that overflows as a float (omega = 1e300 was refused
+      // by the core and labelled CMD_ACTOR).
+      if (nd.cfg.mode == flight::ControllerMode::kPid) FUZZ_CHECK(cmd->source() == msg::CMD_PID);
     }
     checkNode(nd);
   }
@@ -203,10 +188,7 @@ class Swarm {
       std::fprintf(stderr, "node %d: slot %d, live 0x%llx, epoch %u, step %u, target %d\n",
                    nd.cfg.id, slot, static_cast<unsigned long long>(nd.logic.liveMask()),
                    nd.logic.epoch(), nd.logic.lastStep(), nd.logic.currentTarget().has_value());
-    // After a float-zero-radius mission (F6) no epoch can start, so a shrunken live set
-    // keeps the old assignment: checked there in strict mode only.
-    if (!nd.degenerate || strictMode())
-      FUZZ_CHECK(slot == -1 || (slot >= 0 && slot < popcount(nd.logic.liveMask())));
+    FUZZ_CHECK(slot == -1 || (slot >= 0 && slot < popcount(nd.logic.liveMask())));
     // F14: an agent can be "converged" without a slot; currentTarget() then indexes -1.
     FUZZ_CHECK(!nd.logic.auctionConverged() || nd.logic.assignedSlot() >= 0);
     if (const auto t = nd.logic.currentTarget()) {
@@ -332,11 +314,10 @@ class Swarm {
       if ((sel & 16u) != 0 && &nd != &target) continue;  // only one node hears it
       const bool ok = nd.logic.onMission(m);
       FUZZ_CHECK(ok == missionShouldBeAccepted(m));
-      if (strictMode()) FUZZ_CHECK(!(ok && degenerateRadius(m)));  // F6
+      FUZZ_CHECK(!(ok && degenerateRadius(m)));  // F6 (fixed)
       if (ok && (!nd.have_mission || m.seq() > nd.mission_seq)) {  // applied, not a repeat
         nd.have_mission = true;
         nd.mission_seq = m.seq();
-        nd.degenerate = degenerateRadius(m);
       }
       FUZZ_CHECK(!nd.logic.takeCommand());
       checkNode(nd);

@@ -45,11 +45,9 @@ void checkFlies(const uint8_t* data, size_t size, const flight::QuantizedActor& 
     const flight::StepOutput out = core.step(s, step++);
     for (float x : out.u) FUZZ_CHECK(std::isfinite(x) && x >= -1.0f && x <= 1.0f);
   }
-  // Finding F7: a finite own state whose velocity is a float denormal makes the GAT
-  // query's activation scale overflow (actor.cpp, activation quantisation: inv = inf,
-  // float->int of +-inf/NaN is UB). Strict mode only: it fires on every GAT file.
-  static const bool strict = std::getenv("SWARM_FUZZ_STRICT") != nullptr;
-  if (strict) {
+  // F7 (fixed): a finite own state whose velocity is a float denormal made the GAT
+  // query's activation scale overflow (inv = inf, float->int of +-inf/NaN is UB).
+  {
     flight::UavState tiny;
     tiny.pos_m = {0.0f, 0.0f, 1.0f};
     tiny.vel_m_s = {1e-40f, 0.0f, 0.0f};
