@@ -368,8 +368,10 @@ int main(int argc, char** argv) {
         if (sim_step.load() >= it->first) {
           const uint32_t at = sim_step.load();
           const int st = std::system(it->second.c_str());
-          std::fprintf(stderr, "swarm_run: step %u: ran '%s' (exit %d)\n", at, it->second.c_str(),
-                       WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+          // The command takes effect by the time it returns; in lockstep the simulator may
+          // have moved on by tens of steps while it ran (fork + exec on a loaded host).
+          std::fprintf(stderr, "swarm_run: step %u: ran '%s' (exit %d, done at step %u)\n", at,
+                       it->second.c_str(), WIFEXITED(st) ? WEXITSTATUS(st) : -1, sim_step.load());
           it = step_commands.erase(it);
         } else {
           ++it;

@@ -8,4 +8,11 @@ if(TARGET swarm_run)
   target_compile_definitions(closed_loop_test PRIVATE SWARM_RUN_BIN="$<TARGET_FILE:swarm_run>")
   add_dependencies(closed_loop_test swarm_run swarm_sim flight_node swarm_ground swarm_plot)
   swarm_dds_test(closed_loop_test)
+
+  # Re-admission after a stall (loopback) and after a cut link (network namespaces, root).
+  swarm_functional_test(readmission_test readmission_test.cpp)
+  target_compile_definitions(readmission_test PRIVATE SWARM_RUN_BIN="$<TARGET_FILE:swarm_run>"
+                             NETNS_SWARM="${PROJECT_SOURCE_DIR}/tools/netns-swarm")
+  add_dependencies(readmission_test swarm_run swarm_sim flight_node swarm_ground swarm_plot)
+  swarm_dds_test(readmission_test)
 endif()

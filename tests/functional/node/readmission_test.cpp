@@ -1,0 +1,201 @@
+// A UAV that swarm_sim failed for silence comes back: swarm_run flies the pentagon (PID, 5
+// nodes, lockstep), node 3 goes silent, the simulator fails it and the other four form a
+// square; when node 3 answers again the simulator re-admits it and the five form the
+// pentagon again. Two ways to go silent:
+//   - loopback: node 3 is stopped (SIGSTOP) and resumed (SIGCONT);
+//   - several hosts: the simulator and every node in their own network namespace on a
+//     bridge (tools/netns-swarm, UDP only, configs/dds/netns-veth.xml); node 3's link is cut
+//     and restored. Needs root; skipped with the reason otherwise.
+// Prints the figures docs/reliability.md quotes (steps to detect, re-form, re-admit).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ErrRow {
+  int step;
+  int n_alive;
+  double e;
+  double slot_e;  // NaN while a UAV has no slot
+};
+
+std::vector<ErrRow> readSwarmError(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);  // header: step,time_s,n_alive,swarm_error_m,slot_error_m
+  std::vector<ErrRow> rows;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string c[5];
+    for (auto& x : c) std::getline(ss, x, ',');
+    rows.push_back({std::stoi(c[0]), std::stoi(c[2]), std::strtod(c[3].c_str(), nullptr),
+                    std::strtod(c[4].c_str(), nullptr)});
+  }
+  return rows;
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+int run(const std::string& cmd) {
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+fs::path freshDir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// The first number after `pattern` in `text` (a log line), if any.
+std::optional<int> stepAfter(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return std::nullopt;
+  return std::stoi(m[1]);
+}
+
+double meanE(const std::vector<ErrRow>& rows, int from, int to, int want_alive) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& r : rows)
+    if (r.step >= from && r.step < to) {
+      EXPECT_EQ(r.n_alive, want_alive) << "at step " << r.step;
+      sum += r.e;
+      ++n;
+    }
+  EXPECT_GT(n, 0);
+  return n ? sum / n : NAN;
+}
+
+// First step in [from, to) after which the slot error stays below 0.05 m up to `to`.
+std::optional<int> formedFrom(const std::vector<ErrRow>& rows, int from, int to) {
+  std::optional<int> since;
+  for (const auto& r : rows) {
+    if (r.step < from || r.step >= to) continue;
+    if (r.slot_e < 0.05) {
+      if (!since) since = r.step;
+    } else {
+      since.reset();  // NaN (no slot yet) counts as not formed
+    }
+  }
+  return since;
+}
+
+constexpr int kSteps = 1700;
+constexpr int kSilentAt = 600;
+constexpr int kBackAt = 1000;
+
+void writeScenario(const fs::path& p) {
+  std::ofstream(p) << "name: pentagon-readmit\nuavs: 5\nseed: 11\nshape: polygon\n"
+                      "radius: 0.3\nsteps: " << kSteps << "\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+}
+
+// Checks the run in `dir` and prints its figures. `silent_re` / `back_re` find the steps at
+// which node 3 went silent / came back in swarm_run's log.
+void checkFailAndReadmission(const fs::path& dir, const std::string& what,
+                             const std::string& silent_re, const std::string& back_re) {
+  const std::string run_log = readText(dir / "run.log");
+  const std::string sim_log = readText(dir / "out" / "logs" / "swarm_sim.log");
+  const std::string node_log = readText(dir / "out" / "logs" / "flight_node_3.log");
+  const auto silent = stepAfter(run_log, silent_re);
+  const auto back = stepAfter(run_log, back_re);
+  const auto failed = stepAfter(sim_log, "step (\\d+): UAV 3 failed");
+  const auto readmitted = stepAfter(sim_log, "step (\\d+): UAV 3 re-admitted");
+  ASSERT_TRUE(silent && back) << run_log;
+  ASSERT_TRUE(failed) << "the simulator never failed UAV 3\n" << sim_log;
+  ASSERT_TRUE(readmitted) << "UAV 3 never re-admitted\n" << sim_log << node_log;
+  EXPECT_NE(node_log.find("re-admitted at step"), std::string::npos) << node_log;
+  EXPECT_NE(sim_log.find("1 failed, 1 re-admitted"), std::string::npos) << sim_log;
+
+  const auto rows = readSwarmError(dir / "out" / "swarm_error.csv");
+  ASSERT_FALSE(rows.empty());
+  const auto square = formedFrom(rows, *failed, *back);
+  const auto pentagon = formedFrom(rows, *readmitted, kSteps + 1);
+  const double e_before = meanE(rows, kSilentAt - 100, kSilentAt, 5);
+  const double e_square = meanE(rows, kBackAt - 100, kBackAt, 4);
+  const double e_after = meanE(rows, kSteps - 100, kSteps, 5);
+  std::printf("%s: silent at step %d, failed at %d (%d steps), square from %s; back at %d, "
+              "re-admitted at %d (%d steps), pentagon from %s; E pentagon %.4f m, square "
+              "%.4f m, pentagon again %.4f m\n",
+              what.c_str(), *silent, *failed, *failed - *silent,
+              square ? std::to_string(*square).c_str() : "never", *back, *readmitted,
+              *readmitted - *back, pentagon ? std::to_string(*pentagon).c_str() : "never",
+              e_before, e_square, e_after);
+  ::testing::Test::RecordProperty("detect_steps", *failed - *silent);
+  ::testing::Test::RecordProperty("readmit_steps", *readmitted - *back);
+  // Lockstep: the simulator waits up to the lag timeout per step until the 2 s failure
+  // timeout, about 10 steps; a loaded host may answer a step or two before the stop lands.
+  EXPECT_GE(*failed - *silent, 3);
+  EXPECT_LE(*failed - *silent, 30);
+  EXPECT_GE(*readmitted, *back);
+  EXPECT_LE(*readmitted - *back, 100);
+  ASSERT_TRUE(square) << "the four never formed the square";
+  ASSERT_TRUE(pentagon) << "the five never formed the pentagon again";
+  EXPECT_LT(e_before, 0.02);
+  EXPECT_LT(e_square, 0.02);
+  EXPECT_LT(e_after, 0.02);
+}
+
+TEST(Readmission, StalledNodeIsFailedThenReadmittedAndThePentagonReforms) {
+  const fs::path dir = freshDir("readmit_pause");
+  writeScenario(dir / "s.yaml");
+  const int domain = 200 + ::getpid() % 30;
+  const std::string cmd = std::string(SWARM_RUN_BIN) + " --scenario " + (dir / "s.yaml").string() +
+                          " --controller pid --no-plots --pause 3:" + std::to_string(kSilentAt) +
+                          ":" + std::to_string(kBackAt) + " --domain " + std::to_string(domain) +
+                          " --out " + (dir / "out").string() + " > " + (dir / "run.log").string() +
+                          " 2>&1";
+  ASSERT_EQ(run(cmd), 0) << readText(dir / "run.log");
+  checkFailAndReadmission(dir, "loopback, node 3 stopped", "SIGSTOP flight_node 3 at step (\\d+)",
+                          "SIGCONT flight_node 3 at step (\\d+)");
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+TEST(Readmission, SeveralHostsNodeLinkCutThenRestored) {
+  const fs::path dir = freshDir("readmit_netns");
+  writeScenario(dir / "s.yaml");
+  // Static ARP: the figures are then DDS's and the simulator's; with ARP, the node's first
+  // packets after the restore wait for the kernel's ARP retry (up to 1 s, see reliability.md).
+  const std::string cmd = std::string(NETNS_SWARM) + " --arp static --cut 3:" +
+                          std::to_string(kSilentAt) + " --restore " + std::to_string(kBackAt) +
+                          " --swarm-run " + SWARM_RUN_BIN + " -- --scenario " +
+                          (dir / "s.yaml").string() + " --controller pid --no-plots --out " +
+                          (dir / "out").string() + " > " + (dir / "run.log").string() + " 2>&1";
+  const int rc = run(cmd);
+  if (rc == 77) {
+    const std::string log = readText(dir / "run.log");
+    fs::remove_all(dir);
+    GTEST_SKIP() << log.substr(0, log.find('\n'));
+  }
+  ASSERT_EQ(rc, 0) << readText(dir / "run.log");
+  checkFailAndReadmission(dir, "several hosts, node 3's link cut",
+                          "ran '[^']* link set s-n3 down' \\(exit 0, done at step (\\d+)\\)",
+                          "ran '[^']* link set s-n3 up' \\(exit 0, done at step (\\d+)\\)");
+  // Every namespace of the run is gone (tools/netns-swarm's trap).
+  const auto tag = stepAfter(readText(dir / "run.log"), "in namespaces \\*-(\\d+)");
+  ASSERT_TRUE(tag);
+  EXPECT_EQ(run("ip netns list | grep -q -- '-" + std::to_string(*tag) + "\\b'"), 1)
+      << "namespaces of the run left behind";
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+}  // namespace
