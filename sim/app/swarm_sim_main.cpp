@@ -7,7 +7,11 @@
 //     past --lag-timeout-ms keeps its last command and is reported lagging (EVENT_LAGGING,
 //     status UAV_LAGGING); silent past --fail-timeout-ms it is treated as failed
 //     (EVENT_FAILED) and removed. A UAV that has not answered at all yet (its node is
-//     starting) gets --start-timeout-s instead.
+//     starting) gets --start-timeout-s instead. Allocation pacing: while some live UAV's
+//     latest command names no formation slot (slot < 0: its node has no mission yet or is
+//     in an auction, both carried by DDS on wall-clock time), a lockstep step lasts at least
+//     10 ms, so allocation costs the nodes the control steps it costs them in real time
+//     rather than many more at a 10-20x lockstep; --no-allocation-pacing turns it off.
 //   re-admission: a UAV failed for silence (not one removed by the scenario or crashed) is
 //     taken out of the physics where it was, but its node is still listened to: every step
 //     its state is published with status UAV_FAILED at that position, at rest. A command of
@@ -68,6 +72,7 @@ struct Options {
   std::string integrator = "rk3";
   std::string quad_file;
   bool open_loop = false;
+  bool pace_allocation = true;
   bool readmit = true;
   bool verbose = false;
 };
@@ -122,6 +127,7 @@ class Server {
     auto t_started = t0;
     long long k = 0;
     for (; k < steps_ && !g_stop; ++k) {
+      const auto step_start = Clock::now();
       applyScenarioEvents(k);
       readmitAnswered(k);
       table_.setCurrentStep(k);
@@ -139,6 +145,13 @@ class Server {
       }
       resolveCommands(k);
       if (k == 0) t_started = Clock::now();  // every node answered once: start-up is over
+      if (lockstep && k > 0 && allocating()) {
+        // Slot allocation (mission discovery, auction) runs over DDS on wall-clock time:
+        // while it does, a step lasts at least one control period, so that it costs the
+        // nodes as many control steps as it would in real time.
+        std::this_thread::sleep_until(step_start + Ms(10));
+        ++paced_steps_;
+      }
       writeCsv(k);
       const sim::StepResult& r = swarm_.step(actions_);
       for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
@@ -156,6 +169,10 @@ class Server {
     if (csv_) csv_->close();
     // Reliable events (FINISHED above) must reach late readers before the participant dies.
     event_writer_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+    if (paced_steps_ > 0) {
+      std::fprintf(stderr, "swarm_sim: %lld lockstep steps paced to real time while a UAV had no "
+                   "formation slot\n", paced_steps_);
+    }
     std::fprintf(stderr,
                  "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
                  "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
@@ -258,6 +275,16 @@ class Server {
     return published + Ms(opt_.lag_timeout_ms);
   }
 
+  // Lockstep pacing applies while a live UAV's latest command names no formation slot (its
+  // node has no mission yet, or an auction is running), unless turned off.
+  bool allocating() const {
+    if (!opt_.pace_allocation || opt_.open_loop) return false;
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (swarm_.alive(0, id) && slots_[static_cast<std::size_t>(id)] < 0) return true;
+    }
+    return false;
+  }
+
   // Decides lagging / failed for the UAVs that did not answer step k; fills actions_.
   void resolveCommands(long long k) {
     if (opt_.open_loop) return;
@@ -340,12 +367,19 @@ class Server {
     m.status(status);
   }
 
+  // The write order alternates with the step's parity. Fast DDS 2.9 re-arms a writer's
+  // deadline timer (a cancel + restart on the participant's event thread) whenever it writes
+  // the instance that owns the timer, i.e. the one written longest ago. In a fixed order that
+  // instance is written first in every step and the owner moves on to the next one: N re-arms
+  // per step. Reversing the order each step writes the owner last: one re-arm per step.
   void publishStates(long long k) {
     for (int id = 0; id < swarm_.capacity(); ++id) {
       if (suspended_[static_cast<std::size_t>(id)]) publishFailedState(id, k);
     }
     const auto& states = swarm_.result().states;
-    for (int id = 0; id < swarm_.capacity(); ++id) {
+    const int n = swarm_.capacity();
+    for (int i = 0; i < n; ++i) {
+      const int id = (k % 2 == 0) ? i : n - 1 - i;
       if (!swarm_.alive(0, id)) continue;
       const bool lagging = !opt_.open_loop && table_.get(id).lagging;
       fillState(state_msg_, states[static_cast<std::size_t>(id)], k,
@@ -471,6 +505,7 @@ class Server {
   msg::UavState state_msg_;
   std::uint32_t event_seq_ = 0;
   int lag_reports_ = 0;
+  long long paced_steps_ = 0;
   int failed_ = 0;
   int readmitted_ = 0;
   std::atomic<long> rejected_{0};
@@ -512,6 +547,8 @@ int main(int argc, char** argv) {
   app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | rk2 | se2 | merson")
       ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))->capture_default_str();
   app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
+  app.add_flag("!--no-allocation-pacing", o.pace_allocation,
+               "lockstep: never slow down to real time while a UAV has no formation slot");
   app.add_flag("--open-loop", o.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
   app.add_flag("!--no-readmit", o.readmit,
                "a UAV failed for silence stays failed even when its node answers again "

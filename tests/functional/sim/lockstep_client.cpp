@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   double timeout_s = 60.0;
   std::string report;
   bool hover = false;
+  long long slot_from = 0;
   app.add_option("--ids", ids, "UAV ids to answer for")->required()->delimiter(',');
   app.add_option("--domain", domain, "DDS domain")->required();
   app.add_option("--stop-id", stop_id, "stop answering for this UAV ...");
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--report", report, "report file")->required();
   app.add_option("--timeout-s", timeout_s, "give up after this long");
   app.add_flag("--hover", hover, "send u = 0 (hover) instead of 0.01*(id+1)");
+  app.add_option("--slot-from", slot_from,
+                 "answers for earlier steps name no formation slot (slot -1), as a node in "
+                 "allocation does; from this step on slot = id");
   CLI11_PARSE(app, argc, argv);
 
   std::mutex m;
@@ -75,7 +79,7 @@ int main(int argc, char** argv) {
     const float u = hover ? 0.0f : 0.01f * static_cast<float>(id + 1);
     c.u({u, u, u, u});
     c.source(msg::CMD_PID);
-    c.slot(static_cast<std::int16_t>(id));
+    c.slot(static_cast<std::int16_t>(k < slot_from ? -1 : id));
     writer->write(c);
     if (resend) {
       ++resent;

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -175,6 +176,40 @@ TEST(SimLockstepDds, TwelveUavsAreAllServed) {
   EXPECT_EQ(rep.violations, 0);
   for (int id = 0; id < 12; ++id) EXPECT_GE(rep.answered.at(id)[0], steps) << id;
   for (const auto& e : rep.events) EXPECT_NE(e[0], 5) << "EVENT_FAILED for UAV " << e[1];
+}
+
+// Allocation pacing: while a UAV's command names no slot, a lockstep step lasts >= 10 ms
+// (wall time counted by swarm_sim: exactly the steps 1..slot_from-1); off, nothing is paced.
+TEST(SimLockstepDds, StepsWithoutAFormationSlotArePacedToRealTime) {
+  const int steps = 120, slot_from = 60;
+  for (const bool pacing : {true, false}) {
+    SCOPED_TRACE(pacing ? "pacing on" : "--no-allocation-pacing");
+    const std::string dir = tempDir(pacing ? "paced" : "unpaced");
+    const std::string dom = std::to_string(domain() + (pacing ? 6 : 7));
+    Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--hover", "--slot-from",
+                  std::to_string(slot_from), "--domain", dom, "--report", dir + "/report.txt",
+                  "--timeout-s", "90"});
+    std::vector<std::string> args = {SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps),
+                                     "--domain", dom, "--start-timeout-s", "30",
+                                     "--lag-timeout-ms", "5000", "--fail-timeout-ms", "20000"};
+    if (!pacing) args.push_back("--no-allocation-pacing");
+    const auto t0 = std::chrono::steady_clock::now();
+    Child sim(args, dir + "/sim.err");
+    ASSERT_TRUE(client.started() && sim.started());
+    ASSERT_EQ(sim.wait(120), 0);
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(client.wait(30), 0);
+    std::ifstream f(dir + "/sim.err");
+    const std::string log((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::string line = std::to_string(slot_from - 1) + " lockstep steps paced to real time";
+    if (pacing) {
+      EXPECT_NE(log.find(line), std::string::npos) << log;
+      EXPECT_GE(wall_s, (slot_from - 1) * 0.01);  // sleep_until: a lower bound on any host
+    } else {
+      EXPECT_EQ(log.find("steps paced"), std::string::npos) << log;
+    }
+  }
 }
 
 TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
