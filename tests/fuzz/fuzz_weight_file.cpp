@@ -75,7 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   flight::QuantizedActor loaded;
   flight::WeightFileInfo linfo;
   const flight::Status ls = flight::loadWeightFile(data, size, &loaded, &linfo);
-  FUZZ_CHECK(ls == flight::Status::kOk || ls == flight::Status::kGoldenMismatch);
+  FUZZ_CHECK(ls == flight::Status::kOk || swarm_fuzz::isSelfTestRefusal(ls));
   FUZZ_CHECK(loaded.valid == (ls == flight::Status::kOk));
   if (ls == flight::Status::kOk) checkFlies(data, size, loaded, linfo);
   return 0;

@@ -12,6 +12,7 @@
 
 #include "flight/core/actor_spec.hpp"
 #include "flight/core/observation.hpp"
+#include "flight/core/status.hpp"
 #include "flight/core/weight_file.hpp"
 
 namespace swarm_fuzz {
@@ -41,6 +42,12 @@ inline bool finiteRange(const uint8_t* p, int count) {
   for (int i = 0; i < count; ++i)
     if (!std::isfinite(lef32(p + 4 * i))) return false;
   return true;
+}
+
+// The boot self-test's two refusals of a well-formed file: the golden output differs, or the
+// golden input (finite) overflows inside the int8 network (F8: u saturated, kActorOverflow).
+inline bool isSelfTestRefusal(flight::Status s) {
+  return s == flight::Status::kGoldenMismatch || s == flight::Status::kActorOverflow;
 }
 
 // True iff data[0, size) is a well-formed, correctly sealed v1 file.

@@ -88,10 +88,11 @@ TEST(WeightFileFaults, ResealedSingleByteChangesAreRefusedOrFlySafely) {
       flight::QuantizedActor a;
       const flight::Status s = flight::loadWeightFile(f.data(), f.size(), &a, nullptr);
       EXPECT_EQ(s == flight::Status::kOk, swarm_fuzz::oracleAccepts(f.data(), f.size()) &&
-                                              s != flight::Status::kGoldenMismatch);
+                                              !swarm_fuzz::isSelfTestRefusal(s))
+          << "byte " << byte << " = " << int{v} << ": " << flight::statusMessage(s);
       if (s != flight::Status::kOk) {
         ++refused;
-        golden += s == flight::Status::kGoldenMismatch ? 1 : 0;
+        golden += swarm_fuzz::isSelfTestRefusal(s) ? 1 : 0;
         continue;
       }
       flight::FlightCore core;
