@@ -5,6 +5,7 @@
 // with messages passed in memory (runAuction), so the DDS overhead reads as a ratio.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -151,11 +152,17 @@ void BM_AuctionOverDds(benchmark::State& state) {
   uint64_t mask = n == 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
   uint32_t epoch = 0;
   double total_ms = 0, rounds = 0, messages = 0;
+  std::vector<double> times_ms;
   int runs = 0;
+  // Auction 0 (instance 0) is a warm-up, not counted: the first auction after the
+  // participants matched also pays one-time costs (first touch of the shared-memory segments,
+  // Fast DDS's lazily allocated resources, discovery traffic still settling): 0.3-0.6 ms per
+  // round against 0.2-0.4 ms later in the same run.
+  bool warm_up = true;
   for (auto _ : state) {
     state.PauseTiming();
+    const Instance in = makeInstance(n, warm_up ? 0 : epoch);
     ++epoch;
-    const Instance in = makeInstance(n, epoch);
     for (auto& h : hs) h->agents.clear();
     for (int i = 0; i < n; ++i) {
       flight::AuctionConfig cfg;
@@ -208,19 +215,29 @@ void BM_AuctionOverDds(benchmark::State& state) {
       }
     }
     if (std::getenv("AUCTION_BENCH_TRACE")) {
-      std::fprintf(stderr, "n=%d run %d: %.2f ms, %u rounds\n", n, runs, ms, agents[0].round());
+      std::fprintf(stderr, "n=%d %s %d: %.2f ms, %u rounds\n", n, warm_up ? "warm-up" : "run",
+                   runs, ms, agents[0].round());
+    }
+    if (warm_up) {
+      warm_up = false;
+      continue;
     }
     total_ms += ms;
+    times_ms.push_back(ms);
     rounds += agents[0].round();
     for (auto& h : hs) messages += static_cast<double>(h->written());
     ++runs;
   }
-  state.counters["converge_ms"] = total_ms / runs;
+  std::sort(times_ms.begin(), times_ms.end());
+  state.counters["converge_ms"] = total_ms / runs;  // mean over the counted auctions
+  state.counters["median_ms"] = times_ms[times_ms.size() / 2];
+  state.counters["max_ms"] = times_ms.back();
   state.counters["rounds"] = rounds / runs;
   state.counters["messages"] = messages / runs;  // bids published per auction
   state.counters["participants"] = hosts;
 }
-BENCHMARK(BM_AuctionOverDds)->Args({5, 4})->Args({20, 1})->Args({20, 4})->Args({64, 4})->Iterations(5)->Unit(benchmark::kMillisecond);
+// One warm-up auction + 20 counted ones (instances 1..20) per configuration.
+BENCHMARK(BM_AuctionOverDds)->Args({5, 4})->Args({20, 1})->Args({20, 4})->Args({64, 4})->Iterations(21)->Unit(benchmark::kMillisecond);
 
 void BM_AuctionInMemoryBaseline(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

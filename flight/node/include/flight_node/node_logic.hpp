@@ -38,7 +38,7 @@ struct NodeConfig {
   int32_t id = 0;
   flight::ControllerMode mode = flight::ControllerMode::kActor;
   uint32_t fail_after_steps = 25;    ///< peer silent this many own steps -> failed (0.25 s)
-  float epsilon_m = 0.005f;          ///< auction bid increment
+  float epsilon_m = flight::AuctionConfig{}.epsilon_m;  ///< auction bid increment [m]
   float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
   uint32_t max_step_jump = 100000;   ///< a peer state this far behind ours is stale
   uint32_t max_future_steps = 1000;  ///< a peer state this far ahead of ours is rejected

@@ -57,7 +57,11 @@ struct BidMessage {
 };
 
 struct AuctionConfig {
-  float epsilon_m = 0.005f;  // final bid increment; optimality within N * epsilon [m total]
+  // Final bid increment: the assignment's total cost is within N * epsilon_m of optimal
+  // (1 cm per UAV). Measured over the 100 instances below at N = 64: 0.005 m took 186
+  // rounds on average (p90 341, max 667), 0.01 m takes 157 (p90 257, max 466), and the
+  // mean total cost grew by 0.017 m of 88.06 m; each round is a DDS hop (0.2-0.8 ms here).
+  float epsilon_m = 0.01f;
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
   // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor and keep the prices; a holder keeps its slot
   // only if it passes epsilon-CS for the finer increment (it says so in the phase's first
@@ -68,7 +72,8 @@ struct AuctionConfig {
   // Defaults measured over 100 random instances per N (bench instances: UAVs uniform in
   // [-2.5, 2.5]^2, ring of radius 0.05 N; /tmp sweep with runAuction): N=64 mean 265 rounds
   // with (0.16, x4, coarse phases run to the end), 186 with (0.32, x4, coarse phase ends at
-  // <= 1 free UAV); N=20 87 -> 67; without scaling N=64 takes ~730. N=5 is faster without
+  // <= 1 free UAV) (both with epsilon_m = 0.005); N=20 87 -> 67; without scaling N=64
+  // takes ~730. N=5 is faster without
   // (9 vs 19 rounds), hence scaling only from scaling_min_agents live UAVs up.
   float epsilon_start_m = 0.32f;
   float scaling_factor = 4.0f;
