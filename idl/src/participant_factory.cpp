@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <vector>
 
@@ -16,6 +17,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+
+#include "swarm_dds/shm_sweep.hpp"
 
 namespace swarm_dds {
 
@@ -120,6 +123,10 @@ dds::DomainParticipant* createParticipant(const ParticipantOptions& opts) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos qos;
   if (opts.profile_file.empty()) {
+    // Once per process: what dead processes left in /dev/shm (shm_sweep.hpp); the unique
+    // port numbers above would otherwise leave every run's files behind for good.
+    static std::once_flag swept;
+    std::call_once(swept, [] { (void)sweepStaleSharedMemory(); });
     qos = loopbackQos(opts);
   } else {
     // Fast DDS 2.9 trap: a copy of PARTICIPANT_QOS_DEFAULT ignores loaded XML profiles; the
