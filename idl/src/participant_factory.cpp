@@ -68,6 +68,24 @@ dds::DomainParticipantQos loopbackQos(const ParticipantOptions& opts) {
 
   auto shm = std::make_shared<rtps::SharedMemTransportDescriptor>();
   shm->maxInitialPeersRange = opts.max_peers;
+  // Port health check (F18, docs/reliability.md). Every process that has a port open runs a
+  // watchdog that declares the port broken when a listener waiting on it has not ticked for
+  // healthy_check_timeout_ms (default 1 s; a waiting listener ticks every third of it), and the
+  // writers then regenerate the port: remove its segment and create a new one. A flight_node
+  // stopped for a few seconds (SIGSTOP, a debugger, a starved host) triggered that, and with
+  // several writers regenerating at once, about 1 run in 10, one of them took the port for a
+  // zombie ("Zombie. Reset the port") and removed the segment the simulator had already moved
+  // to without marking it broken: the simulator kept writing into that unlinked segment while
+  // the resumed node listened on a newer one, and never heard its state again (/proc maps:
+  // swarm_sim on a "(deleted)" inode of the port, the node on the current one). 10 s: a
+  // listener stalled for up to ~6.6 s (two thirds of it) is never declared broken, so nothing
+  // is regenerated. A dead process's port is still found at once when it is opened (its lock
+  // file is released: Fast DDS's zombie check); what waits longer is a writer pushing into a
+  // dead reader's port it already had open (the port fills, later samples are dropped, until
+  // the participant's lease ends) and, rarely, the first open of an idle live port (up to a
+  // third of the timeout while its listener's tick is not yet due). Longer stalls: the node's
+  // comms watchdog (flight_node_main.cpp).
+  shm->healthy_check_timeout_ms(10000);
   auto udp = std::make_shared<rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   udp->maxInitialPeersRange = opts.max_peers;

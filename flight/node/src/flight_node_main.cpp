@@ -1,11 +1,16 @@
 // flight_node: one UAV's onboard module on the DDS bus. Wires topics to NodeLogic, which
 // does the thinking; this file only moves messages between threads and the bus.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <variant>
@@ -62,6 +67,38 @@ class Inbox {
   std::deque<Item> q_;
 };
 
+// The node's DDS endpoints. Rebuilt whole by the comms watchdog (main): a new participant is a
+// new shared-memory port and a fresh discovery, whatever became of the old one's transport.
+struct Comms {
+  std::unique_ptr<swarm_dds::Bus> bus;
+  std::unique_ptr<swarm_dds::Writer<msg::MotorCommand>> cmd_writer;
+  std::unique_ptr<swarm_dds::Writer<msg::AuctionBid>> bid_writer;
+  std::unique_ptr<swarm_dds::Reader<msg::UavState>> state_reader;
+  std::unique_ptr<swarm_dds::Reader<msg::AuctionBid>> bid_reader;
+  std::unique_ptr<swarm_dds::Reader<msg::FormationCommand>> mission_reader;
+  // The participant (and with it every DataReader) goes first: reader listeners must outlive
+  // their DataReaders (bus.hpp).
+  ~Comms() { bus.reset(); }
+};
+
+// Fault injection for the comms watchdog's test (SWARM_NODE_DEAF=ID:STEP): from its first own
+// state at or after STEP, node ID drops every state sample until its participant is rebuilt,
+// as when the transport stops delivering (F18). Once per process.
+struct DeafFault {
+  uint32_t step = 0;
+  bool armed = false;
+  std::atomic<bool> deaf{false};
+  explicit DeafFault(int self) {
+    const char* env = std::getenv("SWARM_NODE_DEAF");
+    int i = -1;
+    unsigned st = 0;
+    if (env != nullptr && std::sscanf(env, "%d:%u", &i, &st) == 2 && i == self) {
+      step = st;
+      armed = true;
+    }
+  }
+};
+
 bool readFile(const std::string& path, std::vector<uint8_t>& out) {
   std::ifstream f(path, std::ios::binary);
   if (!f) return false;
@@ -97,6 +134,11 @@ int main(int argc, char** argv) {
   app.add_option("--state-delay-ms", state_delay_ms,
                  "fault injection: deliver neighbour states this late (rounded to 10 ms steps)")
       ->check(CLI::Range(0.0, 10000.0));
+  double watchdog_s = 3.0;
+  app.add_option("--comms-watchdog-s", watchdog_s,
+                 "rebuild the DDS participant when no state of this UAV arrived for this long "
+                 "after the first one (doubling while none arrives, up to 60 s); 0: off")
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
 
@@ -127,23 +169,32 @@ int main(int argc, char** argv) {
   flight_node::TransportFaults faults(state_loss_pct,
                                       static_cast<uint32_t>(state_delay_ms / 10.0 + 0.5),
                                       0x5eed0000u + static_cast<uint64_t>(id));
+  int rebuilds = 0;  // participants rebuilt by the comms watchdog
   try {
     swarm_dds::ParticipantOptions opts;
     opts.name = "flight_node_" + std::to_string(id);
     opts.domain_id = domain >= 0 ? domain : swarm_dds::domainFromEnv(0);
     opts.profile_file = profile;
-    swarm_dds::Bus bus(opts);
     Inbox inbox;
-    auto cmd_writer = bus.writer<msg::MotorCommand>();
-    auto bid_writer = bus.writer<msg::AuctionBid>();
-    auto state_reader = bus.reader<msg::UavState>(
-        [&](const msg::UavState& s, const auto& info) {
-          inbox.push(StateIn{s, writerId(info)}, /*wake=*/s.id() == id);
-        });
-    auto bid_reader = bus.reader<msg::AuctionBid>(
-        [&](const msg::AuctionBid& b, const auto&) { inbox.push(b); });
-    auto mission_reader = bus.reader<msg::FormationCommand>(
-        [&](const msg::FormationCommand& m, const auto&) { inbox.push(m); });
+    DeafFault deaf(id);
+    // Every participant from the factory (swarm_dds::Bus), also a rebuilt one.
+    auto makeComms = [&] {
+      auto c = std::make_unique<Comms>();
+      c->bus = std::make_unique<swarm_dds::Bus>(opts);
+      c->cmd_writer = c->bus->writer<msg::MotorCommand>();
+      c->bid_writer = c->bus->writer<msg::AuctionBid>();
+      c->state_reader = c->bus->reader<msg::UavState>(
+          [&](const msg::UavState& s, const auto& info) {
+            if (deaf.deaf.load(std::memory_order_relaxed)) return;
+            inbox.push(StateIn{s, writerId(info)}, /*wake=*/s.id() == id);
+          });
+      c->bid_reader = c->bus->reader<msg::AuctionBid>(
+          [&](const msg::AuctionBid& b, const auto&) { inbox.push(b); });
+      c->mission_reader = c->bus->reader<msg::FormationCommand>(
+          [&](const msg::FormationCommand& m, const auto&) { inbox.push(m); });
+      return c;
+    };
+    std::unique_ptr<Comms> comms = makeComms();
 
     // The mission runner starts the simulator only after every node said this (its weights
     // passed validation and the self-test, its endpoints exist).
@@ -156,11 +207,44 @@ int main(int argc, char** argv) {
     int32_t last_slot = -1;
     uint64_t restarts_reported = 0;
     uint64_t failures_reported = 0, readmissions_reported = 0;
+    // Comms watchdog. Once this UAV's state has arrived, the simulator publishes it every
+    // control step (UAV_FAILED ones too, while it waits for a re-admission request), so a
+    // silence of watchdog_s seconds while this process runs means its transport stopped
+    // delivering (F18: a port the simulator no longer writes to after a stall) or the
+    // simulator is gone. Either way the node rebuilds its participant: new readers and writers
+    // on a new port, rediscovered by the simulator 0.5-2.5 s later here (announcements every
+    // 0.5 s; a lost endpoint announcement waits for Fast DDS's 3 s built-in heartbeat);
+    // NodeLogic keeps its state, so a failed UAV then asks to be re-admitted as usual. The
+    // interval doubles while nothing arrives (no simulator), up to 60 s. The readers' callbacks
+    // only queue, so tearing the old participant down here races nothing but the inbox.
+    using SteadyClock = std::chrono::steady_clock;
+    bool own_seen = false;
+    SteadyClock::time_point last_own{};
+    double watchdog_now_s = watchdog_s;
+    SteadyClock::time_point last_tick = SteadyClock::now();
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
+      // Silence counts only while this process runs: a loop turn takes <= 50 ms plus the work,
+      // so a longer gap means the process itself was stopped (SIGSTOP, a debugger, a starved
+      // host); its transport then gets a whole watchdog period after the resume.
+      const auto tick = SteadyClock::now();
+      if (tick - last_tick > std::chrono::milliseconds(500)) last_own = tick;
+      last_tick = tick;
       for (const auto& item : items) {
         if (const auto* in = std::get_if<StateIn>(&item)) {
           const msg::UavState* s = &in->state;
+          if (s->id() == id) {
+            own_seen = true;
+            last_own = SteadyClock::now();
+            watchdog_now_s = watchdog_s;
+            if (deaf.armed && s->step() >= deaf.step) {
+              deaf.armed = false;
+              deaf.deaf.store(true, std::memory_order_relaxed);
+              std::fprintf(stderr, "flight_node %d: fault injection: deaf from its step %u "
+                           "until its participant is rebuilt\n", id, s->step());
+              std::fflush(stderr);
+            }
+          }
           if (s->id() != id) {
             if (!faults.active() || faults.admit(*s)) logic.onState(*s, in->source);
           } else {
@@ -170,18 +254,35 @@ int main(int argc, char** argv) {
         }
         else if (const auto* b = std::get_if<msg::AuctionBid>(&item)) logic.onBid(*b);
         else logic.onMission(std::get<msg::FormationCommand>(item));
-        for (const auto& bid : logic.takeBids()) bid_writer->write(bid);
-        if (auto cmd = logic.takeCommand()) cmd_writer->write(*cmd);
+        for (const auto& bid : logic.takeBids()) comms->bid_writer->write(bid);
+        if (auto cmd = logic.takeCommand()) comms->cmd_writer->write(*cmd);
       }
       items.clear();
+      if (watchdog_s > 0.0 && own_seen) {
+        const double silent_s =
+            std::chrono::duration<double>(SteadyClock::now() - last_own).count();
+        if (silent_s > watchdog_now_s) {
+          ++rebuilds;
+          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
+                       "%u): rebuilding its DDS participant (%d so far)\n",
+                       id, silent_s, logic.lastStep(), rebuilds);
+          std::fflush(stderr);
+          comms.reset();
+          deaf.deaf.store(false, std::memory_order_relaxed);
+          comms = makeComms();
+          last_own = SteadyClock::now();
+          watchdog_now_s = std::min(2.0 * watchdog_now_s, 60.0);
+        }
+      }
       if (verbose && !reported_matches && logic.lastStep() > 0 &&
           std::chrono::steady_clock::now() - boot > std::chrono::seconds(1)) {
         reported_matches = true;
         std::fprintf(stderr,
                      "flight_node %d: 1 s after boot: matched state %d, mission %d, bids in %d / "
                      "out %d, commands out %d\n",
-                     id, state_reader->matched(), mission_reader->matched(), bid_reader->matched(),
-                     bid_writer->matched(), cmd_writer->matched());
+                     id, comms->state_reader->matched(), comms->mission_reader->matched(),
+                     comms->bid_reader->matched(), comms->bid_writer->matched(),
+                     comms->cmd_writer->matched());
       }
       if (logic.counters().sim_restarts != restarts_reported) {
         restarts_reported = logic.counters().sim_restarts;
@@ -219,7 +320,7 @@ int main(int argc, char** argv) {
                  "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
                  "missions %llu, commands %llu, fallback steps %llu, epochs %llu, simulator restarts "
                  "%llu, failed by the simulator %llu, re-admitted %llu, peer states dropped "
-                 "%llu/%llu\n",
+                 "%llu/%llu, participant rebuilds %d\n",
                  id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
                  (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
                  (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
@@ -227,7 +328,8 @@ int main(int argc, char** argv) {
                  (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
                  (unsigned long long)c.sim_restarts, (unsigned long long)c.sim_failures,
                  (unsigned long long)c.readmissions,
-                 (unsigned long long)faults.dropped(), (unsigned long long)faults.offered());
+                 (unsigned long long)faults.dropped(), (unsigned long long)faults.offered(),
+                 rebuilds);
   }
   return 0;
 }

@@ -6,6 +6,9 @@
 //   - several hosts: the simulator and every node in their own network namespace on a
 //     bridge (tools/netns-swarm, UDP only, configs/dds/netns-veth.xml); node 3's link is cut
 //     and restored. Needs root; skipped with the reason otherwise.
+//   - deaf: node 3 stops hearing states (fault injection SWARM_NODE_DEAF, as when its
+//     shared-memory transport stopped delivering, F18) while it runs; its comms watchdog
+//     rebuilds its DDS participant and the simulator re-admits it.
 // Prints the figures docs/reliability.md quotes (steps to detect, re-form, re-admit).
 #include <gtest/gtest.h>
 
@@ -104,9 +107,9 @@ constexpr int kSteps = 1700;
 constexpr int kSilentAt = 600;
 constexpr int kBackAt = 1000;
 
-void writeScenario(const fs::path& p) {
+void writeScenario(const fs::path& p, int steps = kSteps) {
   std::ofstream(p) << "name: pentagon-readmit\nuavs: 5\nseed: 11\nshape: polygon\n"
-                      "radius: 0.3\nsteps: " << kSteps << "\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+                      "radius: 0.3\nsteps: " << steps << "\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
 }
 
 // Checks the run in `dir` and prints its figures. `silent_re` / `back_re` find the steps at
@@ -155,11 +158,12 @@ void checkFailAndReadmission(const fs::path& dir, const std::string& what,
   EXPECT_LT(e_after, 0.02);
 }
 
-// Finding F18 (docs/reliability.md), open: on the loopback default (user data over shared
-// memory) the resumed node sometimes never hears its state again (1 of 3 ctest runs here:
-// "failed by the simulator 0", the sim's re-admission never asked for), so this case is not
-// in the suite; run it with --gtest_also_run_disabled_tests. The netns case below (UDP) is.
-TEST(Readmission, DISABLED_StalledNodeIsFailedThenReadmittedAndThePentagonReforms) {
+// Finding F18 (docs/reliability.md): on the loopback default (user data over shared memory)
+// the resumed node sometimes (about 1 run in 10) never heard its state again: during the
+// stall Fast DDS's port health check (1 s) had the writers regenerate node 3's port, and one
+// of them removed the segment the simulator had moved to. The factory's 10 s health check
+// leaves a stalled port alone; the node's comms watchdog (next case) is the second line.
+TEST(Readmission, StalledNodeIsFailedThenReadmittedAndThePentagonReforms) {
   const fs::path dir = freshDir("readmit_pause");
   writeScenario(dir / "s.yaml");
   const int domain = 200 + ::getpid() % 30;
@@ -171,6 +175,53 @@ TEST(Readmission, DISABLED_StalledNodeIsFailedThenReadmittedAndThePentagonReform
   ASSERT_EQ(run(cmd), 0) << readText(dir / "run.log");
   checkFailAndReadmission(dir, "loopback, node 3 stopped", "SIGSTOP flight_node 3 at step (\\d+)",
                           "SIGCONT flight_node 3 at step (\\d+)");
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// Comms watchdog (flight_node --comms-watchdog-s, 3 s): node 3 goes deaf at step 600 (every
+// state sample dropped until its participant is rebuilt) while the simulator keeps writing.
+// It stops answering, the simulator fails it; 3 s after its last own state the node rebuilds
+// its participant, hears its UAV_FAILED state, answers and is re-admitted; the pentagon
+// re-forms. Without the watchdog (--comms-watchdog-s 0) it stays deaf: never re-admitted.
+// The rebuild comes 3 s of wall time after the last state and the rediscovery takes up to
+// ~2.5 s more (Fast DDS's built-in endpoints' 3 s heartbeat repairs a lost announcement), so
+// this run is longer: 4000 lockstep steps (~4.7x real time on 2 cores).
+TEST(Readmission, DeafNodeRebuildsItsParticipantAndIsReadmitted) {
+  constexpr int kDeafSteps = 4000;
+  const fs::path dir = freshDir("readmit_deaf");
+  writeScenario(dir / "s.yaml", kDeafSteps);
+  const int domain = 200 + (::getpid() + 7) % 30;
+  const std::string cmd = "SWARM_NODE_DEAF=3:" + std::to_string(kSilentAt) + " " +
+                          std::string(SWARM_RUN_BIN) + " --scenario " + (dir / "s.yaml").string() +
+                          " --controller pid --no-plots --domain " + std::to_string(domain) +
+                          " --out " + (dir / "out").string() + " > " + (dir / "run.log").string() +
+                          " 2>&1";
+  ASSERT_EQ(run(cmd), 0) << readText(dir / "run.log");
+  const std::string sim_log = readText(dir / "out" / "logs" / "swarm_sim.log");
+  const std::string node_log = readText(dir / "out" / "logs" / "flight_node_3.log");
+  const auto deaf = stepAfter(node_log, "deaf from its step (\\d+)");
+  const auto failed = stepAfter(sim_log, "step (\\d+): UAV 3 failed");
+  const auto readmitted = stepAfter(sim_log, "step (\\d+): UAV 3 re-admitted");
+  ASSERT_TRUE(deaf) << node_log;
+  ASSERT_TRUE(failed) << "the simulator never failed UAV 3\n" << sim_log;
+  ASSERT_TRUE(readmitted) << "UAV 3 never re-admitted\n" << sim_log << node_log;
+  EXPECT_NE(node_log.find("rebuilding its DDS participant (1 so far)"), std::string::npos)
+      << node_log;
+  EXPECT_EQ(node_log.find("(2 so far)"), std::string::npos) << node_log;
+  EXPECT_NE(node_log.find("re-admitted at step"), std::string::npos) << node_log;
+  EXPECT_NE(sim_log.find("1 failed, 1 re-admitted"), std::string::npos) << sim_log;
+  const auto rows = readSwarmError(dir / "out" / "swarm_error.csv");
+  ASSERT_FALSE(rows.empty());
+  const auto pentagon = formedFrom(rows, *readmitted, kDeafSteps + 1);
+  const double e_after = meanE(rows, kDeafSteps - 100, kDeafSteps, 5);
+  std::printf("deaf node 3: deaf at step %d, failed at %d, re-admitted at %d (%d steps after the "
+              "failure), pentagon from %s; E pentagon again %.4f m\n",
+              *deaf, *failed, *readmitted, *readmitted - *failed,
+              pentagon ? std::to_string(*pentagon).c_str() : "never", e_after);
+  EXPECT_GE(*failed, *deaf);
+  EXPECT_GT(*readmitted, *failed);
+  ASSERT_TRUE(pentagon) << "the five never formed the pentagon again";
+  EXPECT_LT(e_after, 0.02);
   if (!HasFailure()) fs::remove_all(dir);
 }
 
