@@ -83,7 +83,11 @@ ShmSweepResult sweepStaleSharedMemory(const std::string& dir, double min_age_s) 
       const std::uint64_t port = std::stoull(name.substr(digits));
       if (port < kFirstOwnPort || !old(path)) continue;
       if (!processGone((port - kFirstOwnPort) >> 8)) continue;
-      const int n = removeAll({path, path + kLockSuffix, dir + "/sem." + name + "_mutex"});
+      // A listener holds the port's lock file: alive after all (a pid of another pid
+      // namespace sharing this /dev/shm, say).
+      const std::string lock = path + kLockSuffix;
+      if (ageOf(lock, now) >= 0.0 && !lockIsFree(lock)) continue;
+      const int n = removeAll({path, lock, dir + "/sem." + name + "_mutex"});
       if (n > 0) {
         ++r.ports;
         r.files += n;

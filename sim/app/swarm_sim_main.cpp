@@ -159,6 +159,7 @@ class Server {
     if (!g_stop) {
       table_.setCurrentStep(k);
       publishStates(k);
+      if (lockstep) waitFinalAnswers(k);
       std::fill(actions_.begin(), actions_.end(), sim::Action{});
       writeCsv(k);
     }
@@ -263,6 +264,18 @@ class Server {
       const auto until = std::min(deadline, now + Ms(opt_.resend_ms));
       if (table_.waitAll(k, until)) return;
       if (Clock::now() < deadline) publishStates(k);
+    }
+  }
+
+  // The final state gates no step, but it is best effort like every state: re-publish it
+  // until every live UAV answered it or one lag timeout passed, so that the nodes see the
+  // end of the run (and the last state is not lost on a loaded host).
+  void waitFinalAnswers(long long k) {
+    if (opt_.open_loop) return;
+    const auto until = Clock::now() + Ms(opt_.lag_timeout_ms);
+    while (!g_stop && Clock::now() < until) {
+      if (table_.waitAll(k, std::min(until, Clock::now() + Ms(opt_.resend_ms)))) return;
+      publishStates(k);
     }
   }
 

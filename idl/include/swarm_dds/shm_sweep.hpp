@@ -15,7 +15,7 @@
 //    file that can be locked belongs to a dead process;
 //  - a port `fastrtps_port<N>` (with `<name>_el` and `sem.fastrtps_port<N>_mutex`) of this
 //    project's numbering only (N >= 65536 encodes the owner's pid: 65536 + (pid << 8) + k),
-//    whose pid no longer exists.
+//    whose pid no longer exists and whose lock file, if any, nobody holds.
 // Both only when the files are older than `min_age_s`, so that a process that is creating its
 // files at this moment (between creating a lock file and locking it) is never touched.
 // Data-sharing pools (`fast_datasharing_*`) carry no owner information and are left alone;

@@ -29,6 +29,7 @@ class ShmSweep : public ::testing::Test {
   }
   void TearDown() override {
     if (held_ >= 0) ::close(held_);
+    if (held2_ >= 0) ::close(held2_);
     fs::remove_all(dir_);
   }
   void touch(const std::string& name) { std::ofstream(dir_ / name) << "x"; }
@@ -52,6 +53,7 @@ class ShmSweep : public ::testing::Test {
 
   fs::path dir_;
   int held_ = -1;
+  int held2_ = -1;
 };
 
 TEST_F(ShmSweep, RemovesOnlyWhatDeadProcessesLeft) {
@@ -70,6 +72,14 @@ TEST_F(ShmSweep, RemovesOnlyWhatDeadProcessesLeft) {
   touch("fastrtps_fedcba9876543210_el");
   holdLock("fastrtps_fedcba9876543210_el");
   touch("fastrtps_00000000000000aa");  // no lock file: cannot tell, left alone
+  // A dead pid by this pid namespace's count, but a listener holds its lock (a process of
+  // another pid namespace sharing the directory): kept.
+  const std::string foreign_port = port(static_cast<std::uint64_t>(dead), 2);
+  touch(foreign_port);
+  touch(foreign_port + "_el");
+  held2_ = ::open((dir_ / (foreign_port + "_el")).c_str(), O_RDONLY);
+  ASSERT_GE(held2_, 0);
+  ASSERT_EQ(::flock(held2_, LOCK_EX | LOCK_NB), 0);
   touch("fast_datasharing_01.0f.7f.01.00.00.00.01.00.00.00.00_0.0.3.4");
   touch("fastrtps_notasegment");
 
@@ -87,7 +97,7 @@ TEST_F(ShmSweep, RemovesOnlyWhatDeadProcessesLeft) {
         std::string("fastrtps_fedcba9876543210"), std::string("fastrtps_fedcba9876543210_el"),
         std::string("fastrtps_00000000000000aa"),
         std::string("fast_datasharing_01.0f.7f.01.00.00.00.01.00.00.00.00_0.0.3.4"),
-        std::string("fastrtps_notasegment")}) {
+        std::string("fastrtps_notasegment"), foreign_port, foreign_port + "_el"}) {
     EXPECT_TRUE(has(kept)) << kept;
   }
 }

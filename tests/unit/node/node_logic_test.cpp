@@ -62,10 +62,10 @@ class Swarm {
       for (size_t j = 0; j < nodes_.size(); ++j) {
         if (!alive_[j] || i == j) continue;
         nodes_[i].onState(
-            state(static_cast<int>(j), step_, pos_[j][0], pos_[j][1], pos_[j][2], status_[j]));
+            state(static_cast<int>(j), step_, pos_[j][0], pos_[j][1], pos_[j][2], status_.at(j)));
       }
       nodes_[i].onState(
-          state(static_cast<int>(i), step_, pos_[i][0], pos_[i][1], pos_[i][2], status_[i]));
+          state(static_cast<int>(i), step_, pos_[i][0], pos_[i][1], pos_[i][2], status_.at(i)));
       EXPECT_TRUE(nodes_[i].takeCommand().has_value());
     }
     flush();
@@ -138,6 +138,7 @@ TEST(NodeLogic, NewIdJoinsAndSixSlotsAreAuctioned) {
   s.nodes_.back().onMission(mission(1));
   s.pos_.push_back({-1.0, 1.0, 1.0});
   s.alive_.push_back(true);
+  s.status_.push_back(msg::UAV_ALIVE);
   s.step();
   s.step();
   expectPermutation(s, 6);
