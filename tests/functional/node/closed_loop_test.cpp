@@ -19,64 +19,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarm_run_output.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ErrRow {
-  int step;
-  int n_alive;
-  double e;
-};
-
-std::vector<ErrRow> readSwarmError(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);  // header: step,time_s,n_alive,swarm_error_m,slot_error_m
-  std::vector<ErrRow> rows;
-  while (std::getline(f, line)) {
-    std::stringstream ss(line);
-    std::string c[5];
-    for (auto& x : c) std::getline(ss, x, ',');
-    rows.push_back({std::stoi(c[0]), std::stoi(c[2]), std::strtod(c[3].c_str(), nullptr)});
-  }
-  return rows;
-}
-
-double meanE(const std::vector<ErrRow>& rows, int from, int to, int want_alive) {
-  double sum = 0;
-  int n = 0;
-  for (const auto& r : rows)
-    if (r.step >= from && r.step < to) {
-      EXPECT_EQ(r.n_alive, want_alive) << "at step " << r.step;
-      sum += r.e;
-      ++n;
-    }
-  EXPECT_GT(n, 0);
-  return n ? sum / n : NAN;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream f(p);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-int run(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+using namespace swarm_test;
 
 bool processesOfDomainRemain(int domain) {
   // Every child of swarm_run carries "--domain D" on its command line.
   const std::string cmd = "pgrep -f -- '--domain " + std::to_string(domain) + "( |$)' >/dev/null";
   return run(cmd) == 0;
-}
-
-fs::path freshDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
 }
 
 TEST(ClosedLoopDds, PidFormsPentagonThenSquareAfterANodeIsKilled) {

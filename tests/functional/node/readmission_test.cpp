@@ -26,67 +26,18 @@
 #include <string>
 #include <vector>
 
+#include "swarm_run_output.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ErrRow {
-  int step;
-  int n_alive;
-  double e;
-  double slot_e;  // NaN while a UAV has no slot
-};
-
-std::vector<ErrRow> readSwarmError(const fs::path& p) {
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);  // header: step,time_s,n_alive,swarm_error_m,slot_error_m
-  std::vector<ErrRow> rows;
-  while (std::getline(f, line)) {
-    std::stringstream ss(line);
-    std::string c[5];
-    for (auto& x : c) std::getline(ss, x, ',');
-    rows.push_back({std::stoi(c[0]), std::stoi(c[2]), std::strtod(c[3].c_str(), nullptr),
-                    std::strtod(c[4].c_str(), nullptr)});
-  }
-  return rows;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream f(p);
-  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-int run(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-fs::path freshDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using namespace swarm_test;
 
 // The first number after `pattern` in `text` (a log line), if any.
 std::optional<int> stepAfter(const std::string& text, const std::string& pattern) {
   std::smatch m;
   if (!std::regex_search(text, m, std::regex(pattern))) return std::nullopt;
   return std::stoi(m[1]);
-}
-
-double meanE(const std::vector<ErrRow>& rows, int from, int to, int want_alive) {
-  double sum = 0;
-  int n = 0;
-  for (const auto& r : rows)
-    if (r.step >= from && r.step < to) {
-      EXPECT_EQ(r.n_alive, want_alive) << "at step " << r.step;
-      sum += r.e;
-      ++n;
-    }
-  EXPECT_GT(n, 0);
-  return n ? sum / n : NAN;
 }
 
 // First step in [from, to) after which the slot error stays below 0.05 m up to `to`.
