@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -70,60 +71,48 @@ bool isLocalOnly(const Locator_t& l) {
   return false;  // IPv6 or anything else is not part of the default
 }
 
-TEST(ParticipantFactory, DefaultParticipantAnnouncesOnlyLoopbackAndShm) {
+// Two participants from the factory, an observer and `name`: what the observer saw `name`
+// announce, or nothing if it never discovered it within 10 s.
+std::optional<Seen> announcedBy(const std::string& name) {
   swarm_dds::ParticipantOptions probe_opts;
   probe_opts.name = "probe";
   probe_opts.domain_id = swarm_dds::domainFromEnv(11);
   DiscoveryProbe probe;
   dds::DomainParticipant* observer = swarm_dds::createParticipant(probe_opts);
-  ASSERT_NE(observer, nullptr);
+  if (observer == nullptr) return std::nullopt;
   observer->set_listener(&probe);
-
   swarm_dds::ParticipantOptions opts = probe_opts;
-  opts.name = "subject";
+  opts.name = name;
   dds::DomainParticipant* subject = swarm_dds::createParticipant(opts);
-  ASSERT_NE(subject, nullptr);
-
   Seen seen;
-  ASSERT_TRUE(probe.waitFor("subject", seen, std::chrono::seconds(10)))
-      << "two factory participants on loopback never discovered each other";
-  ASSERT_FALSE(seen.locators.empty());
+  const bool found = subject != nullptr && probe.waitFor(name, seen, std::chrono::seconds(10));
+  observer->set_listener(nullptr);
+  swarm_dds::destroyParticipant(subject);
+  swarm_dds::destroyParticipant(observer);
+  if (!found) return std::nullopt;
+  return seen;
+}
+
+TEST(ParticipantFactory, DefaultParticipantAnnouncesOnlyLoopbackAndShm) {
+  const std::optional<Seen> seen = announcedBy("subject");
+  ASSERT_TRUE(seen) << "two factory participants on loopback never discovered each other";
+  ASSERT_FALSE(seen->locators.empty());
   bool has_shm = false;
-  for (const auto& l : seen.locators) {
+  for (const auto& l : seen->locators) {
     std::cout << "announced: " << l << "\n";
     EXPECT_TRUE(isLocalOnly(l)) << "announced locator leaves the host: " << l;
     has_shm = has_shm || l.kind == LOCATOR_KIND_SHM;
   }
   EXPECT_TRUE(has_shm) << "shared memory transport is not in use";
-
-  observer->set_listener(nullptr);
-  swarm_dds::destroyParticipant(subject);
-  swarm_dds::destroyParticipant(observer);
 }
 
 // User data goes over shared memory only (UDP carries discovery): with both transports in
 // the endpoints' locators Fast DDS 2.9 sent every best-effort sample once per transport.
 TEST(ParticipantFactory, DefaultParticipantSendsUserDataOverShmOnly) {
-  swarm_dds::ParticipantOptions probe_opts;
-  probe_opts.name = "probe";
-  probe_opts.domain_id = swarm_dds::domainFromEnv(11);
-  DiscoveryProbe probe;
-  dds::DomainParticipant* observer = swarm_dds::createParticipant(probe_opts);
-  ASSERT_NE(observer, nullptr);
-  observer->set_listener(&probe);
-  swarm_dds::ParticipantOptions opts = probe_opts;
-  opts.name = "subject-user";
-  dds::DomainParticipant* subject = swarm_dds::createParticipant(opts);
-  ASSERT_NE(subject, nullptr);
-
-  Seen seen;
-  ASSERT_TRUE(probe.waitFor("subject-user", seen, std::chrono::seconds(10)));
-  ASSERT_FALSE(seen.user.empty()) << "no user-data locator announced";
-  for (const auto& l : seen.user) EXPECT_EQ(l.kind, LOCATOR_KIND_SHM) << l;
-
-  observer->set_listener(nullptr);
-  swarm_dds::destroyParticipant(subject);
-  swarm_dds::destroyParticipant(observer);
+  const std::optional<Seen> seen = announcedBy("subject-user");
+  ASSERT_TRUE(seen);
+  ASSERT_FALSE(seen->user.empty()) << "no user-data locator announced";
+  for (const auto& l : seen->user) EXPECT_EQ(l.kind, LOCATOR_KIND_SHM) << l;
 }
 
 TEST(ParticipantFactory, BadProfileFileIsAClearError) {
