@@ -88,8 +88,11 @@ int main(int argc, char** argv) {
     if (!first.count(id)) first[id] = k;
     last[id] = k;
     ++count[id];
+    // The main thread waits for FINISHED, then for the final states: wake it only then (a
+    // wake-up per answer would be one more context switch per UAV per step for nothing).
+    const bool wake = finished;
     lock.unlock();
-    cv.notify_one();
+    if (wake) cv.notify_one();
   };
 
   swarm_dds::ParticipantOptions po;
