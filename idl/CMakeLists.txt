@@ -16,6 +16,6 @@ target_include_directories(swarm_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen
                                               ${CMAKE_CURRENT_BINARY_DIR}/gen/swarm_msgs)
 target_link_libraries(swarm_msgs PUBLIC fastcdr)
 
-add_library(swarm_dds STATIC ${_gen_srcs} src/participant_factory.cpp src/shm_sweep.cpp src/topics.cpp)
+add_library(swarm_dds STATIC ${_gen_srcs} src/participant_factory.cpp src/scheduling.cpp src/shm_sweep.cpp src/topics.cpp)
 target_include_directories(swarm_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(swarm_dds PUBLIC swarm_msgs fastrtps Threads::Threads)

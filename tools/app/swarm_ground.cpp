@@ -16,6 +16,7 @@
 
 #include "sim/scenario.hpp"
 #include "swarm_dds/bus.hpp"
+#include "swarm_dds/scheduling.hpp"
 
 namespace {
 
@@ -50,7 +51,17 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
   app.add_option("--out", out_dir, "write DIR/ground.csv");
   app.add_option("--max-wall-s", max_wall_s, "give up after this many seconds (0: never)");
+  std::string sched = "other";
+  app.add_option("--sched", sched,
+                 "CPU scheduling policy: other | batch (in lockstep SITL this process's woken "
+                 "DDS threads then do not preempt the simulator)")
+      ->check(CLI::IsMember({"other", "batch"}));
   CLI11_PARSE(app, argc, argv);
+  // Before any thread exists: the DDS participant's threads inherit the policy.
+  if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
+    std::fprintf(stderr, "swarm_ground: %s\n", error.c_str());
+    return 2;
+  }
 
   sim::Scenario sc;
   try {

@@ -112,6 +112,13 @@ int main(int argc, char** argv) {
   app.add_flag("--video", video, "also write DIR/video.mp4");
   app.add_flag("--realtime", realtime, "run the simulator at 100 Hz wall clock (default lockstep)");
   app.add_flag("--no-plots", no_plots, "skip the PNG figures");
+  std::string client_sched = "auto";
+  app.add_option("--client-sched", client_sched,
+                 "CPU scheduling policy of the flight nodes and the ground station: other | "
+                 "batch | auto (batch in lockstep, where it keeps them from preempting the "
+                 "simulator's state fan-out; other with --realtime)")
+      ->check(CLI::IsMember({"auto", "other", "batch"}))
+      ->capture_default_str();
   app.add_option("--dds-profile", profile, "Fast DDS XML profile for every process");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)");
   app.add_option("--timeout-s", timeout_s, "abort the run after this many seconds (default: "
@@ -225,6 +232,8 @@ int main(int argc, char** argv) {
   const std::string log_dir = out_dir + "/logs/";
   const std::string dom = std::to_string(domain);
   std::vector<std::string> dds_args = {"--domain", dom};
+  if (client_sched == "auto") client_sched = realtime ? "other" : "batch";
+  const std::vector<std::string> sched_args = {"--sched", client_sched};
   if (!profile.empty()) dds_args.insert(dds_args.end(), {"--dds-profile", profile});
 
   std::signal(SIGINT, onSignal);
@@ -248,6 +257,7 @@ int main(int argc, char** argv) {
     if (state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(state_loss)});
     if (state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(state_delay_ms)});
     a.insert(a.end(), dds_args.begin(), dds_args.end());
+    a.insert(a.end(), sched_args.begin(), sched_args.end());
     nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
                                                log_dir + "flight_node_" + std::to_string(id) + ".log");
   };
@@ -284,6 +294,7 @@ int main(int argc, char** argv) {
 
     std::vector<std::string> ga = {bins.ground, "--scenario", scenario_arg, "--out", out_dir};
     ga.insert(ga.end(), dds_args.begin(), dds_args.end());
+    ga.insert(ga.end(), sched_args.begin(), sched_args.end());
     ground = std::make_unique<ChildProcess>("swarm_ground", ga, log_dir + "swarm_ground.log");
     for (int id = 0; id < sc.uavs; ++id) startNode(id);
 

@@ -21,6 +21,7 @@
 #include "flight_node/node_logic.hpp"
 #include "flight_node/transport_faults.hpp"
 #include "swarm_dds/bus.hpp"
+#include "swarm_dds/scheduling.hpp"
 
 namespace {
 
@@ -139,8 +140,18 @@ int main(int argc, char** argv) {
                  "rebuild the DDS participant when no state of this UAV arrived for this long "
                  "after the first one (doubling while none arrives, up to 60 s); 0: off")
       ->check(CLI::Range(0.0, 3600.0));
+  std::string sched = "other";
+  app.add_option("--sched", sched,
+                 "CPU scheduling policy: other | batch (in lockstep SITL this process's woken "
+                 "DDS threads then do not preempt the simulator)")
+      ->check(CLI::IsMember({"other", "batch"}));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
+  // Before any thread exists: the DDS participant's threads inherit the policy.
+  if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
+    std::fprintf(stderr, "flight_node %d: %s\n", id, error.c_str());
+    return 2;
+  }
 
   cfg.id = id;
   cfg.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "swarm_dds/bus.hpp"
+#include "swarm_dds/scheduling.hpp"
 
 namespace msg = swarm_msgs::msg;
 
@@ -41,7 +42,17 @@ int main(int argc, char** argv) {
   app.add_option("--slot-from", slot_from,
                  "answers for earlier steps name no formation slot (slot -1), as a node in "
                  "allocation does; from this step on slot = id");
+  std::string sched = "other";
+  app.add_option("--sched", sched,
+                 "CPU scheduling policy: other | batch (in lockstep SITL this process's woken "
+                 "DDS threads then do not preempt the simulator)")
+      ->check(CLI::IsMember({"other", "batch"}));
   CLI11_PARSE(app, argc, argv);
+  // Before any thread exists: the DDS participant's threads inherit the policy.
+  if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
+    std::fprintf(stderr, "sim_lockstep_client: %s\n", error.c_str());
+    return 2;
+  }
 
   std::mutex m;
   std::condition_variable cv;

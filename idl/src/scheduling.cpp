@@ -1,0 +1,42 @@
+#include "swarm_dds/scheduling.hpp"
+
+#include <sched.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace swarm_dds {
+
+bool parseSchedPolicy(const std::string& text, SchedPolicy& out, std::string& error) {
+  if (text == "other") {
+    out = SchedPolicy::kOther;
+    return true;
+  }
+  if (text == "batch") {
+    out = SchedPolicy::kBatch;
+    return true;
+  }
+  error = "unknown scheduling policy '" + text + "' (expected other or batch)";
+  return false;
+}
+
+const char* schedPolicyName(SchedPolicy p) { return p == SchedPolicy::kBatch ? "batch" : "other"; }
+
+bool applySchedPolicy(SchedPolicy p, std::string& error) {
+  sched_param param{};
+  param.sched_priority = 0;  // the only priority of SCHED_OTHER and SCHED_BATCH
+  const int policy = p == SchedPolicy::kBatch ? SCHED_BATCH : SCHED_OTHER;
+  if (sched_setscheduler(0, policy, &param) != 0) {
+    error = std::string("cannot set scheduling policy ") + schedPolicyName(p) + ": " +
+            std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+bool applySchedPolicy(const std::string& name, std::string& error) {
+  SchedPolicy p = SchedPolicy::kOther;
+  return parseSchedPolicy(name, p, error) && applySchedPolicy(p, error);
+}
+
+}  // namespace swarm_dds
