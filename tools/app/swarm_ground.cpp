@@ -52,10 +52,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "write DIR/ground.csv");
   app.add_option("--max-wall-s", max_wall_s, "give up after this many seconds (0: never)");
   std::string sched = "other";
-  app.add_option("--sched", sched,
-                 "CPU scheduling policy: other | batch (in lockstep SITL this process's woken "
-                 "DDS threads then do not preempt the simulator)")
-      ->check(CLI::IsMember({"other", "batch"}));
+  app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {

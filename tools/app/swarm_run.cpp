@@ -232,9 +232,9 @@ int main(int argc, char** argv) {
   const std::string log_dir = out_dir + "/logs/";
   const std::string dom = std::to_string(domain);
   std::vector<std::string> dds_args = {"--domain", dom};
+  if (!profile.empty()) dds_args.insert(dds_args.end(), {"--dds-profile", profile});
   if (client_sched == "auto") client_sched = realtime ? "other" : "batch";
   const std::vector<std::string> sched_args = {"--sched", client_sched};
-  if (!profile.empty()) dds_args.insert(dds_args.end(), {"--dds-profile", profile});
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

@@ -141,10 +141,7 @@ int main(int argc, char** argv) {
                  "after the first one (doubling while none arrives, up to 60 s); 0: off")
       ->check(CLI::Range(0.0, 3600.0));
   std::string sched = "other";
-  app.add_option("--sched", sched,
-                 "CPU scheduling policy: other | batch (in lockstep SITL this process's woken "
-                 "DDS threads then do not preempt the simulator)")
-      ->check(CLI::IsMember({"other", "batch"}));
+  app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
   // Before any thread exists: the DDS participant's threads inherit the policy.

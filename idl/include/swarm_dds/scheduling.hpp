@@ -19,6 +19,11 @@ namespace swarm_dds {
 
 enum class SchedPolicy { kOther, kBatch };
 
+/// Help text of the programs' `--sched` option.
+inline constexpr const char* kSchedOptionHelp =
+    "CPU scheduling policy: other | batch (in lockstep SITL this process's woken DDS threads "
+    "then do not preempt the simulator)";
+
 /// "other" or "batch"; false (with `error` set) for anything else.
 bool parseSchedPolicy(const std::string& text, SchedPolicy& out, std::string& error);
 const char* schedPolicyName(SchedPolicy p);

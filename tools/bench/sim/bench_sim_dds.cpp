@@ -42,8 +42,8 @@ int waitFor(pid_t pid) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-// One lockstep run of swarm_sim with n clients under scheduling policy `sched`; returns
-// swarm_sim's summary line and sets `rtf` (0 when the run failed).
+// One lockstep run of swarm_sim with n clients under scheduling policy `sched`: returns the
+// exit codes and swarm_sim's summary line, and sets `rtf` (0 when the run failed).
 std::string runOnce(int n, int steps, const char* sched, const std::string& dir,
                     const std::string& dom, double& rtf) {
   const std::string scenario = dir + "/s" + std::to_string(n) + ".yaml";
