@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   double timeout_s = 0.0;
   std::vector<std::string> kills;
   double state_loss = 0.0, state_delay_ms = 0.0;
+  double comms_watchdog_s = -1.0;  // < 0: the node's default
   long long restart_sim_at = -1;
   int restart_gap_ms = 500;
   std::string node_netns;
@@ -130,6 +131,9 @@ int main(int argc, char** argv) {
                  "sim fails for silence and re-admits once it answers again)");
   app.add_option("--state-loss", state_loss, "fault injection: every node drops this % of "
                  "neighbour states")->check(CLI::Range(0.0, 100.0));
+  app.add_option("--comms-watchdog-s", comms_watchdog_s,
+                 "every flight_node's --comms-watchdog-s (default: the node's own)")
+      ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--state-delay-ms", state_delay_ms, "fault injection: neighbour states arrive "
                  "this late")->check(CLI::Range(0.0, 10000.0));
   app.add_option("--restart-sim", restart_sim_at, "fault injection: SIGKILL swarm_sim when it "
@@ -256,6 +260,9 @@ int main(int argc, char** argv) {
     if (controller == "actor") a.insert(a.end(), {"--weights", weights});
     if (state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(state_loss)});
     if (state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(state_delay_ms)});
+    if (comms_watchdog_s >= 0) {
+      a.insert(a.end(), {"--comms-watchdog-s", std::to_string(comms_watchdog_s)});
+    }
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     a.insert(a.end(), sched_args.begin(), sched_args.end());
     nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,

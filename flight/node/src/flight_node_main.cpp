@@ -1,5 +1,10 @@
 // flight_node: one UAV's onboard module on the DDS bus. Wires topics to NodeLogic, which
 // does the thinking; this file only moves messages between threads and the bus.
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -38,6 +43,24 @@ uint64_t writerId(const eprosima::fastdds::dds::SampleInfo& info) {
   uint64_t h = 1469598103934665603ULL;
   for (std::size_t i = 0; i < 16; ++i) h = (h ^ info.publication_handle.value[i]) * 1099511628211ULL;
   return h != 0 ? h : 1;
+}
+
+// True when an IPv4 interface other than loopback is up and has carrier (or when that cannot be
+// told). A node on a network profile (--dds-profile) with none cannot reach anybody: a
+// participant rebuilt then comes up without a usable transport (Fast DDS filters the
+// white-listed interface out: "All whitelist interfaces were filtered out") and stays deaf
+// after the link returns, while the old one would have resumed (F20, docs/reliability.md).
+bool networkLinkUp() {
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return true;
+  bool up = false;
+  for (const ifaddrs* a = list; a != nullptr && !up; a = a->ifa_next) {
+    up = a->ifa_addr != nullptr && a->ifa_addr->sa_family == AF_INET &&
+         (a->ifa_flags & IFF_UP) != 0 && (a->ifa_flags & IFF_RUNNING) != 0 &&
+         (a->ifa_flags & IFF_LOOPBACK) == 0;
+  }
+  freeifaddrs(list);
+  return up;
 }
 
 volatile std::sig_atomic_t g_stop = 0;
@@ -227,6 +250,7 @@ int main(int argc, char** argv) {
     // only queue, so tearing the old participant down here races nothing but the inbox.
     using SteadyClock = std::chrono::steady_clock;
     bool own_seen = false;
+    bool rebuild_postponed = false;  // reported once per link outage
     SteadyClock::time_point last_own{};
     double watchdog_now_s = watchdog_s;
     SteadyClock::time_point last_tick = SteadyClock::now();
@@ -243,6 +267,7 @@ int main(int argc, char** argv) {
           const msg::UavState* s = &in->state;
           if (s->id() == id) {
             own_seen = true;
+            rebuild_postponed = false;
             last_own = SteadyClock::now();
             watchdog_now_s = watchdog_s;
             if (deaf.armed && s->step() >= deaf.step) {
@@ -269,7 +294,19 @@ int main(int argc, char** argv) {
       if (watchdog_s > 0.0 && own_seen) {
         const double silent_s =
             std::chrono::duration<double>(SteadyClock::now() - last_own).count();
-        if (silent_s > watchdog_now_s) {
+        if (silent_s > watchdog_now_s && !profile.empty() && !networkLinkUp()) {
+          // Silence while this host has no link is the network's, not the transport's: keep
+          // the participant, and count the silence again from now, so that once the link is
+          // back the old participant gets a whole period to resume before it is replaced.
+          if (!rebuild_postponed) {
+            rebuild_postponed = true;
+            std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
+                         "link up: participant rebuild postponed until a link is back\n",
+                         id, silent_s);
+            std::fflush(stderr);
+          }
+          last_own = SteadyClock::now();
+        } else if (silent_s > watchdog_now_s) {
           ++rebuilds;
           std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
                        "%u): rebuilding its DDS participant (%d so far)\n",
