@@ -248,6 +248,7 @@ int main(int argc, char** argv) {
     // NodeLogic keeps its state, so a failed UAV then asks to be re-admitted as usual. The
     // interval doubles while nothing arrives (no simulator), up to 60 s. The readers' callbacks
     // only queue, so tearing the old participant down here races nothing but the inbox.
+    // On a network profile the rebuild waits while no link is up (networkLinkUp, F20).
     using SteadyClock = std::chrono::steady_clock;
     bool own_seen = false;
     bool rebuild_postponed = false;  // reported once per link outage
