@@ -295,29 +295,31 @@ int main(int argc, char** argv) {
       if (watchdog_s > 0.0 && own_seen) {
         const double silent_s =
             std::chrono::duration<double>(SteadyClock::now() - last_own).count();
-        if (silent_s > watchdog_now_s && !profile.empty() && !networkLinkUp()) {
-          // Silence while this host has no link is the network's, not the transport's: keep
-          // the participant, and count the silence again from now, so that once the link is
-          // back the old participant gets a whole period to resume before it is replaced.
-          if (!rebuild_postponed) {
-            rebuild_postponed = true;
-            std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
-                         "link up: participant rebuild postponed until a link is back\n",
-                         id, silent_s);
+        if (silent_s > watchdog_now_s) {
+          if (!profile.empty() && !networkLinkUp()) {
+            // Silence while this host has no link is the network's, not the transport's: keep
+            // the participant, and count the silence again from now, so that once the link is
+            // back the old participant gets a whole period to resume before it is replaced.
+            if (!rebuild_postponed) {
+              rebuild_postponed = true;
+              std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
+                           "link up: participant rebuild postponed until a link is back\n",
+                           id, silent_s);
+              std::fflush(stderr);
+            }
+            last_own = SteadyClock::now();
+          } else {
+            ++rebuilds;
+            std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
+                         "%u): rebuilding its DDS participant (%d so far)\n",
+                         id, silent_s, logic.lastStep(), rebuilds);
             std::fflush(stderr);
+            comms.reset();
+            deaf.deaf.store(false, std::memory_order_relaxed);
+            comms = makeComms();
+            last_own = SteadyClock::now();
+            watchdog_now_s = std::min(2.0 * watchdog_now_s, 60.0);
           }
-          last_own = SteadyClock::now();
-        } else if (silent_s > watchdog_now_s) {
-          ++rebuilds;
-          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
-                       "%u): rebuilding its DDS participant (%d so far)\n",
-                       id, silent_s, logic.lastStep(), rebuilds);
-          std::fflush(stderr);
-          comms.reset();
-          deaf.deaf.store(false, std::memory_order_relaxed);
-          comms = makeComms();
-          last_own = SteadyClock::now();
-          watchdog_now_s = std::min(2.0 * watchdog_now_s, 60.0);
         }
       }
       if (verbose && !reported_matches && logic.lastStep() > 0 &&

@@ -65,16 +65,8 @@ void writeScenario(const fs::path& p, int steps = kSteps) {
 
 // Checks the run in `dir` and prints its figures. `silent_re` / `back_re` find the steps at
 // which node 3 went silent / came back in swarm_run's log.
-// When node 3 goes silent and comes back, and how soon the simulator must fail it.
-struct Cut {
-  int silent_at = kSilentAt;
-  int back_at = kBackAt;
-  int max_detect_steps = 30;  // lockstep: ~10 steps; real time: the 2 s failure timeout
-};
-
 void checkFailAndReadmission(const fs::path& dir, const std::string& what,
-                             const std::string& silent_re, const std::string& back_re,
-                             const Cut& cut = Cut{}) {
+                             const std::string& silent_re, const std::string& back_re) {
   const std::string run_log = readText(dir / "run.log");
   const std::string sim_log = readText(dir / "out" / "logs" / "swarm_sim.log");
   const std::string node_log = readText(dir / "out" / "logs" / "flight_node_3.log");
@@ -92,8 +84,8 @@ void checkFailAndReadmission(const fs::path& dir, const std::string& what,
   ASSERT_FALSE(rows.empty());
   const auto square = formedFrom(rows, *failed, *back);
   const auto pentagon = formedFrom(rows, *readmitted, kSteps + 1);
-  const double e_before = meanE(rows, cut.silent_at - 100, cut.silent_at, 5);
-  const double e_square = meanE(rows, cut.back_at - 100, cut.back_at, 4);
+  const double e_before = meanE(rows, kSilentAt - 100, kSilentAt, 5);
+  const double e_square = meanE(rows, kBackAt - 100, kBackAt, 4);
   const double e_after = meanE(rows, kSteps - 100, kSteps, 5);
   std::printf("%s: silent at step %d, failed at %d (%d steps), square from %s; back at %d, "
               "re-admitted at %d (%d steps), pentagon from %s; E pentagon %.4f m, square "
@@ -107,7 +99,7 @@ void checkFailAndReadmission(const fs::path& dir, const std::string& what,
   // Lockstep: the simulator waits up to the lag timeout per step until the 2 s failure
   // timeout, about 10 steps; a loaded host may answer a step or two before the stop lands.
   EXPECT_GE(*failed - *silent, 3);
-  EXPECT_LE(*failed - *silent, cut.max_detect_steps);
+  EXPECT_LE(*failed - *silent, 30);
   EXPECT_GE(*readmitted, *back);
   EXPECT_LE(*readmitted - *back, 100);
   ASSERT_TRUE(square) << "the four never formed the square";
@@ -184,15 +176,14 @@ TEST(Readmission, DeafNodeRebuildsItsParticipantAndIsReadmitted) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
-// Flies the pentagon with tools/netns-swarm, node 3's link cut and restored at the steps of
-// `cut`; `extra` goes to swarm_run. Skips the test when namespaces cannot be made here.
-void flyLinkCut(const fs::path& dir, const std::string& extra, const Cut& cut = Cut{}) {
+// Flies the pentagon with tools/netns-swarm, node 3's link cut at kSilentAt and restored at
+// kBackAt; `extra` goes to swarm_run. Skips the test when namespaces cannot be made here.
+void flyLinkCut(const fs::path& dir, const std::string& extra) {
   writeScenario(dir / "s.yaml");
   // Static ARP: the figures are then DDS's and the simulator's; with ARP, the node's first
   // packets after the restore wait for the kernel's ARP retry (up to 1 s, see reliability.md).
   const std::string cmd = std::string(NETNS_SWARM) + " --arp static --cut 3:" +
-                          std::to_string(cut.silent_at) + " --restore " +
-                          std::to_string(cut.back_at) +
+                          std::to_string(kSilentAt) + " --restore " + std::to_string(kBackAt) +
                           " --swarm-run " + SWARM_RUN_BIN + " -- --scenario " +
                           (dir / "s.yaml").string() + " --controller pid --no-plots " + extra +
                           " --out " + (dir / "out").string() + " > " + (dir / "run.log").string() +
@@ -204,10 +195,10 @@ void flyLinkCut(const fs::path& dir, const std::string& extra, const Cut& cut = 
     GTEST_SKIP() << log.substr(0, log.find('\n'));
   }
   ASSERT_EQ(rc, 0) << readText(dir / "run.log");
-  checkFailAndReadmission(dir, "several hosts, node 3's link cut" + extra,
+  checkFailAndReadmission(dir,
+                          "several hosts, node 3's link cut" + (extra.empty() ? "" : ", " + extra),
                           "ran '[^']* link set s-n3 down' \\(exit 0, done at step (\\d+)\\)",
-                          "ran '[^']* link set s-n3 up' \\(exit 0, done at step (\\d+)\\)",
-                          cut);
+                          "ran '[^']* link set s-n3 up' \\(exit 0, done at step (\\d+)\\)");
   // Every namespace of the run is gone (tools/netns-swarm's trap).
   const auto tag = stepAfter(readText(dir / "run.log"), "in namespaces \\*-(\\d+)");
   ASSERT_TRUE(tag);
