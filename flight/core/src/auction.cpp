@@ -21,12 +21,23 @@ uint64_t bit(int32_t id) { return uint64_t{1} << static_cast<unsigned>(id); }
 
 }  // namespace
 
+float squaredDistance(const Vec3f& a, const Vec3f& b) {
+  const float dx = a[0] - b[0];
+  const float dy = a[1] - b[1];
+  const float dz = a[2] - b[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+namespace {
+
+}  // namespace
+
 Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
-  if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m) || !(config.epsilon_m > 0.0f) ||
-      !isFinite(config.epsilon_start_m)) {
+  if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m2) || !(config.epsilon_m2 > 0.0f) ||
+      !isFinite(config.epsilon_start_m2)) {
     return Status::kInvalidArgument;
   }
-  if (config.epsilon_start_m > config.epsilon_m &&
+  if (config.epsilon_start_m2 > config.epsilon_m2 &&
       (!isFinite(config.scaling_factor) || !(config.scaling_factor > 1.0f) ||
        config.phase_end_max_free < 0)) {
     return Status::kInvalidArgument;
@@ -42,7 +53,7 @@ Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
 }
 
 Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f* slots,
-                                int slot_count, const Vec3f& own_pos_m) {
+                                int slot_count, const Vec3f& own_pos_m, uint32_t start_step) {
   if (id_ < 0) return Status::kNotInitialised;
   if (slots == nullptr || slot_count < 1 || slot_count > kMaxAgents ||
       (live_mask & bit(id_)) == 0 || popcount64(live_mask) != slot_count) {
@@ -61,9 +72,9 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   converged_ = false;
   phase_start_ = false;
   own_slot_ = -1;
-  eps_m_ = (config_.epsilon_start_m > config_.epsilon_m && slot_count >= config_.scaling_min_agents)
-               ? config_.epsilon_start_m
-               : config_.epsilon_m;
+  eps_m2_ = (config_.epsilon_start_m2 > config_.epsilon_m2 && slot_count >= config_.scaling_min_agents)
+               ? config_.epsilon_start_m2
+               : config_.epsilon_m2;
   received_mask_.fill(0);
   for (int k = 0; k < kMaxAgents; ++k) {
     price_[k] = 0.0f;
@@ -71,12 +82,17 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
     slot_of_[k] = -1;
     last_spoke_[k] = 0;
     cost_[k] = 0.0f;
+    slots_[k] = Vec3f{};
   }
+  start_known_mask_ = 0;
+  transit_start_step_ = 0;
+  swaps_applied_ = 0;
+  swap_stable_ = false;
+  own_pos_m_ = own_pos_m;
+  own_start_step_ = start_step;
   for (int k = 0; k < slot_count; ++k) {
-    const float dx = slots[k][0] - own_pos_m[0];
-    const float dy = slots[k][1] - own_pos_m[1];
-    const float dz = slots[k][2] - own_pos_m[2];
-    cost_[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
+    slots_[k] = slots[k];
+    cost_[k] = squaredDistance(slots[k], own_pos_m);
   }
   computeExpected();  // round 0: nobody holds a slot, everyone bids
   computeBid();
@@ -107,6 +123,8 @@ void AuctionAgent::computeBid() {
   own_msg_.epoch = epoch_;
   own_msg_.live_mask = live_mask_;
   own_msg_.round = round_;
+  own_msg_.start_pos_m = own_pos_m_;
+  own_msg_.start_step = own_start_step_;
   // Benefit of slot k = -cost - price. Best and second best; ties -> lower slot index.
   int best = 0;
   float v1 = -cost_[0] - price_[0];
@@ -125,7 +143,7 @@ void AuctionAgent::computeBid() {
   // Outside a phase start that always holds (it did when won, and later price rises of
   // other slots only help); at a phase start it is checked against the finer epsilon.
   if (own_slot_ >= 0 &&
-      (!phase_start_ || -cost_[own_slot_] - price_[own_slot_] >= v1 - eps_m_)) {
+      (!phase_start_ || -cost_[own_slot_] - price_[own_slot_] >= v1 - eps_m2_)) {
     own_msg_.slot = own_slot_;
     own_msg_.price = price_[own_slot_];
     own_msg_.assigned = true;
@@ -134,7 +152,7 @@ void AuctionAgent::computeBid() {
   // With one slot there is no competitor: the minimal raise epsilon is enough.
   const float gap = slot_count_ > 1 ? v1 - v2 : 0.0f;
   own_msg_.slot = best;
-  own_msg_.price = price_[best] + gap + eps_m_;
+  own_msg_.price = price_[best] + gap + eps_m2_;
   own_msg_.assigned = false;
 }
 
@@ -166,6 +184,14 @@ Status AuctionAgent::receive(const BidMessage& msg) {
     return Status::kAuctionInconsistent;
   }
   if (msg.slot < -1 || msg.slot >= kMaxAgents) return Status::kAuctionInconsistent;
+  if ((start_known_mask_ & bit(msg.bidder)) == 0) {
+    // Every message of an epoch carries the bidder's start; the first one heard is kept
+    // (round 0 cannot resolve without one from every live agent).
+    if (!isFinite(msg.start_pos_m)) return Status::kAuctionInconsistent;
+    start_pos_[msg.bidder] = msg.start_pos_m;
+    start_step_[msg.bidder] = msg.start_step;
+    start_known_mask_ |= bit(msg.bidder);
+  }
   const int buf = static_cast<int>(msg.round % static_cast<uint32_t>(kInboxRounds));
   InboxEntry& e = inbox_[buf][msg.bidder];
   e.price = msg.price;
@@ -243,16 +269,17 @@ Status AuctionAgent::resolveRound() {
     // chain, one step per round) is largely redone at the finer epsilon. Only the final
     // phase must assign everyone; the bound rests on it alone.
     const bool coarse_done =
-        eps_m_ > config_.epsilon_m && slot_count_ - holders <= config_.phase_end_max_free;
-    if ((converged_ || coarse_done) && eps_m_ > config_.epsilon_m) {
+        eps_m2_ > config_.epsilon_m2 && slot_count_ - holders <= config_.phase_end_max_free;
+    if ((converged_ || coarse_done) && eps_m2_ > config_.epsilon_m2) {
       // Next epsilon-scaling phase: same prices and assignment, finer increment; in its
       // first round every agent says whether its slot passes the finer epsilon-CS.
-      eps_m_ = eps_m_ / config_.scaling_factor;
-      if (eps_m_ < config_.epsilon_m) eps_m_ = config_.epsilon_m;
+      eps_m2_ = eps_m2_ / config_.scaling_factor;
+      if (eps_m2_ < config_.epsilon_m2) eps_m2_ = config_.epsilon_m2;
       phase_start_ = true;
       converged_ = false;
     }
     if (converged_) {
+      runSwapPass();
       expected_mask_ = 0;
       own_msg_.round = round_;
       own_msg_.assigned = true;
@@ -268,6 +295,47 @@ Status AuctionAgent::resolveRound() {
   }
 }
 
+void AuctionAgent::runSwapPass() {
+  // Only over an agreed table: every live agent's start is known (always, once round 0
+  // has resolved; checked so a corrupt path can never index an unknown position).
+  if ((start_known_mask_ & live_mask_) != live_mask_) return;
+  uint32_t t0 = 0;
+  for (int b = 0; b < kMaxAgents; ++b) {
+    if ((live_mask_ & bit(b)) != 0 && start_step_[b] > t0) t0 = start_step_[b];
+  }
+  transit_start_step_ = t0;
+  swap_stable_ = false;
+  for (int sweep = 0; sweep < kMaxSwapSweeps; ++sweep) {
+    bool swapped = false;
+    for (int a = 0; a < kMaxAgents; ++a) {
+      if ((live_mask_ & bit(a)) == 0) continue;
+      for (int b = a + 1; b < kMaxAgents; ++b) {
+        if ((live_mask_ & bit(b)) == 0) continue;
+        const int32_t sa = slot_of_[a];
+        const int32_t sb = slot_of_[b];
+        if (sa < 0 || sb < 0) continue;
+        const float now = squaredDistance(start_pos_[a], slots_[sa]) +
+                          squaredDistance(start_pos_[b], slots_[sb]);
+        const float swapped_cost = squaredDistance(start_pos_[a], slots_[sb]) +
+                                   squaredDistance(start_pos_[b], slots_[sa]);
+        if (now - swapped_cost > kSwapToleranceM2) {
+          slot_of_[a] = sb;
+          slot_of_[b] = sa;
+          owner_[sa] = b;
+          owner_[sb] = a;
+          ++swaps_applied_;
+          swapped = true;
+        }
+      }
+    }
+    if (!swapped) {
+      swap_stable_ = true;
+      break;
+    }
+  }
+  own_slot_ = slot_of_[id_];
+}
+
 Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionConfig& config,
                   AuctionAgent* agents, AuctionResult* result, uint32_t epoch) {
   if (pos_m == nullptr || slots == nullptr || agents == nullptr || result == nullptr || n < 1 ||
@@ -280,7 +348,7 @@ Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionCo
   for (int i = 0; i < n; ++i) {
     Status s = agents[i].init(i, config);
     if (s != Status::kOk) return s;
-    s = agents[i].startEpoch(epoch, mask, slots, n, pos_m[i]);
+    s = agents[i].startEpoch(epoch, mask, slots, n, pos_m[i], 0);
     if (s != Status::kOk) return s;
   }
   std::array<BidMessage, kMaxAgents> round_msgs{};
@@ -310,11 +378,9 @@ Status runAuction(const Vec3f* pos_m, int n, const Vec3f* slots, const AuctionCo
   result->converged = true;
   for (int i = 0; i < n; ++i) {
     result->slot_of[i] = agents[i].assignedSlot();
-    const int k = result->slot_of[i];
-    const float dx = slots[k][0] - pos_m[i][0], dy = slots[k][1] - pos_m[i][1],
-                dz = slots[k][2] - pos_m[i][2];
-    result->total_cost_m += std::sqrt(dx * dx + dy * dy + dz * dz);
+    result->total_cost_m2 += squaredDistance(pos_m[i], slots[result->slot_of[i]]);
   }
+  result->swaps = agents[0].swapsApplied();
   return Status::kOk;
 }
 

@@ -35,11 +35,18 @@ Status FlightCore::selfTest() const {
 }
 
 void FlightCore::setSlot(const Vec3f& slot_pos_m, float yaw_rad) {
-  if (!isFinite(slot_pos_m) || !isFinite(yaw_rad)) {
+  setReference(slot_pos_m, Vec3f{}, Vec3f{}, yaw_rad);
+}
+
+void FlightCore::setReference(const Vec3f& pos_m, const Vec3f& vel_m_s, const Vec3f& acc_m_s2,
+                              float yaw_rad) {
+  if (!isFinite(pos_m) || !isFinite(vel_m_s) || !isFinite(acc_m_s2) || !isFinite(yaw_rad)) {
     slot_rejected_ = true;
     return;
   }
-  slot_m_ = slot_pos_m;
+  slot_m_ = pos_m;
+  ref_vel_m_s_ = vel_m_s;
+  ref_acc_m_s2_ = acc_m_s2;
   slot_yaw_rad_ = yaw_rad;
   slot_valid_ = true;
 }
@@ -72,6 +79,8 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   const int n_fresh = neighbours_.collectFresh(step, config_.uav_id, &fresh_);
   PidSetpoint sp;
   sp.pos_m = slot_m_;
+  sp.vel_m_s = ref_vel_m_s_;
+  sp.acc_m_s2 = ref_acc_m_s2_;
   sp.yaw_rad = slot_yaw_rad_;
   Action u_pid{};
   // The PID runs every step, also in actor mode, so its integrators are warm for a

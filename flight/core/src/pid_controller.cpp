@@ -28,7 +28,8 @@ Status PidController::init(const QuadParams& p, const PidGains& g, float dt_s) {
   if (!positive(p.mass_kg) || !positive(p.arm_m) || !positive(p.kf_N_per_rpm2) ||
       !positive(p.km_Nm_per_rpm2) || !positive(p.hover_rpm) || !positive(p.motor_gain) ||
       !(p.motor_gain < 1.0f) || !positive(p.gravity_m_s2) || !positive(p.inertia_kg_m2[0]) ||
-      !positive(p.inertia_kg_m2[1]) || !positive(p.inertia_kg_m2[2]) || !positive(dt_s)) {
+      !positive(p.inertia_kg_m2[1]) || !positive(p.inertia_kg_m2[2]) || !positive(dt_s) ||
+      !nonNegative(p.drag_N_s_per_m)) {
     return Status::kInvalidArgument;
   }
   if (!nonNegative(g.pos_kp) || !nonNegative(g.pos_ki) || !nonNegative(g.pos_kd) ||
@@ -81,7 +82,8 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
   if (u == nullptr) return Status::kInvalidArgument;
   *u = Action{};
   if (!initialised_) return Status::kNotInitialised;
-  if (!isFinite(s) || !isFinite(sp.pos_m) || !isFinite(sp.vel_m_s) || !isFinite(sp.yaw_rad)) {
+  if (!isFinite(s) || !isFinite(sp.pos_m) || !isFinite(sp.vel_m_s) || !isFinite(sp.acc_m_s2) ||
+      !isFinite(sp.yaw_rad)) {
     return Status::kNonFiniteInput;
   }
   const Quatf& q = s.att_q;
@@ -105,7 +107,7 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
       pos_int_[i] = clampf(pos_int_[i], -lim, lim);
     }
     acc[i] = g.pos_kp[i] * ep[i] + g.pos_kd[i] * (sp.vel_m_s[i] - s.vel_m_s[i]) +
-             g.pos_ki[i] * pos_int_[i];
+             g.pos_ki[i] * pos_int_[i] + sp.acc_m_s2[i];
   }
   const float axy = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1]);
   if (axy > g.max_accel_xy_m_s2) {
@@ -114,7 +116,9 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
   }
   acc[2] = clampf(acc[2], -g.max_accel_z_m_s2, g.max_accel_z_m_s2);
   const float m = params_.mass_kg;
-  Vec3f f{m * acc[0], m * acc[1], m * (acc[2] + params_.gravity_m_s2)};
+  const auto& d = params_.drag_N_s_per_m;
+  Vec3f f{m * acc[0] + d[0] * s.vel_m_s[0], m * acc[1] + d[1] * s.vel_m_s[1],
+          m * (acc[2] + params_.gravity_m_s2) + d[2] * s.vel_m_s[2]};
   // Never ask for a thrust vector pointing down: keeps the desired attitude upright.
   const float f_z_min = 0.2f * m * params_.gravity_m_s2;
   if (f[2] < f_z_min) f[2] = f_z_min;

@@ -150,8 +150,17 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
   app.add_option("--fail-after-steps", cfg.fail_after_steps,
                  "a peer silent this many control steps is failed")->check(CLI::Range(1, 100000));
-  app.add_option("--epsilon", cfg.epsilon_m, "auction bid increment [m]")
+  app.add_option("--epsilon", cfg.epsilon_m2, "auction bid increment [m^2]")
       ->check(CLI::Range(1e-6, 1.0));
+  bool no_transit = false;
+  app.add_flag("--no-transit", no_transit,
+               "fly straight to the slot after an assignment (no synchronised transit)");
+  app.add_option("--transit-speed", cfg.transit.max_speed_m_s,
+                 "peak speed of the synchronised transit on the longest path [m/s]")
+      ->check(CLI::Range(0.05, 5.0));
+  app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
+                 "peak acceleration of the synchronised transit [m/s^2]")
+      ->check(CLI::Range(0.05, 20.0));
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
       ->check(CLI::Range(0.0, 100.0));
@@ -167,6 +176,7 @@ int main(int argc, char** argv) {
   app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
+  cfg.transit.enabled = !no_transit;
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
     std::fprintf(stderr, "flight_node %d: %s\n", id, error.c_str());

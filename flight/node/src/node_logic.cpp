@@ -1,5 +1,6 @@
 #include "flight_node/node_logic.hpp"
 
+#include "flight/core/frames.hpp"
 #include "flight_node/bid_codec.hpp"
 
 #include <algorithm>
@@ -17,6 +18,7 @@ constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim
 // Smallest formation size accepted [m]: below the 0.10 m collision distance a formation is
 // meaningless, and it keeps the value far from float underflow (the core works in float).
 constexpr double kMinRadius_m = 0.05;
+constexpr float kDt_s = static_cast<float>(flight::kControlDt_s);  // one control step
 
 bool finite3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
@@ -40,7 +42,9 @@ flight::Status NodeLogic::init(const NodeConfig& config, const uint8_t* weights,
   flight::Status st = core_.init(cc, weights, size);
   if (st != flight::Status::kOk) return st;
   flight::AuctionConfig ac;
-  ac.epsilon_m = config.epsilon_m;
+  ac.epsilon_m2 = config.epsilon_m2;
+  if (config.transit.enabled && flight::validateTransitConfig(config.transit) != flight::Status::kOk)
+    return flight::Status::kInvalidArgument;
   return agent_.init(config.id, ac);
 }
 
@@ -173,11 +177,22 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   const int n = popcount(live_mask_);
   flight::SlotArray slots{};
   if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk) return;
-  // Until this epoch assigns a slot, hover where we are: the last slot may be taken by
-  // someone else now, and flying back to the start position would break the formation.
-  const auto previous = currentTarget();
-  hold_pos_ = previous ? *previous : own_pos_;
-  if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, own_pos_) != flight::Status::kOk) return;
+  // Until this epoch assigns a slot, hold: with the synchronised transit, at the point the
+  // current transit has reached (references of a swap-stable plan are apart, so the next
+  // plan starts from separated points), or where we are before any plan; the costs and the
+  // next transit start there. Without it (the old behaviour), at the last slot, which may
+  // be taken by someone else now (flying back to the start would break the formation).
+  flight::Vec3f start = own_pos_;
+  if (config_.transit.enabled) {
+    if (plan_.valid) start = flight::sampleTransit(plan_, own_step_, kDt_s).pos_m;
+    hold_pos_ = start;
+  } else {
+    const auto previous = currentTarget();
+    hold_pos_ = previous ? *previous : own_pos_;
+  }
+  plan_ = flight::TransitPlan{};
+  if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, start, own_step_) != flight::Status::kOk)
+    return;
   have_auction_ = true;
   if (std::getenv("SWARM_NODE_TRACE"))
     std::fprintf(stderr, "node %d: step %u start epoch %u mask 0x%llx (max seen %u, pending %zu)\n",
@@ -258,7 +273,11 @@ bool NodeLogic::onMission(const msg::FormationCommand& m) {
   flight::FormationSpec spec;
   spec.shape = static_cast<flight::FormationShape>(m.shape());
   spec.size_m = static_cast<float>(m.radius_m());
-  if (!have_mission_ || spec.shape != formation_.shape || spec.size_m != formation_.size_m)
+  // A new shape, size or waypoint re-assigns the slots, so that the transit to them starts
+  // from a shared plan (transit.hpp); without the transit a waypoint only moves the slots.
+  const flight::Vec3f new_target = toVec3f(t);
+  if (!have_mission_ || spec.shape != formation_.shape || spec.size_m != formation_.size_m ||
+      (config_.transit.enabled && new_target != target_))
     formation_changed_ = true;
   formation_ = spec;
   target_ = toVec3f(t);
@@ -284,6 +303,7 @@ void NodeLogic::answerWhileFailed(const msg::UavState& s) {
     // is a join (a new epoch once we see ourselves alive again).
     failed_by_sim_ = true;
     have_auction_ = false;
+    plan_ = flight::TransitPlan{};
     epoch_mask_ = 0;
     ++counters_.sim_failures;
   }
@@ -303,7 +323,16 @@ void NodeLogic::answerWhileFailed(const msg::UavState& s) {
 
 void NodeLogic::computeCommand(const msg::UavState& s) {
   const auto target = currentTarget();
-  core_.setSlot(target ? *target : hold_pos_);
+  if (target && config_.transit.enabled) {
+    if (!plan_.valid) (void)flight::planTransit(agent_, config_.transit, &plan_);
+    const flight::TransitReference ref = flight::sampleTransit(plan_, s.step(), kDt_s);
+    reference_ = plan_.valid ? ref.pos_m : *target;
+    core_.setReference(reference_, plan_.valid ? ref.vel_m_s : flight::Vec3f{},
+                       plan_.valid ? ref.acc_m_s2 : flight::Vec3f{});
+  } else {
+    reference_ = target ? *target : hold_pos_;
+    core_.setSlot(reference_);
+  }
   flight::UavState self;
   self.pos_m = toVec3f(s.pos_m());
   self.vel_m_s = toVec3f(s.vel_m_s());

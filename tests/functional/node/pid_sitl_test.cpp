@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "flight/core/flight_core.hpp"
+#include "flight/core/transit.hpp"
 #include "sim/swarm.hpp"
 
 namespace {
@@ -76,6 +77,40 @@ TEST(PidSitl, ReachesASlotOneMetreAwayWithinThreeSeconds) {
     EXPECT_GE(reached_at, 0) << "never within 5 cm of (" << slot[0] << ", " << slot[1] << ", "
                              << slot[2] << ")";
     EXPECT_LT(dist(s.state.pos_m, slot), 0.05) << "not holding the slot at 3 s";
+  }
+}
+
+// The transit's tracking budget (transit.hpp): with slots >= 0.25 m apart and the 0.10 m
+// collision distance, a tracking error below 0.038 m keeps the CAPT separation.
+constexpr double kTransitTrackingBudget_m = 0.038;
+
+TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillimetres) {
+  for (const sim::Vec3 goal : {sim::Vec3{1.5, 0.5, 1.2}, sim::Vec3{-1.0, 1.0, 0.8},
+                               sim::Vec3{0.0, 0.0, 2.0}, sim::Vec3{0.3, -0.2, 1.0}}) {
+    Sitl s({0.0, 0.0, 1.0});
+    flight::TransitPlan plan;
+    plan.start_m = {0.0f, 0.0f, 1.0f};
+    plan.goal_m = {float(goal[0]), float(goal[1]), float(goal[2])};
+    plan.start_step = 0;
+    plan.duration_s = flight::transitDuration(float(dist({0.0, 0.0, 1.0}, goal)), {});
+    plan.accel_lead_s = flight::TransitConfig{}.accel_lead_s;
+    plan.valid = true;
+    const uint32_t arrive = static_cast<uint32_t>(plan.duration_s / 0.01f) + 1;
+    double worst_track = 0.0, worst_hold = 0.0;
+    for (uint32_t k = 0; k < arrive + 500; ++k) {
+      const auto ref = flight::sampleTransit(plan, k, 0.01f);
+      s.core.setReference(ref.pos_m, ref.vel_m_s, ref.acc_m_s2);
+      s.step(k);
+      ASSERT_TRUE(s.state.alive);
+      const sim::Vec3 r{ref.pos_m[0], ref.pos_m[1], ref.pos_m[2]};
+      const sim::Vec3 next = s.state.pos_m;  // the state after the step answers the reference
+      if (k <= arrive) worst_track = std::max(worst_track, dist(next, r));
+      if (k >= arrive + 300) worst_hold = std::max(worst_hold, dist(next, goal));
+    }
+    std::printf("goal (%.1f %.1f %.1f): t_f %.2f s, worst tracking %.4f m, hold %.4f m\n", goal[0],
+                goal[1], goal[2], double(plan.duration_s), worst_track, worst_hold);
+    EXPECT_LT(worst_track, kTransitTrackingBudget_m);
+    EXPECT_LT(worst_hold, 0.003) << "steady slot error 3 s after arrival";
   }
 }
 

@@ -5,6 +5,7 @@ swarm_unit_test(flight_core_tests
   test_weight_file.cpp
   test_formation.cpp
   test_auction.cpp
+  test_transit.cpp
   test_pid.cpp
   test_flight_core.cpp
   test_status.cpp

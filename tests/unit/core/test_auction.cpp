@@ -15,9 +15,8 @@
 namespace flight {
 namespace {
 
-float dist(const Vec3f& a, const Vec3f& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-}
+// The auction's cost (squared distance), in double for the references below.
+double cost(const Vec3f& a, const Vec3f& b) { return static_cast<double>(squaredDistance(a, b)); }
 
 // Exact optimum by DP over subsets of slots: O(n 2^n), fine for n <= 8.
 double optimalCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
@@ -29,11 +28,78 @@ double optimalCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
     if (i >= n || !std::isfinite(dp[m])) continue;
     for (int k = 0; k < n; ++k) {
       if (m & (1u << k)) continue;
-      const double c = dp[m] + static_cast<double>(dist(p[static_cast<size_t>(i)], s[static_cast<size_t>(k)]));
+      const double c = dp[m] + cost(p[static_cast<size_t>(i)], s[static_cast<size_t>(k)]);
       dp[m | (1u << k)] = std::min(dp[m | (1u << k)], c);
     }
   }
   return dp[(size_t{1} << n) - 1];
+}
+
+// Reference optimum for larger n: the Hungarian method (Kuhn-Munkres with potentials,
+// O(n^3)), on the same squared-distance costs.
+double hungarianCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
+  const int n = static_cast<int>(p.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(static_cast<size_t>(n) + 1, 0.0), v(static_cast<size_t>(n) + 1, 0.0);
+  std::vector<int> match(static_cast<size_t>(n) + 1, 0), way(static_cast<size_t>(n) + 1, 0);
+  for (int i = 1; i <= n; ++i) {
+    match[0] = i;
+    int j0 = 0;
+    std::vector<double> minv(static_cast<size_t>(n) + 1, inf);
+    std::vector<char> used(static_cast<size_t>(n) + 1, 0);
+    do {
+      used[static_cast<size_t>(j0)] = 1;
+      const int i0 = match[static_cast<size_t>(j0)];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= n; ++j) {
+        if (used[static_cast<size_t>(j)]) continue;
+        const double cur = cost(p[static_cast<size_t>(i0 - 1)], s[static_cast<size_t>(j - 1)]) -
+                           u[static_cast<size_t>(i0)] - v[static_cast<size_t>(j)];
+        if (cur < minv[static_cast<size_t>(j)]) {
+          minv[static_cast<size_t>(j)] = cur;
+          way[static_cast<size_t>(j)] = j0;
+        }
+        if (minv[static_cast<size_t>(j)] < delta) {
+          delta = minv[static_cast<size_t>(j)];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= n; ++j) {
+        if (used[static_cast<size_t>(j)]) {
+          u[static_cast<size_t>(match[static_cast<size_t>(j)])] += delta;
+          v[static_cast<size_t>(j)] -= delta;
+        } else {
+          minv[static_cast<size_t>(j)] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (match[static_cast<size_t>(j0)] != 0);
+    do {
+      const int j1 = way[static_cast<size_t>(j0)];
+      match[static_cast<size_t>(j0)] = match[static_cast<size_t>(j1)];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  double total = 0.0;
+  for (int j = 1; j <= n; ++j)
+    total += cost(p[static_cast<size_t>(match[static_cast<size_t>(j)] - 1)], s[static_cast<size_t>(j - 1)]);
+  return total;
+}
+
+// The largest gain any pair would make by exchanging slots (<= tolerance: swap-stable).
+double bestPairGain(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s, const AuctionResult& r, int n) {
+  double best = 0.0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const auto& sa = s[static_cast<size_t>(r.slot_of[a])];
+      const auto& sb = s[static_cast<size_t>(r.slot_of[b])];
+      const double gain = cost(p[static_cast<size_t>(a)], sa) + cost(p[static_cast<size_t>(b)], sb) -
+                          cost(p[static_cast<size_t>(a)], sb) - cost(p[static_cast<size_t>(b)], sa);
+      best = std::max(best, gain);
+    }
+  }
+  return best;
 }
 
 std::vector<Vec3f> randomPoints(std::mt19937& rng, int n) {
@@ -46,12 +112,12 @@ std::vector<Vec3f> randomPoints(std::mt19937& rng, int n) {
 TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
   std::mt19937 rng(2026);
   AuctionConfig cfg;
-  cfg.epsilon_m = 0.005f;
+  cfg.epsilon_m2 = 0.005f;
   std::vector<AuctionAgent> agents(kMaxAgents);
   uint32_t worst_rounds = 0;
   for (int n = 2; n <= 8; ++n) {
    for (float eps_start : {0.32f, 0.16f, 0.0f}) {  // with and without epsilon-scaling
-    cfg.epsilon_start_m = eps_start;
+    cfg.epsilon_start_m2 = eps_start;
     cfg.scaling_min_agents = 1;  // force scaling on at these small N
     double worst_gap = 0;
     for (int inst = 0; inst < 1000; ++inst) {
@@ -76,17 +142,100 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
       }
       for (int c : seen) ASSERT_EQ(c, 1) << "not a permutation";
       const double opt = optimalCost(p, s);
-      const double gap = static_cast<double>(r.total_cost_m) - opt;
+      const double gap = static_cast<double>(r.total_cost_m2) - opt;
       // Bertsekas bound n*eps, plus float round-off on the sums.
-      ASSERT_LE(gap, n * static_cast<double>(cfg.epsilon_m) + 1e-4) << "n=" << n << " inst=" << inst;
+      ASSERT_LE(gap, n * static_cast<double>(cfg.epsilon_m2) + 1e-4) << "n=" << n << " inst=" << inst;
+      // The swap pass: no pair gains by exchanging slots (beyond the float tolerance).
+      ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-5)
+          << "n=" << n << " inst=" << inst;
+      ASSERT_TRUE(agents[0].swapStable());
       worst_gap = std::max(worst_gap, gap);
       worst_rounds = std::max(worst_rounds, r.rounds);
     }
-    std::printf("n=%d eps_start=%.2f worst gap to optimum %.5f m (bound %.3f)\n", n,
+    std::printf("n=%d eps_start=%.2f worst gap to optimum %.5f m^2 (bound %.3f)\n", n,
                 static_cast<double>(eps_start), worst_gap, n * 0.005);
    }
   }
   EXPECT_LT(worst_rounds, static_cast<uint32_t>(kMaxAuctionRounds));
+}
+
+TEST(Auction, SwapStableAndNearOptimalAgainstHungarianUpTo64) {
+  std::mt19937 rng(77);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  int swaps_total = 0;
+  for (int n : {12, 20, 32, 64}) {
+    for (int inst = 0; inst < 20; ++inst) {
+      const auto p = randomPoints(rng, n);
+      SlotArray slots{};
+      FormationSpec spec;
+      spec.size_m = 0.05f * static_cast<float>(n);
+      ASSERT_EQ(formationSlots(spec, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+      const std::vector<Vec3f> s(slots.begin(), slots.begin() + n);
+      AuctionResult r;
+      ASSERT_EQ(runAuction(p.data(), n, s.data(), {}, agents.data(), &r), Status::kOk);
+      const double opt = hungarianCost(p, s);
+      const double gap = static_cast<double>(r.total_cost_m2) - opt;
+      ASSERT_GE(gap, -1e-3) << "n=" << n << ": below the optimum, the reference is wrong";
+      ASSERT_LE(gap, n * static_cast<double>(AuctionConfig{}.epsilon_m2) + 1e-3) << "n=" << n;
+      ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-4) << "n=" << n;
+      for (int i = 1; i < n; ++i) {  // every agent applied the same pass
+        ASSERT_EQ(agents[static_cast<size_t>(i)].assignedSlot(), r.slot_of[i]);
+        ASSERT_EQ(agents[static_cast<size_t>(i)].slotOwner(r.slot_of[0]), 0);
+      }
+      swaps_total += r.swaps;
+    }
+  }
+  std::printf("swaps made by the pass over 80 instances: %d\n", swaps_total);
+}
+
+TEST(Auction, SwapPassRepairsAnEpsilonAssignmentThatIsNotSwapStable) {
+  // A coarse increment leaves the auction's result up to N * eps from the optimum, and
+  // such a result can contain pairs that gain by swapping; the pass must remove them all.
+  std::mt19937 rng(5);
+  AuctionConfig coarse;
+  coarse.epsilon_m2 = 0.5f;
+  coarse.epsilon_start_m2 = 0.0f;
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  int swaps = 0;
+  for (int inst = 0; inst < 200; ++inst) {
+    const int n = 8;
+    const auto p = randomPoints(rng, n);
+    const auto s = randomPoints(rng, n);
+    AuctionResult r;
+    ASSERT_EQ(runAuction(p.data(), n, s.data(), coarse, agents.data(), &r), Status::kOk);
+    ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-5);
+    swaps += r.swaps;
+  }
+  EXPECT_GT(swaps, 0) << "the instances never needed the pass: the test proves nothing";
+}
+
+TEST(Auction, StartsAndTheTransitClockAreSharedByEveryAgent) {
+  const int n = 4;
+  const Vec3f p[n] = {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  const Vec3f s[n] = {{2, 2, 1}, {-1, -1, 1}, {2, -1, 1}, {-1, 2, 1}};
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  const uint64_t mask = 0b1111;
+  const uint32_t steps[n] = {100, 103, 101, 102};
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(agents[static_cast<size_t>(i)].init(i, {}), Status::kOk);
+    ASSERT_EQ(agents[static_cast<size_t>(i)].startEpoch(1, mask, s, n, p[i], steps[i]), Status::kOk);
+  }
+  for (int guard = 0; guard < 1000 && !agents[0].converged(); ++guard) {
+    std::vector<BidMessage> round;
+    for (int i = 0; i < n; ++i)
+      if (agents[static_cast<size_t>(i)].mustPublish()) round.push_back(agents[static_cast<size_t>(i)].outgoing());
+    for (int i = 0; i < n; ++i)
+      for (const auto& m : round) ASSERT_EQ(agents[static_cast<size_t>(i)].receive(m), Status::kOk);
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto& a = agents[static_cast<size_t>(i)];
+    ASSERT_TRUE(a.converged());
+    EXPECT_EQ(a.transitStartStep(), 103u);
+    for (int b = 0; b < n; ++b) {
+      EXPECT_EQ(a.startPosition(b)[0], p[b][0]);
+      EXPECT_EQ(a.startPosition(b)[1], p[b][1]);
+    }
+  }
 }
 
 TEST(Auction, AllAgentsEndWithTheSameTable) {
@@ -120,7 +269,7 @@ TEST(Auction, TiesAreBrokenDeterministically) {
   // Without scaling, round 0: everyone bids slot 0 (lowest index among equal benefits)
   // at the same price; the lowest id wins it and keeps it (later bids go elsewhere).
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;
+  plain.epsilon_start_m2 = 0.0f;
   AuctionResult c;
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), plain, agents.data(), &c), Status::kOk);
   EXPECT_EQ(c.slot_of[0], 0);
@@ -130,7 +279,7 @@ TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   const Vec3f p{1, 1, 1}, s{0, 0, 1};
   std::vector<AuctionAgent> agents(1);
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;
+  plain.epsilon_start_m2 = 0.0f;
   AuctionResult r;
   ASSERT_EQ(runAuction(&p, 1, &s, plain, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
@@ -269,7 +418,7 @@ TEST(Auction, OnlyTheExpectedSetSpeaks) {
   // A holder outside a phase start and its sync turn is not expected, and refuses to be heard.
   AuctionAgent a;
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;
+  plain.epsilon_start_m2 = 0.0f;
   const Vec3f s3[3] = {{0, 0, 1}, {1, 0, 1}, {2, 0, 1}};
   ASSERT_EQ(a.init(0, plain), Status::kOk);
   ASSERT_EQ(a.startEpoch(1, 0b111, s3, 3, {0, 0, 1}), Status::kOk);
@@ -319,7 +468,7 @@ TEST(AuctionAgent, BidFromAPeerThatHoldsASlotCannotLeaveThisAgentConvergedWithou
   const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
   AuctionAgent a;
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;
+  plain.epsilon_start_m2 = 0.0f;
   ASSERT_EQ(a.init(0, plain), Status::kOk);
   ASSERT_EQ(a.startEpoch(1, 0b11, s, 2, {0, 0, 1}), Status::kOk);
   BidMessage forged;
@@ -351,7 +500,7 @@ TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
   const Vec3f s[2] = {{0, 0, 1}, {1, 0, 1}};
   AuctionAgent a0, a1;
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;  // one round suffices: keeps the script short
+  plain.epsilon_start_m2 = 0.0f;  // one round suffices: keeps the script short
   ASSERT_EQ(a0.init(0, plain), Status::kOk);
   ASSERT_EQ(a1.init(1, plain), Status::kOk);
   ASSERT_EQ(a1.startEpoch(2, 0b11, s, 2, {1, 0, 1}), Status::kOk);
@@ -402,7 +551,7 @@ TEST(AuctionAgent, RejectsBadEpochArguments) {
   EXPECT_EQ(a.startEpoch(1, 0b11, s, 2, {0, 0, 1}), Status::kNotInitialised);
   EXPECT_EQ(a.init(64, {}), Status::kInvalidArgument);
   AuctionConfig bad;
-  bad.epsilon_m = 0.0f;
+  bad.epsilon_m2 = 0.0f;
   EXPECT_EQ(a.init(0, bad), Status::kInvalidArgument);
   ASSERT_EQ(a.init(0, {}), Status::kOk);
   EXPECT_EQ(a.startEpoch(1, 0b10, s, 1, {0, 0, 1}), Status::kInvalidArgument);  // not live
@@ -423,13 +572,13 @@ TEST(Auction, SixtyFourUavsConverge) {
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), {}, agents.data(), &r), Status::kOk);
   EXPECT_TRUE(r.converged);
   AuctionConfig plain;
-  plain.epsilon_start_m = 0.0f;
+  plain.epsilon_start_m2 = 0.0f;
   AuctionResult rp;
   ASSERT_EQ(runAuction(p.data(), n, slots.data(), plain, agents.data(), &rp), Status::kOk);
   std::printf("n=64: %u rounds with epsilon-scaling, %u without\n", r.rounds, rp.rounds);
   EXPECT_LT(r.rounds, rp.rounds);  // the reason scaling is on by default at large N
   // Both within the same bound of each other (each is within N*eps of the optimum).
-  EXPECT_NEAR(r.total_cost_m, rp.total_cost_m, 2.0f * n * plain.epsilon_m);
+  EXPECT_NEAR(r.total_cost_m2, rp.total_cost_m2, 2.0f * n * plain.epsilon_m2);
 }
 
 }  // namespace

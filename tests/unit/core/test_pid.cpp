@@ -177,7 +177,9 @@ struct MiniQuad {
       // Third column of R (body z in world).
       const float zb[3] = {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
       for (int k = 0; k < 3; ++k) {
-        const float acc = T * zb[k] / p.mass_kg - (k == 2 ? p.gravity_m_s2 : 0.0f);
+        // Linear drag as the Simbody model applies it (the PID cancels it, QuadParams).
+        const float acc = T * zb[k] / p.mass_kg - (k == 2 ? p.gravity_m_s2 : 0.0f) -
+                          p.drag_N_s_per_m[static_cast<size_t>(k)] * s.vel_m_s[k] / p.mass_kg;
         s.vel_m_s[k] += acc * h;
         s.pos_m[k] += s.vel_m_s[k] * h;
       }

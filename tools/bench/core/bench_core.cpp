@@ -170,7 +170,7 @@ void BM_Auction(benchmark::State& state) {
   SlotArray slots{};
   (void)formationSlots(spec, n, {0.0f, 0.0f, 1.0f}, &slots);
   AuctionConfig cfg;
-  if (!scaling) cfg.epsilon_start_m = 0.0f;
+  if (!scaling) cfg.epsilon_start_m2 = 0.0f;
   AuctionResult r;
   for (auto _ : state) {
     if (runAuction(pos.data(), n, slots.data(), cfg, agents.data(), &r) != Status::kOk) std::abort();

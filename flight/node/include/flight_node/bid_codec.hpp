@@ -19,6 +19,8 @@ inline flight::BidMessage fromWire(const swarm_msgs::msg::AuctionBid& b) {
   m.slot = b.slot() == kNoSlotOnWire ? -1 : b.slot();
   m.price = static_cast<float>(b.price());
   m.assigned = b.assigned();
+  m.start_pos_m = {b.start_pos_m()[0], b.start_pos_m()[1], b.start_pos_m()[2]};
+  m.start_step = b.start_step();
   return m;
 }
 
@@ -31,6 +33,8 @@ inline swarm_msgs::msg::AuctionBid toWire(const flight::BidMessage& m) {
   b.slot(m.slot < 0 ? kNoSlotOnWire : static_cast<uint16_t>(m.slot));
   b.price(m.price);
   b.assigned(m.assigned);
+  b.start_pos_m({m.start_pos_m[0], m.start_pos_m[1], m.start_pos_m[2]});
+  b.start_step(m.start_step);
   return b;
 }
 

@@ -28,6 +28,7 @@
 #include "flight/core/auction.hpp"
 #include "flight/core/flight_core.hpp"
 #include "flight/core/formation.hpp"
+#include "flight/core/transit.hpp"
 #include "swarm_msgs/Swarm.h"
 
 namespace flight_node {
@@ -38,7 +39,9 @@ struct NodeConfig {
   int32_t id = 0;
   flight::ControllerMode mode = flight::ControllerMode::kActor;
   uint32_t fail_after_steps = 25;    ///< peer silent this many own steps -> failed (0.25 s)
-  float epsilon_m = flight::AuctionConfig{}.epsilon_m;  ///< auction bid increment [m]
+  float epsilon_m2 = flight::AuctionConfig{}.epsilon_m2;  ///< auction bid increment [m^2]
+  /// Synchronised transit to the slots after each assignment (transit.hpp).
+  flight::TransitConfig transit{};
   float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
   uint32_t max_step_jump = 100000;   ///< a peer state this far behind ours is stale
   uint32_t max_future_steps = 1000;  ///< a peer state this far ahead of ours is rejected
@@ -88,6 +91,11 @@ class NodeLogic {
   uint32_t lastStep() const { return own_step_; }
   const NodeCounters& counters() const { return counters_; }
   std::optional<flight::Vec3f> currentTarget() const;  ///< assigned slot position, if any
+  /// The reference the controllers fly to at the latest own step (the transit's point, the
+  /// slot once arrived, or the hold point before an assignment).
+  const flight::Vec3f& reference() const { return reference_; }
+  /// This epoch's transit plan (valid once the auction converged and transit is enabled).
+  const flight::TransitPlan& transitPlan() const { return plan_; }
 
  private:
   bool validState(const msg::UavState& s) const;
@@ -114,6 +122,8 @@ class NodeLogic {
   uint64_t own_source_ = 0;  // simulator instance of the last own state (0 = unknown)
   flight::Vec3f own_pos_{};
   flight::Vec3f hold_pos_{};    // hover point until a slot is assigned
+  flight::TransitPlan plan_{};  // this epoch's transit (valid once planned)
+  flight::Vec3f reference_{};
   bool have_mission_ = false;
   flight::FormationSpec formation_{};
   flight::Vec3f target_{};

@@ -1,6 +1,8 @@
 #pragma once
-// Decentralized Bertsekas epsilon-auction for the UAV -> slot assignment
-// (paper "Formation planning"; cost c_ik = ||p_i - slot_k||, benefit -c_ik).
+// Decentralized Bertsekas epsilon-auction for the UAV -> slot assignment, with the cost of
+// CAPT (Turpin, Michael, Kumar 2014): c_ik = ||p_i - slot_k||^2 (squared distance), benefit
+// -c_ik, followed by a deterministic pairwise-swap pass so that no two agents gain by
+// exchanging slots (the property the collision-free transit of transit.hpp relies on).
 //
 // Protocol (synchronous rounds over an all-to-all channel, e.g. DDS reliable topic):
 //  * An epoch is one auction over one live set (uint64 mask of UAV ids, one slot per live
@@ -21,6 +23,15 @@
 //    the same messages and applies the same rule, so all local tables stay identical
 //    without a coordinator. Then round r+1 starts.
 //  * Converged when every live agent holds a slot (known to all at the same round).
+//  * After convergence every agent runs the same pairwise-swap pass on the shared table and
+//    the start positions every agent announced in its round-0 message (BidMessage::
+//    start_pos_m): pairs (a, b), a < b, in ascending id order, sweep after sweep, swap slots
+//    while that lowers c_a + c_b by more than kSwapToleranceM2. Every agent holds the same
+//    table and the same positions and applies the same float operations, so every agent
+//    ends with the same, swap-stable assignment without a coordinator. (Agents built for
+//    different CPUs must agree on float rounding: build the core with -ffp-contract=off
+//    there, as the project's flags do.) Each swap lowers the total, so the pass ends; it
+//    only lowers the total, so the N * epsilon bound below still holds.
 // Bound (Bertsekas): the final assignment's total cost is within N * epsilon of optimal
 // (every final pair satisfies epsilon-CS: bid pairs by construction, pairs kept across a
 // phase were checked against the new epsilon, and later price rises only help them).
@@ -45,6 +56,12 @@ constexpr int kMaxAuctionRounds = 20000;
 // this agent a peer can be, hence the inbox (kAuctionSyncRounds + 1 rounds) and the DDS
 // history depth the transport needs. Costs ~N / kAuctionSyncRounds messages per round.
 constexpr int kAuctionSyncRounds = 16;
+// The swap pass swaps two agents' slots only when that lowers their summed squared
+// distance by more than this [m^2] (float round-off must not decide a swap).
+constexpr float kSwapToleranceM2 = 1e-5f;
+// Hard cap on the swap pass's sweeps over all pairs (each sweep that swaps lowers the
+// total cost; in practice 1-3 sweeps run). Reaching it is reported by swapStable().
+constexpr int kMaxSwapSweeps = 64;
 
 struct BidMessage {
   int32_t bidder = -1;     // UAV id, 0..kMaxAgents-1
@@ -54,28 +71,30 @@ struct BidMessage {
   int32_t slot = -1;       // bid slot, or the held slot if assigned
   float price = 0.0f;      // bid price, or the held slot's current price if assigned
   bool assigned = false;   // true: restatement of a held slot, not a bid
+  // The bidder's position when it started this epoch (its costs are computed from it) and
+  // its control step then; the same in every message of the epoch. The swap pass and the
+  // shared transit timing (transit.hpp) are computed from these by every agent alike.
+  Vec3f start_pos_m{};
+  uint32_t start_step = 0;
 };
 
 struct AuctionConfig {
-  // Final bid increment: the assignment's total cost is within N * epsilon_m of optimal
-  // (1 cm per UAV). Measured over the 100 instances below at N = 64: 0.005 m took 186
-  // rounds on average (p90 341, max 667), 0.01 m takes 157 (p90 257, max 466), and the
-  // mean total cost grew by 0.017 m of 88.06 m; each round is a DDS hop (0.2-0.8 ms here).
-  float epsilon_m = 0.01f;
+  // Final bid increment [m^2] (costs are squared distances): the assignment's total cost is
+  // within N * epsilon_m2 of optimal before the swap pass, which only lowers it. Each round
+  // is a DDS hop (0.2-0.8 ms here); the defaults were measured with bench_core's
+  // BM_Auction (rounds at N = 5..64) and bench_dds_auction (the 64-UAV auction over DDS).
+  float epsilon_m2 = 0.01f;
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
-  // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor and keep the prices; a holder keeps its slot
-  // only if it passes epsilon-CS for the finer increment (it says so in the phase's first
-  // round), the others give theirs up and bid, until epsilon_m is reached. Every agent
-  // does this at the same round.
-  // Far fewer rounds for large N (price wars among near-equal slots are settled coarse
-  // first). epsilon_start_m <= epsilon_m disables it.
-  // Defaults measured over 100 random instances per N (bench instances: UAVs uniform in
-  // [-2.5, 2.5]^2, ring of radius 0.05 N; /tmp sweep with runAuction): N=64 mean 265 rounds
-  // with (0.16, x4, coarse phases run to the end), 186 with (0.32, x4, coarse phase ends at
-  // <= 1 free UAV) (both with epsilon_m = 0.005); N=20 87 -> 67; without scaling N=64
-  // takes ~730. N=5 is faster without
-  // (9 vs 19 rounds), hence scaling only from scaling_min_agents live UAVs up.
-  float epsilon_start_m = 0.32f;
+  // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor
+  // and keep the prices; a holder keeps its slot only if it passes epsilon-CS for the finer
+  // increment (it says so in the phase's first round), the others give theirs up and bid,
+  // until epsilon_m2 is reached. Every agent does this at the same round. Far fewer rounds
+  // for large N (price wars among near-equal slots are settled coarse first);
+  // epsilon_start_m2 <= epsilon_m2 disables it. With the squared-distance cost, at N = 64
+  // (UAVs uniform in [-3, 3]^2, ring of radius 1.5 m; test SixtyFourUavsConverge) it takes
+  // 179 rounds against 760 without; N = 5 is faster without, hence scaling only from
+  // scaling_min_agents live UAVs up.
+  float epsilon_start_m2 = 0.32f;
   float scaling_factor = 4.0f;
   int scaling_min_agents = 10;
   // A coarse (not the final) phase ends once at most this many live UAVs are still free;
@@ -91,9 +110,10 @@ class AuctionAgent {
 
   // Starts an auction over `live_mask` (must contain this id; popcount == slot_count).
   // Slots as computed by formationSlots() by every agent alike; slot k is the k-th slot.
-  // Costs are evaluated from own_pos_m now and kept for the epoch.
+  // Costs are evaluated from own_pos_m now and kept for the epoch; own_pos_m and
+  // start_step travel in every message of the epoch (BidMessage::start_pos_m, start_step).
   Status startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f* slots, int slot_count,
-                    const Vec3f& own_pos_m);
+                    const Vec3f& own_pos_m, uint32_t start_step = 0);
 
   // True when this agent must speak in the current round (it is in the round's expected
   // set): publish outgoing() once per such round (and feed it to receive() unless the
@@ -119,7 +139,17 @@ class AuctionAgent {
   uint32_t round() const { return round_; }
   // Agents that must speak in the current round (bit per id).
   uint64_t expectedMask() const { return expected_mask_; }
-  float currentEpsilon() const { return eps_m_; }
+  float currentEpsilon() const { return eps_m2_; }
+  // After convergence: the start position agent `id` announced for this epoch (valid for
+  // every live id once round 0 resolved), the latest start step of the live set (the
+  // shared transit clock starts there, transit.hpp), the swaps the pass made, and whether
+  // it ended swap-stable (false only if kMaxSwapSweeps was reached).
+  const Vec3f& startPosition(int32_t id) const { return start_pos_[static_cast<std::size_t>(id)]; }
+  uint32_t transitStartStep() const { return transit_start_step_; }
+  int swapsApplied() const { return swaps_applied_; }
+  bool swapStable() const { return swap_stable_; }
+  // Slot k's position as given to startEpoch().
+  const Vec3f& slotPosition(int slot) const { return slots_[static_cast<std::size_t>(slot)]; }
   // Highest epoch number seen in any message: above epoch(), a peer already started an
   // auction over another live set, so this node's liveliness view is behind.
   uint32_t newestEpochSeen() const { return newest_epoch_seen_; }
@@ -142,6 +172,7 @@ class AuctionAgent {
   void computeBid();
   void computeExpected();
   Status resolveRound();
+  void runSwapPass();
 
   int32_t id_ = -1;
   AuctionConfig config_{};
@@ -153,13 +184,22 @@ class AuctionAgent {
   bool converged_ = false;
   bool phase_start_ = false;  // current round opens an epsilon-scaling phase: all speak
   int32_t own_slot_ = -1;
-  float eps_m_ = 0.0f;  // current phase's increment
+  float eps_m2_ = 0.0f;  // current phase's increment [m^2]
   uint64_t expected_mask_ = 0;
-  std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m]
+  std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m^2]
+  std::array<Vec3f, kMaxAgents> slots_{};   // slot positions of the epoch
+  std::array<Vec3f, kMaxAgents> start_pos_{};        // bidder id -> announced start [m]
+  std::array<uint32_t, kMaxAgents> start_step_{};    // bidder id -> announced start step
+  uint64_t start_known_mask_ = 0;                    // bidders whose start is known
+  uint32_t transit_start_step_ = 0;
+  int swaps_applied_ = 0;
+  bool swap_stable_ = false;
   std::array<float, kMaxAgents> price_{};   // slot prices
   std::array<int32_t, kMaxAgents> owner_{};  // slot -> bidder id, -1 free
   std::array<int32_t, kMaxAgents> slot_of_{};  // bidder id -> slot, -1 none (inverse of owner_)
   std::array<uint32_t, kMaxAgents> last_spoke_{};  // bidder id -> last round it spoke in
+  Vec3f own_pos_m_{};          // this agent's start of the epoch
+  uint32_t own_start_step_ = 0;
   BidMessage own_msg_{};
   // Ring of round buffers (round % kInboxRounds): a peer is at most kAuctionSyncRounds
   // rounds ahead.
@@ -172,12 +212,17 @@ class AuctionAgent {
   uint32_t newest_epoch_seen_ = 0;
 };
 
+// ||a - b||^2, the auction's cost (one home for the formula: the swap pass, runAuction and
+// the tests use it).
+float squaredDistance(const Vec3f& a, const Vec3f& b);
+
 struct AuctionResult {
   std::array<int32_t, kMaxAgents> slot_of{};  // slot_of[i] for the i-th position given
   uint32_t rounds = 0;
   uint64_t messages = 0;  // messages published (each reaches all n agents)
   bool converged = false;
-  float total_cost_m = 0.0f;
+  float total_cost_m2 = 0.0f;  // sum of squared distances of the final assignment
+  int swaps = 0;               // swaps made by the pass after convergence (agent 0's count)
 };
 
 // Synchronous driver for tests, benchmarks and the trainer: n agents with ids 0..n-1 at

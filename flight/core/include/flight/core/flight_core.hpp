@@ -41,7 +41,13 @@ class FlightCore {
 
   // Slot / hover target from the auction + formation geometry; a non-finite slot is
   // ignored (the last valid one is kept) and reported in the next step's flags.
+  // Equivalent to setReference(slot, 0, 0, yaw): a fixed target, no feed-forward.
   void setSlot(const Vec3f& slot_pos_m, float yaw_rad = 0.0f);
+  // A moving reference (the synchronised transit, transit.hpp): the point both controllers
+  // fly to this step (the actor's goal input, the PID's position setpoint) and the PID's
+  // velocity / acceleration feed-forward. Non-finite input is ignored like setSlot's.
+  void setReference(const Vec3f& pos_m, const Vec3f& vel_m_s, const Vec3f& acc_m_s2,
+                    float yaw_rad = 0.0f);
   // A neighbour broadcast heard at control step `step`.
   bool updateNeighbour(const NeighbourState& n, uint32_t step);
   void removeNeighbour(int32_t id) { neighbours_.remove(id); }
@@ -75,6 +81,8 @@ class FlightCore {
   NeighbourTable neighbours_{};
   std::array<NeighbourState, kMaxAgents> fresh_{};
   Vec3f slot_m_{};
+  Vec3f ref_vel_m_s_{};
+  Vec3f ref_acc_m_s2_{};
   float slot_yaw_rad_ = 0.0f;
   bool slot_valid_ = false;
   bool slot_rejected_ = false;

@@ -24,6 +24,10 @@ struct QuadParams {
   float hover_rpm = 14475.81f;
   float motor_gain = 0.8f;         // c
   float gravity_m_s2 = 9.81f;
+  // Linear drag F = -diag(d) v (world frame), as the simulator applies it. The position
+  // loop cancels it (f += d * v): at 1 m/s it is ~2 m/s^2 on a 27 g airframe, which would
+  // otherwise add a slow, drag-damped mode (0.6 s) to every move and a velocity lag.
+  std::array<float, 3> drag_N_s_per_m{0.0531f, 0.0531f, 0.0597f};
 };
 
 // Gains. Why these values: the position loop is a well-damped 2nd-order system with
@@ -51,7 +55,8 @@ struct PidGains {
 
 struct PidSetpoint {
   Vec3f pos_m{};
-  Vec3f vel_m_s{};      // feed-forward
+  Vec3f vel_m_s{};      // feed-forward: the reference's velocity
+  Vec3f acc_m_s2{};     // feed-forward: the reference's acceleration (added before limits)
   float yaw_rad = 0.0f;
 };
 

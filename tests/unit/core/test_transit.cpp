@@ -1,0 +1,153 @@
+// Synchronised transit (CAPT): the shared clock and duration, the speed and acceleration
+// limits, and the separation guarantee on swap-stable assignments.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "flight/core/auction.hpp"
+#include "flight/core/transit.hpp"
+
+namespace flight {
+namespace {
+
+constexpr float kDt = 0.01f;
+
+float dist(const Vec3f& a, const Vec3f& b) { return std::sqrt(squaredDistance(a, b)); }
+
+// n points in a box, pairwise more than `sep` apart (rejection sampling).
+std::vector<Vec3f> separatedPoints(std::mt19937& rng, int n, float half_width, float sep) {
+  std::uniform_real_distribution<float> xy(-half_width, half_width), z(0.5f, 1.5f);
+  std::vector<Vec3f> v;
+  while (static_cast<int>(v.size()) < n) {
+    const Vec3f c{xy(rng), xy(rng), z(rng)};
+    bool ok = true;
+    for (const auto& q : v) ok = ok && dist(c, q) > sep;
+    if (ok) v.push_back(c);
+  }
+  return v;
+}
+
+TEST(Transit, DurationRespectsSpeedAccelerationAndMinimum) {
+  TransitConfig c;
+  c.max_speed_m_s = 1.0f;
+  c.max_accel_m_s2 = 2.0f;
+  c.min_duration_s = 0.5f;
+  EXPECT_FLOAT_EQ(transitDuration(2.0f, c), kBetaPeakRate * 2.0f);  // speed-bound
+  EXPECT_FLOAT_EQ(transitDuration(0.1f, c), std::sqrt(kBetaPeakAccel * 0.1f / 2.0f));  // accel
+  EXPECT_FLOAT_EQ(transitDuration(0.0f, c), 0.5f);
+  EXPECT_FLOAT_EQ(transitDuration(NAN, c), 0.5f);
+  TransitConfig bad = c;
+  bad.max_speed_m_s = 0.0f;
+  EXPECT_EQ(validateTransitConfig(bad), Status::kInvalidArgument);
+  bad = c;
+  bad.min_duration_s = -1.0f;
+  EXPECT_EQ(validateTransitConfig(bad), Status::kInvalidArgument);
+  EXPECT_EQ(validateTransitConfig(c), Status::kOk);
+}
+
+TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
+  TransitConfig c;
+  TransitPlan plan;
+  plan.start_m = {0, 0, 1};
+  plan.goal_m = {1.5f, -0.5f, 1.2f};
+  plan.start_step = 50;
+  plan.duration_s = transitDuration(dist(plan.start_m, plan.goal_m), c);
+  plan.valid = true;
+  const auto before = sampleTransit(plan, 10, kDt);
+  EXPECT_EQ(before.pos_m, plan.start_m);
+  float vmax = 0, amax = 0;
+  Vec3f prev = plan.start_m, prev_v{};
+  const uint32_t end = plan.start_step + static_cast<uint32_t>(plan.duration_s / kDt) + 2;
+  for (uint32_t k = plan.start_step; k <= end; ++k) {
+    const auto r = sampleTransit(plan, k, kDt);
+    const float v = dist(r.pos_m, prev) / kDt;  // finite difference: the analytic ff must match
+    vmax = std::max(vmax, v);
+    amax = std::max(amax, dist(r.vel_m_s, prev_v) / kDt);
+    if (k > plan.start_step && !r.arrived) EXPECT_NEAR(dist(r.vel_m_s, Vec3f{}), v, 0.05f);
+    prev = r.pos_m;
+    prev_v = r.vel_m_s;
+  }
+  EXPECT_LE(vmax, c.max_speed_m_s * 1.01f);
+  EXPECT_GE(vmax, c.max_speed_m_s * 0.95f);  // the longest path uses the whole limit
+  EXPECT_LE(amax, c.max_accel_m_s2 * 1.05f);
+  const auto after = sampleTransit(plan, end + 100, kDt);
+  EXPECT_TRUE(after.arrived);
+  EXPECT_EQ(after.pos_m, plan.goal_m);
+  EXPECT_EQ(after.vel_m_s, Vec3f{});
+}
+
+// Plans every agent's transit from a converged auction and returns the smallest distance
+// between any two references over the whole transit.
+float minReferenceSeparation(const std::vector<AuctionAgent>& agents, int n, const TransitConfig& c) {
+  std::vector<TransitPlan> plans(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]), Status::kOk);
+    EXPECT_EQ(plans[static_cast<size_t>(i)].duration_s, plans[0].duration_s);
+    EXPECT_EQ(plans[static_cast<size_t>(i)].start_step, plans[0].start_step);
+  }
+  float min_sep = INFINITY;
+  const uint32_t steps = static_cast<uint32_t>(plans[0].duration_s / kDt) + 2;
+  for (uint32_t k = 0; k <= steps; ++k) {
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        min_sep = std::min(min_sep, dist(sampleTransit(plans[static_cast<size_t>(a)], k, kDt).pos_m,
+                                         sampleTransit(plans[static_cast<size_t>(b)], k, kDt).pos_m));
+  }
+  return min_sep;
+}
+
+TEST(Transit, SwapStableAssignmentsKeepReferencesTwoRApart) {
+  // CAPT: starts and goals pairwise > 2 sqrt(2) R apart -> references never closer than 2R.
+  const float R = 0.1f;
+  std::mt19937 rng(14);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  float worst = INFINITY;
+  for (int inst = 0; inst < 200; ++inst) {
+    const int n = 3 + inst % 10;
+    const auto p = separatedPoints(rng, n, 1.2f, 2.0f * std::sqrt(2.0f) * R);
+    const auto s = separatedPoints(rng, n, 1.2f, 2.0f * std::sqrt(2.0f) * R);
+    AuctionResult r;
+    ASSERT_EQ(runAuction(p.data(), n, s.data(), {}, agents.data(), &r), Status::kOk);
+    worst = std::min(worst, minReferenceSeparation(agents, n, TransitConfig{}));
+  }
+  std::printf("worst reference separation over 200 instances: %.3f m (bound %.3f)\n",
+              static_cast<double>(worst), static_cast<double>(2 * R));
+  EXPECT_GE(worst, 2.0f * R);
+}
+
+TEST(Transit, ACrossedAssignmentWouldCollideSoTheGuaranteeIsNotVacuous) {
+  // Two UAVs that swap sides along one line: the swap-stable plan keeps them apart; the
+  // crossed plan (what an epsilon-auction may leave) meets in the middle.
+  const Vec3f p[2] = {{-1, 0, 1}, {1, 0, 1}};
+  const Vec3f s[2] = {{-0.8f, 0.05f, 1}, {0.8f, -0.05f, 1}};
+  TransitPlan a, b;
+  a.start_m = p[0];
+  a.goal_m = s[1];
+  b.start_m = p[1];
+  b.goal_m = s[0];
+  a.duration_s = b.duration_s = 2.0f;
+  a.valid = b.valid = true;
+  float crossed = INFINITY;
+  for (uint32_t k = 0; k <= 200; ++k)
+    crossed = std::min(crossed, dist(sampleTransit(a, k, kDt).pos_m, sampleTransit(b, k, kDt).pos_m));
+  EXPECT_LT(crossed, 0.15f);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p, 2, s, {}, agents.data(), &r), Status::kOk);
+  EXPECT_EQ(r.slot_of[0], 0);
+  EXPECT_GT(minReferenceSeparation(agents, 2, TransitConfig{}), 1.5f);
+}
+
+TEST(Transit, PlanNeedsAConvergedAuction) {
+  AuctionAgent a;
+  ASSERT_EQ(a.init(0, {}), Status::kOk);
+  TransitPlan plan;
+  EXPECT_EQ(planTransit(a, {}, &plan), Status::kNotInitialised);
+  EXPECT_FALSE(plan.valid);
+  EXPECT_EQ(planTransit(a, {}, nullptr), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace flight
