@@ -1,4 +1,4 @@
-# The paper's setup (PAPER.md, Table 1): N = 5, pentagon R = 0.3 m around (0, 0, 1), 100 Hz,
+# The paper's setup (docs/method.md#table-1): N = 5, pentagon R = 0.3 m around (0, 0, 1), 100 Hz,
 # 500-step episodes, 30,000 episodes, batch 256, buffer 1e6, Adam (actor 1e-4, critic 1e-3),
 # 2x256 networks, PER alpha 0.6 / beta 0.4 -> 1. Reward weights: Table 1, mapped onto the
 # composite reward terms as documented in trainer/README.md ("Table 1 -> reward terms").

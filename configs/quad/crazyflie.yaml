@@ -1,5 +1,5 @@
 # Crazyflie 2.x (CF2X) — the one parameter file for the simulated quadrotor.
-# Sources: PAPER.md "Facts from public references" (the CF2X model used by
+# Sources: docs/method.md#references (the CF2X model used by
 # gym-pybullet-drones / Genesis: cf2x.urdf), units exactly as published (rpm-based kf, km).
 # Every key is required; unknown keys are an error. Override by passing another file
 # (sim::loadQuadParams) or by setting SWARM_QUAD_PARAMS.
@@ -14,7 +14,7 @@ km_Nm_per_rpm2: 7.94e-12
 # u = 0 hovers exactly.
 gravity_m_s2: 9.81
 # First-order rotor lag. 0.072 s: system identification of a Crazyflie in
-# gym-pybullet-drones PR #219 (LEARNING.md); RLtools' L2F assumes 0.15 s.
+# gym-pybullet-drones PR #219 (docs/method.md#references); RLtools' L2F assumes 0.15 s.
 motor_tau_s: 0.072
 # Linear drag F = -diag(d) * v in the world frame. Values: the rotor-induced drag
 # coefficients of gym-pybullet-drones (9.1785e-7 xy, 10.311e-7 z, N s/m per rpm) times the

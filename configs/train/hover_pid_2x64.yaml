@@ -10,7 +10,7 @@ env:
   spawn_z_min_m: 0.5
   spawn_z_max_m: 1.5
 reward:
-  # r = alive_bonus + scale * (-cost) - crash_penalty (LEARNING.md shaping). alive_bonus
+  # r = alive_bonus + scale * (-cost) - crash_penalty (docs/method.md#reward). alive_bonus
   # exceeds the largest distance cost, so staying airborne always pays.
   scale: 0.5
   alive_bonus: 3.0

@@ -14,7 +14,7 @@ if(SWARM_CROSS_TARGET STREQUAL "aarch64")
 
   if(TARGET flight_node)  # -DSWARM_CROSS_DDS_SYSROOT=... (cross-targets.cmake)
     # The arm64 node links and starts against arm64 Fast DDS: --help exits 0, and bad
-    # input is refused with a one-line reason (what DESIGN.md asks of programs).
+    # input is refused with a one-line reason (docs/design.md#programs).
     add_test(NAME flight_node_arm64_help COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --help)
     add_test(NAME flight_node_arm64_rejects_bad_option
              COMMAND ${SWARM_CROSS_NODE_EMULATOR} $<TARGET_FILE:flight_node> --id 0 --no-such-option)

@@ -19,7 +19,7 @@ struct Ctx {
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
     std::string msg = file + ": " + key + ": " + why;
     for (char& ch : msg) {
-      if (ch == '\n' || ch == '\r') ch = ' ';  // one-line errors (STYLE.md)
+      if (ch == '\n' || ch == '\r') ch = ' ';  // one-line errors (docs/design.md#project-rules)
     }
     throw std::runtime_error(msg);
   }

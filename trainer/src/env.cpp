@@ -11,7 +11,7 @@
 namespace trainer {
 namespace {
 
-constexpr float kSettleThreshold_m = 0.05f;  // DESIGN.md settle_step threshold
+constexpr float kSettleThreshold_m = 0.05f;  // settle_step threshold, docs/design.md#metrics-keys
 constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
 
 bool isCrash(sim::EventKind k) {

@@ -14,7 +14,7 @@ Status FlightCore::init(const FlightCoreConfig& config, const uint8_t* weights, 
   Status s = pid_.init(config.quad, config.pid, config.dt_s);
   if (s != Status::kOk) return s;
   if (config.mode == ControllerMode::kActor || weights != nullptr) {
-    // The node refuses to fly on a bad file; it does not guess (DESIGN.md).
+    // The node refuses to fly on a bad file; it does not guess (docs/design.md#weight-file).
     s = loadWeightFile(weights, size, &actor_, &info_);
     if (s != Status::kOk) return s;
   }

@@ -11,7 +11,7 @@ namespace swarm_dds {
 
 namespace msg = swarm_msgs::msg;
 
-/// The QoS families of DESIGN.md.
+/// The QoS families (docs/design.md#dds-topics-and-qos).
 enum class Kind {
   State,    ///< best effort, keep last 1 per UAV, deadline (offered; requested by watchers)
   Command,  ///< reliable, keep last

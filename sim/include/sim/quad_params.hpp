@@ -3,7 +3,7 @@
 // (configs/quad/crazyflie.yaml is the one source of truth for the Crazyflie CF2X).
 //
 // Units: SI except where the name says otherwise. kf and km are kept in the per-rpm^2 form
-// in which they are published (PAPER.md, "Facts from public references"), and converted
+// in which they are published (docs/method.md#references), and converted
 // to rad/s inside the model. Frames: see flight/core/include/flight/core/frames.hpp.
 #include <array>
 #include <string>

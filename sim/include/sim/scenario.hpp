@@ -1,5 +1,5 @@
 #pragma once
-// Scenarios: the YAML schema of DESIGN.md ("Contracts other tools rely on"), strict.
+// Scenarios: the YAML schema of docs/design.md#scenario-schema, strict.
 //
 //   name: node-loss          # default: the file stem ("custom" for text)
 //   uavs: 5                  # 1..64, ids 0..uavs-1                       (default 5)

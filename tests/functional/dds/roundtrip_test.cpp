@@ -1,5 +1,5 @@
 // Every swarm type crosses loopback DDS between two factory participants with the QoS that
-// DESIGN.md names for its kind.
+// docs/design.md#dds-topics-and-qos names for its kind.
 #include <gtest/gtest.h>
 
 #include <chrono>

@@ -1,6 +1,6 @@
-// Zero heap allocations in the control step (DESIGN.md / issue #4). This binary replaces
-// the global operator new family and (on glibc) malloc/calloc/realloc with counting
-// versions; counting is switched on only around the code under test.
+// Zero heap allocations in the control step (docs/design.md#embedded-rules, issue #4).
+// This binary replaces the global operator new family and (on glibc) malloc/calloc/realloc
+// with counting versions; counting is switched on only around the code under test.
 #include <gtest/gtest.h>
 
 #include <atomic>

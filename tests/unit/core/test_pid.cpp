@@ -152,7 +152,7 @@ TEST(Pid, InitRejectsBadParameters) {
 // ---- closed loop on a minimal rigid-body model ------------------------------------
 struct MiniQuad {
   QuadParams p;
-  float motor_tau_s = 0.072f;  // first-order rotor lag, as the Simbody model (LEARNING.md)
+  float motor_tau_s = 0.072f;  // rotor lag of the Simbody model (docs/method.md#references)
   UavState s;
   std::array<float, 4> rpm;
   MiniQuad() { rpm.fill(p.hover_rpm); }

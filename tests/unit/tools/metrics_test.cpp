@@ -1,4 +1,4 @@
-// Metrics of a run (DESIGN.md metrics.json keys) on synthetic trajectories with known answers.
+// Metrics of a run (docs/design.md#metrics-keys) on synthetic trajectories with known answers.
 #include <gtest/gtest.h>
 
 #include <cmath>

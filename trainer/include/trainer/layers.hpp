@@ -55,7 +55,7 @@ class Mlp {
   Mat d_b_;
 };
 
-/// State-modulated single-head attention (PAPER.md "State-modulated GAT actor"):
+/// State-modulated single-head attention (docs/method.md#state-modulated-gat-actor):
 /// q = Wq s, k_j = Wk n_j, v_j = Wv n_j (no biases), e_j = q.k_j / sqrt(dk), masked softmax
 /// over the entries (self + up to K neighbours), z = sum a_j v_j, h = tanh(Wo z + bo).
 /// Input layout: s is ds x B; n is dn x (B*E) with entry j of sample b in column b*E + j;

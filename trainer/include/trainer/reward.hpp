@@ -1,6 +1,7 @@
 #pragma once
-// Composite per-UAV reward (PAPER.md "MDP") plus the squared-cost terms of L2F
-// (LEARNING.md), every term with its own named weight. Pure: unit-testable without Simbody.
+// Composite per-UAV reward (docs/method.md#reward) plus the squared-cost terms of L2F
+// (docs/method.md#references), every term with its own named weight. Pure: unit-testable
+// without Simbody.
 //
 //   r = alive_bonus + scale * (  - w_goal * d                      r_goal   (Table 1 w_dist)
 //                                + w_step * (d_prev - d)           r_step   (Table 1 w_prox)

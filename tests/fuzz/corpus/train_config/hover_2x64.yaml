@@ -1,4 +1,4 @@
-# N = 1 hover at (0, 0, 1) from random spawns: the pipeline check (LEARNING.md). 2x64 nets.
+# N = 1 hover at (0, 0, 1) from random spawns: the pipeline check (docs/method.md). 2x64 nets.
 name: hover_2x64
 env:
   uavs: 1
@@ -9,7 +9,7 @@ env:
   spawn_z_min_m: 0.5
   spawn_z_max_m: 1.5
 reward:
-  # r = alive_bonus + scale * (-cost) - crash_penalty (LEARNING.md shaping). alive_bonus
+  # r = alive_bonus + scale * (-cost) - crash_penalty (docs/method.md#reward). alive_bonus
   # exceeds the largest distance cost, so staying airborne always pays.
   scale: 0.5
   alive_bonus: 3.0

@@ -1,5 +1,5 @@
 #pragma once
-// The metrics of one run (DESIGN.md "metrics.json keys") and the per-step swarm error
+// The metrics of one run (docs/design.md#metrics-keys) and the per-step swarm error
 // series written to swarm_error.csv.
 //
 // swarm_error.csv columns: step,time_s,n_alive,swarm_error_m,slot_error_m
@@ -79,7 +79,7 @@ struct RunMetrics {
   std::optional<double> real_time_factor;
 };
 
-// Definitions (the DESIGN.md wording, made exact):
+// Definitions (docs/design.md#metrics-keys, made exact):
 // - steps: control steps flown, last step - first step (swarm_sim writes the initial state as
 //   step 0, so 800 steps give rows 0..800). Per-step averages run over the rows.
 // - swarm_error_final / slot_error_final: mean of the per-step value over the last
@@ -102,7 +102,7 @@ struct RunMetrics {
 RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& scenario,
                              const RunInfo& run, const MetricsOptions& options = {});
 
-// Every DESIGN.md key, nulls included.
+// Every key of docs/design.md#metrics-keys, nulls included.
 nlohmann::json toJson(const RunMetrics& m);
 void writeMetricsJson(const std::string& path, const RunMetrics& m);
 void writeSwarmErrorCsv(const std::string& path, const std::vector<StepError>& series);

@@ -1,5 +1,5 @@
 #pragma once
-// What the metrics need to know about the scenario a run flew (DESIGN.md scenario schema):
+// What the metrics need to know about the scenario a run flew (docs/design.md#scenario-schema):
 // formation radius, topology events, mission waypoints.
 #include <optional>
 #include <string>
@@ -32,8 +32,9 @@ struct ScenarioInfo {
   std::vector<TopologyEvent> events;
 };
 
-// Reads the fields above from a scenario YAML file (DESIGN.md schema). This is a reader for
-// plotting and offline metrics only; it ignores keys it does not need and leaves full
+// Reads the fields above from a scenario YAML file (docs/design.md#scenario-schema).
+// This is a reader for plotting and offline metrics only; it ignores keys it does not need
+// and leaves full
 // validation to the scenario loader swarm_run uses (sim::loadScenario). Defaults follow it:
 // no `waypoints` means one at [0, 0, 1]. Throws std::runtime_error on a file that
 // is not YAML or a field of the wrong type.

@@ -1,5 +1,5 @@
 #pragma once
-// A flown run as the tools see it: trajectory.csv (DESIGN.md "Contracts") grouped by step.
+// A flown run as the tools see it: trajectory.csv (docs/design.md#trajectory-file), by step.
 // World frame ENU, metres, seconds (flight/core/frames.hpp).
 #include <array>
 #include <string>

@@ -9,7 +9,7 @@
 //   self part, D_self = 25 floats, in this order:
 //     [ 0.. 8]  R_bw, rotation matrix body->world, row-major (R[0][0], R[0][1], ...).
 //               This is the paper's "attitude": a rotation matrix instead of roll/pitch/yaw
-//               because Euler angles wrap at +-pi (L2F does the same, LEARNING.md).
+//               because Euler angles wrap at +-pi (L2F does the same, docs/method.md).
 //     [ 9..11]  p_i, position, world ENU [m]
 //     [12..14]  v_i, velocity, world ENU [m/s]
 //     [15..17]  omega_i, angular velocity, BODY FLU [rad/s] (the gyro's frame; the paper

@@ -34,8 +34,8 @@ Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, S
 // 0 for N = 1 (a single slot sits at the centre).
 float formationRadius(const FormationSpec& spec, int n);
 
-// Swarm error E = (1/N) sum_i | ||p_i - c|| - R |, c = (1/N) sum_j p_j (DESIGN.md, paper
-// Eq. 10). Returns 0 for n <= 0.
+// Swarm error E = (1/N) sum_i | ||p_i - c|| - R |, c = (1/N) sum_j p_j (paper Eq. 10;
+// docs/design.md#metrics-keys). Returns 0 for n <= 0.
 float swarmError(const Vec3f* pos_m, int n, float radius_m);
 
 }  // namespace flight

@@ -26,6 +26,7 @@ namespace flight {
 // rotor sits at arm * (sx, sy) / sqrt(2).
 constexpr int kRotorXSign[kRotorCount] = {+1, -1, -1, +1};
 constexpr int kRotorYSign[kRotorCount] = {-1, -1, +1, +1};
-// Motor map Omega_k = (1 + kMotorGain * u_k) * Omega_hover, u_k in [-1, 1] (PAPER.md).
+// Motor map Omega_k = (1 + kMotorGain * u_k) * Omega_hover, u_k in [-1, 1]
+// (docs/method.md#mdp).
 constexpr double kMotorGain = 0.8;
 }  // namespace flight

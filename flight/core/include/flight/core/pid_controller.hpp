@@ -2,7 +2,7 @@
 // Classical cascaded controller: position (PID) -> attitude (P, geometric on SO(3)) ->
 // body rate (PI) -> X-layout mixer -> normalised motor command u in [-1, 1]^4.
 // The baseline the learned policy is compared with, and the actor's fallback.
-// Motor map (DESIGN.md / PAPER.md): Omega_k = (1 + c u_k) Omega_hover, c = 0.8;
+// Motor map (docs/design.md#frames-and-units): Omega_k = (1 + c u_k) Omega_hover, c = 0.8;
 // thrust_k = kf Omega_k^2, yaw reaction torque km Omega_k^2 with sign kRotorYawSign.
 #include <array>
 
@@ -11,8 +11,8 @@
 
 namespace flight {
 
-// Airframe; defaults: Crazyflie 2.x (CF2X) as in PAPER.md. rpm units because the public
-// kf/km constants are per rpm^2.
+// Airframe; defaults: Crazyflie 2.x (CF2X), docs/design.md#airframe. rpm units because the
+// public kf/km constants are per rpm^2.
 struct QuadParams {
   float mass_kg = 0.027f;
   float arm_m = 0.0397f;           // centre to rotor axis; moment arm in X layout = arm/sqrt(2)

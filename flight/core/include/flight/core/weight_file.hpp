@@ -1,5 +1,5 @@
 #pragma once
-// The `.qw` weight file (DESIGN.md "Weight file"): versioned, little-endian, fixed layout,
+// The `.qw` weight file (docs/design.md#weight-file): versioned, little-endian, fixed layout,
 // CRC-32 sealed. Writer for the host (trainer export), zero-allocation reader/validator
 // for the node and the MCU.
 //
