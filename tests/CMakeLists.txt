@@ -3,7 +3,7 @@ include(SwarmTesting)
 set(_unit_dirs unit/core)
 set(_host_dirs unit/trainer unit/tools unit/node functional/dds functional/sim
                functional/node functional/trainer functional/tools functional/reliability
-               fuzz)
+               fuzz docs)
 foreach(d IN LISTS _unit_dirs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
