@@ -1,6 +1,22 @@
 # flight/core: the onboard module. C++17, no exceptions, no RTTI, no heap after init.
 add_library(flight_core STATIC)
 target_include_directories(flight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# flight/core/airframe.hpp: the airframe constants (flight::airframe) generated at build time
+# from the parameter file the simulator reads, the defaults of flight::QuadParams. Plain
+# CMake, so cross and firmware builds (no yaml-cpp) get it too.
+set(_airframe_yaml ${PROJECT_SOURCE_DIR}/configs/quad/crazyflie.yaml)
+set(_airframe_hpp ${CMAKE_CURRENT_BINARY_DIR}/gen/flight/core/airframe.hpp)
+add_custom_command(
+  OUTPUT ${_airframe_hpp}
+  COMMAND ${CMAKE_COMMAND} -DYAML=${_airframe_yaml} -DOUT=${_airframe_hpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_airframe_header.cmake
+  DEPENDS ${_airframe_yaml} ${CMAKE_CURRENT_SOURCE_DIR}/cmake_airframe_header.cmake
+  COMMENT "Generating flight/core/airframe.hpp from configs/quad/crazyflie.yaml" VERBATIM)
+add_custom_target(flight_core_airframe DEPENDS ${_airframe_hpp})
+target_include_directories(flight_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen)
+# Targets that include core headers through flight_core compile after the header exists.
+add_dependencies(flight_core flight_core_airframe)
 target_compile_options(flight_core PRIVATE -fno-exceptions -fno-rtti)
 file(GLOB _core_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 target_sources(flight_core PRIVATE ${_core_srcs})

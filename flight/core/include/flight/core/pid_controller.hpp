@@ -6,24 +6,29 @@
 // thrust_k = kf Omega_k^2, yaw reaction torque km Omega_k^2 with sign kRotorYawSign.
 #include <array>
 
+#include "flight/core/airframe.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
 
 namespace flight {
 
-// Airframe; defaults: Crazyflie 2.x (CF2X), docs/design.md#airframe. rpm units because the
-// public kf/km constants are per rpm^2.
+// Airframe; defaults: Crazyflie 2.x (CF2X), docs/design.md#airframe, from
+// flight/core/airframe.hpp, which the build generates from configs/quad/crazyflie.yaml (the
+// file the simulator reads). rpm units because the public kf/km constants are per rpm^2.
 struct QuadParams {
-  float mass_kg = 0.027f;
-  float arm_m = 0.0397f;           // centre to rotor axis; moment arm in X layout = arm/sqrt(2)
-  float kf_N_per_rpm2 = 3.16e-10f;
-  float km_Nm_per_rpm2 = 7.94e-12f;
-  std::array<float, 3> inertia_kg_m2{1.4e-5f, 1.4e-5f, 2.17e-5f};  // body diag
+  float mass_kg = static_cast<float>(airframe::kMass_kg);
+  float arm_m = static_cast<float>(airframe::kArm_m);  // centre to rotor axis; moment arm in
+                                                       // X layout = arm/sqrt(2)
+  float kf_N_per_rpm2 = static_cast<float>(airframe::kKf_N_per_rpm2);
+  float km_Nm_per_rpm2 = static_cast<float>(airframe::kKm_Nm_per_rpm2);
+  std::array<float, 3> inertia_kg_m2{static_cast<float>(airframe::kInertia_kg_m2[0]),
+                                     static_cast<float>(airframe::kInertia_kg_m2[1]),
+                                     static_cast<float>(airframe::kInertia_kg_m2[2])};  // body diag
   // Omega_hover of the motor map: sqrt(m g / (4 kf)) with the g below, as the simulator
   // derives it (the published 14468.43 rpm is the same formula with g = 9.8).
-  float hover_rpm = 14475.81f;
-  float motor_gain = 0.8f;         // c
-  float gravity_m_s2 = 9.81f;
+  float hover_rpm = static_cast<float>(airframe::kHoverRpm);
+  float motor_gain = static_cast<float>(airframe::kActionScale);  // c
+  float gravity_m_s2 = static_cast<float>(airframe::kGravity_m_s2);
 };
 
 // Gains. Why these values: the position loop is a well-damped 2nd-order system with
