@@ -12,6 +12,7 @@
 #include "flight/core/observation.hpp"
 #include "flight/core/pid_controller.hpp"
 #include "flight/core/safety.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
 #include "flight/core/weight_file.hpp"

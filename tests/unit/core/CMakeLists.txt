@@ -9,7 +9,8 @@ swarm_unit_test(flight_core_tests
   test_pid.cpp
   test_flight_core.cpp
   test_status.cpp
-  test_int8_kernels.cpp)
+  test_int8_kernels.cpp
+  test_safety_filter.cpp)
 target_link_libraries(flight_core_tests PRIVATE flight_core)
 target_include_directories(flight_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 

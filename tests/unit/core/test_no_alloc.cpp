@@ -11,6 +11,7 @@
 #include "core_test_util.hpp"
 #include "flight/core/auction.hpp"
 #include "flight/core/flight_core.hpp"
+#include "flight/core/safety_filter.hpp"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -179,6 +180,32 @@ TEST(NoAlloc, AuctionAgentsAndObservationAndFloatActor) {
     n = c.count();
   }
   EXPECT_EQ(n, 0);
+}
+
+TEST(NoAlloc, SafetyFilterInitAndFilter) {
+  static BvcFilter filter;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::array<NeighbourState, kMaxAgents> nb{};
+  long n = 0;
+  int projected = 0;
+  {
+    Counting c;
+    ASSERT_EQ(filter.init(BvcConfig{}), Status::kOk);
+    for (int k = 0; k < 2000; ++k) {
+      for (int id = 0; id < kMaxAgents; ++id) {
+        nb[id].id = id + 1;
+        nb[id].pos_m = {2.0f * u(rng), 2.0f * u(rng), 1.0f + 0.3f * u(rng)};
+      }
+      BvcResult r;
+      ASSERT_EQ(filter.filter({0.0f, 0.0f, 1.0f}, {u(rng), u(rng), 1.0f}, nb.data(), kMaxAgents, 0, &r),
+                Status::kOk);
+      if (r.flags & kBvcProjected) ++projected;
+    }
+    n = c.count();
+  }
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(projected, 100);
 }
 
 }  // namespace

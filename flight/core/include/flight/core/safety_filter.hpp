@@ -1,0 +1,151 @@
+#pragma once
+// Onboard collision-avoidance filter: buffered Voronoi cells (BVC; Zhou et al., "Fast,
+// on-line collision avoidance for dynamic vehicles using buffered Voronoi cells", RA-L
+// 2017; the deployed reference is the Crazyflie firmware's collision_avoidance.c). It
+// moves a position setpoint (the slot, or a point on a reference trajectory) into the part
+// of space this UAV may claim, given the neighbour positions it hears. Controller-agnostic:
+// PID and actor get the filtered point as their goal.
+//
+// The cell. Distances are measured in stretched coordinates s(x) = (x, y, z / k), k the
+// downwash stretch, so the keep-out volume around a UAV is the ellipsoid of radii
+// (R, R, k R): a neighbour straight above or below has to be k times further away than one
+// beside. For each neighbour j the cell keeps the half-space on our side of the plane that
+// bisects us and j in stretched coordinates, shifted towards us by R. A ball of radius
+// L = horizon_s * max_speed_m_s around our position bounds the step (the setpoint is never
+// further than the UAV can fly within the horizon). The filtered setpoint is the Euclidean
+// projection of the setpoint onto the intersection, computed by Dykstra's alternating
+// projections with a fixed iteration cap; if the cap ends short of the intersection and
+// our own position is inside it, the result is pulled back along the segment towards our
+// position to the first wall, so the output is always inside the cell in that case.
+// Neighbours whose plane does not cut the ball cannot change the result and are skipped;
+// with no such neighbour the setpoint passes through unchanged (no horizon limit either).
+//
+// Deadlock breaking (the Crazyflie's sidestep): if the straight ray from our position to the
+// setpoint hits a neighbour's wall before the setpoint, closer than sidestep_threshold_m,
+// the horizontal part of the goal is rotated to the right (clockwise seen from above) by
+// sidestep_max_angle_rad * (1 - wall_distance / threshold)^2 before the projection. Two
+// UAVs meeting head-on both turn right and pass; four crossing through one point turn into
+// a roundabout. Stateless: the same inputs always give the same output. A purely vertical
+// goal has no horizontal part and is not turned.
+//
+// Guarantee and its conditions. D = |s(p_i) - s(p_j)| is a pair's stretched distance
+// (never more than the Euclidean centre distance, since k >= 1), R the safety radius.
+// Exact case (Zhou et al.): every UAV filters every step with the true, simultaneous
+// positions, stays inside its cell while it moves (cells are convex and contain the UAV
+// when D >= 2R, so straight-line motion to the filtered setpoint does), and D >= 2R at the
+// start; then D >= 2R for every pair at all times. With errors, one step of the argument:
+// a point of our cell is at least D'/2 + R from the position we heard for j (D' = our
+// distance to it), so if our position stays within e of the cell during the step (e: the
+// tracking excursion, including any overshoot past the setpoint) and j is within
+// v (tau + dt) of where we heard it (tau: age of the heard position, v: speed bound, dt:
+// control step), the pair keeps D >= D'/2 + R - e - v (tau + dt). It needs nothing from j
+// but the speed bound, so it also holds against a UAV that does not filter but is slower
+// than v (a parked one: v = 0) while our tracking stays within e (a fast intruder can make
+// e large: we cannot outrun it). Iterated over steps it gives the budget
+//     D >= 2R - 2e - v (3 tau + 2 dt),
+// where e must then also cover what latency leaves of our own position outside the cell
+// (up to ~v (2 tau + dt) at that bound): an error budget, not a closed-loop proof, and the
+// unit tests measure the closed loop. Defaults: R = 0.10 m, tau = dt = 0.01 s, v = 1 m/s
+// give 0.20 - 2e - 0.05 m, so the 0.10 m contact distance (kCollisionDistance_m) is kept
+// while e <= 0.025 m. A pair already closer than 2R (a disturbance, a start inside the
+// keep-out volume) puts our own position outside the cell: the output is then the nearest
+// point of the cell to the setpoint, a setpoint away from the neighbours, flagged
+// kBvcOwnOutsideCell. When neighbours squeeze a UAV so that its cell is empty, the output
+// is Dykstra's best effort after the cap: finite and within L, not guaranteed.
+//
+// Fixed allocation: constraint and Dykstra work arrays are members sized kMaxAgents; no heap.
+#include <array>
+#include <cstdint>
+
+#include "flight/core/status.hpp"
+#include "flight/core/types.hpp"
+
+namespace flight {
+
+// Centre distance below which two UAVs touch [m]: the contact rule of the evaluation
+// (metrics::MetricsOptions::collision_distance_m, sim::SwarmConfig::collision_distance_m;
+// the core cannot include those, tests/unit/tools checks the three agree).
+constexpr float kCollisionDistance_m = 0.10f;
+
+// Defaults and why (formation slots are >= 0.25 m apart; contact at kCollisionDistance_m).
+struct BvcConfig {
+  bool enabled = true;
+  // R: half the kept centre distance. 2R = 0.20 m stays below the 0.25 m slot spacing (two
+  // UAVs on neighbouring slots each keep 0.025 m of room towards the other, so holding a
+  // slot is never blocked), and 2R - 0.05 m (latency/speed term above) = 0.15 m leaves
+  // 0.05 m over the contact distance for tracking error.
+  float safety_radius_m = 0.10f;
+  // k: keep-out ellipsoid radii (R, R, k R) = 0.1 x 0.1 x 0.2 m; a UAV passes under another
+  // only 0.4 m below. The Crazyflie ships k = 3 with R = 0.3 m; our slots share one
+  // altitude, so only transit is affected and 2 is enough to stay out of the rotor wash of a
+  // 27 g airframe at these spacings (our choice, not measured in the simulator, which has
+  // no downwash model).
+  float downwash_z_stretch = 2.0f;
+  // L = horizon * max speed = 0.5 m: the setpoint is at most 0.5 m from the UAV while a
+  // neighbour is near, so the PID (kp / kd = 9 / 5.5) closes at <= ~0.8 m/s there, which is
+  // what the v = 1 m/s of the guarantee assumes. Far from everyone nothing is limited.
+  float horizon_s = 0.5f;
+  float max_speed_m_s = 1.0f;
+  // Sidestep: starts when the goal ray meets a neighbour's wall within 0.2 m (= 2R); the
+  // turn grows to 90 deg as the wall reaches our position. 90, not the Crazyflie's 45: when
+  // n UAVs jam symmetrically around one point, the two walls beside the goal ray are
+  // 90 - 180/n deg off it (4: 45, 6: 60, 8: 67.5), and a turned goal that points into a
+  // wall projects to a standstill; at 45 deg the four-way crossing of the tests deadlocks.
+  float sidestep_threshold_m = 0.20f;
+  float sidestep_max_angle_rad = 1.5707963f;
+  // At most this many neighbour walls (the nearest) enter the projection; when more cut the
+  // ball, the ball shrinks to the nearest dropped wall, so no wall is ever crossed.
+  int max_neighbours = 16;
+  // Dykstra cycles (each projects once onto every wall and the ball); it stops early when
+  // a cycle moves the point by less than tolerance_m.
+  int max_iterations = 32;
+  float tolerance_m = 1.0e-4f;
+};
+
+// What filter() did (bit flags in BvcResult::flags).
+enum BvcFlag : uint32_t {
+  kBvcNominal = 0,
+  kBvcProjected = 1u << 0,           // the setpoint was moved
+  kBvcSidestep = 1u << 1,            // the goal was turned to the right
+  kBvcOwnOutsideCell = 1u << 2,      // a neighbour is closer than 2R (stretched): recovery
+  kBvcNeighbourIgnored = 1u << 3,    // a neighbour with non-finite position (or our id)
+  kBvcNeighboursDropped = 1u << 4,   // more walls than max_neighbours: ball shrunk
+  kBvcNotConverged = 1u << 5,        // iteration cap hit; the result was pulled back
+                                     // (or, with kBvcOwnOutsideCell, is best effort)
+};
+
+struct BvcResult {
+  Vec3f setpoint_m{};     // filtered setpoint, world ENU
+  uint32_t flags = kBvcNominal;
+  int walls = 0;          // neighbour walls in the projection
+  int iterations = 0;     // Dykstra cycles run
+};
+
+class BvcFilter {
+ public:
+  // kInvalidArgument for a non-finite or out-of-range parameter (R, horizon, speed,
+  // tolerance > 0; stretch >= 1; threshold >= 0; angle in [0, pi/2 = 1.5708]; max_neighbours in
+  // [1, kMaxAgents]; max_iterations in [1, 1000]). The filter keeps the previous config then.
+  Status init(const BvcConfig& config);
+  const BvcConfig& config() const { return config_; }
+
+  // Filters `setpoint_m` for the UAV at `own_pos_m` against `neighbours[0..n)` (positions
+  // only; an entry with id == self_id or a non-finite position is skipped and flagged).
+  // self_id breaks the tie of two UAVs at exactly the same point: the lower id steps to -y.
+  // Disabled: the setpoint is returned unchanged. Errors (result->setpoint_m still written):
+  // kInvalidArgument (result null, n < 0, neighbours null with n > 0) and kCapacityExceeded
+  // (n > kMaxAgents): hold own position; kNonFiniteInput: own position non-finite -> the
+  // setpoint unchanged (nothing to filter against), setpoint non-finite -> own position.
+  Status filter(const Vec3f& own_pos_m, const Vec3f& setpoint_m, const NeighbourState* neighbours,
+                int n, int32_t self_id, BvcResult* result);
+
+ private:
+  BvcConfig config_{};
+  // Walls a . x <= b in coordinates relative to own position (a unit, world metric), and
+  // Dykstra's correction vector per set (walls, then the ball).
+  std::array<Vec3f, kMaxAgents> a_{};
+  std::array<float, kMaxAgents> b_{};
+  std::array<Vec3f, kMaxAgents + 1> corr_{};
+};
+
+}  // namespace flight

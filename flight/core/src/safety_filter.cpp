@@ -1,0 +1,194 @@
+#include "flight/core/safety_filter.hpp"
+
+#include <cmath>
+
+#include "flight/core/safety.hpp"
+
+namespace flight {
+
+namespace {
+
+constexpr float kMaxSidestepAngle_rad = 1.5708f;  // pi/2, rounded up so the float pi/2 passes
+constexpr float kTiny = 1.0e-9f;  // below this a vector has no direction
+
+float dot(const Vec3f& a, const Vec3f& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+float norm(const Vec3f& a) { return std::sqrt(dot(a, a)); }
+Vec3f sub(const Vec3f& a, const Vec3f& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3f add(const Vec3f& a, const Vec3f& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+Vec3f scale(const Vec3f& a, float s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+
+bool positiveFinite(float x) { return isFinite(x) && x > 0.0f; }
+
+}  // namespace
+
+Status BvcFilter::init(const BvcConfig& c) {
+  const bool ok = positiveFinite(c.safety_radius_m) && isFinite(c.downwash_z_stretch) &&
+                  c.downwash_z_stretch >= 1.0f && positiveFinite(c.horizon_s) &&
+                  positiveFinite(c.max_speed_m_s) && isFinite(c.sidestep_threshold_m) &&
+                  c.sidestep_threshold_m >= 0.0f && isFinite(c.sidestep_max_angle_rad) &&
+                  c.sidestep_max_angle_rad >= 0.0f &&
+                  c.sidestep_max_angle_rad <= kMaxSidestepAngle_rad &&
+                  c.max_neighbours >= 1 && c.max_neighbours <= kMaxAgents &&
+                  c.max_iterations >= 1 && c.max_iterations <= 1000 &&
+                  positiveFinite(c.tolerance_m) && positiveFinite(c.horizon_s * c.max_speed_m_s);
+  if (!ok) return Status::kInvalidArgument;
+  config_ = c;
+  return Status::kOk;
+}
+
+Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const NeighbourState* nb, int n,
+                         int32_t self_id, BvcResult* result) {
+  if (result == nullptr) return Status::kInvalidArgument;
+  *result = BvcResult{};
+  result->setpoint_m = setpoint;
+  if (!isFinite(own)) return Status::kNonFiniteInput;
+  if (!isFinite(setpoint)) {
+    result->setpoint_m = own;
+    return Status::kNonFiniteInput;
+  }
+  if (n < 0 || (n > 0 && nb == nullptr)) {
+    result->setpoint_m = own;
+    return Status::kInvalidArgument;
+  }
+  if (n > kMaxAgents) {
+    result->setpoint_m = own;
+    return Status::kCapacityExceeded;
+  }
+  if (!config_.enabled) return Status::kOk;
+
+  const BvcConfig& c = config_;
+  const float R = c.safety_radius_m;
+  const float inv_k = 1.0f / c.downwash_z_stretch;
+  float ball = c.horizon_s * c.max_speed_m_s;  // L; may shrink when walls are dropped
+  const float ball_full = ball;
+
+  // 1. Walls. In stretched coordinates u = (x, y, z/k) the wall of j is n.u <= D/2 - R with
+  // n the unit stretched direction to j; in world coordinates that row is (n0, n1, n2/k),
+  // normalised so that b is a world-metric distance.
+  int m = 0;
+  float dropped_b = ball;  // smallest b among the walls left out (ball shrinks to it)
+  for (int i = 0; i < n; ++i) {
+    if (nb[i].id == self_id || !isFinite(nb[i].pos_m)) {
+      result->flags |= kBvcNeighbourIgnored;
+      continue;
+    }
+    const Vec3f r = sub(nb[i].pos_m, own);
+    Vec3f u{r[0], r[1], r[2] * inv_k};
+    const float d = norm(u);
+    if (d > kTiny) {
+      u = scale(u, 1.0f / d);
+    } else {
+      u = {0.0f, self_id < nb[i].id ? 1.0f : -1.0f, 0.0f};  // lower id steps to -y
+    }
+    Vec3f a{u[0], u[1], u[2] * inv_k};
+    const float an = norm(a);  // >= 1/k > 0
+    a = scale(a, 1.0f / an);
+    const float b = (0.5f * d - R) / an;
+    if (b < 0.0f) result->flags |= kBvcOwnOutsideCell;
+    if (!(b < ball_full)) continue;  // the whole ball is on our side: cannot matter
+    if (m < c.max_neighbours) {
+      a_[m] = a;
+      b_[m] = b;
+      ++m;
+      continue;
+    }
+    // Full: keep the nearest walls; the one pushed out bounds the ball.
+    int worst = 0;
+    for (int w = 1; w < m; ++w) {
+      if (b_[w] > b_[worst]) worst = w;
+    }
+    float out_b = b;
+    if (b < b_[worst]) {
+      out_b = b_[worst];
+      a_[worst] = a;
+      b_[worst] = b;
+    }
+    if (out_b < dropped_b) dropped_b = out_b;
+    result->flags |= kBvcNeighboursDropped;
+  }
+  if (m == 0) return Status::kOk;  // nobody near: unchanged, no horizon limit
+  if (dropped_b < ball) ball = dropped_b > 0.0f ? dropped_b : 0.0f;
+  result->walls = m;
+
+  // 2. Sidestep: distance along the goal ray to the first wall.
+  Vec3f g = sub(setpoint, own);
+  const Vec3f g_in = g;
+  const float g_len = norm(g);
+  if (g_len > kTiny && c.sidestep_threshold_m > 0.0f) {
+    float wall = g_len;
+    for (int w = 0; w < m; ++w) {
+      const float ag = dot(a_[w], g) / g_len;
+      if (ag > kTiny) {
+        const float t = (b_[w] > 0.0f ? b_[w] : 0.0f) / ag;
+        if (t < wall) wall = t;
+      }
+    }
+    if (wall < g_len && wall < c.sidestep_threshold_m) {
+      const float f = 1.0f - wall / c.sidestep_threshold_m;
+      const float th = c.sidestep_max_angle_rad * f * f;
+      const float cs = std::cos(th), sn = std::sin(th);
+      g = {cs * g[0] + sn * g[1], -sn * g[0] + cs * g[1], g[2]};  // clockwise from above
+      if (th > 0.0f) result->flags |= kBvcSidestep;
+    }
+  }
+
+  // 3. Dykstra: x converges to the projection of g onto (walls) /\ (ball). Set m is the ball.
+  for (int s = 0; s <= m; ++s) corr_[s] = {0.0f, 0.0f, 0.0f};
+  Vec3f x = g;
+  int it = 0;
+  while (it < c.max_iterations) {
+    ++it;
+    float moved = 0.0f;
+    for (int s = 0; s <= m; ++s) {
+      const Vec3f y = add(x, corr_[s]);
+      Vec3f p = y;
+      if (s < m) {
+        const float over = dot(a_[s], y) - b_[s];
+        if (over > 0.0f) p = sub(y, scale(a_[s], over));
+      } else {
+        const float len = norm(y);
+        if (len > ball) p = scale(y, ball / len);
+      }
+      corr_[s] = sub(y, p);
+      const float step = norm(sub(p, x));
+      if (step > moved) moved = step;
+      x = p;
+    }
+    if (moved < c.tolerance_m) break;
+  }
+  result->iterations = it;
+
+  // 4. Feasibility. Cut short with our position inside the cell: pull x back along the
+  // segment from our position to the first wall it crosses (convexity keeps it inside).
+  float worst_over = norm(x) - ball;
+  for (int w = 0; w < m; ++w) {
+    const float over = dot(a_[w], x) - b_[w];
+    if (over > worst_over) worst_over = over;
+  }
+  if (worst_over > c.tolerance_m) {
+    result->flags |= kBvcNotConverged;
+    if ((result->flags & kBvcOwnOutsideCell) == 0) {
+      float t = 1.0f;
+      const float len = norm(x);
+      if (len > ball) t = ball / len;
+      for (int w = 0; w < m; ++w) {
+        const float ax = dot(a_[w], x);
+        if (ax > b_[w] && ax > kTiny) {
+          const float tw = b_[w] / ax;
+          if (tw < t) t = tw;
+        }
+      }
+      x = scale(x, t > 0.0f ? t : 0.0f);
+    }
+  }
+  if (!isFinite(x)) {  // cannot happen with finite inputs; never hand NaN to a controller
+    x = {0.0f, 0.0f, 0.0f};
+    result->flags |= kBvcNotConverged;
+  }
+  if (x[0] == g_in[0] && x[1] == g_in[1] && x[2] == g_in[2]) return Status::kOk;  // bit-exact
+  if (norm(sub(x, g_in)) > c.tolerance_m) result->flags |= kBvcProjected;
+  result->setpoint_m = add(own, x);
+  return Status::kOk;
+}
+
+}  // namespace flight
