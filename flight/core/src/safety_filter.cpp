@@ -19,6 +19,20 @@ Vec3f scale(const Vec3f& a, float s) { return {a[0] * s, a[1] * s, a[2] * s}; }
 
 bool positiveFinite(float x) { return isFinite(x) && x > 0.0f; }
 
+// Largest t in [0, t_max] with t v on our side of every wall a . x <= b, our position
+// counted as inside (b < 0 reads as 0): the ray from our position along v.
+float rayLimit(const Vec3f* a, const float* b, int m, const Vec3f& v, float t_max) {
+  float t = t_max;
+  for (int w = 0; w < m; ++w) {
+    const float av = dot(a[w], v);
+    if (av > kTiny) {
+      const float tw = (b[w] > 0.0f ? b[w] : 0.0f) / av;
+      if (tw < t) t = tw;
+    }
+  }
+  return t;
+}
+
 }  // namespace
 
 Status BvcFilter::init(const BvcConfig& c) {
@@ -115,15 +129,9 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
   const Vec3f g_in = g;
   const float g_len = norm(g);
   if (g_len > kTiny && c.sidestep_threshold_m > 0.0f) {
-    float wall = g_len;
-    for (int w = 0; w < m; ++w) {
-      const float ag = dot(a_[w], g) / g_len;
-      if (ag > kTiny) {
-        const float t = (b_[w] > 0.0f ? b_[w] : 0.0f) / ag;
-        if (t < wall) wall = t;
-      }
-    }
-    if (wall < g_len && wall < c.sidestep_threshold_m) {
+    const float t = rayLimit(a_.data(), b_.data(), m, g, 1.0f);
+    const float wall = t * g_len;
+    if (t < 1.0f && wall < c.sidestep_threshold_m) {
       const float f = 1.0f - wall / c.sidestep_threshold_m;
       const float th = c.sidestep_max_angle_rad * f * f;
       const float cs = std::cos(th), sn = std::sin(th);
@@ -138,7 +146,7 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
   int it = 0;
   while (it < c.max_iterations) {
     ++it;
-    float moved = 0.0f;
+    float moved2 = 0.0f;  // largest squared move of this cycle
     for (int s = 0; s <= m; ++s) {
       const Vec3f y = add(x, corr_[s]);
       Vec3f p = y;
@@ -150,11 +158,12 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
         if (len > ball) p = scale(y, ball / len);
       }
       corr_[s] = sub(y, p);
-      const float step = norm(sub(p, x));
-      if (step > moved) moved = step;
+      const Vec3f step = sub(p, x);
+      const float step2 = dot(step, step);
+      if (step2 > moved2) moved2 = step2;
       x = p;
     }
-    if (moved < c.tolerance_m) break;
+    if (moved2 < c.tolerance_m * c.tolerance_m) break;
   }
   result->iterations = it;
 
@@ -168,17 +177,8 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
   if (worst_over > c.tolerance_m) {
     result->flags |= kBvcNotConverged;
     if ((result->flags & kBvcOwnOutsideCell) == 0) {
-      float t = 1.0f;
       const float len = norm(x);
-      if (len > ball) t = ball / len;
-      for (int w = 0; w < m; ++w) {
-        const float ax = dot(a_[w], x);
-        if (ax > b_[w] && ax > kTiny) {
-          const float tw = b_[w] / ax;
-          if (tw < t) t = tw;
-        }
-      }
-      x = scale(x, t > 0.0f ? t : 0.0f);
+      x = scale(x, rayLimit(a_.data(), b_.data(), m, x, len > ball ? ball / len : 1.0f));
     }
   }
   if (!isFinite(x)) {  // cannot happen with finite inputs; never hand NaN to a controller

@@ -440,6 +440,24 @@ TEST(BvcFilter, BadInputsAreReportedAndStillGiveAFiniteSetpoint) {
   EXPECT_EQ(f.filter(own, sp, nullptr, 0, 0, nullptr), Status::kInvalidArgument);
 }
 
+TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
+  // Huge, tiny and mixed magnitudes (overflow in differences and squares): never NaN/inf.
+  BvcFilter f = makeFilter();
+  const float big = 3.0e38f, huge = 1.0e30f, tiny = 1.0e-40f;
+  const Vec3f points[] = {{0.0f, 0.0f, 1.0f}, {big, -big, big}, {-huge, 0.0f, huge},
+                          {tiny, tiny, -tiny}, {0.05f, 0.0f, 1.0f}};
+  for (const Vec3f& own : points) {
+    for (const Vec3f& sp : points) {
+      for (const Vec3f& other : points) {
+        const NeighbourState nb[2] = {nbAt(1, other[0], other[1], other[2]), nbAt(2, 0.0f, 0.1f, 1.0f)};
+        BvcResult r;
+        ASSERT_EQ(f.filter(own, sp, nb, 2, 0, &r), Status::kOk);
+        ASSERT_TRUE(isFinite(r.setpoint_m));
+      }
+    }
+  }
+}
+
 TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
   auto rejects = [](void (*mutate)(BvcConfig*)) {
     BvcConfig c;

@@ -1,6 +1,6 @@
 # Unit tests of the metrics library and the plots' numeric parts (no DDS, no Simbody).
 swarm_unit_test(tools_metrics_test metrics_test.cpp welch_test.cpp)
-target_link_libraries(tools_metrics_test PRIVATE swarm_metrics)
+target_link_libraries(tools_metrics_test PRIVATE swarm_metrics flight_core)
 target_include_directories(tools_metrics_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 swarm_unit_test(tools_plot_test plot_math_test.cpp figures_test.cpp)

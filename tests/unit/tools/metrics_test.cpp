@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/scenario_info.hpp"
@@ -66,6 +67,13 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
 }
 
 }  // namespace
+
+// The flight core's safety filter is sized against the contact distance the metrics count
+// (flight::kCollisionDistance_m documents it; the core cannot include the metrics).
+TEST(Collisions, ContactDistanceIsTheOneTheSafetyFilterIsSizedFor) {
+  EXPECT_FLOAT_EQ(static_cast<float>(metrics::MetricsOptions{}.collision_distance_m),
+                  flight::kCollisionDistance_m);
+}
 
 TEST(SwarmError, IsZeroOnARegularPolygonOfRadiusR) {
   for (int n : {2, 3, 4, 5, 6, 12}) {
