@@ -42,6 +42,7 @@ struct Outcome {
   float final_goal_error_m = 0.0f;  // worst agent, last step
   int arrival_step = -1;           // first step with every agent within 0.05 m of its goal
   int sidestep_steps = 0;          // agent-steps with kBvcSidestep
+  float final_separation_m = 1e9f; // closest pair at the last step
 };
 
 // Flies the agents for `steps`; each hears the others' positions `latency` steps late.
@@ -107,8 +108,11 @@ Outcome fly(std::vector<Agent> agents, const BvcConfig& cfg, Model model, int st
     }
     if (arrived && out.arrival_step < 0) out.arrival_step = t;
   }
-  for (const Agent& a : agents) {
-    out.final_goal_error_m = std::max(out.final_goal_error_m, dist(a.pos, a.goal));
+  for (int i = 0; i < n; ++i) {
+    out.final_goal_error_m = std::max(out.final_goal_error_m, dist(agents[i].pos, agents[i].goal));
+    for (int j = i + 1; j < n; ++j) {
+      out.final_separation_m = std::min(out.final_separation_m, dist(agents[i].pos, agents[j].pos));
+    }
   }
   return out;
 }
@@ -210,6 +214,15 @@ TEST_P(Encounter, StaleNeighbourPositionsKeepTheBudget) {
   }
 }
 
+TEST_P(Encounter, PairStartingInsideTheBufferBacksApart) {
+  // 0.12 m apart (< 2R), both told to hold where they are: each backs off to its cell.
+  const std::vector<Agent> a{{{0.0f, 0.0f, 1.0f}, {0.0f, 0.0f, 1.0f}},
+                             {{0.12f, 0.0f, 1.0f}, {0.12f, 0.0f, 1.0f}}};
+  const Outcome o = fly(a, kDefaults, GetParam(), 300);
+  EXPECT_GE(o.final_separation_m, k2R - kSlack_m);
+  EXPECT_GE(o.min_separation_m, 0.12f - 1e-4f);  // never closer than at the start
+}
+
 TEST_P(Encounter, RandomSwapsOfEightKeepTwoRAndArrive) {
   // 8 UAVs from random starts to random goals (both >= 0.45 m apart) in a 2 x 2 m square.
   std::mt19937 rng(14);
@@ -303,6 +316,37 @@ TEST(BvcFilter, DisabledPassesThrough) {
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, sp, &nb, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(bitEqual(r.setpoint_m, sp));
   EXPECT_EQ(r.flags, kBvcNominal);
+}
+
+TEST(BvcFilter, NeighbouringSlotsAQuarterMetreApartAreHeldUnchanged) {
+  // The defaults against the formation spacing: 20 slots on a circle, 0.25 m between
+  // neighbours, every UAV up to 0.02 m off its slot in a random direction. Nobody's slot
+  // setpoint is touched (the margin is 0.125 - R - 2 x 0.02 = 0.005 m).
+  BvcFilter f = makeFilter();
+  const int n = 20;
+  const float pi = 3.14159265f;
+  const float ring = 0.25f / (2.0f * std::sin(pi / n));
+  std::mt19937 rng(20);
+  std::uniform_real_distribution<float> ang(-pi, pi);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Vec3f> slot(n), pos(n);
+    for (int i = 0; i < n; ++i) {
+      const float a = 2.0f * pi * static_cast<float>(i) / n, d = ang(rng);
+      slot[i] = {ring * std::cos(a), ring * std::sin(a), 1.0f};
+      pos[i] = {slot[i][0] + 0.02f * std::cos(d), slot[i][1] + 0.02f * std::sin(d), 1.0f};
+    }
+    for (int i = 0; i < n; ++i) {
+      std::array<NeighbourState, kMaxAgents> nb{};
+      int k = 0;
+      for (int j = 0; j < n; ++j) {
+        if (j != i) nb[k++] = nbAt(j, pos[j][0], pos[j][1], pos[j][2]);
+      }
+      BvcResult r;
+      ASSERT_EQ(f.filter(pos[i], slot[i], nb.data(), k, i, &r), Status::kOk);
+      ASSERT_TRUE(bitEqual(r.setpoint_m, slot[i])) << "trial " << trial << " uav " << i;
+      ASSERT_GT(r.walls, 0);
+    }
+  }
 }
 
 TEST(BvcFilter, SetpointBehindAWallIsProjectedOntoIt) {
