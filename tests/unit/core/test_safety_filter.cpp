@@ -58,7 +58,8 @@ Outcome fly(std::vector<Agent> agents, const BvcConfig& cfg, Model model, int st
     std::vector<Vec3f> now(n);
     for (int i = 0; i < n; ++i) now[i] = agents[i].pos;
     history.push_back(now);
-    const std::vector<Vec3f>& heard = history[std::max(0, static_cast<int>(history.size()) - 1 - latency)];
+    const int heard_at = std::max(0, static_cast<int>(history.size()) - 1 - latency);
+    const std::vector<Vec3f>& heard = history[heard_at];
     std::vector<Vec3f> sp(n);
     for (int i = 0; i < n; ++i) {
       sp[i] = agents[i].goal;
@@ -269,7 +270,9 @@ NeighbourState nbAt(int32_t id, float x, float y, float z) {
   return n;
 }
 
-bool bitEqual(const Vec3f& a, const Vec3f& b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
+bool bitEqual(const Vec3f& a, const Vec3f& b) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
 
 // Stretched-coordinate wall of the header, evaluated independently: how far x lies beyond
 // the buffered bisector of own and nb (> 0: outside the cell).
@@ -387,7 +390,8 @@ TEST(BvcFilter, HorizonBoundsTheStepWhileANeighbourIsNear) {
   const NeighbourState nb = nbAt(1, 0.0f, 0.8f, 1.0f);  // beside, wall cuts the ball
   BvcResult r;
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {-3.0f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
-  EXPECT_NEAR(dist(r.setpoint_m, {0.0f, 0.0f, 1.0f}), kDefaults.horizon_s * kDefaults.max_speed_m_s, 1e-4f);
+  const float L = kDefaults.horizon_s * kDefaults.max_speed_m_s;
+  EXPECT_NEAR(dist(r.setpoint_m, {0.0f, 0.0f, 1.0f}), L, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[0], -0.5f, 1e-4f);
 }
 
@@ -493,7 +497,8 @@ TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
   for (const Vec3f& own : points) {
     for (const Vec3f& sp : points) {
       for (const Vec3f& other : points) {
-        const NeighbourState nb[2] = {nbAt(1, other[0], other[1], other[2]), nbAt(2, 0.0f, 0.1f, 1.0f)};
+        const NeighbourState nb[2] = {nbAt(1, other[0], other[1], other[2]),
+                                      nbAt(2, 0.0f, 0.1f, 1.0f)};
         BvcResult r;
         ASSERT_EQ(f.filter(own, sp, nb, 2, 0, &r), Status::kOk);
         ASSERT_TRUE(isFinite(r.setpoint_m));
@@ -508,7 +513,8 @@ TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
     mutate(&c);
     BvcFilter f;
     const Status s = f.init(c);
-    return s == Status::kInvalidArgument && f.config().safety_radius_m == BvcConfig{}.safety_radius_m;
+    return s == Status::kInvalidArgument &&
+           f.config().safety_radius_m == BvcConfig{}.safety_radius_m;
   };
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->safety_radius_m = 0.0f; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->safety_radius_m = std::nanf(""); }));

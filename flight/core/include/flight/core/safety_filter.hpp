@@ -13,7 +13,8 @@
 // bisects us and j in stretched coordinates, shifted towards us by R. A ball of radius
 // L = horizon_s * max_speed_m_s around our position bounds the step (the setpoint is never
 // further than the UAV can fly within the horizon). The filtered setpoint is the Euclidean
-// projection of the setpoint onto the intersection, computed by Dykstra's alternating
+// projection of the setpoint (turned by the sidestep rule below, if it applies) onto the
+// intersection, computed by Dykstra's alternating
 // projections with a fixed iteration cap; if the cap ends short of the intersection and
 // our own position is inside it, the result is pulled back along the segment towards our
 // position to the first wall, so the output is always inside the cell in that case.
@@ -49,9 +50,12 @@
 // give 0.20 - 2e - 0.05 m, so the 0.10 m contact distance (kCollisionDistance_m) is kept
 // while e <= 0.025 m. A pair already closer than 2R (a disturbance, a start inside the
 // keep-out volume) puts our own position outside the cell: the output is then the nearest
-// point of the cell to the setpoint, a setpoint away from the neighbours, flagged
+// point of the cell (within L) to the setpoint, a setpoint away from the neighbours, flagged
 // kBvcOwnOutsideCell. When neighbours squeeze a UAV so that its cell is empty, the output
 // is Dykstra's best effort after the cap: finite and within L, not guaranteed.
+// Use: once per control step, in front of the controller, with the positions from
+// NeighbourTable::collectFresh; tau is then bounded by the table's max age, and the budget
+// above only holds for ages of a few steps (10 steps = 0.1 s at 1 m/s costs 0.32 m).
 //
 // Fixed allocation: constraint and Dykstra work arrays are members sized kMaxAgents; no heap.
 #include <array>
