@@ -509,12 +509,14 @@ TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
 
 TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
   auto rejects = [](void (*mutate)(BvcConfig*)) {
+    BvcConfig good;
+    good.safety_radius_m = 0.07f;
+    BvcFilter f;
+    if (f.init(good) != Status::kOk) return false;
     BvcConfig c;
     mutate(&c);
-    BvcFilter f;
     const Status s = f.init(c);
-    return s == Status::kInvalidArgument &&
-           f.config().safety_radius_m == BvcConfig{}.safety_radius_m;
+    return s == Status::kInvalidArgument && f.config().safety_radius_m == 0.07f;
   };
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->safety_radius_m = 0.0f; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->safety_radius_m = std::nanf(""); }));
