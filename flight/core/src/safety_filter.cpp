@@ -44,19 +44,21 @@ Status BvcFilter::init(const BvcConfig& c) {
                   c.sidestep_max_angle_rad <= kMaxSidestepAngle_rad &&
                   c.max_neighbours >= 1 && c.max_neighbours <= kMaxAgents &&
                   c.max_iterations >= 1 && c.max_iterations <= 1000 &&
-                  positiveFinite(c.tolerance_m) && positiveFinite(c.horizon_s * c.max_speed_m_s);
+                  positiveFinite(c.tolerance_m) && positiveFinite(c.horizon_s * c.max_speed_m_s) &&
+                  isFinite(c.reaction_time_s) && c.reaction_time_s >= 0.0f &&
+                  positiveFinite(c.brake_accel_m_s2);
   if (!ok) return Status::kInvalidArgument;
   config_ = c;
   return Status::kOk;
 }
 
-Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const NeighbourState* nb, int n,
-                         int32_t self_id, BvcResult* result) {
+Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& setpoint,
+                         const NeighbourState* nb, int n, int32_t self_id, BvcResult* result) {
   if (result == nullptr) return Status::kInvalidArgument;
   *result = BvcResult{};
   result->setpoint_m = setpoint;
   if (!isFinite(own)) return Status::kNonFiniteInput;
-  if (!isFinite(setpoint)) {
+  if (!isFinite(setpoint) || !isFinite(own_vel)) {
     result->setpoint_m = own;
     return Status::kNonFiniteInput;
   }
@@ -97,8 +99,16 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
     Vec3f a{u[0], u[1], u[2] * inv_k};
     const float an = norm(a);  // >= 1/k > 0
     a = scale(a, 1.0f / an);
-    const float b = (0.5f * d - R) / an;
-    if (b < 0.0f) result->flags |= kBvcOwnOutsideCell;
+    const float b_cell = (0.5f * d - R) / an;
+    if (b_cell < 0.0f) result->flags |= kBvcOwnOutsideCell;
+    // Braking margin: the wall moves in by the distance we need to stop from our speed
+    // towards it, so a controller that brakes at brake_accel after reaction_time stays out.
+    const float closing = dot(own_vel, a);
+    const float b = closing > 0.0f
+                        ? b_cell - closing * (c.reaction_time_s +
+                                              0.5f * closing / c.brake_accel_m_s2)
+                        : b_cell;
+    if (b < 0.0f && b_cell >= 0.0f) result->flags |= kBvcBraking;
     if (!(b < ball_full)) continue;  // the whole ball is on our side: cannot matter
     if (m < c.max_neighbours) {
       a_[m] = a;
@@ -176,7 +186,7 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& setpoint, const Neighbou
   }
   if (worst_over > c.tolerance_m) {
     result->flags |= kBvcNotConverged;
-    if ((result->flags & kBvcOwnOutsideCell) == 0) {
+    if ((result->flags & (kBvcOwnOutsideCell | kBvcBraking)) == 0) {
       const float len = norm(x);
       x = scale(x, rayLimit(a_.data(), b_.data(), m, x, len > ball ? ball / len : 1.0f));
     }

@@ -198,7 +198,7 @@ TEST(NoAlloc, SafetyFilterInitAndFilter) {
         nb[id].pos_m = {2.0f * u(rng), 2.0f * u(rng), 1.0f + 0.3f * u(rng)};
       }
       BvcResult r;
-      ASSERT_EQ(filter.filter({0.0f, 0.0f, 1.0f}, {u(rng), u(rng), 1.0f}, nb.data(), kMaxAgents, 0, &r),
+      ASSERT_EQ(filter.filter({0.0f, 0.0f, 1.0f}, {0.3f * u(rng), 0.3f * u(rng), 0.0f}, {u(rng), u(rng), 1.0f}, nb.data(), kMaxAgents, 0, &r),
                 Status::kOk);
       if (r.flags & kBvcProjected) ++projected;
     }

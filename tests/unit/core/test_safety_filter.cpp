@@ -1,22 +1,26 @@
-// BvcFilter (flight/core/safety_filter.hpp): closed-loop encounters flown with simple point
-// models that step towards their filtered setpoints (head-on, four-way crossing, a UAV
-// parked on the path, random swaps, stale neighbour data), each also flown with the filter
-// off or its sidestep off to show what the assertion catches; then the edge cases.
+// BvcFilter (flight/core/safety_filter.hpp): closed-loop encounters (head-on, four-way
+// crossing, a UAV parked on the path, random swaps, stale neighbour data, a pair starting
+// too close) flown with two point models and with the core's PID on a rigid-body quadrotor,
+// each also flown with the filter, its sidestep or its braking margin off to show what the
+// assertion catches; then single calls and edge cases.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "flight/core/pid_controller.hpp"
 #include "flight/core/safety.hpp"
 #include "flight/core/safety_filter.hpp"
+#include "mini_quad.hpp"
 
 namespace flight {
 namespace {
 
 constexpr float kDt = 0.01f;  // control step of the stack [s]
+const Vec3f kStill{};         // own velocity of the single-call tests
 
 float dist(const Vec3f& a, const Vec3f& b) {
   const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
@@ -27,14 +31,17 @@ float len(const Vec3f& a) { return dist(a, Vec3f{0.0f, 0.0f, 0.0f}); }
 // How a UAV follows its setpoint. kFirstOrder: v = 2/s * error, |v| <= the filter's max
 // speed (a UAV that tracks perfectly). kPid: a double integrator under the position loop of
 // PidGains' defaults (a = kp e - kd v, |e| <= max_goal_dist, |a| <= max_accel): the lag and
-// overshoot of the real position loop.
-enum class Model { kFirstOrder, kPid };
+// overshoot of the position loop. kQuad: the core's PidController flying the rigid-body
+// MiniQuad with rotor lag (tilt before it accelerates, its integrators, its attitude loop).
+enum class Model { kFirstOrder, kPid, kQuad };
 
 struct Agent {
   Vec3f pos{};
   Vec3f goal{};
   bool filters = true;  // false: flies straight at its goal (or hovers, if it is there)
   Vec3f vel{};
+  test::MiniQuad quad{};  // kQuad only
+  PidController pid{};
 };
 
 struct Outcome {
@@ -52,6 +59,10 @@ Outcome fly(std::vector<Agent> agents, const BvcConfig& cfg, Model model, int st
   EXPECT_EQ(filter.init(cfg), Status::kOk);
   const PidGains gains;
   const int n = static_cast<int>(agents.size());
+  for (Agent& a : agents) {
+    a.quad.s.pos_m = a.pos;
+    EXPECT_EQ(a.pid.init(QuadParams{}, gains, kDt), Status::kOk);
+  }
   std::vector<std::vector<Vec3f>> history;
   Outcome out;
   for (int t = 0; t < steps; ++t) {
@@ -73,13 +84,24 @@ Outcome fly(std::vector<Agent> agents, const BvcConfig& cfg, Model model, int st
         ++k;
       }
       BvcResult r;
-      EXPECT_EQ(filter.filter(agents[i].pos, agents[i].goal, nb.data(), k, i, &r), Status::kOk);
+      EXPECT_EQ(filter.filter(agents[i].pos, agents[i].vel, agents[i].goal, nb.data(), k, i, &r),
+                Status::kOk);
       sp[i] = r.setpoint_m;
       if (r.flags & kBvcSidestep) ++out.sidestep_steps;
     }
     for (int i = 0; i < n; ++i) {
       Agent& a = agents[i];
       Vec3f e{sp[i][0] - a.pos[0], sp[i][1] - a.pos[1], sp[i][2] - a.pos[2]};
+      if (model == Model::kQuad) {
+        PidSetpoint target;
+        target.pos_m = sp[i];
+        Action u{};
+        EXPECT_EQ(a.pid.step(a.quad.s, target, &u), Status::kOk);
+        a.quad.step(u, kDt);
+        a.pos = a.quad.s.pos_m;
+        a.vel = a.quad.s.vel_m_s;
+        continue;
+      }
       if (model == Model::kFirstOrder) {
         Vec3f v{2.0f * e[0], 2.0f * e[1], 2.0f * e[2]};
         const float s = len(v);
@@ -131,15 +153,21 @@ std::vector<Agent> fourWay() {
 const BvcConfig kDefaults{};
 const float k2R = 2.0f * kDefaults.safety_radius_m;
 constexpr int kSteps = 1500;           // 15 s; unhindered, either model arrives within 3 s
-constexpr float kArrived_m = 0.01f;    // final goal error of an agent that got there
+// Final goal error of an agent that got there: the point models land on it; the PID on the
+// rigid-body model holds its slot ~2 cm off (a known limit of today's PID, not the filter's).
+float arrived(Model m) { return m == Model::kQuad ? 0.03f : 0.01f; }
 constexpr float kSlack_m = 0.01f;      // 2R may be undercut by the model's tracking lag
 
 class Encounter : public ::testing::TestWithParam<Model> {};
+// Deadlocks are a property of the geometry under exact symmetry; the rigid-body model's
+// own asymmetries (attitude transients) break them by chance, so they are pinned on the
+// point models only.
+class IdealTracking : public ::testing::TestWithParam<Model> {};
 
 TEST_P(Encounter, HeadOnPassesAtTwoRAndBothArrive) {
   const Outcome o = fly(headOn(), kDefaults, GetParam(), kSteps);
   EXPECT_GE(o.min_separation_m, k2R - kSlack_m);
-  EXPECT_LT(o.final_goal_error_m, kArrived_m);
+  EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
   EXPECT_GT(o.arrival_step, 0);
   EXPECT_LT(o.arrival_step, 600);
   EXPECT_GT(o.sidestep_steps, 0);
@@ -150,10 +178,10 @@ TEST_P(Encounter, HeadOnWithoutTheFilterCollides) {
   off.enabled = false;
   const Outcome o = fly(headOn(), off, GetParam(), kSteps);
   EXPECT_LT(o.min_separation_m, kCollisionDistance_m);  // what the test above rules out
-  EXPECT_LT(o.final_goal_error_m, kArrived_m);
+  EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
 }
 
-TEST_P(Encounter, HeadOnWithoutSidestepStaysApartButDeadlocks) {
+TEST_P(IdealTracking, HeadOnWithoutSidestepStaysApartButDeadlocks) {
   BvcConfig no_sidestep;
   no_sidestep.sidestep_max_angle_rad = 0.0f;
   const Outcome o = fly(headOn(), no_sidestep, GetParam(), kSteps);
@@ -166,7 +194,7 @@ TEST_P(Encounter, HeadOnWithoutSidestepStaysApartButDeadlocks) {
 TEST_P(Encounter, FourWayCrossingTurnsIntoARoundabout) {
   const Outcome o = fly(fourWay(), kDefaults, GetParam(), kSteps);
   EXPECT_GE(o.min_separation_m, k2R - kSlack_m);
-  EXPECT_LT(o.final_goal_error_m, kArrived_m);
+  EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
   EXPECT_GT(o.arrival_step, 0);
   BvcConfig off;
   off.enabled = false;
@@ -174,7 +202,7 @@ TEST_P(Encounter, FourWayCrossingTurnsIntoARoundabout) {
 }
 
 // Why the default turn is 90 deg and not the Crazyflie's 45: the symmetric four-way jam.
-TEST_P(Encounter, FourWayCrossingDeadlocksWithA45DegreeSidestep) {
+TEST_P(IdealTracking, FourWayCrossingDeadlocksWithA45DegreeSidestep) {
   BvcConfig cf;
   cf.sidestep_max_angle_rad = 0.785398f;
   const Outcome o = fly(fourWay(), cf, GetParam(), kSteps);
@@ -182,12 +210,22 @@ TEST_P(Encounter, FourWayCrossingDeadlocksWithA45DegreeSidestep) {
   EXPECT_GT(o.final_goal_error_m, 1.0f);
 }
 
+// Why the braking margin: the real PID enters a neighbour's range at ~1.9 m/s (the horizon
+// does not limit it before then) and cannot stop at a wall placed at the setpoint.
+TEST(BvcClosedLoop, HeadOnAtSpeedCollidesWithoutTheBrakingMargin) {
+  BvcConfig no_brake;
+  no_brake.reaction_time_s = 0.0f;
+  no_brake.brake_accel_m_s2 = 1.0e6f;
+  EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps).min_separation_m, kCollisionDistance_m);
+  EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps).min_separation_m, k2R);
+}
+
 TEST_P(Encounter, MoverGoesAroundAParkedUavThatDoesNotFilter) {
   std::vector<Agent> a{{{-1.0f, 0.0f, 1.0f}, {1.0f, 0.0f, 1.0f}},
                        {{0.0f, 0.0f, 1.0f}, {0.0f, 0.0f, 1.0f}, /*filters=*/false}};
   const Outcome o = fly(a, kDefaults, GetParam(), kSteps);
   EXPECT_GE(o.min_separation_m, k2R - kSlack_m);
-  EXPECT_LT(o.final_goal_error_m, kArrived_m);
+  EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
   EXPECT_GT(o.arrival_step, 0);
   a[0].filters = false;
   EXPECT_LT(fly(a, kDefaults, GetParam(), kSteps).min_separation_m, kCollisionDistance_m);
@@ -198,12 +236,12 @@ TEST_P(Encounter, MoverGoesAroundAParkedUavThatFiltersToo) {
                              {{0.0f, 0.0f, 1.0f}, {0.0f, 0.0f, 1.0f}}};
   const Outcome o = fly(a, kDefaults, GetParam(), kSteps);
   EXPECT_GE(o.min_separation_m, k2R - kSlack_m);
-  EXPECT_LT(o.final_goal_error_m, kArrived_m);  // the parked one is back on its spot too
+  EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));  // the parked one is back on its spot too
 }
 
 TEST_P(Encounter, StaleNeighbourPositionsKeepTheBudget) {
-  // Heard positions 3 steps old: the header's budget 2R - v (3 tau + 2 dt) with v = the
-  // max speed, e = 0; measured well above it.
+  // Heard positions 3 steps old: the header's budget 2R - v (3 tau + 2 dt) (v = the
+  // filter's max speed, e = 0), and in fact within 2 cm of 2R.
   const int lag = 3;
   const float tau = lag * kDt;
   const float budget = k2R - kDefaults.max_speed_m_s * (3.0f * tau + 2.0f * kDt);
@@ -211,7 +249,7 @@ TEST_P(Encounter, StaleNeighbourPositionsKeepTheBudget) {
     const Outcome o = fly(agents, kDefaults, GetParam(), kSteps, lag);
     EXPECT_GE(o.min_separation_m, budget);
     EXPECT_GE(o.min_separation_m, k2R - 2.0f * kSlack_m);
-    EXPECT_LT(o.final_goal_error_m, kArrived_m);
+    EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
   }
 }
 
@@ -245,15 +283,21 @@ TEST_P(Encounter, RandomSwapsOfEightKeepTwoRAndArrive) {
     for (int i = 0; i < 8; ++i) a.push_back({s[i], g[i]});
     const Outcome o = fly(a, kDefaults, GetParam(), 2500);
     worst = std::min(worst, o.min_separation_m);
-    EXPECT_LT(o.final_goal_error_m, kArrived_m) << "trial " << trial;
+    EXPECT_LT(o.final_goal_error_m, arrived(GetParam())) << "trial " << trial;
   }
   EXPECT_GE(worst, k2R - kSlack_m);
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, Encounter, ::testing::Values(Model::kFirstOrder, Model::kPid),
-                         [](const ::testing::TestParamInfo<Model>& i) {
-                           return i.param == Model::kFirstOrder ? "FirstOrder" : "PidLoop";
-                         });
+std::string modelName(const ::testing::TestParamInfo<Model>& i) {
+  return i.param == Model::kFirstOrder ? "FirstOrder"
+         : i.param == Model::kPid      ? "PidLoop"
+                                       : "QuadWithPid";
+}
+INSTANTIATE_TEST_SUITE_P(Models, Encounter,
+                         ::testing::Values(Model::kFirstOrder, Model::kPid, Model::kQuad),
+                         modelName);
+INSTANTIATE_TEST_SUITE_P(Models, IdealTracking,
+                         ::testing::Values(Model::kFirstOrder, Model::kPid), modelName);
 
 // --- single calls ---------------------------------------------------------------------------
 
@@ -288,7 +332,7 @@ TEST(BvcFilter, NoNeighboursLeavesTheSetpointExactlyUnchanged) {
   BvcFilter f = makeFilter();
   BvcResult r;
   const Vec3f sp{3.7f, -2.1f, 1.3f};  // far away: no horizon limit without neighbours either
-  ASSERT_EQ(f.filter({0.1f, 0.2f, 1.0f}, sp, nullptr, 0, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.1f, 0.2f, 1.0f}, kStill, sp, nullptr, 0, 0, &r), Status::kOk);
   EXPECT_TRUE(bitEqual(r.setpoint_m, sp));
   EXPECT_EQ(r.flags, kBvcNominal);
 }
@@ -298,12 +342,12 @@ TEST(BvcFilter, FarNeighbourOrSetpointInsideTheCellIsUnchanged) {
   BvcResult r;
   const NeighbourState far = nbAt(1, 5.0f, 0.0f, 1.0f);
   const Vec3f sp{0.7f, 0.3f, 1.0f};
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, sp, &far, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, sp, &far, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(bitEqual(r.setpoint_m, sp));
   EXPECT_EQ(r.walls, 0);
   const NeighbourState near = nbAt(1, 1.0f, 0.0f, 1.0f);  // wall at x = 0.4
   const Vec3f inside{0.2f, 0.1f, 1.0f};
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, inside, &near, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, inside, &near, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(bitEqual(r.setpoint_m, inside));
   EXPECT_EQ(r.walls, 1);
   EXPECT_EQ(r.flags & kBvcProjected, 0u);
@@ -316,7 +360,7 @@ TEST(BvcFilter, DisabledPassesThrough) {
   const NeighbourState nb = nbAt(1, 0.3f, 0.0f, 1.0f);
   const Vec3f sp{1.0f, 0.0f, 1.0f};
   BvcResult r;
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, sp, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, sp, &nb, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(bitEqual(r.setpoint_m, sp));
   EXPECT_EQ(r.flags, kBvcNominal);
 }
@@ -345,7 +389,7 @@ TEST(BvcFilter, NeighbouringSlotsAQuarterMetreApartAreHeldUnchanged) {
         if (j != i) nb[k++] = nbAt(j, pos[j][0], pos[j][1], pos[j][2]);
       }
       BvcResult r;
-      ASSERT_EQ(f.filter(pos[i], slot[i], nb.data(), k, i, &r), Status::kOk);
+      ASSERT_EQ(f.filter(pos[i], kStill, slot[i], nb.data(), k, i, &r), Status::kOk);
       ASSERT_TRUE(bitEqual(r.setpoint_m, slot[i])) << "trial " << trial << " uav " << i;
       ASSERT_GT(r.walls, 0);
     }
@@ -359,7 +403,7 @@ TEST(BvcFilter, SetpointBehindAWallIsProjectedOntoIt) {
   BvcFilter f = makeFilter();
   const NeighbourState nb = nbAt(1, 1.0f, 0.0f, 1.0f);
   BvcResult r;
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {0.9f, 0.3f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.9f, 0.3f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
   EXPECT_NEAR(r.setpoint_m[0], 0.5f - kDefaults.safety_radius_m, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[1], 0.3f, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[2], 1.0f, 1e-4f);
@@ -373,23 +417,40 @@ TEST(BvcFilter, SidestepTurnsToTheRightOfTheGoalDirection) {
   BvcFilter f = makeFilter();
   BvcResult r;
   const NeighbourState east = nbAt(1, 0.5f, 0.0f, 1.0f), west = nbAt(1, -0.5f, 0.0f, 1.0f);
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {2.0f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {2.0f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(r.flags & kBvcSidestep);
   EXPECT_LT(r.setpoint_m[1], -0.1f);
   EXPECT_NEAR(r.setpoint_m[0], 0.25f - kDefaults.safety_radius_m, 1e-4f);
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {-2.0f, 0.0f, 1.0f}, &west, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-2.0f, 0.0f, 1.0f}, &west, 1, 0, &r), Status::kOk);
   EXPECT_GT(r.setpoint_m[1], 0.1f);
   // A goal short of the wall is not turned.
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {0.1f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.1f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
   EXPECT_FALSE(r.flags & kBvcSidestep);
   EXPECT_TRUE(bitEqual(r.setpoint_m, {0.1f, 0.0f, 1.0f}));
+}
+
+TEST(BvcFilter, FastTowardsAWallPutsTheSetpointBehind) {
+  // Wall at x = 0.4 m. At 1.5 m/s towards it the margin is 1.5 (0.1 + 1.5 / 5) = 0.6 m:
+  // the wall is 0.2 m behind us, so the setpoint is too (braking). Moving away, or at rest,
+  // the setpoint goes to the wall itself.
+  BvcFilter f = makeFilter();
+  const NeighbourState nb = nbAt(1, 1.0f, 0.0f, 1.0f);
+  const Vec3f own{0.0f, 0.0f, 1.0f}, goal{0.9f, 0.3f, 1.0f};
+  BvcResult fast, away;
+  ASSERT_EQ(f.filter(own, {1.5f, 0.0f, 0.0f}, goal, &nb, 1, 0, &fast), Status::kOk);
+  EXPECT_TRUE(fast.flags & kBvcBraking);
+  EXPECT_FALSE(fast.flags & kBvcOwnOutsideCell);
+  EXPECT_NEAR(fast.setpoint_m[0], 0.4f - 0.6f, 1e-3f);
+  ASSERT_EQ(f.filter(own, {-1.5f, 0.0f, 0.0f}, goal, &nb, 1, 0, &away), Status::kOk);
+  EXPECT_FALSE(away.flags & kBvcBraking);
+  EXPECT_NEAR(away.setpoint_m[0], 0.4f, 1e-4f);
 }
 
 TEST(BvcFilter, HorizonBoundsTheStepWhileANeighbourIsNear) {
   BvcFilter f = makeFilter();
   const NeighbourState nb = nbAt(1, 0.0f, 0.8f, 1.0f);  // beside, wall cuts the ball
   BvcResult r;
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, {-3.0f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-3.0f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
   const float L = kDefaults.horizon_s * kDefaults.max_speed_m_s;
   EXPECT_NEAR(dist(r.setpoint_m, {0.0f, 0.0f, 1.0f}), L, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[0], -0.5f, 1e-4f);
@@ -402,8 +463,8 @@ TEST(BvcFilter, DownwashStretchKeepsANeighbourAboveFurtherAway) {
   const Vec3f own{0.0f, 0.0f, 1.0f};
   BvcResult above, beside;
   const NeighbourState up = nbAt(1, 0.0f, 0.0f, 1.3f), side = nbAt(1, 0.3f, 0.0f, 1.0f);
-  ASSERT_EQ(f.filter(own, own, &up, 1, 0, &above), Status::kOk);
-  ASSERT_EQ(f.filter(own, own, &side, 1, 0, &beside), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, own, &up, 1, 0, &above), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, own, &side, 1, 0, &beside), Status::kOk);
   EXPECT_TRUE(above.flags & kBvcOwnOutsideCell);
   EXPECT_LT(above.setpoint_m[2], own[2] - 0.01f);  // backs away downwards
   EXPECT_FALSE(beside.flags & kBvcOwnOutsideCell);
@@ -412,7 +473,7 @@ TEST(BvcFilter, DownwashStretchKeepsANeighbourAboveFurtherAway) {
   BvcConfig round;
   round.downwash_z_stretch = 1.0f;
   BvcFilter g = makeFilter(round);
-  ASSERT_EQ(g.filter(own, own, &up, 1, 0, &above), Status::kOk);
+  ASSERT_EQ(g.filter(own, kStill, own, &up, 1, 0, &above), Status::kOk);
   EXPECT_FALSE(above.flags & kBvcOwnOutsideCell);
 }
 
@@ -421,7 +482,7 @@ TEST(BvcFilter, TooCloseMovesApart) {
   const Vec3f own{0.0f, 0.0f, 1.0f};
   const NeighbourState nb = nbAt(1, 0.12f, 0.0f, 1.0f);  // 0.12 < 2R
   BvcResult r;
-  ASSERT_EQ(f.filter(own, own, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, own, &nb, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(r.flags & kBvcOwnOutsideCell);
   EXPECT_LT(r.setpoint_m[0], -0.03f);  // wall at 0.06 - R = -0.04 (up to Dykstra's tolerance)
   EXPECT_GT(dist(r.setpoint_m, nb.pos_m), dist(own, nb.pos_m));
@@ -433,8 +494,8 @@ TEST(BvcFilter, CoincidentNeighboursGetFiniteOppositeSetpoints) {
   const NeighbourState as_seen_by_0 = nbAt(1, p[0], p[1], p[2]);
   const NeighbourState as_seen_by_1 = nbAt(0, p[0], p[1], p[2]);
   BvcResult r0, r1;
-  ASSERT_EQ(f.filter(p, {1.5f, 0.5f, 1.0f}, &as_seen_by_0, 1, 0, &r0), Status::kOk);
-  ASSERT_EQ(f.filter(p, {1.5f, 0.5f, 1.0f}, &as_seen_by_1, 1, 1, &r1), Status::kOk);
+  ASSERT_EQ(f.filter(p, kStill, {1.5f, 0.5f, 1.0f}, &as_seen_by_0, 1, 0, &r0), Status::kOk);
+  ASSERT_EQ(f.filter(p, kStill, {1.5f, 0.5f, 1.0f}, &as_seen_by_1, 1, 1, &r1), Status::kOk);
   EXPECT_TRUE(isFinite(r0.setpoint_m));
   EXPECT_TRUE(isFinite(r1.setpoint_m));
   EXPECT_LT(r0.setpoint_m[1], p[1] - 0.05f);  // lower id to -y
@@ -448,7 +509,7 @@ TEST(BvcFilter, SqueezedBetweenTwoStaysFiniteAndWithinTheHorizon) {
   const Vec3f own{0.0f, 0.0f, 1.0f};
   const NeighbourState nb[2] = {nbAt(1, 0.1f, 0.0f, 1.0f), nbAt(2, -0.1f, 0.0f, 1.0f)};
   BvcResult r;
-  ASSERT_EQ(f.filter(own, {1.0f, 0.0f, 1.0f}, nb, 2, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, {1.0f, 0.0f, 1.0f}, nb, 2, 0, &r), Status::kOk);
   for (float c : r.setpoint_m) EXPECT_TRUE(std::isfinite(c));
   EXPECT_LE(dist(r.setpoint_m, own), kDefaults.horizon_s * kDefaults.max_speed_m_s + 1e-4f);
   EXPECT_TRUE(r.flags & kBvcOwnOutsideCell);
@@ -463,8 +524,8 @@ TEST(BvcFilter, NonFiniteOrOwnNeighbourIsIgnored) {
   const NeighbourState list[4] = {nbAt(2, nan, 0.0f, 1.0f), good,
                                   nbAt(3, 0.2f, INFINITY, 1.0f), nbAt(0, 0.1f, 0.0f, 1.0f)};
   BvcResult with_bad, clean;
-  ASSERT_EQ(f.filter(own, sp, list, 4, 0, &with_bad), Status::kOk);
-  ASSERT_EQ(f.filter(own, sp, &good, 1, 0, &clean), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, sp, list, 4, 0, &with_bad), Status::kOk);
+  ASSERT_EQ(f.filter(own, kStill, sp, &good, 1, 0, &clean), Status::kOk);
   EXPECT_TRUE(bitEqual(with_bad.setpoint_m, clean.setpoint_m));
   EXPECT_TRUE(with_bad.flags & kBvcNeighbourIgnored);
   EXPECT_EQ(with_bad.walls, 1);
@@ -475,17 +536,17 @@ TEST(BvcFilter, BadInputsAreReportedAndStillGiveAFiniteSetpoint) {
   const Vec3f own{0.0f, 0.0f, 1.0f}, sp{1.0f, 0.0f, 1.0f};
   const float nan = std::nanf("");
   BvcResult r;
-  EXPECT_EQ(f.filter(own, {nan, 0.0f, 1.0f}, nullptr, 0, 0, &r), Status::kNonFiniteInput);
+  EXPECT_EQ(f.filter(own, kStill, {nan, 0.0f, 1.0f}, nullptr, 0, 0, &r), Status::kNonFiniteInput);
   EXPECT_TRUE(bitEqual(r.setpoint_m, own));  // hold
-  EXPECT_EQ(f.filter({nan, 0.0f, 1.0f}, sp, nullptr, 0, 0, &r), Status::kNonFiniteInput);
+  EXPECT_EQ(f.filter({nan, 0.0f, 1.0f}, kStill, sp, nullptr, 0, 0, &r), Status::kNonFiniteInput);
   EXPECT_TRUE(bitEqual(r.setpoint_m, sp));
-  EXPECT_EQ(f.filter(own, sp, nullptr, 2, 0, &r), Status::kInvalidArgument);
+  EXPECT_EQ(f.filter(own, kStill, sp, nullptr, 2, 0, &r), Status::kInvalidArgument);
   EXPECT_TRUE(bitEqual(r.setpoint_m, own));
-  EXPECT_EQ(f.filter(own, sp, nullptr, -1, 0, &r), Status::kInvalidArgument);
+  EXPECT_EQ(f.filter(own, kStill, sp, nullptr, -1, 0, &r), Status::kInvalidArgument);
   std::array<NeighbourState, kMaxAgents + 1> many{};
-  EXPECT_EQ(f.filter(own, sp, many.data(), kMaxAgents + 1, 0, &r), Status::kCapacityExceeded);
+  EXPECT_EQ(f.filter(own, kStill, sp, many.data(), kMaxAgents + 1, 0, &r), Status::kCapacityExceeded);
   EXPECT_TRUE(bitEqual(r.setpoint_m, own));
-  EXPECT_EQ(f.filter(own, sp, nullptr, 0, 0, nullptr), Status::kInvalidArgument);
+  EXPECT_EQ(f.filter(own, kStill, sp, nullptr, 0, 0, nullptr), Status::kInvalidArgument);
 }
 
 TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
@@ -500,7 +561,7 @@ TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
         const NeighbourState nb[2] = {nbAt(1, other[0], other[1], other[2]),
                                       nbAt(2, 0.0f, 0.1f, 1.0f)};
         BvcResult r;
-        ASSERT_EQ(f.filter(own, sp, nb, 2, 0, &r), Status::kOk);
+        ASSERT_EQ(f.filter(own, kStill, sp, nb, 2, 0, &r), Status::kOk);
         ASSERT_TRUE(isFinite(r.setpoint_m));
       }
     }
@@ -555,7 +616,7 @@ TEST(BvcFilter, RandomCallsNeverLeaveTheCellWhenStartingInsideIt) {
       }
       const Vec3f sp{own[0] + 1.5f * u(rng), own[1] + 1.5f * u(rng), own[2] + 0.5f * u(rng)};
       BvcResult r;
-      ASSERT_EQ(f.filter(own, sp, nb.data(), n, 0, &r), Status::kOk);
+      ASSERT_EQ(f.filter(own, kStill, sp, nb.data(), n, 0, &r), Status::kOk);
       ASSERT_FALSE(r.flags & kBvcOwnOutsideCell);
       for (int j = 0; j < n; ++j) ASSERT_LE(wallExcess(own, nb[j].pos_m, r.setpoint_m, c), 2e-4f);
       ASSERT_LE(dist(r.setpoint_m, own), c.horizon_s * c.max_speed_m_s + 1e-4f);

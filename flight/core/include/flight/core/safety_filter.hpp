@@ -48,7 +48,10 @@
 // (up to ~v (2 tau + dt) at that bound): an error budget, not a closed-loop proof, and the
 // unit tests measure the closed loop. Defaults: R = 0.10 m, tau = dt = 0.01 s, v = 1 m/s
 // give 0.20 - 2e - 0.05 m, so the 0.10 m contact distance (kCollisionDistance_m) is kept
-// while e <= 0.025 m. A pair already closer than 2R (a disturbance, a start inside the
+// while e <= 0.025 m. e is what the braking margin (below) keeps small: the wall is moved
+// in by the stopping distance at our speed towards it, so a controller that really brakes
+// at brake_accel_m_s2 after reaction_time_s does not overshoot it; the rest of e is the
+// controller's position error while holding (today's PID: ~2 cm). A pair already closer than 2R (a disturbance, a start inside the
 // keep-out volume) puts our own position outside the cell: the output is then the nearest
 // point of the cell (within L) to the setpoint, a setpoint away from the neighbours, flagged
 // kBvcOwnOutsideCell. When neighbours squeeze a UAV so that its cell is empty, the output
@@ -85,9 +88,11 @@ struct BvcConfig {
   // 27 g airframe at these spacings (our choice, not measured in the simulator, which has
   // no downwash model).
   float downwash_z_stretch = 2.0f;
-  // L = horizon * max speed = 0.5 m: the setpoint is at most 0.5 m from the UAV while a
-  // neighbour is near, so the PID (kp / kd = 9 / 5.5) closes at <= ~0.8 m/s there, which is
-  // what the v = 1 m/s of the guarantee assumes. Far from everyone nothing is limited.
+  // L = horizon * max speed = 0.5 m: while a neighbour's wall is within reach the setpoint
+  // is at most 0.5 m away, so the PID (kp / kd = 9 / 5.5) settles to <= ~0.8 m/s there.
+  // It may enter that range faster (1.9 m/s head-on in the tests); the braking margin below
+  // covers that. Far from everyone nothing is limited. (1.0 s arrives ~10 % sooner in the
+  // tests' encounters at the same separations; 0.5 s is the Crazyflie's 1 s x 0.5 m/s.)
   float horizon_s = 0.5f;
   float max_speed_m_s = 1.0f;
   // Sidestep: starts when the goal ray meets a neighbour's wall within 0.2 m (= 2R); the
@@ -104,6 +109,13 @@ struct BvcConfig {
   // a cycle moves the point by less than tolerance_m.
   int max_iterations = 32;
   float tolerance_m = 1.0e-4f;
+  // Braking margin: each wall moves in by v_n t + v_n^2 / (2 a), v_n our speed towards it.
+  // A position setpoint says nothing about speed, and a UAV that enters a neighbour's range
+  // fast cannot stop at a wall placed at the setpoint. t = 0.1 s: rotor lag (72 ms) plus
+  // the attitude loop before the thrust turns; a = 2.5 m/s^2: half the PID's 5 m/s^2
+  // acceleration cap, the other half left for the position loop's own overshoot.
+  float reaction_time_s = 0.10f;
+  float brake_accel_m_s2 = 2.5f;
 };
 
 // What filter() did (bit flags in BvcResult::flags).
@@ -115,7 +127,10 @@ enum BvcFlag : uint32_t {
   kBvcNeighbourIgnored = 1u << 3,    // a neighbour with non-finite position (or our id)
   kBvcNeighboursDropped = 1u << 4,   // more walls than max_neighbours: ball shrunk
   kBvcNotConverged = 1u << 5,        // iteration cap hit; the result was pulled back
-                                     // (or, with kBvcOwnOutsideCell, is best effort)
+                                     // (or, with kBvcOwnOutsideCell / kBvcBraking, is
+                                     // best effort)
+  kBvcBraking = 1u << 6,             // inside the cell, but too fast towards a wall: the
+                                     // setpoint lies behind us
 };
 
 struct BvcResult {
@@ -133,15 +148,17 @@ class BvcFilter {
   Status init(const BvcConfig& config);
   const BvcConfig& config() const { return config_; }
 
-  // Filters `setpoint_m` for the UAV at `own_pos_m` against `neighbours[0..n)` (positions
-  // only; an entry with id == self_id or a non-finite position is skipped and flagged).
+  // Filters `setpoint_m` for the UAV at `own_pos_m` moving at `own_vel_m_s` (world ENU)
+  // against `neighbours[0..n)` (their positions only; an entry with id == self_id or a
+  // non-finite position is skipped and flagged).
   // self_id breaks the tie of two UAVs at exactly the same point: the lower id steps to -y.
   // Disabled: the setpoint is returned unchanged. Errors (result->setpoint_m still written):
   // kInvalidArgument (result null, n < 0, neighbours null with n > 0) and kCapacityExceeded
   // (n > kMaxAgents): hold own position; kNonFiniteInput: own position non-finite -> the
-  // setpoint unchanged (nothing to filter against), setpoint non-finite -> own position.
-  Status filter(const Vec3f& own_pos_m, const Vec3f& setpoint_m, const NeighbourState* neighbours,
-                int n, int32_t self_id, BvcResult* result);
+  // setpoint unchanged (nothing to filter against), setpoint or velocity non-finite -> own
+  // position.
+  Status filter(const Vec3f& own_pos_m, const Vec3f& own_vel_m_s, const Vec3f& setpoint_m,
+                const NeighbourState* neighbours, int n, int32_t self_id, BvcResult* result);
 
  private:
   BvcConfig config_{};
