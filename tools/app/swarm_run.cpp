@@ -113,6 +113,11 @@ int main(int argc, char** argv) {
   app.add_flag("--video", video, "also write DIR/video.mp4");
   app.add_flag("--realtime", realtime, "run the simulator at 100 Hz wall clock (default lockstep)");
   app.add_flag("--no-plots", no_plots, "skip the PNG figures");
+  std::string safety = "on";
+  app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  bool no_transit = false;
+  app.add_flag("--no-transit", no_transit, "nodes fly straight to their slots (no shared transit)");
   std::string client_sched = "auto";
   app.add_option("--client-sched", client_sched,
                  "CPU scheduling policy of the flight nodes and the ground station: other | "
@@ -258,6 +263,8 @@ int main(int argc, char** argv) {
     a.insert(a.end(), {bins.node, "--id", std::to_string(id), "--controller", controller,
                        "--verbose"});
     if (controller == "actor") a.insert(a.end(), {"--weights", weights});
+    a.insert(a.end(), {"--safety", safety});
+    if (no_transit) a.push_back("--no-transit");
     if (state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(state_loss)});
     if (state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(state_delay_ms)});
     if (comms_watchdog_s >= 0) {

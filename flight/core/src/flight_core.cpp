@@ -13,6 +13,8 @@ Status FlightCore::init(const FlightCoreConfig& config, const uint8_t* weights, 
   }
   Status s = pid_.init(config.quad, config.pid, config.dt_s);
   if (s != Status::kOk) return s;
+  s = bvc_.init(config.safety);
+  if (s != Status::kOk) return s;
   if (config.mode == ControllerMode::kActor || weights != nullptr) {
     // The node refuses to fly on a bad file; it does not guess (docs/design.md#weight-file).
     s = loadWeightFile(weights, size, &actor_, &info_);
@@ -82,6 +84,20 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   sp.vel_m_s = ref_vel_m_s_;
   sp.acc_m_s2 = ref_acc_m_s2_;
   sp.yaw_rad = slot_yaw_rad_;
+  if (config_.safety.enabled && n_fresh > 0) {
+    // The filter's output is finite whatever its status (own state is finite here).
+    BvcResult filtered;
+    (void)bvc_.filter(self.pos_m, self.vel_m_s, slot_m_, fresh_.data(), n_fresh, config_.uav_id,
+                      &filtered);
+    if ((filtered.flags & (kBvcProjected | kBvcSidestep | kBvcOwnOutsideCell | kBvcBraking)) != 0) {
+      // Moved: the reference's feed-forward would push past the cell's wall.
+      sp.pos_m = filtered.setpoint_m;
+      sp.vel_m_s = Vec3f{};
+      sp.acc_m_s2 = Vec3f{};
+      out.flags |= kStepSetpointFiltered;
+    }
+  }
+  out.setpoint_m = sp.pos_m;
   Action u_pid{};
   // The PID runs every step, also in actor mode, so its integrators are warm for a
   // bumpless fallback.
@@ -90,7 +106,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   bool use_pid = config_.mode == ControllerMode::kPid;
   if (!use_pid) {
     Observation obs;
-    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, slot_m_,
+    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, sp.pos_m,
                                        prev_u_, actor_.obs_config, &obs);
     out.neighbour_count = obs.neighbour_count;
     Action u_act{};

@@ -158,6 +158,14 @@ int main(int argc, char** argv) {
   app.add_option("--transit-speed", cfg.transit.max_speed_m_s,
                  "peak speed of the synchronised transit on the longest path [m/s]")
       ->check(CLI::Range(0.05, 5.0));
+  std::string safety = "on";
+  app.add_option("--safety", safety, "onboard safety filter (buffered Voronoi cell): on | off")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  app.add_option("--safety-radius", cfg.safety.safety_radius_m,
+                 "safety filter: half the kept centre distance [m]")
+      ->check(CLI::Range(0.02, 1.0))->capture_default_str();
+  app.add_option("--safety-horizon", cfg.safety.horizon_s, "safety filter: horizon [s]")
+      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
   app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
                  "peak acceleration of the synchronised transit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0));
@@ -177,6 +185,7 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
   cfg.transit.enabled = !no_transit;
+  cfg.safety.enabled = safety == "on";
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
     std::fprintf(stderr, "flight_node %d: %s\n", id, error.c_str());

@@ -39,6 +39,7 @@ flight::Status NodeLogic::init(const NodeConfig& config, const uint8_t* weights,
   flight::FlightCoreConfig cc;
   cc.uav_id = config.id;
   cc.mode = config.mode;
+  cc.safety = config.safety;
   flight::Status st = core_.init(cc, weights, size);
   if (st != flight::Status::kOk) return st;
   flight::AuctionConfig ac;

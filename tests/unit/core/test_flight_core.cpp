@@ -37,6 +37,9 @@ class FlightCoreTest : public ::testing::Test {
     c.uav_id = 2;
     c.mode = m;
     c.neighbour_max_age_steps = 5;
+    // These tests compare against the pieces called by hand with the raw slot; the safety
+    // filter in front of them has its own tests (FlightCoreSafety below).
+    c.safety.enabled = false;
     return c;
   }
   std::unique_ptr<test::RandomActor> actor_;
@@ -246,6 +249,73 @@ TEST(NeighbourTable, ExcludesSelfAndListsAscendingIds) {
   EXPECT_EQ(out[0].id, 3);
   EXPECT_EQ(out[1].id, 12);
   EXPECT_EQ(out[2].id, 40);
+}
+
+}  // namespace
+}  // namespace flight
+
+namespace flight {
+namespace {
+
+// The safety filter sits in front of both controllers: a neighbour parked on the way to
+// the reference moves the setpoint (and drops the feed-forward); with the filter off, or
+// with nobody near, the reference goes through untouched.
+TEST(FlightCoreSafety, NeighbourOnThePathMovesTheSetpointOfBothControllers) {
+  for (ControllerMode mode : {ControllerMode::kPid, ControllerMode::kActor}) {
+    test::RandomActor actor(test::gatDesc(64, 3, 8, 8), 5);
+    const auto file = test::makeWeightFile(actor);
+    for (bool enabled : {true, false}) {
+      FlightCoreConfig c;
+      c.uav_id = 1;
+      c.mode = mode;
+      c.safety.enabled = enabled;
+      FlightCore core;
+      ASSERT_EQ(core.init(c, file.data(), file.size()), Status::kOk);
+      core.setReference({1.0f, 0.0f, 1.0f}, {0.5f, 0.0f, 0.0f}, {});
+      NeighbourState n;
+      n.id = 3;
+      n.pos_m = {0.15f, 0.0f, 1.0f};  // 0.15 m ahead, inside 2R of the way
+      ASSERT_TRUE(core.updateNeighbour(n, 0));
+      UavState s;
+      s.pos_m = {0.0f, 0.0f, 1.0f};
+      s.att_q = {1, 0, 0, 0};
+      const StepOutput out = core.step(s, 0);
+      if (enabled) {
+        EXPECT_NE(out.flags & kStepSetpointFiltered, 0u);
+        // Never past the bisecting wall shifted by R towards us: x <= 0.075 - 0.10 + slack.
+        EXPECT_LT(out.setpoint_m[0], 0.075f);
+      } else {
+        EXPECT_EQ(out.flags & kStepSetpointFiltered, 0u);
+        EXPECT_EQ(out.setpoint_m, (Vec3f{1.0f, 0.0f, 1.0f}));
+      }
+    }
+  }
+}
+
+TEST(FlightCoreSafety, NobodyNearLeavesTheReferenceUnchanged) {
+  FlightCoreConfig c;
+  c.mode = ControllerMode::kPid;
+  FlightCore core;
+  ASSERT_EQ(core.init(c, nullptr, 0), Status::kOk);
+  core.setSlot({0.5f, 0.25f, 1.2f});
+  NeighbourState n;
+  n.id = 4;
+  n.pos_m = {-1.0f, -1.0f, 1.0f};
+  ASSERT_TRUE(core.updateNeighbour(n, 0));
+  UavState s;
+  s.pos_m = {0.45f, 0.25f, 1.2f};
+  s.att_q = {1, 0, 0, 0};
+  const StepOutput out = core.step(s, 0);
+  EXPECT_EQ(out.flags & kStepSetpointFiltered, 0u);
+  EXPECT_EQ(out.setpoint_m, (Vec3f{0.5f, 0.25f, 1.2f}));
+}
+
+TEST(FlightCoreSafety, BadFilterConfigIsRefusedAtInit) {
+  FlightCoreConfig c;
+  c.mode = ControllerMode::kPid;
+  c.safety.safety_radius_m = -1.0f;
+  FlightCore core;
+  EXPECT_EQ(core.init(c, nullptr, 0), Status::kInvalidArgument);
 }
 
 }  // namespace

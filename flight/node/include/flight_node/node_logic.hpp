@@ -42,6 +42,8 @@ struct NodeConfig {
   float epsilon_m2 = flight::AuctionConfig{}.epsilon_m2;  ///< auction bid increment [m^2]
   /// Synchronised transit to the slots after each assignment (transit.hpp).
   flight::TransitConfig transit{};
+  /// The onboard safety filter in front of both controllers (safety_filter.hpp).
+  flight::BvcConfig safety{};
   float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
   uint32_t max_step_jump = 100000;   ///< a peer state this far behind ours is stale
   uint32_t max_future_steps = 1000;  ///< a peer state this far ahead of ours is rejected

@@ -1,5 +1,7 @@
 #pragma once
-// FlightCore: one UAV's onboard pipeline, observation -> actor (or PID) -> safety -> u.
+// FlightCore: one UAV's onboard pipeline: reference -> safety filter (buffered Voronoi
+// cell against the neighbours heard, safety_filter.hpp) -> observation -> actor (or PID)
+// -> output clamp -> u.
 // init() may fail and returns a Status (it runs the weight file's boot self-test);
 // step() never allocates and never fails to produce a finite u in [-1, 1]^4.
 #include <array>
@@ -11,6 +13,7 @@
 #include "flight/core/observation.hpp"
 #include "flight/core/pid_controller.hpp"
 #include "flight/core/safety.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/weight_file.hpp"
 
@@ -25,12 +28,16 @@ struct FlightCoreConfig {
   QuadParams quad{};
   PidGains pid{};
   float dt_s = 0.01f;
+  // The onboard collision-avoidance filter in front of both controllers (on by default;
+  // safety.enabled = false flies the reference unfiltered).
+  BvcConfig safety{};
 };
 
 struct StepOutput {
   Action u{};
   uint32_t flags = kStepNominal;  // StepFlag bits
   int neighbour_count = 0;        // neighbours in this step's observation
+  Vec3f setpoint_m{};             // the point the controllers flew to (after the filter)
 };
 
 class FlightCore {
@@ -78,6 +85,7 @@ class FlightCore {
   QuantizedActor actor_{};
   WeightFileInfo info_{};
   PidController pid_{};
+  BvcFilter bvc_{};
   NeighbourTable neighbours_{};
   std::array<NeighbourState, kMaxAgents> fresh_{};
   Vec3f slot_m_{};

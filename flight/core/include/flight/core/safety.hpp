@@ -26,6 +26,7 @@ enum StepFlag : uint32_t {
   kStepSlotInvalid = 1u << 3,        // slot non-finite -> hold last valid slot
   kStepActionClamped = 1u << 4,      // final u was clamped
   kStepNeighbourRejected = 1u << 5,  // a neighbour update was non-finite / bad id
+  kStepSetpointFiltered = 1u << 6,   // the safety filter moved the setpoint (BvcFilter)
 };
 
 }  // namespace flight
