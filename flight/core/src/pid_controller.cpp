@@ -36,7 +36,7 @@ Status PidController::init(const QuadParams& p, const PidGains& g, float dt_s) {
       !nonNegative(g.att_kp) || !nonNegative(g.rate_kp) || !nonNegative(g.rate_ki) ||
       !positive(g.pos_i_limit_m_s2) || !positive(g.max_accel_xy_m_s2) ||
       !positive(g.max_accel_z_m_s2) || !positive(g.rate_i_limit_rad_s2) ||
-      !positive(g.max_rate_rad_s) || !positive(g.max_goal_dist_m)) {
+      !positive(g.max_rate_rad_s) || !positive(g.max_goal_dist_m) || !positive(g.pos_i_zone_m)) {
     return Status::kInvalidArgument;
   }
   params_ = p;
@@ -100,8 +100,9 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
     for (float& e : ep) e *= g.max_goal_dist_m / epn;
   }
   Vec3f acc{};
+  const bool integrate = epn < g.pos_i_zone_m;
   for (int i = 0; i < 3; ++i) {
-    pos_int_[i] += ep[i] * dt_s_;
+    if (integrate) pos_int_[i] += ep[i] * dt_s_;
     if (g.pos_ki[i] > 0.0f) {
       const float lim = g.pos_i_limit_m_s2 / g.pos_ki[i];
       pos_int_[i] = clampf(pos_int_[i], -lim, lim);

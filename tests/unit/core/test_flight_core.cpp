@@ -193,7 +193,7 @@ TEST_F(FlightCoreTest, ResetControllerForgetsTheIntegratorsAndPreviousAction) {
     n.pos_m = {0.3f, 0.0f, 0.2f};
     for (uint32_t k = 0; k < 200; ++k) {
       used.updateNeighbour(n, k);
-      used.step(hover(0, 0, 0.2f), k);
+      used.step(hover(0, 0, 0.95f), k);  // inside the integrator zone (pos_i_zone_m)
     }
     const StepOutput before = used.step(hover(0.1f, 0, 0.9f), 200);
     used.resetController();

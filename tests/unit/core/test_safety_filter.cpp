@@ -54,10 +54,9 @@ struct Outcome {
 
 // Flies the agents for `steps`; each hears the others' positions `latency` steps late.
 Outcome fly(std::vector<Agent> agents, const BvcConfig& cfg, Model model, int steps,
-            int latency = 0) {
+            int latency = 0, const PidGains& gains = PidGains{}) {
   BvcFilter filter;
   EXPECT_EQ(filter.init(cfg), Status::kOk);
-  const PidGains gains;
   const int n = static_cast<int>(agents.size());
   for (Agent& a : agents) {
     a.quad.s.pos_m = a.pos;
@@ -213,10 +212,17 @@ TEST_P(IdealTracking, FourWayCrossingDeadlocksWithA45DegreeSidestep) {
 // Why the braking margin: the real PID enters a neighbour's range at ~1.9 m/s (the horizon
 // does not limit it before then) and cannot stop at a wall placed at the setpoint.
 TEST(BvcClosedLoop, HeadOnAtSpeedCollidesWithoutTheBrakingMargin) {
+  // A stiffer position loop than the default PID's enters the neighbour's range at ~2.5 m/s
+  // and cannot stop at a wall placed at its setpoint; the braking margin moves the wall.
+  PidGains fast;
+  fast.pos_kp = {16.0f, 16.0f, 16.0f};
+  fast.max_goal_dist_m = 1.5f;
   BvcConfig no_brake;
   no_brake.reaction_time_s = 0.0f;
   no_brake.brake_accel_m_s2 = 1.0e6f;
-  EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps).min_separation_m, kCollisionDistance_m);
+  EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps, 0, fast).min_separation_m,
+            kCollisionDistance_m);
+  EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps, 0, fast).min_separation_m, k2R);
   EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps).min_separation_m, k2R);
 }
 

@@ -50,6 +50,11 @@ struct PidGains {
   std::array<float, 3> pos_ki{0.2f, 0.2f, 0.2f};    // [1/s^3]
   std::array<float, 3> pos_kd{5.5f, 5.5f, 6.0f};    // [1/s]
   float pos_i_limit_m_s2 = 2.0f;                     // |ki * integral| cap (anti-windup)
+  // Conditional integration (anti-windup): the position integral only accumulates while the
+  // position error is below this [m]. Integrating through a long move (or while the safety
+  // filter holds the UAV back) wound it up, and at ki = 0.2 it then took tens of seconds
+  // to unwind: the 1-2 cm steady slot error the PID used to hold.
+  float pos_i_zone_m = 0.1f;
   float max_accel_xy_m_s2 = 5.0f;                    // ~27 deg tilt at hover
   float max_accel_z_m_s2 = 5.0f;
   std::array<float, 3> att_kp{7.0f, 7.0f, 6.0f};  // [1/s]  omega_des = kp * e_R
