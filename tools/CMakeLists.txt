@@ -1,6 +1,8 @@
 # tools/: programs (swarm_run, swarm_plot, ...) and benchmarks. Each area adds its own
 # subfolder; a folder joins the build once it has a CMakeLists.txt.
-foreach(d plot app)
+# The actor weights swarm_run and swarm_eval fly when no --weights is given.
+set(SWARM_SHIPPED_WEIGHTS ${PROJECT_SOURCE_DIR}/configs/weights/per-maddpg-gat/actor.qw)
+foreach(d plot app eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()

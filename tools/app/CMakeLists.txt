@@ -1,6 +1,12 @@
 # tools/app: the mission runner (swarm_run) and the ground station (swarm_ground).
+# The ground station's mission decisions, without DDS (also flown in-process by swarm_eval).
+add_library(swarm_ground_lib STATIC ground_logic.cpp)
+target_include_directories(swarm_ground_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(swarm_ground_lib PUBLIC swarm_sim_lib swarm_msgs)
+swarm_warnings(swarm_ground_lib)
+
 add_executable(swarm_ground swarm_ground.cpp)
-target_link_libraries(swarm_ground PRIVATE swarm_sim_lib swarm_dds CLI11::CLI11)
+target_link_libraries(swarm_ground PRIVATE swarm_ground_lib swarm_dds CLI11::CLI11)
 swarm_warnings(swarm_ground)
 
 if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)
@@ -8,14 +14,13 @@ if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)
   return()
 endif()
 add_executable(swarm_run swarm_run.cpp child_process.cpp)
-target_link_libraries(swarm_run PRIVATE swarm_sim_lib swarm_dds swarm_metrics flight_core
-                      CLI11::CLI11)
+target_link_libraries(swarm_run PRIVATE swarm_sim_lib swarm_dds swarm_metrics CLI11::CLI11)
 target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_SIM="$<TARGET_FILE:swarm_sim>"
   SWARM_BIN_NODE="$<TARGET_FILE:flight_node>"
   SWARM_BIN_GROUND="$<TARGET_FILE:swarm_ground>"
   SWARM_BIN_PLOT="$<TARGET_FILE:swarm_plot>"
-  SWARM_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/configs/weights/per-maddpg-gat/actor.qw")
+  SWARM_DEFAULT_WEIGHTS="${SWARM_SHIPPED_WEIGHTS}")
 swarm_warnings(swarm_run)
 
 add_executable(swarm_report swarm_report.cpp)

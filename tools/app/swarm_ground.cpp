@@ -1,6 +1,7 @@
 // swarm_ground: the ground station. Publishes the scenario's mission (formation shape,
 // radius, current waypoint) and advances waypoints as the swarm reaches them; monitors the
-// swarm (live count, swarm error E) and logs the mission to ground.csv.
+// swarm (live count, swarm error E) and logs the mission to ground.csv. The mission
+// decisions are swarm_app::GroundLogic's (shared with swarm_eval, tools/eval).
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
@@ -15,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "sim/scenario.hpp"
+#include "swarm_app/ground_logic.hpp"
 #include "swarm_dds/bus.hpp"
 #include "swarm_dds/scheduling.hpp"
 
@@ -23,16 +25,6 @@ namespace {
 namespace msg = swarm_msgs::msg;
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
-
-uint8_t shapeCode(sim::FormationShape s) {
-  switch (s) {
-    case sim::FormationShape::kPolygon: return msg::SHAPE_POLYGON;
-    case sim::FormationShape::kLine: return msg::SHAPE_LINE;
-    case sim::FormationShape::kV: return msg::SHAPE_V;
-    case sim::FormationShape::kGrid: return msg::SHAPE_GRID;
-  }
-  return msg::SHAPE_POLYGON;
-}
 
 struct Pos {
   double x, y, z;
@@ -115,21 +107,12 @@ int main(int argc, char** argv) {
       cv.notify_all();
     });
 
-    size_t wp = 0;
-    uint32_t seq = 0;
+    swarm_app::GroundLogic ground(sc);
     auto publish = [&] {
-      msg::FormationCommand f;
-      f.mission_id(0);
-      f.seq(++seq);
-      const auto& p = sc.waypoints[wp].pos_m;
-      f.target_m({p[0], p[1], p[2]});
-      f.waypoint_index(static_cast<uint16_t>(wp));
-      f.shape(shapeCode(sc.shape));
-      f.radius_m(sc.radius_m);
-      f.land(false);
-      mission_writer->write(f);
-      std::fprintf(stderr, "swarm_ground: waypoint %zu -> (%.2f, %.2f, %.2f)\n", wp, p[0], p[1],
-                   p[2]);
+      mission_writer->write(ground.nextMission());
+      const auto& p = ground.target();
+      std::fprintf(stderr, "swarm_ground: waypoint %zu -> (%.2f, %.2f, %.2f)\n", ground.waypoint(),
+                   p[0], p[1], p[2]);
     };
     publish();
 
@@ -166,26 +149,15 @@ int main(int argc, char** argv) {
         e /= n;
       }
       lock.unlock();
-      // Waypoint logic: a forced switch at its step, else on reaching the current one.
-      if (wp + 1 < sc.waypoints.size()) {
-        const auto& next = sc.waypoints[wp + 1];
-        const auto& cur = sc.waypoints[wp].pos_m;
-        const bool forced = next.at_step >= 0 && handled_step >= next.at_step;
-        const bool reached = next.at_step < 0 && n > 0 &&
-                             std::hypot(cx - cur[0], cy - cur[1], cz - cur[2]) < sc.reach_m;
-        if (forced || reached) {
-          ++wp;
-          publish();
-        }
-      }
+      if (ground.update(handled_step, n, {cx, cy, cz})) publish();
       if (log) {
-        const auto& p = sc.waypoints[wp].pos_m;
-        log << handled_step << ',' << wp << ',' << p[0] << ',' << p[1] << ',' << p[2] << ','
-            << n << ',' << cx << ',' << cy << ',' << cz << ',' << e << '\n';
+        const auto& p = ground.target();
+        log << handled_step << ',' << ground.waypoint() << ',' << p[0] << ',' << p[1] << ','
+            << p[2] << ',' << n << ',' << cx << ',' << cy << ',' << cz << ',' << e << '\n';
       }
       if (handled_step % 100 == 0) {
         std::fprintf(stderr, "swarm_ground: step %u alive %d E %.3f m waypoint %zu\n",
-                     handled_step, n, e, wp);
+                     handled_step, n, e, ground.waypoint());
       }
     }
   } catch (const std::exception& e) {

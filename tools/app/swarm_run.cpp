@@ -23,8 +23,8 @@
 #include <CLI/CLI.hpp>
 
 #include "child_process.hpp"
-#include "flight/core/formation.hpp"
 #include "metrics/run_metrics.hpp"
+#include "metrics/sim_scenario.hpp"
 #include "sim/scenario.hpp"
 #include "swarm_dds/bus.hpp"
 
@@ -42,40 +42,6 @@ struct Bins {
   std::string sim = SWARM_BIN_SIM, node = SWARM_BIN_NODE, ground = SWARM_BIN_GROUND,
               plot = SWARM_BIN_PLOT;
 };
-
-metrics::ScenarioInfo toInfo(const sim::Scenario& s) {
-  metrics::ScenarioInfo info;
-  info.name = s.name;
-  info.radius_m = s.radius_m;
-  info.steps = static_cast<int>(s.steps);
-  info.reach_m = s.reach_m;
-  for (const auto& w : s.waypoints) {
-    metrics::Waypoint mw;
-    mw.pos_m = {w.pos_m[0], w.pos_m[1], w.pos_m[2]};
-    if (w.at_step >= 0) mw.at_step = static_cast<int>(w.at_step);
-    info.waypoints.push_back(mw);
-  }
-  for (const auto& e : s.events) {
-    metrics::TopologyEvent te;
-    te.step = static_cast<int>(e.step);
-    te.kind = e.kind == sim::ScenarioEvent::Kind::kRemove ? metrics::TopologyEvent::Kind::kRemove
-                                                           : metrics::TopologyEvent::Kind::kAdd;
-    te.remove_id = e.remove_id;
-    te.add_pos_m = {e.add_pos_m[0], e.add_pos_m[1], e.add_pos_m[2]};
-    info.events.push_back(te);
-  }
-  return info;
-}
-
-flight::FormationShape coreShape(sim::FormationShape s) {
-  switch (s) {
-    case sim::FormationShape::kPolygon: return flight::FormationShape::kPolygon;
-    case sim::FormationShape::kLine: return flight::FormationShape::kLine;
-    case sim::FormationShape::kV: return flight::FormationShape::kV;
-    case sim::FormationShape::kGrid: return flight::FormationShape::kGrid;
-  }
-  return flight::FormationShape::kPolygon;
-}
 
 std::string fmtOpt(const std::optional<double>& v, const char* unit) {
   if (!v) return "n/a";
@@ -465,18 +431,8 @@ int main(int argc, char** argv) {
     run.controller = controller == "pid" ? "pid" : "actor";
     if (controller == "actor") run.weights = weights;
     run.wall_time_s = wall_s;
-    metrics::MetricsOptions mo;
-    const flight::FormationShape shape = coreShape(sc.shape);
-    mo.slot_geometry = [shape](int slot, int count, const metrics::Vec3& c, double r) {
-      flight::FormationSpec spec;
-      spec.shape = shape;
-      spec.size_m = static_cast<float>(r);
-      flight::SlotArray slots{};
-      flight::formationSlots(spec, count, {float(c.x), float(c.y), float(c.z)}, &slots);
-      const auto& s = slots[static_cast<size_t>(slot)];
-      return metrics::Vec3{s[0], s[1], s[2]};
-    };
-    const auto info = toInfo(sc);
+    const metrics::MetricsOptions mo = metrics::metricsOptionsFor(sc);
+    const auto info = metrics::scenarioInfoOf(sc);
     const auto series = metrics::swarmErrorSeries(traj, sc.radius_m, mo.slot_geometry);
     const auto mt = metrics::computeRunMetrics(traj, info, run, mo);
     metrics::writeSwarmErrorCsv(out_dir + "/swarm_error.csv", series);

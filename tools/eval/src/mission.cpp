@@ -1,0 +1,271 @@
+#include "eval/mission.hpp"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "flight_node/node_logic.hpp"
+#include "metrics/run_metrics.hpp"
+#include "swarm_app/ground_logic.hpp"
+
+namespace eval {
+
+namespace {
+
+namespace msg = swarm_msgs::msg;
+
+// What flight_node's DDS reader hands NodeLogic as the state's writer: one simulator
+// instance for the whole flight (non-zero; 0 would mean "unknown").
+constexpr std::uint64_t kSimSource = 1;
+// A safety net for the bid bus: no auction over <= 64 UAVs comes near this many messages
+// within one step (the 64-UAV benchmark: ~1100 per auction).
+constexpr std::uint64_t kMaxBidsPerStep = 2000000;
+
+msg::UavState wireState(const sim::UavState& s, long long k, std::uint8_t status) {
+  // As swarm_sim's fillState.
+  msg::UavState m;
+  m.id(static_cast<std::uint16_t>(s.id));
+  m.step(static_cast<std::uint32_t>(k));
+  m.time_s(static_cast<double>(k) * 0.01);
+  m.pos_m(s.pos_m);
+  m.vel_m_s(s.vel_m_s);
+  m.quat_wxyz(s.quat_wxyz);
+  m.omega_rad_s(s.omega_rad_s);
+  m.status(status);
+  return m;
+}
+
+class Flight {
+ public:
+  Flight(const sim::Scenario& sc, std::uint64_t seed, const MissionConfig& mc)
+      : sc_(sc), mc_(mc), ground_(sc) {
+    const sim::SimConfig cfg = simConfigOf(sc);
+    if (cfg.capacity > flight::kMaxAgents) {
+      throw std::runtime_error(fmt::format(
+          "scenario {} needs {} UAV ids (uavs + adds), the flight core has {}", sc.name,
+          cfg.capacity, flight::kMaxAgents));
+    }
+    swarm_.reset(seed, cfg);
+    const auto cap = static_cast<std::size_t>(cfg.capacity);
+    nodes_.resize(cap);
+    existed_.assign(cap, false);
+    actions_.assign(cap, sim::Action{});
+    slots_.assign(cap, -1);
+    mission_ = ground_.nextMission();  // swarm_ground publishes before the simulator starts
+    for (int id = 0; id < sc.uavs; ++id) startNode(id);
+  }
+
+  FlightRecord run() {
+    long long k = 0;
+    for (; k < sc_.steps; ++k) {
+      applyScenarioEvents(k);
+      publishStates(k);
+      flushBids();
+      updateGround(k);
+      writeFrame(k);
+      const sim::StepResult& r = swarm_.step(actions_);
+      for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
+    }
+    // The final state (swarm_sim publishes it and writes it with the motors at rest).
+    publishStates(k);
+    std::fill(actions_.begin(), actions_.end(), sim::Action{});
+    writeFrame(k);
+    for (const auto& n : nodes_) {
+      if (!n) continue;
+      rec_.fallback_steps += n->counters().fallback_steps;
+      rec_.epochs += n->counters().epochs;
+    }
+    return std::move(rec_);
+  }
+
+ private:
+  void startNode(int id) {
+    auto node = std::make_unique<flight_node::NodeLogic>();
+    flight_node::NodeConfig nc;  // flight_node's defaults (what swarm_run starts)
+    nc.id = id;
+    nc.mode = mc_.mode;
+    const std::vector<std::uint8_t>* w = mc_.weights;
+    const bool have_w = w != nullptr && !w->empty();
+    const flight::Status st = node->init(nc, have_w ? w->data() : nullptr, have_w ? w->size() : 0);
+    if (st != flight::Status::kOk) {
+      throw std::runtime_error(fmt::format("node {}: weights rejected: {}", id,
+                                           flight::statusMessage(st)));
+    }
+    if (!node->onMission(mission_)) {
+      throw std::runtime_error(fmt::format("node {}: mission rejected (target, radius {} m or "
+                                           "shape out of the node's range)", id,
+                                           mission_.radius_m()));
+    }
+    existed_[static_cast<std::size_t>(id)] = true;
+    nodes_[static_cast<std::size_t>(id)] = std::move(node);
+  }
+
+  // A node runs while its UAV flies: flight_node leaves its loop once its own state says
+  // the UAV is gone (removed, crashed, collided).
+  flight_node::NodeLogic* node(int id) {
+    auto& n = nodes_[static_cast<std::size_t>(id)];
+    return n && n->ownAlive() ? n.get() : nullptr;
+  }
+
+  void toAll(const msg::UavState& s) {
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (auto* n = node(id)) n->onState(s, kSimSource);
+    }
+  }
+
+  void applyScenarioEvents(long long k) {
+    for (const sim::ScenarioEvent& e : sc_.events) {
+      if (e.step != k) continue;
+      if (e.kind == sim::ScenarioEvent::Kind::kRemove) {
+        if (!swarm_.alive(0, e.remove_id)) continue;  // already crashed
+        swarm_.removeUav(0, e.remove_id);
+        toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.remove_id)], k,
+                        msg::UAV_REMOVED));
+      } else {
+        startNode(swarm_.addUav(0, e.add_pos_m));
+      }
+    }
+  }
+
+  void publishStates(long long k) {
+    const auto& states = swarm_.result().states;
+    const int cap = swarm_.capacity();
+    states_.clear();
+    for (int id = 0; id < cap; ++id) {
+      if (swarm_.alive(0, id)) states_.push_back(wireState(states[static_cast<std::size_t>(id)], k, msg::UAV_ALIVE));
+    }
+    // Peers first, then each node's own state, which it answers.
+    for (const auto& s : states_) {
+      for (int id = 0; id < cap; ++id) {
+        if (id == s.id()) continue;
+        if (auto* n = node(id)) n->onState(s, kSimSource);
+      }
+    }
+    for (const auto& s : states_) {
+      const int id = s.id();
+      auto* n = node(id);
+      if (n == nullptr) continue;
+      n->onState(s, kSimSource);
+      if (auto cmd = n->takeCommand()) {
+        for (int j = 0; j < 4; ++j) actions_[static_cast<std::size_t>(id)][j] = cmd->u()[j];
+        slots_[static_cast<std::size_t>(id)] = cmd->slot();
+      } else {
+        ++rec_.missed_commands;  // the simulator keeps its last command
+      }
+    }
+  }
+
+  void flushBids() {
+    std::uint64_t carried = 0;
+    for (;;) {
+      bids_.clear();
+      for (int id = 0; id < swarm_.capacity(); ++id) {
+        if (auto* n = node(id)) {
+          for (auto& b : n->takeBids()) bids_.push_back(std::move(b));
+        }
+      }
+      if (bids_.empty()) break;
+      for (const auto& b : bids_) {
+        for (int id = 0; id < swarm_.capacity(); ++id) {
+          if (auto* n = node(id)) n->onBid(b);  // its own comes back too, as over DDS
+        }
+      }
+      carried += bids_.size();
+      if (carried > kMaxBidsPerStep) {
+        throw std::runtime_error(fmt::format("auction did not settle: {} bids in one step", carried));
+      }
+    }
+    rec_.bids += carried;
+  }
+
+  void updateGround(long long k) {
+    std::vector<metrics::Vec3> pos;
+    for (const auto& s : states_) pos.push_back({s.pos_m()[0], s.pos_m()[1], s.pos_m()[2]});
+    const metrics::Vec3 c = pos.empty() ? metrics::Vec3{} : metrics::centroid(pos);
+    if (!ground_.update(static_cast<std::uint32_t>(k), static_cast<int>(pos.size()), {c.x, c.y, c.z})) {
+      return;
+    }
+    mission_ = ground_.nextMission();
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      if (auto* n = node(id)) n->onMission(mission_);
+    }
+    flushBids();
+  }
+
+  void onPhysicsEvent(const sim::SimEvent& e, long long k) {
+    std::uint8_t status = 0;
+    switch (e.kind) {
+      case sim::EventKind::kRemoved:
+      case sim::EventKind::kAdded:
+        return;  // sent when applied
+      case sim::EventKind::kCollided:
+        status = msg::UAV_COLLIDED;
+        break;
+      case sim::EventKind::kCrashedGround:
+      case sim::EventKind::kCrashedTilt:
+      case sim::EventKind::kLeftMap:
+        status = msg::UAV_CRASHED;
+        break;
+    }
+    toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.id)], k, status));
+  }
+
+  // A trajectory.csv frame, as swarm_sim's writeCsv.
+  void writeFrame(long long k) {
+    metrics::Frame f;
+    f.step = static_cast<int>(k);
+    f.time_s = static_cast<double>(k) * 0.01;
+    const auto& states = swarm_.result().states;
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      const auto i = static_cast<std::size_t>(id);
+      if (!existed_[i]) continue;
+      const sim::UavState& s = states[i];
+      metrics::UavSample u;
+      u.step = f.step;
+      u.time_s = f.time_s;
+      u.id = id;
+      u.alive = s.alive;
+      u.pos_m = {s.pos_m[0], s.pos_m[1], s.pos_m[2]};
+      u.vel_m_s = {s.vel_m_s[0], s.vel_m_s[1], s.vel_m_s[2]};
+      u.quat_wxyz = s.quat_wxyz;
+      u.roll_rad = s.roll_rad;
+      u.pitch_rad = s.pitch_rad;
+      u.yaw_rad = s.yaw_rad;
+      u.omega_rad_s = {s.omega_rad_s[0], s.omega_rad_s[1], s.omega_rad_s[2]};
+      for (int j = 0; j < 4; ++j) u.u[static_cast<std::size_t>(j)] = s.alive ? double{actions_[i][j]} : 0.0;
+      u.slot = s.alive ? slots_[i] : -1;
+      f.uavs.push_back(u);
+    }
+    rec_.trajectory.push_back(std::move(f));
+  }
+
+  const sim::Scenario& sc_;
+  const MissionConfig& mc_;
+  swarm_app::GroundLogic ground_;
+  sim::Swarm swarm_;
+  std::vector<std::unique_ptr<flight_node::NodeLogic>> nodes_;
+  std::vector<bool> existed_;
+  std::vector<sim::Action> actions_;
+  std::vector<int> slots_;
+  std::vector<msg::UavState> states_;  // this step's live states
+  std::vector<msg::AuctionBid> bids_;
+  msg::FormationCommand mission_;
+  FlightRecord rec_;
+};
+
+}  // namespace
+
+sim::SimConfig simConfigOf(const sim::Scenario& scenario) {
+  sim::SimConfig base;  // swarm_sim's: default quad, RK3, capacity from the scenario
+  base.capacity = 1;
+  return sim::simConfigFor(scenario, base);
+}
+
+FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed, const MissionConfig& config) {
+  Flight f(scenario, seed, config);
+  return f.run();
+}
+
+}  // namespace eval
