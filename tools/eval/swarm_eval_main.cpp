@@ -55,19 +55,19 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return "swarm_eval: " + std::string(e.what()) + " (see --help)\n";  // one line
+  });
   CLI11_PARSE(app, argc, argv);
 
   eval::BatchConfig cfg;
   try {
     cfg.scenario = eval::overrideScenario(sim::loadScenario(scenario_arg), uavs, radius);
+    eval::checkScenario(cfg.scenario);
     cfg.seeds = seeds_arg.empty() ? eval::SeedRange{cfg.scenario.seed, cfg.scenario.seed}
                                   : eval::parseSeedRange(seeds_arg);
   } catch (const std::exception& e) {
     return fail(2, e.what());
-  }
-  if (eval::simConfigOf(cfg.scenario).capacity > flight::kMaxAgents) {
-    return fail(2, "scenario " + cfg.scenario.name + " needs more UAV ids (uavs + adds) than the "
-                "flight core's " + std::to_string(flight::kMaxAgents));
   }
   cfg.controller = controller;
   cfg.out_dir = out_dir;

@@ -6,3 +6,8 @@ target_include_directories(tools_metrics_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 swarm_unit_test(tools_plot_test plot_math_test.cpp figures_test.cpp)
 target_link_libraries(tools_plot_test PRIVATE swarm_plot_lib)
 target_include_directories(tools_plot_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+if(TARGET swarm_eval_stats)
+  swarm_unit_test(tools_eval_stats_test eval_stats_test.cpp)
+  target_link_libraries(tools_eval_stats_test PRIVATE swarm_eval_stats)
+endif()

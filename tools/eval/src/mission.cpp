@@ -41,12 +41,8 @@ class Flight {
  public:
   Flight(const sim::Scenario& sc, std::uint64_t seed, const MissionConfig& mc)
       : sc_(sc), mc_(mc), ground_(sc) {
+    checkScenario(sc);
     const sim::SimConfig cfg = simConfigOf(sc);
-    if (cfg.capacity > flight::kMaxAgents) {
-      throw std::runtime_error(fmt::format(
-          "scenario {} needs {} UAV ids (uavs + adds), the flight core has {}", sc.name,
-          cfg.capacity, flight::kMaxAgents));
-    }
     swarm_.reset(seed, cfg);
     const auto cap = static_cast<std::size_t>(cfg.capacity);
     nodes_.resize(cap);
@@ -94,9 +90,7 @@ class Flight {
                                            flight::statusMessage(st)));
     }
     if (!node->onMission(mission_)) {
-      throw std::runtime_error(fmt::format("node {}: mission rejected (target, radius {} m or "
-                                           "shape out of the node's range)", id,
-                                           mission_.radius_m()));
+      throw std::runtime_error(fmt::format("node {}: mission rejected", id));
     }
     existed_[static_cast<std::size_t>(id)] = true;
     nodes_[static_cast<std::size_t>(id)] = std::move(node);
@@ -261,6 +255,27 @@ sim::SimConfig simConfigOf(const sim::Scenario& scenario) {
   sim::SimConfig base;  // swarm_sim's: default quad, RK3, capacity from the scenario
   base.capacity = 1;
   return sim::simConfigFor(scenario, base);
+}
+
+void checkScenario(const sim::Scenario& scenario) {
+  const int ids = simConfigOf(scenario).capacity;
+  if (ids > flight::kMaxAgents) {
+    throw std::runtime_error(fmt::format("scenario {} needs {} UAV ids (uavs + adds), the flight "
+                                         "core has {}", scenario.name, ids, flight::kMaxAgents));
+  }
+  swarm_app::GroundLogic ground(scenario);
+  flight_node::NodeLogic probe;
+  flight_node::NodeConfig nc;
+  nc.mode = flight::ControllerMode::kPid;
+  if (probe.init(nc, nullptr, 0) != flight::Status::kOk) {
+    throw std::runtime_error("flight node self-test failed");
+  }
+  const swarm_msgs::msg::FormationCommand m = ground.nextMission();
+  if (!probe.onMission(m)) {
+    throw std::runtime_error(fmt::format("scenario {}: the flight nodes refuse its mission "
+                                         "(radius {} m, target or shape out of their range)",
+                                         scenario.name, m.radius_m()));
+  }
 }
 
 FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed, const MissionConfig& config) {

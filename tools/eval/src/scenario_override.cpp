@@ -65,7 +65,7 @@ sim::Scenario overrideScenario(const sim::Scenario& base, std::optional<int> uav
   }
   if (radius_m) s.radius_m = *radius_m;
   // The loader's rules (UAV count and radius ranges, event ids that exist) decide.
-  return sim::parseScenario(scenarioYaml(s), s.name + " with the overrides");
+  return sim::parseScenario(scenarioYaml(s), s.name + " (--uavs/--radius)");
 }
 
 }  // namespace eval

@@ -63,6 +63,11 @@ struct FlightRecord {
 // scenario needs more UAVs than the flight core has ids for.
 FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed, const MissionConfig& config);
 
+// Throws std::runtime_error (one line) when a flight of `scenario` could not start: more
+// UAV ids (uavs + adds) than the flight core has, or a mission the flight nodes refuse
+// (NodeLogic::onMission's rules, e.g. a radius below its minimum).
+void checkScenario(const sim::Scenario& scenario);
+
 // The SimConfig swarm_sim builds for a scenario (its defaults: capacity from the scenario,
 // RK3 at 10 ms, configs' Crazyflie): the same seed gives the same start positions.
 sim::SimConfig simConfigOf(const sim::Scenario& scenario);
