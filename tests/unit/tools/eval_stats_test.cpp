@@ -91,6 +91,8 @@ TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
   EXPECT_EQ(j["seeds_with_collision"], (std::vector<std::uint64_t>{11, 12}));
   EXPECT_EQ(j["seeds_with_crash"], (std::vector<std::uint64_t>{11, 12, 13}));
   EXPECT_DOUBLE_EQ(j["min_separation_m"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(j["min_separation_p05_m"].get<double>(), eval::percentile({0.31, 0.08, 0.05, 0.29}, 5));
+  EXPECT_GT(j["min_separation_p05_m"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(j["swarm_error_final_mean"].get<double>(), 0.025);
   EXPECT_DOUBLE_EQ(j["swarm_error_final_p95"].get<double>(), eval::percentile({0.01, 0.02, 0.03, 0.04}, 95));
   EXPECT_EQ(j["runs_settled"], 3);

@@ -129,6 +129,7 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
     if (r.metrics.min_separation_m) min_sep = std::min(min_sep, *r.metrics.min_separation_m);
     wall += r.wall_s;
   }
+  const auto min_seps = present(rows, [](const RunRow& r) { return r.metrics.min_separation_m; });
   const auto e_final = present(rows, [](const RunRow& r) { return r.metrics.swarm_error_final; });
   const auto slot_final = present(rows, [](const RunRow& r) { return r.metrics.slot_error_final; });
   const auto settle = present(rows, [](const RunRow& r) -> std::optional<double> {
@@ -145,6 +146,7 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["crashes_total"] = crashes;
   j["runs_with_crash"] = seeds_crash.size();
   j["min_separation_m"] = orNull(min_sep);
+  j["min_separation_p05_m"] = orNull(percentile(min_seps, 5.0));
   j["swarm_error_final_mean"] = orNull(mean(e_final));
   j["swarm_error_final_p95"] = orNull(percentile(e_final, 95.0));
   j["slot_error_final_mean"] = orNull(mean(slot_final));

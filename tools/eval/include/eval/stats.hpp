@@ -59,7 +59,8 @@ struct BatchInfo {
   bool safety_filter_in_core = false;   // whether the flight core has such a filter to switch
 };
 
-// summary.json: runs, runs_with_collision, collisions_total, crashes_total, min_separation_m,
+// summary.json: runs, runs_with_collision, collisions_total, crashes_total, min_separation_m
+// (smallest over the runs) and min_separation_p05_m (5th percentile of the runs' minima),
 // swarm_error_final_mean/_p95, settle_step_mean/_p95 (over the runs that settled),
 // runs_settled, recovery_steps_mean/_p95, slot_error_final_mean, seeds_with_collision,
 // seeds_with_crash, wall_s, s_per_seed, and the BatchInfo. Means and percentiles over no
