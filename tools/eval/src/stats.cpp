@@ -28,7 +28,7 @@ std::uint64_t parseSeed(const std::string& whole, const std::string& part) {
   return v;
 }
 
-// Means of the values that are present.
+// The finite values of a field that is present (not null).
 template <class Get>
 std::vector<double> present(const std::vector<RunRow>& rows, Get get) {
   std::vector<double> out;

@@ -16,8 +16,8 @@
 //   3. the bids the nodes publish go to every node, round after round, until nobody has
 //      anything to say: an auction finishes within the step it started in. (Over DDS,
 //      swarm_sim paces lockstep steps to 10 ms while some UAV has no slot, so an auction
-//      that takes < 10 ms of wall time also finishes within one step; a 64-UAV one takes
-//      3-5 steps there.);
+//      that takes < 10 ms of wall time also finishes within one step; a 64-UAV one, ~35 ms
+//      on average, takes several steps there);
 //   4. the ground station hears the states of step k and may move on to the next waypoint;
 //      the new mission reaches the nodes before step k + 1;
 //   5. the physics advances 0.01 s with the commands held; a UAV that collided or crashed
