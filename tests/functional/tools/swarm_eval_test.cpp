@@ -81,7 +81,7 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
     EXPECT_EQ(seed[i], 4.0 + i);
     EXPECT_EQ(uavs[i], 5.0);
     EXPECT_EQ(steps[i], 500.0);
-    // The PID holds the pentagon 1-2 cm off: in formation, well below the 5 cm threshold.
+    // In formation at the end: below the 5 cm settle threshold.
     EXPECT_GT(e[i], 0.0);
     EXPECT_LT(e[i], 0.05) << "seed " << seed[i];
     EXPECT_GT(sep[i], 0.0);
@@ -135,6 +135,28 @@ TEST(SwarmEval, CountsACollisionWhenAUavJoinsOnAnotherOnesSlot) {
   const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 1u);
   EXPECT_EQ(t.column("uavs_final")[0], 4.0) << "5 + 1 joined - 2 collided";
+}
+
+TEST(SwarmEval, CountsACollisionOfTwoUavsStartingInContact) {
+  // Explicit starts: UAVs 1 and 2 begin 6 cm apart (a contact from step 0 on), UAV 0 far off.
+  const fs::path dir = freshDir("contact");
+  const fs::path yaml = dir / "contact.yaml";
+  {
+    std::ofstream f(yaml);
+    f << "uavs: 3\nstart: [[-1.0, -1.0, 1.0], [0.5, 0.5, 1.0], [0.56, 0.5, 1.0]]\n"
+      << "shape: polygon\nradius: 0.3\nsteps: 100\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+  }
+  std::string err;
+  ASSERT_EQ(swarmEval("--scenario " + yaml.string() + " --controller pid --safety off --seeds 0-1 "
+                      "--out " + (dir / "out").string(), dir, &err), 0) << err;
+  const auto j = readJson(dir / "out" / "summary.json");
+  EXPECT_EQ(j["runs_with_collision"], 2) << "explicit starts: every seed flies the same";
+  EXPECT_EQ(j["collisions_total"], 2);
+  EXPECT_EQ(j["crashes_total"], 4);
+  EXPECT_LT(j["min_separation_m"].get<double>(), 0.07);
+  const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
+  ASSERT_EQ(t.rowCount(), 2u);
+  EXPECT_EQ(t.column("uavs_final")[0], 1.0);
 }
 
 TEST(SwarmEval, ASeedStartsWhereTheScenarioFileAndSeedStartSwarmSim) {
