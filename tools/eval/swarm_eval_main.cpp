@@ -50,8 +50,8 @@ int main(int argc, char** argv) {
   app.add_option("--radius", radius, "override the formation radius R [m]");
   app.add_option("--seeds", seeds_arg, "start seeds A-B (inclusive) or one seed A; default: the "
                  "scenario's seed. Seed S starts the UAVs where swarm_run --seed S does");
-  app.add_option("--safety", safety, "onboard safety filter on | off (recorded; the flight core "
-                 "has none yet)")->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
@@ -97,14 +97,15 @@ int main(int argc, char** argv) {
     cfg.mission.weights = &weight_bytes;
   }
   if (cfg.mission.safety_filter && !eval::kCoreHasSafetyFilter) {
-    std::fprintf(stderr, "swarm_eval: note: this flight core has no onboard safety filter; "
-                 "--safety on flies as off\n");
+    std::fprintf(stderr, "swarm_eval: note: these flight nodes have no onboard safety filter "
+                 "switch; --safety on flies as off\n");
   }
 
   const std::uint64_t total = cfg.seeds.count();
-  std::fprintf(stderr, "swarm_eval: %s, %d UAVs, R %.3g m, %s, seeds %llu-%llu -> %s\n",
-               cfg.scenario.name.c_str(), cfg.scenario.uavs, cfg.scenario.radius_m,
-               controller.c_str(), static_cast<unsigned long long>(cfg.seeds.first),
+  std::fprintf(stderr, "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, seeds "
+               "%llu-%llu -> %s\n", cfg.scenario.name.c_str(), cfg.scenario.uavs,
+               cfg.scenario.radius_m, controller.c_str(),
+               cfg.mission.safety_filter && eval::kCoreHasSafetyFilter ? "on" : "off", static_cast<unsigned long long>(cfg.seeds.first),
                static_cast<unsigned long long>(cfg.seeds.last), out_dir.c_str());
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();

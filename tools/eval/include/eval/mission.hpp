@@ -31,18 +31,41 @@
 // the simulator does, and is counted), and a joining UAV's node is up at once (in SITL it
 // boots and discovers the ground station first, 135-190 steps after the join).
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "flight/core/flight_core.hpp"
+#include "flight_node/node_logic.hpp"
 #include "metrics/trajectory.hpp"
 #include "sim/scenario.hpp"
 
 namespace eval {
 
-// Whether the flight core has an onboard safety filter that --safety switches. Not yet:
-// FlightCoreConfig / NodeConfig carry no such field. When they do, plumb
-// MissionConfig::safety_filter into NodeConfig in flySeed (mission.cpp) and set this true.
-constexpr bool kCoreHasSafetyFilter = false;
+namespace detail {
+template <class C, class = void>
+struct HasSafetySwitch : std::false_type {};
+template <class C>
+struct HasSafetySwitch<C, std::void_t<decltype(std::declval<C&>().safety.enabled = true)>>
+    : std::true_type {};
+}  // namespace detail
+
+// Whether the flight node has the onboard safety filter switch --safety sets
+// (NodeConfig::safety.enabled, the BvcFilter's config, flight/core/safety_filter.hpp).
+// Detected rather than assumed while that field is on its way into NodeConfig: without it
+// --safety is recorded (summary.json: safety_filter_in_core false) and not applied. Once it
+// is on main, this and setSafetyFilter become a plain assignment.
+constexpr bool kCoreHasSafetyFilter = detail::HasSafetySwitch<flight_node::NodeConfig>::value;
+
+template <class C>
+void setSafetyFilter(C& node_config, bool on) {
+  if constexpr (detail::HasSafetySwitch<C>::value) {
+    node_config.safety.enabled = on;
+  } else {
+    (void)node_config;
+    (void)on;
+  }
+}
 
 struct MissionConfig {
   flight::ControllerMode mode = flight::ControllerMode::kPid;
