@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   std::optional<int> uavs;
   std::optional<double> radius;
   bool trajectories = false;
+  flight::BvcConfig cfg_safety;
   app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")->required();
   app.add_option("--controller", controller, "pid | actor")
@@ -51,6 +52,20 @@ int main(int argc, char** argv) {
   app.add_option("--seeds", seeds_arg, "start seeds A-B (inclusive) or one seed A; default: the "
                  "scenario's seed. Seed S starts the UAVs where swarm_run --seed S does");
   app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  app.add_option("--safety-radius", cfg_safety.safety_radius_m,
+                 "safety filter: half the kept centre distance [m]")
+      ->check(CLI::Range(0.02, 1.0))->capture_default_str();
+  app.add_option("--safety-horizon", cfg_safety.horizon_s, "safety filter: horizon [s]")
+      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+  app.add_option("--safety-sidestep", cfg_safety.sidestep_threshold_m,
+                 "safety filter: wall distance that starts the sidestep [m]")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--safety-downwash", cfg_safety.downwash_z_stretch,
+                 "safety filter: vertical stretch of the keep-out ellipsoid (1 = a sphere)")
+      ->check(CLI::Range(1.0, 5.0))->capture_default_str();
+  std::string transit = "on";
+  app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
@@ -74,6 +89,8 @@ int main(int argc, char** argv) {
   cfg.trajectories = trajectories;
   cfg.mission.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
   cfg.mission.safety_filter = safety == "on";
+  cfg.mission.transit = transit == "on";
+  cfg.mission.safety = cfg_safety;
   std::vector<std::uint8_t> weight_bytes;
   if (controller == "actor") {
     if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;
@@ -96,16 +113,11 @@ int main(int argc, char** argv) {
     cfg.weights_path = weights;
     cfg.mission.weights = &weight_bytes;
   }
-  if (cfg.mission.safety_filter && !eval::kCoreHasSafetyFilter) {
-    std::fprintf(stderr, "swarm_eval: note: these flight nodes have no onboard safety filter "
-                 "switch; --safety on flies as off\n");
-  }
 
   const std::uint64_t total = cfg.seeds.count();
-  std::fprintf(stderr, "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, seeds "
-               "%llu-%llu -> %s\n", cfg.scenario.name.c_str(), cfg.scenario.uavs,
-               cfg.scenario.radius_m, controller.c_str(),
-               cfg.mission.safety_filter && eval::kCoreHasSafetyFilter ? "on" : "off", static_cast<unsigned long long>(cfg.seeds.first),
+  std::fprintf(stderr, "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, transit %s, "
+               "seeds %llu-%llu -> %s\n", cfg.scenario.name.c_str(), cfg.scenario.uavs,
+               cfg.scenario.radius_m, controller.c_str(), safety.c_str(), transit.c_str(), static_cast<unsigned long long>(cfg.seeds.first),
                static_cast<unsigned long long>(cfg.seeds.last), out_dir.c_str());
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();

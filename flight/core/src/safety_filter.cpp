@@ -101,9 +101,13 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
     a = scale(a, 1.0f / an);
     const float b_cell = (0.5f * d - R) / an;
     if (b_cell < 0.0f) result->flags |= kBvcOwnOutsideCell;
-    // Braking margin: the wall moves in by the distance we need to stop from our speed
-    // towards it, so a controller that brakes at brake_accel after reaction_time stays out.
-    const float closing = dot(own_vel, a);
+    // Braking margin: the wall moves in by the distance we need to stop from our closing
+    // speed on j (our velocity relative to j's, towards it), so a controller that brakes at
+    // brake_accel after reaction_time stays out. Relative, not our own speed: a neighbour
+    // flying the same way as we do (a shared transit) does not hold us back, and against a
+    // parked one the two are equal. A neighbour without a finite velocity counts as parked.
+    const Vec3f rel_vel = isFinite(nb[i].vel_m_s) ? sub(own_vel, nb[i].vel_m_s) : own_vel;
+    const float closing = dot(rel_vel, a);
     const float b = closing > 0.0f
                         ? b_cell - closing * (c.reaction_time_s +
                                               0.5f * closing / c.brake_accel_m_s2)

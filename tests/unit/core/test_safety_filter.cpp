@@ -307,7 +307,15 @@ INSTANTIATE_TEST_SUITE_P(Models, IdealTracking,
 
 // --- single calls ---------------------------------------------------------------------------
 
-BvcFilter makeFilter(const BvcConfig& cfg = BvcConfig{}) {
+// The single-call geometry tests below are written for R = 0.10 m (their comments give the
+// walls); the closed-loop encounters fly the shipped defaults (kDefaults).
+BvcConfig geometryConfig() {
+  BvcConfig c;
+  c.safety_radius_m = 0.10f;
+  return c;
+}
+
+BvcFilter makeFilter(const BvcConfig& cfg = geometryConfig()) {
   BvcFilter f;
   EXPECT_EQ(f.init(cfg), Status::kOk);
   return f;
@@ -410,7 +418,7 @@ TEST(BvcFilter, SetpointBehindAWallIsProjectedOntoIt) {
   const NeighbourState nb = nbAt(1, 1.0f, 0.0f, 1.0f);
   BvcResult r;
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.9f, 0.3f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
-  EXPECT_NEAR(r.setpoint_m[0], 0.5f - kDefaults.safety_radius_m, 1e-4f);
+  EXPECT_NEAR(r.setpoint_m[0], 0.5f - geometryConfig().safety_radius_m, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[1], 0.3f, 1e-4f);
   EXPECT_NEAR(r.setpoint_m[2], 1.0f, 1e-4f);
   EXPECT_TRUE(r.flags & kBvcProjected);
@@ -426,7 +434,7 @@ TEST(BvcFilter, SidestepTurnsToTheRightOfTheGoalDirection) {
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {2.0f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
   EXPECT_TRUE(r.flags & kBvcSidestep);
   EXPECT_LT(r.setpoint_m[1], -0.1f);
-  EXPECT_NEAR(r.setpoint_m[0], 0.25f - kDefaults.safety_radius_m, 1e-4f);
+  EXPECT_NEAR(r.setpoint_m[0], 0.25f - geometryConfig().safety_radius_m, 1e-4f);
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-2.0f, 0.0f, 1.0f}, &west, 1, 0, &r), Status::kOk);
   EXPECT_GT(r.setpoint_m[1], 0.1f);
   // A goal short of the wall is not turned.

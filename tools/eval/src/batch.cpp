@@ -73,7 +73,7 @@ nlohmann::json runBatch(const BatchConfig& config,
   info.steps = config.scenario.steps;
   info.seeds = config.seeds;
   info.safety_filter = config.mission.safety_filter;
-  info.safety_filter_in_core = kCoreHasSafetyFilter;
+  info.transit = config.mission.transit;
   const nlohmann::json summary = summaryJson(rows, info);
   writeText(dir / "summary.json", summary.dump(2) + "\n");
   return summary;

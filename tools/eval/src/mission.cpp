@@ -82,7 +82,9 @@ class Flight {
     flight_node::NodeConfig nc;  // flight_node's defaults (what swarm_run starts)
     nc.id = id;
     nc.mode = mc_.mode;
-    setSafetyFilter(nc, mc_.safety_filter);
+    nc.safety = mc_.safety;
+    nc.safety.enabled = mc_.safety_filter;
+    nc.transit.enabled = mc_.transit;
     const std::vector<std::uint8_t>* w = mc_.weights;
     const bool have_w = w != nullptr && !w->empty();
     const flight::Status st = node->init(nc, have_w ? w->data() : nullptr, have_w ? w->size() : 0);

@@ -112,7 +112,7 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["steps"] = info.steps;
   j["seeds"] = fmt::format("{}-{}", info.seeds.first, info.seeds.last);
   j["safety_filter"] = info.safety_filter;
-  j["safety_filter_in_core"] = info.safety_filter_in_core;
+  j["transit"] = info.transit;
 
   int with_collision = 0, collisions = 0, crashes = 0;
   std::vector<std::uint64_t> seeds_collision, seeds_crash;

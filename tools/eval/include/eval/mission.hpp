@@ -42,35 +42,12 @@
 
 namespace eval {
 
-namespace detail {
-template <class C, class = void>
-struct HasSafetySwitch : std::false_type {};
-template <class C>
-struct HasSafetySwitch<C, std::void_t<decltype(std::declval<C&>().safety.enabled = true)>>
-    : std::true_type {};
-}  // namespace detail
-
-// Whether the flight node has the onboard safety filter switch --safety sets
-// (NodeConfig::safety.enabled, the BvcFilter's config, flight/core/safety_filter.hpp).
-// Detected rather than assumed while that field is on its way into NodeConfig: without it
-// --safety is recorded (summary.json: safety_filter_in_core false) and not applied. Once it
-// is on main, this and setSafetyFilter become a plain assignment.
-constexpr bool kCoreHasSafetyFilter = detail::HasSafetySwitch<flight_node::NodeConfig>::value;
-
-template <class C>
-void setSafetyFilter(C& node_config, bool on) {
-  if constexpr (detail::HasSafetySwitch<C>::value) {
-    node_config.safety.enabled = on;
-  } else {
-    (void)node_config;
-    (void)on;
-  }
-}
-
 struct MissionConfig {
   flight::ControllerMode mode = flight::ControllerMode::kPid;
   const std::vector<std::uint8_t>* weights = nullptr;  // .qw bytes; required for the actor
-  bool safety_filter = true;  // --safety on|off; applied only when kCoreHasSafetyFilter
+  bool safety_filter = true;  // --safety on|off: NodeConfig::safety.enabled
+  flight::BvcConfig safety{};  // the filter's parameters (--safety-radius, --safety-horizon)
+  bool transit = true;        // --transit on|off: NodeConfig::transit.enabled
 };
 
 struct FlightRecord {

@@ -56,7 +56,7 @@ struct BatchInfo {
   long long steps = 0;
   SeedRange seeds;
   bool safety_filter = false;           // requested (--safety on|off)
-  bool safety_filter_in_core = false;   // whether the flight core has such a filter to switch
+  bool transit = true;                  // --transit: the synchronised transit to the slots
 };
 
 // summary.json: runs, runs_with_collision, collisions_total, crashes_total, min_separation_m

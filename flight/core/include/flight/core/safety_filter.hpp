@@ -46,9 +46,9 @@
 //     D >= 2R - 2e - v (3 tau + 2 dt),
 // where e must then also cover what latency leaves of our own position outside the cell
 // (up to ~v (2 tau + dt) at that bound): an error budget, not a closed-loop proof, and the
-// unit tests measure the closed loop. Defaults: R = 0.10 m, tau = dt = 0.01 s, v = 1 m/s
+// unit tests measure the closed loop. Example: R = 0.10 m, tau = dt = 0.01 s, v = 1 m/s
 // give 0.20 - 2e - 0.05 m, so the 0.10 m contact distance (kCollisionDistance_m) is kept
-// while e <= 0.025 m. e is what the braking margin (below) keeps small: the wall is moved
+// while e <= 0.025 m (the default R is 0.07 m, see BvcConfig). e is what the braking margin (below) keeps small: the wall is moved
 // in by the stopping distance at our speed towards it, so a controller that really brakes
 // at brake_accel_m_s2 after reaction_time_s does not overshoot it; the rest of e is the
 // controller's position error while holding (today's PID: ~2 cm). A pair already closer than 2R (a disturbance, a start inside the
@@ -77,11 +77,15 @@ constexpr float kCollisionDistance_m = 0.10f;
 // Defaults and why (formation slots are >= 0.25 m apart; contact at kCollisionDistance_m).
 struct BvcConfig {
   bool enabled = true;
-  // R: half the kept centre distance. 2R = 0.20 m stays below the 0.25 m slot spacing (two
-  // UAVs on neighbouring slots each keep 0.025 m of room towards the other, so holding a
-  // slot is never blocked), and 2R - 0.05 m (latency/speed term above) = 0.15 m leaves
-  // 0.05 m over the contact distance for tracking error.
-  float safety_radius_m = 0.10f;
+  // R: half the kept centre distance. 2R = 0.14 m: above the 0.10 m contact distance and
+  // well below the 0.25 m slot spacing, so holding a slot is never blocked. Measured with
+  // swarm_eval (formation, PID, synchronised transit, 60 seeds at N = 6 and 8): R = 0.10
+  // held UAVs back in crowded final approaches (settle +10 %, 1 of 40 runs not settled,
+  // final slot error 16 mm mean), R = 0.07 costs +5 % settle time and 6.5 mm, with a
+  // minimum separation of 0.17 m and no contact. The moving-pair budget below then holds
+  // only while v (3 tau + 2 dt) + 2 e <= 0.04 m: in transit it is the shared reference
+  // (transit.hpp) that keeps pairs apart, the filter is the net below it.
+  float safety_radius_m = 0.07f;
   // k: keep-out ellipsoid radii (R, R, k R) = 0.1 x 0.1 x 0.2 m; a UAV passes under another
   // only 0.4 m below. The Crazyflie ships k = 3 with R = 0.3 m; our slots share one
   // altitude, so only transit is affected and 2 is enough to stay out of the rotor wash of a
