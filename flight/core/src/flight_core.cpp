@@ -106,7 +106,11 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   bool use_pid = config_.mode == ControllerMode::kPid;
   if (!use_pid) {
     Observation obs;
-    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, sp.pos_m,
+    // The actor was trained on fixed goals and lags a moving one by about its response
+    // time; its goal is the reference taken that far ahead along the feed-forward velocity.
+    Vec3f goal = sp.pos_m;
+    for (int a = 0; a < 3; ++a) goal[a] += sp.vel_m_s[a] * config_.actor_goal_lead_s;
+    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal,
                                        prev_u_, actor_.obs_config, &obs);
     out.neighbour_count = obs.neighbour_count;
     Action u_act{};

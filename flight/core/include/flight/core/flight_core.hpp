@@ -31,6 +31,9 @@ struct FlightCoreConfig {
   // The onboard collision-avoidance filter in front of both controllers (on by default;
   // safety.enabled = false flies the reference unfiltered).
   BvcConfig safety{};
+  // Actor mode: the goal input leads the reference by this much along its velocity (the
+  // shipped actors, trained on fixed goals, lag a moving one).
+  float actor_goal_lead_s = 0.3f;
 };
 
 struct StepOutput {
