@@ -284,12 +284,16 @@ TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   ASSERT_EQ(runAuction(&p, 1, &s, plain, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 1u);
-  // With scaling 0.32 -> 0.08 -> 0.02 -> 0.005: one round per phase.
+  // With scaling (2 -> 0.5 -> 0.125 -> 0.03125 -> 0.02 m^2 by default): one round per phase.
   AuctionConfig scaled;
   scaled.scaling_min_agents = 1;
+  uint32_t phases = 1;
+  for (float e = scaled.epsilon_start_m2; e > scaled.epsilon_m2; ++phases)
+    e = std::max(e / scaled.scaling_factor, scaled.epsilon_m2);
+  ASSERT_GT(phases, 2u);
   ASSERT_EQ(runAuction(&p, 1, &s, scaled, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
-  EXPECT_EQ(r.rounds, 4u);
+  EXPECT_EQ(r.rounds, phases);
 }
 
 // A transport that delivers every message to every agent in a random order, rounds

@@ -83,18 +83,20 @@ struct AuctionConfig {
   // within N * epsilon_m2 of optimal before the swap pass, which only lowers it. Each round
   // is a DDS hop (0.2-0.8 ms here); the defaults were measured with bench_core's
   // BM_Auction (rounds at N = 5..64) and bench_dds_auction (the 64-UAV auction over DDS).
-  float epsilon_m2 = 0.01f;
+  float epsilon_m2 = 0.02f;
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
   // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor
   // and keep the prices; a holder keeps its slot only if it passes epsilon-CS for the finer
   // increment (it says so in the phase's first round), the others give theirs up and bid,
   // until epsilon_m2 is reached. Every agent does this at the same round. Far fewer rounds
   // for large N (price wars among near-equal slots are settled coarse first);
-  // epsilon_start_m2 <= epsilon_m2 disables it. With the squared-distance cost, at N = 64
-  // (UAVs uniform in [-3, 3]^2, ring of radius 1.5 m; test SixtyFourUavsConverge) it takes
-  // 179 rounds against 760 without; N = 5 is faster without, hence scaling only from
+  // epsilon_start_m2 <= epsilon_m2 disables it. Measured with runAuction over 100 of the
+  // DDS benchmark's N = 64 instances (UAVs uniform in [-2.5, 2.5]^2, ring of radius 3.2 m),
+  // squared-distance cost: (start, factor, final) = (0.32, 4, 0.01) 428 rounds, (1, 4, 0.01)
+  // 261, (2, 4, 0.01) 228, (2, 4, 0.02) 186, (2, 8, 0.02) 260, (8, 4, 0.02) 253; the mean
+  // total cost moved by 0.003 m^2 of 157. N = 5 is faster without, hence scaling only from
   // scaling_min_agents live UAVs up.
-  float epsilon_start_m2 = 0.32f;
+  float epsilon_start_m2 = 2.0f;
   float scaling_factor = 4.0f;
   int scaling_min_agents = 10;
   // A coarse (not the final) phase ends once at most this many live UAVs are still free;
