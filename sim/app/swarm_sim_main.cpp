@@ -17,7 +17,7 @@
 //     its state is published with status UAV_FAILED at that position, at rest. A command of
 //     its node answering one of those states (a cut link restored, a stalled process
 //     resumed) re-admits it at the start of the next step: the body is put back at that
-//     position (raised in kReadmitRaise_m steps while closer than kReadmitClearance_m to a
+//     position (raised in sim::kEntryRaise_m steps while closer than sim::kEntryClearance_m to a
 //     live UAV), at rest, level, rotors at hover, under its old id; EVENT_READMITTED, and
 //     the nodes see a join. --no-readmit turns this off (failed stays failed).
 //   realtime: 100 Hz wall clock (started once every node answered step 0); whatever
@@ -77,12 +77,6 @@ struct Options {
   bool verbose = false;
 };
 
-// Re-admission placement: a re-admitted UAV must not appear inside the formation that
-// re-formed without it. Clearance = the random start's minimum separation (SimConfig); the
-// UAV is raised until it has it (the formation flies in one plane), and waits a step when
-// no height on the map gives it.
-constexpr double kReadmitClearance_m = 0.3;
-constexpr double kReadmitRaise_m = 0.3;
 
 class Server {
  public:
@@ -242,11 +236,14 @@ class Server {
         publishEvent(msg::EVENT_REMOVED, e.remove_id, pos, k);
         log("step %lld: UAV %d removed (scenario)", k, e.remove_id);
       } else {
-        const int id = swarm_.addUav(0, e.add_pos_m);
+        // A joiner appears clear of the UAVs already flying (raised if needed), never in
+        // contact with one that is passing its entry point.
+        sim::Vec3 pos = e.add_pos_m;
+        if (!swarm_.clearEntryPosition(0, &pos)) pos = e.add_pos_m;
+        const int id = swarm_.addUav(0, pos);
         appear(id, Clock::now());
-        publishEvent(msg::EVENT_ADDED, id, e.add_pos_m, k);
-        log("step %lld: UAV %d added at (%.2f, %.2f, %.2f)", k, id, e.add_pos_m[0],
-            e.add_pos_m[1], e.add_pos_m[2]);
+        publishEvent(msg::EVENT_ADDED, id, pos, k);
+        log("step %lld: UAV %d added at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
       }
     }
   }
@@ -420,12 +417,10 @@ class Server {
         log("step %lld: UAV %d answers again (command for step %lld)", k, id,
             static_cast<long long>(table_.get(id).readmit_step));
       }
+      // Not inside the formation that re-formed without it (Swarm::clearEntryPosition);
+      // asked again next step when no height on the map is clear.
       sim::Vec3 pos = failed_pos_[static_cast<std::size_t>(id)];
-      bool clear = false;
-      for (; pos[2] < flight::kMapHeight_m - kReadmitClearance_m; pos[2] += kReadmitRaise_m) {
-        if ((clear = clearOfLiveUavs(pos))) break;
-      }
-      if (!clear) continue;  // asked again next step
+      if (!swarm_.clearEntryPosition(0, &pos)) continue;
       swarm_.readmitUav(0, id, pos);
       suspended_[static_cast<std::size_t>(id)] = false;
       readmit_seen_[static_cast<std::size_t>(id)] = false;
@@ -434,17 +429,6 @@ class Server {
       publishEvent(msg::EVENT_READMITTED, id, pos, k);
       log("step %lld: UAV %d re-admitted at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
     }
-  }
-
-  bool clearOfLiveUavs(const sim::Vec3& p) const {
-    const auto& states = swarm_.result().states;
-    for (int j = 0; j < swarm_.capacity(); ++j) {
-      if (!swarm_.alive(0, j)) continue;
-      const sim::Vec3& q = states[static_cast<std::size_t>(j)].pos_m;
-      const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      if (dx * dx + dy * dy + dz * dz < kReadmitClearance_m * kReadmitClearance_m) return false;
-    }
-    return true;
   }
 
   void publishFinalState(int id, long long k, std::uint8_t status) {

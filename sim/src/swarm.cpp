@@ -452,6 +452,27 @@ int Swarm::addUav(int group, const Vec3& pos_m) {
   return id;
 }
 
+bool Swarm::clearOfLiveUavs(int group, const Vec3& p) const {
+  for (int j = 0; j < config_.capacity; ++j) {
+    if (!alive(group, j)) continue;
+    const Vec3& q = result_.states[static_cast<std::size_t>(slot(group, j))].pos_m;
+    const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    if (dx * dx + dy * dy + dz * dz < kEntryClearance_m * kEntryClearance_m) return false;
+  }
+  return true;
+}
+
+bool Swarm::clearEntryPosition(int group, Vec3* pos_m) const {
+  if (pos_m == nullptr || group < 0 || group >= config_.groups) return false;
+  for (Vec3 p = *pos_m; p[2] < flight::kMapHeight_m - kEntryClearance_m; p[2] += kEntryRaise_m) {
+    if (clearOfLiveUavs(group, p)) {
+      *pos_m = p;
+      return true;
+    }
+  }
+  return false;
+}
+
 void Swarm::readmitUav(int group, int id, const Vec3& pos_m) {
   if (!impl_ || group < 0 || group >= config_.groups) {
     throw std::invalid_argument("readmitUav: group " + std::to_string(group) + " out of range");

@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
   app.add_option("--safety-downwash", cfg_safety.downwash_z_stretch,
                  "safety filter: vertical stretch of the keep-out ellipsoid (1 = a sphere)")
       ->check(CLI::Range(1.0, 5.0))->capture_default_str();
+  app.add_option("--safety-brake", cfg_safety.brake_accel_m_s2,
+                 "safety filter: braking deceleration the margin assumes [m/s^2]")
+      ->check(CLI::Range(0.1, 1e6))->capture_default_str();
   std::string transit = "on";
   app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();

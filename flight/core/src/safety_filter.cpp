@@ -154,6 +154,16 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
     }
   }
 
+  // A goal on our side of every wall passes unchanged, however far it is: the segment to it
+  // stays in the (convex) cell, and limiting it to the horizon would only slow the UAV and
+  // change what the controller sees whenever anyone is within ~1 m.
+  // (Walls left out when there were too many are stood for by the shrunk ball.)
+  if ((result->flags & kBvcSidestep) == 0) {
+    bool inside = (result->flags & kBvcNeighboursDropped) == 0 || norm(g) <= ball;
+    for (int w = 0; w < m && inside; ++w) inside = dot(a_[w], g) <= b_[w];
+    if (inside) return Status::kOk;
+  }
+
   // 3. Dykstra: x converges to the projection of g onto (walls) /\ (ball). Set m is the ball.
   for (int s = 0; s <= m; ++s) corr_[s] = {0.0f, 0.0f, 0.0f};
   Vec3f x = g;

@@ -117,6 +117,11 @@ struct StepResult {
                                      // requested since the previous step)
 };
 
+// Entry placement (Swarm::clearEntryPosition): the random start's minimum separation, and
+// the step a UAV is raised by until it has it.
+constexpr double kEntryClearance_m = 0.3;
+constexpr double kEntryRaise_m = 0.3;
+
 class Swarm {
  public:
   Swarm();
@@ -147,6 +152,11 @@ class Swarm {
   // addUav (at rest, level, rotors at hover) at pos_m, reported as kAdded. Throws
   // std::invalid_argument when the id never existed, is alive, or pos_m is off the map.
   void readmitUav(int group, int id, const Vec3& pos_m);
+  // Where a UAV entering the swarm at pos_m (a join or a re-admission) may appear: pos_m
+  // raised in kEntryRaise_m steps until it is at least kEntryClearance_m from every live UAV
+  // of the group (the formation flies in one plane), or false when no height on the map
+  // gives that. Placing a UAV without it can put it in contact with one already flying.
+  bool clearEntryPosition(int group, Vec3* pos_m) const;
 
   const StepResult& result() const { return result_; }
   const SimConfig& config() const { return config_; }
@@ -162,6 +172,7 @@ class Swarm {
 
  private:
   void placeUav(int group, int id, const Vec3& pos_m);
+  bool clearOfLiveUavs(int group, const Vec3& p) const;
 
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -272,3 +272,26 @@ TEST(SimEvents, ReadmitPutsAUavThatLeftBackUnderItsOldId) {
 }
 
 }  // namespace
+
+// A UAV entering the swarm (join or re-admission) appears clear of the ones flying: raised
+// until kEntryClearance_m from every live UAV, unchanged where it already is, refused when
+// no height on the map is clear.
+TEST(SimEvents, EntryPositionIsRaisedClearOfLiveUavs) {
+  sim::Swarm sw;
+  sw.reset(3, explicitConfig(kFive, 6));
+  sim::Vec3 p{0.05, 0.0, 1.0};  // 5 cm from UAV 0
+  ASSERT_TRUE(sw.clearEntryPosition(0, &p));
+  EXPECT_DOUBLE_EQ(p[0], 0.05);
+  EXPECT_GT(p[2], 1.0);
+  for (int j = 0; j < 5; ++j) {
+    const auto& q = sw.result().states[static_cast<std::size_t>(j)].pos_m;
+    const double d = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                               (p[2] - q[2]) * (p[2] - q[2]));
+    EXPECT_GE(d, sim::kEntryClearance_m) << "UAV " << j;
+  }
+  sim::Vec3 free{1.5, 1.5, 1.0};
+  ASSERT_TRUE(sw.clearEntryPosition(0, &free));
+  EXPECT_DOUBLE_EQ(free[2], 1.0) << "already clear: unchanged";
+  sim::Vec3 none{0.0, 0.0, 1.0};
+  EXPECT_FALSE(sw.clearEntryPosition(1, &none)) << "no such group";
+}

@@ -307,11 +307,13 @@ INSTANTIATE_TEST_SUITE_P(Models, IdealTracking,
 
 // --- single calls ---------------------------------------------------------------------------
 
-// The single-call geometry tests below are written for R = 0.10 m (their comments give the
-// walls); the closed-loop encounters fly the shipped defaults (kDefaults).
+// The single-call geometry tests below are written for R = 0.10 m and a 2.5 m/s^2 braking
+// margin (their comments give the walls); the closed-loop encounters fly the shipped
+// defaults (kDefaults).
 BvcConfig geometryConfig() {
   BvcConfig c;
   c.safety_radius_m = 0.10f;
+  c.brake_accel_m_s2 = 2.5f;
   return c;
 }
 
@@ -460,14 +462,20 @@ TEST(BvcFilter, FastTowardsAWallPutsTheSetpointBehind) {
   EXPECT_NEAR(away.setpoint_m[0], 0.4f, 1e-4f);
 }
 
-TEST(BvcFilter, HorizonBoundsTheStepWhileANeighbourIsNear) {
+TEST(BvcFilter, HorizonBoundsTheStepOnlyWhenAWallIsCrossed) {
   BvcFilter f = makeFilter();
   const NeighbourState nb = nbAt(1, 0.0f, 0.8f, 1.0f);  // beside, wall cuts the ball
-  BvcResult r;
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-3.0f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
   const float L = kDefaults.horizon_s * kDefaults.max_speed_m_s;
-  EXPECT_NEAR(dist(r.setpoint_m, {0.0f, 0.0f, 1.0f}), L, 1e-4f);
-  EXPECT_NEAR(r.setpoint_m[0], -0.5f, 1e-4f);
+  BvcResult r;
+  // Far, but on our side of the wall: unchanged (the segment stays in the cell).
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-3.0f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  EXPECT_TRUE(bitEqual(r.setpoint_m, {-3.0f, 0.0f, 1.0f}));
+  EXPECT_EQ(r.flags & kBvcProjected, 0u);
+  // Far and past the wall (y > 0.4 - R): projected, and no further than the horizon.
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-3.0f, 1.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  EXPECT_TRUE(r.flags & kBvcProjected);
+  EXPECT_LE(dist(r.setpoint_m, {0.0f, 0.0f, 1.0f}), L + 1e-4f);
+  EXPECT_LE(r.setpoint_m[1], 0.4f - geometryConfig().safety_radius_m + 1e-4f);
 }
 
 TEST(BvcFilter, DownwashStretchKeepsANeighbourAboveFurtherAway) {
@@ -610,7 +618,8 @@ TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
 
 TEST(BvcFilter, RandomCallsNeverLeaveTheCellWhenStartingInsideIt) {
   // Random neighbours (all >= 2R away in stretched distance, so our position is in the
-  // cell) and random setpoints: the output is inside every wall and the horizon ball, also
+  // cell) and random setpoints: the output is inside every wall (and the horizon ball when
+  // it was moved; otherwise it is the setpoint itself), also
   // with a cap of one Dykstra cycle (the pull-back), and with fewer wall slots than walls.
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -633,7 +642,10 @@ TEST(BvcFilter, RandomCallsNeverLeaveTheCellWhenStartingInsideIt) {
       ASSERT_EQ(f.filter(own, kStill, sp, nb.data(), n, 0, &r), Status::kOk);
       ASSERT_FALSE(r.flags & kBvcOwnOutsideCell);
       for (int j = 0; j < n; ++j) ASSERT_LE(wallExcess(own, nb[j].pos_m, r.setpoint_m, c), 2e-4f);
-      ASSERT_LE(dist(r.setpoint_m, own), c.horizon_s * c.max_speed_m_s + 1e-4f);
+      if (r.flags & (kBvcProjected | kBvcSidestep))  // moved: within the horizon ball
+        ASSERT_LE(dist(r.setpoint_m, own), c.horizon_s * c.max_speed_m_s + 1e-4f);
+      else  // passed through: bit for bit
+        ASSERT_TRUE(bitEqual(r.setpoint_m, sp));
       if (r.flags & kBvcProjected) ++projected;
       if (r.flags & kBvcNeighboursDropped) ++dropped;
     }

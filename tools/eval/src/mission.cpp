@@ -121,7 +121,9 @@ class Flight {
         toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.remove_id)], k,
                         msg::UAV_REMOVED));
       } else {
-        startNode(swarm_.addUav(0, e.add_pos_m));
+        sim::Vec3 pos = e.add_pos_m;  // as swarm_sim places a joiner
+        if (!swarm_.clearEntryPosition(0, &pos)) pos = e.add_pos_m;
+        startNode(swarm_.addUav(0, pos));
       }
     }
   }

@@ -10,7 +10,9 @@
 // downwash stretch, so the keep-out volume around a UAV is the ellipsoid of radii
 // (R, R, k R): a neighbour straight above or below has to be k times further away than one
 // beside. For each neighbour j the cell keeps the half-space on our side of the plane that
-// bisects us and j in stretched coordinates, shifted towards us by R. A ball of radius
+// bisects us and j in stretched coordinates, shifted towards us by R. A setpoint inside the
+// cell passes unchanged, however far (the segment to it stays in the convex cell). One
+// outside it is projected, and then a ball of radius
 // L = horizon_s * max_speed_m_s around our position bounds the step (the setpoint is never
 // further than the UAV can fly within the horizon). The filtered setpoint is the Euclidean
 // projection of the setpoint (turned by the sidestep rule below, if it applies) onto the
@@ -116,10 +118,13 @@ struct BvcConfig {
   // Braking margin: each wall moves in by v_n t + v_n^2 / (2 a), v_n our speed towards it.
   // A position setpoint says nothing about speed, and a UAV that enters a neighbour's range
   // fast cannot stop at a wall placed at the setpoint. t = 0.1 s: rotor lag (72 ms) plus
-  // the attitude loop before the thrust turns; a = 2.5 m/s^2: half the PID's 5 m/s^2
-  // acceleration cap, the other half left for the position loop's own overshoot.
+  // the attitude loop before the thrust turns; a = 5 m/s^2: the PID's acceleration cap (the
+  // actor's motor range allows more). Measured with swarm_eval (formation N = 5, 20 seeds,
+  // no transit): 2.5 m/s^2 held the shipped actor back (E final 0.09 m, 14/20 settled;
+  // it closes on its neighbours fast), 5 m/s^2 gives 0.036 m and 18/20, the PID 0.003 m;
+  // no run came closer than 0.26 m.
   float reaction_time_s = 0.10f;
-  float brake_accel_m_s2 = 2.5f;
+  float brake_accel_m_s2 = 5.0f;
 };
 
 // What filter() did (bit flags in BvcResult::flags).
