@@ -105,9 +105,11 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
   EXPECT_EQ(again.column("settle_step")[0], settle[1]);
 }
 
-TEST(SwarmEval, CountsACollisionWhenAUavJoinsOnAnotherOnesSlot) {
-  // Five UAVs hold the pentagon around (0, 0, 1); at step 350 a sixth appears 1 cm from
-  // slot 0, where one of them hovers: a contact no controller can avoid.
+TEST(SwarmEval, AUavJoiningOnAnotherOnesSlotAppearsClearOfIt) {
+  // Five UAVs hold the pentagon around (0, 0, 1); at step 350 a sixth is asked to appear 1 cm
+  // from slot 0, where one of them hovers. Placed there it would touch it (no controller
+  // could avoid that contact); the simulator raises it clear (sim::Swarm::
+  // clearEntryPosition), so nobody collides.
   flight::FormationSpec spec;
   spec.shape = flight::FormationShape::kPolygon;
   spec.size_m = 0.3f;
@@ -127,14 +129,12 @@ TEST(SwarmEval, CountsACollisionWhenAUavJoinsOnAnotherOnesSlot) {
                           (dir / "out").string(), dir, &err), 0) << err;
   const auto j = readJson(dir / "out" / "summary.json");
   EXPECT_EQ(j["runs"], 1);
-  EXPECT_EQ(j["runs_with_collision"], 1);
-  EXPECT_GE(j["collisions_total"].get<int>(), 1);
-  EXPECT_GE(j["crashes_total"].get<int>(), 2) << "the simulator takes both out";
-  EXPECT_LT(j["min_separation_m"].get<double>(), 0.10);
-  EXPECT_EQ(j["seeds_with_collision"], std::vector<int>{3});
+  EXPECT_EQ(j["runs_with_collision"], 0);
+  EXPECT_EQ(j["crashes_total"].get<int>(), 0);
+  EXPECT_GE(j["min_separation_m"].get<double>(), 0.10);
   const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 1u);
-  EXPECT_EQ(t.column("uavs_final")[0], 4.0) << "5 + 1 joined - 2 collided";
+  EXPECT_EQ(t.column("uavs_final")[0], 6.0) << "5 + 1 joined, none lost";
 }
 
 TEST(SwarmEval, CountsACollisionOfTwoUavsStartingInContact) {
