@@ -65,6 +65,7 @@ struct RotorSlot {
   bool active = false;
   double omega0_rad_s[flight::kRotorCount] = {};   // rotor speed at the start of the step
   double cmd_rad_s[flight::kRotorCount] = {};      // commanded speed (zero-order hold)
+  double ext_force_N[3] = {};                      // external force, world frame
 };
 
 struct ForceData {
@@ -121,6 +122,7 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
       const SimTK::Vec3 torque_G = r_gb * SimTK::Vec3(tx, ty, tz);
       SimTK::Vec3 force_G = r_gb.z() * thrust_N;
       force_G[2] -= d.mass_kg * d.gravity_m_s2;
+      for (int a = 0; a < 3; ++a) force_G[a] += rs.ext_force_N[a];
       for (int a = 0; a < 3; ++a) force_G[a] -= d.drag_N_s_per_m[a] * v[a];
       if (p[2] < 0.0) {
         const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
@@ -376,6 +378,7 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
       mb.setQToFitTransform(s, SimTK::Transform(SimTK::Vec3(p[0], p[1], p[2])));
       mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
       rs.active = true;
+      for (double& f : rs.ext_force_N) f = 0.0;
       for (int k = 0; k < flight::kRotorCount; ++k) {
         rs.omega0_rad_s[k] = rs.cmd_rad_s[k] = m.omega_hover_rad_s;
         st.rotor_rad_s[k] = m.omega_hover_rad_s;
@@ -475,6 +478,7 @@ void Swarm::placeUav(int group, int id, const Vec3& pos_m) {
   mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
   RotorSlot& rs = m.data.slot[sl];
   rs.active = true;
+  for (double& f : rs.ext_force_N) f = 0.0;
   UavState& st = result_.states[sl];
   st = UavState{};
   st.group = group;
@@ -494,6 +498,54 @@ void Swarm::placeUav(int group, int id, const Vec3& pos_m) {
   e.step = result_.step[group];
   e.pos_m = pos_m;
   m.pending.push_back(e);
+}
+
+void Swarm::setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_s,
+                        const std::array<double, 4>& quat_wxyz, const Vec3& omega_body_rad_s) {
+  if (!alive(group, id)) {
+    throw std::invalid_argument("setUavState: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " is not alive");
+  }
+  const double qn = std::sqrt(quat_wxyz[0] * quat_wxyz[0] + quat_wxyz[1] * quat_wxyz[1] +
+                              quat_wxyz[2] * quat_wxyz[2] + quat_wxyz[3] * quat_wxyz[3]);
+  bool finite = std::isfinite(qn) && qn > 0.0;
+  for (int a = 0; a < 3; ++a) finite = finite && std::isfinite(vel_m_s[a]) && std::isfinite(omega_body_rad_s[a]);
+  if (!finite || !insideMap(pos_m)) throw std::invalid_argument("setUavState: state not finite or position off the map");
+  Impl& m = *impl_;
+  const int sl = slot(group, id);
+  SimTK::State& s = m.integ->updAdvancedState();
+  const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
+  const SimTK::Rotation r_gb(SimTK::Quaternion(quat_wxyz[0] / qn, quat_wxyz[1] / qn, quat_wxyz[2] / qn, quat_wxyz[3] / qn));
+  mb.setQToFitTransform(s, SimTK::Transform(r_gb, SimTK::Vec3(pos_m[0], pos_m[1], pos_m[2])));
+  const SimTK::Vec3 w_g = r_gb * SimTK::Vec3(omega_body_rad_s[0], omega_body_rad_s[1], omega_body_rad_s[2]);
+  mb.setUToFitVelocity(s, SimTK::SpatialVec(w_g, SimTK::Vec3(vel_m_s[0], vel_m_s[1], vel_m_s[2])));
+  RotorSlot& rs = m.data.slot[sl];
+  UavState& st = result_.states[sl];
+  for (int k = 0; k < flight::kRotorCount; ++k) {
+    rs.omega0_rad_s[k] = rs.cmd_rad_s[k] = m.omega_hover_rad_s;
+    st.rotor_rad_s[k] = m.omega_hover_rad_s;
+  }
+  const SimTK::Quaternion qt = r_gb.convertRotationToQuaternion();
+  const double qw = qt[0], qx = qt[1], qy = qt[2], qz = qt[3];
+  st.pos_m = pos_m;
+  st.vel_m_s = vel_m_s;
+  st.omega_rad_s = omega_body_rad_s;
+  st.quat_wxyz = {qw, qx, qy, qz};
+  st.roll_rad = std::atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
+  st.pitch_rad = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (qw * qy - qz * qx))));
+  double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+  if (yaw <= -M_PI) yaw = M_PI;
+  st.yaw_rad = yaw;
+  m.prev_vz_m_s[sl] = vel_m_s[2];
+}
+
+void Swarm::setExternalForce(int group, int id, const Vec3& force_N) {
+  if (!alive(group, id)) {
+    throw std::invalid_argument("setExternalForce: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " is not alive");
+  }
+  RotorSlot& rs = impl_->data.slot[slot(group, id)];
+  for (int a = 0; a < 3; ++a) rs.ext_force_N[a] = force_N[a];
 }
 
 const StepResult& Swarm::step(const std::vector<Action>& actions) {

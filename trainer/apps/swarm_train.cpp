@@ -10,8 +10,8 @@ int main(int argc, char** argv) {
   trainer::RunOptions opt;
   std::string algo = "per-maddpg-gat";
   app.add_option("--config", opt.config_path, "training config YAML (e.g. configs/train/pentagon_2x64.yaml)");
-  app.add_option("--algo", algo, "maddpg | per-maddpg | maddpg-gat | per-maddpg-gat")
-      ->check(CLI::IsMember({"maddpg", "per-maddpg", "maddpg-gat", "per-maddpg-gat"}));
+  app.add_option("--algo", algo, "maddpg | per-maddpg | maddpg-gat | per-maddpg-gat | td3")
+      ->check(CLI::IsMember({"maddpg", "per-maddpg", "maddpg-gat", "per-maddpg-gat", "td3"}));
   app.add_option("--seed", opt.seed, "random seed");
   app.add_option("--steps", opt.steps, "env steps (summed over sim groups); default: config algo.total_steps")
       ->check(CLI::PositiveNumber);

@@ -146,6 +146,16 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"motor_tau_rand_frac", num(c, &e.motor_tau_rand_frac, 0.0, 0.9)},
                 {"rebuild_episodes", num(c, &e.rebuild_episodes, 1, 100000)},
                 {"motor_lag", flag(c, &e.motor_lag)},
+                {"init_around_slot", flag(c, &e.init_around_slot)},
+                {"init_at_slot_frac", num(c, &e.init_at_slot_frac, 0.0, 1.0)},
+                {"init_pos_m", num(c, &e.init_pos_m, 0.0, 1.0)},
+                {"init_tilt_max_rad", num(c, &e.init_tilt_max_rad, 0.0, 3.1416)},
+                {"init_vel_m_s", num(c, &e.init_vel_m_s, 0.0, 5.0)},
+                {"init_omega_rad_s", num(c, &e.init_omega_rad_s, 0.0, 20.0)},
+                {"disturbance_force_std_n", num(c, &e.disturbance_force_std_n, 0.0, 1.0)},
+                {"eval_disturbance", flag(c, &e.eval_disturbance)},
+                {"terminate_dist_m", num(c, &e.terminate_dist_m, 0.0, 10.0)},
+                {"max_tilt_rad", num(c, &e.max_tilt_rad, 0.1, 3.1416)},
                 {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",
@@ -168,7 +178,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"q_ori", num(c, &r.q_ori, 0.0, 1e4)},
                 {"q_vel", num(c, &r.q_vel, 0.0, 1e4)},
                 {"q_omega", num(c, &r.q_omega, 0.0, 1e4)},
-                {"q_act", num(c, &r.q_act, 0.0, 1e4)}});
+                {"q_act", num(c, &r.q_act, 0.0, 1e4)},
+                {"curriculum_every_steps", num(c, &cfg.curriculum.every_steps, 0, 1e10)},
+                {"curriculum_pos_factor", num(c, &cfg.curriculum.pos_factor, 1.0, 10.0)},
+                {"curriculum_pos_cap", num(c, &cfg.curriculum.pos_cap, 0.0, 1e4)},
+                {"curriculum_vel_act_factor", num(c, &cfg.curriculum.vel_act_factor, 1.0, 10.0)},
+                {"curriculum_vel_act_cap", num(c, &cfg.curriculum.vel_act_cap, 0.0, 1e4)}});
   if (r.coll_d_avoid_m <= r.coll_d_min_m) c.fail("reward.coll_d_avoid_m", "must exceed coll_d_min_m");
   NetworkConfig& n = cfg.net;
   applySection(c, root["network"], "network",
@@ -183,7 +198,15 @@ TrainConfig loadTrainConfig(const std::string& path) {
   if (n.actor_hidden.size() != 2) c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
   AlgoConfig& a = cfg.algo;
   applySection(c, root["algo"], "algo",
-               {{"gamma", num(c, &a.gamma, 0.0, 0.9999)},
+               {{"teacher", [&c, &a](const YAML::Node& v, const std::string& key) {
+                   a.teacher = as<std::string>(c, v, key, "a string");
+                   if (a.teacher != "none" && a.teacher != "pid") c.fail(key, "none or pid");
+                 }},
+                {"critic_every", num(c, &a.critic_every, 0, 1000)},
+                {"actor_every", num(c, &a.actor_every, 0, 100000)},
+                {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
+                {"stop_on_pass", flag(c, &a.stop_on_pass)},
+                {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
                 {"tau", num(c, &a.tau, 1e-5, 1.0)},
                 {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},
                 {"critic_lr", num(c, &a.critic_lr, 1e-7, 1.0)},
@@ -225,6 +248,18 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"eval_episodes", num(c, &a.eval_episodes, 1, 64)},
                 {"checkpoint_every_steps", num(c, &a.checkpoint_every_steps, 1, 1e10)},
                 {"total_steps", num(c, &a.total_steps, 1, 1e10)}});
+  if (a.teacher == "none") {
+    if (a.warmup_policy == "pid") c.fail("algo.warmup_policy", "pid needs algo.teacher: pid (the config says none)");
+    if (a.bc_during_rl) c.fail("algo.bc_during_rl", "behaviour cloning needs algo.teacher: pid (the config says none)");
+    if (a.bc_updates_per_step > 0.0f) c.fail("algo.bc_updates_per_step", "behaviour cloning needs algo.teacher: pid (the config says none)");
+  }
+  if ((a.critic_every > 0) != (a.actor_every > 0)) c.fail("algo.actor_every", "critic_every and actor_every go together");
+  if (a.critic_every > 0) {
+    if (a.actor_every % a.critic_every != 0) c.fail("algo.actor_every", "must be a multiple of critic_every");
+    a.updates_per_step = 1.0f / static_cast<float>(a.critic_every);
+    a.policy_delay = a.actor_every / a.critic_every;
+  }
+  e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
   if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
   return cfg;
@@ -235,7 +270,8 @@ Algo parseAlgo(const std::string& name) {
   if (name == "per-maddpg") return Algo::kPerMaddpg;
   if (name == "maddpg-gat") return Algo::kMaddpgGat;
   if (name == "per-maddpg-gat") return Algo::kPerMaddpgGat;
-  throw std::invalid_argument("unknown --algo '" + name + "' (maddpg|per-maddpg|maddpg-gat|per-maddpg-gat)");
+  if (name == "td3") return Algo::kTd3;
+  throw std::invalid_argument("unknown --algo '" + name + "' (maddpg|per-maddpg|maddpg-gat|per-maddpg-gat|td3)");
 }
 
 const char* algoName(Algo a) {
@@ -244,6 +280,18 @@ const char* algoName(Algo a) {
     case Algo::kPerMaddpg: return "PER-MADDPG";
     case Algo::kMaddpgGat: return "MADDPG-GAT";
     case Algo::kPerMaddpgGat: return "PER-MADDPG-GAT";
+    case Algo::kTd3: return "TD3";
+  }
+  return "?";
+}
+
+const char* algoFlag(Algo a) {
+  switch (a) {
+    case Algo::kMaddpg: return "maddpg";
+    case Algo::kPerMaddpg: return "per-maddpg";
+    case Algo::kMaddpgGat: return "maddpg-gat";
+    case Algo::kPerMaddpgGat: return "per-maddpg-gat";
+    case Algo::kTd3: return "td3";
   }
   return "?";
 }

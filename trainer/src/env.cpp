@@ -3,6 +3,7 @@
 #include <flight/core/auction.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -13,6 +14,8 @@ namespace {
 
 constexpr float kSettleThreshold_m = 0.05f;  // DESIGN.md settle_step threshold
 constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
+
+std::atomic<long long> g_pid_calls{0};
 
 bool isCrash(sim::EventKind k) {
   return k == sim::EventKind::kCrashedGround || k == sim::EventKind::kCrashedTilt ||
@@ -36,6 +39,8 @@ float dist3(const flight::Vec3f& a, const flight::Vec3f& b) {
 }
 
 }  // namespace
+
+long long pidCallCount() { return g_pid_calls.load(); }
 
 flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
   (void)cfg;
@@ -63,6 +68,10 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   obs_.assign(gn * kObsDim, 0.0f);
   next_obs_ = obs_;
   rew_.assign(gn, 0.0f);
+  terms_.assign(gn * kRewardTerms, 0.0f);
+  priv_.assign(gn * kPrivDim, 0.0f);
+  next_priv_ = priv_;
+  dist_force_.assign(gn, std::array<double, 3>{});
   order_.assign(gn * static_cast<std::size_t>(cfg.uavs), 0);
   next_order_ = order_;
   terminal_.assign(static_cast<std::size_t>(cfg.groups), 0);
@@ -80,9 +89,12 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   steps_ = tail_count_;
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
-  pid_.resize(gn);
-  for (auto& c : pid_) {
-    if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
+  if (cfg.pid_teacher) {
+    pid_.resize(gn);
+    for (auto& c : pid_) {
+      ++g_pid_calls;
+      if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
+    }
   }
   rebuildSim(next_seed_++);
 }
@@ -90,6 +102,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
 SwarmEnv::~SwarmEnv() = default;
 
 void SwarmEnv::pidActions(float* out) {
+  if (pid_.empty()) throw std::logic_error("env: pidActions() without a PID teacher (algo.teacher: none)");
   const int n = cfg_.uavs;
   const auto& st = sim_->result().states;
   for (int g = 0; g < cfg_.groups; ++g) {
@@ -102,6 +115,7 @@ void SwarmEnv::pidActions(float* out) {
       flight::PidSetpoint sp;
       sp.pos_m = slots_[ai];
       flight::Action u{};
+      ++g_pid_calls;
       pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
       for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = u[static_cast<std::size_t>(k)];
     }
@@ -119,6 +133,7 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
   sim_cfg_.spawn_z_max_m = cfg_.spawn_z_max_m;
   sim_cfg_.motor_lag = cfg_.motor_lag;
   sim_cfg_.fixed_step_s = cfg_.fixed_step_s;
+  sim_cfg_.max_tilt_rad = cfg_.max_tilt_rad;
   if (cfg_.mass_rand_frac > 0.0f || cfg_.motor_tau_rand_frac > 0.0f) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     sim_cfg_.quad.mass_kg *= 1.0 + static_cast<double>(cfg_.mass_rand_frac) * u(rng_);
@@ -181,8 +196,46 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   assignSlots(g);
   for (int i = 0; i < n; ++i) {
     prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
-    if (!pid_.empty()) pid_[base + static_cast<std::size_t>(i)].reset();
+    if (!pid_.empty()) {
+      ++g_pid_calls;
+      pid_[base + static_cast<std::size_t>(i)].reset();
+    }
   }
+  if (cfg_.init_around_slot || cfg_.disturbance_force_std_n > 0.0f) {
+    // Its own generator from the episode seed, so evaluation starts are fixed.
+    Rng init_rng(seed ^ 0x1a2f5c3e9b7d4061ULL);
+    std::uniform_real_distribution<double> u01(0.0, 1.0), upm(-1.0, 1.0);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (int i = 0; i < live; ++i) {
+      const std::size_t ai = base + static_cast<std::size_t>(i);
+      if (cfg_.init_around_slot) {
+        const flight::Vec3f& sl = slots_[ai];
+        sim::Vec3 p{sl[0], sl[1], sl[2]}, v{}, w{};
+        std::array<double, 4> q{1.0, 0.0, 0.0, 0.0};
+        if (u01(init_rng) >= static_cast<double>(cfg_.init_at_slot_frac)) {
+          for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(k)] += static_cast<double>(cfg_.init_pos_m) * upm(init_rng);
+          // Rotation by a uniform angle about a uniform random axis.
+          double ax[3] = {normal(init_rng), normal(init_rng), normal(init_rng)};
+          const double an = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+          const double angle = static_cast<double>(cfg_.init_tilt_max_rad) * u01(init_rng);
+          if (an > 1e-9) {
+            const double sh = std::sin(0.5 * angle) / an;
+            q = {std::cos(0.5 * angle), ax[0] * sh, ax[1] * sh, ax[2] * sh};
+          }
+          for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_vel_m_s) * upm(init_rng);
+          for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_omega_rad_s) * upm(init_rng);
+        }
+        sim_->setUavState(g, i, p, v, q, w);
+      }
+      std::array<double, 3>& f = dist_force_[ai];
+      f = {0.0, 0.0, 0.0};
+      if (cfg_.disturbance_force_std_n > 0.0f) {
+        for (double& fk : f) fk = static_cast<double>(cfg_.disturbance_force_std_n) * normal(init_rng);
+        sim_->setExternalForce(g, i, {f[0], f[1], f[2]});
+      }
+    }
+  }
+  fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
   slot_tail_[static_cast<std::size_t>(g)] = 0.0;
@@ -255,6 +308,22 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
   }
 }
 
+void SwarmEnv::fillPriv(int g, float* dst) const {
+  const int n = cfg_.uavs;
+  const auto& st = sim_->result().states;
+  const double wh = sim_->omegaHoverRadS();
+  const double c = sim_cfg_.quad.action_scale > 0.0 ? sim_cfg_.quad.action_scale : 1.0;
+  const double f_ref = sim_cfg_.quad.mass_kg * 9.81 / 20.0;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t ai = static_cast<std::size_t>(g * n + i);
+    float* o = dst + static_cast<std::size_t>(i) * kPrivDim;
+    const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
+    const bool on = present(g, i) && s.alive;
+    for (int k = 0; k < 4; ++k) o[k] = on ? static_cast<float>((s.rotor_rad_s[static_cast<std::size_t>(k)] / wh - 1.0) / c) : 0.0f;
+    for (int k = 0; k < 3; ++k) o[4 + k] = on ? static_cast<float>(dist_force_[ai][static_cast<std::size_t>(k)] / f_ref) : 0.0f;
+  }
+}
+
 float SwarmEnv::swarmError(int g) const {
   const int n = liveCount(g);
   std::array<flight::Vec3f, 32> pos{};
@@ -289,6 +358,7 @@ void SwarmEnv::step(const float* actions) {
     for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
     double slot_err = 0.0;
     double rew_sum = 0.0;
+    bool left_box = false;
     for (int i = live; i < n; ++i) rew_[base + static_cast<std::size_t>(i)] = 0.0f;  // absent
     for (int i = 0; i < live; ++i) {
       const std::size_t ai = base + static_cast<std::size_t>(i);
@@ -313,7 +383,10 @@ void SwarmEnv::step(const float* actions) {
       }
       in.nearest_m = nearest;
       in.crashed = crashed[static_cast<std::size_t>(i)];
-      rew_[ai] = computeReward(reward_cfg_, in);
+      const RewardTerms t = trainer::rewardTerms(reward_cfg_, in);
+      std::copy(t.begin(), t.end(), &terms_[ai * kRewardTerms]);
+      rew_[ai] = combineReward(reward_cfg_, t);
+      if (cfg_.terminate_dist_m > 0.0f && !in.crashed && norm3(in.pos_err_m) > cfg_.terminate_dist_m) left_box = true;
       rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
@@ -322,6 +395,8 @@ void SwarmEnv::step(const float* actions) {
     }
     slot_err /= live;
     buildObs(g, &next_obs_[gi * stride()], &next_order_[base * static_cast<std::size_t>(n)], true);
+    fillPriv(g, &next_priv_[base * kPrivDim]);
+    any_crash = any_crash || left_box;  // terminal like a crash, without the crash penalty
 
     EpisodeStats& ep = running_[gi];
     ep.reward_mean += rew_sum / live;
@@ -349,6 +424,8 @@ void SwarmEnv::step(const float* actions) {
         ep.slot_error_m = slot_err;
       }
       ep.settle_step = (!any_crash && settle_[gi] < steps_[gi]) ? settle_[gi] : -1;
+      ep.held = !any_crash && steps_[gi] - settle_[gi] >= kTailSteps;
+      ep.left_box = left_box;
       last_[gi] = ep;
       ++episodes_done_;
       ++rebuild_counter_;
@@ -359,6 +436,8 @@ void SwarmEnv::step(const float* actions) {
       std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
       std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,
                 &order_[base * static_cast<std::size_t>(n)]);
+      std::copy(&next_priv_[base * kPrivDim], &next_priv_[base * kPrivDim] + static_cast<std::size_t>(n) * kPrivDim,
+                &priv_[base * kPrivDim]);
     }
   }
   // Mass and motor lag live in the Simbody system, so randomising them means a rebuild; the

@@ -8,7 +8,7 @@
 
 namespace trainer {
 
-LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim) {
+LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim, int priv_dim) {
   LearnerConfig lc;
   lc.actor.kind = algoUsesGat(algo) ? ActorKind::kGat : ActorKind::kMlp;
   lc.actor.attn_dn = cfg.net.attention == "kinematic" ? 6 : 3;
@@ -16,11 +16,17 @@ LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim) 
   lc.actor.dh = cfg.net.dh;
   lc.actor.hidden = cfg.net.actor_hidden;
   if (lc.actor.obs.dim() != obs_dim) throw std::logic_error("observation layout mismatch");
+  lc.priv_dim = cfg.algo.asymmetric_critic ? priv_dim : 0;
   lc.critic.agents = cfg.env.uavs;
-  lc.critic.feat_dim = lc.actor.obs.self_dim;
+  lc.critic.feat_dim = lc.actor.obs.self_dim + lc.priv_dim;
   lc.critic.hidden = cfg.net.critic_hidden;
   lc.algo = cfg.algo;
   lc.prioritized = algoUsesPer(algo);
+  if (algo == Algo::kTd3) {  // TD3's parts are what the name means
+    lc.algo.twin_critics = true;
+    if (lc.algo.target_noise <= 0.0f) lc.algo.target_noise = 0.2f;
+    if (lc.algo.policy_delay < 2) lc.algo.policy_delay = 2;
+  }
   return lc;
 }
 
@@ -44,6 +50,8 @@ void Learner::gatherBatch(const ReplayBuffer& rb) {
   const int F = cfg_.critic.feat_dim;
   const int A = cfg_.critic.act_dim;
   const int D = cfg_.actor.obs.dim();
+  const int S = cfg_.actor.obs.self_dim;  // the critic's features: [self block, priv]
+  const int P = cfg_.priv_dim;
   x_.resize(cfg_.critic.inDim(), B);
   x_next_.resize(cfg_.critic.inDim(), B);
   obs_next_all_.resize(D, static_cast<Eigen::Index>(B) * N);
@@ -58,7 +66,8 @@ void Learner::gatherBatch(const ReplayBuffer& rb) {
       const int j = rb.order(s.row, s.agent, k);
       // An absent agent (varying N) enters the critic as zero features and a zero action.
       const bool present = rb.live(s.row, j);
-      x_.col(b).segment(k * F, F) = Eigen::Map<const Vec>(rb.obs(s.row, j), F);
+      x_.col(b).segment(k * F, S) = Eigen::Map<const Vec>(rb.obs(s.row, j), S);
+      if (P > 0) x_.col(b).segment(k * F + S, P) = Eigen::Map<const Vec>(rb.obs(s.row, j) + D, P);
       if (present) {
         x_.col(b).segment(cfg_.critic.actRow(k), A) = Eigen::Map<const Vec>(rb.act(s.row, j), A);
       } else {
@@ -67,7 +76,8 @@ void Learner::gatherBatch(const ReplayBuffer& rb) {
       const int jn = rb.nextOrder(s.row, s.agent, k);
       present_[static_cast<std::size_t>(b * N + k)] = rb.live(s.row, jn) ? 1 : 0;
       obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn), D);
-      x_next_.col(b).segment(k * F, F) = obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k).head(F);
+      x_next_.col(b).segment(k * F, S) = obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k).head(S);
+      if (P > 0) x_next_.col(b).segment(k * F + S, P) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn) + D, P);
     }
     obs_own_.col(b) = Eigen::Map<const Vec>(rb.obs(s.row, s.agent), D);
     rew_(b) = rb.reward(s.row, s.agent);

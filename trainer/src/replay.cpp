@@ -22,13 +22,17 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg) : cfg_(cfg) {
   ord_.assign(rows * n * n, 0);
   next_ord_.assign(rows * n * n, 0);
   live_.assign(rows * n, 0);
+  if (cfg.store_reward_terms) terms_.assign(rows * n * static_cast<std::size_t>(kRewardTerms), 0.0f);
   if (cfg.prioritized) tree_.resize(rows * n);
 }
 
 void ReplayBuffer::add(const float* obs, const float* act, const float* rew, const float* next_obs,
                        bool terminal, const std::uint8_t* order, const std::uint8_t* next_order,
-                       const std::uint8_t* live) {
+                       const std::uint8_t* live, const float* reward_terms) {
   const std::size_t row = next_;
+  if (cfg_.store_reward_terms != (reward_terms != nullptr)) {
+    throw std::invalid_argument("replay: reward terms given to a buffer that does not store them, or missing");
+  }
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
   if (live != nullptr && live[0] == 0) throw std::invalid_argument("replay: agent 0 of a row must be present");
   if (size_ == cfg_.capacity_steps) {  // overwriting the oldest row
@@ -42,6 +46,9 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
   std::copy(next_obs, next_obs + n * static_cast<std::size_t>(cfg_.obs_dim), &next_obs_[idx(row, 0, cfg_.obs_dim)]);
   std::copy(act, act + n * static_cast<std::size_t>(cfg_.act_dim), &act_[idx(row, 0, cfg_.act_dim)]);
   std::copy(rew, rew + n, &rew_[row * n]);
+  if (reward_terms != nullptr) {
+    std::copy(reward_terms, reward_terms + n * static_cast<std::size_t>(kRewardTerms), &terms_[idx(row, 0, kRewardTerms)]);
+  }
   term_[row] = terminal ? 1 : 0;
   std::copy(order, order + n * n, &ord_[idx(row, 0, cfg_.agents)]);
   std::copy(next_order, next_order + n * n, &next_ord_[idx(row, 0, cfg_.agents)]);
@@ -52,6 +59,19 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
   }
   next_ = (next_ + 1) % cfg_.capacity_steps;
   size_ = std::min(size_ + 1, cfg_.capacity_steps);
+}
+
+void ReplayBuffer::relabel(const RewardConfig& c) {
+  if (!cfg_.store_reward_terms) throw std::logic_error("replay: relabel without stored reward terms");
+  const std::size_t n = static_cast<std::size_t>(cfg_.agents);
+  for (std::size_t row = 0; row < size_; ++row) {
+    for (std::size_t a = 0; a < n; ++a) {
+      if (!live_[row * n + a]) continue;
+      RewardTerms t;
+      std::copy_n(&terms_[idx(row, static_cast<int>(a), kRewardTerms)], kRewardTerms, t.begin());
+      rew_[row * n + a] = combineReward(c, t);
+    }
+  }
 }
 
 double ReplayBuffer::beta(long long update_step) const {
@@ -143,6 +163,7 @@ void ReplayBuffer::save(std::ostream& os) const {
   writeRows(os, next_obs_, size_ * n * static_cast<std::size_t>(cfg_.obs_dim));
   writeRows(os, act_, size_ * n * static_cast<std::size_t>(cfg_.act_dim));
   writeRows(os, rew_, size_ * n);
+  if (cfg_.store_reward_terms) writeRows(os, terms_, size_ * n * static_cast<std::size_t>(kRewardTerms));
   writeRows(os, term_, size_);
   writeRows(os, ord_, size_ * n * n);
   writeRows(os, next_ord_, size_ * n * n);
@@ -163,6 +184,7 @@ void ReplayBuffer::load(std::istream& is) {
   readRows(is, next_obs_);
   readRows(is, act_);
   readRows(is, rew_);
+  if (cfg_.store_reward_terms) readRows(is, terms_);
   readRows(is, term_);
   readRows(is, ord_);
   readRows(is, next_ord_);

@@ -19,7 +19,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 3;  // 3: replay rows carry the present-agent mask
+constexpr std::uint32_t kCheckpointVersion = 4;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -47,7 +47,8 @@ std::string gitCommit() {
 nlohmann::json evalJson(const EvalResult& e) {
   return {{"swarm_error_m", e.swarm_error_m}, {"slot_error_m", e.slot_error_m},
           {"crash_rate", e.crash_rate},       {"settle_s", e.settle_s},
-          {"settled", e.settled},             {"episodes", e.episodes}};
+          {"settled", e.settled},             {"held", e.held},
+          {"passes", e.passes()},             {"episodes", e.episodes}};
 }
 
 void applyOverrides(const RunOptions& opt, TrainConfig& cfg) {
@@ -90,6 +91,8 @@ struct RunState {
   EvalResult best_eval;
   EvalResult last_eval;
   FloatBuffer best_actor;
+  long long first_pass_step = -1;  // first evaluation that passes (EvalResult::passes)
+  double first_pass_wall_s = -1.0;
 };
 
 void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& learner, const ReplayBuffer& rb,
@@ -105,6 +108,8 @@ void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& 
   os.write(reinterpret_cast<const char*>(&rs.best_step), sizeof rs.best_step);
   os.write(reinterpret_cast<const char*>(&rs.best_eval), sizeof rs.best_eval);  // plain struct
   os.write(reinterpret_cast<const char*>(&rs.last_eval), sizeof rs.last_eval);
+  os.write(reinterpret_cast<const char*>(&rs.first_pass_step), sizeof rs.first_pass_step);
+  os.write(reinterpret_cast<const char*>(&rs.first_pass_wall_s), sizeof rs.first_pass_wall_s);
   const std::uint64_t nb = rs.best_actor.size();
   os.write(reinterpret_cast<const char*>(&nb), sizeof nb);
   os.write(reinterpret_cast<const char*>(rs.best_actor.data()), static_cast<std::streamsize>(nb * sizeof(float)));
@@ -138,6 +143,8 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   is.read(reinterpret_cast<char*>(&rs.best_step), sizeof rs.best_step);
   is.read(reinterpret_cast<char*>(&rs.best_eval), sizeof rs.best_eval);
   is.read(reinterpret_cast<char*>(&rs.last_eval), sizeof rs.last_eval);
+  is.read(reinterpret_cast<char*>(&rs.first_pass_step), sizeof rs.first_pass_step);
+  is.read(reinterpret_cast<char*>(&rs.first_pass_wall_s), sizeof rs.first_pass_wall_s);
   std::uint64_t nb = 0;
   is.read(reinterpret_cast<char*>(&nb), sizeof nb);
   rs.best_actor.resize(nb);
@@ -183,6 +190,7 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
         r.crash_rate += ep.crashed ? 1.0 : 0.0;
         const double metric = ep.uavs > 1 ? ep.swarm_error_m : ep.slot_error_m;
         if (!ep.crashed && metric < 0.05) ++r.settled;
+        if (ep.held) ++r.held;
         if (ep.settle_step >= 0) {
           settle_sum += ep.settle_step * 0.01;
           ++settle_n;
@@ -226,10 +234,9 @@ int runTraining(const RunOptions& opt_in) {
   fs::create_directories(opt.out_dir);
   const fs::path dir(opt.out_dir);
   const std::string commit = gitCommit();
-  static const char* kAlgoFlags[] = {"maddpg", "per-maddpg", "maddpg-gat", "per-maddpg-gat"};
   if (!resuming) {
     writeFileAtomic((dir / "config.yaml").string(), cfg.source_text);
-    nlohmann::json j = {{"algo_flag", kAlgoFlags[static_cast<int>(opt.algo)]},
+    nlohmann::json j = {{"algo_flag", algoFlag(opt.algo)},
                         {"seed", opt.seed},
                         {"total_steps", cfg.algo.total_steps},
                         {"attention", opt.attention},
@@ -244,19 +251,24 @@ int runTraining(const RunOptions& opt_in) {
   }
 
   const int N = cfg.env.uavs, G = cfg.env.groups, D = SwarmEnv::kObsDim, A = 4;
+  // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
+  const int P = cfg.algo.asymmetric_critic ? SwarmEnv::kPrivDim : 0, DP = D + P;
+  const bool use_curriculum = cfg.curriculum.every_steps > 0;
   SwarmEnv env(cfg.env, cfg.reward, opt.seed);
   EnvConfig eval_cfg = cfg.env;
   eval_cfg.groups = cfg.algo.eval_episodes;
   eval_cfg.obs_noise_pos_m = eval_cfg.obs_noise_rot = eval_cfg.obs_noise_vel_m_s = eval_cfg.obs_noise_omega_rad_s = 0.0f;
   eval_cfg.mass_rand_frac = eval_cfg.motor_tau_rand_frac = 0.0f;
+  if (!eval_cfg.eval_disturbance) eval_cfg.disturbance_force_std_n = 0.0f;
   SwarmEnv eval_env(eval_cfg, cfg.reward, opt.seed + 7777);
 
-  LearnerConfig lc = makeLearnerConfig(cfg, opt.algo, D);
+  LearnerConfig lc = makeLearnerConfig(cfg, opt.algo, D, SwarmEnv::kPrivDim);
   Learner learner(lc, opt.seed);
   ReplayConfig rc;
   rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
   rc.agents = N;
-  rc.obs_dim = D;
+  rc.obs_dim = DP;
+  rc.store_reward_terms = use_curriculum;
   rc.act_dim = A;
   rc.prioritized = lc.prioritized;
   rc.alpha = cfg.algo.per_alpha;
@@ -273,22 +285,24 @@ int runTraining(const RunOptions& opt_in) {
   const std::string ckpt = (dir / "checkpoint.bin").string();
   if (resuming) {
     loadCheckpoint(ckpt, rs, learner, rb, rng);
+    if (use_curriculum) env.setReward(curriculumAt(cfg.curriculum, cfg.reward, rs.env_steps));
     if (!opt.quiet) fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt.out_dir, rs.env_steps, rs.episodes, rb.size());
   }
   const std::string csv_path = (dir / "episodes.csv").string();
   std::ofstream csv(csv_path, resuming ? std::ios::app : std::ios::trunc);
   if (!resuming) csv << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
   std::ofstream eval_csv((dir / "eval.csv").string(), resuming ? std::ios::app : std::ios::trunc);
-  if (!resuming) eval_csv << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,episodes\n";
+  if (!resuming) eval_csv << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,episodes,held,passes\n";
 
-  Mat obs(D, G * N);
   std::vector<float> actions(static_cast<std::size_t>(G * N * A));
-  std::vector<float> obs_prev(static_cast<std::size_t>(G * N * D));
+  std::vector<float> obs_prev(static_cast<std::size_t>(G * N * DP));  // agent-major rows of DP
+  std::vector<float> obs_next(static_cast<std::size_t>(N * DP));
+  Mat obs_act(D, G * N);  // the actor's part of obs_prev
   std::vector<std::uint8_t> order_prev(static_cast<std::size_t>(G * N * N));
   std::vector<std::uint8_t> present_prev(static_cast<std::size_t>(G * N), 1);
   std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
   std::normal_distribution<float> gauss(0.0f, 1.0f);
-  const bool pid_warmup = cfg.algo.warmup_policy == "pid";
+  const bool pid_warmup = cfg.algo.teacher == "pid" && cfg.algo.warmup_policy == "pid";
   std::vector<float> pid_u(actions.size());
   // Behaviour-cloning set (obs, PID command) of the warm-up, a ring over agent samples.
   const std::size_t bc_cap = static_cast<std::size_t>(std::max<long long>(1, cfg.algo.warmup_random_steps)) * static_cast<std::size_t>(N);
@@ -323,24 +337,35 @@ int runTraining(const RunOptions& opt_in) {
       rs.best_eval = e;
       rs.best_actor = learner.actor().params().values();
     }
-    eval_csv << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{}\n", rs.env_steps, wall(), learner.updates(),
-                            e.swarm_error_m, e.slot_error_m, e.crash_rate, e.settle_s, e.settled, e.episodes);
+    if (e.passes() && rs.first_pass_step < 0) {
+      rs.first_pass_step = rs.env_steps;
+      rs.first_pass_wall_s = wall();
+    }
+    eval_csv << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{},{},{}\n", rs.env_steps, wall(), learner.updates(),
+                            e.swarm_error_m, e.slot_error_m, e.crash_rate, e.settle_s, e.settled, e.episodes, e.held,
+                            e.passes() ? 1 : 0);
     eval_csv.flush();
     csv << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},1\n", rs.episodes, rs.env_steps, wall(), 0.0,
                        e.swarm_error_m, e.slot_error_m, static_cast<int>(e.crash_rate * e.episodes + 0.5),
                        cfg.env.episode_steps);
     if (!opt.quiet) {
-      fmt::print("eval @ {} steps: E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f})\n",
-                 rs.env_steps, e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.settle_s,
-                 ust.q_mean, ust.critic_loss);
+      fmt::print("eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
+                 rs.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.held,
+                 e.episodes, e.settle_s, ust.q_mean, ust.critic_loss, e.passes() ? " PASS" : "");
       std::fflush(stdout);
     }
   };
 
   const long long total = cfg.algo.total_steps;
+  std::string total_steps_note = "step budget";
   while (rs.env_steps < total) {
     for (int g = 0; g < G; ++g) {
-      std::copy(env.obs(g), env.obs(g) + N * D, &obs_prev[static_cast<std::size_t>(g * N * D)]);
+      for (int i = 0; i < N; ++i) {
+        float* row = &obs_prev[static_cast<std::size_t>((g * N + i) * DP)];
+        std::copy(env.obs(g) + i * D, env.obs(g) + (i + 1) * D, row);
+        if (P > 0) std::copy(env.priv(g) + i * P, env.priv(g) + (i + 1) * P, row + D);
+        obs_act.col(g * N + i) = Eigen::Map<const Vec>(row, D);
+      }
       std::copy(env.order(g), env.order(g) + N * N, &order_prev[static_cast<std::size_t>(g * N * N)]);
       std::copy(env.presentMask(g), env.presentMask(g) + N, &present_prev[static_cast<std::size_t>(g * N)]);
     }
@@ -349,8 +374,7 @@ int runTraining(const RunOptions& opt_in) {
     if (in_warmup && pid_warmup) {
       const bool dagger = rs.env_steps >= cfg.algo.warmup_random_steps / 2;
       if (dagger) {
-        obs = Eigen::Map<const Mat>(obs_prev.data(), D, G * N);
-        const Mat& u = learner.act(obs);
+        const Mat& u = learner.act(obs_act);
         for (int c = 0; c < G * N; ++c)
           for (int k = 0; k < A; ++k) actions[static_cast<std::size_t>(c * A + k)] = u(k, c);
       } else {
@@ -360,8 +384,7 @@ int runTraining(const RunOptions& opt_in) {
     } else if (in_warmup) {
       for (float& a : actions) a = uni(rng);
     } else {
-      obs = Eigen::Map<const Mat>(obs_prev.data(), D, G * N);
-      const Mat& u = learner.act(obs);
+      const Mat& u = learner.act(obs_act);
       for (int c = 0; c < G * N; ++c)
         for (int k = 0; k < A; ++k)
           actions[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise.sample(c * A + k, rs.env_steps, rng), -1.0f, 1.0f);
@@ -373,7 +396,7 @@ int runTraining(const RunOptions& opt_in) {
     if (pid_warmup && (in_warmup || cfg.algo.bc_during_rl)) {
       for (int c = 0; c < G * N; ++c) {
         if (!present_prev[static_cast<std::size_t>(c)]) continue;
-        std::copy(&obs_prev[static_cast<std::size_t>(c * D)], &obs_prev[static_cast<std::size_t>(c * D)] + D, &bc_obs[bc_next * static_cast<std::size_t>(D)]);
+        std::copy(&obs_prev[static_cast<std::size_t>(c * DP)], &obs_prev[static_cast<std::size_t>(c * DP)] + D, &bc_obs[bc_next * static_cast<std::size_t>(D)]);
         std::copy(&pid_u[static_cast<std::size_t>(c * A)], &pid_u[static_cast<std::size_t>(c * A)] + A, &bc_act[bc_next * 4]);
         bc_next = (bc_next + 1) % bc_cap;
         bc_size = std::min(bc_size + 1, bc_cap);
@@ -394,9 +417,17 @@ int runTraining(const RunOptions& opt_in) {
     }
     env.step(actions.data());
     for (int g = 0; g < G; ++g) {
-      rb.add(&obs_prev[static_cast<std::size_t>(g * N * D)], &actions[static_cast<std::size_t>(g * N * A)], env.rewards(g),
-             env.nextObs(g), env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g),
-             &present_prev[static_cast<std::size_t>(g * N)]);
+      const float* next = env.nextObs(g);
+      if (P > 0) {
+        for (int i = 0; i < N; ++i) {
+          std::copy(env.nextObs(g) + i * D, env.nextObs(g) + (i + 1) * D, &obs_next[static_cast<std::size_t>(i * DP)]);
+          std::copy(env.nextPriv(g) + i * P, env.nextPriv(g) + (i + 1) * P, &obs_next[static_cast<std::size_t>(i * DP + D)]);
+        }
+        next = obs_next.data();
+      }
+      rb.add(&obs_prev[static_cast<std::size_t>(g * N * DP)], &actions[static_cast<std::size_t>(g * N * A)], env.rewards(g),
+             next, env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g),
+             &present_prev[static_cast<std::size_t>(g * N)], use_curriculum ? env.rewardTerms(g) : nullptr);
       if (env.done(g)) {
         const EpisodeStats& ep = env.lastEpisode(g);
         ++rs.episodes;
@@ -409,7 +440,16 @@ int runTraining(const RunOptions& opt_in) {
         ++recent_n;
       }
     }
+    const long long steps_before = rs.env_steps;
     rs.env_steps += G;
+    if (use_curriculum && rs.env_steps / cfg.curriculum.every_steps != steps_before / cfg.curriculum.every_steps) {
+      // New weights from now on, and every stored reward relabelled with them.
+      const RewardConfig rw = curriculumAt(cfg.curriculum, cfg.reward, rs.env_steps);
+      env.setReward(rw);
+      eval_env.setReward(rw);
+      rb.relabel(rw);
+      if (!opt.quiet) fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
+    }
     if (rs.env_steps >= cfg.algo.warmup_critic_steps && rb.size() * static_cast<std::size_t>(N) >= static_cast<std::size_t>(cfg.algo.batch)) {
       rs.update_credit += static_cast<double>(cfg.algo.updates_per_step) * G;
       const bool actor_on = rs.env_steps >= cfg.algo.warmup_actor_steps;
@@ -421,6 +461,10 @@ int runTraining(const RunOptions& opt_in) {
     if (rs.env_steps >= next_eval) {
       next_eval += cfg.algo.eval_every_steps;
       runEval();
+      if (cfg.algo.stop_on_pass && rs.last_eval.passes()) {
+        if (!opt.quiet) fmt::print("first passing evaluation at {} env steps, {:.1f} s: stopping (algo.stop_on_pass)\n", rs.env_steps, wall());
+        break;
+      }
     }
     if (rs.env_steps >= next_ckpt) {
       next_ckpt += cfg.algo.checkpoint_every_steps;
@@ -444,6 +488,7 @@ int runTraining(const RunOptions& opt_in) {
     }
   }
   if (next_eval - cfg.algo.eval_every_steps != rs.env_steps) runEval();  // not just evaluated
+  if (cfg.algo.stop_on_pass && rs.last_eval.passes()) total_steps_note = "stopped at the first passing evaluation";
   rs.wall_s = wall();
   csv.flush();
   saveCheckpoint(ckpt, rs, learner, rb, rng);
@@ -451,7 +496,8 @@ int runTraining(const RunOptions& opt_in) {
   // Export the final policy when it passes the evaluation (no crash, every episode settled);
   // otherwise the best evaluated one (what flies), not merely the last.
   const EvalResult final_eval = rs.last_eval;
-  const bool final_passes = final_eval.episodes > 0 && final_eval.crash_rate == 0.0 && final_eval.settled == final_eval.episodes;
+  const bool final_passes = final_eval.episodes > 0 && final_eval.crash_rate == 0.0 && final_eval.settled == final_eval.episodes &&
+                            (!cfg.algo.stop_on_pass || final_eval.passes());
   if (final_passes) {
     rs.best_step = rs.env_steps;
     rs.best_eval = final_eval;
@@ -478,9 +524,16 @@ int runTraining(const RunOptions& opt_in) {
       {"git_commit", commit},
       {"config_hash", fmt::format("{:016x}", prov.config_hash)},
       {"command", opt.command_line},
+      {"teacher", cfg.algo.teacher},
+      {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
+                                             : nlohmann::json(nullptr)},
+      {"run_end", total_steps_note},
+      {"reward_final", {{"q_pos", env.reward().q_pos}, {"q_vel", env.reward().q_vel}, {"q_act", env.reward().q_act}}},
       {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
                    {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
-                   {"twin_critics", cfg.algo.twin_critics}, {"policy_delay", cfg.algo.policy_delay}}},
+                   {"twin_critics", lc.algo.twin_critics}, {"policy_delay", lc.algo.policy_delay},
+                   {"critic_every", cfg.algo.critic_every}, {"actor_every", cfg.algo.actor_every},
+                   {"asymmetric_critic", cfg.algo.asymmetric_critic}}},
       {"swarm", {{"uavs", cfg.env.uavs}, {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
                  {"groups", cfg.env.groups}}},
       {"eval_best", evalJson(rs.best_eval)},

@@ -148,6 +148,15 @@ class Swarm {
   // std::invalid_argument when the id never existed, is alive, or pos_m is off the map.
   void readmitUav(int group, int id, const Vec3& pos_m);
 
+  // Overwrites the state of a live UAV (the trainer's initial-state distributions):
+  // position, world velocity, attitude (quaternion w,x,y,z body->world, normalised here),
+  // body angular velocity; rotors at hover speed. result() reflects it at once. Throws
+  // std::invalid_argument when the UAV is not alive or the state is not finite/off the map.
+  void setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_s,
+                   const std::array<double, 4>& quat_wxyz, const Vec3& omega_body_rad_s);
+  // Constant external force on a live UAV (world frame, N; e.g. a disturbance), held until
+  // set again; placing, re-spawning or parking the UAV clears it.
+  void setExternalForce(int group, int id, const Vec3& force_N);
   const StepResult& result() const { return result_; }
   const SimConfig& config() const { return config_; }
   int groups() const { return config_.groups; }

@@ -13,6 +13,10 @@
 namespace trainer {
 
 struct AlgoConfig {
+  // Classical teacher: "pid" (the flight core's PID may fly the warm-up, label behaviour
+  // cloning and anchor the RL phase, per warmup_policy / bc_*) or "none" (learning from
+  // scratch: no PID is constructed or called anywhere in training or evaluation).
+  std::string teacher = "pid";
   float gamma = 0.99f;
   float tau = 0.005f;          // soft target update
   float actor_lr = 1e-4f;
@@ -35,6 +39,18 @@ struct AlgoConfig {
   long long warmup_critic_steps = 3000;   // no updates before this many env steps
   long long warmup_actor_steps = 6000;    // no actor updates before this many env steps
   float updates_per_step = 1.0f;          // gradient updates per env step (all groups)
+  // Update-to-data ratio in L2F's terms (0 = off; then updates_per_step / policy_delay
+  // rule): one critic update every critic_every env steps, one actor (+ target) update
+  // every actor_every env steps (a multiple of critic_every). They set updates_per_step =
+  // 1 / critic_every and policy_delay = actor_every / critic_every.
+  int critic_every = 0;
+  int actor_every = 0;
+  // Asymmetric critic: the critic also sees each agent's privileged state (rotor speeds,
+  // disturbance force; SwarmEnv::kPrivDim), the actor does not.
+  bool asymmetric_critic = false;
+  // Stop the run at the first evaluation that passes (every episode held < 0.05 m over
+  // its last 1 s, no crash); the pass is exported.
+  bool stop_on_pass = false;
   bool twin_critics = true;               // TD3: min of two critics
   int policy_delay = 2;                   // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;              // TD3 target smoothing std
@@ -64,6 +80,7 @@ struct NetworkConfig {
 struct TrainConfig {
   EnvConfig env;
   RewardConfig reward;
+  CurriculumConfig curriculum;
   NetworkConfig net;
   AlgoConfig algo;
   std::string source_text;  // the YAML as read (goes into the manifest)
@@ -72,9 +89,12 @@ struct TrainConfig {
 /// Loads and validates; throws std::runtime_error("<file>: <key>: <reason>").
 TrainConfig loadTrainConfig(const std::string& path);
 
-enum class Algo { kMaddpg, kPerMaddpg, kMaddpgGat, kPerMaddpgGat };
+// kTd3: single-agent TD3 view of the same learner (MLP actor, uniform replay, twin critics,
+// target smoothing and delayed actor forced on); with N > 1 it is MADDPG with TD3 parts.
+enum class Algo { kMaddpg, kPerMaddpg, kMaddpgGat, kPerMaddpgGat, kTd3 };
 Algo parseAlgo(const std::string& name);  // throws std::invalid_argument
 const char* algoName(Algo a);             // "PER-MADDPG-GAT" etc.
+const char* algoFlag(Algo a);             // "per-maddpg-gat" etc. (what --algo takes)
 inline bool algoUsesPer(Algo a) { return a == Algo::kPerMaddpg || a == Algo::kPerMaddpgGat; }
 inline bool algoUsesGat(Algo a) { return a == Algo::kMaddpgGat || a == Algo::kPerMaddpgGat; }
 

@@ -32,7 +32,12 @@ struct EpisodeStats {
   int uavs = 0;                // UAVs that flew the episode (varying N)
   bool crashed = false;
   int settle_step = -1;        // first step after which E (N>1) or slot error (N=1) stays < 0.05
+  bool held = false;           // no crash and that metric < 0.05 m over the last 1 s (100 steps)
+  bool left_box = false;       // ended by env.terminate_dist_m (counted in crashed too)
 };
+
+/// PID calls (init, reset, step) made by every SwarmEnv in this process (teacher test).
+long long pidCallCount();
 
 class SwarmEnv {
  public:
@@ -42,6 +47,9 @@ class SwarmEnv {
   int groups() const { return cfg_.groups; }
   int agents() const { return cfg_.uavs; }
   static constexpr int kObsDim = 25 + 3 * 6 + 3;  // trainer ObsLayout: self | nbrs | mask
+  /// Privileged per-agent state for an asymmetric critic: rotor speeds (Omega/Omega_hover - 1)
+  /// / action_scale (4, ~ the command scale), disturbance force / (m g / 20) (3).
+  static constexpr int kPrivDim = 7;
   const EnvConfig& config() const { return cfg_; }
   const flight::Normalisation& normalisation() const { return norm_; }
 
@@ -60,6 +68,14 @@ class SwarmEnv {
   const float* rewards(int g) const { return &rew_[static_cast<std::size_t>(g * cfg_.uavs)]; }
   const float* nextObs(int g) const { return &next_obs_[static_cast<std::size_t>(g) * stride()]; }
   const std::uint8_t* nextOrder(int g) const { return &next_order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)]; }
+  /// Reward terms of the transition (N x kRewardTerms, reward.hpp), for relabelling.
+  const float* rewardTerms(int g) const { return &terms_[static_cast<std::size_t>(g * cfg_.uavs * kRewardTerms)]; }
+  /// Privileged state of the current (priv) and the transition's next (nextPriv) state, N x kPrivDim.
+  const float* priv(int g) const { return &priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)]; }
+  const float* nextPriv(int g) const { return &next_priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)]; }
+  /// New reward weights (curriculum) from the next step on.
+  void setReward(const RewardConfig& r) { reward_cfg_ = r; }
+  const RewardConfig& reward() const { return reward_cfg_; }
   bool terminal(int g) const { return terminal_[static_cast<std::size_t>(g)] != 0; }
   bool done(int g) const { return done_[static_cast<std::size_t>(g)] != 0; }
   const EpisodeStats& lastEpisode(int g) const { return last_[static_cast<std::size_t>(g)]; }
@@ -91,6 +107,7 @@ class SwarmEnv {
   void startEpisode(int g, std::uint64_t seed);
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
+  void fillPriv(int g, float* dst) const;
 
   EnvConfig cfg_;
   RewardConfig reward_cfg_;
@@ -102,7 +119,8 @@ class SwarmEnv {
   long long episodes_done_ = 0;
   int rebuild_counter_ = 0;
   std::vector<sim::Action> actions_;
-  std::vector<float> obs_, next_obs_, rew_;
+  std::vector<float> obs_, next_obs_, rew_, terms_, priv_, next_priv_;
+  std::vector<std::array<double, 3>> dist_force_;
   std::vector<std::uint8_t> order_, next_order_, terminal_, done_;
   std::vector<flight::Vec3f> slots_;
   std::vector<flight::Observation> raw_;

@@ -35,6 +35,30 @@ struct EnvConfig {
   int rebuild_episodes = 20;
   bool motor_lag = true;
   double fixed_step_s = 0.005;
+  // Whether the env constructs the flight core's PID (set from algo.teacher; with teacher
+  // none no PID exists, and pidActions() refuses).
+  bool pid_teacher = true;
+  // Initial-state distribution around the slot (L2F; on when init_around_slot): with
+  // probability init_at_slot_frac at the slot at rest and level; otherwise position
+  // slot + U(-init_pos_m, init_pos_m) per axis, attitude a rotation by U(0, init_tilt_max_rad)
+  // about a uniform random axis, velocity U(-init_vel_m_s, .) and body rates
+  // U(-init_omega_rad_s, .) per axis. Off: the sim's random spawn at rest.
+  bool init_around_slot = false;
+  float init_at_slot_frac = 0.1f;
+  float init_pos_m = 0.2f;
+  float init_tilt_max_rad = 1.5707963f;
+  float init_vel_m_s = 1.0f;
+  float init_omega_rad_s = 1.0f;
+  // Random constant disturbance force per UAV and episode, N(0, std) per world axis [N]
+  // (L2F: m g / 20). The critic sees it (asymmetric critic), the actor does not.
+  float disturbance_force_std_n = 0.0f;
+  // Early termination when a UAV is farther than this from its slot (terminal, no penalty;
+  // the evaluation counts it as a failure). 0 = off.
+  float terminate_dist_m = 0.0f;
+  // The sim's tilt crash rule (angle of body z from world z).
+  double max_tilt_rad = 1.5707963267948966;
+  // Evaluation episodes: the disturbance force is on (otherwise off, like observation noise).
+  bool eval_disturbance = false;
 };
 
 }  // namespace trainer

@@ -20,10 +20,14 @@ struct LearnerConfig {
   CriticConfig critic;
   AlgoConfig algo;
   bool prioritized = false;
+  // Asymmetric critic: each replay observation row holds the actor's obs_dim values followed
+  // by priv_dim privileged values; the critic's per-agent features are [self block, priv].
+  int priv_dim = 0;
 };
 
-/// Builds the learner's networks and algorithm settings from a training config.
-LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim);
+/// Builds the learner's networks and algorithm settings from a training config. priv_dim:
+/// privileged critic inputs per agent (used when algo.asymmetric_critic).
+LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim, int priv_dim = 0);
 
 struct UpdateStats {
   float critic_loss = 0.0f;

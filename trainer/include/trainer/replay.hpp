@@ -9,6 +9,7 @@
 // were flying; absent agents are never sampled (uniform: skipped; PER: priority 0).
 #include <trainer/sum_tree.hpp>
 #include <trainer/params.hpp>
+#include <trainer/reward.hpp>
 
 #include <cstdint>
 #include <iosfwd>
@@ -27,6 +28,9 @@ struct ReplayConfig {
   float beta_end = 1.0f;
   long long beta_steps = 1000000;  // gradient updates over which beta anneals
   float eps = 1e-6f;        // p_i = |td_i| + eps, so no transition starves
+  // Store each agent transition's reward terms (reward.hpp, kRewardTerms floats) so that
+  // relabel() can recompute the rewards when the curriculum changes the weights.
+  bool store_reward_terms = false;
 };
 
 struct ReplaySample {
@@ -44,7 +48,11 @@ class ReplayBuffer {
   /// live: N flags (nullptr = every agent present); agent 0 must be present.
   void add(const float* obs, const float* act, const float* rew, const float* next_obs,
            bool terminal, const std::uint8_t* order, const std::uint8_t* next_order,
-           const std::uint8_t* live = nullptr);
+           const std::uint8_t* live = nullptr, const float* reward_terms = nullptr);
+  /// Recomputes every stored reward from its stored terms with weights c (requires
+  /// store_reward_terms; absent agents keep reward 0).
+  void relabel(const RewardConfig& c);
+  const float* rewardTerms(std::size_t row, int agent) const { return &terms_[idx(row, agent, kRewardTerms)]; }
 
   /// Draws batch samples (stratified over the priority mass when prioritised).
   void sample(int batch, long long update_step, Rng& rng, std::vector<ReplaySample>& out) const;
@@ -83,7 +91,7 @@ class ReplayBuffer {
   std::size_t size_ = 0;
   std::size_t next_ = 0;
   double max_priority_ = 1.0;  // already raised to alpha
-  std::vector<float> obs_, next_obs_, act_, rew_;
+  std::vector<float> obs_, next_obs_, act_, rew_, terms_;
   std::vector<std::uint8_t> term_, ord_, next_ord_, live_;
   std::size_t live_transitions_ = 0;  // present agent transitions among the filled rows
   SumTree tree_;

@@ -68,7 +68,15 @@ inline float collisionTerm(const RewardConfig& c, float d_m) {
   return -(c.coll_d_avoid_m - d_m) / (c.coll_d_avoid_m - c.coll_d_min_m);
 }
 
-inline float computeReward(const RewardConfig& c, const RewardInput& in) {
+/// The reward's ingredients after one step, kept apart so that stored transitions can be
+/// relabelled when the weights change (curriculum): computeReward(c, in) is by definition
+/// combineReward(c, rewardTerms(c, in)), so a relabelled reward equals a fresh one bit for bit.
+/// [0] paper terms (unscaled sum of the w_* terms; their weights never change in a run),
+/// [1] d, [2] 1 - qw^2, [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1).
+constexpr int kRewardTerms = 7;
+using RewardTerms = std::array<float, kRewardTerms>;
+
+inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
   const float d = norm3(in.pos_err_m);
   const float v = norm3(in.vel_m_s);
   const float w = norm3(in.omega_rad_s);
@@ -78,15 +86,51 @@ inline float computeReward(const RewardConfig& c, const RewardInput& in) {
     du2 += du * du;
     u2 += in.u[static_cast<std::size_t>(k)] * in.u[static_cast<std::size_t>(k)];
   }
-  float terms = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
-                c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
-                c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 +
-                c.w_coll * collisionTerm(c, in.nearest_m);
-  terms -= c.q_pos * d * d + c.q_ori * (1.0f - in.quat_w * in.quat_w) + c.q_vel * v * v +
-           c.q_omega * w * w + c.q_act * u2;
+  const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
+                      c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
+                      c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 +
+                      c.w_coll * collisionTerm(c, in.nearest_m);
+  return {paper, d, 1.0f - in.quat_w * in.quat_w, v, w, u2, in.crashed ? 1.0f : 0.0f};
+}
+
+inline float combineReward(const RewardConfig& c, const RewardTerms& t) {
+  const float d = t[1], v = t[3], w = t[4];
+  float terms = t[0];
+  terms -= c.q_pos * d * d + c.q_ori * t[2] + c.q_vel * v * v + c.q_omega * w * w + c.q_act * t[5];
   float r = c.alive_bonus + c.scale * terms;
-  if (in.crashed) r -= c.crash_penalty;
+  if (t[6] != 0.0f) r -= c.crash_penalty;
   return r;
+}
+
+inline float computeReward(const RewardConfig& c, const RewardInput& in) { return combineReward(c, rewardTerms(c, in)); }
+
+/// Reward curriculum (L2F): every every_steps env steps the position weight q_pos is
+/// multiplied by pos_factor up to pos_cap, and q_vel and q_act by vel_act_factor up to
+/// vel_act_cap (a weight already at or above its cap stays). 0 = off.
+struct CurriculumConfig {
+  long long every_steps = 0;
+  float pos_factor = 1.2f;
+  float pos_cap = 40.0f;
+  float vel_act_factor = 1.4f;
+  float vel_act_cap = 1.0f;
+};
+
+inline void curriculumStep(const CurriculumConfig& k, RewardConfig& c) {
+  auto grow = [](float& w, float f, float cap) {
+    if (w < cap) w = std::fmin(w * f, cap);
+  };
+  grow(c.q_pos, k.pos_factor, k.pos_cap);
+  grow(c.q_vel, k.vel_act_factor, k.vel_act_cap);
+  grow(c.q_act, k.vel_act_factor, k.vel_act_cap);
+}
+
+/// The weights in force after env_steps steps from the configured start c0.
+inline RewardConfig curriculumAt(const CurriculumConfig& k, const RewardConfig& c0, long long env_steps) {
+  RewardConfig c = c0;
+  if (k.every_steps > 0) {
+    for (long long i = 0; i < env_steps / k.every_steps; ++i) curriculumStep(k, c);
+  }
+  return c;
 }
 
 }  // namespace trainer

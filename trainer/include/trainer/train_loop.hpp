@@ -35,7 +35,10 @@ struct EvalResult {
   double crash_rate = 0.0;
   double settle_s = -1.0;      // mean settle time of the episodes that settled
   int settled = 0;             // episodes with E (N>1) / slot error (N=1) < 0.05 m at the end, no crash
+  int held = 0;                // episodes without crash whose metric stayed < 0.05 m over the last 1 s
   int episodes = 0;
+  /// The pass criterion of issue 13: every episode held, none crashed.
+  bool passes() const { return episodes > 0 && crash_rate == 0.0 && held == episodes; }
 };
 
 /// Runs deterministic evaluation episodes (fixed seeds) with the learner's actor.
