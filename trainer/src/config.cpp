@@ -146,6 +146,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"motor_tau_rand_frac", num(c, &e.motor_tau_rand_frac, 0.0, 0.9)},
                 {"rebuild_episodes", num(c, &e.rebuild_episodes, 1, 100000)},
                 {"motor_lag", flag(c, &e.motor_lag)},
+                {"action_history", num(c, &e.action_history, 0, 64)},
                 {"init_around_slot", flag(c, &e.init_around_slot)},
                 {"init_at_slot_frac", num(c, &e.init_at_slot_frac, 0.0, 1.0)},
                 {"init_pos_m", num(c, &e.init_pos_m, 0.0, 1.0)},
@@ -190,6 +191,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
                {{"actor_hidden", intList(c, &n.actor_hidden)},
                 {"critic_hidden", intList(c, &n.critic_hidden)},
                 {"dk", num(c, &n.dk, 1, 32)},
+                {"critic_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
+                   n.critic_activation = as<std::string>(c, v, key, "a string");
+                   if (n.critic_activation != "relu" && n.critic_activation != "tanh") c.fail(key, "relu or tanh");
+                 }},
                 {"dh", num(c, &n.dh, 1, 32)},
                 {"attention", [&c, &n](const YAML::Node& v, const std::string& key) {
                    n.attention = as<std::string>(c, v, key, "a string");

@@ -52,8 +52,8 @@ void activationBackward(Activation act, const Mat& y, Mat& dy) {
   }
 }
 
-Mlp::Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act)
-    : out_act_(out_act) {
+Mlp::Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act, Activation hidden_act)
+    : out_act_(out_act), hidden_act_(hidden_act) {
   int prev = in_dim;
   for (int h : hidden) {
     layers_.emplace_back();
@@ -76,7 +76,7 @@ const Mat& Mlp::forward(const ParamSet& p, const CMatRef& x) {
   for (std::size_t i = 0; i < layers_.size(); ++i) {
     const Mat& in = i == 0 ? x_ : acts_[i - 1];
     layers_[i].forward(p, in, acts_[i]);
-    activate(i + 1 == layers_.size() ? out_act_ : Activation::kRelu, acts_[i]);
+    activate(i + 1 == layers_.size() ? out_act_ : hidden_act_, acts_[i]);
   }
   return acts_.back();
 }
@@ -84,7 +84,7 @@ const Mat& Mlp::forward(const ParamSet& p, const CMatRef& x) {
 void Mlp::backward(ParamSet& p, const CMatRef& dy, Mat* dx) {
   d_a_ = dy;
   for (std::size_t li = layers_.size(); li-- > 0;) {
-    activationBackward(li + 1 == layers_.size() ? out_act_ : Activation::kRelu, acts_[li], d_a_);
+    activationBackward(li + 1 == layers_.size() ? out_act_ : hidden_act_, acts_[li], d_a_);
     const Mat& in = li == 0 ? x_ : acts_[li - 1];
     Mat* next = li == 0 ? dx : &d_b_;
     layers_[li].backward(p, in, d_a_, next);

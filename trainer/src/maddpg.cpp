@@ -15,11 +15,13 @@ LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim, 
   lc.actor.dk = cfg.net.dk;
   lc.actor.dh = cfg.net.dh;
   lc.actor.hidden = cfg.net.actor_hidden;
+  lc.actor.obs.hist = cfg.env.action_history;
   if (lc.actor.obs.dim() != obs_dim) throw std::logic_error("observation layout mismatch");
   lc.priv_dim = cfg.algo.asymmetric_critic ? priv_dim : 0;
   lc.critic.agents = cfg.env.uavs;
   lc.critic.feat_dim = lc.actor.obs.self_dim + lc.priv_dim;
   lc.critic.hidden = cfg.net.critic_hidden;
+  lc.critic.tanh_hidden = cfg.net.critic_activation == "tanh";
   lc.algo = cfg.algo;
   lc.prioritized = algoUsesPer(algo);
   if (algo == Algo::kTd3) {  // TD3's parts are what the name means

@@ -13,8 +13,9 @@ Actor::Actor(const ActorConfig& cfg) : cfg_(cfg) {
 }
 
 int Actor::mlpInDim() const {
-  return cfg_.kind == ActorKind::kGat ? cfg_.obs.self_dim + cfg_.dh
-                                      : cfg_.obs.self_dim + cfg_.obs.k * cfg_.obs.nbr_feat;
+  return (cfg_.kind == ActorKind::kGat ? cfg_.obs.self_dim + cfg_.dh
+                                       : cfg_.obs.self_dim + cfg_.obs.k * cfg_.obs.nbr_feat) +
+         4 * cfg_.obs.hist;
 }
 
 void Actor::initWeights(Rng& rng) {
@@ -27,7 +28,12 @@ const Mat& Actor::forward(const CMatRef& obs) {
   const int batch = static_cast<int>(obs.cols());
   if (obs.rows() != L.dim()) throw std::invalid_argument("Actor::forward: obs dim mismatch");
   if (cfg_.kind == ActorKind::kMlp) {
-    return mlp_.forward(params_, obs.topRows(L.self_dim + L.k * L.nbr_feat));
+    if (L.hist == 0) return mlp_.forward(params_, obs.topRows(L.self_dim + L.k * L.nbr_feat));
+    // MLP input [self, neighbours, action history] (the mask is not an input).
+    x_.resize(mlpInDim(), batch);
+    x_.topRows(L.self_dim + L.k * L.nbr_feat) = obs.topRows(L.self_dim + L.k * L.nbr_feat);
+    x_.bottomRows(4 * L.hist) = obs.bottomRows(4 * L.hist);
+    return mlp_.forward(params_, x_);
   }
   const int entries = L.k + 1;
   s_ = obs.middleRows(L.s_offset, L.s_dim);
@@ -43,7 +49,8 @@ const Mat& Actor::forward(const CMatRef& obs) {
   const Mat& h = att_.forward(params_, s_, n_, mask_);
   x_.resize(mlpInDim(), batch);
   x_.topRows(L.self_dim) = obs.topRows(L.self_dim);
-  x_.bottomRows(cfg_.dh) = h;
+  x_.middleRows(L.self_dim, cfg_.dh) = h;  // GAT MLP input [self, h, action history]
+  if (L.hist > 0) x_.bottomRows(4 * L.hist) = obs.bottomRows(4 * L.hist);
   return mlp_.forward(params_, x_);
 }
 
@@ -53,11 +60,11 @@ void Actor::backward(const CMatRef& du) {
     return;
   }
   mlp_.backward(params_, du, &dx_);
-  att_.backward(params_, dx_.bottomRows(cfg_.dh), nullptr, nullptr);
+  att_.backward(params_, dx_.middleRows(cfg_.obs.self_dim, cfg_.dh), nullptr, nullptr);
 }
 
 Critic::Critic(const CriticConfig& cfg) : cfg_(cfg) {
-  mlp_ = Mlp(params_, cfg.inDim(), cfg.hidden, 1, Activation::kNone);
+  mlp_ = Mlp(params_, cfg.inDim(), cfg.hidden, 1, Activation::kNone, cfg.tanh_hidden ? Activation::kTanh : Activation::kRelu);
 }
 
 void Critic::initWeights(Rng& rng) { mlp_.initWeights(params_, rng, 1.0f); }

@@ -167,7 +167,7 @@ double evalScore(const EvalResult& e, int n) {
 }  // namespace
 
 EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
-  const int G = env.groups(), N = env.agents(), D = SwarmEnv::kObsDim;
+  const int G = env.groups(), N = env.agents(), D = env.obsDim();
   env.resetAllWithSeeds(seed);
   Mat obs(D, G * N);
   std::vector<float> actions(static_cast<std::size_t>(G * N * 4));
@@ -250,11 +250,12 @@ int runTraining(const RunOptions& opt_in) {
     writeFileAtomic((dir / "run.json").string(), j.dump(2));
   }
 
-  const int N = cfg.env.uavs, G = cfg.env.groups, D = SwarmEnv::kObsDim, A = 4;
-  // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
-  const int P = cfg.algo.asymmetric_critic ? SwarmEnv::kPrivDim : 0, DP = D + P;
+  const int N = cfg.env.uavs, G = cfg.env.groups, A = 4;
   const bool use_curriculum = cfg.curriculum.every_steps > 0;
   SwarmEnv env(cfg.env, cfg.reward, opt.seed);
+  const int D = env.obsDim();
+  // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
+  const int P = cfg.algo.asymmetric_critic ? SwarmEnv::kPrivDim : 0, DP = D + P;
   EnvConfig eval_cfg = cfg.env;
   eval_cfg.groups = cfg.algo.eval_episodes;
   eval_cfg.obs_noise_pos_m = eval_cfg.obs_noise_rot = eval_cfg.obs_noise_vel_m_s = eval_cfg.obs_noise_omega_rad_s = 0.0f;
@@ -510,8 +511,12 @@ int runTraining(const RunOptions& opt_in) {
   prov.train_steps = static_cast<std::uint64_t>(rs.best_step >= 0 ? rs.best_step : rs.env_steps);
   const std::string an = algoName(opt.algo);
   std::copy(an.begin(), an.end(), prov.algo.begin());
-  const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
-  writeFileAtomic((dir / "actor.qw").string(), bytes);
+  // The .qw format has no action-history input yet: such an actor stays in checkpoint.bin.
+  const bool exportable = cfg.env.action_history == 0;
+  if (exportable) {
+    const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
+    writeFileAtomic((dir / "actor.qw").string(), bytes);
+  }
   nlohmann::json m = {
       {"algo", an},
       {"seed", opt.seed},
@@ -525,6 +530,8 @@ int runTraining(const RunOptions& opt_in) {
       {"config_hash", fmt::format("{:016x}", prov.config_hash)},
       {"command", opt.command_line},
       {"teacher", cfg.algo.teacher},
+      {"actor_qw", exportable ? "actor.qw" : "not written: the .qw format has no action-history input (env.action_history > 0)"},
+      {"action_history", cfg.env.action_history},
       {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
                                              : nlohmann::json(nullptr)},
       {"run_end", total_steps_note},

@@ -75,6 +75,7 @@ struct NetworkConfig {
   int dk = 16;
   int dh = 16;
   std::string attention = "distance";  // distance (dn = 3) | kinematic (dn = 6)
+  std::string critic_activation = "relu";  // hidden layers: relu | tanh (L2F)
 };
 
 struct TrainConfig {

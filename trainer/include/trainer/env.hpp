@@ -52,6 +52,8 @@ class SwarmEnv {
   static constexpr int kPrivDim = 7;
   const EnvConfig& config() const { return cfg_; }
   const flight::Normalisation& normalisation() const { return norm_; }
+  /// Actor observation size: kObsDim + 4 * action_history.
+  int obsDim() const { return kObsDim + 4 * cfg_.action_history; }
 
   /// Resets every group (new random spawns).
   void resetAll();
@@ -101,7 +103,7 @@ class SwarmEnv {
   const flight::Observation& rawObs(int g, int i) const { return raw_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
 
  private:
-  std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * kObsDim); }
+  std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * obsDim()); }
   void rebuildSim(std::uint64_t seed);
   // seed: draws the episode's swarm size when uavs_min < uavs.
   void startEpisode(int g, std::uint64_t seed);
@@ -125,6 +127,8 @@ class SwarmEnv {
   std::vector<flight::Vec3f> slots_;
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
+  std::vector<float> hist_;       // per agent: action_history x 4, a ring
+  std::vector<int> hist_head_;    // per agent: slot of the newest entry
   std::vector<flight::PidController> pid_;
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;

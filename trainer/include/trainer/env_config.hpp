@@ -38,6 +38,9 @@ struct EnvConfig {
   // Whether the env constructs the flight core's PID (set from algo.teacher; with teacher
   // none no PID exists, and pidActions() refuses).
   bool pid_teacher = true;
+  // Action history (L2F): the last action_history commands (newest first, 4 each) appended
+  // to the actor observation after the neighbour mask; zero (hover) at an episode start.
+  int action_history = 0;
   // Initial-state distribution around the slot (L2F; on when init_around_slot): with
   // probability init_at_slot_frac at the slot at rest and level; otherwise position
   // slot + U(-init_pos_m, init_pos_m) per axis, attitude a rotation by U(0, init_tilt_max_rad)

@@ -30,11 +30,12 @@ void activate(Activation act, Mat& y);
 /// dy <- dy * act'(.) given the activated output y.
 void activationBackward(Activation act, const Mat& y, Mat& dy);
 
-/// Multi-layer perceptron: hidden layers with ReLU, output activation configurable.
+/// Multi-layer perceptron: hidden layers with ReLU (or hidden_act), output activation configurable.
 class Mlp {
  public:
   Mlp() = default;
-  Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act);
+  Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act,
+      Activation hidden_act = Activation::kRelu);
   void initWeights(ParamSet& p, Rng& rng, float out_scale) const;
 
   /// Keeps a copy of x and every activation for backward().
@@ -49,6 +50,7 @@ class Mlp {
  private:
   std::vector<Linear> layers_;
   Activation out_act_ = Activation::kNone;
+  Activation hidden_act_ = Activation::kRelu;
   Mat x_;
   std::vector<Mat> acts_;  // output of layer i (after activation)
   Mat d_a_;

@@ -19,7 +19,9 @@ struct ObsLayout {
   int nbr_feat = 6;
   int s_offset = 12;  // index of v in the self block; s = self[s_offset, s_offset + 6)
   int s_dim = 6;
-  int dim() const { return self_dim + k * nbr_feat + k; }
+  int hist = 0;       // action history: the last hist actions (4 each, newest first) after the mask
+  int dim() const { return self_dim + k * nbr_feat + k + 4 * hist; }
+  int histOffset() const { return self_dim + k * nbr_feat + k; }
   int nbrOffset() const { return self_dim; }
   int maskOffset() const { return self_dim + k * nbr_feat; }
 };
@@ -64,6 +66,7 @@ struct CriticConfig {
   int feat_dim = 25;  // per-agent features (the self block of the observation)
   int act_dim = 4;
   std::vector<int> hidden{64, 64};
+  bool tanh_hidden = false;  // hidden activation tanh (L2F) instead of ReLU
   int inDim() const { return agents * (feat_dim + act_dim); }
   /// Row of agent a's action inside the critic input [feat_0..feat_{N-1}, act_0..act_{N-1}].
   int actRow(int a) const { return agents * feat_dim + a * act_dim; }
