@@ -14,3 +14,7 @@ add_dependencies(trainer_kill_resume_test swarm_train)
 # Varying swarm size in the training env (real Simbody).
 swarm_functional_test(trainer_varying_n_test test_varying_n.cpp)
 target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
+
+# algo.teacher: none never calls the PID (issue 13).
+swarm_functional_test(trainer_teacher_test test_teacher.cpp)
+target_link_libraries(trainer_teacher_test PRIVATE trainer_lib)

@@ -31,7 +31,7 @@ std::string loadError(const std::string& text) {
 TEST(Config, ShippedConfigsLoad) {
   for (const char* f : {"configs/paper.yaml", "configs/train/hover_2x64.yaml", "configs/train/hover_pid_2x64.yaml",
                         "configs/train/pentagon_2x64.yaml",
-                        "configs/train/pentagon_2x256.yaml"}) {
+                        "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml"}) {
     SCOPED_TRACE(f);
     const TrainConfig c = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/" + f);
     EXPECT_EQ(c.net.actor_hidden.size(), 2u);
@@ -82,7 +82,15 @@ INSTANTIATE_TEST_SUITE_P(
                       // Integer keys: 1.9 used to be truncated to 1.
                       BadCase{"env:\n  uavs: 1.9\n", "env.uavs: value 1.9 is not an integer"},
                       BadCase{"algo:\n  batch: 2.5e0\n", "algo.batch: value 2.5e0 is not an integer"},
-                      BadCase{"algo:\n  total_steps: 1000.5\n", "algo.total_steps: value 1000.5 is not an integer"}));
+                      BadCase{"algo:\n  total_steps: 1000.5\n", "algo.total_steps: value 1000.5 is not an integer"},
+                      // Issue 13: no teacher means no PID anywhere.
+                      BadCase{"algo:\n  teacher: lqr\n", "algo.teacher: none or pid"},
+                      BadCase{"algo:\n  teacher: none\n  warmup_policy: pid\n", "algo.warmup_policy"},
+                      BadCase{"algo:\n  teacher: none\n  bc_during_rl: true\n", "algo.bc_during_rl"},
+                      BadCase{"algo:\n  teacher: none\n  bc_updates_per_step: 0.5\n", "algo.bc_updates_per_step"},
+                      BadCase{"algo:\n  critic_every: 10\n", "algo.actor_every"},
+                      BadCase{"algo:\n  critic_every: 10\n  actor_every: 15\n", "algo.actor_every: must be a multiple"},
+                      BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"}));
 
 TEST(Config, WholeNumbersInAnyNotationFillIntegerKeys) {
   const TrainConfig c = loadTrainConfig(writeTemp(
@@ -93,7 +101,28 @@ TEST(Config, WholeNumbersInAnyNotationFillIntegerKeys) {
   EXPECT_FLOAT_EQ(c.algo.gamma, 0.5f);  // fractions stay fine for real-valued keys
 }
 
+TEST(Config, ScratchRecipeDefaultsAndUpdateRatio) {
+  const TrainConfig s = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/configs/train/hover_scratch.yaml");
+  EXPECT_EQ(s.algo.teacher, "none");
+  EXPECT_FALSE(s.env.pid_teacher);
+  // critic every 10 env steps, actor every 20: 0.1 updates per step, actor every 2nd update.
+  EXPECT_EQ(s.algo.critic_every, 10);
+  EXPECT_FLOAT_EQ(s.algo.updates_per_step, 0.1f);
+  EXPECT_EQ(s.algo.policy_delay, 2);
+  EXPECT_GT(s.curriculum.every_steps, 0);
+  EXPECT_GT(s.env.terminate_dist_m, 0.0f);
+  // The PID-guided configs keep their teacher.
+  const TrainConfig p = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/configs/train/pentagon_2x64.yaml");
+  EXPECT_EQ(p.algo.teacher, "pid");
+  EXPECT_TRUE(p.env.pid_teacher);
+  EXPECT_EQ(p.algo.critic_every, 0);
+}
+
 TEST(Config, AlgoNamesRoundTrip) {
+  EXPECT_EQ(parseAlgo("td3"), Algo::kTd3);
+  EXPECT_STREQ(algoFlag(parseAlgo("td3")), "td3");
+  EXPECT_FALSE(algoUsesPer(Algo::kTd3));
+  EXPECT_FALSE(algoUsesGat(Algo::kTd3));
   EXPECT_EQ(parseAlgo("per-maddpg-gat"), Algo::kPerMaddpgGat);
   EXPECT_STREQ(algoName(parseAlgo("maddpg")), "MADDPG");
   EXPECT_TRUE(algoUsesPer(parseAlgo("per-maddpg")));

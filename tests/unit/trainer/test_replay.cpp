@@ -246,3 +246,90 @@ TEST(Replay, RowWithoutAgentZeroIsRefused) {
 
 }  // namespace
 }  // namespace trainer
+
+namespace trainer {
+namespace {
+
+// Curriculum relabelling (issue 13): the replay stores each transition's reward terms; after
+// the weights change, relabel() must give exactly what a fresh computation with the new
+// weights gives for the same inputs (bit for bit, not approximately).
+TEST(Replay, RelabelledRewardsEqualAFreshComputationExactly) {
+  ReplayConfig rc;
+  rc.capacity_steps = 64;
+  rc.agents = 2;
+  rc.obs_dim = 3;
+  rc.act_dim = 4;
+  rc.store_reward_terms = true;
+  ReplayBuffer rb(rc);
+  RewardConfig w0;
+  w0.scale = 0.5f;
+  w0.alive_bonus = 2.0f;
+  w0.crash_penalty = 7.0f;
+  w0.w_goal = 0.3f;  // a non-curriculum term must survive relabelling unchanged
+  w0.q_pos = 5.0f;
+  w0.q_ori = 5.0f;
+  w0.q_vel = 0.01f;
+  w0.q_act = 0.01f;
+  w0.q_omega = 0.02f;
+  Rng rng(5);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RewardInput> inputs;
+  const std::vector<float> obs(6, 0.0f), act(8, 0.0f);
+  const std::vector<std::uint8_t> order{0, 1, 1, 0};
+  for (int row = 0; row < 40; ++row) {
+    float rew[2];
+    float terms[2 * kRewardTerms];
+    for (int a = 0; a < 2; ++a) {
+      RewardInput in;
+      for (int k = 0; k < 3; ++k) {
+        in.pos_err_m[static_cast<std::size_t>(k)] = 0.5f * u(rng);
+        in.vel_m_s[static_cast<std::size_t>(k)] = u(rng);
+        in.omega_rad_s[static_cast<std::size_t>(k)] = 3.0f * u(rng);
+      }
+      for (int k = 0; k < 4; ++k) in.u[static_cast<std::size_t>(k)] = u(rng);
+      in.quat_w = 0.5f + 0.5f * std::fabs(u(rng));
+      in.prev_dist_m = std::fabs(u(rng));
+      in.crashed = row % 13 == 0 && a == 1;
+      inputs.push_back(in);
+      const RewardTerms t = rewardTerms(w0, in);
+      std::copy(t.begin(), t.end(), terms + a * kRewardTerms);
+      rew[a] = computeReward(w0, in);
+    }
+    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr, terms);
+  }
+  CurriculumConfig k;
+  k.every_steps = 100;
+  const RewardConfig w1 = curriculumAt(k, w0, 350);  // three curriculum steps
+  ASSERT_NE(w1.q_pos, w0.q_pos);
+  ASSERT_NE(w1.q_vel, w0.q_vel);
+  rb.relabel(w1);
+  int changed = 0;
+  for (std::size_t row = 0; row < rb.size(); ++row) {
+    for (int a = 0; a < 2; ++a) {
+      const RewardInput& in = inputs[row * 2 + static_cast<std::size_t>(a)];
+      const float fresh = computeReward(w1, in);
+      EXPECT_EQ(rb.reward(row, a), fresh) << "row " << row << " agent " << a;  // exact
+      changed += rb.reward(row, a) != computeReward(w0, in) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(changed, 70);  // the relabelling did something
+}
+
+TEST(Replay, RewardTermsAreRequiredExactlyWhenStored) {
+  ReplayConfig rc;
+  rc.capacity_steps = 4;
+  rc.agents = 1;
+  rc.obs_dim = 1;
+  rc.act_dim = 4;
+  const std::vector<float> o(1, 0.0f), a(4, 0.0f), r(1, 0.0f), t(kRewardTerms, 0.0f);
+  const std::uint8_t ord[1] = {0};
+  ReplayBuffer plain(rc);
+  EXPECT_THROW(plain.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord, nullptr, t.data()), std::invalid_argument);
+  EXPECT_THROW(plain.relabel(RewardConfig{}), std::logic_error);
+  rc.store_reward_terms = true;
+  ReplayBuffer with(rc);
+  EXPECT_THROW(with.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trainer

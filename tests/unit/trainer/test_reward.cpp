@@ -90,3 +90,32 @@ TEST(Reward, YawTermDecaysWithYaw) {
 
 }  // namespace
 }  // namespace trainer
+
+namespace trainer {
+namespace {
+
+// L2F curriculum: q_pos x1.2 up to 40, q_vel and q_act x1.4 up to 1, every K env steps.
+TEST(Curriculum, GrowsTheWeightsByTheirFactorsUpToTheCaps) {
+  RewardConfig c0;
+  c0.q_pos = 5.0f;
+  c0.q_vel = 0.01f;
+  c0.q_act = 0.01f;
+  c0.q_ori = 5.0f;
+  CurriculumConfig k;
+  k.every_steps = 1000;
+  EXPECT_EQ(curriculumAt(k, c0, 999).q_pos, 5.0f);
+  const RewardConfig c1 = curriculumAt(k, c0, 1000);
+  EXPECT_FLOAT_EQ(c1.q_pos, 6.0f);
+  EXPECT_FLOAT_EQ(c1.q_vel, 0.014f);
+  EXPECT_FLOAT_EQ(c1.q_act, 0.014f);
+  EXPECT_EQ(c1.q_ori, 5.0f);  // not part of the curriculum
+  const RewardConfig late = curriculumAt(k, c0, 1000 * 1000);
+  EXPECT_EQ(late.q_pos, 40.0f);
+  EXPECT_EQ(late.q_vel, 1.0f);
+  EXPECT_EQ(late.q_act, 1.0f);
+  k.every_steps = 0;  // off
+  EXPECT_EQ(curriculumAt(k, c0, 1000000).q_pos, 5.0f);
+}
+
+}  // namespace
+}  // namespace trainer
