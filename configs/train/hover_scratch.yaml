@@ -6,6 +6,9 @@
 # termination at |e_p| > 0.6 m without penalty, wide initial states (10 % at the target,
 # else +-0.2 m, tilt up to 90 deg, +-1 m/s, +-1 rad/s), rotor lag, observation noise and a
 # random disturbance force per episode, asymmetric critic (rotor speeds, disturbance).
+# Where this file departs from L2F's numbers (measured, trainer/README.md "Making it learn"):
+# update-to-data 0.2 (critic every 5 env steps, actor every 10; L2F 10 / 20) and the
+# curriculum every 20k env steps (L2F 100k); evaluation every 5k steps.
 name: hover_scratch
 env:
   uavs: 1
@@ -43,7 +46,7 @@ reward:
   q_ori: 5.0
   q_vel: 0.01
   q_act: 0.01
-  curriculum_every_steps: 100000
+  curriculum_every_steps: 20000      # L2F: 100000
   curriculum_pos_factor: 1.2
   curriculum_pos_cap: 40.0
   curriculum_vel_act_factor: 1.4
@@ -57,8 +60,8 @@ algo:
   warmup_random_steps: 15000
   warmup_critic_steps: 15000
   warmup_actor_steps: 30000
-  critic_every: 10
-  actor_every: 20
+  critic_every: 5           # L2F: 10
+  actor_every: 10           # L2F: 20
   asymmetric_critic: true
   gamma: 0.99
   tau: 0.005
@@ -72,7 +75,7 @@ algo:
   noise_kind: gaussian
   noise_sigma_start: 0.1
   noise_sigma_end: 0.1
-  eval_every_steps: 10000
+  eval_every_steps: 5000
   eval_episodes: 10
   checkpoint_every_steps: 100000
   stop_on_pass: true

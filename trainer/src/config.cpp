@@ -191,6 +191,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
                {{"actor_hidden", intList(c, &n.actor_hidden)},
                 {"critic_hidden", intList(c, &n.critic_hidden)},
                 {"dk", num(c, &n.dk, 1, 32)},
+                {"actor_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
+                   n.actor_activation = as<std::string>(c, v, key, "a string");
+                   if (n.actor_activation != "relu" && n.actor_activation != "tanh") c.fail(key, "relu or tanh");
+                 }},
                 {"critic_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
                    n.critic_activation = as<std::string>(c, v, key, "a string");
                    if (n.critic_activation != "relu" && n.critic_activation != "tanh") c.fail(key, "relu or tanh");

@@ -16,6 +16,7 @@ LearnerConfig makeLearnerConfig(const TrainConfig& cfg, Algo algo, int obs_dim, 
   lc.actor.dh = cfg.net.dh;
   lc.actor.hidden = cfg.net.actor_hidden;
   lc.actor.obs.hist = cfg.env.action_history;
+  lc.actor.tanh_hidden = cfg.net.actor_activation == "tanh";
   if (lc.actor.obs.dim() != obs_dim) throw std::logic_error("observation layout mismatch");
   lc.priv_dim = cfg.algo.asymmetric_critic ? priv_dim : 0;
   lc.critic.agents = cfg.env.uavs;

@@ -9,7 +9,8 @@ Actor::Actor(const ActorConfig& cfg) : cfg_(cfg) {
     if (cfg.attn_dn != 3 && cfg.attn_dn != 6) throw std::invalid_argument("attn_dn must be 3 or 6");
     att_ = Attention(params_, cfg.obs.s_dim, cfg.attn_dn, cfg.dk, cfg.dh, cfg.obs.k + 1);
   }
-  mlp_ = Mlp(params_, mlpInDim(), cfg.hidden, cfg.act_dim, Activation::kTanh);
+  mlp_ = Mlp(params_, mlpInDim(), cfg.hidden, cfg.act_dim, Activation::kTanh,
+             cfg.tanh_hidden ? Activation::kTanh : Activation::kRelu);
 }
 
 int Actor::mlpInDim() const {

@@ -1,12 +1,28 @@
 // Trainer throughput: env steps/s (sim groups x UAVs) and gradient updates/s.
 //   bench_trainer --benchmark_filter=Env      (items/s = single-swarm env steps per second)
 //   bench_trainer --benchmark_filter=Update   (items/s = gradient updates per second)
+// Before the micro-benchmarks it runs the whole swarm_train code path (runTraining) for
+// N = 1, 64-64, batch 256, twice in the same process: the from-scratch recipe
+// (configs/train/hover_scratch.yaml, TD3, update-to-data 0.1) and the earlier pure-RL path
+// (configs/train/hover_2x64.yaml, PER-MADDPG-GAT, 0.5 updates per env step), and prints env
+// steps/s, updates/s and their ratio. --recipe-steps N (default 60000; 0 skips it).
 #include <trainer/env.hpp>
 #include <trainer/maddpg.hpp>
+#include <trainer/train_loop.hpp>
 
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <regex>
+#include <sstream>
+#include <string>
 
 namespace {
 
@@ -71,4 +87,78 @@ BENCHMARK(BM_Update)->Args({64, 1, 1})->Args({64, 1, 5})->Args({64, 0, 5})->Args
 
 }  // namespace
 
-BENCHMARK_MAIN();
+namespace {
+
+struct PathRate {
+  double wall_s = 0.0;
+  long long env_steps = 0;
+  long long updates = 0;
+};
+
+// One quiet swarm_train run of `steps` env steps; evaluation and checkpoints pushed past
+// the end (the final evaluation and checkpoint still run, as in every real run).
+PathRate runPath(const std::string& config, trainer::Algo algo, long long steps, const std::string& tag) {
+  std::ifstream in(std::string(SWARM_SOURCE_DIR) + "/" + config);
+  if (!in) throw std::runtime_error(config + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = std::regex_replace(ss.str(), std::regex("eval_every_steps: *[0-9]+"), "eval_every_steps: 1000000000");
+  text = std::regex_replace(text, std::regex("checkpoint_every_steps: *[0-9]+"), "checkpoint_every_steps: 1000000000");
+  text = std::regex_replace(text, std::regex("stop_on_pass: *true"), "stop_on_pass: false");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench_trainer_" + std::to_string(::getpid()) + "_" + tag);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream((dir / "config.yaml").string()) << text;
+  trainer::RunOptions opt;
+  opt.config_path = (dir / "config.yaml").string();
+  opt.out_dir = (dir / "run").string();
+  opt.algo = algo;
+  opt.seed = 1;
+  opt.steps = steps;
+  opt.quiet = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  trainer::runTraining(opt);
+  PathRate r;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json m;
+  std::ifstream((dir / "run" / "manifest.json").string()) >> m;
+  r.env_steps = m.at("env_steps").get<long long>();
+  r.updates = m.at("updates").get<long long>();
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long long recipe_steps = 60000;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--recipe-steps") == 0 && i + 1 < argc) {
+      recipe_steps = std::atoll(argv[++i]);
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  if (recipe_steps > 0) {
+    const PathRate nw = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "new");
+    const PathRate old = runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps, "old");
+    auto line = [](const char* name, const PathRate& r) {
+      std::printf("  %-52s %9.0f %10.1f %8.2f\n", name, static_cast<double>(r.env_steps) / r.wall_s,
+                  static_cast<double>(r.updates) / r.wall_s, r.wall_s);
+    };
+    std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included):\n", recipe_steps);
+    std::printf("  %-52s %9s %10s %8s\n", "path", "steps/s", "updates/s", "wall s");
+    line("new: hover_scratch.yaml, td3, critic/actor every 10/20", nw);
+    line("old: hover_2x64.yaml, per-maddpg-gat, 0.5 updates/step", old);
+    std::printf("  ratio new/old: env steps/s %.2fx, updates/s %.2fx\n",
+                (static_cast<double>(nw.env_steps) / nw.wall_s) / (static_cast<double>(old.env_steps) / old.wall_s),
+                (static_cast<double>(nw.updates) / nw.wall_s) / (static_cast<double>(old.updates) / old.wall_s));
+    std::fflush(stdout);
+  }
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

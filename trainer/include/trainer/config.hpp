@@ -76,6 +76,7 @@ struct NetworkConfig {
   int dh = 16;
   std::string attention = "distance";  // distance (dn = 3) | kinematic (dn = 6)
   std::string critic_activation = "relu";  // hidden layers: relu | tanh (L2F)
+  std::string actor_activation = "relu";   // hidden layers: relu (the flight core's) | tanh (trainer only, no .qw)
 };
 
 struct TrainConfig {

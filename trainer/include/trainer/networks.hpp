@@ -35,6 +35,7 @@ struct ActorConfig {
   std::vector<int> hidden{64, 64};
   int act_dim = 4;
   float out_init_scale = 0.1f;  // small last layer: start near hover (u ~ 0)
+  bool tanh_hidden = false;     // hidden activation tanh (L2F) instead of ReLU (the flight core's)
 };
 
 class Actor {
