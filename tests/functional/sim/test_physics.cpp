@@ -185,3 +185,49 @@ TEST(SimPhysics, SlowTouchdownLandsWithoutCrash) {
 }
 
 }  // namespace
+
+namespace {
+
+// setUavState (the trainer's initial-state distributions) and setExternalForce (its
+// per-episode disturbance): the state is reported at once and then integrated.
+TEST(SimPhysics, SetUavStateIsReportedAndIntegrated) {
+  sim::SimConfig c = explicitConfig({{0.0, 0.0, 1.5}});
+  c.quad.drag_N_s_per_m = {0.0, 0.0, 0.0};
+  c.detect_crashes = false;
+  sim::Swarm swarm;
+  swarm.reset(1, c);
+  const double h = std::sqrt(0.5);
+  // 90 degrees about body x (roll), 0.5 m/s along world x, 1 rad/s about body z.
+  swarm.setUavState(0, 0, {0.1, -0.2, 1.2}, {0.5, 0.0, 0.0}, {h, h, 0.0, 0.0}, {0.0, 0.0, 1.0});
+  const sim::UavState& s0 = swarm.result().states[0];
+  EXPECT_DOUBLE_EQ(s0.pos_m[0], 0.1);
+  EXPECT_DOUBLE_EQ(s0.vel_m_s[0], 0.5);
+  EXPECT_NEAR(s0.roll_rad, M_PI / 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(s0.omega_rad_s[2], 1.0);
+  swarm.step(actions(swarm));
+  const sim::UavState& s1 = swarm.result().states[0];
+  EXPECT_NEAR(s1.pos_m[0], 0.1 + 0.5 * flight::kControlDt_s, 1e-6);  // no thrust along world x at roll 90
+  EXPECT_NEAR(s1.omega_rad_s[2], 1.0, 1e-3);  // body rate kept (equal rotors: no torque)
+  EXPECT_THROW(swarm.setUavState(0, 3, {0, 0, 1}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(swarm.setUavState(0, 0, {0, 0, 9}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}), std::invalid_argument);
+}
+
+TEST(SimPhysics, ExternalForceAcceleratesByForceOverMassAndIsClearedOnRespawn) {
+  sim::SimConfig c = explicitConfig({{0.0, 0.0, 1.5}});
+  c.quad.drag_N_s_per_m = {0.0, 0.0, 0.0};
+  c.motor_lag = false;
+  sim::Swarm swarm;
+  swarm.reset(1, c);
+  const double f = 0.02;  // N along world y
+  swarm.setExternalForce(0, 0, {0.0, f, 0.0});
+  const auto a = actions(swarm);
+  const int steps = 20;
+  for (int i = 0; i < steps; ++i) swarm.step(a);
+  const double t = steps * flight::kControlDt_s;
+  EXPECT_NEAR(swarm.result().states[0].vel_m_s[1], f / c.quad.mass_kg * t, 1e-3 * f / c.quad.mass_kg * t);
+  swarm.resetGroup(0, 2);
+  for (int i = 0; i < steps; ++i) swarm.step(a);
+  EXPECT_NEAR(swarm.result().states[0].vel_m_s[1], 0.0, 1e-9);
+}
+
+}  // namespace

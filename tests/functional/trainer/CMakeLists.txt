@@ -15,6 +15,7 @@ add_dependencies(trainer_kill_resume_test swarm_train)
 swarm_functional_test(trainer_varying_n_test test_varying_n.cpp)
 target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
 
-# algo.teacher: none never calls the PID (issue 13).
-swarm_functional_test(trainer_teacher_test test_teacher.cpp)
-target_link_libraries(trainer_teacher_test PRIVATE trainer_lib)
+# Learning from scratch (issue 13): algo.teacher none never calls the PID; initial states,
+# termination, privileged critic state, action history.
+swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp)
+target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)
