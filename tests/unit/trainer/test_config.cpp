@@ -105,10 +105,14 @@ TEST(Config, ScratchRecipeDefaultsAndUpdateRatio) {
   const TrainConfig s = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/configs/train/hover_scratch.yaml");
   EXPECT_EQ(s.algo.teacher, "none");
   EXPECT_FALSE(s.env.pid_teacher);
-  // critic every 10 env steps, actor every 20: 0.1 updates per step, actor every 2nd update.
-  EXPECT_EQ(s.algo.critic_every, 10);
-  EXPECT_FLOAT_EQ(s.algo.updates_per_step, 0.1f);
-  EXPECT_EQ(s.algo.policy_delay, 2);
+  // The update schedule derives from critic_every / actor_every.
+  ASSERT_GT(s.algo.critic_every, 0);
+  EXPECT_FLOAT_EQ(s.algo.updates_per_step, 1.0f / static_cast<float>(s.algo.critic_every));
+  EXPECT_EQ(s.algo.policy_delay, s.algo.actor_every / s.algo.critic_every);
+  // L2F's numbers: critic every 10 env steps, actor every 20 -> 0.1 updates per step, actor every 2nd.
+  const TrainConfig l2f = loadTrainConfig(writeTemp("algo:\n  critic_every: 10\n  actor_every: 20\n  updates_per_step: 1\n"));
+  EXPECT_FLOAT_EQ(l2f.algo.updates_per_step, 0.1f);
+  EXPECT_EQ(l2f.algo.policy_delay, 2);
   EXPECT_GT(s.curriculum.every_steps, 0);
   EXPECT_GT(s.env.terminate_dist_m, 0.0f);
   // The PID-guided configs keep their teacher.
