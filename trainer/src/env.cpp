@@ -87,6 +87,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   last_ = running_;
   err_tail_.assign(static_cast<std::size_t>(cfg.groups), 0.0);
   slot_tail_ = err_tail_;
+  diag_tail_.assign(static_cast<std::size_t>(cfg.groups), std::array<double, 4>{});
   tail_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
   settle_ = tail_count_;
   steps_ = tail_count_;
@@ -245,6 +246,7 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
   slot_tail_[static_cast<std::size_t>(g)] = 0.0;
+  diag_tail_[static_cast<std::size_t>(g)] = {};
   tail_count_[static_cast<std::size_t>(g)] = 0;
   settle_[static_cast<std::size_t>(g)] = 0;
   steps_[static_cast<std::size_t>(g)] = 0;
@@ -431,6 +433,9 @@ void SwarmEnv::step(const float* actions) {
     if (remaining < kTailSteps) {
       err_tail_[gi] += static_cast<double>(err);
       slot_tail_[gi] += slot_err;
+      const sim::UavState& s0 = res.states[static_cast<std::size_t>(sim_->slot(g, 0))];
+      for (int k = 0; k < 3; ++k) diag_tail_[gi][static_cast<std::size_t>(k)] += static_cast<double>(pos[0][static_cast<std::size_t>(k)] - slots_[base][static_cast<std::size_t>(k)]);
+      diag_tail_[gi][3] += std::fabs(s0.omega_rad_s[2]);
       ++tail_count_[gi];
     }
     terminal_[gi] = any_crash ? 1 : 0;
@@ -440,6 +445,8 @@ void SwarmEnv::step(const float* actions) {
       if (tail_count_[gi] > 0) {
         ep.swarm_error_m = err_tail_[gi] / tail_count_[gi];
         ep.slot_error_m = slot_tail_[gi] / tail_count_[gi];
+        for (int k = 0; k < 3; ++k) ep.err_tail_m[static_cast<std::size_t>(k)] = diag_tail_[gi][static_cast<std::size_t>(k)] / tail_count_[gi];
+        ep.yaw_rate_tail = diag_tail_[gi][3] / tail_count_[gi];
       } else {  // crashed before the tail window: report the state at the crash
         ep.swarm_error_m = static_cast<double>(err);
         ep.slot_error_m = slot_err;

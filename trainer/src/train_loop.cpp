@@ -191,6 +191,8 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
         const double metric = ep.uavs > 1 ? ep.swarm_error_m : ep.slot_error_m;
         if (!ep.crashed && metric < 0.05) ++r.settled;
         if (ep.held) ++r.held;
+        for (int k = 0; k < 3; ++k) r.abs_err_tail_m[static_cast<std::size_t>(k)] += std::fabs(ep.err_tail_m[static_cast<std::size_t>(k)]);
+        r.yaw_rate_tail += ep.yaw_rate_tail;
         if (ep.settle_step >= 0) {
           settle_sum += ep.settle_step * 0.01;
           ++settle_n;
@@ -203,6 +205,8 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
     r.swarm_error_m /= r.episodes;
     r.slot_error_m /= r.episodes;
     r.crash_rate /= r.episodes;
+    for (double& x : r.abs_err_tail_m) x /= r.episodes;
+    r.yaw_rate_tail /= r.episodes;
   }
   r.settle_s = settle_n > 0 ? settle_sum / settle_n : -1.0;
   return r;
@@ -353,6 +357,8 @@ int runTraining(const RunOptions& opt_in) {
       fmt::print("eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
                  rs.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.held,
                  e.episodes, e.settle_s, ust.q_mean, ust.critic_loss, e.passes() ? " PASS" : "");
+      fmt::print("  tail offsets |e_x| {:.3f} |e_y| {:.3f} |e_z| {:.3f} m, |omega_z| {:.2f} rad/s\n", e.abs_err_tail_m[0],
+                 e.abs_err_tail_m[1], e.abs_err_tail_m[2], e.yaw_rate_tail);
       std::fflush(stdout);
     }
   };

@@ -34,6 +34,8 @@ struct EpisodeStats {
   int settle_step = -1;        // first step after which E (N>1) or slot error (N=1) stays < 0.05
   bool held = false;           // no crash and that metric < 0.05 m over the last 1 s (100 steps)
   bool left_box = false;       // ended by env.terminate_dist_m (counted in crashed too)
+  std::array<double, 3> err_tail_m{};  // agent 0: mean signed p - p_slot over the last 100 steps
+  double yaw_rate_tail = 0.0;          // agent 0: mean |omega_z| over the last 100 steps [rad/s]
 };
 
 /// PID calls (init, reset, step) made by every SwarmEnv in this process (teacher test).
@@ -133,6 +135,7 @@ class SwarmEnv {
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;
   std::vector<double> err_tail_, slot_tail_;
+  std::vector<std::array<double, 4>> diag_tail_;  // per group: agent 0's e_x, e_y, e_z, |omega_z| sums
   std::vector<int> tail_count_, settle_;
   std::vector<int> steps_;
   std::vector<int> live_n_;

@@ -37,6 +37,8 @@ struct EvalResult {
   int settled = 0;             // episodes with E (N>1) / slot error (N=1) < 0.05 m at the end, no crash
   int held = 0;                // episodes without crash whose metric stayed < 0.05 m over the last 1 s
   int episodes = 0;
+  std::array<double, 3> abs_err_tail_m{};  // agent 0: mean over episodes of |mean signed error| per axis
+  double yaw_rate_tail = 0.0;              // agent 0: mean |omega_z| over the last 100 steps
   /// The pass criterion of issue 13: every episode held, none crashed.
   bool passes() const { return episodes > 0 && crash_rate == 0.0 && held == episodes; }
 };
