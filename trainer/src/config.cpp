@@ -215,6 +215,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"actor_every", num(c, &a.actor_every, 0, 100000)},
                 {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
                 {"stop_on_pass", flag(c, &a.stop_on_pass)},
+                {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
+                   a.eval_policy = as<std::string>(c, v, key, "a string");
+                   if (a.eval_policy != "actor" && a.eval_policy != "target") c.fail(key, "actor or target");
+                 }},
                 {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
                 {"tau", num(c, &a.tau, 1e-5, 1.0)},
                 {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},

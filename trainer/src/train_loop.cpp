@@ -91,6 +91,7 @@ struct RunState {
   EvalResult best_eval;
   EvalResult last_eval;
   FloatBuffer best_actor;
+  FloatBuffer last_eval_actor;     // eval_policy target: the parameters the last evaluation flew (not checkpointed)
   long long first_pass_step = -1;  // first evaluation that passes (EvalResult::passes)
   double first_pass_wall_s = -1.0;
 };
@@ -332,7 +333,14 @@ int runTraining(const RunOptions& opt_in) {
   int recent_n = 0;
   UpdateStats ust;
 
+  const bool eval_target = cfg.algo.eval_policy == "target";
+  FloatBuffer trained_params;
   auto runEval = [&]() {
+    // eval_policy target: fly (and remember) the target actor's parameters, then restore.
+    if (eval_target) {
+      trained_params = learner.actor().params().values();
+      learner.actor().params().values() = learner.actorTarget().params().values();
+    }
     const EvalResult e = evaluate(learner, eval_env, kEvalSeed);
     rs.last_eval = e;
     const double score = evalScore(e, N);
@@ -342,6 +350,8 @@ int runTraining(const RunOptions& opt_in) {
       rs.best_eval = e;
       rs.best_actor = learner.actor().params().values();
     }
+    if (eval_target) rs.last_eval_actor = learner.actor().params().values();
+    if (eval_target) learner.actor().params().values() = trained_params;
     if (e.passes() && rs.first_pass_step < 0) {
       rs.first_pass_step = rs.env_steps;
       rs.first_pass_wall_s = wall();
@@ -508,6 +518,7 @@ int runTraining(const RunOptions& opt_in) {
   if (final_passes) {
     rs.best_step = rs.env_steps;
     rs.best_eval = final_eval;
+    if (eval_target && !rs.last_eval_actor.empty()) learner.actor().params().values() = rs.last_eval_actor;
   } else if (!rs.best_actor.empty()) {
     learner.actor().params().values() = rs.best_actor;
   }

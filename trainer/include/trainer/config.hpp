@@ -51,6 +51,9 @@ struct AlgoConfig {
   // Stop the run at the first evaluation that passes (every episode held < 0.05 m over
   // its last 1 s, no crash); the pass is exported.
   bool stop_on_pass = false;
+  // Which policy evaluation flies and export writes: "actor" (the trained actor) or
+  // "target" (its Polyak-averaged target copy, tau per actor update: a smoothed policy).
+  std::string eval_policy = "actor";
   bool twin_critics = true;               // TD3: min of two critics
   int policy_delay = 2;                   // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;              // TD3 target smoothing std

@@ -51,6 +51,7 @@ class Learner {
 
   Actor& actor() { return actor_; }
   const Actor& actor() const { return actor_; }
+  Actor& actorTarget() { return actor_target_; }
   Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   long long updates() const { return updates_; }
   const LearnerConfig& config() const { return cfg_; }
