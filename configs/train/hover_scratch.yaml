@@ -1,15 +1,14 @@
 # N = 1 position hold at (0, 0, 1) learned from scratch (issue 13): no classical teacher,
 # the L2F recipe (trainer/README.md, "Making it learn"): TD3, 64-64 tanh actor and critic,
 # update-to-data ratio 0.1 (critic every 10 env steps, actor every 20), reward
-# r = alive - scale * (q_pos |e_p|^2 + q_ori (1 - qw^2) + q_vel |v|^2 + q_omega |w|^2 + q_act |u - u_hover|^2)
+# r = alive - scale * (q_pos |e_p|^2 + q_ori (1 - qw^2) + q_vel |v|^2 + q_act |u - u_hover|^2)
 # with a curriculum (u_hover = 0 in our mapping Omega = (1 + 0.8 u) Omega_hover),
 # termination at |e_p| > 0.6 m without penalty, wide initial states (10 % at the target,
 # else +-0.2 m, tilt up to 90 deg, +-1 m/s, +-1 rad/s), rotor lag, observation noise and a
 # random disturbance force per episode, asymmetric critic (rotor speeds, disturbance).
 # Where this file departs from L2F's numbers (measured, trainer/README.md "Making it learn"):
 # update-to-data 0.2 (critic every 5 env steps, actor every 10; L2F 10 / 20) and the
-# curriculum every 20k env steps (L2F 100k), an angular-velocity cost q_omega 0.01;
-# evaluation every 5k steps.
+# curriculum every 20k env steps (L2F 100k); evaluation every 5k steps.
 name: hover_scratch
 env:
   uavs: 1
@@ -47,7 +46,6 @@ reward:
   q_ori: 5.0
   q_vel: 0.01
   q_act: 0.01
-  q_omega: 0.01      # angular-velocity cost (L2F's reward has one; without it seed 2 hovered 0.1-0.3 m off)
   curriculum_every_steps: 20000      # L2F: 100000
   curriculum_pos_factor: 1.2
   curriculum_pos_cap: 40.0
