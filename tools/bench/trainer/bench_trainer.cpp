@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
     };
     std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included):\n", recipe_steps);
     std::printf("  %-52s %9s %10s %8s\n", "path", "steps/s", "updates/s", "wall s");
-    line("new: hover_scratch.yaml, td3, critic/actor every 10/20", nw);
+    line("new: hover_scratch.yaml, td3, its critic_every / actor_every", nw);
     line("old: hover_2x64.yaml, per-maddpg-gat, 0.5 updates/step", old);
     std::printf("  ratio new/old: env steps/s %.2fx, updates/s %.2fx\n",
                 (static_cast<double>(nw.env_steps) / nw.wall_s) / (static_cast<double>(old.env_steps) / old.wall_s),
