@@ -43,7 +43,6 @@ float dist3(const flight::Vec3f& a, const flight::Vec3f& b) {
 long long pidCallCount() { return g_pid_calls.load(); }
 
 flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
-  (void)cfg;
   flight::Normalisation n = flight::identityNormalisation();
   // Absolute position gets scale 0: the policy sees the slot only through the goal vector,
   // so it is translation invariant and flies formations around any centre or waypoint.
@@ -51,7 +50,7 @@ flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
   // Angular rates reach ~10 rad/s in a recovery; bring them to O(1).
   for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
   // Goal vector is clipped to 1 m; 2x makes the last 0.5 m (the precision range) visible.
-  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 2.0f;
+  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = cfg.goal_obs_scale;
   // Neighbours live inside d_c = 1.5 m, pentagon sides are 0.35 m.
   for (int e = 0; e < 3; ++e) n.neighbour_scale[static_cast<std::size_t>(e)] = 2.0f;
   return n;

@@ -41,6 +41,9 @@ struct EnvConfig {
   // Action history (L2F): the last action_history commands (newest first, 4 each) appended
   // to the actor observation after the neighbour mask; zero (hover) at an episode start.
   int action_history = 0;
+  // Normalisation scale of the goal vector (slot - p, clipped at obs.goal_clip_m) in the
+  // actor input; it goes into the weight file with the rest of the normalisation.
+  float goal_obs_scale = 2.0f;
   // Initial-state distribution around the slot (L2F; on when init_around_slot): with
   // probability init_at_slot_frac at the slot at rest and level; otherwise position
   // slot + U(-init_pos_m, init_pos_m) per axis, attitude a rotation by U(0, init_tilt_max_rad)
