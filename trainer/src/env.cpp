@@ -3,6 +3,7 @@
 #include <flight/core/auction.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -13,6 +14,8 @@ namespace {
 
 constexpr float kSettleThreshold_m = 0.05f;  // settle_step threshold, docs/design.md#metrics-keys
 constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
+
+std::atomic<long long> g_pid_calls{0};
 
 bool isCrash(sim::EventKind k) {
   return k == sim::EventKind::kCrashedGround || k == sim::EventKind::kCrashedTilt ||
@@ -37,8 +40,9 @@ float dist3(const flight::Vec3f& a, const flight::Vec3f& b) {
 
 }  // namespace
 
+long long pidCallCount() { return g_pid_calls.load(); }
+
 flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
-  (void)cfg;
   flight::Normalisation n = flight::identityNormalisation();
   // Absolute position gets scale 0: the policy sees the slot only through the goal vector,
   // so it is translation invariant and flies formations around any centre or waypoint.
@@ -46,7 +50,7 @@ flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
   // Angular rates reach ~10 rad/s in a recovery; bring them to O(1).
   for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
   // Goal vector is clipped to 1 m; 2x makes the last 0.5 m (the precision range) visible.
-  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 2.0f;
+  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = cfg.goal_obs_scale;
   // Neighbours live inside d_c = 1.5 m, pentagon sides are 0.35 m.
   for (int e = 0; e < 3; ++e) n.neighbour_scale[static_cast<std::size_t>(e)] = 2.0f;
   return n;
@@ -60,9 +64,16 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   if (cfg.uavs_min < 0 || cfg.uavs_min > cfg.uavs) throw std::invalid_argument("env: uavs_min must be 0 (fixed) or 1..uavs");
   const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
   actions_.assign(gn, sim::Action{});
-  obs_.assign(gn * kObsDim, 0.0f);
+  if (cfg.action_history < 0 || cfg.action_history > 64) throw std::invalid_argument("env: action_history must be 0..64");
+  obs_.assign(gn * static_cast<std::size_t>(obsDim()), 0.0f);
+  hist_.assign(gn * static_cast<std::size_t>(4 * cfg.action_history), 0.0f);
+  hist_head_.assign(gn, 0);
   next_obs_ = obs_;
   rew_.assign(gn, 0.0f);
+  terms_.assign(gn * kRewardTerms, 0.0f);
+  priv_.assign(gn * kPrivDim, 0.0f);
+  next_priv_ = priv_;
+  dist_force_.assign(gn, std::array<double, 3>{});
   order_.assign(gn * static_cast<std::size_t>(cfg.uavs), 0);
   next_order_ = order_;
   terminal_.assign(static_cast<std::size_t>(cfg.groups), 0);
@@ -75,14 +86,18 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   last_ = running_;
   err_tail_.assign(static_cast<std::size_t>(cfg.groups), 0.0);
   slot_tail_ = err_tail_;
+  diag_tail_.assign(static_cast<std::size_t>(cfg.groups), std::array<double, 4>{});
   tail_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
   settle_ = tail_count_;
   steps_ = tail_count_;
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
-  pid_.resize(gn);
-  for (auto& c : pid_) {
-    if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
+  if (cfg.pid_teacher) {
+    pid_.resize(gn);
+    for (auto& c : pid_) {
+      ++g_pid_calls;
+      if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
+    }
   }
   rebuildSim(next_seed_++);
 }
@@ -90,6 +105,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
 SwarmEnv::~SwarmEnv() = default;
 
 void SwarmEnv::pidActions(float* out) {
+  if (pid_.empty()) throw std::logic_error("env: pidActions() without a PID teacher (algo.teacher: none)");
   const int n = cfg_.uavs;
   const auto& st = sim_->result().states;
   for (int g = 0; g < cfg_.groups; ++g) {
@@ -102,6 +118,7 @@ void SwarmEnv::pidActions(float* out) {
       flight::PidSetpoint sp;
       sp.pos_m = slots_[ai];
       flight::Action u{};
+      ++g_pid_calls;
       pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
       for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = u[static_cast<std::size_t>(k)];
     }
@@ -119,6 +136,7 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
   sim_cfg_.spawn_z_max_m = cfg_.spawn_z_max_m;
   sim_cfg_.motor_lag = cfg_.motor_lag;
   sim_cfg_.fixed_step_s = cfg_.fixed_step_s;
+  sim_cfg_.max_tilt_rad = cfg_.max_tilt_rad;
   if (cfg_.mass_rand_frac > 0.0f || cfg_.motor_tau_rand_frac > 0.0f) {
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     sim_cfg_.quad.mass_kg *= 1.0 + static_cast<double>(cfg_.mass_rand_frac) * u(rng_);
@@ -181,11 +199,53 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   assignSlots(g);
   for (int i = 0; i < n; ++i) {
     prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
-    if (!pid_.empty()) pid_[base + static_cast<std::size_t>(i)].reset();
+    std::fill_n(hist_.begin() + static_cast<std::ptrdiff_t>((base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * cfg_.action_history)),
+                4 * cfg_.action_history, 0.0f);
+    hist_head_[base + static_cast<std::size_t>(i)] = 0;
+    if (!pid_.empty()) {
+      ++g_pid_calls;
+      pid_[base + static_cast<std::size_t>(i)].reset();
+    }
   }
+  if (cfg_.init_around_slot || cfg_.disturbance_force_std_n > 0.0f) {
+    // Its own generator from the episode seed, so evaluation starts are fixed.
+    Rng init_rng(seed ^ 0x1a2f5c3e9b7d4061ULL);
+    std::uniform_real_distribution<double> u01(0.0, 1.0), upm(-1.0, 1.0);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (int i = 0; i < live; ++i) {
+      const std::size_t ai = base + static_cast<std::size_t>(i);
+      if (cfg_.init_around_slot) {
+        const flight::Vec3f& sl = slots_[ai];
+        sim::Vec3 p{sl[0], sl[1], sl[2]}, v{}, w{};
+        std::array<double, 4> q{1.0, 0.0, 0.0, 0.0};
+        if (u01(init_rng) >= static_cast<double>(cfg_.init_at_slot_frac)) {
+          for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(k)] += static_cast<double>(cfg_.init_pos_m) * upm(init_rng);
+          // Rotation by a uniform angle about a uniform random axis.
+          double ax[3] = {normal(init_rng), normal(init_rng), normal(init_rng)};
+          const double an = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+          const double angle = static_cast<double>(cfg_.init_tilt_max_rad) * u01(init_rng);
+          if (an > 1e-9) {
+            const double sh = std::sin(0.5 * angle) / an;
+            q = {std::cos(0.5 * angle), ax[0] * sh, ax[1] * sh, ax[2] * sh};
+          }
+          for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_vel_m_s) * upm(init_rng);
+          for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_omega_rad_s) * upm(init_rng);
+        }
+        sim_->setUavState(g, i, p, v, q, w);
+      }
+      std::array<double, 3>& f = dist_force_[ai];
+      f = {0.0, 0.0, 0.0};
+      if (cfg_.disturbance_force_std_n > 0.0f) {
+        for (double& fk : f) fk = static_cast<double>(cfg_.disturbance_force_std_n) * normal(init_rng);
+        sim_->setExternalForce(g, i, {f[0], f[1], f[2]});
+      }
+    }
+  }
+  fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
   slot_tail_[static_cast<std::size_t>(g)] = 0.0;
+  diag_tail_[static_cast<std::size_t>(g)] = {};
   tail_count_[static_cast<std::size_t>(g)] = 0;
   settle_[static_cast<std::size_t>(g)] = 0;
   steps_[static_cast<std::size_t>(g)] = 0;
@@ -230,7 +290,7 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
       }
     }
     flight::normaliseObservation(obs, norm_, &obs);
-    float* o = dst + static_cast<std::size_t>(i) * kObsDim;
+    float* o = dst + static_cast<std::size_t>(i) * static_cast<std::size_t>(obsDim());
     for (int e = 0; e < flight::kSelfDim; ++e) o[e] = obs.self[static_cast<std::size_t>(e)];
     for (int j = 0; j < flight::kMaxNeighbors; ++j) {
       for (int e = 0; e < flight::kNeighbourDim; ++e) {
@@ -239,7 +299,16 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
       }
       o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
     }
-    if (!present(g, i)) std::fill(o, o + kObsDim, 0.0f);  // (noise was drawn all the same)
+    const int H = cfg_.action_history;
+    if (H > 0) {
+      const float* h = &hist_[(base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * H)];
+      const int head = hist_head_[base + static_cast<std::size_t>(i)];
+      for (int j = 0; j < H; ++j) {  // newest first
+        const int slot = (head - j + H) % H;
+        for (int k = 0; k < 4; ++k) o[kObsDim + 4 * j + k] = h[4 * slot + k];
+      }
+    }
+    if (!present(g, i)) std::fill(o, o + obsDim(), 0.0f);  // (noise was drawn all the same)
     // Critic order: own agent first, then the others by distance (ties by id).
     std::uint8_t* ord = order_dst + static_cast<std::size_t>(i * n);
     std::array<int, 32> idx{};
@@ -252,6 +321,22 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
       return da < db || (da == db && a < b);
     });
     for (int k = 0; k < n; ++k) ord[k] = static_cast<std::uint8_t>(idx[static_cast<std::size_t>(k)]);
+  }
+}
+
+void SwarmEnv::fillPriv(int g, float* dst) const {
+  const int n = cfg_.uavs;
+  const auto& st = sim_->result().states;
+  const double wh = sim_->omegaHoverRadS();
+  const double c = sim_cfg_.quad.action_scale > 0.0 ? sim_cfg_.quad.action_scale : 1.0;
+  const double f_ref = sim_cfg_.quad.mass_kg * 9.81 / 20.0;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t ai = static_cast<std::size_t>(g * n + i);
+    float* o = dst + static_cast<std::size_t>(i) * kPrivDim;
+    const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
+    const bool on = present(g, i) && s.alive;
+    for (int k = 0; k < 4; ++k) o[k] = on ? static_cast<float>((s.rotor_rad_s[static_cast<std::size_t>(k)] / wh - 1.0) / c) : 0.0f;
+    for (int k = 0; k < 3; ++k) o[4 + k] = on ? static_cast<float>(dist_force_[ai][static_cast<std::size_t>(k)] / f_ref) : 0.0f;
   }
 }
 
@@ -289,6 +374,7 @@ void SwarmEnv::step(const float* actions) {
     for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
     double slot_err = 0.0;
     double rew_sum = 0.0;
+    bool left_box = false;
     for (int i = live; i < n; ++i) rew_[base + static_cast<std::size_t>(i)] = 0.0f;  // absent
     for (int i = 0; i < live; ++i) {
       const std::size_t ai = base + static_cast<std::size_t>(i);
@@ -313,15 +399,26 @@ void SwarmEnv::step(const float* actions) {
       }
       in.nearest_m = nearest;
       in.crashed = crashed[static_cast<std::size_t>(i)];
-      rew_[ai] = computeReward(reward_cfg_, in);
+      const RewardTerms t = trainer::rewardTerms(reward_cfg_, in);
+      std::copy(t.begin(), t.end(), &terms_[ai * kRewardTerms]);
+      rew_[ai] = combineReward(reward_cfg_, t);
+      if (cfg_.terminate_dist_m > 0.0f && !in.crashed && norm3(in.pos_err_m) > cfg_.terminate_dist_m) left_box = true;
       rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
       slot_err += static_cast<double>(d);
       prev_u_[ai] = actions_[ai];
+      if (cfg_.action_history > 0) {
+        const int H = cfg_.action_history;
+        int& head = hist_head_[ai];
+        head = (head + 1) % H;
+        for (int k = 0; k < 4; ++k) hist_[ai * static_cast<std::size_t>(4 * H) + static_cast<std::size_t>(4 * head + k)] = actions_[ai][static_cast<std::size_t>(k)];
+      }
     }
     slot_err /= live;
     buildObs(g, &next_obs_[gi * stride()], &next_order_[base * static_cast<std::size_t>(n)], true);
+    fillPriv(g, &next_priv_[base * kPrivDim]);
+    any_crash = any_crash || left_box;  // terminal like a crash, without the crash penalty
 
     EpisodeStats& ep = running_[gi];
     ep.reward_mean += rew_sum / live;
@@ -335,6 +432,9 @@ void SwarmEnv::step(const float* actions) {
     if (remaining < kTailSteps) {
       err_tail_[gi] += static_cast<double>(err);
       slot_tail_[gi] += slot_err;
+      const sim::UavState& s0 = res.states[static_cast<std::size_t>(sim_->slot(g, 0))];
+      for (int k = 0; k < 3; ++k) diag_tail_[gi][static_cast<std::size_t>(k)] += static_cast<double>(pos[0][static_cast<std::size_t>(k)] - slots_[base][static_cast<std::size_t>(k)]);
+      diag_tail_[gi][3] += std::fabs(s0.omega_rad_s[2]);
       ++tail_count_[gi];
     }
     terminal_[gi] = any_crash ? 1 : 0;
@@ -344,11 +444,15 @@ void SwarmEnv::step(const float* actions) {
       if (tail_count_[gi] > 0) {
         ep.swarm_error_m = err_tail_[gi] / tail_count_[gi];
         ep.slot_error_m = slot_tail_[gi] / tail_count_[gi];
+        for (int k = 0; k < 3; ++k) ep.err_tail_m[static_cast<std::size_t>(k)] = diag_tail_[gi][static_cast<std::size_t>(k)] / tail_count_[gi];
+        ep.yaw_rate_tail = diag_tail_[gi][3] / tail_count_[gi];
       } else {  // crashed before the tail window: report the state at the crash
         ep.swarm_error_m = static_cast<double>(err);
         ep.slot_error_m = slot_err;
       }
       ep.settle_step = (!any_crash && settle_[gi] < steps_[gi]) ? settle_[gi] : -1;
+      ep.held = !any_crash && steps_[gi] - settle_[gi] >= kTailSteps;
+      ep.left_box = left_box;
       last_[gi] = ep;
       ++episodes_done_;
       ++rebuild_counter_;
@@ -359,6 +463,8 @@ void SwarmEnv::step(const float* actions) {
       std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
       std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,
                 &order_[base * static_cast<std::size_t>(n)]);
+      std::copy(&next_priv_[base * kPrivDim], &next_priv_[base * kPrivDim] + static_cast<std::size_t>(n) * kPrivDim,
+                &priv_[base * kPrivDim]);
     }
   }
   // Mass and motor lag live in the Simbody system, so randomising them means a rebuild; the
