@@ -5,7 +5,9 @@ target_include_directories(flight_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 # flight/core/airframe.hpp: the airframe constants (flight::airframe) generated at build time
 # from the parameter file the simulator reads, the defaults of flight::QuadParams. Plain
 # CMake, so cross and firmware builds (no yaml-cpp) get it too.
-set(_airframe_yaml ${PROJECT_SOURCE_DIR}/configs/quad/crazyflie.yaml)
+# Relative to this file, not PROJECT_SOURCE_DIR: other projects (tools/cross/host) add this
+# directory too.
+get_filename_component(_airframe_yaml ${CMAKE_CURRENT_LIST_DIR}/../../configs/quad/crazyflie.yaml ABSOLUTE)
 set(_airframe_hpp ${CMAKE_CURRENT_BINARY_DIR}/gen/flight/core/airframe.hpp)
 add_custom_command(
   OUTPUT ${_airframe_hpp}
