@@ -70,8 +70,10 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_budget.cmake)
     set_tests_properties(${test} PROPERTIES LABELS cross)
   endfunction()
-  _m4_budget(m4_budget_gat_2x64_within_32KiB fw_gat_2x64 32768)
-  _m4_budget(m4_budget_mlp_2x64_within_32KiB fw_mlp_2x64 32768)
+  # 2x64: 32 KiB until the onboard safety filter (BvcFilter, ~2.9 KiB at -Os) went into
+  # FlightCore; 36 KiB since (docs/embedded.md, "Measured").
+  _m4_budget(m4_budget_gat_2x64_within_36KiB fw_gat_2x64 36864)
+  _m4_budget(m4_budget_mlp_2x64_within_36KiB fw_mlp_2x64 36864)
   _m4_budget(m4_budget_gat_2x256_within_128KiB fw_gat_2x256 131072)
   _m4_budget(m4_budget_mlp_2x256_within_128KiB fw_mlp_2x256 131072)
   # The checker itself must be able to say no: the 2x256 image is over the 2x64 budget.
