@@ -20,6 +20,13 @@ constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim
 constexpr double kMinRadius_m = 0.05;
 constexpr float kDt_s = static_cast<float>(flight::kControlDt_s);  // one control step
 
+// FormationCommand.shape goes onto the wire as the core's enum value (onMission checks the
+// range, then casts): the two encodings must stay one.
+static_assert(static_cast<uint8_t>(flight::FormationShape::kPolygon) == msg::SHAPE_POLYGON);
+static_assert(static_cast<uint8_t>(flight::FormationShape::kLine) == msg::SHAPE_LINE);
+static_assert(static_cast<uint8_t>(flight::FormationShape::kV) == msg::SHAPE_V);
+static_assert(static_cast<uint8_t>(flight::FormationShape::kGrid) == msg::SHAPE_GRID);
+
 bool finite3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
