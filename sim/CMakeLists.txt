@@ -19,10 +19,12 @@ add_library(swarm_sim_lib
   src/scenario.cpp
   ${_gen})
 target_include_directories(swarm_sim_lib
-  PUBLIC include ${PROJECT_SOURCE_DIR}/flight/core/include  # frames.hpp: header-only constants
+  PUBLIC include
   PRIVATE src ${CMAKE_CURRENT_BINARY_DIR}/gen)
+# flight_core for its headers: frames.hpp and the generated airframe.hpp (the constants the
+# sim shares with the flight core; no core function is called).
 target_link_libraries(swarm_sim_lib
-  PUBLIC SimTKsimbody SimTKmath SimTKcommon
+  PUBLIC flight_core SimTKsimbody SimTKmath SimTKcommon
   PRIVATE yaml-cpp)
 target_compile_definitions(swarm_sim_lib PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 swarm_warnings(swarm_sim_lib)

@@ -8,6 +8,8 @@
 #include <array>
 #include <string>
 
+#include "flight/core/airframe.hpp"
+
 namespace sim {
 
 struct QuadParams {
@@ -18,7 +20,7 @@ struct QuadParams {
   double km_Nm_per_rpm2 = 0.0;            // yaw reaction = km * Omega_rpm^2
   double motor_tau_s = 0.0;               // first-order rotor lag time constant; 0 = no lag
   std::array<double, 3> drag_N_s_per_m{};  // linear drag F = -diag(d) * v, world ENU
-  double action_scale = 0.8;              // c in Omega = (1 + c*u) * Omega_hover
+  double action_scale = flight::airframe::kActionScale;  // c in Omega = (1 + c*u) * Omega_hover
   double max_rpm = 0.0;                   // rotor speed ceiling (used when clamp_max_rpm)
   bool clamp_max_rpm = false;
   double gravity_m_s2 = 9.81;

@@ -5,7 +5,7 @@
 // live UAV, gravity, linear drag, rotor thrust kf*Omega_k^2 along body +z at each rotor arm
 // position, and the yaw reaction s_k*km*Omega_k^2 (rotor layout and signs:
 // flight/core/include/flight/core/frames.hpp). Motor command u_k in [-1, 1] maps to
-// Omega_cmd = (1 + c*u_k)*Omega_hover (c = 0.8); the rotor follows with a first-order lag
+// Omega_cmd = (1 + c*u_k)*Omega_hover (c = QuadParams::action_scale); the rotor follows with a first-order lag
 // of time constant tau, solved in closed form inside each zero-order-hold control interval
 // (exact, no extra continuous state, deterministic).
 //

@@ -74,7 +74,7 @@ TEST(SimPhysics, RotorSpeedFollowsFirstOrderLag) {
   swarm.reset(1, explicitConfig({{0.0, 0.0, 1.0}}));
   const double tau = swarm.config().quad.motor_tau_s;
   const double hover = swarm.omegaHoverRadS();
-  const double cmd = (1.0 + 0.8 * 0.5) * hover;
+  const double cmd = (1.0 + swarm.config().quad.action_scale * 0.5) * hover;
   const auto a = actions(swarm, {0.5f, 0.5f, 0.5f, 0.5f});
   for (int i = 0; i < 7; ++i) swarm.step(a);
   const double t = 7 * flight::kControlDt_s;
@@ -91,7 +91,8 @@ TEST(SimPhysics, ActionsAreClampedAndMaxRpmIsOptional) {
   swarm.reset(1, c);
   swarm.step(actions(swarm, {5.0f, 5.0f, 5.0f, 5.0f}));
   EXPECT_FLOAT_EQ(swarm.result().states[0].u[0], 1.0f);
-  EXPECT_NEAR(swarm.result().states[0].rotor_rad_s[0], 1.8 * swarm.omegaHoverRadS(), 1e-9);
+  EXPECT_NEAR(swarm.result().states[0].rotor_rad_s[0],
+              (1.0 + c.quad.action_scale) * swarm.omegaHoverRadS(), 1e-9);
   c.quad.clamp_max_rpm = true;
   swarm.reset(1, c);
   swarm.step(actions(swarm, {1.0f, 1.0f, 1.0f, 1.0f}));

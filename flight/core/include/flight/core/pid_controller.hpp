@@ -2,7 +2,7 @@
 // Classical cascaded controller: position (PID) -> attitude (P, geometric on SO(3)) ->
 // body rate (PI) -> X-layout mixer -> normalised motor command u in [-1, 1]^4.
 // The baseline the learned policy is compared with, and the actor's fallback.
-// Motor map (docs/design.md#frames-and-units): Omega_k = (1 + c u_k) Omega_hover, c = 0.8;
+// Motor map (docs/design.md#frames-and-units): Omega_k = (1 + c u_k) Omega_hover, c = motor_gain;
 // thrust_k = kf Omega_k^2, yaw reaction torque km Omega_k^2 with sign kRotorYawSign.
 #include <array>
 
