@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "flight/core/frames.hpp"
 #include "yaml_util.hpp"
 
 #ifndef SWARM_SOURCE_DIR
@@ -17,14 +18,10 @@
 
 namespace sim {
 
-namespace {
-constexpr double kRadSPerRpm = 2.0 * M_PI / 60.0;
-}
-
 double QuadParams::omegaHoverRpm() const {
   return std::sqrt(mass_kg * gravity_m_s2 / (4.0 * kf_N_per_rpm2));
 }
-double QuadParams::omegaHoverRadS() const { return omegaHoverRpm() * kRadSPerRpm; }
+double QuadParams::omegaHoverRadS() const { return omegaHoverRpm() * flight::kRadSPerRpm; }
 
 QuadParams loadQuadParams(const std::string& yaml_path) {
   std::ifstream in(yaml_path);

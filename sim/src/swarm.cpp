@@ -16,12 +16,9 @@ namespace sim {
 
 namespace {
 
-constexpr double kRadSPerRpm = 2.0 * M_PI / 60.0;
-// Rotor arm directions in body FLU (unit, in the rotor plane), frames.hpp order:
-// 0 front-right, 1 rear-right, 2 rear-left, 3 front-left.
-constexpr double kInvSqrt2 = 0.70710678118654752440;
-constexpr double kRotorDirX[flight::kRotorCount] = {+kInvSqrt2, -kInvSqrt2, -kInvSqrt2, +kInvSqrt2};
-constexpr double kRotorDirY[flight::kRotorCount] = {-kInvSqrt2, -kInvSqrt2, +kInvSqrt2, +kInvSqrt2};
+using flight::kRadSPerRpm;
+// Rotor arm direction in body FLU (unit, in the rotor plane) from a sign of frames.hpp.
+constexpr double rotorDir(int sign) { return sign * flight::kInvSqrt2; }
 // Ground contact: a stiff penalty spring so that a slow touchdown rests on the ground
 // instead of sinking through it. 2 mm static compression keeps the contact frequency
 // (~70 rad/s) well inside the stability region of a 5 ms fixed RK3 step; critical damping.
@@ -114,8 +111,8 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
         const double t_k = d.kf_N_s2 * om2;
         thrust_N += t_k;
         // r x (0, 0, T): (r_y*T, -r_x*T, 0)
-        tx += d.arm_m * kRotorDirY[k] * t_k;
-        ty -= d.arm_m * kRotorDirX[k] * t_k;
+        tx += d.arm_m * rotorDir(flight::kRotorYSign[k]) * t_k;
+        ty -= d.arm_m * rotorDir(flight::kRotorXSign[k]) * t_k;
         tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
       }
       const SimTK::Vec3 torque_G = r_gb * SimTK::Vec3(tx, ty, tz);

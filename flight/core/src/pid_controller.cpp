@@ -61,7 +61,7 @@ void mixToAction(const QuadParams& p, float thrust_N, const Vec3f& torque_Nm, Ac
   if (u == nullptr) return;
   // Inverse of [T; tx; ty; tz] = M F with M from frames.hpp: tx = sum y_k F_k,
   // ty = -sum x_k F_k, tz = (km/kf) sum s_k F_k, rotor k at a * (sx_k, sy_k), a = arm/sqrt2.
-  const float a = p.arm_m * 0.70710678f;
+  const float a = p.arm_m * static_cast<float>(kInvSqrt2);
   const float b = p.km_Nm_per_rpm2 / p.kf_N_per_rpm2;
   const float f_min = rotorThrustN(p, -1.0f);
   const float f_max = rotorThrustN(p, 1.0f);

@@ -96,7 +96,7 @@ TEST(SimPhysics, ActionsAreClampedAndMaxRpmIsOptional) {
   c.quad.clamp_max_rpm = true;
   swarm.reset(1, c);
   swarm.step(actions(swarm, {1.0f, 1.0f, 1.0f, 1.0f}));
-  EXPECT_NEAR(swarm.result().states[0].rotor_rad_s[0], c.quad.max_rpm * 2.0 * M_PI / 60.0, 1e-6);
+  EXPECT_NEAR(swarm.result().states[0].rotor_rad_s[0], c.quad.max_rpm * flight::kRadSPerRpm, 1e-6);
 }
 
 TEST(SimPhysics, NonFiniteActionIsRejected) {

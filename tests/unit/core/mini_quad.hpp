@@ -23,7 +23,7 @@ struct MiniQuad {
   void step(const Action& u, float dt_s) {
     const int sub = 10;
     const float h = dt_s / static_cast<float>(sub);
-    const float a = p.arm_m * 0.70710678f;
+    const float a = p.arm_m * static_cast<float>(kInvSqrt2);
     for (int i = 0; i < sub; ++i) {
       float F[4], T = 0, tx = 0, ty = 0, tz = 0;
       for (int k = 0; k < 4; ++k) {
