@@ -177,8 +177,8 @@ class Server {
     std::fprintf(stderr,
                  "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
                  "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
-                 sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * 0.01 / wall_s : 0.0,
-                 run_s > 0 && k > 1 ? (k - 1) * 0.01 / run_s : 0.0,
+                 sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * flight::kControlDt_s / wall_s : 0.0,
+                 run_s > 0 && k > 1 ? (k - 1) * flight::kControlDt_s / run_s : 0.0,
                  swarm_.liveCount(0), lag_reports_, failed_, readmitted_, rejected_.load());
     return g_stop ? 130 : 0;
   }
@@ -372,7 +372,7 @@ class Server {
   void fillState(msg::UavState& m, const sim::UavState& s, long long k, std::uint8_t status) const {
     m.id(static_cast<std::uint16_t>(s.id));
     m.step(static_cast<std::uint32_t>(k));
-    m.time_s(static_cast<double>(k) * 0.01);
+    m.time_s(static_cast<double>(k) * flight::kControlDt_s);
     m.pos_m(s.pos_m);
     m.vel_m_s(s.vel_m_s);
     m.quat_wxyz(s.quat_wxyz);
@@ -470,7 +470,7 @@ class Server {
       const sim::UavState& s = states[static_cast<std::size_t>(id)];
       sim::TrajectoryRow r;
       r.step = static_cast<std::uint64_t>(k);
-      r.time_s = static_cast<double>(k) * 0.01;
+      r.time_s = static_cast<double>(k) * flight::kControlDt_s;
       r.id = id;
       r.alive = s.alive;
       r.pos_m = s.pos_m;

@@ -28,6 +28,7 @@
 #include <optional>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 #include "fuzz_input.hpp"
 #include "weight_file_oracle.hpp"
@@ -205,7 +206,7 @@ class Swarm {
     msg::UavState s;
     s.id(static_cast<uint16_t>(nd.cfg.id));
     s.step(step);
-    s.time_s(step * 0.01);
+    s.time_s(step * flight::kControlDt_s);
     s.pos_m(nd.pos);
     s.vel_m_s({0.0, 0.0, 0.0});
     s.quat_wxyz({1.0, 0.0, 0.0, 0.0});

@@ -16,8 +16,8 @@ target_include_directories(swarm_metrics PUBLIC ${_metrics_dir}/include
   # itself (Simbody) is not linked
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../sim/include)
 target_link_libraries(swarm_metrics
-  PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE flight_core fmt::fmt yaml-cpp Boost::headers)
+  PUBLIC nlohmann_json::nlohmann_json flight_core  # flight_core: frames.hpp constants in the API
+  PRIVATE fmt::fmt yaml-cpp Boost::headers)
 swarm_warnings(swarm_metrics)
 
 add_library(swarm_plot_lib STATIC

@@ -35,6 +35,7 @@
 #include <memory>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "sim/quad_params.hpp"
 
 namespace sim {
@@ -63,7 +64,7 @@ struct SimConfig {
   double spawn_z_max_m = 1.5;
 
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
-  double fixed_step_s = 0.01;      // internal step of the fixed-step integrators (one RK3
+  double fixed_step_s = flight::kControlDt_s;  // internal step of the fixed-step integrators (one RK3
                                    // step per control step; error vs RK-Merson: see tests)
   double accuracy = 1e-4;          // RK-Merson relative accuracy
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "flight/core/flight_core.hpp"
+#include "flight/core/frames.hpp"
 #include "flight/core/transit.hpp"
 #include "sim/swarm.hpp"
 
@@ -83,6 +84,7 @@ TEST(PidSitl, ReachesASlotOneMetreAwayWithinThreeSeconds) {
 // The transit's tracking budget (transit.hpp): with slots >= 0.25 m apart and the 0.10 m
 // collision distance, a tracking error below 0.038 m keeps the CAPT separation.
 constexpr double kTransitTrackingBudget_m = 0.038;
+constexpr float kDt = static_cast<float>(flight::kControlDt_s);  // control step [s]
 
 TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillimetres) {
   for (const sim::Vec3 goal : {sim::Vec3{1.5, 0.5, 1.2}, sim::Vec3{-1.0, 1.0, 0.8},
@@ -95,10 +97,10 @@ TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillime
     plan.duration_s = flight::transitDuration(float(dist({0.0, 0.0, 1.0}, goal)), {});
     plan.accel_lead_s = flight::TransitConfig{}.accel_lead_s;
     plan.valid = true;
-    const uint32_t arrive = static_cast<uint32_t>(plan.duration_s / 0.01f) + 1;
+    const uint32_t arrive = static_cast<uint32_t>(plan.duration_s / kDt) + 1;
     double worst_track = 0.0, worst_hold = 0.0;
     for (uint32_t k = 0; k < arrive + 500; ++k) {
-      const auto ref = flight::sampleTransit(plan, k, 0.01f);
+      const auto ref = flight::sampleTransit(plan, k, kDt);
       s.core.setReference(ref.pos_m, ref.vel_m_s, ref.acc_m_s2);
       s.step(k);
       ASSERT_TRUE(s.state.alive);

@@ -9,6 +9,7 @@
 #include <set>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 #include "flight_node/transport_faults.hpp"
 #include "weight_file_oracle.hpp"
@@ -24,7 +25,7 @@ msg::UavState state(int id, uint32_t step, const std::array<double, 3>& p,
   msg::UavState s;
   s.id(static_cast<uint16_t>(id));
   s.step(step);
-  s.time_s(step * 0.01);
+  s.time_s(step * flight::kControlDt_s);
   s.pos_m(p);
   s.vel_m_s({0, 0, 0});
   s.quat_wxyz({1, 0, 0, 0});

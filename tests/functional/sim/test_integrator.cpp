@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flight/core/frames.hpp"
 #include "sim/swarm.hpp"
 #include "sim_test_util.hpp"
 
@@ -32,7 +33,7 @@ std::vector<sim::UavState> fly(sim::IntegratorKind kind, double accuracy, int st
   auto a = simtest::actions(swarm);
   std::vector<sim::UavState> out;
   for (int k = 0; k < steps; ++k) {
-    const float t = 0.01f * static_cast<float>(k);
+    const float t = static_cast<float>(flight::kControlDt_s) * static_cast<float>(k);
     // Open loop the airframe is unstable: these commands tilt it by ~0.9 rad in 0.6 s
     // (strong excitation of attitude, translation and motor lag) without flipping it.
     a[0] = {0.02f * std::sin(6 * t), -0.015f * std::sin(5 * t), 0.015f * std::cos(7 * t), 0.01f};

@@ -14,9 +14,11 @@
 namespace flight {
 namespace {
 
+constexpr float kDt = static_cast<float>(kControlDt_s);  // control step [s]
+
 PidController makePid() {
   PidController c;
-  EXPECT_EQ(c.init({}, {}, 0.01f), Status::kOk);
+  EXPECT_EQ(c.init({}, {}, kDt), Status::kOk);
   return c;
 }
 
@@ -138,13 +140,13 @@ TEST(Pid, InitRejectsBadParameters) {
   PidController c;
   QuadParams p;
   p.mass_kg = 0.0f;
-  EXPECT_EQ(c.init(p, {}, 0.01f), Status::kInvalidArgument);
+  EXPECT_EQ(c.init(p, {}, kDt), Status::kInvalidArgument);
   p = QuadParams{};
   p.motor_gain = 1.0f;  // Omega could reach 0
-  EXPECT_EQ(c.init(p, {}, 0.01f), Status::kInvalidArgument);
+  EXPECT_EQ(c.init(p, {}, kDt), Status::kInvalidArgument);
   PidGains g;
   g.pos_kp[0] = -1.0f;
-  EXPECT_EQ(c.init({}, g, 0.01f), Status::kInvalidArgument);
+  EXPECT_EQ(c.init({}, g, kDt), Status::kInvalidArgument);
   EXPECT_EQ(c.init({}, {}, 0.0f), Status::kInvalidArgument);
   Action u{};
   EXPECT_EQ(c.step(at(0, 0, 1), {}, &u), Status::kNotInitialised);
@@ -170,7 +172,7 @@ TEST(PidClosedLoop, HoldsHoverWithinTwoCentimetresForTenSeconds) {
   for (int k = 0; k < 1300; ++k) {
     Action u{};
     ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
-    q.step(u, 0.01f);
+    q.step(u, kDt);
     if (k >= 300) worst = std::max(worst, distTo(q.s, sp.pos_m));  // after 3 s settling
   }
   EXPECT_LT(worst, 0.02f);
@@ -189,7 +191,7 @@ TEST_P(PidStep, ReachesASlotOneMetreAwayWithinThreeSeconds) {
     Action u{};
     ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
     for (float x : u) ASSERT_TRUE(x >= -1.0f && x <= 1.0f);
-    q.step(u, 0.01f);
+    q.step(u, kDt);
     min_z = std::min(min_z, q.s.pos_m[2]);
     if (k >= 300) max_dist_after_3s = std::max(max_dist_after_3s, distTo(q.s, sp.pos_m));
   }
@@ -212,7 +214,7 @@ TEST(PidClosedLoop, TurnsToTheYawSetpoint) {
   for (int k = 0; k < 400; ++k) {
     Action u{};
     ASSERT_EQ(c.step(q.s, sp, &u), Status::kOk);
-    q.step(u, 0.01f);
+    q.step(u, kDt);
   }
   const auto& a = q.s.att_q;
   const float yaw = std::atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3]));

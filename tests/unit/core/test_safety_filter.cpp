@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "flight/core/pid_controller.hpp"
 #include "flight/core/safety.hpp"
 #include "flight/core/safety_filter.hpp"
@@ -19,7 +20,7 @@
 namespace flight {
 namespace {
 
-constexpr float kDt = 0.01f;  // control step of the stack [s]
+constexpr float kDt = static_cast<float>(kControlDt_s);  // control step of the stack [s]
 const Vec3f kStill{};         // own velocity of the single-call tests
 
 float dist(const Vec3f& a, const Vec3f& b) {

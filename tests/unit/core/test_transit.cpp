@@ -7,12 +7,13 @@
 #include <vector>
 
 #include "flight/core/auction.hpp"
+#include "flight/core/frames.hpp"
 #include "flight/core/transit.hpp"
 
 namespace flight {
 namespace {
 
-constexpr float kDt = 0.01f;
+constexpr float kDt = static_cast<float>(kControlDt_s);  // control step [s]
 
 float dist(const Vec3f& a, const Vec3f& b) { return std::sqrt(squaredDistance(a, b)); }
 

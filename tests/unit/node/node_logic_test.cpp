@@ -8,6 +8,7 @@
 #include <set>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 
 namespace {
@@ -21,7 +22,7 @@ msg::UavState state(int id, uint32_t step, double x, double y, double z,
   msg::UavState s;
   s.id(static_cast<uint16_t>(id));
   s.step(step);
-  s.time_s(step * 0.01);
+  s.time_s(step * flight::kControlDt_s);
   s.pos_m({x, y, z});
   s.vel_m_s({0, 0, 0});
   s.quat_wxyz({1, 0, 0, 0});

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/run_metrics.hpp"
@@ -57,7 +58,7 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
   for (int k = 0; k < static_cast<int>(d.size()); ++k) {
     metrics::Frame f;
     f.step = k;
-    f.time_s = 0.01 * k;
+    f.time_s = flight::kControlDt_s * k;
     const bool alive = dead_from < 0 || k < dead_from;
     f.uavs.push_back(uav(k, 0, {0.0, 0.0, 1.0}, -1, alive));
     f.uavs.push_back(uav(k, 1, {d[static_cast<std::size_t>(k)], 0.0, 1.0}, -1, alive));
@@ -151,7 +152,7 @@ TEST(RunMetrics, CountsAndFinalValuesOfTheKnownRun) {
   ASSERT_TRUE(m.goal_error_final);
   EXPECT_NEAR(*m.goal_error_final, 0.5, 1e-12);
   ASSERT_TRUE(m.real_time_factor);
-  EXPECT_NEAR(*m.real_time_factor, 599 * 0.01 / 2.0, 1e-12);
+  EXPECT_NEAR(*m.real_time_factor, 599 * flight::kControlDt_s / 2.0, 1e-12);
 }
 
 TEST(RunMetrics, SettleAndRecoverySteps) {

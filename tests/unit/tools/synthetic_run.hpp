@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/trajectory.hpp"
 
@@ -16,7 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 inline metrics::UavSample uav(int step, int id, metrics::Vec3 pos, int slot = -1, bool alive = true) {
   metrics::UavSample s;
   s.step = step;
-  s.time_s = step * 0.01;
+  s.time_s = step * flight::kControlDt_s;
   s.id = id;
   s.alive = alive;
   s.pos_m = pos;
@@ -30,7 +31,7 @@ inline metrics::Frame polygonFrame(int step, const std::vector<int>& ids, double
                                    metrics::Vec3 centre = {0.0, 0.0, 1.0}) {
   metrics::Frame f;
   f.step = step;
-  f.time_s = step * 0.01;
+  f.time_s = step * flight::kControlDt_s;
   const int n = static_cast<int>(ids.size());
   for (int k = 0; k < n; ++k) {
     const auto p = metrics::polygonSlot(k, n, centre, scale * radius_m);
@@ -82,7 +83,7 @@ inline metrics::Trajectory flightRun(double radius_m = 0.3) {
     const metrics::Vec3 centre{cx, 0.0, 1.0};
     metrics::Frame f;
     f.step = k;
-    f.time_s = k * 0.01;
+    f.time_s = k * flight::kControlDt_s;
     for (int id = 0; id < 6; ++id) {
       const auto it = std::find(live.begin(), live.end(), id);
       if (it == live.end()) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "flight/core/frames.hpp"
 #include "sim/swarm.hpp"
 
 namespace {
@@ -28,7 +29,7 @@ void runSteps(benchmark::State& state, sim::SimConfig c) {
     }
   }
   const double steps = static_cast<double>(state.iterations());
-  state.counters["RTF"] = benchmark::Counter(steps * 0.01, benchmark::Counter::kIsRate);
+  state.counters["RTF"] = benchmark::Counter(steps * flight::kControlDt_s, benchmark::Counter::kIsRate);
   state.counters["env_steps/s"] =
       benchmark::Counter(steps * c.groups, benchmark::Counter::kIsRate);
   state.counters["uav_steps/s"] =

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 #include "metrics/run_metrics.hpp"
 #include "swarm_app/ground_logic.hpp"
@@ -28,7 +29,7 @@ msg::UavState wireState(const sim::UavState& s, long long k, std::uint8_t status
   msg::UavState m;
   m.id(static_cast<std::uint16_t>(s.id));
   m.step(static_cast<std::uint32_t>(k));
-  m.time_s(static_cast<double>(k) * 0.01);
+  m.time_s(static_cast<double>(k) * flight::kControlDt_s);
   m.pos_m(s.pos_m);
   m.vel_m_s(s.vel_m_s);
   m.quat_wxyz(s.quat_wxyz);
@@ -213,7 +214,7 @@ class Flight {
   void writeFrame(long long k) {
     metrics::Frame f;
     f.step = static_cast<int>(k);
-    f.time_s = static_cast<double>(k) * 0.01;
+    f.time_s = static_cast<double>(k) * flight::kControlDt_s;
     const auto& states = swarm_.result().states;
     for (int id = 0; id < swarm_.capacity(); ++id) {
       const auto i = static_cast<std::size_t>(id);

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "flight/core/frames.hpp"
 #include "plot/axes.hpp"
 #include "plot/figures.hpp"
 
@@ -102,7 +103,7 @@ class VideoRenderer {
     const auto alive = metrics::aliveUavs(f);
 
     // Trails.
-    const double dt = traj_.size() > 1 ? (traj_.back().time_s - traj_.front().time_s) / static_cast<double>(traj_.size() - 1) : 0.01;
+    const double dt = traj_.size() > 1 ? (traj_.back().time_s - traj_.front().time_s) / static_cast<double>(traj_.size() - 1) : flight::kControlDt_s;
     const std::size_t trail = static_cast<std::size_t>(opt_.trail_s / std::max(dt, 1e-6));
     const std::size_t first = i > trail ? i - trail : 0;
     for (const auto& [id, t] : tracks_) {

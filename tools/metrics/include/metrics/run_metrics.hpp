@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/frames.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
 
@@ -57,7 +58,7 @@ struct RunInfo {
   std::string controller;               // "pid" or the actor variant
   std::optional<std::string> weights;   // weight file path; null for pid
   std::optional<double> wall_time_s;    // wall time of the run, for real_time_factor
-  double dt_s = 0.01;                   // control step
+  double dt_s = flight::kControlDt_s;   // control step
 };
 
 struct RunMetrics {

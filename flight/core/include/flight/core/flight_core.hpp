@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "flight/core/actor.hpp"
+#include "flight/core/frames.hpp"
 #include "flight/core/neighbour_table.hpp"
 #include "flight/core/observation.hpp"
 #include "flight/core/pid_controller.hpp"
@@ -27,7 +28,7 @@ struct FlightCoreConfig {
   uint32_t neighbour_max_age_steps = 10;  // 0.1 s at 100 Hz: ~10 missed broadcasts
   QuadParams quad{};
   PidGains pid{};
-  float dt_s = 0.01f;
+  float dt_s = static_cast<float>(kControlDt_s);
   // The onboard collision-avoidance filter in front of both controllers (on by default;
   // safety.enabled = false flies the reference unfiltered).
   BvcConfig safety{};

@@ -7,6 +7,7 @@
 #include <array>
 
 #include "flight/core/airframe.hpp"
+#include "flight/core/frames.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
 
@@ -88,7 +89,7 @@ class PidController {
  private:
   QuadParams params_{};
   PidGains gains_{};
-  float dt_s_ = 0.01f;
+  float dt_s_ = static_cast<float>(kControlDt_s);
   Vec3f pos_int_{};   // integral of position error [m s]
   Vec3f rate_int_{};  // integral of rate error [rad]
   bool initialised_ = false;
