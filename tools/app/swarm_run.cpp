@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include "child_process.hpp"
+#include "flight/core/formation.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/sim_scenario.hpp"
 #include "sim/scenario.hpp"
@@ -47,6 +48,13 @@ std::string fmtOpt(const std::optional<double>& v, const char* unit) {
   if (!v) return "n/a";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4f%s", *v, unit);
+  return buf;
+}
+
+// A number as an argument for a child program: reads back as the same double.
+std::string exactText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 
@@ -464,7 +472,8 @@ int main(int argc, char** argv) {
       plots.push_back({bins.plot, "trajectory", "--run", out_dir, "--scenario", scenario_arg,
                        "--out", out_dir + "/trajectory.png"});
       plots.push_back({bins.plot, "error", "--run", out_dir, "--scenario", scenario_arg,
-                       "--threshold", "0.05", "--out", out_dir + "/swarm_error.png"});
+                       "--threshold", exactText(flight::kSettleThreshold_m), "--out",
+                       out_dir + "/swarm_error.png"});
     }
     if (video) plots.push_back({bins.plot, "video", "--run", out_dir, "--out", out_dir + "/video.mp4"});
     for (auto& p : plots) {

@@ -4,7 +4,7 @@ target_link_libraries(pid_sitl_test PRIVATE flight_core swarm_sim_lib)
 
 if(TARGET swarm_run)
   swarm_functional_test(closed_loop_test closed_loop_test.cpp)
-  target_link_libraries(closed_loop_test PRIVATE nlohmann_json::nlohmann_json)
+  target_link_libraries(closed_loop_test PRIVATE flight_core nlohmann_json::nlohmann_json)
   target_compile_definitions(closed_loop_test PRIVATE SWARM_RUN_BIN="$<TARGET_FILE:swarm_run>")
   add_dependencies(closed_loop_test swarm_run swarm_sim flight_node swarm_ground swarm_plot)
   swarm_dds_test(closed_loop_test)

@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/formation.hpp"
 #include "swarm_run_output.hpp"
 
 namespace {
@@ -84,7 +85,7 @@ TEST(ClosedLoopDds, SwarmRunNodeLossScenarioEndToEnd) {
   EXPECT_EQ(m["crashes"], 0);
   EXPECT_EQ(m["collisions"], 0);
   ASSERT_TRUE(m["swarm_error_final"].is_number());
-  EXPECT_LT(m["swarm_error_final"].get<double>(), 0.05);
+  EXPECT_LT(m["swarm_error_final"].get<double>(), flight::kSettleThreshold_m);
   EXPECT_TRUE(m["recovery_steps"].is_number()) << "never recovered after the loss";
   EXPECT_GT(m["min_separation_m"].get<double>(), 0.10);
   fs::remove_all(dir);

@@ -81,9 +81,9 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
     EXPECT_EQ(seed[i], 4.0 + i);
     EXPECT_EQ(uavs[i], 5.0);
     EXPECT_EQ(steps[i], 500.0);
-    // In formation at the end: below the 5 cm settle threshold.
+    // In formation at the end: below the settle threshold.
     EXPECT_GT(e[i], 0.0);
-    EXPECT_LT(e[i], 0.05) << "seed " << seed[i];
+    EXPECT_LT(e[i], flight::kSettleThreshold_m) << "seed " << seed[i];
     EXPECT_GT(sep[i], 0.0);
     EXPECT_LT(sep[i], 0.3 * 2.0) << "pentagon neighbours are 0.35 m apart, some pair is closer";
     EXPECT_GT(settle[i], 50.0) << "settled before the UAVs could fly there";
@@ -203,7 +203,7 @@ TEST(SwarmEval, NodeLossAndNodeJoinReForm) {
     EXPECT_TRUE(std::isfinite(rec)) << name << " never re-formed";
     EXPECT_GT(rec, 0.0) << name;
     EXPECT_LT(rec, 400.0) << name;
-    EXPECT_LT(t.column("swarm_error_final")[0], 0.05) << name;
+    EXPECT_LT(t.column("swarm_error_final")[0], flight::kSettleThreshold_m) << name;
   }
 }
 

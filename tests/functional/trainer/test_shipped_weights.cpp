@@ -135,7 +135,7 @@ TEST_P(ShippedWeights, FormAndHoldThePentagon) {
     std::printf("%s seed %u: E %.4f m, slot error %.4f m, crashes %d\n", sw.algo, static_cast<unsigned>(seed),
                 r.tail_swarm_error_m, r.tail_slot_error_m, r.crashes);
     EXPECT_EQ(r.crashes, 0) << "seed " << seed;
-    EXPECT_LT(r.tail_swarm_error_m, 0.05) << "seed " << seed;
+    EXPECT_LT(r.tail_swarm_error_m, flight::kSettleThreshold_m) << "seed " << seed;
     EXPECT_LT(r.tail_slot_error_m, 0.10) << "seed " << seed;
   }
 }

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/formation.hpp"
 #include "flight/core/frames.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
@@ -48,7 +49,7 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
                                         const SlotGeometry& geometry = polygonSlot);
 
 struct MetricsOptions {
-  double settle_threshold_m = 0.05;     // E below this counts as "in formation"
+  double settle_threshold_m = flight::kSettleThreshold_m;  // E below this: "in formation"
   double collision_distance_m = 0.10;   // closer than this is a contact
   int final_window_steps = 100;         // "_final" metrics average the last this many steps
   SlotGeometry slot_geometry = polygonSlot;

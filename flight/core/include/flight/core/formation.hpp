@@ -38,4 +38,8 @@ float formationRadius(const FormationSpec& spec, int n);
 // docs/design.md#metrics-keys). Returns 0 for n <= 0.
 float swarmError(const Vec3f* pos_m, int n, float radius_m);
 
+// Settle threshold [m]: a swarm whose E stays below this is "in formation" (the metrics'
+// settle_step and recovery_steps, the trainer's settled episodes; docs/design.md#metrics-keys).
+constexpr double kSettleThreshold_m = 0.05;
+
 }  // namespace flight
