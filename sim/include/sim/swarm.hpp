@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "flight/core/frames.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "sim/quad_params.hpp"
 
 namespace sim {
@@ -73,7 +74,7 @@ struct SimConfig {
   // after a 5 cm free fall, a hard landing (our threshold, not a measured airframe limit).
   double crash_speed_m_s = 1.0;
   double max_tilt_rad = 1.5707963267948966;   // tilt (angle of body z from world z)
-  double collision_distance_m = 0.10;         // both UAVs crash when closer than this
+  double collision_distance_m = flight::kCollisionDistance_m;  // both crash when closer
   bool detect_collisions = true;
   bool detect_crashes = true;
 };

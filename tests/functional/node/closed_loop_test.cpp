@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flight/core/formation.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "swarm_run_output.hpp"
 
 namespace {
@@ -87,7 +88,7 @@ TEST(ClosedLoopDds, SwarmRunNodeLossScenarioEndToEnd) {
   ASSERT_TRUE(m["swarm_error_final"].is_number());
   EXPECT_LT(m["swarm_error_final"].get<double>(), flight::kSettleThreshold_m);
   EXPECT_TRUE(m["recovery_steps"].is_number()) << "never recovered after the loss";
-  EXPECT_GT(m["min_separation_m"].get<double>(), 0.10);
+  EXPECT_GT(m["min_separation_m"].get<double>(), flight::kCollisionDistance_m);
   fs::remove_all(dir);
 }
 

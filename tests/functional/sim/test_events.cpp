@@ -234,8 +234,8 @@ TEST(SimEvents, CloserThanTenCentimetresIsACollisionOfBoth) {
     gap_at_collision = r.states[1].pos_m[2] - r.states[0].pos_m[2];
   }
   EXPECT_EQ(collided, 2);
-  EXPECT_LT(gap_at_collision, 0.10);
-  EXPECT_GT(gap_at_collision, 0.05);  // detected within a step of crossing 0.10 m
+  EXPECT_LT(gap_at_collision, flight::kCollisionDistance_m);
+  EXPECT_GT(gap_at_collision, 0.05);  // detected within a step of crossing it
   EXPECT_FALSE(swarm.alive(0, 0));
   EXPECT_FALSE(swarm.alive(0, 1));
   EXPECT_TRUE(swarm.alive(0, 2));

@@ -19,6 +19,7 @@
 #include "eval/batch.hpp"
 #include "eval/scenario_override.hpp"
 #include "flight/core/formation.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/trajectory.hpp"
 #include "sim/scenario.hpp"
@@ -89,7 +90,7 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
     EXPECT_GT(settle[i], 50.0) << "settled before the UAVs could fly there";
     EXPECT_LT(settle[i], 500.0);
     if (coll[i] == 0.0) {
-      EXPECT_GE(sep[i], 0.10);
+      EXPECT_GE(sep[i], flight::kCollisionDistance_m);
     }
     e_sum += e[i];
   }
@@ -130,7 +131,7 @@ TEST(SwarmEval, CountsACollisionWhenAUavJoinsOnAnotherOnesSlot) {
   EXPECT_EQ(j["runs_with_collision"], 1);
   EXPECT_GE(j["collisions_total"].get<int>(), 1);
   EXPECT_GE(j["crashes_total"].get<int>(), 2) << "the simulator takes both out";
-  EXPECT_LT(j["min_separation_m"].get<double>(), 0.10);
+  EXPECT_LT(j["min_separation_m"].get<double>(), flight::kCollisionDistance_m);
   EXPECT_EQ(j["seeds_with_collision"], std::vector<int>{3});
   const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 1u);

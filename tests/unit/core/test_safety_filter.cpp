@@ -21,6 +21,7 @@ namespace flight {
 namespace {
 
 constexpr float kDt = static_cast<float>(kControlDt_s);  // control step of the stack [s]
+constexpr float kContact_m = static_cast<float>(kCollisionDistance_m);  // 0.10f
 const Vec3f kStill{};         // own velocity of the single-call tests
 
 float dist(const Vec3f& a, const Vec3f& b) {
@@ -177,7 +178,7 @@ TEST_P(Encounter, HeadOnWithoutTheFilterCollides) {
   BvcConfig off;
   off.enabled = false;
   const Outcome o = fly(headOn(), off, GetParam(), kSteps);
-  EXPECT_LT(o.min_separation_m, kCollisionDistance_m);  // what the test above rules out
+  EXPECT_LT(o.min_separation_m, kContact_m);  // what the test above rules out
   EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
 }
 
@@ -198,7 +199,7 @@ TEST_P(Encounter, FourWayCrossingTurnsIntoARoundabout) {
   EXPECT_GT(o.arrival_step, 0);
   BvcConfig off;
   off.enabled = false;
-  EXPECT_LT(fly(fourWay(), off, GetParam(), kSteps).min_separation_m, kCollisionDistance_m);
+  EXPECT_LT(fly(fourWay(), off, GetParam(), kSteps).min_separation_m, kContact_m);
 }
 
 // Why the default turn is 90 deg and not the Crazyflie's 45: the symmetric four-way jam.
@@ -222,7 +223,7 @@ TEST(BvcClosedLoop, HeadOnAtSpeedCollidesWithoutTheBrakingMargin) {
   no_brake.reaction_time_s = 0.0f;
   no_brake.brake_accel_m_s2 = 1.0e6f;
   EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps, 0, fast).min_separation_m,
-            kCollisionDistance_m);
+            kContact_m);
   EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps, 0, fast).min_separation_m, k2R);
   EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps).min_separation_m, k2R);
 }
@@ -235,7 +236,7 @@ TEST_P(Encounter, MoverGoesAroundAParkedUavThatDoesNotFilter) {
   EXPECT_LT(o.final_goal_error_m, arrived(GetParam()));
   EXPECT_GT(o.arrival_step, 0);
   a[0].filters = false;
-  EXPECT_LT(fly(a, kDefaults, GetParam(), kSteps).min_separation_m, kCollisionDistance_m);
+  EXPECT_LT(fly(a, kDefaults, GetParam(), kSteps).min_separation_m, kContact_m);
 }
 
 TEST_P(Encounter, MoverGoesAroundAParkedUavThatFiltersToo) {

@@ -69,12 +69,6 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
 
 }  // namespace
 
-// The flight core's safety filter is sized against the contact distance the metrics count
-// (flight::kCollisionDistance_m documents it; the core cannot include the metrics).
-TEST(Collisions, ContactDistanceIsTheOneTheSafetyFilterIsSizedFor) {
-  EXPECT_FLOAT_EQ(static_cast<float>(metrics::MetricsOptions{}.collision_distance_m),
-                  flight::kCollisionDistance_m);
-}
 
 TEST(SwarmError, IsZeroOnARegularPolygonOfRadiusR) {
   for (int n : {2, 3, 4, 5, 6, 12}) {
@@ -246,8 +240,12 @@ TEST(RunMetrics, CollisionsAreCountedOncePerContact) {
   EXPECT_EQ(m.crashes, 0);
 }
 
+// The contact rule is flight::kCollisionDistance_m, the distance the safety filter is sized
+// against: at it no contact, the next double below it one.
 TEST(RunMetrics, ExactlyTheCollisionDistanceIsNoContact) {
-  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, 0.10, 0.5}), {}, {}).collisions, 0);
+  const double d = flight::kCollisionDistance_m;
+  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, d, 0.5}), {}, {}).collisions, 0);
+  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, std::nextafter(d, 0.0), 0.5}), {}, {}).collisions, 1);
 }
 
 TEST(RunMetrics, ContactThatKillsBothUavsIsOneCollisionAndTwoCrashes) {

@@ -17,6 +17,7 @@
 
 #include "flight/core/formation.hpp"
 #include "flight/core/frames.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
 
@@ -50,7 +51,7 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
 
 struct MetricsOptions {
   double settle_threshold_m = flight::kSettleThreshold_m;  // E below this: "in formation"
-  double collision_distance_m = 0.10;   // closer than this is a contact
+  double collision_distance_m = flight::kCollisionDistance_m;  // closer: a contact
   int final_window_steps = 100;         // "_final" metrics average the last this many steps
   SlotGeometry slot_geometry = polygonSlot;
 };

@@ -69,10 +69,11 @@
 
 namespace flight {
 
-// Centre distance below which two UAVs touch [m]: the contact rule of the evaluation
-// (metrics::MetricsOptions::collision_distance_m, sim::SwarmConfig::collision_distance_m;
-// the core cannot include those, tests/unit/tools checks the three agree).
-constexpr float kCollisionDistance_m = 0.10f;
+// Centre distance below which two UAVs touch [m]: the contact rule of the evaluation, the
+// one definition (the defaults of sim::SimConfig::collision_distance_m and
+// metrics::MetricsOptions::collision_distance_m are this). double, like the sim and the
+// metrics; the core's float code would use static_cast<float> (0.10f).
+constexpr double kCollisionDistance_m = 0.10;
 
 // Defaults and why (formation slots are >= 0.25 m apart; contact at kCollisionDistance_m).
 struct BvcConfig {
