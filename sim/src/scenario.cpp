@@ -90,7 +90,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
     else if (shape == "grid") s.shape = FormationShape::kGrid;
     else r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
   }
-  s.radius_m = r.number("radius", 1e-3, 3.0, 0.3);
+  s.radius_m = r.number("radius", 1e-3, flight::kMapHalfWidth_m, 0.3);  // at most the map
   s.steps = r.integer("steps", 1, kMaxSteps, 800);
   s.reach_m = r.number("reach_m", 1e-3, 3.0, 0.15);
   if (r.has("waypoints")) {

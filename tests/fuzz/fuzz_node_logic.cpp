@@ -73,9 +73,10 @@ bool stateShouldBeAccepted(const msg::UavState& s, const NodeConfig& c) {
 
 bool missionShouldBeAccepted(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
-  return fin3(t) && std::fabs(t[0]) <= 3.0 && std::fabs(t[1]) <= 3.0 && t[2] > 0.0 &&
-         t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() >= 0.05 &&  // F6 fix
-         m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
+  const double w = flight::kMapHalfWidth_m, h = flight::kMapHeight_m;
+  return fin3(t) && std::fabs(t[0]) <= w && std::fabs(t[1]) <= w && t[2] > 0.0 && t[2] <= h &&
+         std::isfinite(m.radius_m()) && m.radius_m() >= 0.05 &&  // F6 fix
+         m.radius_m() <= w && m.shape() <= msg::SHAPE_GRID;
 }
 
 // Finding F6: a radius that is positive as a double but 0 as the float the core uses

@@ -18,6 +18,8 @@ constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim
 // Smallest formation size accepted [m]: below the 0.10 m collision distance a formation is
 // meaningless, and it keeps the value far from float underflow (the core works in float).
 constexpr double kMinRadius_m = 0.05;
+// Largest: the map's half-width (the scenario reader's bound, sim/src/scenario.cpp).
+constexpr double kMaxRadius_m = flight::kMapHalfWidth_m;
 constexpr float kDt_s = static_cast<float>(flight::kControlDt_s);  // one control step
 
 bool finite3(const std::array<double, 3>& v) {
@@ -262,9 +264,11 @@ bool NodeLogic::onBid(const msg::AuctionBid& b) {
 
 bool NodeLogic::onMission(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
-  const bool ok = finite3(t) && std::fabs(t[0]) <= 3.0 && std::fabs(t[1]) <= 3.0 && t[2] > 0.0 &&
-                  t[2] <= 3.0 && std::isfinite(m.radius_m()) && m.radius_m() >= kMinRadius_m &&
-                  m.radius_m() <= 3.0 && m.shape() <= msg::SHAPE_GRID;
+  const bool ok = finite3(t) && std::fabs(t[0]) <= flight::kMapHalfWidth_m &&
+                  std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
+                  t[2] <= flight::kMapHeight_m &&
+                  std::isfinite(m.radius_m()) && m.radius_m() >= kMinRadius_m &&
+                  m.radius_m() <= kMaxRadius_m && m.shape() <= msg::SHAPE_GRID;
   if (!ok) {
     ++counters_.rejected_missions;
     return false;

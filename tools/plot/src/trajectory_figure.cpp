@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "flight/core/frames.hpp"
 #include "plot/axes.hpp"
 #include "plot/figures.hpp"
 
@@ -85,11 +86,11 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   }
   const double margin = 0.35;
   if (opt.full_map) {
-    x0 = -3.0;
-    x1 = 3.0;
-    y0 = -3.0;
-    y1 = 3.0;
-    zmax = 3.0;
+    x0 = -flight::kMapHalfWidth_m;
+    x1 = flight::kMapHalfWidth_m;
+    y0 = -flight::kMapHalfWidth_m;
+    y1 = flight::kMapHalfWidth_m;
+    zmax = flight::kMapHeight_m;
   } else {
     x0 -= margin;
     x1 += margin;
@@ -108,7 +109,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   top.setYLabel("y [m]");
   const int side_h = static_cast<int>(H * 0.55);
   Axes side(canvas, cv::Rect(left_w, 0, W - left_w, side_h), s);
-  side.setLimits(top.x0(), top.x1(), 0.0, opt.full_map ? 3.0 : zmax);
+  side.setLimits(top.x0(), top.x1(), 0.0, opt.full_map ? flight::kMapHeight_m : zmax);
   side.setEqualAspect();
   if (side.y0() < -0.05) {  // widened symmetrically: keep the ground near the bottom edge
     const double shift = -0.05 - side.y0();
