@@ -7,6 +7,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "flight/core/actor_spec.hpp"
+#include "flight/core/observation.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
@@ -77,8 +79,8 @@ struct RunVideoOptions {
   double radius_m = 0.3;
   metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
   std::optional<metrics::ScenarioInfo> scenario;
-  double comm_radius_m = 1.0;  // neighbour links drawn within this distance (d_c)
-  int max_neighbors = 3;       // links to the K nearest inside d_c (the observation's K); 0 = all
+  double comm_radius_m = flight::kCommRadius_m;  // neighbour links drawn within this (d_c)
+  int max_neighbors = flight::kMaxNeighbors;  // links to the K nearest inside d_c; 0 = all
   int stride = 2;              // one video frame every this many steps
   double fps = 50.0;           // 100 Hz / stride 2 at 50 fps = real time
   double trail_s = 1.0;        // length of the fading track behind each UAV

@@ -9,10 +9,14 @@
 
 namespace flight {
 
+// Neighbour radius d_c [m] (paper Table 1): neighbours farther than this are not seen.
+// The default of the observation (a weight file stores its own) and of the video's links.
+constexpr float kCommRadius_m = 1.5f;
+
 // Geometry of the observation; stored in the weight file so the node observes exactly
 // what the network was trained on.
 struct ObservationConfig {
-  float comm_radius_m = 1.5f;  // d_c: neighbours farther than this are not seen
+  float comm_radius_m = kCommRadius_m;  // d_c
   float goal_clip_m = 1.0f;    // ||p_slot - p_i|| is clipped to this
 };
 
