@@ -12,18 +12,26 @@
 
 namespace sim {
 
+// Defaults: the shipped airframe, as the build generated it from the same file
+// (flight/core/airframe.hpp, flight::airframe); loadQuadParams sets every field.
 struct QuadParams {
-  double mass_kg = 0.0;
-  std::array<double, 3> inertia_kg_m2{};  // principal moments about body FLU x, y, z
-  double arm_m = 0.0;                     // centre to rotor axis
-  double kf_N_per_rpm2 = 0.0;             // thrust = kf * Omega_rpm^2
-  double km_Nm_per_rpm2 = 0.0;            // yaw reaction = km * Omega_rpm^2
-  double motor_tau_s = 0.0;               // first-order rotor lag time constant; 0 = no lag
-  std::array<double, 3> drag_N_s_per_m{};  // linear drag F = -diag(d) * v, world ENU
+  double mass_kg = flight::airframe::kMass_kg;
+  // principal moments about body FLU x, y, z
+  std::array<double, 3> inertia_kg_m2{flight::airframe::kInertia_kg_m2[0],
+                                      flight::airframe::kInertia_kg_m2[1],
+                                      flight::airframe::kInertia_kg_m2[2]};
+  double arm_m = flight::airframe::kArm_m;                    // centre to rotor axis
+  double kf_N_per_rpm2 = flight::airframe::kKf_N_per_rpm2;    // thrust = kf * Omega_rpm^2
+  double km_Nm_per_rpm2 = flight::airframe::kKm_Nm_per_rpm2;  // yaw reaction = km * Omega_rpm^2
+  double motor_tau_s = flight::airframe::kMotorTau_s;  // first-order rotor lag; 0 = no lag
+  // linear drag F = -diag(d) * v, world ENU
+  std::array<double, 3> drag_N_s_per_m{flight::airframe::kDrag_N_s_per_m[0],
+                                       flight::airframe::kDrag_N_s_per_m[1],
+                                       flight::airframe::kDrag_N_s_per_m[2]};
   double action_scale = flight::airframe::kActionScale;  // c in Omega = (1 + c*u) * Omega_hover
-  double max_rpm = 0.0;                   // rotor speed ceiling (used when clamp_max_rpm)
-  bool clamp_max_rpm = false;
-  double gravity_m_s2 = 9.81;
+  double max_rpm = flight::airframe::kMaxRpm;  // rotor speed ceiling (used when clamp_max_rpm)
+  bool clamp_max_rpm = flight::airframe::kClampMaxRpm;
+  double gravity_m_s2 = flight::airframe::kGravity_m_s2;
 
   // Hover speed that balances the weight exactly: m*g = 4*kf*Omega^2.
   double omegaHoverRpm() const;

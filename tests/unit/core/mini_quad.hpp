@@ -15,7 +15,7 @@ namespace flight::test {
 
 struct MiniQuad {
   QuadParams p;
-  float motor_tau_s = 0.072f;  // rotor lag of the Simbody model (docs/method.md#references)
+  float motor_tau_s = static_cast<float>(airframe::kMotorTau_s);  // the Simbody model's lag
   UavState s;
   std::array<float, 4> rpm;
   MiniQuad() { rpm.fill(p.hover_rpm); }
