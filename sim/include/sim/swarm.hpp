@@ -5,7 +5,7 @@
 // live UAV, gravity, linear drag, rotor thrust kf*Omega_k^2 along body +z at each rotor arm
 // position, and the yaw reaction s_k*km*Omega_k^2 (rotor layout and signs:
 // flight/core/include/flight/core/frames.hpp). Motor command u_k in [-1, 1] maps to
-// Omega_cmd = (1 + c*u_k)*Omega_hover (c = 0.8); the rotor follows with a first-order lag
+// Omega_cmd = (1 + c*u_k)*Omega_hover (c = QuadParams::action_scale); the rotor follows with a first-order lag
 // of time constant tau, solved in closed form inside each zero-order-hold control interval
 // (exact, no extra continuous state, deterministic).
 //
@@ -35,6 +35,8 @@
 #include <memory>
 #include <vector>
 
+#include "flight/core/frames.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "sim/quad_params.hpp"
 
 namespace sim {
@@ -63,7 +65,7 @@ struct SimConfig {
   double spawn_z_max_m = 1.5;
 
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
-  double fixed_step_s = 0.01;      // internal step of the fixed-step integrators (one RK3
+  double fixed_step_s = flight::kControlDt_s;  // internal step of the fixed-step integrators (one RK3
                                    // step per control step; error vs RK-Merson: see tests)
   double accuracy = 1e-4;          // RK-Merson relative accuracy
 
@@ -72,7 +74,7 @@ struct SimConfig {
   // after a 5 cm free fall, a hard landing (our threshold, not a measured airframe limit).
   double crash_speed_m_s = 1.0;
   double max_tilt_rad = 1.5707963267948966;   // tilt (angle of body z from world z)
-  double collision_distance_m = 0.10;         // both UAVs crash when closer than this
+  double collision_distance_m = flight::kCollisionDistance_m;  // both crash when closer
   bool detect_collisions = true;
   bool detect_crashes = true;
 };

@@ -19,6 +19,7 @@
 #include "eval/batch.hpp"
 #include "eval/scenario_override.hpp"
 #include "flight/core/formation.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/trajectory.hpp"
 #include "sim/scenario.hpp"
@@ -81,15 +82,15 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
     EXPECT_EQ(seed[i], 4.0 + i);
     EXPECT_EQ(uavs[i], 5.0);
     EXPECT_EQ(steps[i], 500.0);
-    // In formation at the end: below the 5 cm settle threshold.
+    // In formation at the end: below the settle threshold.
     EXPECT_GT(e[i], 0.0);
-    EXPECT_LT(e[i], 0.05) << "seed " << seed[i];
+    EXPECT_LT(e[i], flight::kSettleThreshold_m) << "seed " << seed[i];
     EXPECT_GT(sep[i], 0.0);
     EXPECT_LT(sep[i], 0.3 * 2.0) << "pentagon neighbours are 0.35 m apart, some pair is closer";
     EXPECT_GT(settle[i], 50.0) << "settled before the UAVs could fly there";
     EXPECT_LT(settle[i], 500.0);
     if (coll[i] == 0.0) {
-      EXPECT_GE(sep[i], 0.10);
+      EXPECT_GE(sep[i], flight::kCollisionDistance_m);
     }
     e_sum += e[i];
   }
@@ -131,7 +132,7 @@ TEST(SwarmEval, AUavJoiningOnAnotherOnesSlotAppearsClearOfIt) {
   EXPECT_EQ(j["runs"], 1);
   EXPECT_EQ(j["runs_with_collision"], 0);
   EXPECT_EQ(j["crashes_total"].get<int>(), 0);
-  EXPECT_GE(j["min_separation_m"].get<double>(), 0.10);
+  EXPECT_GE(j["min_separation_m"].get<double>(), flight::kCollisionDistance_m);
   const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 1u);
   EXPECT_EQ(t.column("uavs_final")[0], 6.0) << "5 + 1 joined, none lost";
@@ -203,7 +204,7 @@ TEST(SwarmEval, NodeLossAndNodeJoinReForm) {
     EXPECT_TRUE(std::isfinite(rec)) << name << " never re-formed";
     EXPECT_GT(rec, 0.0) << name;
     EXPECT_LT(rec, 400.0) << name;
-    EXPECT_LT(t.column("swarm_error_final")[0], 0.05) << name;
+    EXPECT_LT(t.column("swarm_error_final")[0], flight::kSettleThreshold_m) << name;
   }
 }
 

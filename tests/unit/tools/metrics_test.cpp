@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/run_metrics.hpp"
@@ -57,7 +58,7 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
   for (int k = 0; k < static_cast<int>(d.size()); ++k) {
     metrics::Frame f;
     f.step = k;
-    f.time_s = 0.01 * k;
+    f.time_s = flight::kControlDt_s * k;
     const bool alive = dead_from < 0 || k < dead_from;
     f.uavs.push_back(uav(k, 0, {0.0, 0.0, 1.0}, -1, alive));
     f.uavs.push_back(uav(k, 1, {d[static_cast<std::size_t>(k)], 0.0, 1.0}, -1, alive));
@@ -68,12 +69,6 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
 
 }  // namespace
 
-// The flight core's safety filter is sized against the contact distance the metrics count
-// (flight::kCollisionDistance_m documents it; the core cannot include the metrics).
-TEST(Collisions, ContactDistanceIsTheOneTheSafetyFilterIsSizedFor) {
-  EXPECT_FLOAT_EQ(static_cast<float>(metrics::MetricsOptions{}.collision_distance_m),
-                  flight::kCollisionDistance_m);
-}
 
 TEST(SwarmError, IsZeroOnARegularPolygonOfRadiusR) {
   for (int n : {2, 3, 4, 5, 6, 12}) {
@@ -151,7 +146,7 @@ TEST(RunMetrics, CountsAndFinalValuesOfTheKnownRun) {
   ASSERT_TRUE(m.goal_error_final);
   EXPECT_NEAR(*m.goal_error_final, 0.5, 1e-12);
   ASSERT_TRUE(m.real_time_factor);
-  EXPECT_NEAR(*m.real_time_factor, 599 * 0.01 / 2.0, 1e-12);
+  EXPECT_NEAR(*m.real_time_factor, 599 * flight::kControlDt_s / 2.0, 1e-12);
 }
 
 TEST(RunMetrics, SettleAndRecoverySteps) {
@@ -245,8 +240,12 @@ TEST(RunMetrics, CollisionsAreCountedOncePerContact) {
   EXPECT_EQ(m.crashes, 0);
 }
 
+// The contact rule is flight::kCollisionDistance_m, the distance the safety filter is sized
+// against: at it no contact, the next double below it one.
 TEST(RunMetrics, ExactlyTheCollisionDistanceIsNoContact) {
-  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, 0.10, 0.5}), {}, {}).collisions, 0);
+  const double d = flight::kCollisionDistance_m;
+  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, d, 0.5}), {}, {}).collisions, 0);
+  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, std::nextafter(d, 0.0), 0.5}), {}, {}).collisions, 1);
 }
 
 TEST(RunMetrics, ContactThatKillsBothUavsIsOneCollisionAndTwoCrashes) {

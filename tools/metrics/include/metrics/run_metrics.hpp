@@ -15,6 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/formation.hpp"
+#include "flight/core/frames.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
 
@@ -47,8 +50,8 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
                                         const SlotGeometry& geometry = polygonSlot);
 
 struct MetricsOptions {
-  double settle_threshold_m = 0.05;     // E below this counts as "in formation"
-  double collision_distance_m = 0.10;   // closer than this is a contact
+  double settle_threshold_m = flight::kSettleThreshold_m;  // E below this: "in formation"
+  double collision_distance_m = flight::kCollisionDistance_m;  // closer: a contact
   int final_window_steps = 100;         // "_final" metrics average the last this many steps
   SlotGeometry slot_geometry = polygonSlot;
 };
@@ -57,7 +60,7 @@ struct RunInfo {
   std::string controller;               // "pid" or the actor variant
   std::optional<std::string> weights;   // weight file path; null for pid
   std::optional<double> wall_time_s;    // wall time of the run, for real_time_factor
-  double dt_s = 0.01;                   // control step
+  double dt_s = flight::kControlDt_s;   // control step
 };
 
 struct RunMetrics {

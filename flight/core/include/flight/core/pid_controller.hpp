@@ -2,11 +2,12 @@
 // Classical cascaded controller: position (PID) -> attitude (P, geometric on SO(3)) ->
 // body rate (PI) -> X-layout mixer -> normalised motor command u in [-1, 1]^4.
 // The baseline the learned policy is compared with, and the actor's fallback.
-// Motor map (docs/design.md#frames-and-units): Omega_k = (1 + c u_k) Omega_hover, c = 0.8;
+// Motor map (docs/design.md#frames-and-units): Omega_k = (1 + c u_k) Omega_hover, c = motor_gain;
 // thrust_k = kf Omega_k^2, yaw reaction torque km Omega_k^2 with sign kRotorYawSign.
 #include <array>
 
 #include "flight/core/airframe.hpp"
+#include "flight/core/frames.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
 
@@ -88,7 +89,7 @@ class PidController {
  private:
   QuadParams params_{};
   PidGains gains_{};
-  float dt_s_ = 0.01f;
+  float dt_s_ = static_cast<float>(kControlDt_s);
   Vec3f pos_int_{};   // integral of position error [m s]
   Vec3f rate_int_{};  // integral of rate error [rad]
   bool initialised_ = false;
