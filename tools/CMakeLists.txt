@@ -2,7 +2,7 @@
 # subfolder; a folder joins the build once it has a CMakeLists.txt.
 # The actor weights swarm_run and swarm_eval fly when no --weights is given.
 set(SWARM_SHIPPED_WEIGHTS ${PROJECT_SOURCE_DIR}/configs/weights/per-maddpg-gat/actor.qw)
-foreach(d plot app eval)
+foreach(d plot view app eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()

@@ -11,3 +11,8 @@ if(TARGET swarm_eval_stats)
   swarm_unit_test(tools_eval_stats_test eval_stats_test.cpp)
   target_link_libraries(tools_eval_stats_test PRIVATE swarm_eval_stats)
 endif()
+
+if(TARGET swarm_view_lib)
+  swarm_unit_test(tools_view_test view_test.cpp)
+  target_link_libraries(tools_view_test PRIVATE swarm_view_lib)
+endif()

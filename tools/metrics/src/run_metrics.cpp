@@ -85,6 +85,17 @@ double swarmError(const std::vector<Vec3>& positions_m, double radius_m) {
   return sum / static_cast<double>(positions_m.size());
 }
 
+int slotCount(const Frame& frame) {
+  // Slots are planned for the live set; until the auction re-runs after an event a UAV may
+  // still hold an index >= n_alive, so the formation is sized to cover it.
+  int n_alive = 0, max_slot = -1;
+  for (const auto* s : aliveUavs(frame)) {
+    ++n_alive;
+    max_slot = std::max(max_slot, s->slot);
+  }
+  return std::max(n_alive, max_slot + 1);
+}
+
 std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
                                         const SlotGeometry& geometry) {
   std::vector<StepError> out;
@@ -104,9 +115,7 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
     e.swarm_error_m = swarmError(pos, radius_m);
     e.slot_error_m = kNaN;
     if (max_slot >= 0) {
-      // Slots are planned for the live set; until the auction re-runs after an event a UAV may
-      // still hold an index >= n_alive, so the polygon is sized to cover it.
-      const int slot_count = std::max(e.n_alive, max_slot + 1);
+      const int slot_count = slotCount(f);
       const Vec3 c = centroid(pos);
       double sum = 0.0;
       int n = 0;

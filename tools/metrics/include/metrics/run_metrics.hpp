@@ -43,6 +43,11 @@ struct StepError {
   double slot_error_m = 0.0;   // NaN when no alive UAV has a slot
 };
 
+// How many slots the formation of `frame` is planned for: the alive UAVs, or more while a UAV
+// still holds a higher index (until the auction re-runs after an event). The slot error and
+// swarm_view place slots with it.
+int slotCount(const Frame& frame);
+
 std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
                                         const SlotGeometry& geometry = polygonSlot);
 

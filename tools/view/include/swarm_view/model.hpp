@@ -1,0 +1,84 @@
+#pragma once
+// What swarm_view knows about the swarm, built from the DDS samples it receives (no DDS
+// here: the callers feed the generated message types), and the three channels it serves:
+//   /swarm/scene    foxglove.SceneUpdate: per UAV a body with arms (in its frame uav_<id>),
+//                   its slot, its trail; the formation ring and the waypoint (frame world)
+//   /swarm/tf       foxglove.FrameTransforms: world -> uav_<id>
+//   /swarm/metrics  step, live count, E, slot error, last event
+// E and the slot error are tools/metrics' (metrics::swarmErrorSeries with the flight core's
+// slot geometry), computed on the latest state of every live UAV.
+// Not thread-safe: the caller serialises (DDS callbacks vs the publishing thread).
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "Swarm.h"
+#include "metrics/trajectory.hpp"
+
+namespace swarm_view {
+
+/// A UAV silent for more than this many steps behind the newest state is no longer drawn
+/// (the simulator stops publishing a removed UAV's state).
+inline constexpr std::uint32_t kStaleSteps = 5;
+/// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them.
+inline constexpr std::uint32_t kTrailEverySteps = 5;
+inline constexpr std::size_t kTrailPoints = 200;
+
+struct Metrics {
+  std::uint32_t step = 0;
+  int live = 0;
+  double swarm_error_m = 0.0;  ///< NaN with no live UAV
+  double slot_error_m = 0.0;   ///< NaN when no live UAV holds a slot
+  std::string last_event;      ///< empty until the first event
+};
+
+class SwarmModel {
+ public:
+  void onState(const swarm_msgs::msg::UavState& s);
+  void onMission(const swarm_msgs::msg::FormationCommand& m);
+  /// The slot a flight node flies to (MotorCommand.slot); a change is an event.
+  void onCommand(const swarm_msgs::msg::MotorCommand& c);
+  void onEvent(const swarm_msgs::msg::SimEvent& e);
+
+  std::uint32_t step() const { return step_; }
+  /// Simulated time of the newest state [ns]: the timestamp of every message served.
+  std::uint64_t timeNs() const;
+  /// Incremented by every state, mission, slot or event change.
+  std::uint64_t version() const { return version_; }
+  int liveCount() const;
+  Metrics metrics() const;
+
+  nlohmann::json sceneUpdate() const;
+  nlohmann::json frameTransforms() const;
+  nlohmann::json metricsJson() const;
+
+ private:
+  struct Uav {
+    swarm_msgs::msg::UavState state;
+    int slot = -1;
+    std::deque<std::array<double, 3>> trail;
+    std::uint32_t trail_step = 0;  // step of the newest trail point
+  };
+  bool live(const Uav& u) const;
+  /// The live UAVs as one frame of tools/metrics' trajectory type.
+  metrics::Frame liveFrame() const;
+  std::string shapeName() const;
+
+  std::map<int, Uav> uavs_;
+  std::map<int, int> slots_;  // slots heard before the UAV's first state
+  bool have_mission_ = false;
+  swarm_msgs::msg::FormationCommand mission_;
+  std::uint32_t step_ = 0;
+  double time_s_ = 0.0;
+  std::uint64_t version_ = 0;
+  std::string last_event_;
+};
+
+/// One-line description of a simulator event ("step 200: uav 3 removed").
+std::string describeEvent(const swarm_msgs::msg::SimEvent& e);
+
+}  // namespace swarm_view

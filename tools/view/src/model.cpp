@@ -1,0 +1,339 @@
+#include "swarm_view/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "flight/core/airframe.hpp"
+#include "metrics/formation_geometry.hpp"
+#include "metrics/run_metrics.hpp"
+
+namespace swarm_view {
+
+namespace msg = swarm_msgs::msg;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Display sizes [m]; the arm length is the airframe's.
+constexpr double kBodySide_m = 0.03;
+constexpr double kBodyHeight_m = 0.012;
+constexpr double kArmWidth_m = 0.006;
+constexpr double kRotorDiameter_m = 0.045;
+constexpr double kSlotMarker_m = 0.04;
+constexpr double kWaypointMarker_m = 0.06;
+constexpr int kRingSegments = 64;
+
+json stamp(double t_s) {
+  const double sec = std::floor(std::max(t_s, 0.0));
+  return {{"sec", static_cast<std::int64_t>(sec)},
+          {"nsec", static_cast<std::int64_t>(std::llround((t_s - sec) * 1e9)) % 1000000000}};
+}
+json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
+json quatZ(double yaw) {  // rotation about +z
+  return {{"x", 0.0}, {"y", 0.0}, {"z", std::sin(yaw / 2)}, {"w", std::cos(yaw / 2)}};
+}
+json pose(double x, double y, double z, const json& q = quatZ(0.0)) {
+  return {{"position", vec(x, y, z)}, {"orientation", q}};
+}
+json rgba(double r, double g, double b, double a = 1.0) {
+  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
+}
+// A distinct colour per UAV id (golden-angle hue walk).
+json uavColour(int id, double a = 1.0) {
+  const double h = std::fmod(id * 0.61803398875, 1.0) * 6.0;
+  const double x = 1.0 - std::fabs(std::fmod(h, 2.0) - 1.0);
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h)) {
+    case 0: r = 1, g = x; break;
+    case 1: r = x, g = 1; break;
+    case 2: g = 1, b = x; break;
+    case 3: g = x, b = 1; break;
+    case 4: r = x, b = 1; break;
+    default: r = 1, b = x; break;
+  }
+  return rgba(0.2 + 0.7 * r, 0.2 + 0.7 * g, 0.2 + 0.7 * b, a);
+}
+json entity(const std::string& id, const std::string& frame, double t_s, bool frame_locked) {
+  return {{"timestamp", stamp(t_s)}, {"frame_id", frame},       {"id", id},
+          {"lifetime", stamp(0.0)},  {"frame_locked", frame_locked}, {"metadata", json::array()},
+          {"arrows", json::array()}, {"cubes", json::array()},   {"spheres", json::array()},
+          {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
+          {"texts", json::array()},  {"models", json::array()}};
+}
+json line(int type, const std::vector<std::array<double, 3>>& pts, const json& colour,
+          double thickness) {
+  json points = json::array();
+  for (const auto& p : pts) points.push_back(vec(p[0], p[1], p[2]));
+  return {{"type", type},          {"pose", pose(0, 0, 0)},  {"thickness", thickness},
+          {"scale_invariant", true}, {"points", points},      {"color", colour},
+          {"colors", json::array()}, {"indices", json::array()}};
+}
+constexpr int kLineStrip = 0, kLineLoop = 1, kLineList = 2;
+constexpr int kDeleteAll = 1;
+
+json numberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string uavFrame(int id) { return "uav_" + std::to_string(id); }
+
+}  // namespace
+
+std::string describeEvent(const msg::SimEvent& e) {
+  const char* what = "event";
+  switch (e.kind()) {
+    case msg::EVENT_REMOVED: what = "removed"; break;
+    case msg::EVENT_ADDED: what = "joined"; break;
+    case msg::EVENT_CRASHED: what = "crashed"; break;
+    case msg::EVENT_COLLIDED: what = "collided"; break;
+    case msg::EVENT_LAGGING: what = "lagging"; break;
+    case msg::EVENT_FAILED: what = "failed (silent)"; break;
+    case msg::EVENT_STARTED: what = "simulator started"; break;
+    case msg::EVENT_FINISHED: what = "run finished"; break;
+    case msg::EVENT_READMITTED: what = "re-admitted"; break;
+    default: break;
+  }
+  std::string out = "step " + std::to_string(e.step()) + ": ";
+  if (e.id() != 0xFFFF) out += "uav " + std::to_string(e.id()) + " ";
+  return out + what;
+}
+
+bool SwarmModel::live(const Uav& u) const {
+  const auto st = u.state.status();
+  return (st == msg::UAV_ALIVE || st == msg::UAV_LAGGING) && u.state.step() + kStaleSteps >= step_;
+}
+
+int SwarmModel::liveCount() const {
+  int n = 0;
+  for (const auto& [id, u] : uavs_) n += live(u) ? 1 : 0;
+  return n;
+}
+
+std::uint64_t SwarmModel::timeNs() const {
+  return static_cast<std::uint64_t>(std::llround(std::max(time_s_, 0.0) * 1e9));
+}
+
+void SwarmModel::onState(const msg::UavState& s) {
+  // A restarted simulator starts over from step 0.
+  if (s.step() + 1000 < step_) {
+    uavs_.clear();
+    step_ = 0;
+  }
+  auto [it, fresh] = uavs_.try_emplace(s.id());
+  Uav& u = it->second;
+  if (fresh) {
+    const auto slot = slots_.find(s.id());
+    if (slot != slots_.end()) u.slot = slot->second;
+  }
+  u.state = s;
+  if (u.trail.empty() || s.step() >= u.trail_step + kTrailEverySteps || s.step() < u.trail_step) {
+    u.trail.push_back({s.pos_m()[0], s.pos_m()[1], s.pos_m()[2]});
+    u.trail_step = s.step();
+    while (u.trail.size() > kTrailPoints) u.trail.pop_front();
+  }
+  if (s.step() > step_) {
+    step_ = s.step();
+    time_s_ = s.time_s();
+  }
+  ++version_;
+}
+
+void SwarmModel::onMission(const msg::FormationCommand& m) {
+  mission_ = m;
+  have_mission_ = true;
+  ++version_;
+}
+
+void SwarmModel::onCommand(const msg::MotorCommand& c) {
+  const int slot = c.slot();
+  auto& known = slots_[c.id()];
+  auto it = uavs_.find(c.id());
+  if (it == uavs_.end()) {
+    known = slot;
+    return;
+  }
+  if (it->second.slot != slot) {
+    if (slot >= 0) {
+      last_event_ = "step " + std::to_string(c.step()) + ": uav " + std::to_string(c.id()) +
+                    " assigned slot " + std::to_string(slot);
+    }
+    it->second.slot = slot;
+    known = slot;
+    ++version_;
+  }
+}
+
+void SwarmModel::onEvent(const msg::SimEvent& e) {
+  if (e.kind() == msg::EVENT_STARTED) {
+    uavs_.clear();
+    step_ = 0;
+    time_s_ = 0.0;
+  }
+  if (e.kind() == msg::EVENT_REMOVED || e.kind() == msg::EVENT_CRASHED ||
+      e.kind() == msg::EVENT_COLLIDED || e.kind() == msg::EVENT_FAILED) {
+    uavs_.erase(e.id());
+    slots_.erase(e.id());
+  }
+  last_event_ = describeEvent(e);
+  ++version_;
+}
+
+std::string SwarmModel::shapeName() const {
+  if (!have_mission_) return "polygon";
+  switch (mission_.shape()) {
+    case msg::SHAPE_LINE: return "line";
+    case msg::SHAPE_V: return "v";
+    case msg::SHAPE_GRID: return "grid";
+    default: return "polygon";
+  }
+}
+
+metrics::Frame SwarmModel::liveFrame() const {
+  metrics::Frame f;
+  f.step = static_cast<int>(step_);
+  f.time_s = time_s_;
+  for (const auto& [id, u] : uavs_) {
+    if (!live(u)) continue;
+    metrics::UavSample s;
+    s.step = f.step;
+    s.id = id;
+    s.alive = true;
+    s.pos_m = {u.state.pos_m()[0], u.state.pos_m()[1], u.state.pos_m()[2]};
+    s.slot = u.slot;
+    f.uavs.push_back(s);
+  }
+  return f;
+}
+
+Metrics SwarmModel::metrics() const {
+  const metrics::Frame frame = liveFrame();
+  Metrics m;
+  m.step = step_;
+  m.live = static_cast<int>(frame.uavs.size());
+  m.last_event = last_event_;
+  const double radius = have_mission_ ? mission_.radius_m() : 0.0;
+  const auto series = metrics::swarmErrorSeries({frame}, radius,
+                                                metrics::coreSlotGeometry(shapeName()));
+  m.swarm_error_m = series.front().swarm_error_m;
+  m.slot_error_m = series.front().slot_error_m;
+  return m;
+}
+
+json SwarmModel::metricsJson() const {
+  const Metrics m = metrics();
+  return {{"step", m.step},
+          {"time_s", time_s_},
+          {"live", m.live},
+          {"swarm_error_m", numberOrNull(m.swarm_error_m)},
+          {"slot_error_m", numberOrNull(m.slot_error_m)},
+          {"last_event", m.last_event}};
+}
+
+json SwarmModel::frameTransforms() const {
+  json list = json::array();
+  for (const auto& [id, u] : uavs_) {
+    if (!live(u)) continue;
+    const auto& p = u.state.pos_m();
+    const auto& q = u.state.quat_wxyz();
+    list.push_back({{"timestamp", stamp(time_s_)},
+                    {"parent_frame_id", "world"},
+                    {"child_frame_id", uavFrame(id)},
+                    {"translation", vec(p[0], p[1], p[2])},
+                    {"rotation", {{"x", q[1]}, {"y", q[2]}, {"z", q[3]}, {"w", q[0]}}}});
+  }
+  return {{"transforms", list}};
+}
+
+json SwarmModel::sceneUpdate() const {
+  json entities = json::array();
+  const metrics::Frame frame = liveFrame();
+  const metrics::Vec3 centre = frame.uavs.empty() ? metrics::Vec3{} : [&] {
+    std::vector<metrics::Vec3> pos;
+    for (const auto& s : frame.uavs) pos.push_back(s.pos_m);
+    return metrics::centroid(pos);
+  }();
+  const double radius = have_mission_ ? mission_.radius_m() : 0.0;
+  const auto geometry = metrics::coreSlotGeometry(shapeName());
+  const int slot_count = metrics::slotCount(frame);
+
+  for (const auto& [id, u] : uavs_) {
+    if (!live(u)) continue;
+    // The body in its own frame (uav_<id>, /swarm/tf): centre plate, two arms in X, rotors.
+    json body = entity(uavFrame(id), uavFrame(id), time_s_, true);
+    const bool lagging = u.state.status() == msg::UAV_LAGGING;
+    const json colour = lagging ? rgba(0.6, 0.6, 0.6) : uavColour(id);
+    body["cubes"].push_back({{"pose", pose(0, 0, 0)},
+                             {"size", vec(kBodySide_m, kBodySide_m, kBodyHeight_m)},
+                             {"color", colour}});
+    const double arm = flight::airframe::kArm_m;
+    for (double yaw : {kPi / 4, -kPi / 4}) {
+      body["cubes"].push_back({{"pose", pose(0, 0, 0, quatZ(yaw))},
+                               {"size", vec(2 * arm, kArmWidth_m, kArmWidth_m / 2)},
+                               {"color", rgba(0.15, 0.15, 0.15)}});
+    }
+    for (int k = 0; k < 4; ++k) {
+      const double a = kPi / 4 + k * kPi / 2;
+      body["cylinders"].push_back(
+          {{"pose", pose(arm * std::cos(a), arm * std::sin(a), kArmWidth_m)},
+           {"size", vec(kRotorDiameter_m, kRotorDiameter_m, 0.002)},
+           {"bottom_scale", 1.0},
+           {"top_scale", 1.0},
+           {"color", k < 2 ? rgba(0.9, 0.2, 0.2, 0.6) : rgba(0.2, 0.2, 0.9, 0.6)}});
+    }
+    body["texts"].push_back({{"pose", pose(0, 0, 0.05)},
+                             {"billboard", true},
+                             {"font_size", 14.0},
+                             {"scale_invariant", true},
+                             {"color", colour},
+                             {"text", "uav " + std::to_string(id)}});
+    body["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
+    entities.push_back(body);
+
+    json path = entity("trail_" + std::to_string(id), "world", time_s_, false);
+    std::vector<std::array<double, 3>> pts(u.trail.begin(), u.trail.end());
+    pts.push_back({u.state.pos_m()[0], u.state.pos_m()[1], u.state.pos_m()[2]});
+    path["lines"].push_back(line(kLineStrip, pts, uavColour(id, 0.7), 2.0));
+    entities.push_back(path);
+
+    if (u.slot >= 0) {
+      const metrics::Vec3 p = geometry(u.slot, slot_count, centre, radius);
+      if (std::isfinite(p.x)) {
+        json slot = entity("slot_" + std::to_string(id), "world", time_s_, false);
+        slot["spheres"].push_back({{"pose", pose(p.x, p.y, p.z)},
+                                   {"size", vec(kSlotMarker_m, kSlotMarker_m, kSlotMarker_m)},
+                                   {"color", uavColour(id, 0.35)}});
+        const auto& q = u.state.pos_m();
+        slot["lines"].push_back(line(kLineList, {{q[0], q[1], q[2]}, {p.x, p.y, p.z}},
+                                     uavColour(id, 0.5), 1.0));
+        slot["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
+        entities.push_back(slot);
+      }
+    }
+  }
+  if (!frame.uavs.empty() && radius > 0.0) {
+    // The formation ring: the circle E measures against (radius R about the centroid).
+    json ring = entity("formation_ring", "world", time_s_, false);
+    std::vector<std::array<double, 3>> pts;
+    for (int k = 0; k < kRingSegments; ++k) {
+      const double a = 2 * kPi * k / kRingSegments;
+      pts.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a), centre.z});
+    }
+    ring["lines"].push_back(line(kLineLoop, pts, rgba(0.9, 0.9, 0.9, 0.8), 1.5));
+    entities.push_back(ring);
+  }
+  if (have_mission_) {
+    const auto& t = mission_.target_m();
+    json wp = entity("waypoint", "world", time_s_, false);
+    wp["spheres"].push_back({{"pose", pose(t[0], t[1], t[2])},
+                             {"size", vec(kWaypointMarker_m, kWaypointMarker_m, kWaypointMarker_m)},
+                             {"color", rgba(1.0, 0.8, 0.1, 0.8)}});
+    wp["metadata"].push_back(
+        {{"key", "waypoint_index"}, {"value", std::to_string(mission_.waypoint_index())}});
+    entities.push_back(wp);
+  }
+  // Every update replaces the whole scene: entities of UAVs that are gone disappear.
+  json deletions = json::array({{{"timestamp", stamp(time_s_)}, {"type", kDeleteAll}, {"id", ""}}});
+  return {{"deletions", deletions}, {"entities", entities}};
+}
+
+}  // namespace swarm_view
