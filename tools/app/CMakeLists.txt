@@ -20,8 +20,12 @@ target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_NODE="$<TARGET_FILE:flight_node>"
   SWARM_BIN_GROUND="$<TARGET_FILE:swarm_ground>"
   SWARM_BIN_PLOT="$<TARGET_FILE:swarm_plot>"
+  SWARM_BIN_VIEW="$<$<TARGET_EXISTS:swarm_view>:$<TARGET_FILE:swarm_view>>"
   SWARM_DEFAULT_WEIGHTS="${SWARM_SHIPPED_WEIGHTS}")
 swarm_warnings(swarm_run)
+if(TARGET swarm_view)
+  add_dependencies(swarm_run swarm_view)
+endif()
 
 add_executable(swarm_report swarm_report.cpp)
 target_link_libraries(swarm_report PRIVATE swarm_metrics CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,8 +41,17 @@ void onSignal(int) { g_stop = 1; }
 
 struct Bins {
   std::string sim = SWARM_BIN_SIM, node = SWARM_BIN_NODE, ground = SWARM_BIN_GROUND,
-              plot = SWARM_BIN_PLOT;
+              plot = SWARM_BIN_PLOT, view = SWARM_BIN_VIEW;
 };
+
+// Lines of a child's log that contain `needle`.
+int countLogLines(const std::string& path, const char* needle) {
+  std::ifstream f(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(f, line)) n += line.find(needle) != std::string::npos ? 1 : 0;
+  return n;
+}
 
 std::string fmtOpt(const std::optional<double>& v, const char* unit) {
   if (!v) return "n/a";
@@ -118,9 +128,28 @@ int main(int argc, char** argv) {
                  "tools/netns-swarm sets them up)");
   app.add_option("--at-step", at_step, "run a shell command when the sim reaches STEP "
                  "(STEP:COMMAND, repeatable; e.g. cut a link); its exit status is logged");
+  bool view = false;
+  int view_port = 8765, view_http_port = 8080, view_clients = 0;
+  app.add_flag("--view", view, "also start swarm_view (watch the run live: web page on "
+               "http://127.0.0.1:VIEW_HTTP_PORT/, Foxglove on ws://127.0.0.1:VIEW_PORT)");
+  app.add_option("--view-port", view_port, "swarm_view's Foxglove WebSocket port")
+      ->check(CLI::Range(1, 65535))->capture_default_str();
+  app.add_option("--view-http-port", view_http_port, "swarm_view's web page port (0: none)")
+      ->check(CLI::Range(0, 65535))->capture_default_str();
+  app.add_option("--view-clients", view_clients, "with --view: start the simulator only once "
+                 "this many clients (a browser tab, Foxglove, a test) subscribed to /swarm/scene")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   app.add_option("--bin-sim", bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  if (view && bins.view.empty()) {
+    std::fprintf(stderr, "swarm_run: --view: this build has no swarm_view\n");
+    return 2;
+  }
+  if (!view && view_clients > 0) {
+    std::fprintf(stderr, "swarm_run: --view-clients needs --view\n");
+    return 2;
+  }
 
   sim::Scenario sc;
   try {
@@ -217,7 +246,7 @@ int main(int argc, char** argv) {
 
   std::map<int, std::unique_ptr<ChildProcess>> nodes;
   std::set<int> removed;  // ids whose UAV the sim removed or lost: their node may exit
-  std::unique_ptr<ChildProcess> ground, simproc;
+  std::unique_ptr<ChildProcess> ground, simproc, viewer;
   auto startNode = [&](int id) {
     std::vector<std::string> a;
     if (!node_netns.empty()) {
@@ -247,6 +276,7 @@ int main(int argc, char** argv) {
     for (auto& [id, n] : nodes) n->signal(SIGTERM);
     for (auto& [id, n] : nodes) n->stop();
     if (ground) ground->stop();
+    if (viewer) viewer->stop();
   };
 
   int rc = 0;
@@ -276,6 +306,12 @@ int main(int argc, char** argv) {
     ga.insert(ga.end(), dds_args.begin(), dds_args.end());
     ga.insert(ga.end(), sched_args.begin(), sched_args.end());
     ground = std::make_unique<ChildProcess>("swarm_ground", ga, log_dir + "swarm_ground.log");
+    if (view) {
+      std::vector<std::string> va = {bins.view, "--port", std::to_string(view_port),
+                                     "--http-port", std::to_string(view_http_port)};
+      va.insert(va.end(), dds_args.begin(), dds_args.end());
+      viewer = std::make_unique<ChildProcess>("swarm_view", va, log_dir + "swarm_view.log");
+    }
     for (int id = 0; id < sc.uavs; ++id) startNode(id);
 
     // Start the simulator only once every node reported "ready" (weights validated and
@@ -289,10 +325,13 @@ int main(int argc, char** argv) {
       return false;
     };
     const auto boot_until = Clock::now() + std::chrono::seconds(60);
+    bool view_announced = false, view_ready = viewer == nullptr;
     for (bool all_ready = false; !all_ready;) {
       if (g_stop || Clock::now() > boot_until) {
-        std::fprintf(stderr, "swarm_run: %s\n", g_stop ? "interrupted during boot"
-                                                        : "flight nodes not ready after 60 s");
+        std::fprintf(stderr, "swarm_run: %s\n",
+                     g_stop        ? "interrupted during boot"
+                     : !view_ready ? "swarm_view: not enough --view-clients after 60 s"
+                                   : "flight nodes not ready after 60 s");
         stopAll();
         return g_stop ? 130 : 3;
       }
@@ -310,6 +349,28 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "swarm_run: swarm_ground failed: %s\n", ground->lastLogLine().c_str());
         stopAll();
         return 3;
+      }
+      if (viewer) {
+        if (!viewer->running()) {
+          std::fprintf(stderr, "swarm_run: swarm_view failed: %s\n", viewer->lastLogLine().c_str());
+          stopAll();
+          return 3;
+        }
+        if (!view_announced && countLogLines(viewer->logPath(), "Foxglove WebSocket ws://") > 0) {
+          view_announced = true;
+          std::fprintf(stderr, "swarm_run: watch live: %s\n", viewer->lastLogLine().c_str() +
+                       std::strlen("swarm_view: "));
+          if (view_clients > 0)
+            std::fprintf(stderr, "swarm_run: waiting for %d client(s) before the simulator starts\n",
+                         view_clients);
+        }
+        // swarm_view logs "client K subscribed to /swarm/scene" (and "unsubscribed from").
+        view_ready = view_announced &&
+                     (view_clients == 0 ||
+                      countLogLines(viewer->logPath(), " subscribed to /swarm/scene") -
+                              countLogLines(viewer->logPath(), " unsubscribed from /swarm/scene") >=
+                          view_clients);
+        all_ready = all_ready && view_ready;
       }
       if (!all_ready) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

@@ -31,12 +31,15 @@ const decoder = new TextDecoder();
 const stats = { scene: 0, tf: 0, metrics: 0, sceneTimes: [], invalid: 0, firstInvalid: "",
                 drawnCounts: [], liveCounts: [], steps: [], schemaMismatch: [] };
 
-function connectFoxglove() {
+// Connects, retrying while the server is not up; `setup` attaches the handlers before any
+// message can arrive (serverInfo and advertise come right after the handshake).
+function connectFoxglove(setup) {
   return new Promise((resolve) => {
     const deadline = Date.now() + 60000;
     const attempt = () => {
       const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
       const client = new FoxgloveClient({ ws });
+      setup(client);
       let opened = false;
       client.on("open", () => { opened = true; resolve(client); });
       client.on("error", () => {});
@@ -49,8 +52,10 @@ function connectFoxglove() {
   });
 }
 
-function runMain(client) {
-  return new Promise((resolve) => {
+let mainDone;
+const mainClosed = new Promise((resolve) => { mainDone = resolve; });
+function setupMain(client) {
+  {
     const byChannel = new Map();
     const official = { "foxglove.SceneUpdate": SceneUpdate, "foxglove.FrameTransforms": FrameTransforms };
     client.on("advertise", (channels) => {
@@ -85,9 +90,10 @@ function runMain(client) {
         stats.steps.push(msg.step);
       }
     });
-    client.on("close", () => resolve());
-    setTimeout(() => { client.close(); resolve(); }, maxS * 1000);
-  });
+    let opened = false;  // a refused attempt closes too
+    client.on("open", () => { opened = true; });
+    client.on("close", () => { if (opened) mainDone(); });
+  }
 }
 
 // A raw client that misbehaves; resolves with what it saw.
@@ -134,10 +140,11 @@ function stalledClient() {
 }
 
 (async () => {
-  const client = await connectFoxglove();
+  const client = await connectFoxglove(setupMain);
   if (!client) { console.error(failures.join("\n")); process.exit(1); }
+  setTimeout(() => { client.close(); mainDone(); }, maxS * 1000);
   const stalled = stalledClient();
-  const [, bad] = await Promise.all([runMain(client), badClient()]);
+  const [, bad] = await Promise.all([mainClosed, badClient()]);
   stalled.terminate();
 
   // Rate over the window in which scenes arrived (the run's length in lockstep).
@@ -176,4 +183,5 @@ function stalledClient() {
   if (bad.dataFrames === 0) fail("bad client got no data after its bad messages");
   if (failures.length) { console.error("FAIL:\n  " + failures.join("\n  ")); process.exit(1); }
   console.log("PASS");
+  process.exit(0);  // the timers of the connections are still pending
 })();
