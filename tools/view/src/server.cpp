@@ -206,6 +206,8 @@ constexpr Route kRoutes[] = {
     {"/app.js", "app.js", "text/javascript; charset=utf-8"},
     {"/three.module.js", "node_modules/three/build/three.module.js", "text/javascript; charset=utf-8"},
     {"/three.core.js", "node_modules/three/build/three.core.js", "text/javascript; charset=utf-8"},
+    {"/addons/controls/OrbitControls.js", "node_modules/three/examples/jsm/controls/OrbitControls.js",
+     "text/javascript; charset=utf-8"},
 };
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
@@ -244,7 +246,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         if (target == r.target) route = &r;
       std::ifstream f;
       if (route != nullptr) f.open(opts_.web_dir + "/" + route->file, std::ios::binary);
-      if (!f) {
+      if (!f.is_open() || !f) {
         res->result(http::status::not_found);
         res->set(http::field::content_type, "text/plain");
         res->body() = route ? std::string("not installed: ") + route->file + " (run tools/setup)\n"
