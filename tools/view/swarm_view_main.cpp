@@ -1,7 +1,7 @@
 // swarm_view: watch the swarm live. Subscribes (DDS participant from the project's factory,
 // loopback by default) to the states, the mission, the flight nodes' slots and the simulator's
 // events, and serves them over the Foxglove WebSocket protocol (Foxglove, the web page) and a
-// web page (three.js) that speaks it. See tools/view/README.md.
+// web page (three.js) that speaks it. README.md, "Watch a run live".
 #include <chrono>
 #include <csignal>
 #include <cstdio>
