@@ -94,6 +94,8 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
     if (offered.find(kSubprotocol) == std::string::npos)
       return reject(std::string("swarm_view: subprotocol ") + kSubprotocol + " required\n");
     beast::get_lowest_layer(ws_).expires_never();  // the websocket stream's own timeouts apply
+    // Server defaults: 300 s idle timeout with keep-alive pings, so a client that only listens
+    // (Foxglove, the page) answers the pings and stays, and one that stopped reading is dropped.
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
       res.set(http::field::sec_websocket_protocol, kSubprotocol);
