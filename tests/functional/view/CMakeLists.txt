@@ -8,3 +8,15 @@ if(TARGET swarm_run AND TARGET swarm_view AND SWARM_NODE_BIN)
   set_tests_properties(view_live_test PROPERTIES LABELS functional TIMEOUT 300 SKIP_RETURN_CODE 77)
   swarm_dds_test(view_live_test)
 endif()
+
+# The web page in headless Chromium (Debian `chromium`, not installed by tools/setup: the test
+# is registered only where it exists) through puppeteer-core from npm.
+find_program(SWARM_CHROMIUM_BIN NAMES chromium chromium-browser)
+if(TARGET swarm_run AND TARGET swarm_view AND SWARM_NODE_BIN AND SWARM_CHROMIUM_BIN)
+  add_test(NAME view_page_test
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/lo-only ${CMAKE_CURRENT_SOURCE_DIR}/view_page_test.sh
+                   $<TARGET_FILE:swarm_run> ${SWARM_VIEW_WEB_DIR} ${SWARM_CHROMIUM_BIN}
+                   ${CMAKE_BINARY_DIR}/swarm_view_page.png)
+  set_tests_properties(view_page_test PROPERTIES LABELS functional TIMEOUT 300 SKIP_RETURN_CODE 77)
+  swarm_dds_test(view_page_test)
+endif()

@@ -103,6 +103,9 @@ function drawScene(update) {
     e.lines.forEach((l, i) => {
       const key = `${e.id}/line/${i}`;
       const o = line(key, l.type, parent);
+      // setFromPoints reuses a position attribute of the old size: a new geometry when it grows.
+      const pos = o.geometry.getAttribute("position");
+      if (pos && pos.count !== l.points.length) { o.geometry.dispose(); o.geometry = new THREE.BufferGeometry(); }
       o.geometry.setFromPoints(l.points.map((p) => new THREE.Vector3(p.x, p.y, p.z)));
       setPose(o, l.pose);
       colour(o.material, l.color);
