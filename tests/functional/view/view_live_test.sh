@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # view_live_test.sh SWARM_RUN WEB_DIR: a real SITL run (swarm_run --view, node loss 5 -> 4,
-# PID, lockstep) watched by the official Foxglove client (@foxglove/ws-protocol) plus a bad and
-# a stalled client (WEB_DIR/test/live_client.js): /swarm/scene at >= 20 Hz, valid against
-# @foxglove/schemas, drawing 5 then 4 UAVs; the run itself must still succeed.
+# PID, lockstep) watched by the official Foxglove client (@foxglove/ws-protocol) plus a bad, a
+# stalled and 17 more clients, 20 in all (WEB_DIR/test/live_client.js): /swarm/scene at
+# >= 20 Hz, valid against @foxglove/schemas, drawing 5 then 4 UAVs, reaching every client;
+# the run itself must still succeed.
 # Exit 77 (ctest: skipped) when node or the npm packages (tools/setup) are missing.
 set -uo pipefail
 run=$1
@@ -14,7 +15,7 @@ done
 dir=$(mktemp -d /tmp/view_live_test.XXXXXX)
 port=$((20000 + $$ % 20000))
 domain=$((201 + $$ % 30))
-node "$web/test/live_client.js" --url "ws://127.0.0.1:$port" --max-s 120 --min-hz 20 --uavs 5,4 \
+node "$web/test/live_client.js" --url "ws://127.0.0.1:$port" --max-s 120 --min-hz 20 --uavs 5,4 --extra 17 \
   > "$dir/client.log" 2>&1 &
 client=$!
 # node-loss with the loss later (step 600 of 1200): swarm_view's participant discovers the
@@ -32,9 +33,9 @@ reach_m: 0.15
 events:
   - {step: 600, remove: 3}
 YAML
-# The simulator starts once the three clients subscribed to /swarm/scene.
+# 20 clients in all; the simulator starts once all of them subscribed to /swarm/scene.
 "$run" --scenario "$dir/node-loss-late.yaml" --controller pid --no-plots --view --view-port "$port" \
-  --view-http-port 0 --view-clients 3 --domain "$domain" --out "$dir/out" > "$dir/run.log" 2>&1
+  --view-http-port 0 --view-clients 20 --domain "$domain" --out "$dir/out" > "$dir/run.log" 2>&1
 run_rc=$?
 wait "$client"
 client_rc=$?

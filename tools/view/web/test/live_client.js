@@ -7,7 +7,8 @@
 //   - a bad client sends a malformed frame, an unknown op, a subscription to a missing
 //     channel and a binary frame: it must get one error status for each and keep its
 //     connection (and its data);
-//   - a stalled client subscribes to everything and never reads.
+//   - a stalled client subscribes to everything and never reads;
+//   - --extra N more Foxglove clients subscribe to /swarm/scene: each must get scenes.
 // Exit 0 when every check holds; otherwise prints the failures and exits 1.
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
@@ -20,6 +21,7 @@ for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^
 const url = args.url;
 const maxS = Number(args["max-s"] || 120);
 const minHz = Number(args["min-hz"] || 20);
+const extra = Number(args.extra || 0);
 const expectUavs = (args.uavs || "").split(",").filter((s) => s).map(Number);
 const failures = [];
 const fail = (m) => failures.push(m);
@@ -139,13 +141,28 @@ function stalledClient() {
   return ws;
 }
 
+// A plain Foxglove client on /swarm/scene; counts what it gets.
+function extraClient() {
+  const seen = { scenes: 0 };
+  const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+  const c = new FoxgloveClient({ ws });
+  c.on("advertise", (chs) => chs.filter((ch) => ch.topic === "/swarm/scene").forEach((ch) => c.subscribe(ch.id)));
+  c.on("message", () => seen.scenes++);
+  c.on("error", () => {});
+  seen.client = c;
+  return seen;
+}
+
 (async () => {
   const client = await connectFoxglove(setupMain);
   if (!client) { console.error(failures.join("\n")); process.exit(1); }
+  const extras = Array.from({ length: extra }, extraClient);
   setTimeout(() => { client.close(); mainDone(); }, maxS * 1000);
   const stalled = stalledClient();
   const [, bad] = await Promise.all([mainClosed, badClient()]);
   stalled.terminate();
+  const extraScenes = extras.map((e) => e.scenes);
+  extras.forEach((e) => e.client.close());
 
   // Rate over the window in which scenes arrived (the run's length in lockstep).
   const t = stats.sceneTimes;
@@ -177,6 +194,8 @@ function stalledClient() {
     for (const n of stats.drawnCounts.slice(start))
       if (!expectUavs.includes(n)) { fail(`drew ${n} UAVs, expected only ${expectUavs}`); break; }
   }
+  if (extra) console.log(`${extra} extra clients got ${Math.min(...extraScenes)}..${Math.max(...extraScenes)} scenes each`);
+  if (extraScenes.some((n) => n < 10)) fail(`an extra client got fewer than 10 scenes: ${extraScenes}`);
   if (!bad.open) fail("bad client could not connect");
   if (bad.errors.length !== 4) fail(`bad client got ${bad.errors.length} error statuses, expected 4`);
   if (bad.closedEarly) fail("bad client's connection was closed");
