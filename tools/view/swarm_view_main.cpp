@@ -79,8 +79,10 @@ int main(int argc, char** argv) {
       {kMetrics, "/swarm/metrics", "swarm.Metrics",
        R"({"type":"object","properties":{"step":{"type":"integer"},"time_s":{"type":"number"},)"
        R"("live":{"type":"integer"},"swarm_error_m":{"type":["number","null"]},)"
-       R"("slot_error_m":{"type":["number","null"]},"last_event":{"type":"string"}},)"
-       R"("required":["step","time_s","live","swarm_error_m","slot_error_m","last_event"]})"},
+       R"("slot_error_m":{"type":["number","null"]},"last_event":{"type":"string"},)"
+       R"("events":{"type":"array","items":{"type":"object","properties":{)"
+       R"("n":{"type":"integer"},"text":{"type":"string"}},"required":["n","text"]}}},)"
+       R"("required":["step","time_s","live","swarm_error_m","slot_error_m","last_event","events"]})"},
   };
 
   try {

@@ -253,7 +253,15 @@ TEST(ViewModel, RemovedAndSilentUavsLeaveTheScene) {
   e.step(101);
   p.model.onEvent(e);
   EXPECT_EQ(p.model.liveCount(), 4);
-  EXPECT_NE(p.model.metrics().last_event.find("uav 3 removed"), std::string::npos);
+  // A re-assignment is an event too; the numbered list keeps both, oldest first.
+  p.model.onCommand(command(1, 102, 3));
+  const auto events = p.model.metricsJson()["events"];
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0]["n"], 1);
+  EXPECT_EQ(events[1]["n"], 2);
+  EXPECT_NE(events[0]["text"].get<std::string>().find("uav 3 removed"), std::string::npos);
+  EXPECT_EQ(events[1]["text"], "step 102: uav 1 assigned slot 3");
+  EXPECT_EQ(p.model.metrics().last_event, "step 102: uav 1 assigned slot 3");
   scene = p.model.sceneUpdate();
   EXPECT_EQ(countEntities(scene, "uav_"), 4);
   for (const auto& ent : scene["entities"]) EXPECT_NE(ent["id"], "uav_3");
@@ -285,6 +293,23 @@ TEST(ViewModel, TransformsAreWorldToUavWithTheStateAttitude) {
   EXPECT_EQ(body["frame_id"], "uav_2");
   EXPECT_EQ(body["frame_locked"], true);
   EXPECT_EQ(body["cylinders"].size(), 4u);  // rotors
+}
+
+TEST(ViewModel, MetricsCarryTheNewestEventsNumbered) {
+  swarm_view::SwarmModel model;
+  const std::size_t n = 2 * swarm_view::kRecentEvents + 3;
+  for (std::size_t k = 0; k < n; ++k) {
+    msg::SimEvent e;
+    e.kind(msg::EVENT_LAGGING);
+    e.id(1);
+    e.step(static_cast<std::uint32_t>(k));
+    model.onEvent(e);
+  }
+  const auto events = model.metricsJson()["events"];
+  ASSERT_EQ(events.size(), swarm_view::kRecentEvents);
+  EXPECT_EQ(events.back()["n"], n);
+  EXPECT_EQ(events.front()["n"], n - swarm_view::kRecentEvents + 1);
+  EXPECT_EQ(events.back()["text"], "step " + std::to_string(n - 1) + ": uav 1 lagging");
 }
 
 TEST(ViewModel, TrailKeepsABoundedHistory) {

@@ -154,8 +154,8 @@ void SwarmModel::onCommand(const msg::MotorCommand& c) {
   }
   if (it->second.slot != slot) {
     if (slot >= 0) {
-      last_event_ = "step " + std::to_string(c.step()) + ": uav " + std::to_string(c.id()) +
-                    " assigned slot " + std::to_string(slot);
+      addEvent("step " + std::to_string(c.step()) + ": uav " + std::to_string(c.id()) +
+               " assigned slot " + std::to_string(slot));
     }
     it->second.slot = slot;
     known = slot;
@@ -174,8 +174,14 @@ void SwarmModel::onEvent(const msg::SimEvent& e) {
     uavs_.erase(e.id());
     slots_.erase(e.id());
   }
-  last_event_ = describeEvent(e);
+  addEvent(describeEvent(e));
   ++version_;
+}
+
+void SwarmModel::addEvent(std::string text) {
+  last_event_ = text;
+  recent_.emplace_back(++events_, std::move(text));
+  while (recent_.size() > kRecentEvents) recent_.pop_front();
 }
 
 std::string SwarmModel::shapeName() const {
@@ -226,7 +232,12 @@ json SwarmModel::metricsJson() const {
           {"live", m.live},
           {"swarm_error_m", numberOrNull(m.swarm_error_m)},
           {"slot_error_m", numberOrNull(m.slot_error_m)},
-          {"last_event", m.last_event}};
+          {"last_event", m.last_event},
+          {"events", [&] {
+             json list = json::array();
+             for (const auto& [n, text] : recent_) list.push_back({{"n", n}, {"text", text}});
+             return list;
+           }()}};
 }
 
 json SwarmModel::frameTransforms() const {

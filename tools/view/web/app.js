@@ -167,12 +167,15 @@ function addEvent(text, cls) {
   if (cls) div.className = cls;
   eventsBox.prepend(div);
 }
-let lastEvent = "";
+let lastEventNumber = 0;
 function onMetrics(m) {
   if (series.length && m.step < series[series.length - 1][0]) series.length = 0;  // restarted
   if (m.swarm_error_m !== null) series.push([m.step, m.swarm_error_m]);
   if (series.length > PLOT_POINTS) series.splice(0, series.length - PLOT_POINTS);
-  if (m.last_event && m.last_event !== lastEvent) { lastEvent = m.last_event; addEvent(m.last_event); }
+  for (const e of m.events) {
+    if (e.n < lastEventNumber) lastEventNumber = 0;  // a new swarm_view
+    if (e.n > lastEventNumber) { lastEventNumber = e.n; addEvent(e.text); }
+  }
   const f = (v) => (v === null ? "n/a" : v.toFixed(4) + " m");
   document.getElementById("hud").textContent =
     `step ${m.step}   t ${m.time_s.toFixed(2)} s   live ${m.live}\nE ${f(m.swarm_error_m)}   slot error ${f(m.slot_error_m)}`;

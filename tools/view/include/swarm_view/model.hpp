@@ -27,6 +27,9 @@ inline constexpr std::uint32_t kStaleSteps = 5;
 /// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them.
 inline constexpr std::uint32_t kTrailEverySteps = 5;
 inline constexpr std::size_t kTrailPoints = 200;
+/// /swarm/metrics carries the newest this many events, numbered, so that a client that reads
+/// at a lower rate than events happen still sees each of them.
+inline constexpr std::size_t kRecentEvents = 32;
 
 struct Metrics {
   std::uint32_t step = 0;
@@ -76,6 +79,9 @@ class SwarmModel {
   double time_s_ = 0.0;
   std::uint64_t version_ = 0;
   std::string last_event_;
+  std::deque<std::pair<std::uint64_t, std::string>> recent_;  // (number, text), newest last
+  std::uint64_t events_ = 0;
+  void addEvent(std::string text);
 };
 
 /// One-line description of a simulator event ("step 200: uav 3 removed").
