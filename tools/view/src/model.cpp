@@ -26,9 +26,8 @@ constexpr double kWaypointMarker_m = 0.06;
 constexpr int kRingSegments = 64;
 
 json stamp(double t_s) {
-  const double sec = std::floor(std::max(t_s, 0.0));
-  return {{"sec", static_cast<std::int64_t>(sec)},
-          {"nsec", static_cast<std::int64_t>(std::llround((t_s - sec) * 1e9)) % 1000000000}};
+  const long long ns = std::llround(std::max(t_s, 0.0) * 1e9);
+  return {{"sec", ns / 1000000000}, {"nsec", ns % 1000000000}};
 }
 json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
 json quatZ(double yaw) {  // rotation about +z
