@@ -451,22 +451,9 @@ class Server {
     const auto& states = swarm_.result().states;
     for (int id = 0; id < swarm_.capacity(); ++id) {
       if (!existed_[static_cast<std::size_t>(id)]) continue;
-      const sim::UavState& s = states[static_cast<std::size_t>(id)];
-      sim::TrajectoryRow r;
-      r.step = static_cast<std::uint64_t>(k);
-      r.time_s = static_cast<double>(k) * flight::kControlDt_s;
-      r.id = id;
-      r.alive = s.alive;
-      r.pos_m = s.pos_m;
-      r.vel_m_s = s.vel_m_s;
-      r.quat_wxyz = s.quat_wxyz;
-      r.roll_rad = s.roll_rad;
-      r.pitch_rad = s.pitch_rad;
-      r.yaw_rad = s.yaw_rad;
-      r.omega_rad_s = s.omega_rad_s;
-      for (int j = 0; j < 4; ++j) r.u[j] = s.alive ? static_cast<double>(actions_[static_cast<std::size_t>(id)][j]) : 0.0;
-      r.slot = s.alive ? slots_[static_cast<std::size_t>(id)] : -1;
-      csv_->write(r);
+      const auto i = static_cast<std::size_t>(id);
+      csv_->write(sim::trajectoryRowOf(states[i], static_cast<std::uint64_t>(k), id, actions_[i],
+                                       slots_[i]));
     }
   }
 

@@ -19,6 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "flight/core/frames.hpp"
+#include "sim/swarm.hpp"
+
 namespace sim {
 
 struct TrajectoryRow {
@@ -34,6 +37,28 @@ struct TrajectoryRow {
   std::array<double, 4> u{};
   int slot = -1;
 };
+
+// The trajectory row of UAV `id` in state `s` at control step `step`, flown with command `u`
+// for `slot`: what swarm_sim writes, and what swarm_eval records in memory. A UAV that is not
+// alive has u = 0 and no slot.
+inline TrajectoryRow trajectoryRowOf(const UavState& s, std::uint64_t step, int id,
+                                     const Action& u, int slot) {
+  TrajectoryRow r;
+  r.step = step;
+  r.time_s = static_cast<double>(step) * flight::kControlDt_s;
+  r.id = id;
+  r.alive = s.alive;
+  r.pos_m = s.pos_m;
+  r.vel_m_s = s.vel_m_s;
+  r.quat_wxyz = s.quat_wxyz;
+  r.roll_rad = s.roll_rad;
+  r.pitch_rad = s.pitch_rad;
+  r.yaw_rad = s.yaw_rad;
+  r.omega_rad_s = s.omega_rad_s;
+  for (std::size_t j = 0; j < 4; ++j) r.u[j] = s.alive ? static_cast<double>(u[j]) : 0.0;
+  r.slot = s.alive ? slot : -1;
+  return r;
+}
 
 inline const char* trajectoryCsvHeader() {
   return "step,time_s,id,alive,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw,wx,wy,wz,"

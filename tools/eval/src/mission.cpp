@@ -9,6 +9,7 @@
 #include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 #include "metrics/run_metrics.hpp"
+#include "sim/trajectory_csv.hpp"
 #include "swarm_app/ground_logic.hpp"
 
 namespace eval {
@@ -212,7 +213,7 @@ class Flight {
     toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.id)], k, status));
   }
 
-  // A trajectory.csv frame, as swarm_sim's writeCsv.
+  // A trajectory.csv frame: the rows swarm_sim's writeCsv writes (sim::trajectoryRowOf).
   void writeFrame(long long k) {
     metrics::Frame f;
     f.step = static_cast<int>(k);
@@ -221,22 +222,8 @@ class Flight {
     for (int id = 0; id < swarm_.capacity(); ++id) {
       const auto i = static_cast<std::size_t>(id);
       if (!existed_[i]) continue;
-      const sim::UavState& s = states[i];
-      metrics::UavSample u;
-      u.step = f.step;
-      u.time_s = f.time_s;
-      u.id = id;
-      u.alive = s.alive;
-      u.pos_m = {s.pos_m[0], s.pos_m[1], s.pos_m[2]};
-      u.vel_m_s = {s.vel_m_s[0], s.vel_m_s[1], s.vel_m_s[2]};
-      u.quat_wxyz = s.quat_wxyz;
-      u.roll_rad = s.roll_rad;
-      u.pitch_rad = s.pitch_rad;
-      u.yaw_rad = s.yaw_rad;
-      u.omega_rad_s = {s.omega_rad_s[0], s.omega_rad_s[1], s.omega_rad_s[2]};
-      for (int j = 0; j < 4; ++j) u.u[static_cast<std::size_t>(j)] = s.alive ? double{actions_[i][j]} : 0.0;
-      u.slot = s.alive ? slots_[i] : -1;
-      f.uavs.push_back(u);
+      f.uavs.push_back(metrics::sampleOf(sim::trajectoryRowOf(
+          states[i], static_cast<std::uint64_t>(k), id, actions_[i], slots_[i])));
     }
     rec_.trajectory.push_back(std::move(f));
   }

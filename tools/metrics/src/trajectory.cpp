@@ -15,9 +15,7 @@ namespace metrics {
 double norm(const Vec3& v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
 double distance(const Vec3& a, const Vec3& b) { return norm(a - b); }
 
-namespace {
-
-UavSample fromRow(const sim::TrajectoryRow& r) {
+UavSample sampleOf(const sim::TrajectoryRow& r) {
   UavSample s;
   s.step = static_cast<int>(r.step);
   s.time_s = r.time_s;
@@ -34,6 +32,8 @@ UavSample fromRow(const sim::TrajectoryRow& r) {
   s.slot = r.slot;
   return s;
 }
+
+namespace {
 
 sim::TrajectoryRow toRow(const UavSample& s) {
   sim::TrajectoryRow r;
@@ -61,7 +61,7 @@ Trajectory readTrajectoryCsv(const std::string& path) {
   const auto rows = sim::readTrajectoryCsv(path);
   std::map<int, Frame> by_step;
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    const UavSample s = fromRow(rows[r]);
+    const UavSample s = sampleOf(rows[r]);
     const std::string where = fmt::format("{}: data row {}", path, r + 1);
     if (s.id < 0 || rows[r].step > static_cast<std::uint64_t>(1) << 30) {
       throw std::runtime_error(where + ": negative id or absurd step");

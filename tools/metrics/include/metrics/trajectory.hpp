@@ -5,6 +5,10 @@
 #include <string>
 #include <vector>
 
+namespace sim {
+struct TrajectoryRow;
+}
+
 namespace metrics {
 
 struct Vec3 {
@@ -51,6 +55,8 @@ using Trajectory = std::vector<Frame>;
 // Throws std::runtime_error naming the file: bad header or row, a UAV twice in one step,
 // an alive UAV with a non-finite position, no rows.
 Trajectory readTrajectoryCsv(const std::string& path);
+// One trajectory.csv row as a sample (what readTrajectoryCsv does per row).
+UavSample sampleOf(const sim::TrajectoryRow& row);
 // Writes with the sim's writer (tests and synthetic runs).
 void writeTrajectoryCsv(const std::string& path, const Trajectory& trajectory);
 
