@@ -35,6 +35,22 @@ void tanhInPlace(float* y, int n) {
   for (int i = 0; i < n; ++i) y[i] = std::tanh(y[i]);
 }
 
+void hiddenInPlace(HiddenActivation act, float* y, int n) {
+  if (act == HiddenActivation::kTanh) {
+    tanhInPlace(y, n);
+  } else {
+    reluInPlace(y, n);
+  }
+}
+
+// The history part of the first layer's input: 4 H floats, newest first (never
+// normalised). Entries past the observation's own history_length are its zero padding.
+int appendHistory(const ActorDescriptor& desc, const Observation& o, float* x) {
+  const int n = historyInputDim(desc);
+  for (int i = 0; i < n; ++i) x[i] = o.history[i];
+  return n;
+}
+
 // Masked softmax with the self entry (score 0) as entry 0, then z = sum a_j v_j, where the
 // self entry's value is 0. Shared by both paths so they differ only in the matrix products.
 void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors>& v,
@@ -114,7 +130,7 @@ float saturate(float v, float nan_value) {
   return v > kFloatMax ? kFloatMax : (v < -kFloatMax ? -kFloatMax : v);
 }
 
-bool observationFinite(const Observation& raw) {
+bool observationFinite(const ActorDescriptor& desc, const Observation& raw) {
   for (const float x : raw.self) {
     if (!std::isfinite(x)) return false;
   }
@@ -123,6 +139,9 @@ bool observationFinite(const Observation& raw) {
     for (const float x : raw.neighbours[j]) {
       if (!std::isfinite(x)) return false;
     }
+  }
+  for (int i = 0; i < historyInputDim(desc); ++i) {
+    if (!std::isfinite(raw.history[i])) return false;
   }
   return true;
 }
@@ -187,17 +206,19 @@ void forwardInt8(const QuantizedActor& a, const Observation& raw, bool saturatin
     for (int i = 0; i < kSelfDim; ++i) x[i] = o.self[i];
     linear(a.wo, z, &x[kSelfDim], saturating);
     tanhInPlace(&x[kSelfDim], a.wo.rows);
+    (void)appendHistory(a.desc, o, &x[kSelfDim + a.wo.rows]);
   } else {
     std::array<float, kMlpInputDim> flat{};
     flattenMlpInput(o, &flat);
     for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
+    (void)appendHistory(a.desc, o, &x[kMlpInputDim]);
   }
   float* y1 = buf_b.data();
   float* y2 = buf_a.data();
   linear(a.w1, x, y1, saturating);
-  reluInPlace(y1, a.w1.rows);
+  hiddenInPlace(a.desc.hidden_activation, y1, a.w1.rows);
   linear(a.w2, y1, y2, saturating);
-  reluInPlace(y2, a.w2.rows);
+  hiddenInPlace(a.desc.hidden_activation, y2, a.w2.rows);
   linear(a.w3, y2, u->data(), saturating);
   tanhInPlace(u->data(), kActionDim);
 }
@@ -285,14 +306,15 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
     for (int i = 0; i < kMlpInputDim; ++i) x[i] = flat[i];
     in1 = kMlpInputDim;
   }
+  in1 += appendHistory(desc, o, &x[in1]);
   const int h1 = static_cast<int>(desc.hidden1);
   const int h2 = static_cast<int>(desc.hidden2);
   float* y1 = buf_b.data();
   float* y2 = buf_a.data();
   denseFloat(w[TensorId::kW1], w[TensorId::kB1], h1, in1, x, y1);
-  reluInPlace(y1, h1);
+  hiddenInPlace(desc.hidden_activation, y1, h1);
   denseFloat(w[TensorId::kW2], w[TensorId::kB2], h2, h1, y1, y2);
-  reluInPlace(y2, h2);
+  hiddenInPlace(desc.hidden_activation, y2, h2);
   denseFloat(w[TensorId::kW3], w[TensorId::kB3], kActionDim, h2, y2, u->data());
   tanhInPlace(u->data(), kActionDim);
   return Status::kOk;
@@ -315,7 +337,7 @@ Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action*
   // A finite one can still overflow inside (finding F8: FLT_MAX-scale input, normalisation
   // or row scales): only then a second pass saturates, so every other output is the first
   // pass's, bit for bit.
-  if (finite || !observationFinite(raw)) return Status::kOk;
+  if (finite || !observationFinite(a.desc, raw)) return Status::kOk;
   forwardInt8(a, raw, true, u);
   return Status::kActorOverflow;
 }

@@ -2,9 +2,14 @@
 
 namespace flight {
 
+int historyInputDim(const ActorDescriptor& desc) {
+  return kActionDim * static_cast<int>(desc.action_history);
+}
+
 int firstLayerInputDim(const ActorDescriptor& desc) {
-  return desc.variant == ActorVariant::kGat ? kSelfDim + static_cast<int>(desc.attn_dim)
-                                            : kMlpInputDim;
+  return (desc.variant == ActorVariant::kGat ? kSelfDim + static_cast<int>(desc.attn_dim)
+                                             : kMlpInputDim) +
+         historyInputDim(desc);
 }
 
 TensorShape tensorShape(const ActorDescriptor& desc, TensorId id) {
@@ -35,6 +40,13 @@ TensorShape tensorShape(const ActorDescriptor& desc, TensorId id) {
 Status validateDescriptor(const ActorDescriptor& desc) {
   if (desc.variant != ActorVariant::kGat && desc.variant != ActorVariant::kMlp) {
     return Status::kBadVariant;
+  }
+  if (desc.hidden_activation != HiddenActivation::kRelu &&
+      desc.hidden_activation != HiddenActivation::kTanh) {
+    return Status::kBadHiddenActivation;
+  }
+  if (desc.action_history > static_cast<uint32_t>(kMaxActionHistory)) {
+    return Status::kBadActionHistory;
   }
   // Zero or beyond-capacity sizes first: they are "absurd" whatever the variant says.
   if (desc.hidden1 == 0 || desc.hidden1 > kMaxHidden || desc.hidden2 == 0 ||

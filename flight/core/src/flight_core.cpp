@@ -27,6 +27,7 @@ Status FlightCore::init(const FlightCoreConfig& config, const uint8_t* weights, 
   slot_rejected_ = false;
   neighbour_rejected_ = false;
   prev_u_ = Action{};
+  history_.reset(historyLength());
   initialised_ = true;
   return Status::kOk;
 }
@@ -73,6 +74,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   if (!isFinite(self)) {
     out.flags |= kStepSelfStateInvalid;
     prev_u_ = out.u;
+    history_.push(out.u);
     return out;
   }
   // Without a slot yet, hold the current position (the auction has not finished).
@@ -111,7 +113,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
     Vec3f goal = sp.pos_m;
     for (int a = 0; a < 3; ++a) goal[a] += sp.vel_m_s[a] * config_.actor_goal_lead_s;
     const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal,
-                                       prev_u_, actor_.obs_config, &obs);
+                                       prev_u_, actor_.obs_config, &obs, &history_);
     out.neighbour_count = obs.neighbour_count;
     Action u_act{};
     const Status as = os == Status::kOk ? actorForwardInt8(actor_, obs, &u_act) : os;
@@ -138,6 +140,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   }
   if (clampAction(&out.u)) out.flags |= kStepActionClamped;
   prev_u_ = out.u;
+  history_.push(out.u);  // the command actually sent
   return out;
 }
 

@@ -20,6 +20,28 @@ std::array<float, 9> rotationFromQuaternion(const Quatf& q) {
           2.0f * (x * z - w * y), 2.0f * (y * z + w * x), 1.0f - 2.0f * (x * x + y * y)};
 }
 
+void ActionHistory::reset(int length) {
+  length_ = length < 0 ? 0 : (length > kMaxActionHistory ? kMaxActionHistory : length);
+  head_ = 0;
+  for (Action& a : ring_) a = Action{};
+}
+
+void ActionHistory::push(const Action& u) {
+  if (length_ == 0) return;
+  head_ = head_ + 1 < length_ ? head_ + 1 : 0;
+  for (int k = 0; k < kActionDim; ++k) {
+    const float v = u[k];
+    // Written so that NaN maps to 0 (every comparison with NaN is false).
+    ring_[head_][k] = v >= -1.0f ? (v <= 1.0f ? v : 1.0f) : (v < -1.0f ? -1.0f : 0.0f);
+  }
+}
+
+Action ActionHistory::at(int j) const {
+  if (j < 0 || j >= length_) return Action{};
+  const int slot = head_ - j;
+  return ring_[slot >= 0 ? slot : slot + length_];
+}
+
 namespace {
 
 struct Candidate {
@@ -37,7 +59,8 @@ bool nearer(const Candidate& a, const Candidate& b) {
 
 Status buildObservation(int32_t self_id, const UavState& self, const NeighbourState* candidates,
                         int candidate_count, const Vec3f& slot_pos_m, const Action& prev_action,
-                        const ObservationConfig& config, Observation* out) {
+                        const ObservationConfig& config, Observation* out,
+                        const ActionHistory* history) {
   if (out == nullptr) return Status::kInvalidArgument;
   *out = Observation{};
   if (candidate_count < 0 || (candidate_count > 0 && candidates == nullptr)) {
@@ -101,6 +124,13 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
     }
     o.neighbour_ids[j] = c.id;
   }
+  if (history != nullptr) {
+    o.history_length = history->length();
+    for (int j = 0; j < o.history_length; ++j) {
+      const Action u = history->at(j);
+      for (int k = 0; k < kActionDim; ++k) o.history[kActionDim * j + k] = u[k];
+    }
+  }
   return Status::kOk;
 }
 
@@ -124,6 +154,10 @@ void normaliseObservation(const Observation& raw, const Normalisation& norm, Obs
     o.neighbour_ids[j] = j < count ? raw.neighbour_ids[j] : -1;
   }
   o.neighbour_count = count;
+  if (&o != &raw) {
+    o.history = raw.history;
+    o.history_length = raw.history_length;
+  }
 }
 
 void flattenMlpInput(const Observation& normalised, std::array<float, kMlpInputDim>* x) {

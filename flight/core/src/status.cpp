@@ -26,6 +26,8 @@ const char* statusMessage(Status status) {
     case Status::kGoldenMismatch: return "weight file: boot self-test failed (golden output mismatch)";
     case Status::kBadPadding: return "weight file: non-zero padding bytes";
     case Status::kBadGoldenInput: return "weight file: golden input/output not finite or out of range";
+    case Status::kBadHiddenActivation: return "weight file: unknown hidden-layer activation (neither ReLU nor tanh)";
+    case Status::kBadActionHistory: return "weight file: action-history length above this build's capacity (kMaxActionHistory)";
     case Status::kStaleMessage: return "auction: message from another epoch/live set or old round";
     case Status::kUnknownBidder: return "auction: bidder not in the live set";
     case Status::kAuctionInconsistent: return "auction: peer assignment disagrees with local table";

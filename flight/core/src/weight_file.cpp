@@ -9,24 +9,45 @@ namespace flight {
 
 namespace {
 
-// Field offsets (weight_file.hpp layout table).
+// Field offsets (weight_file.hpp layout tables). v2 = v1 with the descriptor 8 bytes
+// longer (action_history, hidden_activation) and the golden history (16 H bytes) between
+// the golden output and the tensors.
 constexpr size_t kOffMagic = 0;
 constexpr size_t kOffVersion = 4;
 constexpr size_t kOffTotalSize = 8;
 constexpr size_t kOffDescriptor = 12;
-constexpr size_t kOffObsConfig = 48;
-constexpr size_t kOffNorm = 56;
-constexpr size_t kOffProvenance = 304;
-constexpr size_t kOffGoldenIn = 368;
-constexpr size_t kOffGoldenOut = 556;
-constexpr size_t kOffTensors = 572;
+constexpr size_t kDescriptorSizeV1 = 36;
+constexpr size_t kDescriptorSizeV2 = 44;
 constexpr size_t kCrcSize = 4;
-static_assert(kOffTensors == kWeightHeaderSize, "layout table and code disagree");
-static_assert(kOffNorm + 4 * (2 * kSelfDim + 2 * kNeighbourDim) == kOffProvenance, "norm");
-static_assert(kOffProvenance + 24 + kProvenanceAlgoLen == kOffGoldenIn, "provenance");
-static_assert(kOffGoldenIn + 4 * (kSelfDim + kMaxNeighbors * kNeighbourDim) + 4 +
-                      4 * kMaxNeighbors == kOffGoldenOut, "golden input");
-static_assert(kOffGoldenOut + 4 * kActionDim == kOffTensors, "golden output");
+
+struct Layout {
+  size_t obs_config, norm, provenance, golden_in, golden_out, golden_history, tensors;
+};
+constexpr Layout layoutFor(size_t descriptor_size, size_t history_floats) {
+  return Layout{kOffDescriptor + descriptor_size,
+                kOffDescriptor + descriptor_size + 8,
+                kOffDescriptor + descriptor_size + 8 + 248,
+                kOffDescriptor + descriptor_size + 8 + 248 + 64,
+                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188,
+                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188 + 16,
+                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188 + 16 + 4 * history_floats};
+}
+Layout layout(uint32_t version, const ActorDescriptor& d) {
+  return version == kWeightFormatVersionV1
+             ? layoutFor(kDescriptorSizeV1, 0)
+             : layoutFor(kDescriptorSizeV2, static_cast<size_t>(historyInputDim(d)));
+}
+constexpr Layout kV1 = layoutFor(kDescriptorSizeV1, 0);
+constexpr Layout kV2 = layoutFor(kDescriptorSizeV2, 0);
+static_assert(kV1.tensors == kWeightHeaderSizeV1, "v1 layout table and code disagree");
+static_assert(kV2.tensors == kWeightHeaderSize, "v2 layout table and code disagree");
+static_assert(kV1.golden_in == 368 && kV1.golden_out == 556, "v1 offsets are frozen");
+static_assert(kV1.provenance - kV1.norm == 4 * (2 * kSelfDim + 2 * kNeighbourDim), "norm");
+static_assert(kV1.golden_in - kV1.provenance == 24 + kProvenanceAlgoLen, "provenance");
+static_assert(kV1.golden_out - kV1.golden_in ==
+                  4 * (kSelfDim + kMaxNeighbors * kNeighbourDim) + 4 + 4 * kMaxNeighbors,
+              "golden input");
+static_assert(kV1.golden_history - kV1.golden_out == 4 * kActionDim, "golden output");
 
 // Explicit little-endian byte access: correct on any host endianness and alignment.
 uint32_t getU32(const uint8_t* p) {
@@ -82,6 +103,8 @@ constexpr CrcTable makeCrcTable() {
 constexpr CrcTable kCrcTable = makeCrcTable();
 
 void writeDescriptor(uint8_t* p, const ActorDescriptor& d) {
+  putU32(p + 36, d.action_history);
+  putU32(p + 40, static_cast<uint32_t>(d.hidden_activation));
   putU32(p + 0, static_cast<uint32_t>(d.variant));
   putU32(p + 4, d.self_dim);
   putU32(p + 8, d.neighbour_dim);
@@ -93,8 +116,16 @@ void writeDescriptor(uint8_t* p, const ActorDescriptor& d) {
   putU32(p + 32, d.action_dim);
 }
 
-ActorDescriptor readDescriptor(const uint8_t* p) {
+// v1 has no history and ReLU hidden layers (what every v1 writer produced).
+ActorDescriptor readDescriptor(const uint8_t* p, uint32_t version) {
   ActorDescriptor d;
+  if (version == kWeightFormatVersionV1) {
+    d.action_history = 0;
+    d.hidden_activation = HiddenActivation::kRelu;
+  } else {
+    d.action_history = getU32(p + 36);
+    d.hidden_activation = static_cast<HiddenActivation>(getU32(p + 40));
+  }
   d.variant = static_cast<ActorVariant>(getU32(p + 0));
   d.self_dim = getU32(p + 4);
   d.neighbour_dim = getU32(p + 8);
@@ -133,8 +164,10 @@ Observation readObservation(const uint8_t* p) {
   return o;
 }
 
-// A fixed, plausible golden input: hovering slightly tilted, two neighbours in range.
-Observation builtinGoldenInput(const ObservationConfig& cfg) {
+// A fixed, plausible golden input: hovering slightly tilted, two neighbours in range, and
+// (H > 0) a history of small commands that differ per entry and rotor, so that a reader
+// which drops, reorders or mis-offsets the history fails the self-test.
+Observation builtinGoldenInput(const ObservationConfig& cfg, int history_length) {
   UavState self;
   self.pos_m = {0.1f, -0.2f, 0.9f};
   self.vel_m_s = {0.05f, 0.02f, -0.03f};
@@ -148,12 +181,31 @@ Observation builtinGoldenInput(const ObservationConfig& cfg) {
   n[1].pos_m = {-0.15f, 0.1f, 0.95f};
   n[1].vel_m_s = {-0.05f, 0.0f, 0.02f};
   const Vec3f slot{0.3f, 0.0f, 1.0f};
-  const Action prev{0.05f, -0.02f, 0.03f, 0.0f};
+  Action prev{0.05f, -0.02f, 0.03f, 0.0f};
+  ActionHistory hist;
+  hist.reset(history_length);
+  for (int t = history_length - 1; t >= 0; --t) {  // oldest first: entry t is pushed first
+    Action u;
+    for (int k = 0; k < kActionDim; ++k) {
+      u[k] = 0.05f * static_cast<float>(((t * 7 + k * 3) % 11) - 5) / 5.0f;
+    }
+    if (t == 0) u = prev;
+    hist.push(u);
+  }
   ObservationConfig c = cfg;
   if (c.comm_radius_m < 0.6f) c.comm_radius_m = 0.6f;  // keep both neighbours in view
   Observation o;
-  (void)buildObservation(0, self, n, 2, slot, prev, c, &o);
+  (void)buildObservation(0, self, n, 2, slot, prev, c, &o, &hist);
   return o;
+}
+
+// History entries in [-1, 1] (what ActionHistory stores), the first `floats` only.
+bool historyInRange(const Observation& o, int floats) {
+  for (int i = 0; i < floats; ++i) {
+    const float v = o.history[i];
+    if (!(v >= -1.0f && v <= 1.0f)) return false;
+  }
+  return true;
 }
 
 bool finiteObs(const Observation& o) {
@@ -221,15 +273,23 @@ uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
   return c ^ 0xFFFFFFFFu;
 }
 
-size_t weightFileSize(const ActorDescriptor& desc) {
+namespace {
+
+size_t fileSizeFor(const ActorDescriptor& desc, uint32_t version) {
   if (validateDescriptor(desc) != Status::kOk) return 0;
-  size_t n = kWeightHeaderSize;
+  size_t n = layout(version, desc).tensors;
   for (int i = 0; i < kTensorCount; ++i) n += tensorBytes(tensorShape(desc, static_cast<TensorId>(i)));
   return n + kCrcSize;
 }
 
+}  // namespace
+
+size_t weightFileSize(const ActorDescriptor& desc) {
+  return fileSizeFor(desc, kWeightFormatVersion);
+}
+
 Status sealWeightFile(uint8_t* data, size_t size) {
-  if (data == nullptr || size < kWeightHeaderSize + kCrcSize) return Status::kInvalidArgument;
+  if (data == nullptr || size < kWeightHeaderSizeV1 + kCrcSize) return Status::kInvalidArgument;
   putU32(data + size - kCrcSize, crc32(data, size - kCrcSize));
   return Status::kOk;
 }
@@ -257,18 +317,22 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
       if (!std::isfinite(src.tensors.t[i][k])) return Status::kNonFiniteWeight;
     }
   }
-  const Observation golden =
-      src.golden_input != nullptr ? *src.golden_input : builtinGoldenInput(src.obs_config);
-  if (!finiteObs(golden)) return Status::kBadGoldenInput;
+  const int hist_floats = historyInputDim(src.desc);
+  const Observation golden = src.golden_input != nullptr
+                                 ? *src.golden_input
+                                 : builtinGoldenInput(src.obs_config,
+                                                      static_cast<int>(src.desc.action_history));
+  if (!finiteObs(golden) || !historyInRange(golden, hist_floats)) return Status::kBadGoldenInput;
+  const Layout L = layout(kWeightFormatVersion, src.desc);
 
   std::memset(out, 0, size);
   for (size_t i = 0; i < 4; ++i) out[kOffMagic + i] = kWeightMagic[i];
   putU32(out + kOffVersion, kWeightFormatVersion);
   putU32(out + kOffTotalSize, static_cast<uint32_t>(size));
   writeDescriptor(out + kOffDescriptor, src.desc);
-  putF32(out + kOffObsConfig, src.obs_config.comm_radius_m);
-  putF32(out + kOffObsConfig + 4, src.obs_config.goal_clip_m);
-  uint8_t* p = out + kOffNorm;
+  putF32(out + L.obs_config, src.obs_config.comm_radius_m);
+  putF32(out + L.obs_config + 4, src.obs_config.goal_clip_m);
+  uint8_t* p = out + L.norm;
   for (int e = 0; e < kSelfDim; ++e) putF32(p + 4 * e, src.norm.self_offset[e]);
   p += 4 * kSelfDim;
   for (int e = 0; e < kSelfDim; ++e) putF32(p + 4 * e, src.norm.self_scale[e]);
@@ -276,13 +340,14 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
   for (int e = 0; e < kNeighbourDim; ++e) putF32(p + 4 * e, src.norm.neighbour_offset[e]);
   p += 4 * kNeighbourDim;
   for (int e = 0; e < kNeighbourDim; ++e) putF32(p + 4 * e, src.norm.neighbour_scale[e]);
-  putU64(out + kOffProvenance, src.provenance.config_hash);
-  putU64(out + kOffProvenance + 8, src.provenance.seed);
-  putU64(out + kOffProvenance + 16, src.provenance.train_steps);
-  std::memcpy(out + kOffProvenance + 24, src.provenance.algo.data(), kProvenanceAlgoLen);
-  writeObservation(out + kOffGoldenIn, golden);
+  putU64(out + L.provenance, src.provenance.config_hash);
+  putU64(out + L.provenance + 8, src.provenance.seed);
+  putU64(out + L.provenance + 16, src.provenance.train_steps);
+  std::memcpy(out + L.provenance + 24, src.provenance.algo.data(), kProvenanceAlgoLen);
+  writeObservation(out + L.golden_in, golden);
+  for (int i = 0; i < hist_floats; ++i) putF32(out + L.golden_history + 4 * i, golden.history[i]);
 
-  p = out + kOffTensors;
+  p = out + L.tensors;
   for (int i = 0; i < kTensorCount; ++i) {
     const TensorShape s = tensorShape(src.desc, static_cast<TensorId>(i));
     if (s.size() == 0) continue;
@@ -313,14 +378,16 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
   }
   (void)sealWeightFile(out, size);
 
-  // Golden output = what the reader's int8 path computes on these very bytes.
+  // Golden output = what the reader's int8 path computes on these very bytes (the golden
+  // input included, as the reader sees it).
   QuantizedActor actor;
-  const Status ps = parseWeightFile(out, size, &actor, nullptr);
+  WeightFileInfo info;
+  const Status ps = parseWeightFile(out, size, &actor, &info);
   if (ps != Status::kOk) return ps;
   Action u{};
-  const Status fs = actorForwardInt8(actor, golden, &u);
+  const Status fs = actorForwardInt8(actor, info.golden_input, &u);
   if (fs != Status::kOk) return fs;
-  for (int k = 0; k < kActionDim; ++k) putF32(out + kOffGoldenOut + 4 * k, u[k]);
+  for (int k = 0; k < kActionDim; ++k) putF32(out + L.golden_out + 4 * k, u[k]);
   return sealWeightFile(out, size);
 }
 
@@ -329,31 +396,37 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
   if (actor == nullptr) return Status::kInvalidArgument;
   actor->valid = false;
   if (data == nullptr) return Status::kInvalidArgument;
-  if (size < kWeightHeaderSize + kCrcSize) return Status::kTruncated;
+  if (size < kWeightHeaderSizeV1 + kCrcSize) return Status::kTruncated;
   for (size_t i = 0; i < 4; ++i) {
     if (data[kOffMagic + i] != kWeightMagic[i]) return Status::kBadMagic;
   }
+  // v1 (no history, ReLU) still loads: docs/design.md#weight-file.
   const uint32_t version = getU32(data + kOffVersion);
-  if (version != kWeightFormatVersion) return Status::kBadVersion;
+  if (version != kWeightFormatVersion && version != kWeightFormatVersionV1) {
+    return Status::kBadVersion;
+  }
+  const size_t header = version == kWeightFormatVersionV1 ? kWeightHeaderSizeV1 : kWeightHeaderSize;
+  if (size < header + kCrcSize) return Status::kTruncated;
   const uint32_t total = getU32(data + kOffTotalSize);
   if (total > size) return Status::kTruncated;
-  if (total != size || total < kWeightHeaderSize + kCrcSize) return Status::kSizeMismatch;
+  if (total != size || total < header + kCrcSize) return Status::kSizeMismatch;
   if (crc32(data, size - kCrcSize) != getU32(data + size - kCrcSize)) return Status::kCrcMismatch;
 
-  const ActorDescriptor desc = readDescriptor(data + kOffDescriptor);
+  const ActorDescriptor desc = readDescriptor(data + kOffDescriptor, version);
   const Status ds = validateDescriptor(desc);
   if (ds != Status::kOk) return ds;
-  if (weightFileSize(desc) != size) return Status::kSizeMismatch;
+  if (fileSizeFor(desc, version) != size) return Status::kSizeMismatch;
+  const Layout L = layout(version, desc);
 
   QuantizedActor& a = *actor;
   a.desc = desc;
-  a.obs_config.comm_radius_m = getF32(data + kOffObsConfig);
-  a.obs_config.goal_clip_m = getF32(data + kOffObsConfig + 4);
+  a.obs_config.comm_radius_m = getF32(data + L.obs_config);
+  a.obs_config.goal_clip_m = getF32(data + L.obs_config + 4);
   if (!(a.obs_config.comm_radius_m > 0.0f) || !std::isfinite(a.obs_config.comm_radius_m) ||
       !(a.obs_config.goal_clip_m > 0.0f) || !std::isfinite(a.obs_config.goal_clip_m)) {
     return Status::kBadObservationConfig;
   }
-  const uint8_t* p = data + kOffNorm;
+  const uint8_t* p = data + L.norm;
   for (int e = 0; e < kSelfDim; ++e) a.norm.self_offset[e] = getF32(p + 4 * e);
   p += 4 * kSelfDim;
   for (int e = 0; e < kSelfDim; ++e) a.norm.self_scale[e] = getF32(p + 4 * e);
@@ -367,21 +440,28 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
   WeightFileInfo& inf = info != nullptr ? *info : local;
   inf.format_version = version;
   inf.total_size = total;
-  inf.provenance.config_hash = getU64(data + kOffProvenance);
-  inf.provenance.seed = getU64(data + kOffProvenance + 8);
-  inf.provenance.train_steps = getU64(data + kOffProvenance + 16);
-  std::memcpy(inf.provenance.algo.data(), data + kOffProvenance + 24, kProvenanceAlgoLen);
+  inf.provenance.config_hash = getU64(data + L.provenance);
+  inf.provenance.seed = getU64(data + L.provenance + 8);
+  inf.provenance.train_steps = getU64(data + L.provenance + 16);
+  std::memcpy(inf.provenance.algo.data(), data + L.provenance + 24, kProvenanceAlgoLen);
   bool nul = false;
   for (char c : inf.provenance.algo) nul = nul || c == '\0';
   if (!nul) return Status::kBadProvenance;
-  inf.golden_input = readObservation(data + kOffGoldenIn);
-  for (int k = 0; k < kActionDim; ++k) inf.golden_output[k] = getF32(data + kOffGoldenOut + 4 * k);
-  if (!finiteObs(inf.golden_input)) return Status::kBadGoldenInput;
+  inf.golden_input = readObservation(data + L.golden_in);
+  const int hist_floats = historyInputDim(desc);
+  for (int i = 0; i < hist_floats; ++i) {
+    inf.golden_input.history[i] = getF32(data + L.golden_history + 4 * i);
+  }
+  inf.golden_input.history_length = static_cast<int>(desc.action_history);
+  for (int k = 0; k < kActionDim; ++k) inf.golden_output[k] = getF32(data + L.golden_out + 4 * k);
+  if (!finiteObs(inf.golden_input) || !historyInRange(inf.golden_input, hist_floats)) {
+    return Status::kBadGoldenInput;
+  }
   for (float u : inf.golden_output) {
     if (!std::isfinite(u) || u < -1.0f || u > 1.0f) return Status::kBadGoldenInput;
   }
 
-  p = data + kOffTensors;
+  p = data + L.tensors;
   for (int i = 0; i < kTensorCount; ++i) {
     const TensorId id = static_cast<TensorId>(i);
     const TensorShape s = tensorShape(desc, id);

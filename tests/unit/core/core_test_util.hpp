@@ -25,6 +25,14 @@ inline ActorDescriptor gatDesc(uint32_t hidden, uint32_t dn = 3, uint32_t dk = 1
   return d;
 }
 
+// desc with an action history of `h` entries and the given hidden activation (L2F: 32, tanh).
+inline ActorDescriptor withHistory(ActorDescriptor d, uint32_t h,
+                                   HiddenActivation act = HiddenActivation::kTanh) {
+  d.action_history = h;
+  d.hidden_activation = act;
+  return d;
+}
+
 inline ActorDescriptor mlpDesc(uint32_t hidden) {
   ActorDescriptor d;
   d.variant = ActorVariant::kMlp;
@@ -80,8 +88,11 @@ inline Normalisation realisticNorm() {
   return n;
 }
 
-// Random raw observation from a random but physically plausible swarm snapshot.
-inline Observation randomObservation(std::mt19937& rng, const ObservationConfig& cfg = {}) {
+// Random raw observation from a random but physically plausible swarm snapshot; with
+// history_length > 0 also a random action history (drawn after everything else, so the
+// rest of the sample is the same as without).
+inline Observation randomObservation(std::mt19937& rng, const ObservationConfig& cfg = {},
+                                     int history_length = 0) {
   std::uniform_real_distribution<float> uxy(-2.5f, 2.5f), uz(0.3f, 2.0f), u1(-1.0f, 1.0f);
   std::normal_distribution<float> nv(0.0f, 0.5f), nw(0.0f, 1.5f), ntilt(0.0f, 0.15f);
   UavState s;
@@ -102,8 +113,11 @@ inline Observation randomObservation(std::mt19937& rng, const ObservationConfig&
   }
   const Vec3f slot{s.pos_m[0] + 1.5f * u1(rng), s.pos_m[1] + 1.5f * u1(rng), 1.0f};
   const Action prev{u1(rng), u1(rng), u1(rng), u1(rng)};
+  ActionHistory hist;
+  hist.reset(history_length);
+  for (int t = 0; t < history_length; ++t) hist.push({u1(rng), u1(rng), u1(rng), u1(rng)});
   Observation o;
-  (void)buildObservation(0, s, cand.data(), n, slot, prev, cfg, &o);
+  (void)buildObservation(0, s, cand.data(), n, slot, prev, cfg, &o, &hist);
   return o;
 }
 

@@ -64,6 +64,11 @@ Action specForward(const ActorDescriptor& d, const RandomActor& a, const Observa
     for (int j = 0; j < kMaxNeighbors; ++j)
       for (int c = 0; c < 6; ++c) x.push_back(j < n.neighbour_count ? static_cast<double>(n.neighbours[j][c]) : 0.0);
   }
+  // Action history, newest first, 4 per entry, not normalised.
+  for (uint32_t e = 0; e < 4 * d.action_history; ++e) x.push_back(static_cast<double>(n.history[e]));
+  const auto act = [&](double v) {
+    return d.hidden_activation == HiddenActivation::kTanh ? std::tanh(v) : std::max(0.0, v);
+  };
   auto dense = [&](TensorId w, TensorId b, const std::vector<double>& in, int rows) {
     std::vector<double> y(rows);
     for (int r = 0; r < rows; ++r) {
@@ -74,9 +79,9 @@ Action specForward(const ActorDescriptor& d, const RandomActor& a, const Observa
     return y;
   };
   auto y1 = dense(TensorId::kW1, TensorId::kB1, x, static_cast<int>(d.hidden1));
-  for (double& v : y1) v = std::max(0.0, v);
+  for (double& v : y1) v = act(v);
   auto y2 = dense(TensorId::kW2, TensorId::kB2, y1, static_cast<int>(d.hidden2));
-  for (double& v : y2) v = std::max(0.0, v);
+  for (double& v : y2) v = act(v);
   auto y3 = dense(TensorId::kW3, TensorId::kB3, y2, 4);
   return {static_cast<float>(std::tanh(y3[0])), static_cast<float>(std::tanh(y3[1])),
           static_cast<float>(std::tanh(y3[2])), static_cast<float>(std::tanh(y3[3]))};
@@ -95,7 +100,7 @@ TEST_P(ActorVariants, FloatReferenceMatchesSpecTranscription) {
   const Normalisation norm = test::realisticNorm();
   std::mt19937 rng(5);
   for (int i = 0; i < 200; ++i) {
-    const Observation raw = test::randomObservation(rng);
+    const Observation raw = test::randomObservation(rng, {}, static_cast<int>(d.action_history));
     Observation n;
     normaliseObservation(raw, norm, &n);
     Action u{};
@@ -120,7 +125,7 @@ TEST_P(ActorVariants, Int8WithinTwoHundredthsOfFloatOn10kObservations) {
   int with_neighbours = 0;
   constexpr int kSamples = 10000;
   for (int i = 0; i < kSamples; ++i) {
-    const Observation raw = test::randomObservation(rng);
+    const Observation raw = test::randomObservation(rng, {}, static_cast<int>(d.action_history));
     with_neighbours += raw.neighbour_count > 0 ? 1 : 0;
     Action uf{}, uq{};
     ASSERT_EQ(actorForwardFloat(d, a.tensors(), norm, raw, &uf), Status::kOk);
@@ -145,7 +150,11 @@ INSTANTIATE_TEST_SUITE_P(
                       VariantCase{"gat_kin_2x256", gatDesc(256, 6, 32, 32)},
                       VariantCase{"gat_dist_2x64", gatDesc(64, 3, 8, 8)},
                       VariantCase{"mlp_2x256", mlpDesc(256)},
-                      VariantCase{"mlp_2x64", mlpDesc(64)}),
+                      VariantCase{"mlp_2x64", mlpDesc(64)},
+                      // L2F's actor: 32 past actions in the input, tanh hidden layers.
+                      VariantCase{"mlp_2x64_h32_tanh", test::withHistory(mlpDesc(64), 32)},
+                      VariantCase{"gat_dist_2x64_h32_tanh", test::withHistory(gatDesc(64, 3, 8, 8), 32)},
+                      VariantCase{"mlp_2x64_h8_relu", test::withHistory(mlpDesc(64), 8, HiddenActivation::kRelu)}),
     [](const ::testing::TestParamInfo<VariantCase>& i) { return std::string(i.param.name); });
 
 TEST(GatActor, NeighbourOrderDoesNotMatter) {
@@ -200,6 +209,56 @@ TEST(GatActor, NeighboursChangeTheOutput) {
   float diff = 0.0f;
   for (int k = 0; k < 4; ++k) diff += std::fabs(u0[k] - u1[k]);
   EXPECT_GT(diff, 1e-4f);
+}
+
+TEST(HistoryActor, EveryEntryOfTheHistoryReachesTheOutputAndNothingBeyondH) {
+  // A reader that drops, truncates or mis-offsets the history input fails this: changing
+  // entry j < H moves u (float and int8 alike), changing an entry >= H does not.
+  for (const ActorDescriptor& d : {test::withHistory(mlpDesc(64), 5), test::withHistory(gatDesc(64, 3, 8, 8), 5)}) {
+    const RandomActor a(d, 12);
+    const Normalisation norm = test::realisticNorm();
+    const std::vector<uint8_t> file = test::makeWeightFile(a, norm);
+    QuantizedActor q;
+    ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
+    std::mt19937 rng(8);
+    const Observation base = test::randomObservation(rng, {}, 5);
+    Action f0{}, q0{};
+    ASSERT_EQ(actorForwardFloat(d, a.tensors(), norm, base, &f0), Status::kOk);
+    ASSERT_EQ(actorForwardInt8(q, base, &q0), Status::kOk);
+    for (int j = 0; j <= 5; ++j) {
+      Observation o = base;
+      for (int k = 0; k < 4; ++k) o.history[static_cast<size_t>(4 * j + k)] = k % 2 == 0 ? 0.9f : -0.9f;
+      Action f1{}, q1{};
+      ASSERT_EQ(actorForwardFloat(d, a.tensors(), norm, o, &f1), Status::kOk);
+      ASSERT_EQ(actorForwardInt8(q, o, &q1), Status::kOk);
+      float df = 0.0f, dq = 0.0f;
+      for (int k = 0; k < 4; ++k) {
+        df += std::fabs(f1[k] - f0[k]);
+        dq += std::fabs(q1[k] - q0[k]);
+      }
+      if (j < 5) {
+        EXPECT_GT(df, 1e-3f) << "entry " << j;
+        EXPECT_GT(dq, 1e-3f) << "entry " << j;
+      } else {
+        EXPECT_EQ(df, 0.0f);
+        EXPECT_EQ(dq, 0.0f);
+      }
+    }
+  }
+}
+
+TEST(HistoryActor, NonFiniteHistoryPropagatesSoTheGuardCanCatchIt) {
+  const ActorDescriptor d = test::withHistory(mlpDesc(64), 4);
+  const RandomActor a(d, 13);
+  const std::vector<uint8_t> file = test::makeWeightFile(a);
+  QuantizedActor q;
+  ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
+  std::mt19937 rng(9);
+  Observation o = test::randomObservation(rng, {}, 4);
+  o.history[13] = std::numeric_limits<float>::quiet_NaN();
+  Action u{};
+  ASSERT_EQ(actorForwardInt8(q, o, &u), Status::kOk);
+  EXPECT_FALSE(std::isfinite(u[0]));
 }
 
 TEST(Int8Actor, NonFiniteObservationPropagatesSoTheGuardCanCatchIt) {

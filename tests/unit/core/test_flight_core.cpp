@@ -70,6 +70,65 @@ TEST_F(FlightCoreTest, ActorModeRunsTheInt8ActorOnTheBuiltObservation) {
   for (int k = 0; k < 4; ++k) EXPECT_EQ(out2.u[k], u[k]);
 }
 
+TEST(FlightCoreHistory, KeepsTheLastHCommandsSentAndForgetsThemOnRearmAndReset) {
+  constexpr int kH = 4;
+  const test::RandomActor actor(test::withHistory(test::mlpDesc(32), kH), 78);
+  const std::vector<uint8_t> file = test::makeWeightFile(actor);
+  ASSERT_FALSE(file.empty());
+  FlightCoreConfig c;
+  c.uav_id = 1;
+  c.safety.enabled = false;
+  FlightCore core;
+  ASSERT_EQ(core.init(c, file.data(), file.size()), Status::kOk);
+  EXPECT_EQ(core.actionHistory().length(), kH);
+  core.setSlot({0.2f, -0.1f, 1.1f});
+  UavState s = hover(0, 0, 1);
+  std::vector<Action> sent;
+  ActionHistory expect;  // built by hand from the outputs: what the next input must carry
+  expect.reset(kH);
+  for (uint32_t k = 0; k < 7; ++k) {
+    s.vel_m_s = {0.05f * static_cast<float>(k), 0.0f, -0.02f};
+    Observation obs;
+    ASSERT_EQ(buildObservation(1, s, nullptr, 0, {0.2f, -0.1f, 1.1f}, sent.empty() ? Action{} : sent.back(),
+                               core.actor().obs_config, &obs, &expect),
+              Status::kOk);
+    Action u{};
+    ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
+    const StepOutput out = core.step(s, k);
+    ASSERT_EQ(out.flags & kStepUsedPid, 0u);
+    for (int i = 0; i < 4; ++i) ASSERT_EQ(out.u[i], u[i]) << "step " << k;
+    sent.push_back(out.u);
+    expect.push(out.u);
+  }
+  // Newest first, exactly the commands step() returned.
+  for (int j = 0; j < kH; ++j) {
+    const Action h = core.actionHistory().at(j);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(h[i], sent[sent.size() - 1 - static_cast<size_t>(j)][i]);
+  }
+  bool nonzero = false;
+  for (float v : core.actionHistory().at(0)) nonzero = nonzero || v != 0.0f;
+  EXPECT_TRUE(nonzero);
+  const auto allZero = [&] {
+    for (int j = 0; j < kH; ++j) {
+      for (float v : core.actionHistory().at(j)) {
+        if (v != 0.0f) return false;
+      }
+    }
+    return true;
+  };
+  core.resetController();  // simulator restart / re-admission
+  EXPECT_TRUE(allZero());
+  (void)core.step(s, 8);
+  EXPECT_FALSE(allZero());
+  ASSERT_EQ(core.init(c, file.data(), file.size()), Status::kOk);  // re-arm
+  EXPECT_TRUE(allZero());
+  // PID mode still records what it sends (a later actor sees the real past).
+  c.mode = ControllerMode::kPid;
+  ASSERT_EQ(core.init(c, file.data(), file.size()), Status::kOk);
+  const StepOutput p = core.step(hover(0.3f, 0, 0.8f), 0);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(core.actionHistory().at(0)[i], p.u[i]);
+}
+
 TEST_F(FlightCoreTest, RefusesToStartOnACorruptFile) {
   FlightCore core;
   std::vector<uint8_t> bad = file_;

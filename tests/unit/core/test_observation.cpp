@@ -192,5 +192,56 @@ TEST(Normalisation, MlpInputIsSelfThenNeighboursRowMajor) {
   for (int i = kSelfDim + 2 * kNeighbourDim; i < kMlpInputDim; ++i) EXPECT_EQ(x[i], 0.0f);
 }
 
+TEST(ActionHistory, RingIsNewestFirstWrapsAndForgetsTheOldest) {
+  ActionHistory h;
+  h.reset(3);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(h.at(j), Action{});  // zero (hover) after reset
+  for (int t = 1; t <= 5; ++t) {
+    const float v = 0.1f * static_cast<float>(t);
+    h.push({v, -v, v / 2, 0.0f});
+  }
+  // Pushed 1..5 into a ring of 3: entries are 5, 4, 3; 2 and 1 are gone.
+  for (int j = 0; j < 3; ++j) EXPECT_FLOAT_EQ(h.at(j)[0], 0.1f * static_cast<float>(5 - j)) << j;
+  EXPECT_EQ(h.at(3), Action{});
+  EXPECT_EQ(h.at(-1), Action{});
+  h.reset(2);
+  EXPECT_EQ(h.length(), 2);
+  EXPECT_EQ(h.at(0), Action{});
+}
+
+TEST(ActionHistory, PushClampsAndZeroesNonFiniteAndLengthIsBounded) {
+  ActionHistory h;
+  h.reset(1);
+  h.push({2.0f, -3.0f, NAN, INFINITY});
+  EXPECT_EQ(h.at(0), (Action{1.0f, -1.0f, 0.0f, 1.0f}));
+  h.reset(kMaxActionHistory + 10);
+  EXPECT_EQ(h.length(), kMaxActionHistory);
+  h.reset(-4);
+  EXPECT_EQ(h.length(), 0);
+  h.push({0.5f, 0.5f, 0.5f, 0.5f});  // no-op without a length
+  EXPECT_EQ(h.at(0), Action{});
+}
+
+TEST(ActionHistory, BuilderAppendsItNewestFirstAndNormalisationLeavesItAlone) {
+  ActionHistory h;
+  h.reset(4);
+  for (int t = 0; t < 6; ++t) h.push({0.01f * static_cast<float>(t), 0.2f, -0.3f, 0.4f});
+  Observation o;
+  ASSERT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 0, {0, 0, 1}, {}, {}, &o, &h), Status::kOk);
+  EXPECT_EQ(o.history_length, 4);
+  for (int j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(o.history[static_cast<size_t>(4 * j)], 0.01f * static_cast<float>(5 - j));
+  for (size_t e = 16; e < o.history.size(); ++e) EXPECT_EQ(o.history[e], 0.0f);
+  Normalisation n = identityNormalisation();
+  n.self_scale.fill(3.0f);
+  Observation no;
+  normaliseObservation(o, n, &no);
+  EXPECT_EQ(no.history, o.history);
+  EXPECT_EQ(no.history_length, 4);
+  // No history given: none in the observation.
+  ASSERT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kOk);
+  EXPECT_EQ(o.history_length, 0);
+  EXPECT_EQ(o.history[0], 0.0f);
+}
+
 }  // namespace
 }  // namespace flight

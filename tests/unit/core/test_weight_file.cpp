@@ -14,15 +14,25 @@
 namespace flight {
 namespace {
 
+// Format v2.
 constexpr size_t kOffVersion = 4;
 constexpr size_t kOffTotal = 8;
-constexpr size_t kOffDesc = 12;       // 9 x u32
-constexpr size_t kOffObsCfg = 48;
-constexpr size_t kOffNorm = 56;       // self_offset[25], self_scale[25], n_off[6], n_scale[6]
-constexpr size_t kOffAlgo = 304 + 24;
-constexpr size_t kOffGoldenIn = 368;
-constexpr size_t kOffGoldenOut = 556;
-constexpr size_t kOffTensors = 572;
+constexpr size_t kOffDesc = 12;       // 11 x u32
+constexpr size_t kOffHistoryLen = kOffDesc + 36;
+constexpr size_t kOffActivation = kOffDesc + 40;
+constexpr size_t kOffObsCfg = 56;
+constexpr size_t kOffNorm = 64;       // self_offset[25], self_scale[25], n_off[6], n_scale[6]
+constexpr size_t kOffAlgo = 312 + 24;
+constexpr size_t kOffGoldenIn = 376;
+constexpr size_t kOffGoldenOut = 564;
+constexpr size_t kOffGoldenHistory = 580;  // 16 H bytes
+constexpr size_t kOffTensors = 580;        // with H = 0
+// Format v1 (still read): a 36-byte descriptor, no golden history.
+constexpr size_t kV1Shift = 8;
+
+// The v1 file a v1 writer would have produced for the same H = 0, ReLU actor: drop the two
+// v2 descriptor words, version 1, total size 8 smaller, resealed. Golden pair unchanged.
+std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2);
 
 void putU32(std::vector<uint8_t>& b, size_t off, uint32_t v) {
   for (int i = 0; i < 4; ++i) b[off + static_cast<size_t>(i)] = static_cast<uint8_t>(v >> (8 * i));
@@ -44,6 +54,15 @@ float getF32(const std::vector<uint8_t>& b, size_t off) {
   return f;
 }
 void reseal(std::vector<uint8_t>& b) { ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk); }
+
+std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2) {
+  std::vector<uint8_t> b(v2.begin(), v2.begin() + static_cast<std::ptrdiff_t>(kOffHistoryLen));
+  b.insert(b.end(), v2.begin() + static_cast<std::ptrdiff_t>(kOffActivation + 4), v2.end());
+  putU32(b, kOffVersion, 1);
+  putU32(b, kOffTotal, static_cast<uint32_t>(b.size()));
+  (void)sealWeightFile(b.data(), b.size());
+  return b;
+}
 
 // Odd dims so that the int8 blocks need padding (dk * 6 = 30 bytes -> 2 pad bytes).
 ActorDescriptor smallGat() { return test::gatDesc(9, 3, 5, 7); }
@@ -377,7 +396,12 @@ TEST(WeightFileFixture, FileWrittenOnX86LoadsAndSelfTestsHere) {
   EXPECT_EQ(a.desc.key_dim, 5u);
   EXPECT_EQ(info.provenance.seed, 7u);
   EXPECT_EQ(info.total_size, 1408u);
-  EXPECT_EQ(weightFileSize(a.desc), sizeof kGoldenFile);  // layout arithmetic unchanged
+  // A v1 file (the format before the action history): still loads, as H = 0 with ReLU
+  // hidden layers (docs/design.md#weight-file), and its v2 twin is 8 bytes longer.
+  EXPECT_EQ(info.format_version, kWeightFormatVersionV1);
+  EXPECT_EQ(a.desc.action_history, 0u);
+  EXPECT_EQ(a.desc.hidden_activation, HiddenActivation::kRelu);
+  EXPECT_EQ(weightFileSize(a.desc), sizeof kGoldenFile + kV1Shift);  // layout arithmetic
 }
 
 }  // namespace
@@ -431,6 +455,128 @@ TEST(WeightFileMutation, RandomCorruptionIsRefusedOrHarmless) {
   }
   // Most sealed corruptions are still caught (descriptor, scales, golden self-test...).
   EXPECT_GT(refused_sealed, accepted_sealed);
+}
+
+}  // namespace
+}  // namespace flight
+
+namespace flight {
+namespace {
+
+// --- format v2: action history and hidden activation --------------------------------------
+
+class HistoryFileTest : public ::testing::Test {
+ protected:
+  static constexpr uint32_t kH = 5;
+  void SetUp() override {
+    actor_ = std::make_unique<test::RandomActor>(test::withHistory(test::mlpDesc(16), kH), 43);
+    file_ = test::makeWeightFile(*actor_);
+    ASSERT_FALSE(file_.empty());
+  }
+  Status load(const std::vector<uint8_t>& b) {
+    QuantizedActor a;
+    return loadWeightFile(b.data(), b.size(), &a, nullptr);
+  }
+  std::unique_ptr<test::RandomActor> actor_;
+  std::vector<uint8_t> file_;
+};
+
+TEST_F(HistoryFileTest, RoundTripCarriesHistoryLengthActivationAndGoldenHistory) {
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
+  EXPECT_EQ(info.format_version, kWeightFormatVersion);
+  EXPECT_EQ(getU32(file_, kOffHistoryLen), kH);
+  EXPECT_EQ(getU32(file_, kOffActivation), static_cast<uint32_t>(HiddenActivation::kTanh));
+  EXPECT_EQ(a.desc.action_history, kH);
+  EXPECT_EQ(a.desc.hidden_activation, HiddenActivation::kTanh);
+  EXPECT_EQ(a.w1.cols, kMlpInputDim + 4 * static_cast<int>(kH));
+  EXPECT_EQ(file_.size(), weightFileSize(a.desc));
+  // The built-in golden input has a non-trivial history (entries differ), stored at 580.
+  EXPECT_EQ(info.golden_input.history_length, static_cast<int>(kH));
+  float spread = 0.0f;
+  for (uint32_t e = 0; e < 4 * kH; ++e) {
+    EXPECT_EQ(info.golden_input.history[e], getF32(file_, kOffGoldenHistory + 4 * e));
+    spread = std::max(spread, std::fabs(info.golden_input.history[e] - info.golden_input.history[0]));
+  }
+  EXPECT_GT(spread, 0.01f);
+  for (uint32_t e = 4 * kH; e < info.golden_input.history.size(); ++e) EXPECT_EQ(info.golden_input.history[e], 0.0f);
+}
+
+TEST_F(HistoryFileTest, CorruptHistoryLengthIsRefusedWithItsStatus) {
+  std::vector<uint8_t> b = file_;
+  putU32(b, kOffHistoryLen, kMaxActionHistory + 1);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadActionHistory);
+  putU32(b, kOffHistoryLen, 0xFFFFFFFFu);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadActionHistory);
+  // A valid but different length no longer fits the file's tensors.
+  putU32(b, kOffHistoryLen, kH - 1);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kSizeMismatch);
+}
+
+TEST_F(HistoryFileTest, CorruptHiddenActivationIsRefusedWithItsStatus) {
+  for (uint32_t bad : {0u, 3u, 0x100u}) {
+    std::vector<uint8_t> b = file_;
+    putU32(b, kOffActivation, bad);
+    reseal(b);
+    EXPECT_EQ(load(b), Status::kBadHiddenActivation) << bad;
+  }
+  // The other valid activation is structurally fine but computes something else.
+  std::vector<uint8_t> b = file_;
+  putU32(b, kOffActivation, static_cast<uint32_t>(HiddenActivation::kRelu));
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kGoldenMismatch);
+}
+
+TEST_F(HistoryFileTest, GoldenHistoryIsCheckedAndUsedBySelfTest) {
+  std::vector<uint8_t> b = file_;
+  putF32(b, kOffGoldenHistory + 4 * 3, NAN);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadGoldenInput);
+  b = file_;
+  putF32(b, kOffGoldenHistory + 4 * 7, 1.5f);  // outside what ActionHistory stores
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kBadGoldenInput);
+  // In range but different: the self-test runs on the stored history.
+  b = file_;
+  for (uint32_t e = 0; e < 4 * kH; ++e) putF32(b, kOffGoldenHistory + 4 * e, e % 2 ? 0.95f : -0.95f);
+  reseal(b);
+  EXPECT_EQ(load(b), Status::kGoldenMismatch);
+}
+
+TEST(WeightFileV1, OldVersionStillLoadsAndActsLikeItsV2Twin) {
+  const test::RandomActor actor(test::gatDesc(16, 6, 4, 4), 44);
+  const std::vector<uint8_t> v2 = test::makeWeightFile(actor);
+  const std::vector<uint8_t> v1 = toV1(v2);
+  ASSERT_EQ(v1.size() + kV1Shift, v2.size());
+  QuantizedActor a1, a2;
+  WeightFileInfo i1, i2;
+  ASSERT_EQ(loadWeightFile(v1.data(), v1.size(), &a1, &i1), Status::kOk);
+  ASSERT_EQ(loadWeightFile(v2.data(), v2.size(), &a2, &i2), Status::kOk);
+  EXPECT_EQ(i1.format_version, 1u);
+  EXPECT_EQ(i2.format_version, 2u);
+  std::mt19937 rng(3);
+  for (int i = 0; i < 50; ++i) {
+    const Observation o = test::randomObservation(rng);
+    Action u1{}, u2{};
+    ASSERT_EQ(actorForwardInt8(a1, o, &u1), Status::kOk);
+    ASSERT_EQ(actorForwardInt8(a2, o, &u2), Status::kOk);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(u1[k], u2[k]);
+  }
+  // v1 is read with v1's offsets: a v1 header with v2's total size is a size mismatch,
+  // and a version this build does not know is refused.
+  std::vector<uint8_t> b = v2;
+  putU32(b, kOffVersion, 1);
+  reseal(b);
+  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kSizeMismatch);
+  b = v1;
+  putU32(b, kOffVersion, 3);
+  reseal(b);
+  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kBadVersion);
+  EXPECT_FALSE(a1.valid);
 }
 
 }  // namespace

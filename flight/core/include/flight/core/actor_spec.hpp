@@ -17,6 +17,10 @@
 //     [18..20]  g_i = p_slot - p_i, world [m], clipped to norm <= goal_clip_m (default
 //               1.0 m) so that waypoint jumps keep the input inside the training range
 //     [21..24]  u_i(t-1), previous action in [-1, 1] (motor lag => action history)
+//   action history (descriptor field action_history = H, 0..kMaxActionHistory): the last H
+//     commands sent, newest first, 4 floats each, clamped to [-1, 1], zero after (re)arm
+//     (ActionHistory in observation.hpp); NOT normalised. With H >= 1 entry 0 equals
+//     u_i(t-1) above (the trainer's L2F input carries both).
 //   neighbour part: up to K = 3 neighbours j, the nearest (Euclidean, ties by lower id)
 //     with ||p_j - p_i|| <= comm_radius_m, nearest first; per neighbour dn_full = 6:
 //     [0..2] dp = p_j - p_i (world, m), [3..5] dv = v_j - v_i (world, m/s);
@@ -37,17 +41,19 @@
 //   count = 0 is valid and the softmax has a sink. Entries 1..count are the neighbours.
 //   e_j   = q . k_j / sqrt(dk);  a = softmax(e) over entries 0..count
 //   z     = sum_j a_j v_j;       h = tanh(Wo z + bo)    Wo: dk -> dh (dh x dk), bo: dh
-//   x     = [self_norm (25), h (dh)]
+//   x     = [self_norm (25), h (dh), history (4 H)]
 // PLAIN MLP ACTOR (variant kMlp, the paper's MADDPG baseline):
-//   x     = [self_norm (25), neigh_norm flattened row by row (K * 6 = 18), zero-padded]
-// BOTH: y1 = ReLU(W1 x + b1) (H1); y2 = ReLU(W2 y1 + b2) (H2); u = tanh(W3 y2 + b3) (4).
+//   x     = [self_norm (25), neigh_norm flattened row by row (K * 6 = 18), zero-padded,
+//            history (4 H)]
+// BOTH: y1 = act(W1 x + b1) (H1); y2 = act(W2 y1 + b2) (H2); u = tanh(W3 y2 + b3) (4),
+//   act = ReLU or tanh (descriptor field hidden_activation; L2F uses tanh).
 //
 // TENSORS: row-major, out x in (W[r][c] at r * in + c). Order in files and in
 // FloatTensors (actor.hpp) is the TensorId order below; GAT-only tensors are absent
 // (size 0) for kMlp:
 //   kWq [dk x 6], kWk [dk x dn], kWv [dk x dn], kWo [dh x dk], kBo [dh],
 //   kW1 [H1 x in1], kB1 [H1], kW2 [H2 x H1], kB2 [H2], kW3 [4 x H2], kB3 [4]
-//   with in1 = 25 + dh (GAT) or 25 + K*6 = 43 (MLP).
+//   with in1 = 25 + dh + 4 H (GAT) or 25 + K*6 + 4 H = 43 + 4 H (MLP).
 // ---------------------------------------------------------------------------------------
 #include <cstdint>
 
@@ -75,14 +81,24 @@ constexpr int kMlpInputDim = kSelfDim + kMaxNeighbors * kNeighbourDim;  // 43
 // Capacities of the actor (compile-time; files beyond them are rejected as absurd).
 constexpr int kMaxHidden = 256;
 constexpr int kMaxAttnDim = 32;     // dk and dh
-constexpr int kMaxLayerInput = kSelfDim + (kMaxAttnDim > kMaxNeighbors * kNeighbourDim
-                                               ? kMaxAttnDim
-                                               : kMaxNeighbors * kNeighbourDim);
+// Longest action history H (L2F: 32). Every Observation carries room for it (16 B per
+// entry), whatever H the loaded actor uses.
+constexpr int kMaxActionHistory = 32;
+constexpr int kMaxHistoryInput = kActionDim * kMaxActionHistory;
+constexpr int kMaxLayerInput = kSelfDim +
+                               (kMaxAttnDim > kMaxNeighbors * kNeighbourDim
+                                    ? kMaxAttnDim
+                                    : kMaxNeighbors * kNeighbourDim) +
+                               kMaxHistoryInput;
 static_assert(kMaxLayerInput <= kMaxHidden, "scratch buffers are sized by kMaxHidden");
 
 enum class ActorVariant : uint32_t { kMlp = 1, kGat = 2 };
+// Activation of the two hidden layers (the output is always tanh). 0 is no value, so a
+// zeroed field is a defect, not a silent ReLU.
+enum class HiddenActivation : uint32_t { kRelu = 1, kTanh = 2 };
 
-// Architecture descriptor. Stored verbatim (9 x uint32 LE) in the weight file.
+// Architecture descriptor. Stored verbatim (11 x uint32 LE, format v2; v1 files store the
+// first 9 and mean action_history 0, ReLU) in the weight file.
 struct ActorDescriptor {
   ActorVariant variant = ActorVariant::kGat;
   uint32_t self_dim = kSelfDim;            // D_self, must equal kSelfDim
@@ -93,6 +109,8 @@ struct ActorDescriptor {
   uint32_t hidden1 = 256;                  // H1
   uint32_t hidden2 = 256;                  // H2
   uint32_t action_dim = kActionDim;        // must equal kActionDim
+  uint32_t action_history = 0;             // H, 0..kMaxActionHistory
+  HiddenActivation hidden_activation = HiddenActivation::kRelu;
 };
 
 enum class TensorId : int {
@@ -113,8 +131,10 @@ struct TensorShape {
 TensorShape tensorShape(const ActorDescriptor& desc, TensorId id);
 // Input width of W1.
 int firstLayerInputDim(const ActorDescriptor& desc);
-// kOk or the specific defect (kBadVariant, kDimensionMismatch, kInconsistentDescriptor,
-// kAbsurdSize).
+// Width of the history part of the actor input (4 H).
+int historyInputDim(const ActorDescriptor& desc);
+// kOk or the specific defect (kBadVariant, kBadHiddenActivation, kBadActionHistory,
+// kDimensionMismatch, kInconsistentDescriptor, kAbsurdSize).
 Status validateDescriptor(const ActorDescriptor& desc);
 
 }  // namespace flight

@@ -63,17 +63,19 @@ class FlightCore {
   bool updateNeighbour(const NeighbourState& n, uint32_t step);
   void removeNeighbour(int32_t id) { neighbours_.remove(id); }
   // The vehicle's state jumped (the simulator restarted, an estimator reset): forget the
-  // PID integrators and derivative history, the previous action and every neighbour, so
-  // nothing learned about the old trajectory biases the new one. Slot and weights stay.
+  // PID integrators and derivative history, the previous action, the action history and
+  // every neighbour, so nothing learned about the old trajectory biases the new one. Slot
+  // and weights stay. init() (arming) does the same.
   void resetController() {
     pid_.reset();
     neighbours_.clear();
     prev_u_ = Action{};
+    history_.reset(historyLength());
   }
 
   // One control step at step index `step` (the lockstep stamp). Never allocates.
   // Actor mode: fresh neighbours -> buildObservation (config from the weight file, previous
-  // output as u(t-1)) -> int8 actor; a non-finite actor output falls back to the PID for
+  // output as u(t-1), the last H outputs as the action history) -> int8 actor; a non-finite actor output falls back to the PID for
   // this step. The PID runs every step in both modes so its integrators are warm for a
   // bumpless fallback. Own state non-finite: u = 0 (nominal hover speed) and nothing else.
   StepOutput step(const UavState& self, uint32_t step);
@@ -81,6 +83,9 @@ class FlightCore {
   bool initialised() const { return initialised_; }
   const QuantizedActor& actor() const { return actor_; }
   const WeightFileInfo& weightInfo() const { return info_; }
+  // The last H commands step() returned, newest first (H from the weight file, 0 without
+  // one); updated every step in both modes, so a PID-to-actor switch sees the real past.
+  const ActionHistory& actionHistory() const { return history_; }
   // Boot self-test again (e.g. periodically); kNotInitialised in PID mode without weights.
   Status selfTest() const;
 
@@ -100,7 +105,12 @@ class FlightCore {
   bool slot_rejected_ = false;
   bool neighbour_rejected_ = false;
   Action prev_u_{};
+  ActionHistory history_{};
   bool initialised_ = false;
+
+  int historyLength() const {
+    return actor_.valid ? static_cast<int>(actor_.desc.action_history) : 0;
+  }
 };
 
 }  // namespace flight

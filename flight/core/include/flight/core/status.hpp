@@ -37,10 +37,13 @@ enum class Status : uint8_t {
   kAuctionNotConverged,    // round cap reached (should never happen; tested)
   // --- actor ---------------------------------------------------------------------------
   kActorOverflow,          // a finite input overflowed inside the int8 actor; u saturated
+  // --- weight file, format v2 fields (appended: earlier codes keep their numbers) -------
+  kBadHiddenActivation,    // hidden-layer activation is neither ReLU nor tanh
+  kBadActionHistory,       // action-history length above kMaxActionHistory
 };
 
 // Keep equal to the last enumerator (tables and the C facade iterate up to it).
-constexpr Status kLastStatus = Status::kActorOverflow;
+constexpr Status kLastStatus = Status::kBadActionHistory;
 
 // One-line, human-readable reason (static storage, never null).
 const char* statusMessage(Status status);

@@ -3,25 +3,30 @@
 // CRC-32 sealed. Writer for the host (trainer export), zero-allocation reader/validator
 // for the node and the MCU.
 //
-// LAYOUT v1 (all integers uint32 LE unless noted, floats IEEE-754 binary32 LE):
+// LAYOUT v2 (all integers uint32 LE unless noted, floats IEEE-754 binary32 LE):
 //   off  size
 //     0     4  magic "SWQW"
-//     4     4  format_version (= kWeightFormatVersion)
+//     4     4  format_version (= kWeightFormatVersion = 2)
 //     8     4  total_size  (bytes of the whole file, CRC included)
-//    12    36  descriptor: variant, self_dim, neighbour_dim, max_neighbors, key_dim,
-//              attn_dim, hidden1, hidden2, action_dim
-//    48     8  observation config: comm_radius_m, goal_clip_m (f32)
-//    56   248  normalisation: self_offset[25], self_scale[25], neighbour_offset[6],
+//    12    44  descriptor: variant, self_dim, neighbour_dim, max_neighbors, key_dim,
+//              attn_dim, hidden1, hidden2, action_dim, action_history (H),
+//              hidden_activation (1 ReLU, 2 tanh)
+//    56     8  observation config: comm_radius_m, goal_clip_m (f32)
+//    64   248  normalisation: self_offset[25], self_scale[25], neighbour_offset[6],
 //              neighbour_scale[6] (f32)
-//   304    64  provenance: config_hash (u64), seed (u64), train_steps (u64),
+//   312    64  provenance: config_hash (u64), seed (u64), train_steps (u64),
 //              algo (char[40], NUL-terminated, zero-filled)
-//   368   188  golden input: raw Observation = self[25], neighbours[3][6] (f32),
+//   376   188  golden input: raw Observation = self[25], neighbours[3][6] (f32),
 //              neighbour_count (u32), neighbour_ids[3] (i32)
-//   556    16  golden output u[4] (f32), computed by the int8 actor at write time
-//   572     -  tensors in TensorId order, only those present for the variant:
+//   564    16  golden output u[4] (f32), computed by the int8 actor at write time
+//   580   16H  golden input's action history, newest first, 4 f32 per entry in [-1, 1]
+//   580+16H -  tensors in TensorId order, only those present for the variant:
 //              matrix: row_scale[rows] (f32), data[rows * cols] (int8), zero padding to a
 //              multiple of 4 bytes;  bias: values[rows] (f32)
 //   end-4   4  CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes [0, end-4)
+// LAYOUT v1 (still read, never written): the same fields without action_history and
+// hidden_activation (a 36-byte descriptor, so every later offset is 8 smaller: tensors at
+// 572) and without the golden history; read as H = 0, ReLU hidden layers.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -33,9 +38,11 @@
 
 namespace flight {
 
-constexpr uint32_t kWeightFormatVersion = 1;
+constexpr uint32_t kWeightFormatVersion = 2;    // what the writer writes
+constexpr uint32_t kWeightFormatVersionV1 = 1;  // still read (H = 0, ReLU)
 constexpr std::array<uint8_t, 4> kWeightMagic{{'S', 'W', 'Q', 'W'}};
-constexpr size_t kWeightHeaderSize = 572;
+constexpr size_t kWeightHeaderSize = 580;    // v2 fixed part (tensors start at 580 + 16 H)
+constexpr size_t kWeightHeaderSizeV1 = 572;
 constexpr size_t kProvenanceAlgoLen = 40;
 // Boot self-test tolerance on each |u_k - golden_k|: the int8 path is deterministic, but a
 // different compiler/FPU (FMA contraction, libm tanh/exp) may move u by a few ulp and flip
@@ -59,7 +66,7 @@ struct WeightFileSource {
   const Observation* golden_input = nullptr;  // raw obs; null => a built-in fixed one
 };
 
-// Bytes a file for `desc` occupies, or 0 if desc is invalid.
+// Bytes a (current-version) file for `desc` occupies, or 0 if desc is invalid.
 size_t weightFileSize(const ActorDescriptor& desc);
 
 // Quantises (symmetric per-row int8) and writes the file into out[0, capacity).
@@ -79,12 +86,13 @@ struct WeightFileInfo {
   uint32_t format_version = 0;
   uint32_t total_size = 0;
   Provenance provenance{};
-  Observation golden_input{};
+  Observation golden_input{};  // its history_length is the descriptor's H
   Action golden_output{};
 };
 
 // Validates every field of data[0, size) and fills *actor (views into `data`, which must
-// outlive it) and *info (optional). Checks, in order: truncated header, magic, version,
+// outlive it) and *info (optional). Reads v2 and v1 (docs/design.md#weight-file).
+// Checks, in order: truncated header, magic, version,
 // total_size vs size, CRC, descriptor, descriptor vs size, observation config,
 // normalisation, provenance, golden input/output, then per tensor: biases, row scales,
 // padding. The first defect found is returned. Does NOT run the golden self-test.
