@@ -35,7 +35,8 @@ const std::vector<std::vector<uint8_t>>& bases() {
       swarm_fuzz::makeValidFile(swarm_fuzz::gatDescriptor(3, 4, 4, 8), 11),
       swarm_fuzz::makeValidFile(swarm_fuzz::gatDescriptor(6, 5, 7, 9), 12),
       swarm_fuzz::makeValidFile(swarm_fuzz::mlpDescriptor(8), 13),
-      swarm_fuzz::makeValidFile(swarm_fuzz::gatDescriptor(3, 1, 1, 1), 14),
+      // Format v2's action history and tanh hidden layers (golden history behind the CRC).
+      swarm_fuzz::makeValidFile(swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 1, 1, 1), 2), 14),
   };
   return files;
 }

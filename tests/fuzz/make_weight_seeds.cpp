@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       {"gat_dn3_small.qw", swarm_fuzz::gatDescriptor(3, 4, 4, 8), 2},
       {"gat_dn6_small.qw", swarm_fuzz::gatDescriptor(6, 5, 7, 9), 3},
       {"mlp_small.qw", swarm_fuzz::mlpDescriptor(8), 4},
+      // Format v2's fields: an action history and tanh hidden layers.
+      {"mlp_small_h3_tanh.qw", swarm_fuzz::withHistory(swarm_fuzz::mlpDescriptor(8), 3), 5},
+      {"gat_dn3_small_h2_tanh.qw", swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 4, 4, 8), 2), 6},
   };
   for (const Seed& s : seeds) {
     const auto bytes = swarm_fuzz::makeValidFile(s.desc, s.seed);

@@ -50,12 +50,18 @@ inline bool isSelfTestRefusal(flight::Status s) {
   return s == flight::Status::kGoldenMismatch || s == flight::Status::kActorOverflow;
 }
 
-// True iff data[0, size) is a well-formed, correctly sealed v1 file.
+// True iff data[0, size) is a well-formed, correctly sealed v2 file, or v1 file (still
+// read: a 36-byte descriptor, H = 0, ReLU, every later field 8 bytes earlier, no golden
+// history).
 inline bool oracleAccepts(const uint8_t* d, size_t size) {
   using namespace flight;
-  if (size < kWeightHeaderSize + 4) return false;
+  if (size < kWeightHeaderSizeV1 + 4) return false;
   if (std::memcmp(d, "SWQW", 4) != 0) return false;
-  if (le32(d + 4) != kWeightFormatVersion) return false;
+  const uint32_t version = le32(d + 4);
+  if (version != kWeightFormatVersion && version != kWeightFormatVersionV1) return false;
+  const bool v1 = version == kWeightFormatVersionV1;
+  const size_t shift = v1 ? 0 : 8;  // v2 descriptor is 2 words longer
+  if (size < kWeightHeaderSizeV1 + shift + 4) return false;
   if (le32(d + 8) != size) return false;
   if (bitwiseCrc32(d, size - 4) != le32(d + size - 4)) return false;
   ActorDescriptor desc;
@@ -68,22 +74,31 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
   desc.hidden1 = le32(d + 36);
   desc.hidden2 = le32(d + 40);
   desc.action_dim = le32(d + 44);
+  desc.action_history = v1 ? 0u : le32(d + 48);
+  desc.hidden_activation = v1 ? HiddenActivation::kRelu : static_cast<HiddenActivation>(le32(d + 52));
   if (validateDescriptor(desc) != Status::kOk) return false;
-  const float radius = lef32(d + 48), clip = lef32(d + 52);
+  const float radius = lef32(d + 48 + shift), clip = lef32(d + 52 + shift);
   if (!(std::isfinite(radius) && radius > 0.0f && std::isfinite(clip) && clip > 0.0f)) return false;
-  if (!finiteRange(d + 56, 2 * kSelfDim + 2 * kNeighbourDim)) return false;
+  if (!finiteRange(d + 56 + shift, 2 * kSelfDim + 2 * kNeighbourDim)) return false;
   bool nul = false;
-  for (size_t i = 0; i < kProvenanceAlgoLen; ++i) nul = nul || d[304 + 24 + i] == 0;
+  for (size_t i = 0; i < kProvenanceAlgoLen; ++i) nul = nul || d[304 + shift + 24 + i] == 0;
   if (!nul) return false;
   const int golden_floats = kSelfDim + kMaxNeighbors * kNeighbourDim;
-  if (!finiteRange(d + 368, golden_floats)) return false;
-  const uint32_t count = le32(d + 368 + 4 * golden_floats);
+  if (!finiteRange(d + 368 + shift, golden_floats)) return false;
+  const uint32_t count = le32(d + 368 + shift + 4 * golden_floats);
   if (count > static_cast<uint32_t>(kMaxNeighbors)) return false;
   for (int k = 0; k < kActionDim; ++k) {
-    const float u = lef32(d + 556 + 4 * k);
+    const float u = lef32(d + 556 + shift + 4 * k);
     if (!(std::isfinite(u) && u >= -1.0f && u <= 1.0f)) return false;
   }
-  size_t off = kWeightHeaderSize;
+  size_t off = kWeightHeaderSizeV1 + shift;
+  const size_t history_floats = 4u * desc.action_history;
+  if (off + 4 * history_floats > size - 4) return false;
+  for (size_t i = 0; i < history_floats; ++i) {
+    const float h = lef32(d + off + 4 * i);
+    if (!(std::isfinite(h) && h >= -1.0f && h <= 1.0f)) return false;
+  }
+  off += 4 * history_floats;
   for (int i = 0; i < kTensorCount; ++i) {
     const TensorShape s = tensorShape(desc, static_cast<TensorId>(i));
     if (s.size() == 0) continue;
@@ -173,6 +188,12 @@ inline flight::ActorDescriptor mlpDescriptor(uint32_t hidden) {
   d.attn_dim = 0;
   d.hidden1 = hidden;
   d.hidden2 = hidden;
+  return d;
+}
+
+inline flight::ActorDescriptor withHistory(flight::ActorDescriptor d, uint32_t h) {
+  d.action_history = h;
+  d.hidden_activation = flight::HiddenActivation::kTanh;
   return d;
 }
 

@@ -146,7 +146,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"motor_tau_rand_frac", num(c, &e.motor_tau_rand_frac, 0.0, 0.9)},
                 {"rebuild_episodes", num(c, &e.rebuild_episodes, 1, 100000)},
                 {"motor_lag", flag(c, &e.motor_lag)},
-                {"action_history", num(c, &e.action_history, 0, 64)},
+                {"action_history", num(c, &e.action_history, 0, flight::kMaxActionHistory)},
                 {"goal_obs_scale", num(c, &e.goal_obs_scale, 0.1, 100.0)},
                 {"init_around_slot", flag(c, &e.init_around_slot)},
                 {"init_at_slot_frac", num(c, &e.init_at_slot_frac, 0.0, 1.0)},

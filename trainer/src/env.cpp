@@ -64,10 +64,13 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   if (cfg.uavs_min < 0 || cfg.uavs_min > cfg.uavs) throw std::invalid_argument("env: uavs_min must be 0 (fixed) or 1..uavs");
   const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
   actions_.assign(gn, sim::Action{});
-  if (cfg.action_history < 0 || cfg.action_history > 64) throw std::invalid_argument("env: action_history must be 0..64");
+  if (cfg.action_history < 0 || cfg.action_history > flight::kMaxActionHistory) {
+    throw std::invalid_argument("env: action_history must be 0.." + std::to_string(flight::kMaxActionHistory) +
+                                " (flight::kMaxActionHistory)");
+  }
   obs_.assign(gn * static_cast<std::size_t>(obsDim()), 0.0f);
-  hist_.assign(gn * static_cast<std::size_t>(4 * cfg.action_history), 0.0f);
-  hist_head_.assign(gn, 0);
+  hist_.assign(gn, flight::ActionHistory{});
+  for (flight::ActionHistory& h : hist_) h.reset(cfg.action_history);
   next_obs_ = obs_;
   rew_.assign(gn, 0.0f);
   terms_.assign(gn * kRewardTerms, 0.0f);
@@ -199,9 +202,7 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   assignSlots(g);
   for (int i = 0; i < n; ++i) {
     prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
-    std::fill_n(hist_.begin() + static_cast<std::ptrdiff_t>((base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * cfg_.action_history)),
-                4 * cfg_.action_history, 0.0f);
-    hist_head_[base + static_cast<std::size_t>(i)] = 0;
+    hist_[base + static_cast<std::size_t>(i)].reset(cfg_.action_history);
     if (!pid_.empty()) {
       ++g_pid_calls;
       pid_[base + static_cast<std::size_t>(i)].reset();
@@ -277,7 +278,8 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
     const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
                                                       slots_[base + static_cast<std::size_t>(i)],
-                                                      prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw);
+                                                      prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw,
+                                                      &hist_[base + static_cast<std::size_t>(i)]);
     if (s != flight::Status::kOk || !present(g, i)) raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
     if (noisy) {
@@ -299,15 +301,9 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
       }
       o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
     }
-    const int H = cfg_.action_history;
-    if (H > 0) {
-      const float* h = &hist_[(base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * H)];
-      const int head = hist_head_[base + static_cast<std::size_t>(i)];
-      for (int j = 0; j < H; ++j) {  // newest first
-        const int slot = (head - j + H) % H;
-        for (int k = 0; k < 4; ++k) o[kObsDim + 4 * j + k] = h[4 * slot + k];
-      }
-    }
+    // Action history (the flight core's ring, newest first, not normalised) after the mask:
+    // what the core's actor appends to its first layer's input.
+    for (int e = 0; e < 4 * cfg_.action_history; ++e) o[kObsDim + e] = obs.history[static_cast<std::size_t>(e)];
     if (!present(g, i)) std::fill(o, o + obsDim(), 0.0f);  // (noise was drawn all the same)
     // Critic order: own agent first, then the others by distance (ties by id).
     std::uint8_t* ord = order_dst + static_cast<std::size_t>(i * n);
@@ -408,12 +404,7 @@ void SwarmEnv::step(const float* actions) {
       prev_goal_dist_[ai] = d;
       slot_err += static_cast<double>(d);
       prev_u_[ai] = actions_[ai];
-      if (cfg_.action_history > 0) {
-        const int H = cfg_.action_history;
-        int& head = hist_head_[ai];
-        head = (head + 1) % H;
-        for (int k = 0; k < 4; ++k) hist_[ai * static_cast<std::size_t>(4 * H) + static_cast<std::size_t>(4 * head + k)] = actions_[ai][static_cast<std::size_t>(k)];
-      }
+      hist_[ai].push(actions_[ai]);
     }
     slot_err /= live;
     buildObs(g, &next_obs_[gi * stride()], &next_order_[base * static_cast<std::size_t>(n)], true);

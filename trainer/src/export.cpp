@@ -43,6 +43,11 @@ ExportedTensors exportTensors(const Actor& actor) {
   e.desc.attn_dim = c.kind == ActorKind::kGat ? static_cast<std::uint32_t>(c.dh) : 0u;
   e.desc.hidden1 = static_cast<std::uint32_t>(layers[0].out);
   e.desc.hidden2 = static_cast<std::uint32_t>(layers[1].out);
+  if (c.obs.hist < 0 || c.obs.hist > flight::kMaxActionHistory) {
+    throw std::invalid_argument("export: action history above flight::kMaxActionHistory");
+  }
+  e.desc.action_history = static_cast<std::uint32_t>(c.obs.hist);
+  e.desc.hidden_activation = c.tanh_hidden ? flight::HiddenActivation::kTanh : flight::HiddenActivation::kRelu;
   auto put = [&](TensorId id, std::vector<float> v) { e.data[static_cast<std::size_t>(id)] = std::move(v); };
   if (c.kind == ActorKind::kGat) {
     const Attention& att = actor.attention();

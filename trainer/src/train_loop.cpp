@@ -528,12 +528,9 @@ int runTraining(const RunOptions& opt_in) {
   prov.train_steps = static_cast<std::uint64_t>(rs.best_step >= 0 ? rs.best_step : rs.env_steps);
   const std::string an = algoName(opt.algo);
   std::copy(an.begin(), an.end(), prov.algo.begin());
-  // The .qw format has no action-history input yet: such an actor stays in checkpoint.bin.
-  const bool exportable = cfg.env.action_history == 0 && cfg.net.actor_activation == "relu";
-  if (exportable) {
-    const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
-    writeFileAtomic((dir / "actor.qw").string(), bytes);
-  }
+  // Every actor the trainer builds is exportable (.qw v2 carries H and the hidden activation).
+  const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
+  writeFileAtomic((dir / "actor.qw").string(), bytes);
   nlohmann::json m = {
       {"algo", an},
       {"seed", opt.seed},
@@ -547,7 +544,7 @@ int runTraining(const RunOptions& opt_in) {
       {"config_hash", fmt::format("{:016x}", prov.config_hash)},
       {"command", opt.command_line},
       {"teacher", cfg.algo.teacher},
-      {"actor_qw", exportable ? "actor.qw" : "not written: the .qw format has no action-history input and ReLU hidden layers only"},
+      {"actor_qw", "actor.qw"},
       {"action_history", cfg.env.action_history},
       {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
                                              : nlohmann::json(nullptr)},

@@ -129,8 +129,7 @@ class SwarmEnv {
   std::vector<flight::Vec3f> slots_;
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
-  std::vector<float> hist_;       // per agent: action_history x 4, a ring
-  std::vector<int> hist_head_;    // per agent: slot of the newest entry
+  std::vector<flight::ActionHistory> hist_;  // per agent: the last action_history actions
   std::vector<flight::PidController> pid_;
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;
