@@ -5,6 +5,8 @@
 # One image per embedded weight file. By default four synthetic int8 actors are generated
 # at build time by the host tool (tools/cross/host/qw_tool, deterministic weights):
 #   fw_gat_2x64  fw_gat_2x256  fw_mlp_2x64  fw_mlp_2x256
+# and two of L2F's shape (2 x 64 tanh, the last 32 actions in the input):
+#   fw_gat_2x64_h32  fw_mlp_2x64_h32
 # -DSWARM_FIRMWARE_WEIGHTS=/path/to/trained.qw adds fw_custom embedding that file
 # (the trainer's export), with the same self-test/host-comparison test.
 set(CMAKE_CXX_STANDARD 17)
@@ -77,6 +79,20 @@ foreach(variant gat mlp)
     swarm_firmware(fw_${variant}_2x${hidden} ${qw})
     add_dependencies(fw_${variant}_2x${hidden} qw_${variant}_2x${hidden})
   endforeach()
+endforeach()
+# L2F's actor shape (issue 13): 2 x 64 tanh hidden layers and the last 32 actions in the
+# input (flight::kMaxActionHistory).
+foreach(variant gat mlp)
+  set(qw ${CMAKE_CURRENT_BINARY_DIR}/synthetic_${variant}_2x64_h32_tanh.qw)
+  add_custom_command(OUTPUT ${qw}
+    COMMAND ${SWARM_QW_TOOL} gen --variant ${variant} --hidden 64 --history 32 --activation tanh
+            --seed 1 --out ${qw}
+    DEPENDS swarm_host_tools ${SWARM_QW_TOOL}
+    COMMENT "qw_tool gen ${variant} 2x64 H=32 tanh"
+    VERBATIM)
+  add_custom_target(qw_${variant}_2x64_h32 DEPENDS ${qw})
+  swarm_firmware(fw_${variant}_2x64_h32 ${qw})
+  add_dependencies(fw_${variant}_2x64_h32 qw_${variant}_2x64_h32)
 endforeach()
 if(SWARM_FIRMWARE_WEIGHTS)
   if(NOT EXISTS ${SWARM_FIRMWARE_WEIGHTS})

@@ -74,6 +74,9 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # FlightCore; 36 KiB since (docs/embedded.md, "Measured").
   _m4_budget(m4_budget_gat_2x64_within_36KiB fw_gat_2x64 36864)
   _m4_budget(m4_budget_mlp_2x64_within_36KiB fw_mlp_2x64 36864)
+  # With the action-history input (H = 32, tanh hidden layers; issue 13): 48 KiB.
+  _m4_budget(m4_budget_gat_2x64_h32_within_48KiB fw_gat_2x64_h32 49152)
+  _m4_budget(m4_budget_mlp_2x64_h32_within_48KiB fw_mlp_2x64_h32 49152)
   _m4_budget(m4_budget_gat_2x256_within_128KiB fw_gat_2x256 131072)
   _m4_budget(m4_budget_mlp_2x256_within_128KiB fw_mlp_2x256 131072)
   # The checker itself must be able to say no: the 2x256 image is over the 2x64 budget.

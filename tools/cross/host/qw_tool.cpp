@@ -1,10 +1,13 @@
 // qw_tool: host side of the Cortex-M4 example firmware.
-//   qw_tool gen --variant gat|mlp --hidden H [--seed S] [--flip-byte OFFSET] --out FILE.qw
+//   qw_tool gen --variant gat|mlp --hidden H [--history N] [--activation relu|tanh]
+//               [--seed S] [--flip-byte OFFSET] --out FILE.qw
 //       A synthetic int8 actor (2 x H hidden) written with the core's own writer and
 //       deterministic pseudo-random weights: a stand-in of the right size and layout until
 //       the trainer's file exists (flight/firmware embeds it; SWARM_FIRMWARE_WEIGHTS swaps
 //       in a real one). --flip-byte inverts one byte after sealing: a corrupt file for the
-//       firmware's refuse-to-fly test.
+//       firmware's refuse-to-fly test. --history N (default 0) gives the actor an input of
+//       the last N actions, --activation (default relu) its hidden layers' activation
+//       (L2F's actor: --history 32 --activation tanh).
 //   qw_tool check --qw FILE.qw --log FW.log [--tol T] [--max-stack BYTES]
 //       Replays firmware::DemoScenario through the same extern "C" facade on the host and
 //       compares every STEP (actor) and PID (PID mode) line of the firmware's semihosting
@@ -99,6 +102,17 @@ int cmdGen(const std::map<std::string, std::string>& a) {
     src.desc.attn_dim = 0;
   } else if (variant != "gat") {
     die("--variant must be gat or mlp");
+  }
+  src.desc.action_history =
+      a.count("history") ? static_cast<uint32_t>(toUnsigned(a.at("history"), "--history")) : 0u;
+  const std::string act = a.count("activation") ? a.at("activation") : "relu";
+  if (act == "tanh") {
+    src.desc.hidden_activation = flight::HiddenActivation::kTanh;
+  } else if (act != "relu") {
+    die("--activation must be relu or tanh");
+  }
+  if (src.desc.action_history > static_cast<uint32_t>(flight::kMaxActionHistory)) {
+    die("--history above flight::kMaxActionHistory (" + std::to_string(flight::kMaxActionHistory) + ")");
   }
   if (flight::validateDescriptor(src.desc) != flight::Status::kOk) die("hidden width out of range");
   // Xavier-uniform matrices, small biases: the value ranges of a freshly initialised actor,
