@@ -6,6 +6,9 @@ project(swarm_formation VERSION 0.1.0 LANGUAGES C CXX)
 option(SWARM_CORE_ONLY "Build only flight/core (+ its unit tests), for cross targets" OFF)
 option(SWARM_BUILD_TESTS "Build tests" ON)
 option(SWARM_BUILD_BENCH "Build Google Benchmark targets" ON)
+# Test-only fault hooks in the product binaries (flight_node's SWARM_NODE_DEAF): on where the
+# tests that need them are built, off in a build without tests.
+option(SWARM_FAULT_INJECTION "Compile test-only fault hooks into flight_node" ${SWARM_BUILD_TESTS})
 set(SWARM_HOST_ARCH "x86-64-v3" CACHE STRING
     "-march for host builds (portable AVX2/FMA baseline; empty = compiler default)")
 

@@ -6,4 +6,7 @@ swarm_warnings(flight_node_lib)
 
 add_executable(flight_node src/flight_node_main.cpp)
 target_link_libraries(flight_node PRIVATE flight_node_lib swarm_dds CLI11::CLI11)
+if(SWARM_FAULT_INJECTION)
+  target_compile_definitions(flight_node PRIVATE SWARM_FAULT_INJECTION)
+endif()
 swarm_warnings(flight_node)

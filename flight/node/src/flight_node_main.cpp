@@ -23,6 +23,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flight_node/comms_watchdog.hpp"
 #include "flight_node/node_logic.hpp"
 #include "flight_node/transport_faults.hpp"
 #include "swarm_dds/bus.hpp"
@@ -105,6 +106,7 @@ struct Comms {
   ~Comms() { bus.reset(); }
 };
 
+#ifdef SWARM_FAULT_INJECTION
 // Fault injection for the comms watchdog's test (SWARM_NODE_DEAF=ID:STEP): from its first own
 // state at or after STEP, node ID drops every state sample until its participant is rebuilt,
 // as when the transport stops delivering (F18). Once per process.
@@ -122,6 +124,7 @@ struct DeafFault {
     }
   }
 };
+#endif
 
 bool readFile(const std::string& path, std::vector<uint8_t>& out) {
   std::ifstream f(path, std::ios::binary);
@@ -226,7 +229,9 @@ int main(int argc, char** argv) {
     opts.domain_id = domain >= 0 ? domain : swarm_dds::domainFromEnv(0);
     opts.profile_file = profile;
     Inbox inbox;
+#ifdef SWARM_FAULT_INJECTION
     DeafFault deaf(id);
+#endif
     // Every participant from the factory (swarm_dds::Bus), also a rebuilt one.
     auto makeComms = [&] {
       auto c = std::make_unique<Comms>();
@@ -235,7 +240,9 @@ int main(int argc, char** argv) {
       c->bid_writer = c->bus->writer<msg::AuctionBid>();
       c->state_reader = c->bus->reader<msg::UavState>(
           [&](const msg::UavState& s, const auto& info) {
+#ifdef SWARM_FAULT_INJECTION
             if (deaf.deaf.load(std::memory_order_relaxed)) return;
+#endif
             inbox.push(StateIn{s, writerId(info)}, /*wake=*/s.id() == id);
           });
       c->bid_reader = c->bus->reader<msg::AuctionBid>(
@@ -257,39 +264,30 @@ int main(int argc, char** argv) {
     int32_t last_slot = -1;
     uint64_t restarts_reported = 0;
     uint64_t failures_reported = 0, readmissions_reported = 0;
-    // Comms watchdog. Once this UAV's state has arrived, the simulator publishes it every
-    // control step (UAV_FAILED ones too, while it waits for a re-admission request), so a
-    // silence of watchdog_s seconds while this process runs means its transport stopped
-    // delivering (F18: a port the simulator no longer writes to after a stall) or the
-    // simulator is gone. Either way the node rebuilds its participant: new readers and writers
-    // on a new port, rediscovered by the simulator 0.5-2.5 s later here (announcements every
-    // 0.5 s; a lost endpoint announcement waits for Fast DDS's 3 s built-in heartbeat);
-    // NodeLogic keeps its state, so a failed UAV then asks to be re-admitted as usual. The
-    // interval doubles while nothing arrives (no simulator), up to 60 s. The readers' callbacks
-    // only queue, so tearing the old participant down here races nothing but the inbox.
-    // On a network profile the rebuild waits while no link is up (networkLinkUp, F20).
+    // Comms watchdog (comms_watchdog.hpp): rebuilds the participant when this UAV's own state
+    // stops arriving. A rebuilt participant is new readers and writers on a new port,
+    // rediscovered by the simulator 0.5-2.5 s later here (announcements every 0.5 s; a lost
+    // endpoint announcement waits for Fast DDS's 3 s built-in heartbeat); NodeLogic keeps its
+    // state, so a failed UAV then asks to be re-admitted as usual. The readers' callbacks only
+    // queue, so tearing the old participant down here races nothing but the inbox.
     using SteadyClock = std::chrono::steady_clock;
-    bool own_seen = false;
-    bool rebuild_postponed = false;  // reported once per link outage
-    SteadyClock::time_point last_own{};
-    double watchdog_now_s = watchdog_s;
-    SteadyClock::time_point last_tick = SteadyClock::now();
+    flight_node::CommsWatchdogConfig wd_cfg;
+    wd_cfg.period_s = watchdog_s;
+    wd_cfg.network_profile = !profile.empty();
+    flight_node::CommsWatchdog watchdog(wd_cfg);
+    const auto clock_s = [boot] {
+      return std::chrono::duration<double>(SteadyClock::now() - boot).count();
+    };
     while (!g_stop && logic.ownAlive()) {
       inbox.drain(items);
-      // Silence counts only while this process runs: a loop turn takes <= 50 ms plus the work,
-      // so a longer gap means the process itself was stopped (SIGSTOP, a debugger, a starved
-      // host); its transport then gets a whole watchdog period after the resume.
-      const auto tick = SteadyClock::now();
-      if (tick - last_tick > std::chrono::milliseconds(500)) last_own = tick;
-      last_tick = tick;
+      // A loop turn takes <= 50 ms plus the work (Inbox::drain).
+      watchdog.beginTurn(clock_s());
       for (const auto& item : items) {
         if (const auto* in = std::get_if<StateIn>(&item)) {
           const msg::UavState* s = &in->state;
           if (s->id() == id) {
-            own_seen = true;
-            rebuild_postponed = false;
-            last_own = SteadyClock::now();
-            watchdog_now_s = watchdog_s;
+            watchdog.onOwnState(clock_s());
+#ifdef SWARM_FAULT_INJECTION
             if (deaf.armed && s->step() >= deaf.step) {
               deaf.armed = false;
               deaf.deaf.store(true, std::memory_order_relaxed);
@@ -297,6 +295,7 @@ int main(int argc, char** argv) {
                            "until its participant is rebuilt\n", id, s->step());
               std::fflush(stderr);
             }
+#endif
           }
           if (s->id() != id) {
             if (!faults.active() || faults.admit(*s)) logic.onState(*s, in->source);
@@ -311,35 +310,28 @@ int main(int argc, char** argv) {
         if (auto cmd = logic.takeCommand()) comms->cmd_writer->write(*cmd);
       }
       items.clear();
-      if (watchdog_s > 0.0 && own_seen) {
-        const double silent_s =
-            std::chrono::duration<double>(SteadyClock::now() - last_own).count();
-        if (silent_s > watchdog_now_s) {
-          if (!profile.empty() && !networkLinkUp()) {
-            // Silence while this host has no link is the network's, not the transport's: keep
-            // the participant, and count the silence again from now, so that once the link is
-            // back the old participant gets a whole period to resume before it is replaced.
-            if (!rebuild_postponed) {
-              rebuild_postponed = true;
-              std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
-                           "link up: participant rebuild postponed until a link is back\n",
-                           id, silent_s);
-              std::fflush(stderr);
-            }
-            last_own = SteadyClock::now();
-          } else {
-            ++rebuilds;
-            std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
-                         "%u): rebuilding its DDS participant (%d so far)\n",
-                         id, silent_s, logic.lastStep(), rebuilds);
-            std::fflush(stderr);
-            comms.reset();
-            deaf.deaf.store(false, std::memory_order_relaxed);
-            comms = makeComms();
-            last_own = SteadyClock::now();
-            watchdog_now_s = std::min(2.0 * watchdog_now_s, 60.0);
-          }
-        }
+      switch (watchdog.check(clock_s(), networkLinkUp)) {
+        case flight_node::WatchdogDecision::kNone:
+        case flight_node::WatchdogDecision::kStillPostponed:
+          break;
+        case flight_node::WatchdogDecision::kPostponed:
+          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
+                       "link up: participant rebuild postponed until a link is back\n",
+                       id, watchdog.silentS());
+          std::fflush(stderr);
+          break;
+        case flight_node::WatchdogDecision::kRebuild:
+          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
+                       "%u): rebuilding its DDS participant (%d so far)\n",
+                       id, watchdog.silentS(), logic.lastStep(), watchdog.rebuilds());
+          std::fflush(stderr);
+          comms.reset();
+#ifdef SWARM_FAULT_INJECTION
+          deaf.deaf.store(false, std::memory_order_relaxed);
+#endif
+          comms = makeComms();
+          rebuilds = watchdog.rebuilds();
+          break;
       }
       if (verbose && !reported_matches && logic.lastStep() > 0 &&
           std::chrono::steady_clock::now() - boot > std::chrono::seconds(1)) {

@@ -138,6 +138,9 @@ TEST(Readmission, StalledNodeIsFailedThenReadmittedAndThePentagonReforms) {
 // ~2.5 s more (Fast DDS's built-in endpoints' 3 s heartbeat repairs a lost announcement), so
 // this run is longer: 4000 lockstep steps (~4.7x real time on 2 cores).
 TEST(Readmission, DeafNodeRebuildsItsParticipantAndIsReadmitted) {
+#ifndef SWARM_FAULT_INJECTION
+  GTEST_SKIP() << "flight_node built without SWARM_FAULT_INJECTION (no SWARM_NODE_DEAF hook)";
+#endif
   constexpr int kDeafSteps = 4000;
   const fs::path dir = freshDir("readmit_deaf");
   writeScenario(dir / "s.yaml", kDeafSteps);
