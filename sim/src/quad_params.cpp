@@ -64,4 +64,20 @@ const QuadParams& crazyflieParams() {
   return params;
 }
 
+flight::QuadParams flightQuadParams(const QuadParams& q) {
+  flight::QuadParams f;
+  f.mass_kg = static_cast<float>(q.mass_kg);
+  f.arm_m = static_cast<float>(q.arm_m);
+  f.kf_N_per_rpm2 = static_cast<float>(q.kf_N_per_rpm2);
+  f.km_Nm_per_rpm2 = static_cast<float>(q.km_Nm_per_rpm2);
+  for (std::size_t k = 0; k < 3; ++k) {
+    f.inertia_kg_m2[k] = static_cast<float>(q.inertia_kg_m2[k]);
+    f.drag_N_s_per_m[k] = static_cast<float>(q.drag_N_s_per_m[k]);
+  }
+  f.hover_rpm = static_cast<float>(q.omegaHoverRpm());
+  f.motor_gain = static_cast<float>(q.action_scale);
+  f.gravity_m_s2 = static_cast<float>(q.gravity_m_s2);
+  return f;
+}
+
 }  // namespace sim

@@ -12,7 +12,6 @@
 namespace trainer {
 namespace {
 
-constexpr float kSettleThreshold_m = 0.05f;  // settle_step threshold, docs/design.md#metrics-keys
 constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
 
 std::atomic<long long> g_pid_calls{0};
@@ -92,13 +91,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   steps_ = tail_count_;
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
-  if (cfg.pid_teacher) {
-    pid_.resize(gn);
-    for (auto& c : pid_) {
-      ++g_pid_calls;
-      if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
-    }
-  }
+  if (cfg.pid_teacher) pid_.resize(gn);
   rebuildSim(next_seed_++);
 }
 
@@ -143,6 +136,14 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
     sim_cfg_.quad.motor_tau_s *= 1.0 + static_cast<double>(cfg_.motor_tau_rand_frac) * u(rng_);
   }
   sim_->reset(seed, sim_cfg_);
+  // The PID teacher knows the airframe it flies, randomised mass included (one airframe:
+  // the sim's parameters, converted by sim::flightQuadParams).
+  const flight::QuadParams teacher_quad = sim::flightQuadParams(sim_cfg_.quad);
+  for (auto& c : pid_) {
+    ++g_pid_calls;
+    if (c.init(teacher_quad, flight::PidGains{}, static_cast<float>(flight::kControlDt_s)) != flight::Status::kOk)
+      throw std::runtime_error("env: PID init failed");
+  }
   for (int g = 0; g < cfg_.groups; ++g) startEpisode(g, seed + static_cast<std::uint64_t>(g) * 7919ULL);
 }
 
@@ -427,7 +428,7 @@ void SwarmEnv::step(const float* actions) {
     ep.uavs = live;
     const float err = swarmError(g);
     const double metric = live > 1 ? static_cast<double>(err) : slot_err;
-    if (metric >= static_cast<double>(kSettleThreshold_m)) settle_[gi] = steps_[gi];
+    if (metric >= flight::kSettleThreshold_m) settle_[gi] = steps_[gi];
     const int remaining = cfg_.episode_steps - steps_[gi];
     if (remaining < kTailSteps) {
       err_tail_[gi] += static_cast<double>(err);

@@ -10,6 +10,8 @@
 
 #include "flight/core/airframe.hpp"
 
+#include "flight/core/pid_controller.hpp"
+
 namespace sim {
 
 // Defaults: the shipped airframe, as the build generated it from the same file
@@ -48,5 +50,11 @@ std::string defaultQuadParamsPath();
 
 // The shipped Crazyflie parameters, loaded once (thread-safe static).
 const QuadParams& crazyflieParams();
+
+// The flight core's model of this airframe (the PID's feed-forward: mass, hover speed, drag,
+// ...), for a controller that should know the simulated body exactly, e.g. the trainer's PID
+// teacher on a randomised airframe. The onboard node uses flight::QuadParams{} (the generated
+// airframe header) instead, as a real UAV would.
+flight::QuadParams flightQuadParams(const QuadParams& q);
 
 }  // namespace sim

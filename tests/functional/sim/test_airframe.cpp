@@ -51,4 +51,24 @@ TEST(Airframe, FlightCoreDefaultsAreTheFileInFloat) {
   }
 }
 
+// The trainer's PID teacher flies the sim's (possibly randomised) airframe: the conversion
+// gives the flight core's defaults for the shipped file, and follows a changed mass.
+TEST(Airframe, FlightQuadParamsFollowTheSimulatedBody) {
+  const sim::QuadParams p = sim::loadQuadParams(kAirframeFile);
+  const flight::QuadParams nominal = sim::flightQuadParams(p);
+  const flight::QuadParams q{};
+  EXPECT_EQ(nominal.mass_kg, q.mass_kg);
+  EXPECT_EQ(nominal.hover_rpm, q.hover_rpm);
+  EXPECT_EQ(nominal.motor_gain, q.motor_gain);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(nominal.inertia_kg_m2[i], q.inertia_kg_m2[i]) << i;
+    EXPECT_EQ(nominal.drag_N_s_per_m[i], q.drag_N_s_per_m[i]) << i;
+  }
+  sim::QuadParams heavy = p;
+  heavy.mass_kg *= 1.21;
+  const flight::QuadParams h = sim::flightQuadParams(heavy);
+  EXPECT_FLOAT_EQ(h.mass_kg, static_cast<float>(p.mass_kg * 1.21));
+  EXPECT_NEAR(h.hover_rpm, 1.1f * q.hover_rpm, 1e-3f * q.hover_rpm);  // sqrt(1.21)
+}
+
 }  // namespace
