@@ -41,7 +41,8 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # tools/cross/size-report.
   # RAM budgets (ours, not the issue's): they keep the core inside what a Crazyflie
   # controller task can give it (STM32F405: 192 KiB in all, shared with the rest of the
-  # firmware). Measured: ~5 KiB stack, 9.6 KiB static.
+  # firmware). Measured: ~6.3 KiB stack, 12.5 KiB static (with the action-history ring,
+  # docs/embedded.md).
   set(SWARM_M4_STACK_MAX 8192 CACHE STRING "Cortex-M4 stack budget of boot + control steps [B]")
   set(SWARM_M4_STATIC_RAM_MAX 16384 CACHE STRING "Cortex-M4 static RAM budget (.data + .bss) [B]")
   set(_run_m4 ${PROJECT_SOURCE_DIR}/tools/cross/run-m4)
