@@ -187,7 +187,7 @@ Observation builtinGoldenInput(const ObservationConfig& cfg, int history_length)
   for (int t = history_length - 1; t >= 0; --t) {  // oldest first: entry t is pushed first
     Action u;
     for (int k = 0; k < kActionDim; ++k) {
-      u[k] = 0.05f * static_cast<float>(((t * 7 + k * 3) % 11) - 5) / 5.0f;
+      u[k] = 0.3f * static_cast<float>(((t * 7 + k * 3) % 11) - 5) / 5.0f;  // |u| <= 0.3
     }
     if (t == 0) u = prev;
     hist.push(u);

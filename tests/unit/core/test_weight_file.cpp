@@ -3,6 +3,7 @@
 // so the test pins it independently of the implementation's constants).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -540,6 +541,17 @@ TEST_F(HistoryFileTest, GoldenHistoryIsCheckedAndUsedBySelfTest) {
   putF32(b, kOffGoldenHistory + 4 * 7, 1.5f);  // outside what ActionHistory stores
   reseal(b);
   EXPECT_EQ(load(b), Status::kBadGoldenInput);
+  // A reader that ignored the stored history (zeros) would compute another output.
+  QuantizedActor a;
+  WeightFileInfo info;
+  ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
+  Observation dropped = info.golden_input;
+  dropped.history.fill(0.0f);
+  Action u{};
+  ASSERT_EQ(actorForwardInt8(a, dropped, &u), Status::kOk);
+  float du = 0.0f;
+  for (int k = 0; k < kActionDim; ++k) du = std::max(du, std::fabs(u[k] - info.golden_output[k]));
+  EXPECT_GT(du, 10.0f * kGoldenTolerance);
   // In range but different: the self-test runs on the stored history.
   b = file_;
   for (uint32_t e = 0; e < 4 * kH; ++e) putF32(b, kOffGoldenHistory + 4 * e, e % 2 ? 0.95f : -0.95f);
