@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <vector>
 
 #include "flight/core/frames.hpp"
+#include "flight/core/weight_file.hpp"
 #include "flight_node/node_logic.hpp"
 
 namespace {
@@ -320,6 +322,70 @@ TEST(NodeLogic, ActorModeRefusesMissingOrCorruptWeights) {
   EXPECT_NE(n.init(c, nullptr, 0), flight::Status::kOk);
   std::vector<uint8_t> junk(512, 0xAB);
   EXPECT_NE(n.init(c, junk.data(), junk.size()), flight::Status::kOk);
+}
+
+// An actor with an action-history input (issue 13): the node's core records every command
+// it sends, newest first, and a simulator restart starts the history from zero.
+std::vector<uint8_t> historyActorFile(uint32_t h) {
+  flight::WeightFileSource src;
+  src.desc.variant = flight::ActorVariant::kMlp;
+  src.desc.neighbour_dim = flight::kNeighbourDim;
+  src.desc.key_dim = 0;
+  src.desc.attn_dim = 0;
+  src.desc.hidden1 = 16;
+  src.desc.hidden2 = 16;
+  src.desc.action_history = h;
+  src.desc.hidden_activation = flight::HiddenActivation::kTanh;
+  std::vector<std::vector<float>> store(flight::kTensorCount);
+  uint32_t x = 12345;
+  for (int i = 0; i < flight::kTensorCount; ++i) {
+    store[static_cast<size_t>(i)].resize(
+        static_cast<size_t>(flight::tensorShape(src.desc, static_cast<flight::TensorId>(i)).size()));
+    for (float& v : store[static_cast<size_t>(i)]) {
+      x = x * 1664525u + 1013904223u;  // LCG: deterministic weights in [-0.3, 0.3)
+      v = 0.3f * (static_cast<float>(x >> 8) / 8388608.0f - 1.0f);
+    }
+    src.tensors.t[static_cast<size_t>(i)] = store[static_cast<size_t>(i)].empty() ? nullptr : store[static_cast<size_t>(i)].data();
+  }
+  src.norm = flight::identityNormalisation();
+  size_t need = 0;
+  (void)flight::writeWeightFile(src, nullptr, 0, &need);
+  std::vector<uint8_t> f(need);
+  EXPECT_EQ(flight::writeWeightFile(src, f.data(), f.size(), &need), flight::Status::kOk);
+  return f;
+}
+
+TEST(NodeLogic, ActorHistoryHoldsTheCommandsSentAndRestartsWithTheSimulator) {
+  constexpr uint32_t kH = 3;
+  const std::vector<uint8_t> file = historyActorFile(kH);
+  NodeLogic node;
+  NodeConfig c;
+  c.id = 0;
+  c.mode = flight::ControllerMode::kActor;
+  ASSERT_EQ(node.init(c, file.data(), file.size()), flight::Status::kOk);
+  ASSERT_EQ(node.core().actionHistory().length(), static_cast<int>(kH));
+  node.onMission(mission(1));
+  std::vector<std::array<float, 4>> sent;
+  for (uint32_t k = 0; k <= 10; ++k) {
+    ASSERT_TRUE(node.onState(state(0, k, 0.3 + 0.01 * k, -0.1, 0.9), 0xA11CE));
+    const auto cmd = node.takeCommand();
+    ASSERT_TRUE(cmd.has_value());
+    sent.push_back(cmd->u());
+    node.takeBids();
+  }
+  for (uint32_t j = 0; j < kH; ++j) {
+    const flight::Action h = node.core().actionHistory().at(static_cast<int>(j));
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(h[static_cast<size_t>(i)], sent[sent.size() - 1 - j][static_cast<size_t>(i)]);
+  }
+  // The restarted simulator (a new writer): its first command is computed from an empty
+  // history, which then holds that command only.
+  ASSERT_TRUE(node.onState(state(0, 0, -0.4, 0.2, 0.8), 0xB0B));
+  const auto cmd = node.takeCommand();
+  ASSERT_TRUE(cmd.has_value());
+  EXPECT_EQ(node.counters().sim_restarts, 1u);
+  const flight::Action h0 = node.core().actionHistory().at(0);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(h0[static_cast<size_t>(i)], cmd->u()[static_cast<size_t>(i)]);
+  for (uint32_t j = 1; j < kH; ++j) EXPECT_EQ(node.core().actionHistory().at(static_cast<int>(j)), flight::Action{});
 }
 
 }  // namespace

@@ -92,6 +92,9 @@ class NodeLogic {
   bool failedBySim() const { return failed_by_sim_; }
   uint32_t lastStep() const { return own_step_; }
   const NodeCounters& counters() const { return counters_; }
+  // The flight core this node steps (read-only: tests and diagnostics, e.g. its action
+  // history).
+  const flight::FlightCore& core() const { return core_; }
   std::optional<flight::Vec3f> currentTarget() const;  ///< assigned slot position, if any
   /// The reference the controllers fly to at the latest own step (the transit's point, the
   /// slot once arrived, or the hold point before an assignment).
