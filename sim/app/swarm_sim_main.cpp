@@ -1,498 +1,28 @@
-// swarm_sim: serves the Simbody swarm (sim::Swarm) over DDS.
-//
-// Every control step k it publishes the state of every live UAV (UavState, step = k) and
-// collects one MotorCommand per live UAV answering step k, then advances the physics by
-// 0.01 s with those commands held (zero-order hold).
-//   lockstep (default): step k+1 starts once every live UAV answered step k. A UAV silent
-//     past --lag-timeout-ms keeps its last command and is reported lagging (EVENT_LAGGING,
-//     status UAV_LAGGING); silent past --fail-timeout-ms it is treated as failed
-//     (EVENT_FAILED) and removed. A UAV that has not answered at all yet (its node is
-//     starting) gets --start-timeout-s instead. Allocation pacing: while some live UAV's
-//     latest command names no formation slot (slot < 0: its node has no mission yet or is
-//     in an auction, both carried by DDS on wall-clock time), a lockstep step lasts at least
-//     10 ms, so allocation costs the nodes the control steps it costs them in real time
-//     rather than many more at a 10-20x lockstep; --no-allocation-pacing turns it off.
-//   re-admission: a UAV failed for silence (not one removed by the scenario or crashed) is
-//     taken out of the physics where it was, but its node is still listened to: every step
-//     its state is published with status UAV_FAILED at that position, at rest. A command of
-//     its node answering one of those states (a cut link restored, a stalled process
-//     resumed) re-admits it at the start of the next step: the body is put back at that
-//     position (raised in sim::kEntryRaise_m steps while closer than sim::kEntryClearance_m to a
-//     live UAV), at rest, level, rotors at hover, under its old id; EVENT_READMITTED, and
-//     the nodes see a join. --no-readmit turns this off (failed stays failed).
-//   realtime: 100 Hz wall clock (started once every node answered step 0); whatever
-//     command arrived last is used; the same lagging and failure rules apply with the tick
-//     as the lag deadline.
-// Scenario events (remove / add at a step) are applied before publishing that step; crash
-// and collision events come from the physics. Ground truth goes to DIR/trajectory.csv
-// (sim/trajectory_csv.hpp). The DDS participant comes from the swarm_dds factory only.
+// swarm_sim: the CLI of swarm_sim::Server (swarm_sim/server.hpp), which serves the Simbody
+// swarm over DDS in lockstep or real time.
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <memory>
-#include <optional>
 #include <string>
-#include <thread>
-#include <vector>
 
-#include "command_table.hpp"
-#include "flight/core/frames.hpp"
 #include "sim/scenario.hpp"
 #include "sim/swarm.hpp"
-#include "sim/trajectory_csv.hpp"
-#include "swarm_dds/bus.hpp"
+#include "swarm_sim/server.hpp"
 
 namespace {
 
-namespace msg = swarm_msgs::msg;
-using swarm_sim::Clock;
-using Ms = std::chrono::milliseconds;
-
-volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+void onSignal(int) { g_stop.store(true, std::memory_order_relaxed); }
 
 struct Options {
   std::string scenario = "formation";
-  long long seed = -1;
-  std::string out_dir;
-  std::string mode = "lockstep";
-  int domain = -1;
-  std::string profile;
-  int lag_timeout_ms = 200;
-  int fail_timeout_ms = 2000;
-  double start_timeout_s = 30.0;
-  int resend_ms = 20;
-  long long steps = 0;
   int capacity = 0;
   std::string integrator = "rk3";
   std::string quad_file;
-  bool open_loop = false;
-  bool pace_allocation = true;
-  bool readmit = true;
-  bool verbose = false;
-};
-
-
-class Server {
- public:
-  Server(const Options& o, const sim::Scenario& sc, const sim::SimConfig& cfg)
-      : opt_(o), sc_(sc), table_(cfg.capacity), existed_(static_cast<std::size_t>(cfg.capacity)) {
-    seed_ = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : sc.seed;
-    steps_ = o.steps > 0 ? o.steps : sc.steps;
-    swarm_.reset(seed_, cfg);
-    actions_.assign(static_cast<std::size_t>(cfg.capacity), sim::Action{});
-    slots_.assign(static_cast<std::size_t>(cfg.capacity), -1);
-    failed_pos_.assign(static_cast<std::size_t>(cfg.capacity), sim::Vec3{});
-    suspended_.assign(static_cast<std::size_t>(cfg.capacity), false);
-    readmit_seen_.assign(static_cast<std::size_t>(cfg.capacity), false);
-    swarm_dds::ParticipantOptions po;
-    po.name = "swarm_sim";
-    po.domain_id = o.domain >= 0 ? o.domain : swarm_dds::domainFromEnv(0);
-    po.profile_file = o.profile;
-    bus_ = std::make_unique<swarm_dds::Bus>(po);
-    state_writer_ = bus_->writer<msg::UavState>(cfg.capacity);  // one node per UAV reads
-    event_writer_ = bus_->writer<msg::SimEvent>();
-    createCommandReader(cfg.capacity);
-    if (!o.out_dir.empty()) {
-      std::filesystem::create_directories(o.out_dir);
-      csv_ = std::make_unique<sim::TrajectoryCsvWriter>(o.out_dir + "/trajectory.csv");
-    }
-    const auto now = Clock::now();
-    for (int id = 0; id < cfg.uavs; ++id) appear(id, now);
-  }
-
-  ~Server() {
-    // DDS entities first: the reader's listener (cmd_listener_) must outlive its DataReader.
-    bus_.reset();
-  }
-  Server(const Server&) = delete;
-  Server& operator=(const Server&) = delete;
-
-  int run() {
-    const bool lockstep = opt_.mode == "lockstep";
-    publishEvent(msg::EVENT_STARTED, 0xFFFF, {0, 0, 0}, 0);
-    const auto t0 = Clock::now();
-    auto tick = t0;
-    auto t_started = t0;
-    long long k = 0;
-    for (; k < steps_ && !g_stop; ++k) {
-      const auto step_start = Clock::now();
-      applyScenarioEvents(k);
-      readmitAnswered(k);
-      table_.setCurrentStep(k);
-      publishStates(k);
-      if (opt_.open_loop) {
-        // no clients: everyone hovers on u = 0
-      } else if (lockstep || k == 0) {
-        // Real time starts its clock once every node has answered step 0 (or its start-up
-        // timeout passed), so discovery does not eat the first seconds of the mission.
-        waitLockstep(k);
-        tick = Clock::now();
-      } else {
-        tick += Ms(10);
-        std::this_thread::sleep_until(tick);
-      }
-      resolveCommands(k);
-      if (k == 0) t_started = Clock::now();  // every node answered once: start-up is over
-      if (lockstep && k > 0 && allocating()) {
-        // Slot allocation (mission discovery, auction) runs over DDS on wall-clock time:
-        // while it does, a step lasts at least one control period, so that it costs the
-        // nodes as many control steps as it would in real time.
-        std::this_thread::sleep_until(step_start + Ms(10));
-        ++paced_steps_;
-      }
-      writeCsv(k);
-      const sim::StepResult& r = swarm_.step(actions_);
-      for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
-    }
-    if (!g_stop) {
-      table_.setCurrentStep(k);
-      publishStates(k);
-      if (lockstep) waitFinalAnswers(k);
-      std::fill(actions_.begin(), actions_.end(), sim::Action{});
-      writeCsv(k);
-    }
-    const auto t_end = Clock::now();
-    const double wall_s = std::chrono::duration<double>(t_end - t0).count();
-    const double run_s = std::chrono::duration<double>(t_end - t_started).count();
-    publishEvent(msg::EVENT_FINISHED, 0xFFFF, {0, 0, 0}, static_cast<std::uint64_t>(k));
-    if (csv_) csv_->close();
-    // Reliable events (FINISHED above) must reach late readers before the participant dies.
-    event_writer_->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
-    if (paced_steps_ > 0) {
-      std::fprintf(stderr, "swarm_sim: %lld lockstep steps paced to real time while a UAV had no "
-                   "formation slot\n", paced_steps_);
-    }
-    std::fprintf(stderr,
-                 "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
-                 "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
-                 sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * flight::kControlDt_s / wall_s : 0.0,
-                 run_s > 0 && k > 1 ? (k - 1) * flight::kControlDt_s / run_s : 0.0,
-                 swarm_.liveCount(0), lag_reports_, failed_, readmitted_, rejected_.load());
-    return g_stop ? 130 : 0;
-  }
-
- private:
-  // The command reader, created here rather than with Bus::reader() for one reason: its
-  // QoS must hold one instance per UAV (MotorCommand is keyed by id) and Fast DDS's default
-  // resource limit is 10 instances, so an 11th UAV's commands would be silently dropped.
-  // Everything else (reliability, history, topic name, type) comes from swarm_dds.
-  void createCommandReader(int capacity) {
-    namespace dds = eprosima::fastdds::dds;
-    using Traits = swarm_dds::TopicTraits<msg::MotorCommand>;
-    dds::DomainParticipant* p = bus_->participant();
-    dds::TypeSupport type(new Traits::PubSub());
-    type.register_type(p);
-    dds::Topic* topic = p->create_topic(Traits::kName, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (topic == nullptr) throw std::runtime_error(std::string("cannot create topic ") + Traits::kName);
-    dds::DataReaderQos q = swarm_dds::readerQos(Traits::kKind);
-    auto& rl = q.resource_limits();
-    const int instances = capacity + 8;
-    if (rl.max_instances > 0 && rl.max_instances < instances) rl.max_instances = instances;
-    if (q.history().kind == dds::KEEP_LAST_HISTORY_QOS) {
-      rl.max_samples_per_instance = q.history().depth;
-    }
-    if (rl.max_samples > 0 && rl.max_samples_per_instance > 0 &&
-        rl.max_samples < rl.max_instances * rl.max_samples_per_instance) {
-      rl.max_samples = rl.max_instances * rl.max_samples_per_instance;
-    }
-    cmd_listener_ = std::make_unique<swarm_dds::Reader<msg::MotorCommand>>(
-        [this](const msg::MotorCommand& c, const dds::SampleInfo&) {
-          if (!table_.offer(c.id(), static_cast<std::int64_t>(c.step()), c.u(), c.slot(),
-                            Clock::now())) {
-            rejected_.fetch_add(1, std::memory_order_relaxed);
-          }
-        });
-    cmd_subscriber_ = p->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    dds::DataReader* r = cmd_subscriber_ == nullptr
-                             ? nullptr
-                             : cmd_subscriber_->create_datareader(topic, q, cmd_listener_.get(),
-                                                                  dds::StatusMask::all());
-    if (r == nullptr) throw std::runtime_error(std::string("cannot create reader on ") + Traits::kName);
-    cmd_listener_->attach(r);
-  }
-
-  void appear(int id, Clock::time_point now) {
-    existed_[static_cast<std::size_t>(id)] = true;
-    if (!opt_.open_loop) table_.expect(id, now);
-    appeared_at_.resize(std::max<std::size_t>(appeared_at_.size(), static_cast<std::size_t>(id) + 1));
-    appeared_at_[static_cast<std::size_t>(id)] = now;
-  }
-
-  void applyScenarioEvents(long long k) {
-    for (const sim::ScenarioEvent& e : sc_.events) {
-      if (e.step != k) continue;
-      if (e.kind == sim::ScenarioEvent::Kind::kRemove) {
-        if (!swarm_.alive(0, e.remove_id)) continue;  // already crashed or failed
-        const sim::Vec3 pos = swarm_.result().states[static_cast<std::size_t>(e.remove_id)].pos_m;
-        swarm_.removeUav(0, e.remove_id);
-        table_.forget(e.remove_id);
-        publishFinalState(e.remove_id, k, msg::UAV_REMOVED);
-        publishEvent(msg::EVENT_REMOVED, e.remove_id, pos, k);
-        log("step %lld: UAV %d removed (scenario)", k, e.remove_id);
-      } else {
-        // A joiner appears clear of the UAVs already flying (raised if needed), never in
-        // contact with one that is passing its entry point.
-        sim::Vec3 pos = e.add_pos_m;
-        if (!swarm_.clearEntryPosition(0, &pos)) pos = e.add_pos_m;
-        const int id = swarm_.addUav(0, pos);
-        appear(id, Clock::now());
-        publishEvent(msg::EVENT_ADDED, id, pos, k);
-        log("step %lld: UAV %d added at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
-      }
-    }
-  }
-
-  // Lockstep: wait for all, re-publishing the states now and then (they are best effort).
-  void waitLockstep(long long k) {
-    const auto published = Clock::now();
-    for (;;) {
-      table_.missing(k, missing_);
-      if (missing_.empty() || g_stop) return;
-      Clock::time_point deadline = published;
-      for (int id : missing_) deadline = std::max(deadline, deadlineOf(id, published));
-      const auto now = Clock::now();
-      if (now >= deadline) return;
-      const auto until = std::min(deadline, now + Ms(opt_.resend_ms));
-      if (table_.waitAll(k, until)) return;
-      if (Clock::now() < deadline) publishStates(k);
-    }
-  }
-
-  // The final state gates no step, but it is best effort like every state: re-publish it
-  // until every live UAV answered it or one lag timeout passed, so that the nodes see the
-  // end of the run (and the last state is not lost on a loaded host).
-  void waitFinalAnswers(long long k) {
-    if (opt_.open_loop) return;
-    const auto until = Clock::now() + Ms(opt_.lag_timeout_ms);
-    while (!g_stop && Clock::now() < until) {
-      if (table_.waitAll(k, std::min(until, Clock::now() + Ms(opt_.resend_ms)))) return;
-      publishStates(k);
-    }
-  }
-
-  Clock::time_point deadlineOf(int id, Clock::time_point published) const {
-    const swarm_sim::CommandEntry e = table_.get(id);
-    if (!e.ever_answered) {
-      return appeared_at_[static_cast<std::size_t>(id)] +
-             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.start_timeout_s));
-    }
-    return published + Ms(opt_.lag_timeout_ms);
-  }
-
-  // Lockstep pacing applies while a live UAV's latest command names no formation slot (its
-  // node has no mission yet, or an auction is running), unless turned off.
-  bool allocating() const {
-    if (!opt_.pace_allocation || opt_.open_loop) return false;
-    for (int id = 0; id < swarm_.capacity(); ++id) {
-      if (swarm_.alive(0, id) && slots_[static_cast<std::size_t>(id)] < 0) return true;
-    }
-    return false;
-  }
-
-  // Decides lagging / failed for the UAVs that did not answer step k; fills actions_.
-  void resolveCommands(long long k) {
-    if (opt_.open_loop) return;
-    const auto now = Clock::now();
-    for (int id = 0; id < swarm_.capacity(); ++id) {
-      if (!swarm_.alive(0, id)) continue;
-      const swarm_sim::CommandEntry e = table_.get(id);
-      if (e.step >= k) {
-        if (e.lagging) {
-          table_.setLagging(id, false);
-          log("step %lld: UAV %d answers again", k, id);
-        }
-      } else {
-        const double silent_s = std::chrono::duration<double>(now - e.last_heard).count();
-        const bool failed = e.ever_answered ? silent_s * 1000.0 >= opt_.fail_timeout_ms
-                                            : silent_s >= opt_.start_timeout_s;
-        if (failed) {
-          const sim::Vec3 pos = swarm_.result().states[static_cast<std::size_t>(id)].pos_m;
-          swarm_.removeUav(0, id);
-          if (opt_.readmit) {
-            // Listened to from the next step's UAV_FAILED state on (see the top comment).
-            table_.suspend(id, k + 1);
-            suspended_[static_cast<std::size_t>(id)] = true;
-            failed_pos_[static_cast<std::size_t>(id)] = pos;
-            publishFailedState(id, k);
-          } else {
-            table_.forget(id);
-            publishFinalState(id, k, msg::UAV_REMOVED);
-          }
-          publishEvent(msg::EVENT_FAILED, id, pos, k);
-          ++failed_;
-          log("step %lld: UAV %d failed (silent %.2f s)", k, id, silent_s);
-          continue;
-        }
-        if (!e.lagging) {
-          table_.setLagging(id, true);
-          publishEvent(msg::EVENT_LAGGING, id,
-                       swarm_.result().states[static_cast<std::size_t>(id)].pos_m, k);
-          ++lag_reports_;
-          log("step %lld: UAV %d lagging (last command for step %lld)", k, id,
-              static_cast<long long>(e.step));
-        }
-      }
-      for (int j = 0; j < 4; ++j) actions_[static_cast<std::size_t>(id)][j] = e.u[j];
-      slots_[static_cast<std::size_t>(id)] = e.slot;
-    }
-  }
-
-  void onPhysicsEvent(const sim::SimEvent& e, long long k) {
-    std::uint8_t kind = 0, status = 0;
-    switch (e.kind) {
-      case sim::EventKind::kRemoved:
-      case sim::EventKind::kAdded:
-        return;  // published when applied
-      case sim::EventKind::kCollided:
-        kind = msg::EVENT_COLLIDED;
-        status = msg::UAV_COLLIDED;
-        break;
-      case sim::EventKind::kCrashedGround:
-      case sim::EventKind::kCrashedTilt:
-      case sim::EventKind::kLeftMap:
-        kind = msg::EVENT_CRASHED;
-        status = msg::UAV_CRASHED;
-        break;
-    }
-    table_.forget(e.id);
-    publishFinalState(e.id, k, status);
-    publishEvent(kind, e.id, e.pos_m, k);
-    log("step %lld: UAV %d %s", k, e.id, sim::toString(e.kind));
-  }
-
-  void fillState(msg::UavState& m, const sim::UavState& s, long long k, std::uint8_t status) const {
-    m.id(static_cast<std::uint16_t>(s.id));
-    m.step(static_cast<std::uint32_t>(k));
-    m.time_s(static_cast<double>(k) * flight::kControlDt_s);
-    m.pos_m(s.pos_m);
-    m.vel_m_s(s.vel_m_s);
-    m.quat_wxyz(s.quat_wxyz);
-    m.omega_rad_s(s.omega_rad_s);
-    m.status(status);
-  }
-
-  // The write order alternates with the step's parity. Fast DDS 2.9 re-arms a writer's
-  // deadline timer (a cancel + restart on the participant's event thread) whenever it writes
-  // the instance that owns the timer, i.e. the one written longest ago. In a fixed order that
-  // instance is written first in every step and the owner moves on to the next one: N re-arms
-  // per step. Reversing the order each step writes the owner last: one re-arm per step.
-  void publishStates(long long k) {
-    for (int id = 0; id < swarm_.capacity(); ++id) {
-      if (suspended_[static_cast<std::size_t>(id)]) publishFailedState(id, k);
-    }
-    const auto& states = swarm_.result().states;
-    const int n = swarm_.capacity();
-    for (int i = 0; i < n; ++i) {
-      const int id = (k % 2 == 0) ? i : n - 1 - i;
-      if (!swarm_.alive(0, id)) continue;
-      const bool lagging = !opt_.open_loop && table_.get(id).lagging;
-      fillState(state_msg_, states[static_cast<std::size_t>(id)], k,
-                lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
-      state_writer_->write(state_msg_);
-    }
-  }
-
-  // The state of a UAV failed for silence: where it was taken out, at rest, level.
-  void publishFailedState(int id, long long k) {
-    sim::UavState s;
-    s.id = id;
-    s.pos_m = failed_pos_[static_cast<std::size_t>(id)];
-    fillState(state_msg_, s, k, msg::UAV_FAILED);
-    state_writer_->write(state_msg_);
-  }
-
-  // Re-admits, before step k is published, the suspended UAVs whose node answered.
-  void readmitAnswered(long long k) {
-    if (!opt_.readmit) return;
-    table_.takeReadmitRequests(readmit_);
-    for (int id : readmit_) {
-      if (!readmit_seen_[static_cast<std::size_t>(id)]) {
-        readmit_seen_[static_cast<std::size_t>(id)] = true;
-        log("step %lld: UAV %d answers again (command for step %lld)", k, id,
-            static_cast<long long>(table_.get(id).readmit_step));
-      }
-      // Not inside the formation that re-formed without it (Swarm::clearEntryPosition);
-      // asked again next step when no height on the map is clear.
-      sim::Vec3 pos = failed_pos_[static_cast<std::size_t>(id)];
-      if (!swarm_.clearEntryPosition(0, &pos)) continue;
-      swarm_.readmitUav(0, id, pos);
-      suspended_[static_cast<std::size_t>(id)] = false;
-      readmit_seen_[static_cast<std::size_t>(id)] = false;
-      table_.readmit(id, Clock::now());
-      ++readmitted_;
-      publishEvent(msg::EVENT_READMITTED, id, pos, k);
-      log("step %lld: UAV %d re-admitted at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
-    }
-  }
-
-  void publishFinalState(int id, long long k, std::uint8_t status) {
-    fillState(state_msg_, swarm_.result().states[static_cast<std::size_t>(id)], k, status);
-    state_writer_->write(state_msg_);
-  }
-
-  void publishEvent(std::uint8_t kind, int id, const sim::Vec3& pos, long long k) {
-    msg::SimEvent ev;
-    ev.seq(event_seq_++);
-    ev.step(static_cast<std::uint32_t>(k));
-    ev.kind(kind);
-    ev.id(static_cast<std::uint16_t>(id));
-    ev.pos_m(pos);
-    event_writer_->write(ev);
-  }
-
-  void writeCsv(long long k) {
-    if (!csv_) return;
-    const auto& states = swarm_.result().states;
-    for (int id = 0; id < swarm_.capacity(); ++id) {
-      if (!existed_[static_cast<std::size_t>(id)]) continue;
-      const auto i = static_cast<std::size_t>(id);
-      csv_->write(sim::trajectoryRowOf(states[i], static_cast<std::uint64_t>(k), id, actions_[i],
-                                       slots_[i]));
-    }
-  }
-
-  template <class... Args>
-  void log(const char* fmt, Args... args) const {
-    if (!opt_.verbose) return;
-    std::fprintf(stderr, "swarm_sim: ");
-    std::fprintf(stderr, fmt, args...);
-    std::fprintf(stderr, "\n");
-  }
-
-  const Options& opt_;
-  const sim::Scenario& sc_;
-  std::uint64_t seed_ = 0;
-  long long steps_ = 0;
-  sim::Swarm swarm_;
-  swarm_sim::CommandTable table_;
-  std::vector<bool> existed_;
-  std::vector<Clock::time_point> appeared_at_;
-  std::vector<sim::Action> actions_;
-  std::vector<int> slots_;
-  std::vector<int> missing_;
-  std::vector<int> readmit_;
-  std::vector<sim::Vec3> failed_pos_;  // where each UAV failed for silence was taken out
-  std::vector<bool> suspended_;        // failed for silence, listened to for re-admission
-  std::vector<bool> readmit_seen_;     // its node's answer was seen (logged once)
-  std::unique_ptr<swarm_dds::Bus> bus_;
-  std::unique_ptr<swarm_dds::Writer<msg::UavState>> state_writer_;
-  std::unique_ptr<swarm_dds::Writer<msg::SimEvent>> event_writer_;
-  std::unique_ptr<swarm_dds::Reader<msg::MotorCommand>> cmd_listener_;
-  eprosima::fastdds::dds::Subscriber* cmd_subscriber_ = nullptr;  // owned by the participant
-  std::unique_ptr<sim::TrajectoryCsvWriter> csv_;
-  msg::UavState state_msg_;
-  std::uint32_t event_seq_ = 0;
-  int lag_reports_ = 0;
-  long long paced_steps_ = 0;
-  int failed_ = 0;
-  int readmitted_ = 0;
-  std::atomic<long> rejected_{0};
+  swarm_sim::ServerOptions server;
 };
 
 }  // namespace
@@ -505,24 +35,24 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", o.scenario,
                  "built-in name (formation, line, rectangle, node-loss, node-join) or YAML file")
       ->capture_default_str();
-  app.add_option("--seed", o.seed, "initial-position seed (default: the scenario's)")
+  app.add_option("--seed", o.server.seed, "initial-position seed (default: the scenario's)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--out", o.out_dir, "output directory for trajectory.csv (default: none)");
-  app.add_option("--mode", o.mode, "lockstep | realtime")
+  app.add_option("--out", o.server.out_dir, "output directory for trajectory.csv (default: none)");
+  app.add_option("--mode", o.server.mode, "lockstep | realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
-  app.add_option("--domain", o.domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)")
+  app.add_option("--domain", o.server.domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)")
       ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profile", o.profile, "Fast DDS XML profile (default: loopback only)");
-  app.add_option("--lag-timeout-ms", o.lag_timeout_ms,
+  app.add_option("--dds-profile", o.server.profile, "Fast DDS XML profile (default: loopback only)");
+  app.add_option("--lag-timeout-ms", o.server.lag_timeout_ms,
                  "lockstep: a UAV silent this long keeps its last command and is reported lagging")
       ->check(CLI::Range(1, 600000))->capture_default_str();
-  app.add_option("--fail-timeout-ms", o.fail_timeout_ms,
+  app.add_option("--fail-timeout-ms", o.server.fail_timeout_ms,
                  "a UAV silent this long is treated as failed and removed")
       ->check(CLI::Range(1, 3600000))->capture_default_str();
-  app.add_option("--start-timeout-s", o.start_timeout_s,
+  app.add_option("--start-timeout-s", o.server.start_timeout_s,
                  "how long a new UAV's node may take to send its first command")
       ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
-  app.add_option("--steps", o.steps, "override the scenario's length (steps at 100 Hz)")
+  app.add_option("--steps", o.server.steps, "override the scenario's length (steps at 100 Hz)")
       ->check(CLI::Range(1LL, 100000000LL));
   app.add_option("--capacity", o.capacity,
                  "pre-allocated UAV bodies (default: what the scenario needs; parked bodies "
@@ -531,15 +61,15 @@ int main(int argc, char** argv) {
   app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | rk2 | se2 | merson")
       ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))->capture_default_str();
   app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
-  app.add_flag("!--no-allocation-pacing", o.pace_allocation,
+  app.add_flag("!--no-allocation-pacing", o.server.pace_allocation,
                "lockstep: never slow down to real time while a UAV has no formation slot");
-  app.add_flag("--open-loop", o.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
-  app.add_flag("!--no-readmit", o.readmit,
+  app.add_flag("--open-loop", o.server.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
+  app.add_flag("!--no-readmit", o.server.readmit,
                "a UAV failed for silence stays failed even when its node answers again "
                "(default: re-admitted at the place it was taken out)");
-  app.add_flag("-v,--verbose", o.verbose, "print events as they happen");
+  app.add_flag("-v,--verbose", o.server.verbose, "print events as they happen");
   CLI11_PARSE(app, argc, argv);
-  if (o.lag_timeout_ms > o.fail_timeout_ms) {
+  if (o.server.lag_timeout_ms > o.server.fail_timeout_ms) {
     std::fprintf(stderr, "swarm_sim: --lag-timeout-ms must not exceed --fail-timeout-ms\n");
     return 2;
   }
@@ -572,7 +102,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   try {
-    Server server(o, sc, cfg);
+    swarm_sim::Server server(o.server, sc, cfg, g_stop);
     return server.run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarm_sim: %s\n", e.what());

@@ -47,4 +47,8 @@ if(TARGET swarm_sim)
     SIM_LOCKSTEP_CLIENT="$<TARGET_FILE:sim_lockstep_client>")
   add_dependencies(sim_dds_tests swarm_sim sim_lockstep_client)
   swarm_dds_test(sim_dds_tests)
+  # The server in-process: its statistics instead of its log.
+  swarm_functional_test(sim_server_tests test_server_inprocess.cpp)
+  target_link_libraries(sim_server_tests PRIVATE swarm_sim_server swarm_dds)
+  swarm_dds_test(sim_server_tests)
 endif()

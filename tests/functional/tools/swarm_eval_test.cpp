@@ -162,7 +162,7 @@ TEST(SwarmEval, CountsACollisionOfTwoUavsStartingInContact) {
 
 TEST(SwarmEval, ASeedStartsWhereTheScenarioFileAndSeedStartSwarmSim) {
   // --uavs 6: DIR/scenario.yaml holds the overridden scenario; swarm_sim --scenario
-  // DIR/scenario.yaml --seed 11 builds its swarm as below (swarm_sim_main.cpp).
+  // DIR/scenario.yaml --seed 11 builds its swarm as below (swarm_sim_main.cpp, swarm_sim::Server).
   const fs::path dir = freshDir("starts");
   std::string err;
   ASSERT_EQ(swarmEval("--scenario formation --uavs 6 --radius 0.35 --seeds 11-12 --trajectories "
