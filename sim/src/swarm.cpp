@@ -167,6 +167,15 @@ struct Swarm::Impl {
   long long integrator_steps = 0;     // internal steps since the last reset()
   long long integrator_steps_base = 0; // Simbody's running count at that reset()
   Impl() = default;
+
+  // Swarm::step's parts (below it).
+  void latchCommands(const SimConfig& config, const Action* actions, StepResult& result);
+  void integrateControlInterval();
+  void readStates(const SimConfig& config, StepResult& result);
+  void detectCrashes(const SimConfig& config, int grp, StepResult& result);
+  void detectCollisions(const SimConfig& config, int grp, StepResult& result);
+  void kill(const SimConfig& config, StepResult& result, int sl, EventKind kind, int other);
+  void parkDead(StepResult& result);
 };
 
 Swarm::Swarm() : impl_(nullptr) {}
@@ -570,11 +579,12 @@ const StepResult& Swarm::step(const std::vector<Action>& actions) {
   return step(actions.data(), actions.size());
 }
 
+// One control step, by concern: latch the commands (zero-order hold), integrate the
+// interval, read the states back, then apply the crash and collision rules.
 const StepResult& Swarm::step(const Action* actions, std::size_t count) {
   if (!impl_) throw std::logic_error("Swarm::step before reset");
   Impl& m = *impl_;
-  const int cap = config_.capacity;
-  const int slots = config_.groups * cap;
+  const int slots = config_.groups * config_.capacity;
   if (count != static_cast<std::size_t>(slots)) {
     throw std::invalid_argument("Swarm::step: got " + std::to_string(count) +
                                 " actions, want groups*capacity = " + std::to_string(slots));
@@ -582,14 +592,28 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
   result_.events.clear();
   for (const SimEvent& e : m.pending) result_.events.push_back(e);
   m.pending.clear();
+  m.latchCommands(config_, actions, result_);
+  m.integrateControlInterval();
+  m.readStates(config_, result_);
+  for (int grp = 0; grp < config_.groups; ++grp) {
+    m.dead_scratch.clear();
+    if (config_.detect_crashes) m.detectCrashes(config_, grp, result_);
+    if (config_.detect_collisions) m.detectCollisions(config_, grp, result_);
+    m.parkDead(result_);
+  }
+  return result_;
+}
 
-  // Zero-order hold: latch the commands. Omega0 is the closed-form rotor speed at the end
-  // of the previous step (kept in the UavState).
-  const double c = config_.quad.action_scale;
+// Zero-order hold: latch the commands. Omega0 is the closed-form rotor speed at the end of the
+// previous step (kept in the UavState).
+void Swarm::Impl::latchCommands(const SimConfig& config, const Action* actions, StepResult& result) {
+  const int cap = config.capacity;
+  const int slots = config.groups * cap;
+  const double c = config.quad.action_scale;
   for (int sl = 0; sl < slots; ++sl) {
-    if (!m.alive[sl]) continue;
-    RotorSlot& rs = m.data.slot[sl];
-    UavState& st = result_.states[sl];
+    if (!alive[sl]) continue;
+    RotorSlot& rs = data.slot[sl];
+    UavState& st = result.states[sl];
     for (int k = 0; k < flight::kRotorCount; ++k) {
       const float a = actions[sl][k];
       if (!std::isfinite(a)) {
@@ -599,47 +623,53 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
       const float u = std::min(1.0f, std::max(-1.0f, a));
       st.u[k] = u;
       rs.omega0_rad_s[k] = st.rotor_rad_s[k];
-      rs.cmd_rad_s[k] = std::min(m.omega_max_rad_s, (1.0 + c * static_cast<double>(u)) * m.omega_hover_rad_s);
+      rs.cmd_rad_s[k] = std::min(omega_max_rad_s, (1.0 + c * static_cast<double>(u)) * omega_hover_rad_s);
     }
   }
+}
 
-  // Every control interval runs over system time [0, dt]: time restarts at 0 so that the
-  // arithmetic of a step never depends on how long the simulation has run (determinism
-  // across groups and resets), and the lag's closed form uses t directly. This is also
-  // the cheapest variant measured (reinitialize at Stage::Time vs. continuing time).
-  const double dt = flight::kControlDt_s;
-  const double t_end = dt;
+// Every control interval runs over system time [0, dt]: time restarts at 0 so that the
+// arithmetic of a step never depends on how long the simulation has run (determinism across
+// groups and resets), and the lag's closed form uses t directly. This is also the cheapest
+// variant measured (reinitialize at Stage::Time vs. continuing time).
+void Swarm::Impl::integrateControlInterval() {
+  const double t_end = flight::kControlDt_s;
   {
-    SimTK::State& s = m.integ->updAdvancedState();
+    SimTK::State& s = integ->updAdvancedState();
     s.setTime(0.0);
-    m.data.step_start_s = 0.0;
+    data.step_start_s = 0.0;
     // Stage::Time suffices even after spawning or parking bodies: setQ/setU already
     // invalidated their kinematics, and the quaternions written are exact unit ones.
-    m.integ->reinitialize(SimTK::Stage::Time, false);
+    integ->reinitialize(SimTK::Stage::Time, false);
   }
-  for (int guard = 0; m.integ->getTime() < t_end; ++guard) {
+  for (int guard = 0; integ->getTime() < t_end; ++guard) {
     // The first stepTo() after a (re)initialise returns at the start of the continuous
     // interval without advancing, so loop until the boundary is reached.
-    m.integ->stepTo(t_end);
+    integ->stepTo(t_end);
     if (guard > 100000) throw std::runtime_error("Swarm::step: integrator did not advance");
   }
-  m.integrator_steps = m.integ->getNumStepsTaken() - m.integrator_steps_base;
+  integrator_steps = integ->getNumStepsTaken() - integrator_steps_base;
+}
 
-  const SimTK::State& s = m.integ->getState();
-  m.system.realize(s, SimTK::Stage::Velocity);
-  const double decay = m.data.inv_tau_1_s > 0.0 ? std::exp(-dt * m.data.inv_tau_1_s) : 0.0;
-  for (int grp = 0; grp < config_.groups; ++grp) {
-    result_.step[grp] += 1;
-    result_.time_s[grp] = static_cast<double>(result_.step[grp]) * dt;
+// The bodies' states at the end of the interval, and the rotors' closed-form lag.
+void Swarm::Impl::readStates(const SimConfig& config, StepResult& result) {
+  const double dt = flight::kControlDt_s;
+  const int slots = config.groups * config.capacity;
+  const SimTK::State& s = integ->getState();
+  system.realize(s, SimTK::Stage::Velocity);
+  const double decay = data.inv_tau_1_s > 0.0 ? std::exp(-dt * data.inv_tau_1_s) : 0.0;
+  for (int grp = 0; grp < config.groups; ++grp) {
+    result.step[grp] += 1;
+    result.time_s[grp] = static_cast<double>(result.step[grp]) * dt;
   }
   for (int sl = 0; sl < slots; ++sl) {
-    if (!m.alive[sl]) continue;
-    const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
+    if (!alive[sl]) continue;
+    const SimTK::MobilizedBody& mb = matter.getMobilizedBody(data.body[sl]);
     const SimTK::Transform& x = mb.getBodyTransform(s);
     const SimTK::Vec3& v = mb.getBodyOriginVelocity(s);
     const SimTK::Vec3 w_b = ~x.R() * mb.getBodyAngularVelocity(s);
     const SimTK::Quaternion qt = x.R().convertRotationToQuaternion();
-    UavState& st = result_.states[sl];
+    UavState& st = result.states[sl];
     for (int a = 0; a < 3; ++a) {
       st.pos_m[a] = x.p()[a];
       st.vel_m_s[a] = v[a];
@@ -653,84 +683,87 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
     double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
     if (yaw <= -M_PI) yaw = M_PI;  // keep yaw in (-pi, pi]
     st.yaw_rad = yaw;
-    const RotorSlot& rs = m.data.slot[sl];
+    const RotorSlot& rs = data.slot[sl];
     for (int k = 0; k < flight::kRotorCount; ++k) {
       st.rotor_rad_s[k] = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
     }
   }
+}
 
-  // Crash and collision rules, evaluated on the state at the end of the step.
-  auto kill = [&](int sl, EventKind kind, int other) {
-    SimEvent e;
-    e.kind = kind;
-    e.group = sl / cap;
-    e.id = sl % cap;
-    e.other_id = other;
-    e.step = result_.step[e.group];
-    e.pos_m = result_.states[sl].pos_m;
-    result_.events.push_back(e);
-  };
-  std::vector<int>& dead = m.dead_scratch;
-  for (int grp = 0; grp < config_.groups; ++grp) {
-    dead.clear();
-    const int base = grp * cap;
-    if (config_.detect_crashes) {
-      for (int id = 0; id < cap; ++id) {
-        const int sl = base + id;
-        if (!m.alive[sl]) continue;
-        const UavState& st = result_.states[sl];
-        const double cos_tilt = 1.0 - 2.0 * (st.quat_wxyz[1] * st.quat_wxyz[1] +
-                                             st.quat_wxyz[2] * st.quat_wxyz[2]);
-        // Touchdown speed: the larger of the sink rates before and after the step (the
-        // contact spring already brakes within the step).
-        const double sink_m_s = std::max(-m.prev_vz_m_s[sl], -st.vel_m_s[2]);
-        m.prev_vz_m_s[sl] = st.vel_m_s[2];
-        if (std::fabs(st.pos_m[0]) > flight::kMapHalfWidth_m ||
-            std::fabs(st.pos_m[1]) > flight::kMapHalfWidth_m ||
-            st.pos_m[2] > flight::kMapHeight_m) {
-          kill(sl, EventKind::kLeftMap, -1);
-          dead.push_back(sl);
-        } else if (st.pos_m[2] <= 0.0 && sink_m_s > config_.crash_speed_m_s) {
-          kill(sl, EventKind::kCrashedGround, -1);
-          dead.push_back(sl);
-        } else if (std::acos(std::max(-1.0, std::min(1.0, cos_tilt))) > config_.max_tilt_rad) {
-          kill(sl, EventKind::kCrashedTilt, -1);
-          dead.push_back(sl);
-        }
-      }
+// An event for slot sl (on the state at the end of the step); the slot is parked by parkDead.
+void Swarm::Impl::kill(const SimConfig& config, StepResult& result, int sl, EventKind kind,
+                       int other) {
+  const int cap = config.capacity;
+  SimEvent e;
+  e.kind = kind;
+  e.group = sl / cap;
+  e.id = sl % cap;
+  e.other_id = other;
+  e.step = result.step[e.group];
+  e.pos_m = result.states[sl].pos_m;
+  result.events.push_back(e);
+  dead_scratch.push_back(sl);
+}
+
+// Crash rules on the state at the end of the step: left the map, hit the ground too fast,
+// tilted past max_tilt_rad.
+void Swarm::Impl::detectCrashes(const SimConfig& config, int grp, StepResult& result) {
+  const int cap = config.capacity;
+  const int base = grp * cap;
+  for (int id = 0; id < cap; ++id) {
+    const int sl = base + id;
+    if (!alive[sl]) continue;
+    const UavState& st = result.states[sl];
+    const double cos_tilt = 1.0 - 2.0 * (st.quat_wxyz[1] * st.quat_wxyz[1] +
+                                         st.quat_wxyz[2] * st.quat_wxyz[2]);
+    // Touchdown speed: the larger of the sink rates before and after the step (the contact
+    // spring already brakes within the step).
+    const double sink_m_s = std::max(-prev_vz_m_s[sl], -st.vel_m_s[2]);
+    prev_vz_m_s[sl] = st.vel_m_s[2];
+    if (std::fabs(st.pos_m[0]) > flight::kMapHalfWidth_m ||
+        std::fabs(st.pos_m[1]) > flight::kMapHalfWidth_m || st.pos_m[2] > flight::kMapHeight_m) {
+      kill(config, result, sl, EventKind::kLeftMap, -1);
+    } else if (st.pos_m[2] <= 0.0 && sink_m_s > config.crash_speed_m_s) {
+      kill(config, result, sl, EventKind::kCrashedGround, -1);
+    } else if (std::acos(std::max(-1.0, std::min(1.0, cos_tilt))) > config.max_tilt_rad) {
+      kill(config, result, sl, EventKind::kCrashedTilt, -1);
     }
-    if (config_.detect_collisions) {
-      const double d2min = config_.collision_distance_m * config_.collision_distance_m;
-      for (int i = 0; i < cap; ++i) {
-        const int si = base + i;
-        if (!m.alive[si]) continue;
-        const Vec3& pi = result_.states[si].pos_m;
-        for (int j = i + 1; j < cap; ++j) {
-          const int sj = base + j;
-          if (!m.alive[sj]) continue;
-          const Vec3& pj = result_.states[sj].pos_m;
-          const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
-          if (dx * dx + dy * dy + dz * dz < d2min) {
-            kill(si, EventKind::kCollided, j);
-            kill(sj, EventKind::kCollided, i);
-            dead.push_back(si);
-            dead.push_back(sj);
-          }
-        }
-      }
-    }
-    if (!dead.empty()) {
-      SimTK::State& as = m.integ->updAdvancedState();
-      for (int sl : dead) {
-        if (!m.alive[sl]) continue;  // already parked (several rules at once)
-        parkBody(m.matter.getMobilizedBody(m.data.body[sl]), as, sl);
-        m.data.slot[sl].active = false;
-        m.alive[sl] = 0;
-        result_.states[sl].alive = false;
+  }
+}
+
+// Every live pair of the group closer than collision_distance_m: both collided.
+void Swarm::Impl::detectCollisions(const SimConfig& config, int grp, StepResult& result) {
+  const int cap = config.capacity;
+  const int base = grp * cap;
+  const double d2min = config.collision_distance_m * config.collision_distance_m;
+  for (int i = 0; i < cap; ++i) {
+    const int si = base + i;
+    if (!alive[si]) continue;
+    const Vec3& pi = result.states[si].pos_m;
+    for (int j = i + 1; j < cap; ++j) {
+      const int sj = base + j;
+      if (!alive[sj]) continue;
+      const Vec3& pj = result.states[sj].pos_m;
+      const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+      if (dx * dx + dy * dy + dz * dz < d2min) {
+        kill(config, result, si, EventKind::kCollided, j);
+        kill(config, result, sj, EventKind::kCollided, i);
       }
     }
   }
-  return result_;
+}
+
+// Parks the bodies dead_scratch names (after all of the group's rules saw the same states).
+void Swarm::Impl::parkDead(StepResult& result) {
+  if (dead_scratch.empty()) return;
+  SimTK::State& as = integ->updAdvancedState();
+  for (int sl : dead_scratch) {
+    if (!alive[sl]) continue;  // already parked (several rules at once)
+    parkBody(matter.getMobilizedBody(data.body[sl]), as, sl);
+    data.slot[sl].active = false;
+    alive[sl] = 0;
+    result.states[sl].alive = false;
+  }
 }
 
 }  // namespace sim
