@@ -5,6 +5,11 @@ target_include_directories(swarm_ground_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(swarm_ground_lib PUBLIC swarm_sim_lib swarm_msgs)
 swarm_warnings(swarm_ground_lib)
 
+# Starting and stopping programs (ChildProcess): the runner, tests and benchmarks.
+add_library(swarm_process STATIC child_process.cpp)
+target_include_directories(swarm_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+swarm_warnings(swarm_process)
+
 add_executable(swarm_ground swarm_ground.cpp)
 target_link_libraries(swarm_ground PRIVATE swarm_ground_lib swarm_dds CLI11::CLI11)
 swarm_warnings(swarm_ground)
@@ -13,8 +18,8 @@ if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)
   message(STATUS "swarm_run not built yet: needs swarm_sim and swarm_plot")
   return()
 endif()
-add_executable(swarm_run swarm_run.cpp child_process.cpp)
-target_link_libraries(swarm_run PRIVATE swarm_sim_lib swarm_dds swarm_metrics CLI11::CLI11)
+add_executable(swarm_run swarm_run.cpp)
+target_link_libraries(swarm_run PRIVATE swarm_process swarm_sim_lib swarm_dds swarm_metrics CLI11::CLI11)
 target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_SIM="$<TARGET_FILE:swarm_sim>"
   SWARM_BIN_NODE="$<TARGET_FILE:flight_node>"

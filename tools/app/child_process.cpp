@@ -1,4 +1,4 @@
-#include "child_process.hpp"
+#include "swarm_app/child_process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -23,7 +23,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "child_process.hpp"
+#include "swarm_app/child_process.hpp"
 #include "flight/core/formation.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/sim_scenario.hpp"

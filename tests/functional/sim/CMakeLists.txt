@@ -41,7 +41,7 @@ if(TARGET swarm_sim)
   target_link_libraries(sim_lockstep_client PRIVATE swarm_dds CLI11::CLI11 Threads::Threads)
   swarm_warnings(sim_lockstep_client)
   swarm_functional_test(sim_dds_tests test_lockstep_dds.cpp)
-  target_link_libraries(sim_dds_tests PRIVATE swarm_sim_lib)
+  target_link_libraries(sim_dds_tests PRIVATE swarm_sim_lib swarm_process)
   target_compile_definitions(sim_dds_tests PRIVATE
     SWARM_SIM_BIN="$<TARGET_FILE:swarm_sim>"
     SIM_LOCKSTEP_CLIENT="$<TARGET_FILE:sim_lockstep_client>")

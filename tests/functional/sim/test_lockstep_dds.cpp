@@ -3,10 +3,7 @@
 // lagging, then failed and removed while the others fly on.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -19,51 +16,23 @@
 #include <vector>
 
 #include "sim/trajectory_csv.hpp"
-
-extern char** environ;
+#include "swarm_app/child_process.hpp"
 
 namespace {
 
-// Child process with a deadline; killed if still running on destruction.
+// A child program (swarm_tools::ChildProcess) with a deadline: its exit code, or -1 when it
+// did not exit in time (it is stopped when the test ends).
 class Child {
  public:
-  explicit Child(const std::vector<std::string>& argv, const std::string& stderr_file = "") {
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    if (!stderr_file.empty()) {
-      posix_spawn_file_actions_addopen(&fa, 2, stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    }
-    if (posix_spawn(&pid_, a[0], &fa, nullptr, a.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Child() {
-    if (pid_ > 0 && !done_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  // Exit code, or -1 on timeout / abnormal end.
+  explicit Child(const std::vector<std::string>& argv, const std::string& log_file = "")
+      : proc_(argv[0], argv, log_file.empty() ? "/dev/null" : log_file) {}
   int wait(double timeout_s) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < until) {
-      int st = 0;
-      const pid_t r = waitpid(pid_, &st, WNOHANG);
-      if (r == pid_) {
-        done_ = true;
-        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
+    return proc_.waitExit(static_cast<int>(timeout_s * 1000.0)) ? proc_.exitCode() : -1;
   }
-  bool started() const { return pid_ > 0; }
+  bool started() const { return proc_.pid() > 0; }
 
  private:
-  pid_t pid_ = -1;
-  bool done_ = false;
+  swarm_tools::ChildProcess proc_;
 };
 
 std::string tempDir(const std::string& name) {

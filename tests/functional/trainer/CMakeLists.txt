@@ -6,7 +6,7 @@ target_compile_definitions(trainer_shipped_weights_test PRIVATE SWARM_SOURCE_DIR
 
 # kill -9 during training, then --resume (docs/reliability.md).
 swarm_functional_test(trainer_kill_resume_test test_kill_resume.cpp)
-target_link_libraries(trainer_kill_resume_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(trainer_kill_resume_test PRIVATE nlohmann_json::nlohmann_json swarm_process)
 target_compile_definitions(trainer_kill_resume_test PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SWARM_TRAIN_BIN="$<TARGET_FILE:swarm_train>")
 add_dependencies(trainer_kill_resume_test swarm_train)

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -18,6 +17,8 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+
+#include "swarm_app/child_process.hpp"
 
 namespace {
 
@@ -44,25 +45,19 @@ TEST(TrainerKillResume, ResumesFromTheLastCheckpointAfterSigkill) {
   const std::string train = SWARM_TRAIN_BIN;
   const int kSteps = 6000;
 
-  const pid_t child = ::fork();
-  if (child == 0) {
-    const std::string steps = std::to_string(kSteps);
-    std::freopen((dir / "first.log").c_str(), "w", stdout);
-    ::execl(train.c_str(), train.c_str(), "--config", (dir / "cfg.yaml").c_str(), "--algo",
-            "maddpg", "--seed", "5", "--steps", steps.c_str(), "--out", out.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  swarm_tools::ChildProcess child(
+      "swarm_train",
+      {train, "--config", (dir / "cfg.yaml").string(), "--algo", "maddpg", "--seed", "5",
+       "--steps", std::to_string(kSteps), "--out", out.string()},
+      (dir / "first.log").string());
   // Kill it once a checkpoint exists (and before it finishes).
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   bool killed = false;
-  while (std::chrono::steady_clock::now() < until) {
-    int st = 0;
-    if (::waitpid(child, &st, WNOHANG) == child) break;  // finished before we could kill
+  while (std::chrono::steady_clock::now() < until && child.running()) {
     if (fs::exists(out / "checkpoint.bin")) {
-      ::kill(child, SIGKILL);
-      ::waitpid(child, &st, 0);
-      killed = WIFSIGNALED(st);
+      child.signal(SIGKILL);
+      child.waitExit(10000);
+      killed = child.exitCode() == 128 + SIGKILL;
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

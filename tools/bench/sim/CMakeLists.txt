@@ -8,6 +8,7 @@ swarm_warnings(bench_sim)
 # DDS lockstep benchmark: needs swarm_sim and the test client (tests/functional/sim).
 if(TARGET swarm_sim AND SWARM_BUILD_TESTS)
   add_executable(bench_sim_dds bench_sim_dds.cpp)
+  target_link_libraries(bench_sim_dds PRIVATE swarm_process)
   swarm_warnings(bench_sim_dds)
   target_compile_definitions(bench_sim_dds PRIVATE
     SWARM_SIM_BIN="$<TARGET_FILE:swarm_sim>"

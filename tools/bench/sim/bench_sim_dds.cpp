@@ -6,41 +6,27 @@
 // lockstep), run one after the other in the same process, and their ratio.
 // Target (issue 3): >= 20x real time for 5 UAVs.
 // Usage: bench_sim_dds [steps=1000] [N...]
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
-extern char** environ;
+#include "swarm_app/child_process.hpp"
 
 namespace {
 
-pid_t spawn(const std::vector<std::string>& argv, const std::string& err_file) {
-  std::vector<char*> a;
-  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-  a.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ) != 0) pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
+std::unique_ptr<swarm_tools::ChildProcess> start(const std::vector<std::string>& argv,
+                                                 const std::string& log_file) {
+  return std::make_unique<swarm_tools::ChildProcess>(argv[0], argv, log_file);
 }
 
-int waitFor(pid_t pid) {
-  int st = 0;
-  waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+// Exit code (the benchmark's runs end by themselves; 10 min is a hung run).
+int waitFor(swarm_tools::ChildProcess& c) { return c.waitExit(600000) ? c.exitCode() : -1; }
 
 // One lockstep run of swarm_sim with n clients under scheduling policy `sched`: returns the
 // exit codes and swarm_sim's summary line, and sets `rtf` (0 when the run failed).
@@ -51,20 +37,20 @@ std::string runOnce(int n, int steps, const char* sched, const std::string& dir,
     std::ofstream f(scenario);
     f << "name: bench-" << n << "\nuavs: " << n << "\nsteps: " << steps << "\nseed: 1\n";
   }
-  std::vector<pid_t> clients;
+  std::vector<std::unique_ptr<swarm_tools::ChildProcess>> clients;
   for (int id = 0; id < n; ++id) {
-    clients.push_back(spawn({SIM_LOCKSTEP_CLIENT, "--ids", std::to_string(id), "--domain", dom,
+    clients.push_back(start({SIM_LOCKSTEP_CLIENT, "--ids", std::to_string(id), "--domain", dom,
                              "--report", dir + "/r" + std::to_string(id) + ".txt",
                              "--timeout-s", "300", "--hover", "--sched", sched},
                             dir + "/client" + std::to_string(id) + ".err"));
   }
   const std::string sim_err = dir + "/sim" + std::to_string(n) + ".err";
-  const pid_t sim = spawn({SWARM_SIM_BIN, "--scenario", scenario, "--domain", dom,
+  const auto sim = start({SWARM_SIM_BIN, "--scenario", scenario, "--domain", dom,
                            "--start-timeout-s", "60"},
                           sim_err);
-  const int rc = waitFor(sim);
+  const int rc = waitFor(*sim);
   int bad_clients = 0;
-  for (pid_t c : clients) bad_clients += waitFor(c) != 0;
+  for (auto& c : clients) bad_clients += waitFor(*c) != 0;
   std::ifstream f(sim_err);
   std::stringstream text;
   text << f.rdbuf();

@@ -1,7 +1,8 @@
 #pragma once
-// ChildProcess: a program the mission runner started, with its output in a log file.
-// Every child gets its own process group so that stopping it also stops anything it
-// started; the runner stops all of them on exit, failure or Ctrl-C.
+// ChildProcess: a program started with its output (stdout and stderr) in a log file. Every
+// child gets its own process group so that stopping it also stops anything it started, and
+// dies with its parent. The one way the project starts programs: the mission runner, the
+// tests and the benchmarks (library swarm_process).
 #include <sys/types.h>
 
 #include <string>
