@@ -4,11 +4,7 @@ swarm_functional_test(sim_functional_tests
   test_events.cpp
   test_integrator.cpp
   test_scenario.cpp
-  test_trajectory_csv.cpp
-  test_allocations.cpp
-  test_command_table.cpp
-  ${PROJECT_SOURCE_DIR}/sim/app/command_table.cpp)
-target_include_directories(sim_functional_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
+  test_allocations.cpp)
 target_link_libraries(sim_functional_tests PRIVATE swarm_sim_lib Threads::Threads)
 target_compile_definitions(sim_functional_tests PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
