@@ -158,7 +158,11 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"eval_disturbance", flag(c, &e.eval_disturbance)},
                 {"terminate_dist_m", num(c, &e.terminate_dist_m, 0.0, 10.0)},
                 {"max_tilt_rad", num(c, &e.max_tilt_rad, 0.1, 3.1416)},
-                {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)}});
+                {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)},
+                {"transit", flag(c, &e.transit)},
+                {"transit_speed_m_s", num(c, &e.transit_cfg.max_speed_m_s, 0.05, 5.0)},
+                {"transit_accel_m_s2", num(c, &e.transit_cfg.max_accel_m_s2, 0.05, 20.0)},
+                {"actor_goal_lead_s", num(c, &e.actor_goal_lead_s, 0.0, 2.0)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",
                {{"scale", num(c, &r.scale, 0.0, 1000.0)},

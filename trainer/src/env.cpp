@@ -78,6 +78,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   terminal_.assign(static_cast<std::size_t>(cfg.groups), 0);
   done_ = terminal_;
   slots_.assign(gn, flight::Vec3f{});
+  plans_.assign(gn, flight::TransitPlan{});
   raw_.assign(gn, flight::Observation{});
   prev_u_.assign(gn, flight::Action{});
   prev_goal_dist_.assign(gn, 0.0f);
@@ -108,8 +109,11 @@ void SwarmEnv::pidActions(float* out) {
         for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = 0.0f;
         continue;
       }
+      const flight::TransitReference ref = referenceAt(ai, steps_[static_cast<std::size_t>(g)]);
       flight::PidSetpoint sp;
-      sp.pos_m = slots_[ai];
+      sp.pos_m = ref.pos_m;
+      sp.vel_m_s = ref.vel_m_s;
+      sp.acc_m_s2 = ref.acc_m_s2;
       flight::Action u{};
       ++g_pid_calls;
       pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
@@ -182,6 +186,39 @@ void SwarmEnv::assignSlots(int g) {
   for (int i = n; i < cfg_.uavs; ++i) slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
+void SwarmEnv::planTransits(int g) {
+  const int n = liveCount(g);
+  const std::size_t base = static_cast<std::size_t>(g * cfg_.uavs);
+  const auto& st = sim_->result().states;
+  float longest = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t ai = base + static_cast<std::size_t>(i);
+    plans_[ai].start_m = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+    plans_[ai].goal_m = slots_[ai];
+    longest = std::max(longest, dist3(plans_[ai].start_m, plans_[ai].goal_m));
+  }
+  // One t_f for the group, from its longest path: every reference starts and arrives together.
+  const float duration = flight::transitDuration(longest, cfg_.transit_cfg);
+  for (int i = 0; i < n; ++i) {
+    flight::TransitPlan& p = plans_[base + static_cast<std::size_t>(i)];
+    p.start_step = 0;
+    p.duration_s = duration;
+    p.accel_lead_s = cfg_.transit_cfg.accel_lead_s;
+    p.valid = true;
+  }
+}
+
+flight::TransitReference SwarmEnv::referenceAt(std::size_t ai, int step) const {
+  if (!cfg_.transit || !plans_[ai].valid) {
+    flight::TransitReference r;
+    r.pos_m = slots_[ai];
+    r.arrived = true;
+    return r;
+  }
+  return flight::sampleTransit(plans_[ai], static_cast<std::uint32_t>(step),
+                               static_cast<float>(flight::kControlDt_s));
+}
+
 void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   const int n = cfg_.uavs;
   const std::size_t base = static_cast<std::size_t>(g * n);
@@ -242,6 +279,8 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
       }
     }
   }
+  for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)].valid = false;
+  if (cfg_.transit) planTransits(g);  // from the episode's initial states
   fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
@@ -254,7 +293,7 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) {
     prev_goal_dist_[base + static_cast<std::size_t>(i)] =
-        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, slots_[base + static_cast<std::size_t>(i)]);
+        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, referenceAt(base + static_cast<std::size_t>(i), 0).pos_m);
   }
 }
 
@@ -276,8 +315,12 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
                                    cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
   for (int i = 0; i < n; ++i) {
     flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
+    // The goal input as FlightCore builds it onboard: the reference, led along its velocity.
+    const flight::TransitReference ref = referenceAt(base + static_cast<std::size_t>(i), steps_[static_cast<std::size_t>(g)]);
+    flight::Vec3f goal = ref.pos_m;
+    for (int k = 0; k < 3; ++k) goal[static_cast<std::size_t>(k)] += ref.vel_m_s[static_cast<std::size_t>(k)] * cfg_.actor_goal_lead_s;
     const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
-                                                      slots_[base + static_cast<std::size_t>(i)],
+                                                      goal,
                                                       prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw);
     if (s != flight::Status::kOk || !present(g, i)) raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
@@ -362,6 +405,7 @@ void SwarmEnv::step(const float* actions) {
   for (int g = 0; g < cfg_.groups; ++g) {
     const std::size_t gi = static_cast<std::size_t>(g);
     const std::size_t base = static_cast<std::size_t>(g * n);
+    ++steps_[gi];  // the states below are those at the end of this group's step steps_[gi]
     crashed.fill(false);
     bool any_crash = false;
     for (const sim::SimEvent& ev : res.events) {
@@ -381,9 +425,10 @@ void SwarmEnv::step(const float* actions) {
       const std::size_t ai = base + static_cast<std::size_t>(i);
       const sim::UavState& s = res.states[static_cast<std::size_t>(sim_->slot(g, i))];
       RewardInput in;
+      const flight::Vec3f ref = referenceAt(ai, steps_[gi]).pos_m;  // the slot without transit
       for (int k = 0; k < 3; ++k) {
         const std::size_t kk = static_cast<std::size_t>(k);
-        in.pos_err_m[kk] = pos[static_cast<std::size_t>(i)][kk] - slots_[ai][kk];
+        in.pos_err_m[kk] = pos[static_cast<std::size_t>(i)][kk] - ref[kk];
         in.vel_m_s[kk] = static_cast<float>(s.vel_m_s[kk]);
         in.omega_rad_s[kk] = static_cast<float>(s.omega_rad_s[kk]);
       }
@@ -407,7 +452,7 @@ void SwarmEnv::step(const float* actions) {
       rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
-      slot_err += static_cast<double>(d);
+      slot_err += static_cast<double>(dist3(pos[static_cast<std::size_t>(i)], slots_[ai]));
       prev_u_[ai] = actions_[ai];
       if (cfg_.action_history > 0) {
         const int H = cfg_.action_history;
@@ -423,7 +468,6 @@ void SwarmEnv::step(const float* actions) {
 
     EpisodeStats& ep = running_[gi];
     ep.reward_mean += rew_sum / live;
-    ++steps_[gi];
     ep.steps = steps_[gi];
     ep.uavs = live;
     const float err = swarmError(g);

@@ -17,5 +17,5 @@ target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
 
 # Learning from scratch (issue 13): algo.teacher none never calls the PID; initial states,
 # termination, privileged critic state, action history.
-swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp)
+swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp test_transit_env.cpp)
 target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)

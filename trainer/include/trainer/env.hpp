@@ -111,6 +111,11 @@ class SwarmEnv {
   void startEpisode(int g, std::uint64_t seed);
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
+  // env.transit: plans every live agent's transit from where it is now to its slot.
+  void planTransits(int g);
+  // Agent ai's reference at control step `step` of its episode (the slot, at rest, without
+  // env.transit).
+  flight::TransitReference referenceAt(std::size_t ai, int step) const;
   void fillPriv(int g, float* dst) const;
 
   EnvConfig cfg_;
@@ -127,6 +132,7 @@ class SwarmEnv {
   std::vector<std::array<double, 3>> dist_force_;
   std::vector<std::uint8_t> order_, next_order_, terminal_, done_;
   std::vector<flight::Vec3f> slots_;
+  std::vector<flight::TransitPlan> plans_;  // per agent, env.transit (else unused)
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
   std::vector<float> hist_;       // per agent: action_history x 4, a ring

@@ -1,7 +1,9 @@
 #pragma once
 // Environment settings (kept apart from env.hpp so that configs and the learner do not pull
 // in the simulator).
+#include <flight/core/flight_core.hpp>
 #include <flight/core/observation.hpp>
+#include <flight/core/transit.hpp>
 
 #include <array>
 
@@ -65,6 +67,16 @@ struct EnvConfig {
   double max_tilt_rad = 1.5707963267948966;
   // Evaluation episodes: the disturbance force is on (otherwise off, like observation noise).
   bool eval_disturbance = false;
+  // Synchronised transit in training, as the nodes fly it (flight/core transit.hpp): after
+  // the episode's assignment every UAV's goal is the shared minimum-jerk reference from its
+  // start to its slot (t_f from the group's longest path and transit's limits). The actor's
+  // goal input is the reference led by actor_goal_lead_s along its velocity, exactly as
+  // FlightCore builds it onboard; the reward's position terms measure the distance to the
+  // reference; the PID teacher flies the reference with its feed-forward. The metrics (E,
+  // slot error, settle) stay against the slots. Off: the goal is the slot from step 0.
+  bool transit = false;
+  flight::TransitConfig transit_cfg{};
+  float actor_goal_lead_s = flight::FlightCoreConfig{}.actor_goal_lead_s;
 };
 
 }  // namespace trainer
