@@ -160,6 +160,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"max_tilt_rad", num(c, &e.max_tilt_rad, 0.1, 3.1416)},
                 {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)},
                 {"transit", flag(c, &e.transit)},
+                {"transit_prob", num(c, &e.transit_prob, 0.0, 1.0)},
                 {"transit_speed_m_s", num(c, &e.transit_cfg.max_speed_m_s, 0.05, 5.0)},
                 {"transit_accel_m_s2", num(c, &e.transit_cfg.max_accel_m_s2, 0.05, 20.0)},
                 {"actor_goal_lead_s", num(c, &e.actor_goal_lead_s, 0.0, 2.0)}});

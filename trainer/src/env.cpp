@@ -280,7 +280,10 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
     }
   }
   for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)].valid = false;
-  if (cfg_.transit) planTransits(g);  // from the episode's initial states
+  if (cfg_.transit) {  // from the episode's initial states
+    Rng transit_rng(seed ^ 0x7a3517c0de5eed01ULL);
+    if (std::uniform_real_distribution<float>(0.0f, 1.0f)(transit_rng) < cfg_.transit_prob) planTransits(g);
+  }
   fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;

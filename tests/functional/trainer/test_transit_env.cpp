@@ -15,8 +15,9 @@
 namespace trainer {
 namespace {
 
-EnvConfig transitConfig(bool transit) {
+EnvConfig transitConfig(bool transit, float prob = 1.0f) {
   EnvConfig c;
+  c.transit_prob = prob;
   c.uavs = 5;
   c.groups = 1;
   c.episode_steps = 500;
@@ -42,6 +43,28 @@ TEST(TransitEnv, TheGoalStartsAtTheUavNotAtItsSlot) {
     far = std::max(far, norm(goalVector(without.rawObs(0, i))));
   }
   EXPECT_GT(far, 0.3f);  // the same spawns, slots far away
+}
+
+// env.transit_prob: that fraction of episodes flies the reference, the rest the slot from
+// step 0 (drawn per episode seed).
+TEST(TransitEnv, TransitProbChoosesPerEpisode) {
+  auto startsAtTheUav = [](SwarmEnv& env) {
+    for (int i = 0; i < env.agents(); ++i) {
+      if (norm(goalVector(env.rawObs(0, i))) > 1e-4f) return false;
+    }
+    return true;
+  };
+  SwarmEnv never(transitConfig(true, 0.0f), RewardConfig{}, 5);
+  EXPECT_FALSE(startsAtTheUav(never));
+  int with_transit = 0;
+  const int kEpisodes = 40;
+  SwarmEnv half(transitConfig(true, 0.5f), RewardConfig{}, 5);
+  for (std::uint64_t e = 0; e < kEpisodes; ++e) {
+    half.resetAllWithSeeds(1000 + e);
+    with_transit += startsAtTheUav(half) ? 1 : 0;
+  }
+  EXPECT_GT(with_transit, 8);
+  EXPECT_LT(with_transit, kEpisodes - 8);
 }
 
 // The PID teacher flies the reference with its feed-forward: the group arrives together at

@@ -75,6 +75,10 @@ struct EnvConfig {
   // reference; the PID teacher flies the reference with its feed-forward. The metrics (E,
   // slot error, settle) stay against the slots. Off: the goal is the slot from step 0.
   bool transit = false;
+  // With env.transit: the fraction of episodes flown on the transit reference; the others
+  // have the slot as goal from step 0 (what a node flies with --no-transit), so the actor
+  // also learns to take a step in its goal. Drawn from the episode seed.
+  float transit_prob = 1.0f;
   flight::TransitConfig transit_cfg{};
   float actor_goal_lead_s = flight::FlightCoreConfig{}.actor_goal_lead_s;
 };
