@@ -4,11 +4,7 @@ swarm_functional_test(sim_functional_tests
   test_events.cpp
   test_integrator.cpp
   test_scenario.cpp
-  test_trajectory_csv.cpp
-  test_allocations.cpp
-  test_command_table.cpp
-  ${PROJECT_SOURCE_DIR}/sim/app/command_table.cpp)
-target_include_directories(sim_functional_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
+  test_allocations.cpp)
 target_link_libraries(sim_functional_tests PRIVATE swarm_sim_lib Threads::Threads)
 target_compile_definitions(sim_functional_tests PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -41,10 +37,14 @@ if(TARGET swarm_sim)
   target_link_libraries(sim_lockstep_client PRIVATE swarm_dds CLI11::CLI11 Threads::Threads)
   swarm_warnings(sim_lockstep_client)
   swarm_functional_test(sim_dds_tests test_lockstep_dds.cpp)
-  target_link_libraries(sim_dds_tests PRIVATE swarm_sim_lib)
+  target_link_libraries(sim_dds_tests PRIVATE swarm_sim_lib swarm_process)
   target_compile_definitions(sim_dds_tests PRIVATE
     SWARM_SIM_BIN="$<TARGET_FILE:swarm_sim>"
     SIM_LOCKSTEP_CLIENT="$<TARGET_FILE:sim_lockstep_client>")
   add_dependencies(sim_dds_tests swarm_sim sim_lockstep_client)
   swarm_dds_test(sim_dds_tests)
+  # The server in-process: its statistics instead of its log.
+  swarm_functional_test(sim_server_tests test_server_inprocess.cpp)
+  target_link_libraries(sim_server_tests PRIVATE swarm_sim_server swarm_dds)
+  swarm_dds_test(sim_server_tests)
 endif()
