@@ -1,7 +1,10 @@
 // swarm_view: watch the swarm live. Subscribes (DDS participant from the project's factory,
 // loopback by default) to the states, the mission, the flight nodes' slots and the simulator's
 // events, and serves them over the Foxglove WebSocket protocol (Foxglove, the web page) and a
-// web page (three.js) that speaks it. README.md, "Watch a run live".
+// web page (three.js) that speaks it. With --replay DIR it serves a finished run instead
+// (trajectory.csv, swarm_error.csv), with play, pause, speed and seek. README.md, "Watch a
+// run live".
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -13,8 +16,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "metrics/scenario_info.hpp"
 #include "swarm_dds/bus.hpp"
+#include "swarm_view/channels.hpp"
 #include "swarm_view/model.hpp"
+#include "swarm_view/replay.hpp"
 #include "swarm_view/server.hpp"
 
 namespace {
@@ -23,7 +29,9 @@ namespace msg = swarm_msgs::msg;
 volatile std::sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
 
-enum ChannelId : std::uint32_t { kScene = 1, kTf = 2, kMetrics = 3 };
+constexpr std::uint32_t kScene = swarm_view::kSceneChannel.id;
+constexpr std::uint32_t kTf = swarm_view::kTfChannel.id;
+constexpr std::uint32_t kMetrics = swarm_view::kMetricsChannel.id;
 
 // The official JSON Schema of a foxglove message (written from @foxglove/schemas by
 // tools/view/web's npm install); empty, with a warning, when it is not installed.
@@ -39,6 +47,130 @@ std::string loadSchema(const std::string& dir, const std::string& name) {
   return s.str();
 }
 
+// Paces a loop at `rate_hz` of wall clock; false once g_stop or --max-wall-s says stop.
+class Pacer {
+ public:
+  Pacer(double rate_hz, double max_wall_s)
+      : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+            std::chrono::duration<double>(1.0 / rate_hz))),
+        max_wall_s_(max_wall_s), t0_(std::chrono::steady_clock::now()), next_(t0_) {}
+  bool wait() {
+    next_ += period_;
+    std::this_thread::sleep_until(next_);
+    const auto now = std::chrono::steady_clock::now();
+    if (next_ < now) next_ = now;  // fell behind: do not burst
+    return !g_stop && !(max_wall_s_ > 0 && std::chrono::duration<double>(now - t0_).count() > max_wall_s_);
+  }
+  double periodS() const { return std::chrono::duration<double>(period_).count(); }
+
+ private:
+  std::chrono::steady_clock::duration period_;
+  double max_wall_s_;
+  std::chrono::steady_clock::time_point t0_, next_;
+};
+
+void printSummary(swarm_view::Server& server, long published) {
+  const auto st = server.stats();
+  std::fprintf(stderr, "swarm_view: %ld updates published, %d clients connected, %llu frames "
+               "dropped, %llu bad client messages\n", published, st.clients,
+               static_cast<unsigned long long>(st.dropped),
+               static_cast<unsigned long long>(st.errors));
+  const auto lat = server.latency();
+  if (lat.frames > 0) {
+    // tools/bench/view-cost reads this line.
+    std::fprintf(stderr, "swarm_view: latency DDS -> WebSocket over %zu frames: median %.2f ms, "
+                 "p99 %.2f ms, max %.2f ms\n", lat.frames, lat.median_ms, lat.p99_ms, lat.max_ms);
+  }
+}
+
+// --replay: serves a finished run from its CSV files; playback runs while a client watches.
+int replay(const std::string& dir, const std::string& scenario_arg,
+           swarm_view::ServerOptions so, const std::vector<swarm_view::Channel>& channels,
+           double rate_hz, double max_wall_s) {
+  namespace sv = swarm_view;
+  const sv::ReplayRun run = sv::loadReplayRun(
+      dir, metrics::findScenarioInfo(scenario_arg, dir, SWARM_SCENARIO_DIR));
+  if (!run.warning.empty()) std::fprintf(stderr, "swarm_view: warning: %s\n", run.warning.c_str());
+  std::vector<double> times;
+  for (const auto& f : run.trajectory) times.push_back(f.time_s);
+  sv::ReplayTimeline timeline(times);
+  sv::ReplayScene scene(run);
+  std::mutex m;
+  std::vector<int> steps;
+  for (const auto& f : run.trajectory) steps.push_back(f.step);
+  // Foxglove's Parameters panel and the page set these (on the I/O thread).
+  sv::ParameterHandler params;
+  params.get = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return nlohmann::json::array(
+        {{{"name", sv::kParamPlaying}, {"value", timeline.playing()}},
+         {{"name", sv::kParamSpeed}, {"value", timeline.speed()}, {"type", "float64"}},
+         {{"name", sv::kParamTimeS}, {"value", timeline.positionS()}, {"type", "float64"}},
+         {{"name", sv::kParamStep}, {"value", steps[timeline.frame()]}}});
+  };
+  params.set = [&](const std::string& name, const nlohmann::json& v) -> std::string {
+    std::lock_guard<std::mutex> lock(m);
+    if (name == sv::kParamPlaying) {
+      if (!v.is_boolean()) return "must be true or false";
+      v.get<bool>() ? timeline.play() : timeline.pause();
+    } else if (name == sv::kParamSpeed) {
+      if (!v.is_number() || !timeline.setSpeed(v.get<double>()))
+        return "must be a number in [" + std::to_string(sv::kMinReplaySpeed) + ", " +
+               std::to_string(sv::kMaxReplaySpeed) + "]";
+    } else if (name == sv::kParamTimeS) {
+      if (!v.is_number() || !timeline.seek(v.get<double>())) return "must be a number [s]";
+    } else if (name == sv::kParamStep) {
+      if (!v.is_number()) return "must be a step number";
+      const auto it = std::lower_bound(steps.begin(), steps.end(), v.get<double>());
+      timeline.seekFrame(static_cast<std::size_t>(it - steps.begin()));
+    } else {
+      return "no such parameter";
+    }
+    return "";
+  };
+  so.capabilities = {sv::kCapabilityTime, sv::kCapabilityParameters};
+  so.parameters = &params;
+  sv::Server server(so, channels);
+  server.start();
+  std::fprintf(stderr, "swarm_view: replaying %s (%zu steps, %.2f s): Foxglove WebSocket ws://%s:%u/",
+               dir.c_str(), run.trajectory.size(), timeline.endS() - timeline.startS(),
+               so.bind.c_str(), server.wsPort());
+  if (server.httpPort() != 0)
+    std::fprintf(stderr, ", web page http://%s:%u/", so.bind.c_str(), server.httpPort());
+  std::fprintf(stderr, "\n");
+
+  Pacer pacer(rate_hz, max_wall_s);
+  std::uint64_t sent = ~0ull;
+  long published = 0;
+  while (pacer.wait()) {
+    std::shared_ptr<const std::string> scene_msg, tf, metrics_msg;
+    std::uint64_t ts = 0;
+    {
+      std::lock_guard<std::mutex> lock(m);
+      const bool watched = server.wanted(kScene) || server.wanted(kTf) || server.wanted(kMetrics);
+      if (!watched) continue;  // playback runs while somebody watches
+      timeline.advance(pacer.periodS());
+      if (timeline.revision() == sent) continue;
+      sent = timeline.revision();
+      scene.moveTo(timeline.frame());
+      const sv::SwarmModel& model = scene.model();
+      ts = model.timeNs();
+      if (server.wanted(kScene)) scene_msg = std::make_shared<std::string>(model.sceneUpdate().dump());
+      if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
+      if (server.wanted(kMetrics))
+        metrics_msg = std::make_shared<std::string>(scene.metricsJson(timeline).dump());
+    }
+    server.broadcastTime(ts);
+    if (scene_msg) server.publish(kScene, ts, scene_msg);
+    if (tf) server.publish(kTf, ts, tf);
+    if (metrics_msg) server.publish(kMetrics, ts, metrics_msg);
+    ++published;
+  }
+  printSummary(server, published);
+  server.stop();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -47,6 +179,7 @@ int main(int argc, char** argv) {
   swarm_view::ServerOptions so;
   so.web_dir = SWARM_VIEW_WEB_DIR;
   std::string profile, schema_dir = std::string(SWARM_VIEW_WEB_DIR) + "/schemas";
+  std::string replay_dir, scenario_arg;
   int domain = -1;
   double rate_hz = 50.0, max_wall_s = 0.0;
   app.add_option("--bind", so.bind, "address to listen on (anything but loopback exposes the "
@@ -65,6 +198,11 @@ int main(int argc, char** argv) {
   app.add_option("--dds-profile", profile, "Fast DDS XML profile (default: loopback only)");
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
   app.add_option("--max-wall-s", max_wall_s, "exit after this many seconds (0: never)");
+  app.add_option("--replay", replay_dir, "serve the finished run in DIR (trajectory.csv, "
+                 "swarm_error.csv; ground.csv if present) instead of the live swarm, with play, "
+                 "pause, speed and seek");
+  app.add_option("--scenario", scenario_arg, "with --replay: scenario YAML or built-in name, for "
+                 "the formation ring and slots (default: DIR/scenario.yaml if present)");
   CLI11_PARSE(app, argc, argv);
   // swarm_run --view-clients reads these lines from the log.
   so.log = [](const std::string& line) { std::fprintf(stderr, "swarm_view: %s\n", line.c_str()); };
@@ -73,17 +211,23 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, onSignal);
   std::signal(SIGPIPE, SIG_IGN);
 
-  const std::vector<swarm_view::Channel> channels = {
-      {kScene, "/swarm/scene", "foxglove.SceneUpdate", loadSchema(schema_dir, "foxglove.SceneUpdate")},
-      {kTf, "/swarm/tf", "foxglove.FrameTransforms", loadSchema(schema_dir, "foxglove.FrameTransforms")},
-      {kMetrics, "/swarm/metrics", "swarm.Metrics",
-       R"({"type":"object","properties":{"step":{"type":"integer"},"time_s":{"type":"number"},)"
-       R"("live":{"type":"integer"},"swarm_error_m":{"type":["number","null"]},)"
-       R"("slot_error_m":{"type":["number","null"]},"last_event":{"type":"string"},)"
-       R"("events":{"type":"array","items":{"type":"object","properties":{)"
-       R"("n":{"type":"integer"},"text":{"type":"string"}},"required":["n","text"]}}},)"
-       R"("required":["step","time_s","live","swarm_error_m","slot_error_m","last_event","events"]})"},
-  };
+  std::vector<swarm_view::Channel> channels;
+  for (const auto& c : swarm_view::kChannelSpecs) {
+    const std::string schema = c.id == kMetrics ? swarm_view::kMetricsSchema : loadSchema(schema_dir, c.schema_name);
+    channels.push_back({c.id, c.topic, c.schema_name, schema});
+  }
+  if (!scenario_arg.empty() && replay_dir.empty()) {
+    std::fprintf(stderr, "swarm_view: --scenario needs --replay\n");
+    return 2;
+  }
+  if (!replay_dir.empty()) {
+    try {
+      return replay(replay_dir, scenario_arg, so, channels, rate_hz, max_wall_s);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "swarm_view: %s\n", e.what());
+      return 1;
+    }
+  }
 
   try {
     swarm_view::Server server(so, channels);
@@ -102,9 +246,14 @@ int main(int argc, char** argv) {
     std::mutex m;
     swarm_view::SwarmModel model;
     // The callbacks only update the model under the lock: nothing here waits on a client.
-    auto states = bus.reader<msg::UavState>([&](const msg::UavState& s, const auto&) {
+    // Source timestamp (the writer's wall clock) of the newest state: the origin of the
+    // DDS -> WebSocket latency of the scene built from it.
+    std::int64_t newest_state_ns = 0;
+    auto states = bus.reader<msg::UavState>([&](const msg::UavState& s, const auto& info) {
+      const std::int64_t src = info.source_timestamp.to_ns();
       std::lock_guard<std::mutex> lock(m);
       model.onState(s);
+      newest_state_ns = std::max(newest_state_ns, src);
     });
     auto mission = bus.reader<msg::FormationCommand>([&](const msg::FormationCommand& c, const auto&) {
       std::lock_guard<std::mutex> lock(m);
@@ -120,39 +269,30 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "swarm_view: %s\n", swarm_view::describeEvent(e).c_str());
     });
 
-    const auto period = std::chrono::duration<double>(1.0 / rate_hz);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto next = t0;
+    Pacer pacer(rate_hz, max_wall_s);
     std::uint64_t sent_version = ~0ull;
     long published = 0;
-    while (!g_stop) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
-      std::this_thread::sleep_until(next);
-      const auto now = std::chrono::steady_clock::now();
-      if (next < now) next = now;  // fell behind: do not burst
-      if (max_wall_s > 0 && std::chrono::duration<double>(now - t0).count() > max_wall_s) break;
+    while (pacer.wait()) {
       std::shared_ptr<const std::string> scene, tf, metrics_msg;
       std::uint64_t ts = 0;
+      std::int64_t origin = 0;
       {
         std::lock_guard<std::mutex> lock(m);
         if (model.version() == sent_version) continue;
         sent_version = model.version();
         ts = model.timeNs();
+        origin = newest_state_ns;
         if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneUpdate().dump());
         if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
         if (server.wanted(kMetrics))
           metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
       }
-      if (scene) server.publish(kScene, ts, scene);
+      if (scene) server.publish(kScene, ts, scene, origin);
       if (tf) server.publish(kTf, ts, tf);
       if (metrics_msg) server.publish(kMetrics, ts, metrics_msg);
       ++published;
     }
-    const auto st = server.stats();
-    std::fprintf(stderr, "swarm_view: %ld updates published, %d clients connected, %llu frames "
-                 "dropped, %llu bad client messages\n", published, st.clients,
-                 static_cast<unsigned long long>(st.dropped),
-                 static_cast<unsigned long long>(st.errors));
+    printSummary(server, published);
     server.stop();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "swarm_view: %s\n", e.what());

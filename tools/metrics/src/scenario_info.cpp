@@ -1,6 +1,7 @@
 #include "metrics/scenario_info.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -76,6 +77,23 @@ std::vector<int> eventSteps(const ScenarioInfo& scenario) {
   std::sort(steps.begin(), steps.end());
   steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
   return steps;
+}
+
+std::optional<ScenarioInfo> findScenarioInfo(const std::string& name_or_path, const std::string& run_dir,
+                                             const std::string& builtin_dir) {
+  namespace fs = std::filesystem;
+  if (!name_or_path.empty()) {
+    if (fs::is_regular_file(name_or_path)) return readScenarioInfoYaml(name_or_path);
+    const fs::path builtin = fs::path(builtin_dir) / (name_or_path + ".yaml");
+    if (fs::is_regular_file(builtin)) return readScenarioInfoYaml(builtin.string());
+    throw std::runtime_error(name_or_path + ": no such scenario file or built-in scenario");
+  }
+  // swarm_run may leave the scenario it flew next to the results.
+  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
+    const fs::path p = fs::path(run_dir) / name;
+    if (fs::is_regular_file(p)) return readScenarioInfoYaml(p.string());
+  }
+  return std::nullopt;
 }
 
 }  // namespace metrics

@@ -153,20 +153,9 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
   }
 }
 
-// --scenario is a YAML path or a built-in name (configs/scenarios/NAME.yaml); without it,
-// RUN/scenario.yaml when swarm_run left one there.
+// --scenario: a YAML path or a built-in name; without it, RUN/scenario.yaml if present.
 std::optional<metrics::ScenarioInfo> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
-  if (!name_or_path.empty()) {
-    if (fs::is_regular_file(name_or_path)) return metrics::readScenarioInfoYaml(name_or_path);
-    const fs::path builtin = fs::path(SWARM_SCENARIO_DIR) / (name_or_path + ".yaml");
-    if (fs::is_regular_file(builtin)) return metrics::readScenarioInfoYaml(builtin.string());
-    throw std::runtime_error(name_or_path + ": no such scenario file or built-in scenario");
-  }
-  // swarm_run may leave the scenario it flew next to the results.
-  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
-    if (fs::is_regular_file(run_dir / name)) return metrics::readScenarioInfoYaml((run_dir / name).string());
-  }
-  return std::nullopt;
+  return metrics::findScenarioInfo(name_or_path, run_dir.string(), SWARM_SCENARIO_DIR);
 }
 
 std::vector<metrics::StepError> loadErrors(const fs::path& dir, double radius_m) {

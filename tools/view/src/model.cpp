@@ -177,6 +177,17 @@ void SwarmModel::onEvent(const msg::SimEvent& e) {
   ++version_;
 }
 
+void SwarmModel::drop(int id) {
+  uavs_.erase(id);
+  slots_.erase(id);
+  ++version_;
+}
+
+void SwarmModel::onNote(std::string text) {
+  addEvent(std::move(text));
+  ++version_;
+}
+
 void SwarmModel::addEvent(std::string text) {
   last_event_ = text;
   recent_.emplace_back(++events_, std::move(text));

@@ -6,10 +6,11 @@ namespace swarm_view {
 
 using nlohmann::json;
 
-std::string serverInfoJson(const std::string& name, const std::string& session_id) {
+std::string serverInfoJson(const std::string& name, const std::string& session_id,
+                           const std::vector<std::string>& capabilities) {
   return json{{"op", "serverInfo"},
               {"name", name},
-              {"capabilities", json::array()},
+              {"capabilities", capabilities},
               {"supportedEncodings", json::array()},
               {"metadata", json::object()},
               {"sessionId", session_id}}
@@ -44,6 +45,13 @@ std::string messageData(std::uint32_t subscription_id, std::uint64_t timestamp_n
   return out;
 }
 
+std::string timeMessage(std::uint64_t timestamp_ns) {
+  std::string out;
+  out.push_back(static_cast<char>(0x02));
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((timestamp_ns >> (8 * i)) & 0xFF));
+  return out;
+}
+
 SendQueue::SendQueue(std::size_t capacity) : capacity_(capacity == 0 ? 1 : capacity) {}
 
 void SendQueue::push(Outgoing frame) {
@@ -61,11 +69,13 @@ bool SendQueue::pop(Outgoing& out) {
   return true;
 }
 
-ClientProtocol::ClientProtocol(const std::vector<Channel>& channels, std::size_t queue_capacity)
-    : channels_(channels), queue_(queue_capacity) {}
+ClientProtocol::ClientProtocol(const std::vector<Channel>& channels, std::size_t queue_capacity,
+                               const ParameterHandler* parameters)
+    : channels_(channels), parameters_(parameters), queue_(queue_capacity) {}
 
-void ClientProtocol::open(const std::string& server_name, const std::string& session_id) {
-  queue_.push({false, serverInfoJson(server_name, session_id)});
+void ClientProtocol::open(const std::string& server_name, const std::string& session_id,
+                          const std::vector<std::string>& capabilities) {
+  queue_.push({false, serverInfoJson(server_name, session_id, capabilities)});
   queue_.push({false, advertiseJson(channels_)});
 }
 
@@ -117,6 +127,10 @@ void ClientProtocol::onText(std::string_view text) {
       return;
     }
     unsubscribe(&*ids);
+  } else if (name == "getParameters" && parameters_ != nullptr) {
+    getParameters(msg);
+  } else if (name == "setParameters" && parameters_ != nullptr) {
+    setParameters(msg);
   } else {
     error("unsupported op '" + name + "'");
   }
@@ -166,15 +180,68 @@ void ClientProtocol::unsubscribe(const void* json_ids) {
   }
 }
 
+void ClientProtocol::parameterValues(const json& names, const json& id) {
+  json list = json::array();
+  for (const auto& p : parameters_->get()) {
+    bool wanted = names.empty();
+    for (const auto& n : names) wanted = wanted || n == p.value("name", "");
+    if (wanted) list.push_back(p);
+  }
+  json out{{"op", "parameterValues"}, {"parameters", list}};
+  if (id.is_string()) out["id"] = id;
+  queue_.push({false, out.dump()});
+}
+
+void ClientProtocol::getParameters(const json& msg) {
+  const auto names = msg.find("parameterNames");
+  if (names == msg.end() || !names->is_array()) {
+    error("getParameters: 'parameterNames' must be an array");
+    return;
+  }
+  for (const auto& n : *names) {
+    if (!n.is_string()) {
+      error("getParameters: parameter names must be strings");
+      return;
+    }
+  }
+  parameterValues(*names, msg.value("id", json()));
+}
+
+void ClientProtocol::setParameters(const json& msg) {
+  const auto params = msg.find("parameters");
+  if (params == msg.end() || !params->is_array()) {
+    error("setParameters: 'parameters' must be an array");
+    return;
+  }
+  json names = json::array();
+  for (const auto& p : *params) {
+    if (!p.is_object() || !p.contains("name") || !p["name"].is_string()) {
+      error("setParameters: each parameter needs a string 'name'");
+      continue;
+    }
+    const std::string name = p["name"].get<std::string>();
+    const std::string why = parameters_->set(name, p.value("value", json()));
+    if (!why.empty()) {
+      error("setParameters: " + name + ": " + why);
+      continue;
+    }
+    names.push_back(name);
+  }
+  // The new values (also without an id: the client's Parameters panel shows them).
+  if (!names.empty()) parameterValues(names, msg.value("id", json()));
+}
+
+void ClientProtocol::time(std::uint64_t timestamp_ns) { queue_.push({true, timeMessage(timestamp_ns)}); }
+
 bool ClientProtocol::subscribed(std::uint32_t channel_id) const {
   return by_channel_.count(channel_id) != 0;
 }
 
 void ClientProtocol::publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
-                             std::string_view payload) {
+                             std::string_view payload, std::int64_t origin_ns) {
   const auto it = by_channel_.find(channel_id);
   if (it == by_channel_.end()) return;
-  queue_.push({true, messageData(it->second, timestamp_ns, payload)});
+  queue_.push({true, messageData(it->second, timestamp_ns, payload), origin_ns});
 }
 
 }  // namespace swarm_view

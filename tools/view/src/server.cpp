@@ -1,5 +1,6 @@
 #include "swarm_view/server.hpp"
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <future>
@@ -25,6 +26,11 @@ using tcp = net::ip::tcp;
 namespace {
 constexpr std::size_t kMaxClientMessage = 1 << 20;  // a client frame larger than this closes it
 constexpr int kMaxChannels = 16;
+constexpr std::size_t kMaxLatencySamples = 1000000;
+std::int64_t wallNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch()).count();
+}
 }  // namespace
 
 struct Server::Impl {
@@ -39,6 +45,7 @@ struct Server::Impl {
   std::atomic<std::uint64_t> dropped_closed{0}, errors_closed{0};
   class WsSession;
   std::list<std::weak_ptr<WsSession>> sessions;  // I/O thread only
+  std::vector<double> latency_ms;                // I/O thread only; the first kMaxLatencySamples
   net::io_context ioc{1};
   tcp::acceptor ws_acceptor{ioc};
   tcp::acceptor http_acceptor{ioc};
@@ -58,7 +65,7 @@ struct Server::Impl {
 class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(Impl& server, tcp::socket socket)
-      : server_(server), ws_(std::move(socket)), proto_(server.channels, server.opts.queue_frames) {}
+      : server_(server), ws_(std::move(socket)), proto_(server.channels, server.opts.queue_frames, server.opts.parameters) {}
 
   ~WsSession() {
     for (const auto& c : server_.channels) {
@@ -78,9 +85,15 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
                      });
   }
 
-  void publish(std::uint32_t channel_id, std::uint64_t ts, const std::string& payload) {
+  void publish(std::uint32_t channel_id, std::uint64_t ts, const std::string& payload,
+               std::int64_t origin_ns) {
     if (!open_) return;
-    proto_.publish(channel_id, ts, payload);
+    proto_.publish(channel_id, ts, payload, origin_ns);
+    flush();
+  }
+  void time(std::uint64_t ts) {
+    if (!open_) return;
+    proto_.time(ts);
     flush();
   }
   std::uint64_t dropped() const { return proto_.queue().dropped(); }
@@ -130,7 +143,7 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
     open_ = true;
     number_ = server_.next_client++;
     log("connected from " + beast::get_lowest_layer(ws_).socket().remote_endpoint(ec).address().to_string());
-    proto_.open(server_.opts.name, server_.session_id);
+    proto_.open(server_.opts.name, server_.session_id, server_.opts.capabilities);
     flush();
     read();
   }
@@ -179,6 +192,9 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
                         self->open_ = false;
                         return;
                       }
+                      auto& lat = self->server_.latency_ms;
+                      if (self->current_.origin_ns > 0 && lat.size() < kMaxLatencySamples)
+                        lat.push_back(1e-6 * static_cast<double>(wallNs() - self->current_.origin_ns));
                       self->flush();
                     });
   }
@@ -354,11 +370,43 @@ bool Server::wanted(std::uint32_t channel_id) const {
 }
 
 void Server::publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
-                     std::shared_ptr<const std::string> payload) {
-  net::post(impl_->ioc, [impl = impl_.get(), channel_id, timestamp_ns, payload] {
+                     std::shared_ptr<const std::string> payload, std::int64_t origin_ns) {
+  net::post(impl_->ioc, [impl = impl_.get(), channel_id, timestamp_ns, payload, origin_ns] {
     for (auto& w : impl->sessions)
-      if (auto s = w.lock()) s->publish(channel_id, timestamp_ns, *payload);
+      if (auto s = w.lock()) s->publish(channel_id, timestamp_ns, *payload, origin_ns);
   });
+}
+
+void Server::broadcastTime(std::uint64_t timestamp_ns) {
+  net::post(impl_->ioc, [impl = impl_.get(), timestamp_ns] {
+    for (auto& w : impl->sessions)
+      if (auto s = w.lock()) s->time(timestamp_ns);
+  });
+}
+
+LatencySummary Server::latency() const {
+  // Read on the I/O thread while it runs; after stop() the thread is gone and it is ours.
+  std::vector<double> v;
+  if (impl_->thread.joinable()) {
+    auto p = std::make_shared<std::promise<std::vector<double>>>();
+    auto f = p->get_future();
+    net::post(impl_->ioc, [impl = impl_.get(), p] { p->set_value(impl->latency_ms); });
+    if (f.wait_for(std::chrono::seconds(2)) != std::future_status::ready) return {};
+    v = f.get();
+  } else {
+    v = impl_->latency_ms;
+  }
+  LatencySummary out;
+  out.frames = v.size();
+  if (v.empty()) return out;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+  };
+  out.median_ms = at(0.5);
+  out.p99_ms = at(0.99);
+  out.max_ms = v.back();
+  return out;
 }
 
 ServerStats Server::stats() const {

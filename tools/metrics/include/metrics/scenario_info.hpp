@@ -40,6 +40,12 @@ struct ScenarioInfo {
 // is not YAML or a field of the wrong type.
 ScenarioInfo readScenarioInfoYaml(const std::string& path);
 
+// The scenario of a run as the tools' --scenario takes it: a YAML path or a built-in name
+// (BUILTIN_DIR/NAME.yaml); empty: RUN_DIR/scenario.yaml (or .yml) when swarm_run left one
+// there, else none. Throws std::runtime_error for a name that is neither.
+std::optional<ScenarioInfo> findScenarioInfo(const std::string& name_or_path, const std::string& run_dir,
+                                             const std::string& builtin_dir);
+
 // Event steps in increasing order (duplicates removed: a simultaneous remove + add is one
 // topology change for recovery).
 std::vector<int> eventSteps(const ScenarioInfo& scenario);

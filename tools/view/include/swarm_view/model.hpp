@@ -46,6 +46,10 @@ class SwarmModel {
   /// The slot a flight node flies to (MotorCommand.slot); a change is an event.
   void onCommand(const swarm_msgs::msg::MotorCommand& c);
   void onEvent(const swarm_msgs::msg::SimEvent& e);
+  /// Replay: a UAV that has no trajectory row any more leaves the scene at once.
+  void drop(int id);
+  /// Replay: an event read from the run (a loss, a join), listed like the simulator's.
+  void onNote(std::string text);
 
   std::uint32_t step() const { return step_; }
   /// Simulated time of the newest state [ns]: the timestamp of every message served.

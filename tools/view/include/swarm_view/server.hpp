@@ -26,6 +26,11 @@ struct ServerOptions {
   std::string web_dir;             ///< folder with index.html, app.js and node_modules/
   std::size_t queue_frames = 64;   ///< per-client send queue
   std::string name = "swarm_view";
+  /// Declared in serverInfo (kCapabilityTime, kCapabilityParameters).
+  std::vector<std::string> capabilities;
+  /// getParameters / setParameters (called on the I/O thread); null: none. Must outlive the
+  /// server.
+  const ParameterHandler* parameters = nullptr;
   /// Called on the I/O thread for each connection, subscription and disconnection (one line,
   /// e.g. "client 2 subscribed to /swarm/scene"); empty: silent.
   std::function<void(const std::string&)> log;
@@ -35,6 +40,15 @@ struct ServerStats {
   int clients = 0;
   std::uint64_t dropped = 0;  ///< frames dropped over all clients, closed ones included
   std::uint64_t errors = 0;   ///< status errors sent (bad frames, bad ops)
+};
+
+/// DDS -> WebSocket latency: from the source timestamp of the newest DDS sample behind a
+/// frame to the moment that frame's WebSocket write completed, over every client [ms].
+struct LatencySummary {
+  std::size_t frames = 0;
+  double median_ms = 0.0;
+  double p99_ms = 0.0;
+  double max_ms = 0.0;
 };
 
 class Server {
@@ -53,10 +67,14 @@ class Server {
 
   /// True when some client subscribes to `channel_id` (so the caller can skip building it).
   bool wanted(std::uint32_t channel_id) const;
-  /// Queues `payload` for every client subscribed to `channel_id`.
+  /// Queues `payload` for every client subscribed to `channel_id`. `origin_ns`: wall clock
+  /// [ns since the epoch] of the DDS sample behind it, for latency(); 0: not measured.
   void publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
-               std::shared_ptr<const std::string> payload);
+               std::shared_ptr<const std::string> payload, std::int64_t origin_ns = 0);
+  /// Queues a Time message (capability `time`) for every client.
+  void broadcastTime(std::uint64_t timestamp_ns);
   ServerStats stats() const;
+  LatencySummary latency() const;
 
   struct Impl;
 
