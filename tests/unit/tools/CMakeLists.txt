@@ -13,6 +13,8 @@ if(TARGET swarm_eval_stats)
 endif()
 
 if(TARGET swarm_view_lib)
-  swarm_unit_test(tools_view_test view_test.cpp)
+  swarm_unit_test(tools_view_test view_test.cpp view_replay_test.cpp)
   target_link_libraries(tools_view_test PRIVATE swarm_view_lib)
+  target_compile_definitions(tools_view_test PRIVATE
+    SWARM_VIEW_LAYOUT="${PROJECT_SOURCE_DIR}/tools/view/foxglove-layout.json")
 endif()
