@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# view_replay_test.sh SWARM_RUN SWARM_VIEW WEB_DIR: a short real SITL run (swarm_run, node loss
+# view_replay_test.sh SWARM_RUN SWARM_VIEW WEB_DIR [CHROMIUM]: a short real SITL run (swarm_run, node loss
 # 4 -> 3, PID, lockstep), then `swarm_view --replay` of its output watched by the official
 # Foxglove client (WEB_DIR/test/replay_client.js): pause, seek and play through the protocol's
 # parameters must change what is sent, and the scene must hold the positions trajectory.csv
-# recorded. Then bad run folders: a one-line error and a non-zero exit each.
+# recorded. With CHROMIUM, the web page's own play/pause and seek slider in headless Chromium
+# (WEB_DIR/test/page_test.js --replay). Then bad run folders: a one-line error and a non-zero exit each.
 # Exit 77 (ctest: skipped) when node or the npm packages (tools/setup) are missing.
 set -uo pipefail
 run=$1
 view=$2
 web=$3
+chromium=${4:-}
 command -v node >/dev/null 2>&1 || { echo "SKIP: node not found"; exit 77; }
 for p in @foxglove/ws-protocol @foxglove/schemas ajv ws; do
   [ -d "$web/node_modules/$p" ] || { echo "SKIP: $web/node_modules/$p missing (run tools/setup)"; exit 77; }
@@ -54,6 +56,21 @@ cat "$dir/client.log"
 tail -2 "$dir/view.log"
 [ $client_rc -eq 0 ] || { echo "FAIL: replay client checks (logs in $dir)"; exit 1; }
 [ $view_rc -eq 0 ] || { echo "FAIL: swarm_view --replay exited $view_rc (logs in $dir)"; exit 1; }
+
+if [ -n "$chromium" ] && [ -d "$web/node_modules/puppeteer-core" ]; then
+  "$view" --replay "$dir/out" --scenario "$dir/short-loss.yaml" --port "$port" \
+    --http-port "$((port + 1))" --max-wall-s 90 > "$dir/view-page.log" 2>&1 &
+  viewer=$!
+  node "$web/test/page_test.js" --chromium "$chromium" --url "http://127.0.0.1:$((port + 1))/" \
+    --uavs 4 --settle-ms 0 --replay $a > "$dir/page.log" 2>&1
+  page_rc=$?
+  kill -INT $viewer 2>/dev/null
+  wait $viewer
+  cat "$dir/page.log"
+  [ $page_rc -eq 0 ] || { echo "FAIL: page replay checks (logs in $dir)"; exit 1; }
+else
+  echo "page replay check skipped (no chromium or puppeteer-core)"
+fi
 
 # Bad run folders: each a non-zero exit with one line naming the problem.
 bad=0

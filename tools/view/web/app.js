@@ -2,7 +2,10 @@
 // /swarm/scene (foxglove.SceneUpdate) with three.js in the frames of /swarm/tf, plots E from
 // /swarm/metrics against the step and lists the events. Messages only update the latest
 // state; drawing happens once per display frame, so 100 Hz of state costs one parse each.
-// <body data-drawn data-step> expose what is drawn (for automated checks).
+// Replaying a finished run (swarm_view --replay), /swarm/metrics carries `replay` and the page
+// shows play/pause, a seek slider and the speed, which set the server's replay/* parameters
+// (setParameters, the protocol's `parameters` capability).
+// <body data-drawn data-step data-replay> expose what is drawn (for automated checks).
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 
@@ -180,12 +183,44 @@ function onMetrics(m) {
   document.getElementById("hud").textContent =
     `step ${m.step}   t ${m.time_s.toFixed(2)} s   live ${m.live}\nE ${f(m.swarm_error_m)}   slot error ${f(m.slot_error_m)}`;
   document.body.dataset.step = String(m.step);
+  if (m.replay) showReplay(m.replay);
 }
+
+// --- replay controls ---------------------------------------------------------------------
+const replayBar = document.getElementById("replay");
+const playButton = document.getElementById("replay-play");
+const seekSlider = document.getElementById("replay-seek");
+const speedSelect = document.getElementById("replay-speed");
+let replayState = null;
+let seeking = false;  // the user holds the slider: do not move it under them
+function setParameters(params) {
+  if (sock && sock.readyState === WebSocket.OPEN)
+    sock.send(JSON.stringify({ op: "setParameters", parameters: params, id: "page" }));
+}
+function showReplay(r) {
+  replayState = r;
+  replayBar.hidden = false;
+  playButton.textContent = r.playing ? "pause" : "play";
+  seekSlider.min = String(r.first_step);
+  seekSlider.max = String(r.last_step);
+  if (!seeking) seekSlider.value = String(r.step);
+  if (document.activeElement !== speedSelect) speedSelect.value = String(r.speed);
+  document.body.dataset.replay = r.playing ? "playing" : "paused";
+}
+playButton.addEventListener("click", () => {
+  if (replayState) setParameters([{ name: "replay/playing", value: !replayState.playing }]);
+});
+seekSlider.addEventListener("pointerdown", () => { seeking = true; });
+seekSlider.addEventListener("pointerup", () => { seeking = false; });
+seekSlider.addEventListener("input", () => setParameters([{ name: "replay/step", value: Number(seekSlider.value) }]));
+speedSelect.addEventListener("change", () => setParameters([{ name: "replay/speed", value: Number(speedSelect.value) }]));
 
 // --- the protocol ------------------------------------------------------------------------
 let latest = { scene: null, tf: null, plot: false, dirty: false };
+let sock = null;
 function connect(port) {
   const ws = new WebSocket(`ws://${location.hostname}:${port}/`, [SUBPROTOCOL]);
+  sock = ws;
   ws.binaryType = "arraybuffer";
   const topicOf = new Map();  // subscription id -> topic
   const decoder = new TextDecoder();

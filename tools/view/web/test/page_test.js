@@ -3,6 +3,8 @@
 //   node page_test.js --chromium BIN --url http://127.0.0.1:PORT/ --uavs N --screenshot FILE
 // Passes when the page reports N UAVs drawn (body data-drawn) and a rising step count
 // (body data-step), then saves a screenshot.
+// With --replay STEP (swarm_view --replay): the page's own controls must work: pause holds
+// the step, the seek slider moves to STEP, play moves on from there.
 "use strict";
 const puppeteer = require("puppeteer-core");
 
@@ -32,6 +34,21 @@ const uavs = Number(args.uavs);
     // Let the trails and the E plot grow a little before the picture.
     await new Promise((r) => setTimeout(r, Number(args["settle-ms"] || 1500)));
     if (args.screenshot) await page.screenshot({ path: args.screenshot });
+    if (args.replay) {
+      const target = Number(args.replay);
+      const step = () => page.evaluate(() => Number(document.body.dataset.step));
+      await page.waitForSelector("#replay:not([hidden])", { timeout: 10000 });
+      await page.click("#replay-play");  // pause
+      await page.waitForFunction(() => document.body.dataset.replay === "paused", { timeout: 5000, polling: 50 });
+      const held = await step();
+      await new Promise((r) => setTimeout(r, 700));
+      if ((await step()) !== held) throw new Error(`step moved while paused: ${held} -> ${await step()}`);
+      await page.$eval("#replay-seek", (el, v) => { el.value = String(v); el.dispatchEvent(new Event("input")); }, target);
+      await page.waitForFunction((t) => Number(document.body.dataset.step) === t, { timeout: 5000, polling: 50 }, target);
+      await page.click("#replay-play");  // play on from the target
+      await page.waitForFunction((t) => Number(document.body.dataset.step) > t, { timeout: 5000, polling: 50 }, target);
+      console.log(`replay controls: paused at ${held}, seek to ${target}, playing on to ${await step()}`);
+    }
     const hud = await page.evaluate(() => document.getElementById("hud").textContent);
     console.log(`page drew ${uavs} UAVs, step ${s1} -> ${s2}; hud: ${hud.replace(/\n/g, " | ")}`);
     if (errors.length) console.log(`FAIL: page errors: ${errors.join("; ")}`);

@@ -34,11 +34,14 @@ const validate = { "/swarm/scene": ajv.compile(SceneUpdate), "/swarm/tf": ajv.co
 const decoder = new TextDecoder();
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
-function connect() {
+// Connects, retrying while the server is not up; `setup` attaches the handlers before any
+// message can arrive (serverInfo and advertise come right after the handshake).
+function connect(setup) {
   return new Promise((resolve) => {
     const deadline = Date.now() + 30000;
     const attempt = () => {
       const client = new FoxgloveClient({ ws: new WebSocket(args.url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
+      setup(client);
       let opened = false;
       client.on("open", () => { opened = true; resolve(client); });
       client.on("error", () => {});
@@ -51,16 +54,14 @@ function connect() {
   });
 }
 
-(async () => {
-  const client = await connect();
-  if (!client) { console.error("FAIL: could not connect to " + args.url); process.exit(1); }
-  const seen = { info: null, invalid: 0, firstInvalid: "", log: [], times: [], errors: [] };
-  const topicOf = new Map();
+const seen = { info: null, invalid: 0, firstInvalid: "", log: [], times: [], errors: [] };
+const topicOf = new Map();
+const latest = {};
+function setup(client) {
   client.on("serverInfo", (i) => { seen.info = i; });
   client.on("status", (s) => { if (s.level === 2) seen.errors.push(s.message); });
   client.on("time", (t) => seen.times.push({ at: Date.now(), ns: t.timestamp }));
   client.on("advertise", (chs) => chs.forEach((c) => topicOf.set(client.subscribe(c.id), c.topic)));
-  const latest = {};
   client.on("message", ({ subscriptionId, timestamp, data }) => {
     const topic = topicOf.get(subscriptionId);
     const msg = JSON.parse(decoder.decode(data));
@@ -71,6 +72,11 @@ function connect() {
     latest[topic] = { msg, timestamp, at: Date.now() };
     if (topic === "/swarm/metrics") seen.log.push({ at: Date.now(), step: msg.step, replay: msg.replay, ts: timestamp });
   });
+}
+
+(async () => {
+  const client = await connect(setup);
+  if (!client) { console.error("FAIL: could not connect to " + args.url); process.exit(1); }
   const set = (params) => client.setParameters(params, "test");
   // Waits until /swarm/metrics reports `step`; the scene and tf of the same update follow it
   // in the same tick, so wait a little more for them.
