@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <sys/resource.h>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
@@ -75,6 +76,11 @@ void printSummary(swarm_view::Server& server, long published) {
                "dropped, %llu bad client messages\n", published, st.clients,
                static_cast<unsigned long long>(st.dropped),
                static_cast<unsigned long long>(st.errors));
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  // tools/bench/view-cost reads this line too.
+  std::fprintf(stderr, "swarm_view: cpu %.2f s user, %.2f s system\n", secs(ru.ru_utime), secs(ru.ru_stime));
   const auto lat = server.latency();
   if (lat.frames > 0) {
     // tools/bench/view-cost reads this line.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "flight/core/airframe.hpp"
 #include "metrics/formation_geometry.hpp"
@@ -64,9 +65,10 @@ json entity(const std::string& id, const std::string& frame, double t_s, bool fr
 json line(int type, const std::vector<std::array<double, 3>>& pts, const json& colour,
           double thickness) {
   json points = json::array();
+  points.get_ref<json::array_t&>().reserve(pts.size());
   for (const auto& p : pts) points.push_back(vec(p[0], p[1], p[2]));
   return {{"type", type},          {"pose", pose(0, 0, 0)},  {"thickness", thickness},
-          {"scale_invariant", true}, {"points", points},      {"color", colour},
+          {"scale_invariant", true}, {"points", std::move(points)}, {"color", colour},
           {"colors", json::array()}, {"indices", json::array()}};
 }
 constexpr int kLineStrip = 0, kLineLoop = 1, kLineList = 2;
@@ -262,7 +264,7 @@ json SwarmModel::frameTransforms() const {
                     {"translation", vec(p[0], p[1], p[2])},
                     {"rotation", {{"x", q[1]}, {"y", q[2]}, {"z", q[3]}, {"w", q[0]}}}});
   }
-  return {{"transforms", list}};
+  return {{"transforms", std::move(list)}};
 }
 
 json SwarmModel::sceneUpdate() const {
@@ -308,13 +310,13 @@ json SwarmModel::sceneUpdate() const {
                              {"color", colour},
                              {"text", "uav " + std::to_string(id)}});
     body["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
-    entities.push_back(body);
+    entities.push_back(std::move(body));
 
     json path = entity("trail_" + std::to_string(id), "world", time_s_, false);
     std::vector<std::array<double, 3>> pts(u.trail.begin(), u.trail.end());
     pts.push_back({u.state.pos_m()[0], u.state.pos_m()[1], u.state.pos_m()[2]});
     path["lines"].push_back(line(kLineStrip, pts, uavColour(id, 0.7), 2.0));
-    entities.push_back(path);
+    entities.push_back(std::move(path));
 
     if (u.slot >= 0) {
       const metrics::Vec3 p = geometry(u.slot, slot_count, centre, radius);
@@ -327,7 +329,7 @@ json SwarmModel::sceneUpdate() const {
         slot["lines"].push_back(line(kLineList, {{q[0], q[1], q[2]}, {p.x, p.y, p.z}},
                                      uavColour(id, 0.5), 1.0));
         slot["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
-        entities.push_back(slot);
+        entities.push_back(std::move(slot));
       }
     }
   }
@@ -340,7 +342,7 @@ json SwarmModel::sceneUpdate() const {
       pts.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a), centre.z});
     }
     ring["lines"].push_back(line(kLineLoop, pts, rgba(0.9, 0.9, 0.9, 0.8), 1.5));
-    entities.push_back(ring);
+    entities.push_back(std::move(ring));
   }
   if (have_mission_) {
     const auto& t = mission_.target_m();
@@ -350,11 +352,12 @@ json SwarmModel::sceneUpdate() const {
                              {"color", rgba(1.0, 0.8, 0.1, 0.8)}});
     wp["metadata"].push_back(
         {{"key", "waypoint_index"}, {"value", std::to_string(mission_.waypoint_index())}});
-    entities.push_back(wp);
+    entities.push_back(std::move(wp));
   }
   // Every update replaces the whole scene: entities of UAVs that are gone disappear.
   json deletions = json::array({{{"timestamp", stamp(time_s_)}, {"type", kDeleteAll}, {"id", ""}}});
-  return {{"deletions", deletions}, {"entities", entities}};
+  // Moved, not copied: the trails make the entities the bulk of the message.
+  return {{"deletions", std::move(deletions)}, {"entities", std::move(entities)}};
 }
 
 }  // namespace swarm_view

@@ -24,9 +24,10 @@ namespace swarm_view {
 /// A UAV silent for more than this many steps behind the newest state is no longer drawn
 /// (the simulator stops publishing a removed UAV's state).
 inline constexpr std::uint32_t kStaleSteps = 5;
-/// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them.
-inline constexpr std::uint32_t kTrailEverySteps = 5;
-inline constexpr std::size_t kTrailPoints = 200;
+/// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them (10 s at
+/// 100 Hz; the trails are most of a scene message, built at every update).
+inline constexpr std::uint32_t kTrailEverySteps = 10;
+inline constexpr std::size_t kTrailPoints = 100;
 /// /swarm/metrics carries the newest this many events, numbered, so that a client that reads
 /// at a lower rate than events happen still sees each of them.
 inline constexpr std::size_t kRecentEvents = 32;
