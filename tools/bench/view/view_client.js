@@ -1,6 +1,6 @@
 // tools/bench/view-cost's watcher: one official Foxglove client (@foxglove/ws-protocol) that
 // subscribes to every channel swarm_view advertises and reads until the server goes away,
-// as Foxglove or the page would. Prints "view_client: N messages, M bytes".
+// as Foxglove or the page would. Prints "view_client: N messages, M bytes, cpu C s".
 //   NODE_PATH=tools/view/web/node_modules node view_client.js ws://127.0.0.1:PORT
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
@@ -17,7 +17,8 @@ function attempt() {
   client.on("error", () => {});
   client.on("close", () => {
     if (opened) {
-      console.log(`view_client: ${messages} messages, ${bytes} bytes`);
+      const cpu = process.cpuUsage();
+      console.log(`view_client: ${messages} messages, ${bytes} bytes, cpu ${((cpu.user + cpu.system) / 1e6).toFixed(2)} s`);
       process.exit(0);
     }
     if (Date.now() < deadline) setTimeout(attempt, 100);

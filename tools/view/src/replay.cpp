@@ -100,7 +100,7 @@ ReplayRun loadReplayRun(const std::string& dir, std::optional<metrics::ScenarioI
       }
     } catch (const std::exception& e) {
       run.targets.clear();
-      run.warning = std::string(e.what()) + " (waypoints from the scenario instead)";
+      run.warning = std::string(e.what()) + " (no waypoint track; the scenario's first waypoint if given)";
     }
   }
   return run;
