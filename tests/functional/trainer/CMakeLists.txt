@@ -6,7 +6,7 @@ target_compile_definitions(trainer_shipped_weights_test PRIVATE SWARM_SOURCE_DIR
 
 # kill -9 during training, then --resume (docs/reliability.md).
 swarm_functional_test(trainer_kill_resume_test test_kill_resume.cpp)
-target_link_libraries(trainer_kill_resume_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(trainer_kill_resume_test PRIVATE nlohmann_json::nlohmann_json swarm_process)
 target_compile_definitions(trainer_kill_resume_test PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            SWARM_TRAIN_BIN="$<TARGET_FILE:swarm_train>")
 add_dependencies(trainer_kill_resume_test swarm_train)
@@ -17,5 +17,5 @@ target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
 
 # Learning from scratch (issue 13): algo.teacher none never calls the PID; initial states,
 # termination, privileged critic state, action history.
-swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp)
+swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp test_transit_env.cpp)
 target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)
