@@ -10,7 +10,7 @@ target_link_libraries(swarm_view_lib
 swarm_warnings(swarm_view_lib)
 # Asio's scheduler and nlohmann::json, inlined at -O2, trip -Wnull-dereference (false
 # positives inside their headers).
-set_source_files_properties(src/server.cpp src/model.cpp src/replay.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+set_source_files_properties(src/server.cpp src/model.cpp src/replay.cpp src/protocol.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 set_source_files_properties(swarm_view_main.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 
 # The web folder: index.html, app.js, and what `npm install` (tools/setup) puts there.
