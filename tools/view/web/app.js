@@ -175,8 +175,11 @@ function onMetrics(m) {
   if (series.length && m.step < series[series.length - 1][0]) series.length = 0;  // restarted
   if (m.swarm_error_m !== null) series.push([m.step, m.swarm_error_m]);
   if (series.length > PLOT_POINTS) series.splice(0, series.length - PLOT_POINTS);
+  // Events are numbered; each message repeats the newest ones. Numbers that start over
+  // (a new swarm_view, a replay's seek) list them again.
+  const newest = m.events.length ? m.events[m.events.length - 1].n : 0;
+  if (newest < lastEventNumber) lastEventNumber = 0;
   for (const e of m.events) {
-    if (e.n < lastEventNumber) lastEventNumber = 0;  // a new swarm_view
     if (e.n > lastEventNumber) { lastEventNumber = e.n; addEvent(e.text); }
   }
   const f = (v) => (v === null ? "n/a" : v.toFixed(4) + " m");

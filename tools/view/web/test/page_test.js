@@ -49,6 +49,14 @@ const uavs = Number(args.uavs);
       await page.waitForFunction((t) => Number(document.body.dataset.step) > t, { timeout: 5000, polling: 50 }, target);
       console.log(`replay controls: paused at ${held}, seek to ${target}, playing on to ${await step()}`);
     }
+    if (!args.replay) {
+      // Each event once (the metrics repeat the newest 32 in every message).
+      const lines = await page.evaluate(() => [...document.querySelectorAll("#events div:not(.status)")]
+        .map((d) => d.textContent).filter((t) => t.startsWith("step ")));
+      const twice = lines.filter((t, i) => lines.indexOf(t) !== i);
+      if (twice.length) throw new Error(`events listed more than once: ${[...new Set(twice)].slice(0, 3)}`);
+      console.log(`${lines.length} events listed, each once`);
+    }
     const hud = await page.evaluate(() => document.getElementById("hud").textContent);
     console.log(`page drew ${uavs} UAVs, step ${s1} -> ${s2}; hud: ${hud.replace(/\n/g, " | ")}`);
     if (errors.length) console.log(`FAIL: page errors: ${errors.join("; ")}`);
