@@ -14,11 +14,16 @@
 namespace swarm_tools {
 
 ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv,
-                           const std::string& log_path)
+                           const std::string& log_path, bool ready_pipe)
     : name_(std::move(name)), log_path_(log_path) {
   if (argv.empty()) throw std::invalid_argument("ChildProcess: empty argv");
   const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("cannot write log " + log_path);
+  int pipe_fds[2] = {-1, -1};
+  if (ready_pipe && ::pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    ::close(fd);
+    throw std::runtime_error("cannot create the readiness pipe for " + name_);
+  }
   std::vector<char*> args;
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
@@ -26,6 +31,10 @@ ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv,
   pid_ = ::fork();
   if (pid_ < 0) {
     ::close(fd);
+    if (ready_pipe) {
+      ::close(pipe_fds[0]);
+      ::close(pipe_fds[1]);
+    }
     throw std::runtime_error("fork failed for " + name_);
   }
   if (pid_ == 0) {
@@ -37,6 +46,13 @@ ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv,
     ::dup2(fd, STDERR_FILENO);
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+    if (ready_pipe) {
+      if (pipe_fds[1] == kReadyFd) {
+        ::fcntl(kReadyFd, F_SETFD, 0);  // already there: keep it across exec
+      } else {
+        ::dup2(pipe_fds[1], kReadyFd);  // the copy has no FD_CLOEXEC
+      }
+    }
     ::execv(args[0], args.data());
     const std::string msg = "cannot execute " + std::string(args[0]) + "\n";
     (void)!::write(STDERR_FILENO, msg.data(), msg.size());
@@ -44,9 +60,30 @@ ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv,
   }
   ::setpgid(pid_, pid_);  // also from the parent: no race with signal() below
   ::close(fd);
+  if (ready_pipe) {
+    ::close(pipe_fds[1]);
+    ready_fd_ = pipe_fds[0];
+    ::fcntl(ready_fd_, F_SETFL, ::fcntl(ready_fd_, F_GETFL) | O_NONBLOCK);
+  }
 }
 
-ChildProcess::~ChildProcess() { stop(500); }
+ChildProcess::~ChildProcess() {
+  stop(500);
+  if (ready_fd_ >= 0) ::close(ready_fd_);
+}
+
+bool ChildProcess::ready() {
+  if (ready_ || ready_fd_ < 0) return ready_;
+  char buf[64];
+  for (;;) {
+    const ssize_t n = ::read(ready_fd_, buf, sizeof buf);
+    if (n <= 0) break;  // nothing more now (EAGAIN), or the child closed it (0)
+    ready_buf_.append(buf, static_cast<std::size_t>(n));
+    if (ready_buf_.size() > 4096) ready_buf_.erase(0, ready_buf_.size() - 64);
+  }
+  ready_ = ready_buf_.find("ready\n") != std::string::npos;
+  return ready_;
+}
 
 bool ChildProcess::running() {
   if (pid_ <= 0 || exit_code_ >= 0) return false;

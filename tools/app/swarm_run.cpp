@@ -264,7 +264,7 @@ int main(int argc, char** argv) {
       a = {ip_bin, "netns", "exec", ns};
     }
     a.insert(a.end(), {bins.node, "--id", std::to_string(id), "--controller", controller,
-                       "--verbose"});
+                       "--verbose", "--ready-fd", std::to_string(swarm_tools::kReadyFd)});
     if (controller == "actor") a.insert(a.end(), {"--weights", weights});
     a.insert(a.end(), {"--safety", safety});
     if (no_transit) a.push_back("--no-transit");
@@ -276,7 +276,8 @@ int main(int argc, char** argv) {
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     a.insert(a.end(), sched_args.begin(), sched_args.end());
     nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
-                                               log_dir + "flight_node_" + std::to_string(id) + ".log");
+                                               log_dir + "flight_node_" + std::to_string(id) + ".log",
+                                               /*ready_pipe=*/true);
   };
   auto stopAll = [&] {
     for (auto& [id, n] : nodes) n->signal(SIGCONT);  // a paused node must see its SIGTERM
@@ -322,16 +323,9 @@ int main(int argc, char** argv) {
     }
     for (int id = 0; id < sc.uavs; ++id) startNode(id);
 
-    // Start the simulator only once every node reported "ready" (weights validated and
-    // self-tested, endpoints created). A node that refuses its weights exits instead: find
-    // it before anything flies, however long its boot takes.
-    auto ready = [](ChildProcess& n) {
-      std::ifstream f(n.logPath());
-      std::string line;
-      while (std::getline(f, line))
-        if (line.find(": ready") != std::string::npos) return true;
-      return false;
-    };
+    // Start the simulator only once every node signalled "ready" on its readiness pipe
+    // (weights validated and self-tested, endpoints created). A node that refuses its weights
+    // exits instead: find it before anything flies, however long its boot takes.
     const auto boot_until = Clock::now() + std::chrono::seconds(60);
     bool view_announced = false, view_ready = viewer == nullptr;
     for (bool all_ready = false; !all_ready;) {
@@ -351,7 +345,7 @@ int main(int argc, char** argv) {
           stopAll();
           return 3;
         }
-        all_ready = all_ready && ready(*n);
+        all_ready = all_ready && n->ready();
       }
       if (!ground->running()) {
         std::fprintf(stderr, "swarm_run: swarm_ground failed: %s\n", ground->lastLogLine().c_str());

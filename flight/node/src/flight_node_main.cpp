@@ -4,6 +4,7 @@
 #include <net/if.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -11,7 +12,9 @@
 #include <csignal>
 #include <condition_variable>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <iterator>
@@ -185,6 +188,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 3600.0));
   std::string sched = "other";
   app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
+  int ready_fd = -1;
+  app.add_option("--ready-fd", ready_fd,
+                 "write \"ready\" to this inherited file descriptor once the weights passed "
+                 "validation and the DDS endpoints exist, then close it (the mission runner's "
+                 "readiness signal)")
+      ->check(CLI::Range(3, 1023));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
   cfg.transit.enabled = !no_transit;
@@ -258,6 +267,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "flight_node %d: ready (%s)\n", id,
                  cfg.mode == flight::ControllerMode::kPid ? "pid" : "actor, weights ok");
     std::fflush(stderr);
+    if (ready_fd >= 0) {
+      // The runner's readiness pipe (swarm_tools::ChildProcess): one line, then closed.
+      static const char kReady[] = "ready\n";
+      if (::write(ready_fd, kReady, sizeof kReady - 1) != static_cast<ssize_t>(sizeof kReady - 1)) {
+        std::fprintf(stderr, "flight_node %d: cannot write to --ready-fd %d: %s\n", id, ready_fd,
+                     std::strerror(errno));
+      }
+      ::close(ready_fd);
+    }
     std::deque<Item> items;
     const auto boot = std::chrono::steady_clock::now();
     bool reported_matches = false;

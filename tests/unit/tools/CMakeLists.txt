@@ -18,3 +18,8 @@ if(TARGET swarm_view_lib)
   target_compile_definitions(tools_view_test PRIVATE
     SWARM_VIEW_LAYOUT="${PROJECT_SOURCE_DIR}/tools/view/foxglove-layout.json")
 endif()
+
+if(TARGET swarm_process)
+  swarm_unit_test(tools_child_process_test child_process_test.cpp)
+  target_link_libraries(tools_child_process_test PRIVATE swarm_process)
+endif()

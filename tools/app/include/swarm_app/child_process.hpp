@@ -10,9 +10,15 @@
 
 namespace swarm_tools {
 
+// The child's end of the readiness pipe (ready_pipe): a program that supports it takes
+// `--ready-fd 3` and writes "ready\n" there once it can do its work.
+constexpr int kReadyFd = 3;
+
 class ChildProcess {
  public:
-  ChildProcess(std::string name, std::vector<std::string> argv, const std::string& log_path);
+  /// ready_pipe: the child gets the write end of a pipe as fd kReadyFd, read by ready().
+  ChildProcess(std::string name, std::vector<std::string> argv, const std::string& log_path,
+               bool ready_pipe = false);
   ~ChildProcess();  // stops the child if still running
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
@@ -32,12 +38,18 @@ class ChildProcess {
   pid_t pid() const { return pid_; }
   /// The last non-empty line of its log (for one-line failure reasons).
   std::string lastLogLine() const;
+  /// With ready_pipe: true once the child wrote the line "ready" to its readiness pipe
+  /// (latched; never blocks). Without: false.
+  bool ready();
 
  private:
   std::string name_;
   std::string log_path_;
   pid_t pid_ = -1;
   int exit_code_ = -1;
+  int ready_fd_ = -1;       // the parent's (read) end of the readiness pipe
+  bool ready_ = false;
+  std::string ready_buf_;   // what arrived on it so far
 };
 
 }  // namespace swarm_tools
