@@ -284,7 +284,7 @@ TEST(Auction, SingleUavTakesTheOnlySlotInOneRound) {
   ASSERT_EQ(runAuction(&p, 1, &s, plain, agents.data(), &r), Status::kOk);
   EXPECT_EQ(r.slot_of[0], 0);
   EXPECT_EQ(r.rounds, 1u);
-  // With scaling (2 -> 0.5 -> 0.125 -> 0.03125 -> 0.02 m^2 by default): one round per phase.
+  // With scaling (2 -> 0.5 -> 0.125 -> 0.1 m^2 by default): one round per phase.
   AuctionConfig scaled;
   scaled.scaling_min_agents = 1;
   uint32_t phases = 1;

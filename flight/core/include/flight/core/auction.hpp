@@ -83,7 +83,12 @@ struct AuctionConfig {
   // within N * epsilon_m2 of optimal before the swap pass, which only lowers it. Each round
   // is a DDS hop (0.2-0.8 ms here); the defaults were measured with bench_core's
   // BM_Auction (rounds at N = 5..64) and bench_dds_auction (the 64-UAV auction over DDS).
-  float epsilon_m2 = 0.02f;
+  // 0.1 (was 0.02): over the bench's N = 64 instances 1-100 (runAuction, schedule 2 -> /4)
+  // mean rounds 239.5 -> 151.6 (p90 418 -> 224, max 1026 -> 403), instances 101-200
+  // 194.5 -> 141.7; N = 20 47.3 -> 36.6, N = 5 7.0 -> 5.5; mean total cost +0.07 m^2 of
+  // 156 (0.04 %). The swap pass keeps the result swap-stable, which is all the transit's
+  // separation guarantee needs (transit.hpp).
+  float epsilon_m2 = 0.1f;
   // epsilon-scaling (Bertsekas): start with a coarse increment, and each time every UAV
   // holds a slot (a coarse phase: all but phase_end_max_free), divide it by scaling_factor
   // and keep the prices; a holder keeps its slot only if it passes epsilon-CS for the finer
@@ -92,10 +97,12 @@ struct AuctionConfig {
   // for large N (price wars among near-equal slots are settled coarse first);
   // epsilon_start_m2 <= epsilon_m2 disables it. Measured with runAuction over 100 of the
   // DDS benchmark's N = 64 instances (UAVs uniform in [-2.5, 2.5]^2, ring of radius 3.2 m),
-  // squared-distance cost: (start, factor, final) = (0.32, 4, 0.01) 428 rounds, (1, 4, 0.01)
-  // 261, (2, 4, 0.01) 228, (2, 4, 0.02) 186, (2, 8, 0.02) 260, (8, 4, 0.02) 253; the mean
-  // total cost moved by 0.003 m^2 of 157. N = 5 is faster without, hence scaling only from
-  // scaling_min_agents live UAVs up.
+  // squared-distance cost, at the time of a final 0.01-0.02: (start, factor, final) =
+  // (0.32, 4, 0.01) 428 rounds, (1, 4, 0.01) 261, (2, 4, 0.01) 228, (2, 4, 0.02) 186,
+  // (2, 8, 0.02) 260, (8, 4, 0.02) 253. With the final 0.1 (instances 1-100): start 1.6-3.2
+  // and factor 2-5 all give 137-157 rounds (factor 3: 141, but N = 20 39 against 37), so
+  // (2, 4) stayed. N = 5 is faster without, hence scaling only from scaling_min_agents live
+  // UAVs up.
   float epsilon_start_m2 = 2.0f;
   float scaling_factor = 4.0f;
   int scaling_min_agents = 10;
