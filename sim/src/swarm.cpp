@@ -557,6 +557,27 @@ void Swarm::setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_
   m.prev_vz_m_s[sl] = vel_m_s[2];
 }
 
+void Swarm::setRotorSpeeds(int group, int id, const std::array<double, 4>& rotor_rad_s) {
+  if (!alive(group, id)) {
+    throw std::invalid_argument("setRotorSpeeds: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " is not alive");
+  }
+  Impl& m = *impl_;
+  for (double w : rotor_rad_s) {
+    if (!std::isfinite(w) || w < 0.0 || w > m.omega_max_rad_s) {
+      throw std::invalid_argument("setRotorSpeeds: rotor speed not finite or outside [0, " +
+                                  std::to_string(m.omega_max_rad_s) + "] rad/s");
+    }
+  }
+  const int sl = slot(group, id);
+  RotorSlot& rs = m.data.slot[sl];
+  UavState& st = result_.states[sl];
+  for (int k = 0; k < flight::kRotorCount; ++k) {
+    rs.omega0_rad_s[k] = rs.cmd_rad_s[k] = rotor_rad_s[static_cast<std::size_t>(k)];
+    st.rotor_rad_s[k] = rotor_rad_s[static_cast<std::size_t>(k)];
+  }
+}
+
 void Swarm::setExternalForce(int group, int id, const Vec3& force_N) {
   if (!alive(group, id)) {
     throw std::invalid_argument("setExternalForce: UAV " + std::to_string(id) + " of group " +

@@ -158,6 +158,9 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"eval_disturbance", flag(c, &e.eval_disturbance)},
                 {"terminate_dist_m", num(c, &e.terminate_dist_m, 0.0, 10.0)},
                 {"max_tilt_rad", num(c, &e.max_tilt_rad, 0.1, 3.1416)},
+                {"collision_replay_prob", num(c, &e.collision_replay_prob, 0.0, 1.0)},
+                {"collision_replay_back_s", num(c, &e.collision_replay_back_s, 0.01, 10.0)},
+                {"collision_replay_capacity", num(c, &e.collision_replay_capacity, 1, 100000)},
                 {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",
@@ -176,6 +179,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"w_coll", num(c, &r.w_coll, 0.0, 1e5)},
                 {"coll_d_min_m", num(c, &r.coll_d_min_m, 0.0, 2.0)},
                 {"coll_d_avoid_m", num(c, &r.coll_d_avoid_m, 0.0, 2.0)},
+                {"w_coll_anneal_frac", num(c, &r.w_coll_anneal_frac, 0.0, 1.0)},
                 {"q_pos", num(c, &r.q_pos, 0.0, 1e4)},
                 {"q_ori", num(c, &r.q_ori, 0.0, 1e4)},
                 {"q_vel", num(c, &r.q_vel, 0.0, 1e4)},
@@ -187,6 +191,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"curriculum_vel_act_factor", num(c, &cfg.curriculum.vel_act_factor, 1.0, 10.0)},
                 {"curriculum_vel_act_cap", num(c, &cfg.curriculum.vel_act_cap, 0.0, 1e4)}});
   if (r.coll_d_avoid_m <= r.coll_d_min_m) c.fail("reward.coll_d_avoid_m", "must exceed coll_d_min_m");
+  if (r.w_coll_anneal_frac > 0.0f && r.w_coll == 0.0f) c.fail("reward.w_coll_anneal_frac", "anneals w_coll, which is 0");
   NetworkConfig& n = cfg.net;
   applySection(c, root["network"], "network",
                {{"actor_hidden", intList(c, &n.actor_hidden)},

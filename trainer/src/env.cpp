@@ -65,6 +65,13 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
   actions_.assign(gn, sim::Action{});
   if (cfg.action_history < 0 || cfg.action_history > 64) throw std::invalid_argument("env: action_history must be 0..64");
+  if (!(cfg.collision_replay_prob >= 0.0f && cfg.collision_replay_prob <= 1.0f)) {
+    throw std::invalid_argument("env: collision_replay_prob must be in [0, 1]");
+  }
+  if (!(cfg.collision_replay_back_s >= static_cast<float>(flight::kControlDt_s)) || cfg.collision_replay_back_s > 10.0f) {
+    throw std::invalid_argument("env: collision_replay_back_s must be in [0.01, 10] s");
+  }
+  if (cfg.collision_replay_capacity < 1) throw std::invalid_argument("env: collision_replay_capacity must be >= 1");
   obs_.assign(gn * static_cast<std::size_t>(obsDim()), 0.0f);
   hist_.assign(gn * static_cast<std::size_t>(4 * cfg.action_history), 0.0f);
   hist_head_.assign(gn, 0);
@@ -92,6 +99,19 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   steps_ = tail_count_;
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
+  from_snapshot_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  if (replayOn()) {
+    // The ring holds the states of the last back_s: its oldest entry is the one to keep.
+    ring_len_ = std::max(1, static_cast<int>(std::lround(static_cast<double>(cfg.collision_replay_back_s) / flight::kControlDt_s)));
+    SwarmSnapshot blank;
+    blank.agents.assign(static_cast<std::size_t>(cfg.uavs), AgentSnapshot{});
+    blank.hist.assign(static_cast<std::size_t>(cfg.uavs * 4 * cfg.action_history), 0.0f);
+    blank.hist_head.assign(static_cast<std::size_t>(cfg.uavs), 0);
+    ring_.assign(static_cast<std::size_t>(cfg.groups), std::vector<SwarmSnapshot>(static_cast<std::size_t>(ring_len_), blank));
+    ring_head_.assign(static_cast<std::size_t>(cfg.groups), 0);
+    ring_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
+    coll_store_.reserve(static_cast<std::size_t>(cfg.collision_replay_capacity));
+  }
   if (cfg.pid_teacher) {
     pid_.resize(gn);
     for (auto& c : pid_) {
@@ -181,11 +201,39 @@ void SwarmEnv::assignSlots(int g) {
   for (int i = n; i < cfg_.uavs; ++i) slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
-void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
+void SwarmEnv::takeSnapshot(int g, SwarmSnapshot* dst) const {
+  const int n = cfg_.uavs;
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  const auto& st = sim_->result().states;
+  dst->live = liveCount(g);
+  for (int i = 0; i < n; ++i) {
+    const std::size_t ai = base + static_cast<std::size_t>(i);
+    const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
+    AgentSnapshot& a = dst->agents[static_cast<std::size_t>(i)];
+    a.pos_m = s.pos_m;
+    a.vel_m_s = s.vel_m_s;
+    a.omega_rad_s = s.omega_rad_s;
+    a.quat_wxyz = s.quat_wxyz;
+    a.rotor_rad_s = s.rotor_rad_s;
+    a.force_n = dist_force_[ai];
+    a.slot = slots_[ai];
+    a.prev_u = prev_u_[ai];
+  }
+  const std::size_t hn = static_cast<std::size_t>(n * 4 * cfg_.action_history);
+  std::copy_n(hist_.begin() + static_cast<std::ptrdiff_t>(base * static_cast<std::size_t>(4 * cfg_.action_history)), hn, dst->hist.begin());
+  std::copy_n(hist_head_.begin() + static_cast<std::ptrdiff_t>(base), n, dst->hist_head.begin());
+}
+
+void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from) {
   const int n = cfg_.uavs;
   const std::size_t base = static_cast<std::size_t>(g * n);
   int live = n;
-  if (cfg_.uavs_min > 0 && cfg_.uavs_min < n) {
+  if (from != nullptr) {
+    live = from->live;
+    for (int i = live; i < n; ++i) {
+      if (sim_->alive(g, i)) sim_->removeUav(g, i);
+    }
+  } else if (cfg_.uavs_min > 0 && cfg_.uavs_min < n) {
     // Its own generator (not rng_), so a fixed-N run draws exactly what it always drew and
     // an evaluation seed always gives the same swarm sizes.
     Rng size_rng(seed ^ 0x5eed51ce0f5a3a11ULL);
@@ -196,18 +244,35 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   }
   live_n_[static_cast<std::size_t>(g)] = live;
   for (int i = 0; i < n; ++i) present_[base + static_cast<std::size_t>(i)] = i < live ? 1 : 0;
-  assignSlots(g);
+  if (from != nullptr) {
+    for (int i = 0; i < n; ++i) slots_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].slot;
+  } else {
+    assignSlots(g);
+  }
   for (int i = 0; i < n; ++i) {
-    prev_u_[base + static_cast<std::size_t>(i)] = flight::Action{};
-    std::fill_n(hist_.begin() + static_cast<std::ptrdiff_t>((base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * cfg_.action_history)),
-                4 * cfg_.action_history, 0.0f);
-    hist_head_[base + static_cast<std::size_t>(i)] = 0;
-    if (!pid_.empty()) {
+    prev_u_[base + static_cast<std::size_t>(i)] = from != nullptr ? from->agents[static_cast<std::size_t>(i)].prev_u : flight::Action{};
+    const std::size_t h0 = (base + static_cast<std::size_t>(i)) * static_cast<std::size_t>(4 * cfg_.action_history);
+    if (from != nullptr) {
+      std::copy_n(from->hist.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(i * 4 * cfg_.action_history)),
+                  4 * cfg_.action_history, hist_.begin() + static_cast<std::ptrdiff_t>(h0));
+    } else {
+      std::fill_n(hist_.begin() + static_cast<std::ptrdiff_t>(h0), 4 * cfg_.action_history, 0.0f);
+    }
+    hist_head_[base + static_cast<std::size_t>(i)] = from != nullptr ? from->hist_head[static_cast<std::size_t>(i)] : 0;
+    if (!pid_.empty()) {  // (a restart from a snapshot does not restore the PID's integrators)
       ++g_pid_calls;
       pid_[base + static_cast<std::size_t>(i)].reset();
     }
   }
-  if (cfg_.init_around_slot || cfg_.disturbance_force_std_n > 0.0f) {
+  if (from != nullptr) {
+    for (int i = 0; i < live; ++i) {
+      const AgentSnapshot& a = from->agents[static_cast<std::size_t>(i)];
+      sim_->setUavState(g, i, a.pos_m, a.vel_m_s, a.quat_wxyz, a.omega_rad_s);
+      sim_->setRotorSpeeds(g, i, a.rotor_rad_s);
+      dist_force_[base + static_cast<std::size_t>(i)] = a.force_n;
+      if (a.force_n[0] != 0.0 || a.force_n[1] != 0.0 || a.force_n[2] != 0.0) sim_->setExternalForce(g, i, {a.force_n[0], a.force_n[1], a.force_n[2]});
+    }
+  } else if (cfg_.init_around_slot || cfg_.disturbance_force_std_n > 0.0f) {
     // Its own generator from the episode seed, so evaluation starts are fixed.
     Rng init_rng(seed ^ 0x1a2f5c3e9b7d4061ULL);
     std::uniform_real_distribution<double> u01(0.0, 1.0), upm(-1.0, 1.0);
@@ -254,6 +319,12 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed) {
   for (int i = 0; i < n; ++i) {
     prev_goal_dist_[base + static_cast<std::size_t>(i)] =
         dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, slots_[base + static_cast<std::size_t>(i)]);
+  }
+  from_snapshot_[static_cast<std::size_t>(g)] = from != nullptr ? 1 : 0;
+  if (replayOn()) {  // the ring restarts with the episode's first state
+    ring_head_[static_cast<std::size_t>(g)] = 0;
+    ring_count_[static_cast<std::size_t>(g)] = 1;
+    takeSnapshot(g, &ring_[static_cast<std::size_t>(g)][0]);
   }
 }
 
@@ -362,11 +433,12 @@ void SwarmEnv::step(const float* actions) {
     const std::size_t gi = static_cast<std::size_t>(g);
     const std::size_t base = static_cast<std::size_t>(g * n);
     crashed.fill(false);
-    bool any_crash = false;
+    bool any_crash = false, collided = false;
     for (const sim::SimEvent& ev : res.events) {
       if (ev.group == g && isCrash(ev.kind) && ev.id >= 0 && ev.id < n) {
         crashed[static_cast<std::size_t>(ev.id)] = true;
         any_crash = true;
+        collided = collided || ev.kind == sim::EventKind::kCollided;
       }
     }
     const int live = liveCount(g);
@@ -456,10 +528,36 @@ void SwarmEnv::step(const float* actions) {
       last_[gi] = ep;
       ++episodes_done_;
       ++rebuild_counter_;
+      const SwarmSnapshot* from = nullptr;
+      if (replayOn()) {
+        if (collided) {
+          // The ring's oldest state: back_s before this step, or the episode start.
+          const int cnt = ring_count_[gi];
+          const int oldest = cnt < ring_len_ ? 0 : (ring_head_[gi] + 1) % ring_len_;
+          const SwarmSnapshot& snap = ring_[gi][static_cast<std::size_t>(oldest)];
+          if (coll_store_.size() < static_cast<std::size_t>(cfg_.collision_replay_capacity)) {
+            coll_store_.push_back(snap);
+          } else {
+            coll_store_[store_next_] = snap;
+          }
+          store_next_ = (store_next_ + 1) % static_cast<std::size_t>(cfg_.collision_replay_capacity);
+          ++coll_stored_;
+        }
+        if (!coll_store_.empty() && std::uniform_real_distribution<float>(0.0f, 1.0f)(rng_) < cfg_.collision_replay_prob) {
+          from = &coll_store_[std::uniform_int_distribution<std::size_t>(0, coll_store_.size() - 1)(rng_)];
+          ++coll_restarts_;
+        }
+      }
       const std::uint64_t seed = next_seed_++;
       sim_->resetGroup(g, seed);
-      startEpisode(g, seed);
+      startEpisode(g, seed, from);
     } else {
+      if (replayOn()) {
+        int& head = ring_head_[gi];
+        head = (head + 1) % ring_len_;
+        takeSnapshot(g, &ring_[gi][static_cast<std::size_t>(head)]);
+        ring_count_[gi] = std::min(ring_count_[gi] + 1, ring_len_);
+      }
       std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
       std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,
                 &order_[base * static_cast<std::size_t>(n)]);

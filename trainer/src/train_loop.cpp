@@ -19,7 +19,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 4;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms
+constexpr std::uint32_t kCheckpointVersion = 5;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart)
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -257,6 +257,11 @@ int runTraining(const RunOptions& opt_in) {
 
   const int N = cfg.env.uavs, G = cfg.env.groups, A = 4;
   const bool use_curriculum = cfg.curriculum.every_steps > 0;
+  // Scheduled weights (curriculum, annealed w_coll): the replay keeps each transition's
+  // reward terms and is relabelled whenever the weights in force change.
+  const bool anneal_coll = cfg.reward.w_coll_anneal_frac > 0.0f && cfg.reward.w_coll > 0.0f;
+  const bool scheduled = use_curriculum || anneal_coll;
+  const long long total = cfg.algo.total_steps;
   SwarmEnv env(cfg.env, cfg.reward, opt.seed);
   const int D = env.obsDim();
   // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
@@ -266,6 +271,7 @@ int runTraining(const RunOptions& opt_in) {
   eval_cfg.obs_noise_pos_m = eval_cfg.obs_noise_rot = eval_cfg.obs_noise_vel_m_s = eval_cfg.obs_noise_omega_rad_s = 0.0f;
   eval_cfg.mass_rand_frac = eval_cfg.motor_tau_rand_frac = 0.0f;
   if (!eval_cfg.eval_disturbance) eval_cfg.disturbance_force_std_n = 0.0f;
+  eval_cfg.collision_replay_prob = 0.0f;  // evaluation always starts fresh
   SwarmEnv eval_env(eval_cfg, cfg.reward, opt.seed + 7777);
 
   LearnerConfig lc = makeLearnerConfig(cfg, opt.algo, D, SwarmEnv::kPrivDim);
@@ -274,7 +280,7 @@ int runTraining(const RunOptions& opt_in) {
   rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
   rc.agents = N;
   rc.obs_dim = DP;
-  rc.store_reward_terms = use_curriculum;
+  rc.store_reward_terms = scheduled;
   rc.act_dim = A;
   rc.prioritized = lc.prioritized;
   rc.alpha = cfg.algo.per_alpha;
@@ -291,8 +297,12 @@ int runTraining(const RunOptions& opt_in) {
   const std::string ckpt = (dir / "checkpoint.bin").string();
   if (resuming) {
     loadCheckpoint(ckpt, rs, learner, rb, rng);
-    if (use_curriculum) env.setReward(curriculumAt(cfg.curriculum, cfg.reward, rs.env_steps));
     if (!opt.quiet) fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt.out_dir, rs.env_steps, rs.episodes, rb.size());
+  }
+  if (scheduled) {
+    const RewardConfig rw = rewardAt(cfg.curriculum, cfg.reward, rs.env_steps, total);
+    env.setReward(rw);
+    eval_env.setReward(rw);
   }
   const std::string csv_path = (dir / "episodes.csv").string();
   std::ofstream csv(csv_path, resuming ? std::ios::app : std::ios::trunc);
@@ -373,7 +383,6 @@ int runTraining(const RunOptions& opt_in) {
     }
   };
 
-  const long long total = cfg.algo.total_steps;
   std::string total_steps_note = "step budget";
   while (rs.env_steps < total) {
     for (int g = 0; g < G; ++g) {
@@ -444,7 +453,7 @@ int runTraining(const RunOptions& opt_in) {
       }
       rb.add(&obs_prev[static_cast<std::size_t>(g * N * DP)], &actions[static_cast<std::size_t>(g * N * A)], env.rewards(g),
              next, env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g),
-             &present_prev[static_cast<std::size_t>(g * N)], use_curriculum ? env.rewardTerms(g) : nullptr);
+             &present_prev[static_cast<std::size_t>(g * N)], scheduled ? env.rewardTerms(g) : nullptr);
       if (env.done(g)) {
         const EpisodeStats& ep = env.lastEpisode(g);
         ++rs.episodes;
@@ -459,13 +468,17 @@ int runTraining(const RunOptions& opt_in) {
     }
     const long long steps_before = rs.env_steps;
     rs.env_steps += G;
-    if (use_curriculum && rs.env_steps / cfg.curriculum.every_steps != steps_before / cfg.curriculum.every_steps) {
+    const bool curriculum_step =
+        use_curriculum && rs.env_steps / cfg.curriculum.every_steps != steps_before / cfg.curriculum.every_steps;
+    const bool anneal_step = anneal_coll && collAnnealStage(cfg.reward, rs.env_steps, total) !=
+                                                collAnnealStage(cfg.reward, steps_before, total);
+    if (curriculum_step || anneal_step) {
       // New weights from now on, and every stored reward relabelled with them.
-      const RewardConfig rw = curriculumAt(cfg.curriculum, cfg.reward, rs.env_steps);
+      const RewardConfig rw = rewardAt(cfg.curriculum, cfg.reward, rs.env_steps, total);
       env.setReward(rw);
       eval_env.setReward(rw);
       rb.relabel(rw);
-      if (!opt.quiet) fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
+      if (!opt.quiet && curriculum_step) fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
     }
     if (rs.env_steps >= cfg.algo.warmup_critic_steps && rb.size() * static_cast<std::size_t>(N) >= static_cast<std::size_t>(cfg.algo.batch)) {
       rs.update_credit += static_cast<double>(cfg.algo.updates_per_step) * G;
@@ -552,7 +565,15 @@ int runTraining(const RunOptions& opt_in) {
       {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
                                              : nlohmann::json(nullptr)},
       {"run_end", total_steps_note},
-      {"reward_final", {{"q_pos", env.reward().q_pos}, {"q_vel", env.reward().q_vel}, {"q_act", env.reward().q_act}}},
+      {"reward_final", {{"q_pos", env.reward().q_pos}, {"q_vel", env.reward().q_vel}, {"q_act", env.reward().q_act},
+                        {"w_coll", env.reward().w_coll}}},
+      {"collision_aware", {{"w_coll", cfg.reward.w_coll},
+                           {"w_coll_anneal_frac", cfg.reward.w_coll_anneal_frac},
+                           {"collision_replay_prob", cfg.env.collision_replay_prob},
+                           {"collision_replay_back_s", cfg.env.collision_replay_back_s},
+                           {"collision_replay_capacity", cfg.env.collision_replay_capacity},
+                           {"snapshots_stored", env.collisionSnapshotsStored()},
+                           {"episodes_from_snapshot", env.episodesFromSnapshot()}}},
       {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
                    {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
                    {"twin_critics", lc.algo.twin_critics}, {"policy_delay", lc.algo.policy_delay},

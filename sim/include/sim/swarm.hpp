@@ -166,6 +166,11 @@ class Swarm {
   // std::invalid_argument when the UAV is not alive or the state is not finite/off the map.
   void setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_s,
                    const std::array<double, 4>& quat_wxyz, const Vec3& omega_body_rad_s);
+  // Overwrites a live UAV's rotor speeds (after setUavState, which puts them at hover: the
+  // trainer's collision replay restores a full state); the next step's motor lag starts from
+  // them. Throws std::invalid_argument when the UAV is not alive or a speed is not finite
+  // or outside [0, the rotor ceiling].
+  void setRotorSpeeds(int group, int id, const std::array<double, 4>& rotor_rad_s);
   // Constant external force on a live UAV (world frame, N; e.g. a disturbance), held until
   // set again; placing, re-spawning or parking the UAV clears it.
   void setExternalForce(int group, int id, const Vec3& force_N);

@@ -19,3 +19,7 @@ target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
 # termination, privileged critic state, action history.
 swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp)
 target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)
+
+# Collision replay (issue 14): a forced collision's snapshot, restarts from it (real Simbody).
+swarm_functional_test(trainer_collision_replay_test test_collision_replay.cpp)
+target_link_libraries(trainer_collision_replay_test PRIVATE trainer_lib)

@@ -30,7 +30,7 @@ std::string loadError(const std::string& text) {
 
 TEST(Config, ShippedConfigsLoad) {
   for (const char* f : {"configs/paper.yaml", "configs/train/hover_2x64.yaml", "configs/train/hover_pid_2x64.yaml",
-                        "configs/train/pentagon_2x64.yaml",
+                        "configs/train/pentagon_2x64.yaml", "configs/train/pentagon_2x64_coll.yaml",
                         "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml"}) {
     SCOPED_TRACE(f);
     const TrainConfig c = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/" + f);
@@ -90,7 +90,28 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"algo:\n  teacher: none\n  bc_updates_per_step: 0.5\n", "algo.bc_updates_per_step"},
                       BadCase{"algo:\n  critic_every: 10\n", "algo.actor_every"},
                       BadCase{"algo:\n  critic_every: 10\n  actor_every: 15\n", "algo.actor_every: must be a multiple"},
-                      BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"}));
+                      BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"},
+                      // Issue 14: collision-aware training.
+                      BadCase{"env:\n  collision_replay_prob: 1.5\n", "env.collision_replay_prob"},
+                      BadCase{"env:\n  collision_replay_back_s: 0\n", "env.collision_replay_back_s"},
+                      BadCase{"env:\n  collision_replay_capacity: 0\n", "env.collision_replay_capacity"},
+                      BadCase{"reward:\n  w_coll_anneal_frac: 1.2\n", "reward.w_coll_anneal_frac"},
+                      BadCase{"reward:\n  w_coll: 0\n  w_coll_anneal_frac: 0.5\n", "reward.w_coll_anneal_frac: anneals w_coll"}));
+
+TEST(Config, CollisionAwareKeysLoad) {
+  const TrainConfig c = loadTrainConfig(writeTemp(
+      "env:\n  collision_replay_prob: 0.25\n  collision_replay_back_s: 0.8\n  collision_replay_capacity: 7\n"
+      "reward:\n  w_coll: 4\n  w_coll_anneal_frac: 0.3\n"));
+  EXPECT_FLOAT_EQ(c.env.collision_replay_prob, 0.25f);
+  EXPECT_FLOAT_EQ(c.env.collision_replay_back_s, 0.8f);
+  EXPECT_EQ(c.env.collision_replay_capacity, 7);
+  EXPECT_FLOAT_EQ(c.reward.w_coll, 4.0f);
+  EXPECT_FLOAT_EQ(c.reward.w_coll_anneal_frac, 0.3f);
+  // Off unless asked for.
+  const TrainConfig p = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/configs/train/pentagon_2x64.yaml");
+  EXPECT_EQ(p.env.collision_replay_prob, 0.0f);
+  EXPECT_EQ(p.reward.w_coll_anneal_frac, 0.0f);
+}
 
 TEST(Config, WholeNumbersInAnyNotationFillIntegerKeys) {
   const TrainConfig c = loadTrainConfig(writeTemp(

@@ -315,6 +315,66 @@ TEST(Replay, RelabelledRewardsEqualAFreshComputationExactly) {
   EXPECT_GT(changed, 70);  // the relabelling did something
 }
 
+// Proximity-penalty annealing (issue 14): transitions stored while w_coll was still low are
+// relabelled with the weight in force later, exactly as a fresh computation gives them.
+TEST(Replay, RelabellingCoversTheAnnealedCollisionWeight) {
+  ReplayConfig rc;
+  rc.capacity_steps = 64;
+  rc.agents = 3;
+  rc.obs_dim = 2;
+  rc.act_dim = 4;
+  rc.store_reward_terms = true;
+  ReplayBuffer rb(rc);
+  RewardConfig c0;  // the default paper weights, plus the annealed penalty and a curriculum
+  c0.w_coll = 5.0f;
+  c0.w_coll_anneal_frac = 0.4f;
+  c0.coll_d_min_m = 0.12f;
+  c0.coll_d_avoid_m = 0.25f;
+  c0.q_pos = 2.0f;
+  CurriculumConfig k;
+  k.every_steps = 3000;
+  const long long total = 100000;
+  Rng rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<RewardInput> inputs;
+  const std::vector<float> obs(6, 0.0f), act(12, 0.0f);
+  const std::vector<std::uint8_t> order{0, 1, 2, 1, 0, 2, 2, 0, 1};
+  long long steps = 0;
+  for (int row = 0; row < 50; ++row, steps += 500) {
+    const RewardConfig w = rewardAt(k, c0, steps, total);  // the weights in force when stored
+    float rew[3];
+    float terms[3 * kRewardTerms];
+    for (int a = 0; a < 3; ++a) {
+      RewardInput in;
+      for (int e = 0; e < 3; ++e) in.pos_err_m[static_cast<std::size_t>(e)] = 0.5f * u(rng);
+      for (int e = 0; e < 4; ++e) in.u[static_cast<std::size_t>(e)] = u(rng);
+      in.prev_dist_m = std::fabs(u(rng));
+      in.nearest_m = 0.3f * std::fabs(u(rng));  // mostly inside the ramp
+      inputs.push_back(in);
+      const RewardTerms t = rewardTerms(w, in);
+      std::copy(t.begin(), t.end(), terms + a * kRewardTerms);
+      rew[a] = computeReward(w, in);
+    }
+    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr, terms);
+  }
+  for (long long later : {20000LL, 40000LL, 90000LL}) {  // mid-ramp, its end, after
+    const RewardConfig w = rewardAt(k, c0, later, total);
+    rb.relabel(w);
+    int near = 0;
+    for (std::size_t row = 0; row < rb.size(); ++row) {
+      for (int a = 0; a < 3; ++a) {
+        const RewardInput& in = inputs[row * 3 + static_cast<std::size_t>(a)];
+        EXPECT_EQ(rb.reward(row, a), computeReward(w, in)) << "at " << later << " row " << row << " agent " << a;  // exact
+        near += collisionTerm(w, in.nearest_m) < 0.0f ? 1 : 0;
+      }
+    }
+    EXPECT_GT(near, 50);  // the penalty is in play
+  }
+  // Stored at step 0 (w_coll 0), relabelled after the ramp: the full penalty is there.
+  EXPECT_EQ(rewardAt(k, c0, 0, total).w_coll, 0.0f);
+  EXPECT_EQ(rewardAt(k, c0, 90000, total).w_coll, 5.0f);
+}
+
 TEST(Replay, RewardTermsAreRequiredExactlyWhenStored) {
   ReplayConfig rc;
   rc.capacity_steps = 4;

@@ -119,3 +119,62 @@ TEST(Curriculum, GrowsTheWeightsByTheirFactorsUpToTheCaps) {
 
 }  // namespace
 }  // namespace trainer
+
+namespace trainer {
+namespace {
+
+// Proximity-penalty annealing (issue 14): w_coll ramps linearly from 0 over the first
+// w_coll_anneal_frac of the run, in kCollAnnealStages equal steps, then stays.
+TEST(CollAnneal, RampsLinearlyFromZeroToWcollOverTheFraction) {
+  RewardConfig c0;
+  c0.w_coll = 4.0f;
+  c0.w_coll_anneal_frac = 0.5f;
+  const long long total = 200000;  // ramp over the first 100000 steps
+  EXPECT_EQ(collWeightAt(c0, 0, total), 0.0f);
+  EXPECT_EQ(collAnnealStage(c0, 0, total), 0);
+  EXPECT_FLOAT_EQ(collWeightAt(c0, 50000, total), 2.0f);      // half way
+  EXPECT_FLOAT_EQ(collWeightAt(c0, 25000, total), 1.0f);
+  EXPECT_FLOAT_EQ(collWeightAt(c0, 100000, total), 4.0f);     // end of the ramp
+  EXPECT_EQ(collWeightAt(c0, 150000, total), 4.0f);           // and after
+  EXPECT_EQ(collWeightAt(c0, 10 * total, total), 4.0f);
+  // One stage is (frac * total) / kCollAnnealStages steps; the weight is flat inside it.
+  const long long stage = 100000 / kCollAnnealStages;
+  EXPECT_EQ(collWeightAt(c0, stage - 1, total), 0.0f);
+  EXPECT_FLOAT_EQ(collWeightAt(c0, stage, total), 4.0f / kCollAnnealStages);
+  float prev = -1.0f;
+  for (long long s = 0; s <= total; s += 997) {  // monotone, never above w_coll
+    const float w = collWeightAt(c0, s, total);
+    EXPECT_GE(w, prev);
+    EXPECT_LE(w, c0.w_coll);
+    prev = w;
+  }
+  // Off: the full weight from step 0. rewardAt carries the curriculum's weights as well.
+  RewardConfig off = c0;
+  off.w_coll_anneal_frac = 0.0f;
+  EXPECT_EQ(collWeightAt(off, 0, total), 4.0f);
+  CurriculumConfig k;
+  k.every_steps = 1000;
+  c0.q_pos = 1.0f;
+  const RewardConfig r = rewardAt(k, c0, 50000, total);
+  EXPECT_FLOAT_EQ(r.w_coll, 2.0f);
+  EXPECT_EQ(r.q_pos, curriculumAt(k, c0, 50000).q_pos);
+}
+
+// The collision ramp is its own stored term, weighted only at combination time.
+TEST(CollAnneal, CollisionTermIsStoredApartFromTheFixedTerms) {
+  RewardConfig c = zeroWeights();
+  c.w_coll = 3.0f;
+  c.coll_d_min_m = 0.1f;
+  c.coll_d_avoid_m = 0.3f;
+  RewardInput in;
+  in.nearest_m = 0.2f;
+  const RewardTerms t = rewardTerms(c, in);
+  EXPECT_EQ(t[0], 0.0f);  // not in the fixed sum
+  EXPECT_EQ(t[7], collisionTerm(c, 0.2f));
+  EXPECT_NEAR(computeReward(c, in), 3.0f * collisionTerm(c, 0.2f), 1e-6f);
+  c.w_coll = 0.0f;
+  EXPECT_EQ(combineReward(c, t), 0.0f);  // the same terms, the weight annealed to 0
+}
+
+}  // namespace
+}  // namespace trainer

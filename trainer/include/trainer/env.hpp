@@ -41,6 +41,24 @@ struct EpisodeStats {
 /// PID calls (init, reset, step) made by every SwarmEnv in this process (teacher test).
 long long pidCallCount();
 
+/// One agent's part of a swarm snapshot (collision replay, env_config.hpp).
+struct AgentSnapshot {
+  sim::Vec3 pos_m{}, vel_m_s{}, omega_rad_s{};
+  std::array<double, 4> quat_wxyz{1.0, 0.0, 0.0, 0.0};
+  std::array<double, 4> rotor_rad_s{};
+  std::array<double, 3> force_n{};  // disturbance force
+  flight::Vec3f slot{};
+  flight::Action prev_u{};
+};
+
+/// A group's full swarm state at one step: what an episode restarts from.
+struct SwarmSnapshot {
+  int live = 0;                      // agents 0..live-1 fly
+  std::vector<AgentSnapshot> agents;  // uavs entries (absent ones unused)
+  std::vector<float> hist;           // uavs x action_history x 4, as SwarmEnv keeps it
+  std::vector<int> hist_head;
+};
+
 class SwarmEnv {
  public:
   SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64_t seed);
@@ -104,11 +122,23 @@ class SwarmEnv {
   /// Raw (unnormalised) observation of agent i in group g, as the onboard node builds it.
   const flight::Observation& rawObs(int g, int i) const { return raw_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
 
+  /// Collision replay (env_config.hpp): the stored pre-collision snapshots, how many were
+  /// stored in all (the store keeps the last collision_replay_capacity), how many episodes
+  /// started from one, and whether group g's current episode did.
+  int collisionSnapshotCount() const { return static_cast<int>(coll_store_.size()); }
+  const SwarmSnapshot& collisionSnapshot(int k) const { return coll_store_[static_cast<std::size_t>(k)]; }
+  long long collisionSnapshotsStored() const { return coll_stored_; }
+  long long episodesFromSnapshot() const { return coll_restarts_; }
+  bool episodeFromSnapshot(int g) const { return from_snapshot_[static_cast<std::size_t>(g)] != 0; }
+
  private:
   std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * obsDim()); }
   void rebuildSim(std::uint64_t seed);
-  // seed: draws the episode's swarm size when uavs_min < uavs.
-  void startEpisode(int g, std::uint64_t seed);
+  // seed: draws the episode's swarm size when uavs_min < uavs. from: restart from this
+  // snapshot instead (collision replay).
+  void startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from = nullptr);
+  void takeSnapshot(int g, SwarmSnapshot* dst) const;
+  bool replayOn() const { return cfg_.collision_replay_prob > 0.0f; }
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
   void fillPriv(int g, float* dst) const;
@@ -140,6 +170,15 @@ class SwarmEnv {
   std::vector<int> steps_;
   std::vector<int> live_n_;
   std::vector<std::uint8_t> present_;
+  // Collision replay: per group a ring of ring_len_ snapshots (the newest at ring_head_,
+  // ring_count_ filled), the store of pre-collision snapshots (a ring at store_next_).
+  int ring_len_ = 0;
+  std::vector<std::vector<SwarmSnapshot>> ring_;
+  std::vector<int> ring_head_, ring_count_;
+  std::vector<SwarmSnapshot> coll_store_;
+  std::size_t store_next_ = 0;
+  long long coll_stored_ = 0, coll_restarts_ = 0;
+  std::vector<std::uint8_t> from_snapshot_;
 };
 
 }  // namespace trainer

@@ -65,6 +65,18 @@ struct EnvConfig {
   double max_tilt_rad = 1.5707963267948966;
   // Evaluation episodes: the disturbance force is on (otherwise off, like observation noise).
   bool eval_disturbance = false;
+  // Collision replay (quad-swarm-rl): each group keeps a ring of snapshots of its full swarm
+  // state (position, attitude, velocity, body rates, rotor speeds, slots, previous command,
+  // action history, disturbance force), one per step over the last collision_replay_back_s.
+  // When an episode ends in a collision between UAVs, the snapshot from back_s before it
+  // (the episode start if it was shorter) goes into a store of collision_replay_capacity
+  // snapshots (the oldest is overwritten). An episode then starts from a stored snapshot,
+  // picked uniformly, with probability collision_replay_prob, else fresh. 0 = off (no
+  // snapshots taken, nothing drawn: the run is what it was without the keys). Evaluation
+  // episodes always start fresh.
+  float collision_replay_prob = 0.0f;
+  float collision_replay_back_s = 0.5f;
+  int collision_replay_capacity = 100;
 };
 
 }  // namespace trainer

@@ -12,7 +12,9 @@
 //                                + w_yaw  * exp(-l_psi |yaw|)      r_yaw
 //                                - w_act  * ||u - u_prev||^2       smoothness (Table 1 w_act)
 //                                + w_coll * c(d_nn)                r_coll: -1 below d_min, linear
-//                                                                  ramp to 0 at d_avoid
+//                                                                  ramp to 0 at d_avoid (the
+//                                                                  proximity penalty; w_coll
+//                                                                  may be annealed in, below)
 //                                - q_pos * d^2 - q_ori * (1 - qw^2) - q_vel * ||v||^2
 //                                - q_omega * ||omega||^2 - q_act * ||u||^2 )   L2F squared costs
 //       - crash_penalty on the step that ends in a crash.
@@ -39,6 +41,10 @@ struct RewardConfig {
   float w_coll = 0.0f;
   float coll_d_min_m = 0.12f;
   float coll_d_avoid_m = 0.25f;
+  // Proximity-penalty annealing (quad-swarm-rl): w_coll ramps linearly from 0 to its value
+  // over the first w_coll_anneal_frac of the run's total_steps (collWeightAt), then stays.
+  // 0 = off (w_coll from the start). A schedule, not a weight: combineReward ignores it.
+  float w_coll_anneal_frac = 0.0f;
   // L2F squared costs.
   float q_pos = 0.0f;
   float q_ori = 0.0f;
@@ -72,9 +78,10 @@ inline float collisionTerm(const RewardConfig& c, float d_m) {
 /// The reward's ingredients after one step, kept apart so that stored transitions can be
 /// relabelled when the weights change (curriculum): computeReward(c, in) is by definition
 /// combineReward(c, rewardTerms(c, in)), so a relabelled reward equals a fresh one bit for bit.
-/// [0] paper terms (unscaled sum of the w_* terms; their weights never change in a run),
-/// [1] d, [2] 1 - qw^2, [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1).
-constexpr int kRewardTerms = 7;
+/// [0] paper terms (unscaled sum of the w_* terms but w_coll; their weights never change in a
+/// run), [1] d, [2] 1 - qw^2, [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1),
+/// [7] c(d_nn) (collisionTerm; its weight w_coll may be annealed).
+constexpr int kRewardTerms = 8;
 using RewardTerms = std::array<float, kRewardTerms>;
 
 inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
@@ -89,14 +96,13 @@ inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
   }
   const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
                       c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
-                      c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 +
-                      c.w_coll * collisionTerm(c, in.nearest_m);
-  return {paper, d, 1.0f - in.quat_w * in.quat_w, v, w, u2, in.crashed ? 1.0f : 0.0f};
+                      c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2;
+  return {paper, d, 1.0f - in.quat_w * in.quat_w, v, w, u2, in.crashed ? 1.0f : 0.0f, collisionTerm(c, in.nearest_m)};
 }
 
 inline float combineReward(const RewardConfig& c, const RewardTerms& t) {
   const float d = t[1], v = t[3], w = t[4];
-  float terms = t[0];
+  float terms = t[0] + c.w_coll * t[7];  // the paper sum's last term, as before the split
   terms -= c.q_pos * d * d + c.q_ori * t[2] + c.q_vel * v * v + c.q_omega * w * w + c.q_act * t[5];
   float r = c.alive_bonus + c.scale * terms;
   if (t[6] != 0.0f) r -= c.crash_penalty;
@@ -131,6 +137,32 @@ inline RewardConfig curriculumAt(const CurriculumConfig& k, const RewardConfig& 
   if (k.every_steps > 0) {
     for (long long i = 0; i < env_steps / k.every_steps; ++i) curriculumStep(k, c);
   }
+  return c;
+}
+
+/// The annealed w_coll changes in this many equal steps (each one relabels the replay, so
+/// the stored rewards always match the weight in force).
+constexpr int kCollAnnealStages = 100;
+
+/// Stage 0..kCollAnnealStages of the w_coll ramp after env_steps of a run of total_steps
+/// (kCollAnnealStages when annealing is off).
+inline int collAnnealStage(const RewardConfig& c0, long long env_steps, long long total_steps) {
+  const double span = static_cast<double>(c0.w_coll_anneal_frac) * static_cast<double>(total_steps);
+  if (!(span > 0.0)) return kCollAnnealStages;
+  const double stage = std::floor(static_cast<double>(env_steps) * kCollAnnealStages / span);
+  return stage >= kCollAnnealStages ? kCollAnnealStages : static_cast<int>(stage < 0.0 ? 0.0 : stage);
+}
+
+/// w_coll in force after env_steps: c0.w_coll * stage / kCollAnnealStages.
+inline float collWeightAt(const RewardConfig& c0, long long env_steps, long long total_steps) {
+  const int stage = collAnnealStage(c0, env_steps, total_steps);
+  return stage >= kCollAnnealStages ? c0.w_coll : c0.w_coll * static_cast<float>(stage) / static_cast<float>(kCollAnnealStages);
+}
+
+/// Every scheduled weight in force after env_steps: the curriculum's and the annealed w_coll.
+inline RewardConfig rewardAt(const CurriculumConfig& k, const RewardConfig& c0, long long env_steps, long long total_steps) {
+  RewardConfig c = curriculumAt(k, c0, env_steps);
+  c.w_coll = collWeightAt(c0, env_steps, total_steps);
   return c;
 }
 
