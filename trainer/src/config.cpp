@@ -161,7 +161,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"collision_replay_prob", num(c, &e.collision_replay_prob, 0.0, 1.0)},
                 {"collision_replay_back_s", num(c, &e.collision_replay_back_s, 0.01, 10.0)},
                 {"collision_replay_capacity", num(c, &e.collision_replay_capacity, 1, 100000)},
-                {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)}});
+                {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)},
+                {"transit", flag(c, &e.transit)},
+                {"transit_prob", num(c, &e.transit_prob, 0.0, 1.0)},
+                {"transit_speed_m_s", num(c, &e.transit_cfg.max_speed_m_s, 0.05, 5.0)},
+                {"transit_accel_m_s2", num(c, &e.transit_cfg.max_accel_m_s2, 0.05, 20.0)},
+                {"actor_goal_lead_s", num(c, &e.actor_goal_lead_s, 0.0, 2.0)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",
                {{"scale", num(c, &r.scale, 0.0, 1000.0)},

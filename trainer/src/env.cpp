@@ -12,7 +12,6 @@
 namespace trainer {
 namespace {
 
-constexpr float kSettleThreshold_m = 0.05f;  // settle_step threshold, docs/design.md#metrics-keys
 constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
 
 std::atomic<long long> g_pid_calls{0};
@@ -86,6 +85,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   terminal_.assign(static_cast<std::size_t>(cfg.groups), 0);
   done_ = terminal_;
   slots_.assign(gn, flight::Vec3f{});
+  plans_.assign(gn, flight::TransitPlan{});
   raw_.assign(gn, flight::Observation{});
   prev_u_.assign(gn, flight::Action{});
   prev_goal_dist_.assign(gn, 0.0f);
@@ -100,6 +100,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
   from_snapshot_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  transit_clock0_.assign(static_cast<std::size_t>(cfg.groups), 0);
   if (replayOn()) {
     // The ring holds the states of the last back_s: its oldest entry is the one to keep.
     ring_len_ = std::max(1, static_cast<int>(std::lround(static_cast<double>(cfg.collision_replay_back_s) / flight::kControlDt_s)));
@@ -112,13 +113,7 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
     ring_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
     coll_store_.reserve(static_cast<std::size_t>(cfg.collision_replay_capacity));
   }
-  if (cfg.pid_teacher) {
-    pid_.resize(gn);
-    for (auto& c : pid_) {
-      ++g_pid_calls;
-      if (c.init(flight::QuadParams{}, flight::PidGains{}, 0.01f) != flight::Status::kOk) throw std::runtime_error("env: PID init failed");
-    }
-  }
+  if (cfg.pid_teacher) pid_.resize(gn);
   rebuildSim(next_seed_++);
 }
 
@@ -135,8 +130,11 @@ void SwarmEnv::pidActions(float* out) {
         for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = 0.0f;
         continue;
       }
+      const flight::TransitReference ref = referenceAt(ai, steps_[static_cast<std::size_t>(g)]);
       flight::PidSetpoint sp;
-      sp.pos_m = slots_[ai];
+      sp.pos_m = ref.pos_m;
+      sp.vel_m_s = ref.vel_m_s;
+      sp.acc_m_s2 = ref.acc_m_s2;
       flight::Action u{};
       ++g_pid_calls;
       pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
@@ -163,6 +161,14 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
     sim_cfg_.quad.motor_tau_s *= 1.0 + static_cast<double>(cfg_.motor_tau_rand_frac) * u(rng_);
   }
   sim_->reset(seed, sim_cfg_);
+  // The PID teacher knows the airframe it flies, randomised mass included (one airframe:
+  // the sim's parameters, converted by sim::flightQuadParams).
+  const flight::QuadParams teacher_quad = sim::flightQuadParams(sim_cfg_.quad);
+  for (auto& c : pid_) {
+    ++g_pid_calls;
+    if (c.init(teacher_quad, flight::PidGains{}, static_cast<float>(flight::kControlDt_s)) != flight::Status::kOk)
+      throw std::runtime_error("env: PID init failed");
+  }
   for (int g = 0; g < cfg_.groups; ++g) startEpisode(g, seed + static_cast<std::uint64_t>(g) * 7919ULL);
 }
 
@@ -201,6 +207,42 @@ void SwarmEnv::assignSlots(int g) {
   for (int i = n; i < cfg_.uavs; ++i) slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
+void SwarmEnv::planTransits(int g) {
+  const int n = liveCount(g);
+  const std::size_t base = static_cast<std::size_t>(g * cfg_.uavs);
+  const auto& st = sim_->result().states;
+  float longest = 0.0f;
+  for (int i = 0; i < n; ++i) {
+    const std::size_t ai = base + static_cast<std::size_t>(i);
+    plans_[ai].start_m = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+    plans_[ai].goal_m = slots_[ai];
+    longest = std::max(longest, dist3(plans_[ai].start_m, plans_[ai].goal_m));
+  }
+  // One t_f for the group, from its longest path: every reference starts and arrives together.
+  const float duration = flight::transitDuration(longest, cfg_.transit_cfg);
+  for (int i = 0; i < n; ++i) {
+    flight::TransitPlan& p = plans_[base + static_cast<std::size_t>(i)];
+    p.start_step = 0;
+    p.duration_s = duration;
+    p.accel_lead_s = cfg_.transit_cfg.accel_lead_s;
+    p.valid = true;
+  }
+}
+
+flight::TransitReference SwarmEnv::referenceAt(std::size_t ai, int step) const {
+  if (!cfg_.transit || !plans_[ai].valid) {
+    flight::TransitReference r;
+    r.pos_m = slots_[ai];
+    r.arrived = true;
+    return r;
+  }
+  // The group's transit clock: 0 at a fresh episode start; a restart from a snapshot
+  // continues it where the snapshot was taken.
+  const int clock0 = transit_clock0_[ai / static_cast<std::size_t>(cfg_.uavs)];
+  return flight::sampleTransit(plans_[ai], static_cast<std::uint32_t>(clock0 + step),
+                               static_cast<float>(flight::kControlDt_s));
+}
+
 void SwarmEnv::takeSnapshot(int g, SwarmSnapshot* dst) const {
   const int n = cfg_.uavs;
   const std::size_t base = static_cast<std::size_t>(g * n);
@@ -218,7 +260,9 @@ void SwarmEnv::takeSnapshot(int g, SwarmSnapshot* dst) const {
     a.force_n = dist_force_[ai];
     a.slot = slots_[ai];
     a.prev_u = prev_u_[ai];
+    a.plan = plans_[ai];
   }
+  dst->transit_clock = transit_clock0_[static_cast<std::size_t>(g)] + steps_[static_cast<std::size_t>(g)];
   const std::size_t hn = static_cast<std::size_t>(n * 4 * cfg_.action_history);
   std::copy_n(hist_.begin() + static_cast<std::ptrdiff_t>(base * static_cast<std::size_t>(4 * cfg_.action_history)), hn, dst->hist.begin());
   std::copy_n(hist_head_.begin() + static_cast<std::ptrdiff_t>(base), n, dst->hist_head.begin());
@@ -306,6 +350,15 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
       }
     }
   }
+  for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)].valid = false;
+  transit_clock0_[static_cast<std::size_t>(g)] = 0;
+  if (from != nullptr) {  // the snapshot's references, at the point they had reached
+    for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].plan;
+    transit_clock0_[static_cast<std::size_t>(g)] = from->transit_clock;
+  } else if (cfg_.transit) {  // from the episode's initial states
+    Rng transit_rng(seed ^ 0x7a3517c0de5eed01ULL);
+    if (std::uniform_real_distribution<float>(0.0f, 1.0f)(transit_rng) < cfg_.transit_prob) planTransits(g);
+  }
   fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
   err_tail_[static_cast<std::size_t>(g)] = 0.0;
@@ -318,7 +371,7 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) {
     prev_goal_dist_[base + static_cast<std::size_t>(i)] =
-        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, slots_[base + static_cast<std::size_t>(i)]);
+        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, referenceAt(base + static_cast<std::size_t>(i), 0).pos_m);
   }
   from_snapshot_[static_cast<std::size_t>(g)] = from != nullptr ? 1 : 0;
   if (replayOn()) {  // the ring restarts with the episode's first state
@@ -346,8 +399,12 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
                                    cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
   for (int i = 0; i < n; ++i) {
     flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
+    // The goal input as FlightCore builds it onboard: the reference, led along its velocity.
+    const flight::TransitReference ref = referenceAt(base + static_cast<std::size_t>(i), steps_[static_cast<std::size_t>(g)]);
+    flight::Vec3f goal = ref.pos_m;
+    for (int k = 0; k < 3; ++k) goal[static_cast<std::size_t>(k)] += ref.vel_m_s[static_cast<std::size_t>(k)] * cfg_.actor_goal_lead_s;
     const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
-                                                      slots_[base + static_cast<std::size_t>(i)],
+                                                      goal,
                                                       prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw);
     if (s != flight::Status::kOk || !present(g, i)) raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
@@ -432,6 +489,7 @@ void SwarmEnv::step(const float* actions) {
   for (int g = 0; g < cfg_.groups; ++g) {
     const std::size_t gi = static_cast<std::size_t>(g);
     const std::size_t base = static_cast<std::size_t>(g * n);
+    ++steps_[gi];  // the states below are those at the end of this group's step steps_[gi]
     crashed.fill(false);
     bool any_crash = false, collided = false;
     for (const sim::SimEvent& ev : res.events) {
@@ -452,9 +510,10 @@ void SwarmEnv::step(const float* actions) {
       const std::size_t ai = base + static_cast<std::size_t>(i);
       const sim::UavState& s = res.states[static_cast<std::size_t>(sim_->slot(g, i))];
       RewardInput in;
+      const flight::Vec3f ref = referenceAt(ai, steps_[gi]).pos_m;  // the slot without transit
       for (int k = 0; k < 3; ++k) {
         const std::size_t kk = static_cast<std::size_t>(k);
-        in.pos_err_m[kk] = pos[static_cast<std::size_t>(i)][kk] - slots_[ai][kk];
+        in.pos_err_m[kk] = pos[static_cast<std::size_t>(i)][kk] - ref[kk];
         in.vel_m_s[kk] = static_cast<float>(s.vel_m_s[kk]);
         in.omega_rad_s[kk] = static_cast<float>(s.omega_rad_s[kk]);
       }
@@ -478,7 +537,7 @@ void SwarmEnv::step(const float* actions) {
       rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
-      slot_err += static_cast<double>(d);
+      slot_err += static_cast<double>(dist3(pos[static_cast<std::size_t>(i)], slots_[ai]));
       prev_u_[ai] = actions_[ai];
       if (cfg_.action_history > 0) {
         const int H = cfg_.action_history;
@@ -494,12 +553,11 @@ void SwarmEnv::step(const float* actions) {
 
     EpisodeStats& ep = running_[gi];
     ep.reward_mean += rew_sum / live;
-    ++steps_[gi];
     ep.steps = steps_[gi];
     ep.uavs = live;
     const float err = swarmError(g);
     const double metric = live > 1 ? static_cast<double>(err) : slot_err;
-    if (metric >= static_cast<double>(kSettleThreshold_m)) settle_[gi] = steps_[gi];
+    if (metric >= flight::kSettleThreshold_m) settle_[gi] = steps_[gi];
     const int remaining = cfg_.episode_steps - steps_[gi];
     if (remaining < kTailSteps) {
       err_tail_[gi] += static_cast<double>(err);

@@ -31,8 +31,11 @@ EnvConfig pairConfig(float replay_prob) {
 
 struct Recorded {
   std::vector<std::vector<sim::UavState>> states;  // per step: both UAVs, states[0] = the start
+  std::vector<std::vector<float>> obs;             // the actors' observations in states[t]
   std::vector<std::vector<float>> actions;         // actions[t] flown from states[t]
 };
+
+std::vector<float> obsOf(const SwarmEnv& env) { return {env.obs(0), env.obs(0) + 2 * env.obsDim()}; }
 
 std::vector<sim::UavState> both(const SwarmEnv& env) {
   return {env.sim().result().states[static_cast<std::size_t>(env.sim().slot(0, 0))],
@@ -45,6 +48,7 @@ std::vector<sim::UavState> both(const SwarmEnv& env) {
 Recorded flyIntoEachOther(SwarmEnv& env) {
   Recorded r;
   r.states.push_back(both(env));
+  r.obs.push_back(obsOf(env));
   for (int t = 0; t < 200; ++t) {
     std::vector<float> u(8, 0.0f);
     for (int i = 0; i < 2; ++i) {
@@ -59,12 +63,27 @@ Recorded flyIntoEachOther(SwarmEnv& env) {
     env.step(u.data());
     if (env.done(0)) return r;
     r.states.push_back(both(env));
+    r.obs.push_back(obsOf(env));
   }
   return r;
 }
 
-TEST(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt) {
-  SwarmEnv env(pairConfig(1.0f), RewardConfig{}, 3);
+// Without and with env.transit: with it, the UAVs start up to 5 cm off their slots, so the
+// references take ~0.6 s and are still moving when the snapshot is taken; the restored
+// episode must continue them (the goal input shows it), not restart them.
+class CollisionReplay : public ::testing::TestWithParam<bool> {};
+
+TEST_P(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt) {
+  EnvConfig c = pairConfig(1.0f);
+  if (GetParam()) {
+    c.transit = true;
+    c.init_at_slot_frac = 0.0f;
+    c.init_pos_m = 0.05f;
+    c.init_tilt_max_rad = 0.0f;
+    c.init_vel_m_s = 0.0f;
+    c.init_omega_rad_s = 0.0f;
+  }
+  SwarmEnv env(c, RewardConfig{}, 3);
   EXPECT_EQ(env.collisionSnapshotCount(), 0);
   EXPECT_FALSE(env.episodeFromSnapshot(0));
   const Recorded rec = flyIntoEachOther(env);
@@ -100,6 +119,10 @@ TEST(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt) 
     EXPECT_NE(want[static_cast<std::size_t>(i)].rotor_rad_s[0], want[static_cast<std::size_t>(i)].rotor_rad_s[1]);  // not hover
     EXPECT_EQ(env.slot(0, i), snap.agents[static_cast<std::size_t>(i)].slot);
   }
+  // What the actors see (goal, previous command, neighbours) is what they saw then.
+  const std::vector<float> o = obsOf(env), o_want = rec.obs[static_cast<std::size_t>(T - kBackSteps)];
+  ASSERT_EQ(o.size(), o_want.size());
+  for (std::size_t k = 0; k < o.size(); ++k) EXPECT_NEAR(o[k], o_want[k], 1e-6f) << "obs " << k;
   // The restored state flies on as the original did: the same command gives the same next
   // state (the rotor speeds and rates matter here, so a partial restore would diverge).
   std::vector<float> u = rec.actions[static_cast<std::size_t>(T - kBackSteps)];
@@ -118,7 +141,9 @@ TEST(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt) 
   EXPECT_EQ(env.episodesFromSnapshot(), 1);
 }
 
-TEST(CollisionReplay, ProbZeroNeverRestartsFromASnapshotAndChangesNothing) {
+INSTANTIATE_TEST_SUITE_P(Transit, CollisionReplay, ::testing::Bool());
+
+TEST(CollisionReplayOff, ProbZeroNeverRestartsFromASnapshotAndChangesNothing) {
   SwarmEnv env(pairConfig(0.0f), RewardConfig{}, 3);
   EnvConfig plain_cfg = pairConfig(0.0f);
   plain_cfg.collision_replay_back_s = EnvConfig{}.collision_replay_back_s;  // the keys' defaults
@@ -143,7 +168,7 @@ TEST(CollisionReplay, ProbZeroNeverRestartsFromASnapshotAndChangesNothing) {
   EXPECT_EQ(env.episodesFromSnapshot(), 0);
 }
 
-TEST(CollisionReplay, EpisodesEndingWithoutACollisionStoreNothing) {
+TEST(CollisionReplayOff, EpisodesEndingWithoutACollisionStoreNothing) {
   EnvConfig c = pairConfig(1.0f);
   c.episode_steps = 40;
   SwarmEnv env(c, RewardConfig{}, 5);

@@ -49,11 +49,13 @@ struct AgentSnapshot {
   std::array<double, 3> force_n{};  // disturbance force
   flight::Vec3f slot{};
   flight::Action prev_u{};
+  flight::TransitPlan plan{};  // env.transit reference (invalid: the slot is the goal)
 };
 
 /// A group's full swarm state at one step: what an episode restarts from.
 struct SwarmSnapshot {
   int live = 0;                      // agents 0..live-1 fly
+  int transit_clock = 0;             // steps since the group's transit plans started
   std::vector<AgentSnapshot> agents;  // uavs entries (absent ones unused)
   std::vector<float> hist;           // uavs x action_history x 4, as SwarmEnv keeps it
   std::vector<int> hist_head;
@@ -141,6 +143,11 @@ class SwarmEnv {
   bool replayOn() const { return cfg_.collision_replay_prob > 0.0f; }
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
+  // env.transit: plans every live agent's transit from where it is now to its slot.
+  void planTransits(int g);
+  // Agent ai's reference at control step `step` of its episode (the slot, at rest, without
+  // env.transit).
+  flight::TransitReference referenceAt(std::size_t ai, int step) const;
   void fillPriv(int g, float* dst) const;
 
   EnvConfig cfg_;
@@ -157,6 +164,7 @@ class SwarmEnv {
   std::vector<std::array<double, 3>> dist_force_;
   std::vector<std::uint8_t> order_, next_order_, terminal_, done_;
   std::vector<flight::Vec3f> slots_;
+  std::vector<flight::TransitPlan> plans_;  // per agent, env.transit (else unused)
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
   std::vector<float> hist_;       // per agent: action_history x 4, a ring
@@ -179,6 +187,7 @@ class SwarmEnv {
   std::size_t store_next_ = 0;
   long long coll_stored_ = 0, coll_restarts_ = 0;
   std::vector<std::uint8_t> from_snapshot_;
+  std::vector<int> transit_clock0_;  // per group: the transit clock at the episode start
 };
 
 }  // namespace trainer
