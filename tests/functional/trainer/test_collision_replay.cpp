@@ -68,14 +68,16 @@ Recorded flyIntoEachOther(SwarmEnv& env) {
   return r;
 }
 
-// Without and with env.transit: with it, the UAVs start up to 5 cm off their slots, so the
-// references take ~0.6 s and are still moving when the snapshot is taken; the restored
-// episode must continue them (the goal input shows it), not restart them.
+// Without and with env.transit and an action history. With transit the UAVs start up to
+// 5 cm off their slots, so the references take ~0.6 s and are still moving when the
+// snapshot is taken; the restored episode must continue them (the goal input shows it),
+// not restart them, and carry the history on.
 class CollisionReplay : public ::testing::TestWithParam<bool> {};
 
 TEST_P(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt) {
   EnvConfig c = pairConfig(1.0f);
   if (GetParam()) {
+    c.action_history = 3;  // in the observation compared below
     c.transit = true;
     c.init_at_slot_frac = 0.0f;
     c.init_pos_m = 0.05f;

@@ -50,6 +50,7 @@ struct AgentSnapshot {
   flight::Vec3f slot{};
   flight::Action prev_u{};
   flight::TransitPlan plan{};  // env.transit reference (invalid: the slot is the goal)
+  flight::ActionHistory hist{};  // env.action_history
 };
 
 /// A group's full swarm state at one step: what an episode restarts from.
@@ -57,8 +58,6 @@ struct SwarmSnapshot {
   int live = 0;                      // agents 0..live-1 fly
   int transit_clock = 0;             // steps since the group's transit plans started
   std::vector<AgentSnapshot> agents;  // uavs entries (absent ones unused)
-  std::vector<float> hist;           // uavs x action_history x 4, as SwarmEnv keeps it
-  std::vector<int> hist_head;
 };
 
 class SwarmEnv {
@@ -167,8 +166,7 @@ class SwarmEnv {
   std::vector<flight::TransitPlan> plans_;  // per agent, env.transit (else unused)
   std::vector<flight::Observation> raw_;
   std::vector<flight::Action> prev_u_;
-  std::vector<float> hist_;       // per agent: action_history x 4, a ring
-  std::vector<int> hist_head_;    // per agent: slot of the newest entry
+  std::vector<flight::ActionHistory> hist_;  // per agent: the last action_history actions
   std::vector<flight::PidController> pid_;
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;
