@@ -7,7 +7,7 @@ target_include_directories(trainer_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(trainer_nn PUBLIC Eigen3::Eigen flight_core PRIVATE yaml-cpp)
 swarm_warnings(trainer_nn)
 
-add_library(trainer_export STATIC src/export.cpp)
+add_library(trainer_export STATIC src/export.cpp src/actor_init.cpp)
 target_link_libraries(trainer_export PUBLIC trainer_nn flight_core)
 swarm_warnings(trainer_export)
 

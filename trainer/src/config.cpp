@@ -181,6 +181,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"q_vel", num(c, &r.q_vel, 0.0, 1e4)},
                 {"q_omega", num(c, &r.q_omega, 0.0, 1e4)},
                 {"q_act", num(c, &r.q_act, 0.0, 1e4)},
+                {"q_yaw_rate", num(c, &r.q_yaw_rate, 0.0, 1e4)},
+                {"ori_cost", [&c, &r](const YAML::Node& v, const std::string& key) {
+                   const std::string k = as<std::string>(c, v, key, "a string");
+                   if (k != "quat" && k != "tilt") c.fail(key, "quat or tilt");
+                   r.ori_tilt_only = k == "tilt";
+                 }},
                 {"curriculum_every_steps", num(c, &cfg.curriculum.every_steps, 0, 1e10)},
                 {"curriculum_pos_factor", num(c, &cfg.curriculum.pos_factor, 1.0, 10.0)},
                 {"curriculum_pos_cap", num(c, &cfg.curriculum.pos_cap, 0.0, 1e4)},
@@ -219,6 +225,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.eval_policy = as<std::string>(c, v, key, "a string");
                    if (a.eval_policy != "actor" && a.eval_policy != "target") c.fail(key, "actor or target");
+                 }},
+                {"init_actor", [&c, &a](const YAML::Node& v, const std::string& key) {
+                   a.init_actor = as<std::string>(c, v, key, "a string");
+                   if (a.init_actor.empty()) c.fail(key, "empty path (leave the key out for a random initialisation)");
                  }},
                 {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
                 {"tau", num(c, &a.tau, 1e-5, 1.0)},

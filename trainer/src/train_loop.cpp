@@ -1,5 +1,6 @@
 #include <trainer/train_loop.hpp>
 
+#include <trainer/actor_init.hpp>
 #include <trainer/export.hpp>
 
 #include <fmt/format.h>
@@ -270,6 +271,18 @@ int runTraining(const RunOptions& opt_in) {
 
   LearnerConfig lc = makeLearnerConfig(cfg, opt.algo, D, SwarmEnv::kPrivDim);
   Learner learner(lc, opt.seed);
+  nlohmann::json init_actor_json = nullptr;
+  if (!cfg.algo.init_actor.empty()) {
+    const std::vector<std::uint8_t> raw = readFileBytes(cfg.algo.init_actor);
+    const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg.algo.init_actor, N, learner.actor());
+    learner.actorTarget().params().values() = learner.actor().params().values();
+    init_actor_json = {{"path", cfg.algo.init_actor},
+                       {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
+                       {"source_uavs", info.source_uavs},
+                       {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed}};
+    if (!opt.quiet && !resuming) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg.algo.init_actor, info.source_uavs,
+                                            info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
+  }
   ReplayConfig rc;
   rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
   rc.agents = N;
@@ -534,6 +547,8 @@ int runTraining(const RunOptions& opt_in) {
     const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
     writeFileAtomic((dir / "actor.qw").string(), bytes);
   }
+  // The same actor in float, for algo.init_actor of a later run.
+  writeFileAtomic((dir / "actor_params.bin").string(), serialiseActorParams(learner.actor(), N));
   nlohmann::json m = {
       {"algo", an},
       {"seed", opt.seed},
@@ -549,6 +564,7 @@ int runTraining(const RunOptions& opt_in) {
       {"teacher", cfg.algo.teacher},
       {"actor_qw", exportable ? "actor.qw" : "not written: the .qw format has no action-history input and ReLU hidden layers only"},
       {"action_history", cfg.env.action_history},
+      {"init_actor", init_actor_json},
       {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
                                              : nlohmann::json(nullptr)},
       {"run_end", total_steps_note},

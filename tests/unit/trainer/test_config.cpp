@@ -90,7 +90,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"algo:\n  teacher: none\n  bc_updates_per_step: 0.5\n", "algo.bc_updates_per_step"},
                       BadCase{"algo:\n  critic_every: 10\n", "algo.actor_every"},
                       BadCase{"algo:\n  critic_every: 10\n  actor_every: 15\n", "algo.actor_every: must be a multiple"},
-                      BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"}));
+                      BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"},
+                      BadCase{"reward:\n  ori_cost: euler\n", "reward.ori_cost: quat or tilt"},
+                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"}));
 
 TEST(Config, WholeNumbersInAnyNotationFillIntegerKeys) {
   const TrainConfig c = loadTrainConfig(writeTemp(
@@ -120,6 +122,19 @@ TEST(Config, ScratchRecipeDefaultsAndUpdateRatio) {
   EXPECT_EQ(p.algo.teacher, "pid");
   EXPECT_TRUE(p.env.pid_teacher);
   EXPECT_EQ(p.algo.critic_every, 0);
+}
+
+TEST(Config, OrientationCostYawRateAndInitActorKeys) {
+  const TrainConfig d = loadTrainConfig(writeTemp("name: defaults\n"));
+  EXPECT_FALSE(d.reward.ori_tilt_only);  // L2F's 1 - qw^2
+  EXPECT_EQ(d.reward.q_yaw_rate, 0.0f);
+  EXPECT_TRUE(d.algo.init_actor.empty());
+  const TrainConfig c = loadTrainConfig(
+      writeTemp("reward:\n  ori_cost: tilt\n  q_yaw_rate: 0.25\nalgo:\n  init_actor: runs/h/actor_params.bin\n"));
+  EXPECT_TRUE(c.reward.ori_tilt_only);
+  EXPECT_FLOAT_EQ(c.reward.q_yaw_rate, 0.25f);
+  EXPECT_EQ(c.algo.init_actor, "runs/h/actor_params.bin");
+  EXPECT_FALSE(loadTrainConfig(writeTemp("reward:\n  ori_cost: quat\n")).reward.ori_tilt_only);
 }
 
 TEST(Config, AlgoNamesRoundTrip) {

@@ -66,7 +66,9 @@ INSTANTIATE_TEST_SUITE_P(
         TermCase{"q_ori", &RewardConfig::q_ori, [](RewardInput& i) { i.quat_w = 0.5f; }, -0.75f},
         TermCase{"q_vel", &RewardConfig::q_vel, [](RewardInput& i) { i.vel_m_s = {1.0f, 1.0f, 0.0f}; }, -2.0f},
         TermCase{"q_omega", &RewardConfig::q_omega, [](RewardInput& i) { i.omega_rad_s = {3.0f, 0.0f, 0.0f}; }, -9.0f},
-        TermCase{"q_act", &RewardConfig::q_act, [](RewardInput& i) { i.u = {1.0f, -1.0f, 0.0f, 0.0f}; }, -2.0f}));
+        TermCase{"q_act", &RewardConfig::q_act, [](RewardInput& i) { i.u = {1.0f, -1.0f, 0.0f, 0.0f}; }, -2.0f},
+        // Yaw rate only: roll and pitch rates do not count.
+        TermCase{"q_yaw_rate", &RewardConfig::q_yaw_rate, [](RewardInput& i) { i.omega_rad_s = {5.0f, -4.0f, 3.0f}; }, -9.0f}));
 
 TEST(Reward, AliveBonusIsUnscaledAndCrashPenaltyApplies) {
   RewardConfig c = zeroWeights();
@@ -86,6 +88,30 @@ TEST(Reward, YawTermDecaysWithYaw) {
   RewardInput in;
   in.yaw_rad = -0.5f;
   EXPECT_NEAR(computeReward(c, in), std::exp(-1.0f), 1e-6f);
+}
+
+// ori_cost tilt: (1 - cos(roll) cos(pitch)) / 2, blind to heading; for a rotation without
+// yaw it is L2F's 1 - qw^2, so the two costs agree wherever heading does not enter.
+TEST(Reward, TiltOrientationCostIgnoresHeadingAndMatchesQuatCostWithoutYaw) {
+  RewardConfig c = zeroWeights();
+  c.q_ori = 1.0f;
+  RewardInput in;
+  in.roll_rad = 0.7f;  // pure roll: qw = cos(roll / 2)
+  in.quat_w = std::cos(0.35f);
+  const float quat_cost = -computeReward(c, in);
+  c.ori_tilt_only = true;
+  EXPECT_NEAR(-computeReward(c, in), quat_cost, 1e-6f);
+  in.roll_rad = 0.3f;
+  in.pitch_rad = -0.4f;
+  in.yaw_rad = 2.5f;
+  in.quat_w = 0.2f;  // a large heading change: the tilt cost does not see it
+  const float tilt = 0.5f * (1.0f - std::cos(0.3f) * std::cos(-0.4f));
+  EXPECT_NEAR(-computeReward(c, in), tilt, 1e-6f);
+  in.yaw_rad = -1.0f;
+  in.quat_w = 0.9f;
+  EXPECT_NEAR(-computeReward(c, in), tilt, 1e-6f);
+  c.ori_tilt_only = false;
+  EXPECT_NEAR(-computeReward(c, in), 1.0f - 0.81f, 1e-6f);
 }
 
 }  // namespace

@@ -54,6 +54,9 @@ struct AlgoConfig {
   // Which policy evaluation flies and export writes: "actor" (the trained actor) or
   // "target" (its Polyak-averaged target copy, tau per actor update: a smoothed policy).
   std::string eval_policy = "actor";
+  // Start the actor (and its target) from an earlier run's actor_params.bin instead of a
+  // random initialisation (trainer/actor_init.hpp); empty = random. Recorded in the manifest.
+  std::string init_actor;
   bool twin_critics = true;               // TD3: min of two critics
   int policy_delay = 2;                   // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;              // TD3 target smoothing std

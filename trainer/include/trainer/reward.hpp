@@ -15,7 +15,11 @@
 //                                                                  ramp to 0 at d_avoid
 //                                - q_pos * d^2 - q_ori * (1 - qw^2) - q_vel * ||v||^2
 //                                - q_omega * ||omega||^2 - q_act * ||u||^2 )   L2F squared costs
+//                                - q_yaw_rate * omega_z^2          body yaw rate only
 //       - crash_penalty on the step that ends in a crash.
+// The orientation cost c_ori is 1 - qw^2 (L2F; ori_cost quat: tilt and heading) or, with
+// ori_cost tilt, (1 - cos(roll) cos(pitch)) / 2 = (1 - R_zz) / 2 (tilt only; equals 1 - qw^2
+// for a rotation without yaw, so heading is free).
 // d = ||p - p_slot||, d_prev the same before the step.
 #include <array>
 #include <cmath>
@@ -45,6 +49,8 @@ struct RewardConfig {
   float q_vel = 0.0f;
   float q_omega = 0.0f;
   float q_act = 0.0f;
+  float q_yaw_rate = 0.0f;   // squared body yaw rate (a curriculum never changes it)
+  bool ori_tilt_only = false;  // ori_cost: tilt (true) | quat (false, L2F)
 };
 
 struct RewardInput {
@@ -72,8 +78,8 @@ inline float collisionTerm(const RewardConfig& c, float d_m) {
 /// The reward's ingredients after one step, kept apart so that stored transitions can be
 /// relabelled when the weights change (curriculum): computeReward(c, in) is by definition
 /// combineReward(c, rewardTerms(c, in)), so a relabelled reward equals a fresh one bit for bit.
-/// [0] paper terms (unscaled sum of the w_* terms; their weights never change in a run),
-/// [1] d, [2] 1 - qw^2, [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1).
+/// [0] paper terms (unscaled sum of the w_* terms and the q_yaw_rate cost; their weights never
+/// change in a run), [1] d, [2] the orientation cost (1 - qw^2 or the tilt cost), [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1).
 constexpr int kRewardTerms = 7;
 using RewardTerms = std::array<float, kRewardTerms>;
 
@@ -90,8 +96,10 @@ inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
   const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
                       c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
                       c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 +
-                      c.w_coll * collisionTerm(c, in.nearest_m);
-  return {paper, d, 1.0f - in.quat_w * in.quat_w, v, w, u2, in.crashed ? 1.0f : 0.0f};
+                      c.w_coll * collisionTerm(c, in.nearest_m) - c.q_yaw_rate * in.omega_rad_s[2] * in.omega_rad_s[2];
+  const float ori = c.ori_tilt_only ? 0.5f * (1.0f - std::cos(in.roll_rad) * std::cos(in.pitch_rad))
+                                    : 1.0f - in.quat_w * in.quat_w;
+  return {paper, d, ori, v, w, u2, in.crashed ? 1.0f : 0.0f};
 }
 
 inline float combineReward(const RewardConfig& c, const RewardTerms& t) {
