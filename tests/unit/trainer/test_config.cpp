@@ -31,7 +31,8 @@ std::string loadError(const std::string& text) {
 TEST(Config, ShippedConfigsLoad) {
   for (const char* f : {"configs/paper.yaml", "configs/train/hover_2x64.yaml", "configs/train/hover_pid_2x64.yaml",
                         "configs/train/pentagon_2x64.yaml",
-                        "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml"}) {
+                        "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml",
+                        "configs/train/pentagon_scratch.yaml"}) {
     SCOPED_TRACE(f);
     const TrainConfig c = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/" + f);
     EXPECT_EQ(c.net.actor_hidden.size(), 2u);
