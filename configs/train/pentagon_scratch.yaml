@@ -8,7 +8,9 @@
 # actor_params.bin; its never-trained neighbour input weights are zeroed, so step 0 flies
 # each UAV like the hover actor); the manifest records the file and its hash. No random
 # warm-up: the critic learns the initial policy's value first (critic from 5k env steps,
-# actor from 20k). The reward weights start near where the hover curriculum passed.
+# actor from 60k, actor lr 1e-4: with the actor from 20k at 3e-4 the far-spawn variant went
+# from 40 % to 100 % crash at the first actor updates). The reward weights start near where
+# the hover curriculum passed.
 # Initial states are milder than hover's (+-0.1 m, tilt up to 0.5 rad, +-0.5 m/s,
 # +-0.5 rad/s around each slot): pentagon sides are 0.35 m and the sim's collision distance
 # is 0.10 m. Evaluation flies the same start distribution (fixed seeds), no noise, no
@@ -66,17 +68,17 @@ network:
   critic_hidden: [64, 64]
 algo:
   teacher: none
-  init_actor: runs/hs_s2/actor_params.bin   # swarm_train --config configs/train/hover_scratch.yaml --algo td3 --seed 2 --out runs/hs_s2
+  init_actor: runs/hs_s3/actor_params.bin   # swarm_train --config configs/train/hover_scratch.yaml --algo td3 --seed 3 --out runs/hs_s3
   warmup_policy: random
   warmup_random_steps: 0
   warmup_critic_steps: 5000
-  warmup_actor_steps: 20000
+  warmup_actor_steps: 60000
   critic_every: 5
   actor_every: 10
   asymmetric_critic: true
   gamma: 0.99
   tau: 0.005
-  actor_lr: 0.0003
+  actor_lr: 0.0001
   critic_lr: 0.001
   batch: 256
   buffer_transitions: 1000000
