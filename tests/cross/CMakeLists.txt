@@ -41,7 +41,8 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # tools/cross/size-report.
   # RAM budgets (ours, not the issue's): they keep the core inside what a Crazyflie
   # controller task can give it (STM32F405: 192 KiB in all, shared with the rest of the
-  # firmware). Measured: ~5 KiB stack, 9.6 KiB static.
+  # firmware). Measured: ~6.3 KiB stack, 12.5 KiB static (with the action-history ring,
+  # docs/embedded.md).
   set(SWARM_M4_STACK_MAX 8192 CACHE STRING "Cortex-M4 stack budget of boot + control steps [B]")
   set(SWARM_M4_STATIC_RAM_MAX 16384 CACHE STRING "Cortex-M4 static RAM budget (.data + .bss) [B]")
   set(_run_m4 ${PROJECT_SOURCE_DIR}/tools/cross/run-m4)
@@ -74,6 +75,9 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # FlightCore; 36 KiB since (docs/embedded.md, "Measured").
   _m4_budget(m4_budget_gat_2x64_within_36KiB fw_gat_2x64 36864)
   _m4_budget(m4_budget_mlp_2x64_within_36KiB fw_mlp_2x64 36864)
+  # With the action-history input (H = 32, tanh hidden layers; issue 13): 48 KiB.
+  _m4_budget(m4_budget_gat_2x64_h32_within_48KiB fw_gat_2x64_h32 49152)
+  _m4_budget(m4_budget_mlp_2x64_h32_within_48KiB fw_mlp_2x64_h32 49152)
   _m4_budget(m4_budget_gat_2x256_within_128KiB fw_gat_2x256 131072)
   _m4_budget(m4_budget_mlp_2x256_within_128KiB fw_mlp_2x256 131072)
   # The checker itself must be able to say no: the 2x256 image is over the 2x64 budget.
