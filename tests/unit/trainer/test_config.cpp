@@ -31,7 +31,9 @@ std::string loadError(const std::string& text) {
 TEST(Config, ShippedConfigsLoad) {
   for (const char* f : {"configs/paper.yaml", "configs/train/hover_2x64.yaml", "configs/train/hover_pid_2x64.yaml",
                         "configs/train/pentagon_2x64.yaml", "configs/train/pentagon_2x64_coll.yaml",
-                        "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml"}) {
+                        "configs/train/pentagon_transit_2x64.yaml",
+                        "configs/train/pentagon_2x256.yaml", "configs/train/hover_scratch.yaml",
+                        "configs/train/pentagon_scratch.yaml"}) {
     SCOPED_TRACE(f);
     const TrainConfig c = loadTrainConfig(std::string(SWARM_SOURCE_DIR) + "/" + f);
     EXPECT_EQ(c.net.actor_hidden.size(), 2u);
@@ -96,7 +98,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"env:\n  collision_replay_back_s: 0\n", "env.collision_replay_back_s"},
                       BadCase{"env:\n  collision_replay_capacity: 0\n", "env.collision_replay_capacity"},
                       BadCase{"reward:\n  w_coll_anneal_frac: 1.2\n", "reward.w_coll_anneal_frac"},
-                      BadCase{"reward:\n  w_coll: 0\n  w_coll_anneal_frac: 0.5\n", "reward.w_coll_anneal_frac: anneals w_coll"}));
+                      BadCase{"reward:\n  w_coll: 0\n  w_coll_anneal_frac: 0.5\n", "reward.w_coll_anneal_frac: anneals w_coll"},
+                      BadCase{"reward:\n  ori_cost: euler\n", "reward.ori_cost: quat or tilt"},
+                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"}));
 
 TEST(Config, CollisionAwareKeysLoad) {
   const TrainConfig c = loadTrainConfig(writeTemp(
@@ -141,6 +145,19 @@ TEST(Config, ScratchRecipeDefaultsAndUpdateRatio) {
   EXPECT_EQ(p.algo.teacher, "pid");
   EXPECT_TRUE(p.env.pid_teacher);
   EXPECT_EQ(p.algo.critic_every, 0);
+}
+
+TEST(Config, OrientationCostYawRateAndInitActorKeys) {
+  const TrainConfig d = loadTrainConfig(writeTemp("name: defaults\n"));
+  EXPECT_FALSE(d.reward.ori_tilt_only);  // L2F's 1 - qw^2
+  EXPECT_EQ(d.reward.q_yaw_rate, 0.0f);
+  EXPECT_TRUE(d.algo.init_actor.empty());
+  const TrainConfig c = loadTrainConfig(
+      writeTemp("reward:\n  ori_cost: tilt\n  q_yaw_rate: 0.25\nalgo:\n  init_actor: runs/h/actor_params.bin\n"));
+  EXPECT_TRUE(c.reward.ori_tilt_only);
+  EXPECT_FLOAT_EQ(c.reward.q_yaw_rate, 0.25f);
+  EXPECT_EQ(c.algo.init_actor, "runs/h/actor_params.bin");
+  EXPECT_FALSE(loadTrainConfig(writeTemp("reward:\n  ori_cost: quat\n")).reward.ori_tilt_only);
 }
 
 TEST(Config, AlgoNamesRoundTrip) {
