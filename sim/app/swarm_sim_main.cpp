@@ -42,7 +42,7 @@
 
 #include "command_table.hpp"
 #include "flight/core/frames.hpp"
-#include "sim/scenario.hpp"
+#include "sim/scenario_swarm.hpp"
 #include "sim/swarm.hpp"
 #include "sim/trajectory_csv.hpp"
 #include "swarm_dds/bus.hpp"

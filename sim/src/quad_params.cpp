@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "flight/core/frames.hpp"
-#include "yaml_util.hpp"
+#include "sim/yaml_util.hpp"
 
 #ifndef SWARM_SOURCE_DIR
 #error "SWARM_SOURCE_DIR must be defined by the build"

@@ -11,7 +11,7 @@
 # replays tests/fuzz/corpus/<name>/: a fast, deterministic regression test.
 #
 # The lead wires it from tests/CMakeLists.txt by adding `fuzz` to _host_dirs (it needs the
-# host libraries: swarm_sim_lib, flight_node_lib). Until then tools/fuzz injects it with
+# host libraries: swarm_scenario, flight_node_lib). Until then tools/fuzz injects it with
 # tests/fuzz/standalone.cmake.
 option(SWARM_FUZZ "Build libFuzzer targets (clang) instead of corpus-replay tests" OFF)
 # CMAKE_CURRENT_LIST_DIR, not _SOURCE_DIR: standalone.cmake include()s this file.
@@ -61,8 +61,8 @@ endfunction()
 
 swarm_fuzz_target(weight_file SOURCES fuzz_weight_file.cpp LIBS flight_core)
 swarm_fuzz_target(weight_file_mutate SOURCES fuzz_weight_file_mutate.cpp LIBS flight_core)
-if(TARGET swarm_sim_lib)
-  swarm_fuzz_target(scenario SOURCES fuzz_scenario.cpp LIBS swarm_sim_lib yaml-cpp)
+if(TARGET swarm_scenario)
+  swarm_fuzz_target(scenario SOURCES fuzz_scenario.cpp LIBS swarm_scenario yaml-cpp)
 endif()
 if(TARGET trainer_nn)
   # config.cpp compiled in directly: trainer_lib would drag in the whole environment and

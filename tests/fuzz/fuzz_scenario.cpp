@@ -71,9 +71,7 @@ void checkAccepted(const sim::Scenario& s) {
     }
   }
   FUZZ_CHECK(ids <= 128);
-  FUZZ_CHECK(s.addCount() == ids - s.uavs);
-  const sim::SimConfig cfg = sim::simConfigFor(s);
-  FUZZ_CHECK(cfg.capacity >= s.uavs + s.addCount());
+  FUZZ_CHECK(s.addCount() == ids - s.uavs);  // what the sim pre-allocates (simConfigFor)
 }
 
 bool same(const sim::Scenario& a, const sim::Scenario& b) {

@@ -12,12 +12,11 @@ add_library(swarm_metrics STATIC
   ${_metrics_dir}/src/formation_geometry.cpp
   ${_metrics_dir}/src/sim_scenario.cpp)
 target_include_directories(swarm_metrics PUBLIC ${_metrics_dir}/include
-  # header-only trajectory.csv reader/writer and the sim::Scenario struct; the sim library
-  # itself (Simbody) is not linked
+  # header-only trajectory.csv reader/writer; the sim library itself (Simbody) is not linked
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../sim/include)
 target_link_libraries(swarm_metrics
   PUBLIC nlohmann_json::nlohmann_json flight_core  # flight_core: frames.hpp constants in the API
-  PRIVATE fmt::fmt yaml-cpp Boost::headers)
+  PRIVATE swarm_scenario fmt::fmt yaml-cpp Boost::headers)
 swarm_warnings(swarm_metrics)
 
 add_library(swarm_plot_lib STATIC

@@ -38,10 +38,10 @@
 #include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
 #include "sim/quad_params.hpp"
+#include "sim/vec3.hpp"
 
 namespace sim {
 
-using Vec3 = std::array<double, 3>;
 using Action = std::array<float, 4>;  // normalised motor commands u_k in [-1, 1]
 
 enum class IntegratorKind {

@@ -22,7 +22,7 @@
 #include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/trajectory.hpp"
-#include "sim/scenario.hpp"
+#include "sim/scenario_swarm.hpp"
 #include "sim/swarm.hpp"
 
 namespace {

@@ -9,6 +9,7 @@
 #include "flight/core/frames.hpp"
 #include "flight_node/node_logic.hpp"
 #include "metrics/run_metrics.hpp"
+#include "sim/scenario_swarm.hpp"
 #include "sim/trajectory_csv.hpp"
 #include "swarm_app/ground_logic.hpp"
 

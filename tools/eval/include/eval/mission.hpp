@@ -38,7 +38,7 @@
 #include "flight/core/flight_core.hpp"
 #include "flight_node/node_logic.hpp"
 #include "metrics/trajectory.hpp"
-#include "sim/scenario.hpp"
+#include "sim/scenario_swarm.hpp"
 
 namespace eval {
 

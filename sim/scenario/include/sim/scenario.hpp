@@ -21,12 +21,17 @@
 // "<source>: <key>: <reason>" (std::runtime_error). Built-in names: formation, line,
 // rectangle, node-loss, node-join — the files configs/scenarios/<name>.yaml, embedded in
 // the library at build time (one source of truth, usable from any working directory).
+//
+// Library swarm_scenario (sim/scenario/): yaml-cpp and the flight core's headers only, no
+// Simbody, so every program that reads a scenario (swarm_sim, swarm_run, swarm_ground,
+// swarm_eval, swarm_plot, the metrics) reads it here. What a scenario does to the Simbody
+// swarm (simConfigFor, applyScenarioEvents) is sim/scenario_swarm.hpp (swarm_sim_lib).
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "sim/swarm.hpp"
+#include "sim/vec3.hpp"
 
 namespace sim {
 
@@ -66,14 +71,5 @@ Scenario loadScenario(const std::string& name_or_path);
 // Parses YAML text; `source` names it in error messages and is the default name.
 Scenario parseScenario(const std::string& yaml_text, const std::string& source);
 std::vector<std::string> builtinScenarioNames();
-
-// The SimConfig for a scenario on top of `base`: uavs, start positions, and a capacity that
-// holds every UAV the scenario adds (base.capacity is kept when larger).
-SimConfig simConfigFor(const Scenario& scenario, SimConfig base = SimConfig{});
-
-// Applies the scenario's topology events scheduled at `step` (a group's step count before
-// it is stepped) to `swarm`. Returns the number applied. Removing a UAV that is already
-// dead is skipped (it crashed earlier), not an error.
-int applyScenarioEvents(const Scenario& scenario, long long step, Swarm& swarm, int group = 0);
 
 }  // namespace sim

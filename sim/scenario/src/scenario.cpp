@@ -1,4 +1,4 @@
-// Scenario loader (see sim/scenario.hpp).
+// Scenario reader (see sim/scenario.hpp).
 #include "sim/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -10,7 +10,7 @@
 
 #include "builtin_scenarios.hpp"
 #include "flight/core/frames.hpp"
-#include "yaml_util.hpp"
+#include "sim/yaml_util.hpp"
 
 namespace sim {
 
@@ -177,28 +177,6 @@ Scenario loadScenario(const std::string& name_or_path) {
   std::stringstream text;
   text << in.rdbuf();
   return parseScenario(text.str(), name_or_path);
-}
-
-SimConfig simConfigFor(const Scenario& scenario, SimConfig base) {
-  base.uavs = scenario.uavs;
-  base.start_pos_m = scenario.start_m;
-  base.capacity = std::max(base.capacity, scenario.uavs + scenario.addCount());
-  return base;
-}
-
-int applyScenarioEvents(const Scenario& scenario, long long step, Swarm& swarm, int group) {
-  int applied = 0;
-  for (const ScenarioEvent& e : scenario.events) {
-    if (e.step != step) continue;
-    if (e.kind == ScenarioEvent::Kind::kRemove) {
-      if (!swarm.alive(group, e.remove_id)) continue;
-      swarm.removeUav(group, e.remove_id);
-    } else {
-      swarm.addUav(group, e.add_pos_m);
-    }
-    ++applied;
-  }
-  return applied;
 }
 
 }  // namespace sim
