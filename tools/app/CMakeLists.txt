@@ -2,7 +2,7 @@
 # The ground station's mission decisions, without DDS (also flown in-process by swarm_eval).
 add_library(swarm_ground_lib STATIC ground_logic.cpp)
 target_include_directories(swarm_ground_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(swarm_ground_lib PUBLIC swarm_sim_lib swarm_msgs)
+target_link_libraries(swarm_ground_lib PUBLIC swarm_scenario swarm_msgs)
 swarm_warnings(swarm_ground_lib)
 
 add_executable(swarm_ground swarm_ground.cpp)
@@ -14,7 +14,8 @@ if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)
   return()
 endif()
 add_executable(swarm_run swarm_run.cpp child_process.cpp)
-target_link_libraries(swarm_run PRIVATE swarm_sim_lib swarm_dds swarm_metrics CLI11::CLI11)
+# The scenario library, not the simulator: swarm_run and swarm_ground do not link Simbody.
+target_link_libraries(swarm_run PRIVATE swarm_scenario swarm_dds swarm_metrics CLI11::CLI11)
 target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_SIM="$<TARGET_FILE:swarm_sim>"
   SWARM_BIN_NODE="$<TARGET_FILE:flight_node>"

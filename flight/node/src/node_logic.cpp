@@ -18,7 +18,7 @@ constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim
 // Smallest formation size accepted [m]: below the 0.10 m collision distance a formation is
 // meaningless, and it keeps the value far from float underflow (the core works in float).
 constexpr double kMinRadius_m = 0.05;
-// Largest: the map's half-width (the scenario reader's bound, sim/src/scenario.cpp).
+// Largest: the map's half-width (the scenario reader's bound, sim/scenario/src/scenario.cpp).
 constexpr double kMaxRadius_m = flight::kMapHalfWidth_m;
 constexpr float kDt_s = static_cast<float>(flight::kControlDt_s);  // one control step
 
