@@ -2,7 +2,8 @@
 # The ground station's mission decisions, without DDS (also flown in-process by swarm_eval).
 add_library(swarm_ground_lib STATIC ground_logic.cpp)
 target_include_directories(swarm_ground_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(swarm_ground_lib PUBLIC swarm_scenario swarm_msgs)
+# flight_node_lib for its header-only wire codec (flight_node/mission_codec.hpp).
+target_link_libraries(swarm_ground_lib PUBLIC swarm_scenario swarm_msgs PRIVATE flight_node_lib)
 swarm_warnings(swarm_ground_lib)
 
 add_executable(swarm_ground swarm_ground.cpp)

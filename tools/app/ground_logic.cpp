@@ -2,19 +2,11 @@
 
 #include <cmath>
 
+#include "flight_node/mission_codec.hpp"
+
 namespace swarm_app {
 
 namespace msg = swarm_msgs::msg;
-
-uint8_t shapeCode(sim::FormationShape s) {
-  switch (s) {
-    case sim::FormationShape::kPolygon: return msg::SHAPE_POLYGON;
-    case sim::FormationShape::kLine: return msg::SHAPE_LINE;
-    case sim::FormationShape::kV: return msg::SHAPE_V;
-    case sim::FormationShape::kGrid: return msg::SHAPE_GRID;
-  }
-  return msg::SHAPE_POLYGON;
-}
 
 msg::FormationCommand GroundLogic::nextMission() {
   msg::FormationCommand f;
@@ -23,7 +15,7 @@ msg::FormationCommand GroundLogic::nextMission() {
   const auto& p = sc_.waypoints[wp_].pos_m;
   f.target_m({p[0], p[1], p[2]});
   f.waypoint_index(static_cast<uint16_t>(wp_));
-  f.shape(shapeCode(sc_.shape));
+  f.shape(flight_node::shapeToWire(sc_.shape));
   f.radius_m(sc_.radius_m);
   f.land(false);
   return f;

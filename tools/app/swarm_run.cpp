@@ -26,7 +26,7 @@
 #include "child_process.hpp"
 #include "flight/core/formation.hpp"
 #include "metrics/run_metrics.hpp"
-#include "metrics/sim_scenario.hpp"
+#include "metrics/formation_geometry.hpp"
 #include "sim/scenario.hpp"
 #include "swarm_dds/bus.hpp"
 
@@ -508,9 +508,8 @@ int main(int argc, char** argv) {
     if (controller == "actor") run.weights = weights;
     run.wall_time_s = wall_s;
     const metrics::MetricsOptions mo = metrics::metricsOptionsFor(sc);
-    const auto info = metrics::scenarioInfoOf(sc);
     const auto series = metrics::swarmErrorSeries(traj, sc.radius_m, mo.slot_geometry);
-    const auto mt = metrics::computeRunMetrics(traj, info, run, mo);
+    const auto mt = metrics::computeRunMetrics(traj, sc, run, mo);
     metrics::writeSwarmErrorCsv(out_dir + "/swarm_error.csv", series);
     metrics::writeMetricsJson(out_dir + "/metrics.json", mt);
     std::printf("scenario %s, controller %s: %d -> %d UAVs, %d steps in %.1f s (%.1fx real time)\n",

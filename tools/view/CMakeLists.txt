@@ -6,7 +6,7 @@ add_library(swarm_view_lib STATIC src/protocol.cpp src/model.cpp src/server.cpp)
 target_include_directories(swarm_view_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(swarm_view_lib
   PUBLIC swarm_msgs swarm_metrics nlohmann_json::nlohmann_json Boost::headers Threads::Threads
-  PRIVATE flight_core)
+  PRIVATE flight_core flight_node_lib)  # flight_node_lib: its wire codec (mission_codec.hpp)
 swarm_warnings(swarm_view_lib)
 # Asio's scheduler and nlohmann::json, inlined at -O2, trip -Wnull-dereference (false
 # positives inside their headers).

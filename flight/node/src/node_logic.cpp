@@ -2,6 +2,7 @@
 
 #include "flight/core/frames.hpp"
 #include "flight_node/bid_codec.hpp"
+#include "flight_node/mission_codec.hpp"
 
 #include <algorithm>
 #include <bitset>
@@ -21,13 +22,6 @@ constexpr double kMinRadius_m = 0.05;
 // Largest: the map's half-width (the scenario reader's bound, sim/scenario/src/scenario.cpp).
 constexpr double kMaxRadius_m = flight::kMapHalfWidth_m;
 constexpr float kDt_s = static_cast<float>(flight::kControlDt_s);  // one control step
-
-// FormationCommand.shape goes onto the wire as the core's enum value (onMission checks the
-// range, then casts): the two encodings must stay one.
-static_assert(static_cast<uint8_t>(flight::FormationShape::kPolygon) == msg::SHAPE_POLYGON);
-static_assert(static_cast<uint8_t>(flight::FormationShape::kLine) == msg::SHAPE_LINE);
-static_assert(static_cast<uint8_t>(flight::FormationShape::kV) == msg::SHAPE_V);
-static_assert(static_cast<uint8_t>(flight::FormationShape::kGrid) == msg::SHAPE_GRID);
 
 bool finite3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
@@ -271,19 +265,18 @@ bool NodeLogic::onBid(const msg::AuctionBid& b) {
 
 bool NodeLogic::onMission(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
-  const bool ok = finite3(t) && std::fabs(t[0]) <= flight::kMapHalfWidth_m &&
-                  std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
+  flight::FormationSpec spec;
+  const bool ok = shapeFromWire(m.shape(), &spec.shape) == flight::Status::kOk && finite3(t) &&
+                  std::fabs(t[0]) <= flight::kMapHalfWidth_m && std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
                   t[2] <= flight::kMapHeight_m &&
                   std::isfinite(m.radius_m()) && m.radius_m() >= kMinRadius_m &&
-                  m.radius_m() <= kMaxRadius_m && m.shape() <= msg::SHAPE_GRID;
+                  m.radius_m() <= kMaxRadius_m;
   if (!ok) {
     ++counters_.rejected_missions;
     return false;
   }
   if (have_mission_ && m.seq() <= mission_seq_) return true;  // old or repeated
   ++counters_.missions;
-  flight::FormationSpec spec;
-  spec.shape = static_cast<flight::FormationShape>(m.shape());
   spec.size_m = static_cast<float>(m.radius_m());
   // A new shape, size or waypoint re-assigns the slots, so that the transit to them starts
   // from a shared plan (transit.hpp); without the transit a waypoint only moves the slots.

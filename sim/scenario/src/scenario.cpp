@@ -14,6 +14,8 @@
 
 namespace sim {
 
+using flight::FormationShape;
+
 const char* toString(FormationShape shape) {
   switch (shape) {
     case FormationShape::kPolygon: return "polygon";
@@ -22,6 +24,17 @@ const char* toString(FormationShape shape) {
     case FormationShape::kGrid: return "grid";
   }
   return "unknown";
+}
+
+bool shapeFromName(const std::string& name, FormationShape* shape) {
+  for (const FormationShape s : {FormationShape::kPolygon, FormationShape::kLine,
+                                 FormationShape::kV, FormationShape::kGrid}) {
+    if (name == toString(s)) {
+      *shape = s;
+      return true;
+    }
+  }
+  return false;
 }
 
 int Scenario::addCount() const {
@@ -84,11 +97,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   }
   if (r.has("shape")) {
     const std::string shape = r.string("shape");
-    if (shape == "polygon") s.shape = FormationShape::kPolygon;
-    else if (shape == "line") s.shape = FormationShape::kLine;
-    else if (shape == "v") s.shape = FormationShape::kV;
-    else if (shape == "grid") s.shape = FormationShape::kGrid;
-    else r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
+    if (!shapeFromName(shape, &s.shape)) {
+      r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
+    }
   }
   s.radius_m = r.number("radius", 1e-3, flight::kMapHalfWidth_m, 0.3);  // at most the map
   s.steps = r.integer("steps", 1, kMaxSteps, 800);

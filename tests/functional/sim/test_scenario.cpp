@@ -27,7 +27,7 @@ TEST(SimScenario, BuiltinsMatchThePaperSetups) {
     EXPECT_EQ(s.name, n);
     EXPECT_EQ(s.uavs, 5);
     EXPECT_DOUBLE_EQ(s.radius_m, 0.3);
-    EXPECT_EQ(s.shape, sim::FormationShape::kPolygon);
+    EXPECT_EQ(s.shape, flight::FormationShape::kPolygon);
     EXPECT_DOUBLE_EQ(s.waypoints.front().pos_m[2], 1.0);
   }
   const sim::Scenario loss = sim::loadScenario("node-loss");
@@ -87,7 +87,7 @@ events:
   - {step: 50, remove: 1}
   - {step: 160, remove: 2}
 )", "t.yaml");
-  EXPECT_EQ(s.shape, sim::FormationShape::kLine);
+  EXPECT_EQ(s.shape, flight::FormationShape::kLine);
   ASSERT_EQ(s.start_m.size(), 2u);
   EXPECT_DOUBLE_EQ(s.start_m[1][0], 0.5);
   EXPECT_EQ(s.waypoints[1].at_step, 100);

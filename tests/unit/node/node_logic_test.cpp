@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flight/core/frames.hpp"
+#include "flight_node/mission_codec.hpp"
 #include "flight_node/node_logic.hpp"
 
 namespace {
@@ -323,3 +324,23 @@ TEST(NodeLogic, ActorModeRefusesMissingOrCorruptWeights) {
 }
 
 }  // namespace
+
+// The wire shape codec (flight_node/mission_codec.hpp): every core shape round-trips, and a
+// code the IDL does not define is refused with a status and leaves the output alone.
+TEST(MissionCodec, ShapesRoundTripAndUnknownCodesAreRefused) {
+  for (const auto s : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
+                       flight::FormationShape::kV, flight::FormationShape::kGrid}) {
+    flight::FormationShape back = flight::FormationShape::kGrid;
+    if (s == back) back = flight::FormationShape::kPolygon;
+    ASSERT_EQ(flight_node::shapeFromWire(flight_node::shapeToWire(s), &back), flight::Status::kOk);
+    EXPECT_EQ(back, s);
+  }
+  EXPECT_EQ(flight_node::shapeToWire(flight::FormationShape::kV), swarm_msgs::msg::SHAPE_V);
+  for (const int code : {swarm_msgs::msg::SHAPE_GRID + 1, 42, 255}) {
+    flight::FormationShape out = flight::FormationShape::kLine;
+    EXPECT_EQ(flight_node::shapeFromWire(static_cast<uint8_t>(code), &out),
+              flight::Status::kInvalidArgument)
+        << code;
+    EXPECT_EQ(out, flight::FormationShape::kLine);
+  }
+}

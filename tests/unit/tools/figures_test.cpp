@@ -16,13 +16,13 @@ int pixelsNear(const cv::Mat& img, const cv::Scalar& bgr, double tol) {
   return cv::countNonZero(mask);
 }
 
-metrics::ScenarioInfo flightScenario() {
-  metrics::ScenarioInfo s;
+sim::Scenario flightScenario() {
+  sim::Scenario s;
   s.radius_m = 0.3;
-  s.waypoints = {{{0.0, 0.0, 1.0}, std::nullopt}, {{1.5, 0.0, 1.0}, 400}};
-  metrics::TopologyEvent e;
+  s.waypoints = {{{0.0, 0.0, 1.0}, -1}, {{1.5, 0.0, 1.0}, 400}};
+  sim::ScenarioEvent e;
   e.step = 200;
-  e.kind = metrics::TopologyEvent::Kind::kRemove;
+  e.kind = sim::ScenarioEvent::Kind::kRemove;
   e.remove_id = 3;
   s.events.push_back(e);
   return s;

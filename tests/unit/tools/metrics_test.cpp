@@ -14,7 +14,6 @@
 #include "flight/core/safety_filter.hpp"
 #include "metrics/csv_table.hpp"
 #include "metrics/run_metrics.hpp"
-#include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
 #include "synthetic_run.hpp"
 
@@ -27,15 +26,15 @@ using tools_test::uav;
 
 constexpr double kR = 0.3;
 
-metrics::ScenarioInfo nodeLossScenario() {
-  metrics::ScenarioInfo s;
+sim::Scenario nodeLossScenario() {
+  sim::Scenario s;
   s.name = "node-loss";
   s.radius_m = kR;
   s.steps = 600;
-  s.waypoints.push_back({{0.5, 0.0, 1.0}, std::nullopt});
-  metrics::TopologyEvent e;
+  s.waypoints.push_back({{0.5, 0.0, 1.0}, -1});
+  sim::ScenarioEvent e;
   e.step = 200;
-  e.kind = metrics::TopologyEvent::Kind::kRemove;
+  e.kind = sim::ScenarioEvent::Kind::kRemove;
   e.remove_id = 4;
   s.events.push_back(e);
   return s;
@@ -169,7 +168,7 @@ TEST(RunMetrics, FinalWindowAveragesTheLastHundredSteps) {
   // E = 0.3 on the last 50 steps only: the final mean over 100 steps is 0.15.
   metrics::Trajectory t;
   for (int k = 0; k < 300; ++k) t.push_back(polygonFrame(k, {0, 1, 2, 3, 4}, kR, k >= 250 ? 2.0 : 1.0));
-  metrics::ScenarioInfo s;
+  sim::Scenario s;
   s.radius_m = kR;
   const auto m = metrics::computeRunMetrics(t, s, {});
   EXPECT_NEAR(*m.swarm_error_final, 0.15, 1e-12);
@@ -183,13 +182,13 @@ TEST(RunMetrics, SettleNeedsEveryLaterStepBelowTheThreshold) {
     const double scale = (k < 10 || k == 20) ? 1.5 : 1.0;
     t.push_back(polygonFrame(k, {0, 1, 2}, kR, scale));
   }
-  metrics::ScenarioInfo s;
+  sim::Scenario s;
   s.radius_m = kR;
   EXPECT_EQ(metrics::computeRunMetrics(t, s, {}).settle_step.value_or(-1), 21);
 }
 
 TEST(RunMetrics, RecoveryIsNullWithoutEventsOrWhenItNeverRecovers) {
-  metrics::ScenarioInfo s = nodeLossScenario();
+  sim::Scenario s = nodeLossScenario();
   auto t = tools_test::knownErrorRun(kR);
   for (int k = 500; k < 600; ++k) t[static_cast<std::size_t>(k)] = polygonFrame(k, {0, 1, 2, 3}, kR, 1.5);
   EXPECT_FALSE(metrics::computeRunMetrics(t, s, {}).recovery_steps.has_value());
@@ -202,7 +201,7 @@ TEST(RunMetrics, RecoveryIsNullWithoutEventsOrWhenItNeverRecovers) {
 
 TEST(RunMetrics, UnscheduledLossIsACrash) {
   auto t = tools_test::knownErrorRun(kR);
-  metrics::ScenarioInfo s = nodeLossScenario();
+  sim::Scenario s = nodeLossScenario();
   s.events.clear();
   EXPECT_EQ(metrics::computeRunMetrics(t, s, {}).crashes, 1);
 }
@@ -357,31 +356,13 @@ TEST(TopologyChanges, FindsJoinsAndLossesWithPositions) {
   EXPECT_NEAR(changes[1].pos_m.x, -1.0 + 0.03 * (metrics::polygonSlot(4, 5, {0, 0, 1}, kR).x + 1.0), 1e-9);
 }
 
-TEST(ScenarioYaml, ReadsRadiusWaypointsAndEvents) {
-  const std::string path = tempPath("scenario.yaml");
-  std::ofstream(path) << "name: node-loss\nuavs: 5\nradius: 0.25\nsteps: 800\nreach_m: 0.2\n"
-                         "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n  - {pos: [1.5, 0.0, 1.0], at_step: 400}\n"
-                         "events:\n  - {step: 200, remove: 3}\n  - {step: 200, add: [-1.0, 1.0, 1.0]}\n";
-  const auto s = metrics::readScenarioInfoYaml(path);
-  EXPECT_EQ(s.name, "node-loss");
-  EXPECT_DOUBLE_EQ(s.radius_m, 0.25);
-  EXPECT_EQ(s.steps, 800);
-  ASSERT_EQ(s.waypoints.size(), 2u);
-  EXPECT_EQ(s.waypoints[1].at_step.value_or(-1), 400);
-  EXPECT_DOUBLE_EQ(s.waypoints[1].pos_m.x, 1.5);
-  ASSERT_EQ(s.events.size(), 2u);
-  EXPECT_EQ(s.events[0].remove_id, 3);
-  EXPECT_EQ(s.events[1].kind, metrics::TopologyEvent::Kind::kAdd);
-  EXPECT_DOUBLE_EQ(s.events[1].add_pos_m.y, 1.0);
-  EXPECT_EQ(metrics::eventSteps(s), std::vector<int>{200});
-  std::remove(path.c_str());
-}
-
-TEST(ScenarioYaml, RejectsAMalformedEvent) {
-  const std::string path = tempPath("bad_scenario.yaml");
-  std::ofstream(path) << "radius: 0.3\nevents:\n  - {step: 200}\n";
-  EXPECT_THROW(metrics::readScenarioInfoYaml(path), std::runtime_error);
-  std::remove(path.c_str());
+TEST(RunMetrics, EventStepsAreSortedAndUnique) {
+  // A simultaneous remove + add is one topology change; the reader sorts events by step.
+  const auto s = sim::parseScenario(
+      "uavs: 5\nsteps: 800\nevents:\n  - {step: 300, add: [1.0, 1.0, 1.0]}\n"
+      "  - {step: 200, remove: 3}\n  - {step: 200, add: [-1.0, 1.0, 1.0]}\n",
+      "events.yaml");
+  EXPECT_EQ(metrics::eventSteps(s), (std::vector<int>{200, 300}));
 }
 
 TEST(CsvTable, ReadsColumnsByNameAndNamesTheMissingOne) {

@@ -209,7 +209,7 @@ struct Placed {
 void place(Placed& p, int n, double radius, double push_m, std::uint32_t step) {
   const metrics::Vec3 c{1.0, -2.0, 1.5};
   p.model.onMission(mission(radius, {c.x, c.y, c.z}));
-  const auto slot = metrics::coreSlotGeometry("polygon");
+  const auto slot = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   p.pos.clear();
   for (int i = 0; i < n; ++i) {
     metrics::Vec3 q = slot(i, n, c, radius);

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "eval/scenario_override.hpp"
-#include "metrics/sim_scenario.hpp"
+#include "metrics/formation_geometry.hpp"
 
 namespace eval {
 
@@ -23,7 +23,7 @@ RunRow evaluateSeed(const BatchConfig& config, std::uint64_t seed,
   run.weights = config.weights_path;
   RunRow row;
   row.seed = seed;
-  row.metrics = metrics::computeRunMetrics(rec.trajectory, metrics::scenarioInfoOf(config.scenario),
+  row.metrics = metrics::computeRunMetrics(rec.trajectory, config.scenario,
                                            run, metrics::metricsOptionsFor(config.scenario));
   row.fallback_steps = rec.fallback_steps;
   row.epochs = rec.epochs;

@@ -1,25 +1,12 @@
 #include "metrics/formation_geometry.hpp"
 
 #include <limits>
-#include <stdexcept>
 
-#include "flight/core/formation.hpp"
+#include "sim/scenario.hpp"
 
 namespace metrics {
 
-SlotGeometry coreSlotGeometry(const std::string& shape) {
-  flight::FormationShape s = flight::FormationShape::kPolygon;
-  if (shape == "polygon") {
-    s = flight::FormationShape::kPolygon;
-  } else if (shape == "line") {
-    s = flight::FormationShape::kLine;
-  } else if (shape == "v") {
-    s = flight::FormationShape::kV;
-  } else if (shape == "grid") {
-    s = flight::FormationShape::kGrid;
-  } else {
-    throw std::runtime_error("unknown formation shape '" + shape + "' (polygon, line, v, grid)");
-  }
+SlotGeometry coreSlotGeometry(flight::FormationShape s) {
   return [s](int slot, int count, const Vec3& centre_m, double size_m) {
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     flight::FormationSpec spec;
@@ -34,6 +21,12 @@ SlotGeometry coreSlotGeometry(const std::string& shape) {
     const auto& p = slots[static_cast<std::size_t>(slot)];
     return Vec3{p[0], p[1], p[2]};
   };
+}
+
+MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
+  MetricsOptions mo;
+  mo.slot_geometry = coreSlotGeometry(scenario.shape);
+  return mo;
 }
 
 }  // namespace metrics

@@ -51,10 +51,10 @@ std::optional<std::size_t> firstStaysBelow(const std::vector<StepError>& series,
   return first;
 }
 
-bool isScheduledRemoval(const ScenarioInfo& scenario, int id, int lost_step) {
+bool isScheduledRemoval(const sim::Scenario& scenario, int id, int lost_step) {
   for (const auto& e : scenario.events) {
     // The row of the event step may show the UAV before or after the event was applied.
-    if (e.kind == TopologyEvent::Kind::kRemove && e.remove_id == id &&
+    if (e.kind == sim::ScenarioEvent::Kind::kRemove && e.remove_id == id &&
         (e.step == lost_step || e.step + 1 == lost_step)) {
       return true;
     }
@@ -131,7 +131,15 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
   return out;
 }
 
-RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& scenario,
+std::vector<int> eventSteps(const sim::Scenario& scenario) {
+  std::vector<int> steps;
+  for (const auto& e : scenario.events) steps.push_back(static_cast<int>(e.step));
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
+}
+
+RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& scenario,
                              const RunInfo& run, const MetricsOptions& options) {
   if (trajectory.empty()) {
     throw std::runtime_error("empty trajectory");
@@ -234,7 +242,7 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& s
   if (!scenario.waypoints.empty()) {
     std::vector<Vec3> pos;
     for (const auto* s : aliveUavs(trajectory.back())) pos.push_back(s->pos_m);
-    if (!pos.empty()) m.goal_error_final = distance(centroid(pos), scenario.waypoints.back().pos_m);
+    if (!pos.empty()) m.goal_error_final = distance(centroid(pos), toVec3(scenario.waypoints.back().pos_m));
   }
   if (run.wall_time_s && *run.wall_time_s > 0.0) {
     m.real_time_factor = m.steps * run.dt_s / *run.wall_time_s;

@@ -16,7 +16,7 @@
 #include "metrics/csv_table.hpp"
 #include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
-#include "metrics/scenario_info.hpp"
+#include "sim/scenario.hpp"
 #include "metrics/trajectory.hpp"
 #include "metrics/welch.hpp"
 #include "plot/figures.hpp"
@@ -153,18 +153,13 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
   }
 }
 
-// --scenario is a YAML path or a built-in name (configs/scenarios/NAME.yaml); without it,
-// RUN/scenario.yaml when swarm_run left one there.
-std::optional<metrics::ScenarioInfo> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
-  if (!name_or_path.empty()) {
-    if (fs::is_regular_file(name_or_path)) return metrics::readScenarioInfoYaml(name_or_path);
-    const fs::path builtin = fs::path(SWARM_SCENARIO_DIR) / (name_or_path + ".yaml");
-    if (fs::is_regular_file(builtin)) return metrics::readScenarioInfoYaml(builtin.string());
-    throw std::runtime_error(name_or_path + ": no such scenario file or built-in scenario");
-  }
+// --scenario is a built-in name or a YAML path (sim::loadScenario, the strict reader);
+// without it, RUN/scenario.yaml when swarm_run left one there.
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
+  if (!name_or_path.empty()) return sim::loadScenario(name_or_path);
   // swarm_run may leave the scenario it flew next to the results.
   for (const char* name : {"scenario.yaml", "scenario.yml"}) {
-    if (fs::is_regular_file(run_dir / name)) return metrics::readScenarioInfoYaml((run_dir / name).string());
+    if (fs::is_regular_file(run_dir / name)) return sim::loadScenario((run_dir / name).string());
   }
   return std::nullopt;
 }
@@ -397,13 +392,13 @@ int main(int argc, char** argv) {
       const fs::path path = trajectoryPath(traj_run);
       traj_opt.scenario = findScenario(traj_scenario, path.parent_path());
       traj_opt.radius_m = traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
-      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : "polygon");
+      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : flight::FormationShape::kPolygon);
       plot::writePng(traj_out, plot::renderTrajectoryFigure(metrics::readTrajectoryCsv(path.string()), traj_opt));
     } else if (*vid) {
       const fs::path path = trajectoryPath(vid_run);
       vid_opt.scenario = findScenario(vid_scenario, path.parent_path());
       vid_opt.radius_m = vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
-      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : "polygon");
+      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : flight::FormationShape::kPolygon);
       const auto trajectory = metrics::readTrajectoryCsv(path.string());
       const fs::path err_csv = path.parent_path() / "swarm_error.csv";
       const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())

@@ -52,11 +52,12 @@ class VideoRenderer {
     if (!std::isfinite(x0)) throw std::runtime_error("video: no UAV is ever alive");
     if (opt.scenario) {
       for (const auto& wp : opt.scenario->waypoints) {
-        x0 = std::min(x0, wp.pos_m.x);
-        x1 = std::max(x1, wp.pos_m.x);
-        y0 = std::min(y0, wp.pos_m.y);
-        y1 = std::max(y1, wp.pos_m.y);
-        zmax = std::max(zmax, wp.pos_m.z);
+        const metrics::Vec3 w = metrics::toVec3(wp.pos_m);
+        x0 = std::min(x0, w.x);
+        x1 = std::max(x1, w.x);
+        y0 = std::min(y0, w.y);
+        y1 = std::max(y1, w.y);
+        zmax = std::max(zmax, w.z);
       }
     }
     const double m = 0.4;
@@ -85,7 +86,7 @@ class VideoRenderer {
     for (int k : event_steps_) p.err.vline(k, kBlack, LineStyle::kDashed, 1.0);
     if (opt.scenario) {
       for (std::size_t k = 0; k < opt.scenario->waypoints.size(); ++k) {
-        const auto& w = opt.scenario->waypoints[k].pos_m;
+        const metrics::Vec3 w = metrics::toVec3(opt.scenario->waypoints[k].pos_m);
         p.top.marker(w.x, w.y, Marker::kStar, kGoalColor, 14.0);
         p.top.text(w.x, w.y, fmt::format("WP{}", k + 1), kBlack, 9.0, -7.0, 0.45);
         p.side.marker(w.x, w.z, Marker::kStar, kGoalColor, 14.0);

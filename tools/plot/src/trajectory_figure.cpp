@@ -25,10 +25,10 @@ struct Track {
   metrics::Vec3 start;
 };
 
-bool scheduledRemoval(const std::optional<metrics::ScenarioInfo>& sc, int id, int step) {
+bool scheduledRemoval(const std::optional<sim::Scenario>& sc, int id, int step) {
   if (!sc) return false;
   for (const auto& e : sc->events) {
-    if (e.kind == metrics::TopologyEvent::Kind::kRemove && e.remove_id == id &&
+    if (e.kind == sim::ScenarioEvent::Kind::kRemove && e.remove_id == id &&
         (e.step == step || e.step + 1 == step)) {
       return true;
     }
@@ -82,7 +82,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   }
   if (!std::isfinite(x0)) throw std::runtime_error("trajectory figure: no UAV is ever alive");
   if (opt.scenario) {
-    for (const auto& wp : opt.scenario->waypoints) grow(wp.pos_m);
+    for (const auto& wp : opt.scenario->waypoints) grow(metrics::toVec3(wp.pos_m));
   }
   const double margin = 0.35;
   if (opt.full_map) {
@@ -136,7 +136,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   // Goals.
   if (opt.scenario) {
     for (std::size_t k = 0; k < opt.scenario->waypoints.size(); ++k) {
-      const auto& p = opt.scenario->waypoints[k].pos_m;
+      const metrics::Vec3 p = metrics::toVec3(opt.scenario->waypoints[k].pos_m);
       top.marker(p.x, p.y, Marker::kStar, kGoalColor, 16.0);
       top.text(p.x, p.y, fmt::format("WP{}", k + 1), kBlack, 10.0, -8.0);
       side.marker(p.x, p.z, Marker::kStar, kGoalColor, 16.0);
@@ -189,7 +189,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
     }
     // Outline of the final polygon: the UAVs in angular order about the centroid (slot
     // order would draw a star while slots are still duplicated or unassigned).
-    const bool polygon = !opt.scenario || opt.scenario->shape == "polygon";
+    const bool polygon = !opt.scenario || opt.scenario->shape == flight::FormationShape::kPolygon;
     if (polygon && alive.size() >= 3) {
       std::vector<const metrics::UavSample*> ring(alive.begin(), alive.end());
       std::sort(ring.begin(), ring.end(), [&](auto* a, auto* b) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "flight/core/airframe.hpp"
+#include "flight_node/mission_codec.hpp"
 #include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
 
@@ -183,14 +184,10 @@ void SwarmModel::addEvent(std::string text) {
   while (recent_.size() > kRecentEvents) recent_.pop_front();
 }
 
-std::string SwarmModel::shapeName() const {
-  if (!have_mission_) return "polygon";
-  switch (mission_.shape()) {
-    case msg::SHAPE_LINE: return "line";
-    case msg::SHAPE_V: return "v";
-    case msg::SHAPE_GRID: return "grid";
-    default: return "polygon";
-  }
+flight::FormationShape SwarmModel::shape() const {
+  flight::FormationShape s = flight::FormationShape::kPolygon;  // also for a bad code
+  if (have_mission_) (void)flight_node::shapeFromWire(mission_.shape(), &s);
+  return s;
 }
 
 metrics::Frame SwarmModel::liveFrame() const {
@@ -218,7 +215,7 @@ Metrics SwarmModel::metrics() const {
   m.last_event = last_event_;
   const double radius = have_mission_ ? mission_.radius_m() : 0.0;
   const auto series = metrics::swarmErrorSeries({frame}, radius,
-                                                metrics::coreSlotGeometry(shapeName()));
+                                                metrics::coreSlotGeometry(shape()));
   m.swarm_error_m = series.front().swarm_error_m;
   m.slot_error_m = series.front().slot_error_m;
   return m;
@@ -263,7 +260,7 @@ json SwarmModel::sceneUpdate() const {
     return metrics::centroid(pos);
   }();
   const double radius = have_mission_ ? mission_.radius_m() : 0.0;
-  const auto geometry = metrics::coreSlotGeometry(shapeName());
+  const auto geometry = metrics::coreSlotGeometry(shape());
   const int slot_count = metrics::slotCount(frame);
 
   for (const auto& [id, u] : uavs_) {

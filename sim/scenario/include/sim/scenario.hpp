@@ -31,12 +31,18 @@
 #include <string>
 #include <vector>
 
+#include "flight/core/formation.hpp"
 #include "sim/vec3.hpp"
 
 namespace sim {
 
-enum class FormationShape { kPolygon, kLine, kV, kGrid };
-const char* toString(FormationShape shape);
+// The formation shape is the flight core's enum (flight::FormationShape), the one shape
+// encoding: the ground station sends it on the wire through flight_node's checked codec
+// (flight_node/mission_codec.hpp) and the tools place slots with the core's geometry.
+// The schema's name of a shape: "polygon", "line", "v", "grid".
+const char* toString(flight::FormationShape shape);
+// The shape a schema name names; false for any other text.
+bool shapeFromName(const std::string& name, flight::FormationShape* shape);
 
 struct Waypoint {
   Vec3 pos_m{};
@@ -56,7 +62,7 @@ struct Scenario {
   int uavs = 5;
   std::uint64_t seed = 7;
   std::vector<Vec3> start_m;  // empty = random from seed
-  FormationShape shape = FormationShape::kPolygon;
+  flight::FormationShape shape = flight::FormationShape::kPolygon;
   double radius_m = 0.3;
   long long steps = 800;
   std::vector<Waypoint> waypoints;  // never empty after parsing

@@ -36,7 +36,4 @@ class GroundLogic {
   uint32_t seq_ = 0;
 };
 
-/// The wire code of a scenario's formation shape (FormationCommand.shape).
-uint8_t shapeCode(sim::FormationShape shape);
-
 }  // namespace swarm_app

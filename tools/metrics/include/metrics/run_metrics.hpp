@@ -18,8 +18,8 @@
 #include "flight/core/formation.hpp"
 #include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
-#include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
+#include "sim/scenario.hpp"
 
 namespace metrics {
 
@@ -45,6 +45,10 @@ struct StepError {
   double swarm_error_m = 0.0;  // NaN when n_alive == 0
   double slot_error_m = 0.0;   // NaN when no alive UAV has a slot
 };
+
+// The scenario's event steps in increasing order (duplicates removed: a simultaneous
+// remove + add is one topology change for recovery).
+std::vector<int> eventSteps(const sim::Scenario& scenario);
 
 // How many slots the formation of `frame` is planned for: the alive UAVs, or more while a UAV
 // still holds a higher index (until the auction re-runs after an event). The slot error and
@@ -107,7 +111,7 @@ struct RunMetrics {
 // - goal_error_final: distance from the centroid of the alive UAVs at the last step to the
 //   mission target, the last waypoint; null without waypoints.
 // - real_time_factor: steps * dt_s / wall_time_s; null without wall time.
-RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& scenario,
+RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& scenario,
                              const RunInfo& run, const MetricsOptions& options = {});
 
 // Every key of docs/design.md#metrics-keys, nulls included.

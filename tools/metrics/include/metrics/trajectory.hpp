@@ -20,6 +20,8 @@ struct Vec3 {
 inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline Vec3 operator*(double s, const Vec3& a) { return {s * a.x, s * a.y, s * a.z}; }
+// From the simulator's and the scenarios' std::array (sim/vec3.hpp).
+inline Vec3 toVec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 double norm(const Vec3& v);
 double distance(const Vec3& a, const Vec3& b);
 

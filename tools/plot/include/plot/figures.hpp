@@ -10,7 +10,7 @@
 #include "flight/core/actor_spec.hpp"
 #include "flight/core/observation.hpp"
 #include "metrics/run_metrics.hpp"
-#include "metrics/scenario_info.hpp"
+#include "sim/scenario.hpp"
 #include "metrics/trajectory.hpp"
 
 namespace plot {
@@ -68,7 +68,7 @@ struct TrajectoryFigureOptions {
   std::string title;
   double radius_m = 0.3;                  // R, for the final formation ring and slots
   metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
-  std::optional<metrics::ScenarioInfo> scenario;  // waypoints (goal markers), removal events
+  std::optional<sim::Scenario> scenario;  // waypoints (goal markers), removal events
   bool full_map = false;                  // show the whole 6 x 6 x 3 m map instead of the data
   FigureSize size{1600, 820, 2.0};
 };
@@ -78,7 +78,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
 struct RunVideoOptions {
   double radius_m = 0.3;
   metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
-  std::optional<metrics::ScenarioInfo> scenario;
+  std::optional<sim::Scenario> scenario;
   double comm_radius_m = flight::kCommRadius_m;  // neighbour links drawn within this (d_c)
   int max_neighbors = flight::kMaxNeighbors;  // links to the K nearest inside d_c; 0 = all
   int stride = 2;              // one video frame every this many steps

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Swarm.h"
+#include "flight/core/formation.hpp"
 #include "metrics/trajectory.hpp"
 
 namespace swarm_view {
@@ -69,7 +70,7 @@ class SwarmModel {
   bool live(const Uav& u) const;
   /// The live UAVs as one frame of tools/metrics' trajectory type.
   metrics::Frame liveFrame() const;
-  std::string shapeName() const;
+  flight::FormationShape shape() const;  // the mission's (polygon without one)
 
   std::map<int, Uav> uavs_;
   std::map<int, int> slots_;  // slots heard before the UAV's first state
