@@ -7,7 +7,7 @@ target_link_libraries(swarm_ground_lib PUBLIC swarm_scenario swarm_msgs PRIVATE 
 swarm_warnings(swarm_ground_lib)
 
 add_executable(swarm_ground swarm_ground.cpp)
-target_link_libraries(swarm_ground PRIVATE swarm_ground_lib swarm_dds CLI11::CLI11)
+target_link_libraries(swarm_ground PRIVATE swarm_ground_lib swarm_dds flight_core CLI11::CLI11)
 swarm_warnings(swarm_ground)
 
 if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)

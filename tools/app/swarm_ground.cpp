@@ -2,6 +2,7 @@
 // radius, current waypoint) and advances waypoints as the swarm reaches them; monitors the
 // swarm (live count, swarm error E) and logs the mission to ground.csv. The mission
 // decisions are swarm_app::GroundLogic's (shared with swarm_eval, tools/eval).
+#include <array>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
@@ -12,9 +13,11 @@
 #include <mutex>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "flight/core/formation.hpp"
 #include "sim/scenario.hpp"
 #include "swarm_app/ground_logic.hpp"
 #include "swarm_dds/bus.hpp"
@@ -118,6 +121,7 @@ int main(int argc, char** argv) {
 
     const auto t0 = std::chrono::steady_clock::now();
     uint32_t handled_step = 0;
+    std::vector<std::array<double, 3>> heard;  // positions of the UAVs heard lately
     while (!g_stop) {
       std::unique_lock<std::mutex> lock(m);
       cv.wait_for(lock, std::chrono::milliseconds(100),
@@ -129,24 +133,20 @@ int main(int argc, char** argv) {
         break;
       if (max_step <= handled_step) continue;
       handled_step = max_step;
-      // Centroid and E over UAVs heard within the last few steps.
+      // Centroid and E (the flight core's, radius 0 for a lone UAV) over UAVs heard within
+      // the last few steps.
+      heard.clear();
       double cx = 0, cy = 0, cz = 0;
-      int n = 0;
       for (const auto& [id, sp] : latest) {
         if (sp.first + 5 < handled_step) continue;
         cx += sp.second.x, cy += sp.second.y, cz += sp.second.z;
-        ++n;
+        heard.push_back({sp.second.x, sp.second.y, sp.second.z});
       }
+      const int n = static_cast<int>(heard.size());
       double e = NAN;
       if (n > 0) {
         cx /= n, cy /= n, cz /= n;
-        e = 0;
-        for (const auto& [id, sp] : latest) {
-          if (sp.first + 5 < handled_step) continue;
-          const double d = std::hypot(sp.second.x - cx, sp.second.y - cy, sp.second.z - cz);
-          e += std::fabs(d - (n > 1 ? sc.radius_m : 0.0));
-        }
-        e /= n;
+        e = flight::swarmError(heard.data(), n, n > 1 ? sc.radius_m : 0.0);
       }
       lock.unlock();
       if (ground.update(handled_step, n, {cx, cy, cz})) publish();

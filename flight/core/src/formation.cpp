@@ -82,19 +82,33 @@ float formationRadius(const FormationSpec& spec, int n) {
   return 0.0f;
 }
 
-float swarmError(const Vec3f* pos_m, int n, float radius_m) {
-  if (pos_m == nullptr || n <= 0) return 0.0f;
-  float c[3] = {0.0f, 0.0f, 0.0f};
+namespace {
+
+// E in the scalar type T (float onboard and in the trainer, double in the host tools).
+template <typename T>
+T swarmErrorOf(const std::array<T, 3>* pos_m, int n, T radius_m) {
+  if (pos_m == nullptr || n <= 0) return T(0);
+  T c[3] = {T(0), T(0), T(0)};
   for (int i = 0; i < n; ++i) {
     for (int a = 0; a < 3; ++a) c[a] += pos_m[i][a];
   }
-  for (float& v : c) v /= static_cast<float>(n);
-  float e = 0.0f;
+  for (T& v : c) v /= static_cast<T>(n);
+  T e = T(0);
   for (int i = 0; i < n; ++i) {
-    const float dx = pos_m[i][0] - c[0], dy = pos_m[i][1] - c[1], dz = pos_m[i][2] - c[2];
+    const T dx = pos_m[i][0] - c[0], dy = pos_m[i][1] - c[1], dz = pos_m[i][2] - c[2];
     e += std::fabs(std::sqrt(dx * dx + dy * dy + dz * dz) - radius_m);
   }
-  return e / static_cast<float>(n);
+  return e / static_cast<T>(n);
+}
+
+}  // namespace
+
+float swarmError(const Vec3f* pos_m, int n, float radius_m) {
+  return swarmErrorOf(pos_m, n, radius_m);
+}
+
+double swarmError(const std::array<double, 3>* pos_m, int n, double radius_m) {
+  return swarmErrorOf(pos_m, n, radius_m);
 }
 
 }  // namespace flight

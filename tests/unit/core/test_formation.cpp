@@ -130,5 +130,21 @@ TEST(SwarmError, MatchesTheFormulaOnAKnownCase) {
   EXPECT_EQ(swarmError(p, 0, 0.3f), 0.0f);
 }
 
+TEST(SwarmError, TheToolsDoubleIsTheSameFormula) {
+  // The host tools' double E (the metrics, swarm_ground): the same cases in double, exact to
+  // double rounding, and within float rounding of the float E on scattered points.
+  const std::array<double, 3> p[4] = {{0.6, 0, 1}, {0, 0.6, 1}, {-0.6, 0, 1}, {0, -0.6, 1}};
+  EXPECT_NEAR(swarmError(p, 4, 0.3), 0.3, 1e-15);
+  const std::array<double, 3> q[2] = {{2, 2, 1}, {3, 2, 1}};
+  EXPECT_NEAR(swarmError(q, 2, 0.3), 0.2, 1e-15);
+  EXPECT_EQ(swarmError(p, 0, 0.3), 0.0);
+  EXPECT_EQ(swarmError(static_cast<const std::array<double, 3>*>(nullptr), 3, 0.3), 0.0);
+  const Vec3f s[5] = {{-1.2f, -0.8f, 0.6f}, {0.9f, -1.1f, 1.3f}, {1.1f, 0.7f, 0.8f},
+                      {-0.3f, 1.2f, 1.1f}, {-1.0f, 0.3f, 1.4f}};
+  std::array<double, 3> sd[5];
+  for (int i = 0; i < 5; ++i) sd[i] = {s[i][0], s[i][1], s[i][2]};
+  EXPECT_NEAR(swarmError(sd, 5, 0.3), static_cast<double>(swarmError(s, 5, 0.3f)), 1e-6);
+}
+
 }  // namespace
 }  // namespace flight

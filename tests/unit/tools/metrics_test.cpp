@@ -25,6 +25,8 @@ using tools_test::polygonFrame;
 using tools_test::uav;
 
 constexpr double kR = 0.3;
+// Slots come from the flight core, which places them in float: metres of float rounding.
+constexpr double kCoreSlotTol = 1e-6;
 
 sim::Scenario nodeLossScenario() {
   sim::Scenario s;
@@ -108,8 +110,36 @@ TEST(SlotError, IsTheChordWhenEveryUavHoldsTheNextSlot) {
   metrics::Trajectory t = {polygonFrame(0, {0, 1, 2, 3, 4}, kR, 1.0)};
   for (auto& u : t[0].uavs) u.slot = (u.slot + 1) % 5;
   const auto series = metrics::swarmErrorSeries(t, kR);
-  EXPECT_NEAR(series[0].slot_error_m, 2.0 * kR * std::sin(kPi / 5.0), 1e-12);
+  // The default geometry is the flight core's polygon, placed in float.
+  EXPECT_NEAR(series[0].slot_error_m, 2.0 * kR * std::sin(kPi / 5.0), kCoreSlotTol);
   EXPECT_NEAR(series[0].swarm_error_m, 0.0, 1e-12);
+}
+
+TEST(SlotError, DefaultGeometryIsTheCoresPolygon) {
+  // The metrics place no slot themselves: the default is flight::formationSlots' polygon,
+  // the same as coreSlotGeometry(kPolygon), off the double vertex by float rounding only.
+  const auto core = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
+  for (int n : {1, 2, 5, 7}) {
+    for (int k = 0; k < n; ++k) {
+      const Vec3 c{0.4, -1.1, 1.2};
+      const Vec3 a = core(k, n, c, kR), b = tools_test::polygonVertex(k, n, c, kR);
+      EXPECT_NEAR(metrics::distance(a, b), 0.0, kCoreSlotTol) << n << " " << k;
+    }
+  }
+  EXPECT_TRUE(std::isnan(core(5, 5, {0, 0, 1}, kR).x)) << "slot beyond the count";
+}
+
+TEST(SwarmError, IsTheFlightCoresE) {
+  const auto run = tools_test::flightRun(kR);
+  for (const int k : {0, 150, 350, 599}) {
+    std::vector<Vec3> p;
+    std::vector<std::array<double, 3>> q;
+    for (const auto* u : metrics::aliveUavs(run[static_cast<std::size_t>(k)])) {
+      p.push_back(u->pos_m);
+      q.push_back({u->pos_m.x, u->pos_m.y, u->pos_m.z});
+    }
+    EXPECT_EQ(metrics::swarmError(p, kR), flight::swarmError(q.data(), static_cast<int>(q.size()), kR));
+  }
 }
 
 TEST(SlotError, UsesTheGivenSlotGeometry) {
@@ -141,7 +171,7 @@ TEST(RunMetrics, CountsAndFinalValuesOfTheKnownRun) {
   ASSERT_TRUE(m.swarm_error_mean);
   EXPECT_NEAR(*m.swarm_error_mean, (50 * 0.3 + 60 * 0.15) / 600.0, 1e-12);
   ASSERT_TRUE(m.slot_error_final);
-  EXPECT_NEAR(*m.slot_error_final, 0.0, 1e-12);
+  EXPECT_NEAR(*m.slot_error_final, 0.0, kCoreSlotTol);
   ASSERT_TRUE(m.goal_error_final);
   EXPECT_NEAR(*m.goal_error_final, 0.5, 1e-12);
   ASSERT_TRUE(m.real_time_factor);
@@ -353,7 +383,7 @@ TEST(TopologyChanges, FindsJoinsAndLossesWithPositions) {
   EXPECT_EQ(changes[1].kind, metrics::TopologyChange::Kind::kJoined);
   EXPECT_EQ(changes[1].id, 5);
   EXPECT_EQ(changes[1].step, 300);
-  EXPECT_NEAR(changes[1].pos_m.x, -1.0 + 0.03 * (metrics::polygonSlot(4, 5, {0, 0, 1}, kR).x + 1.0), 1e-9);
+  EXPECT_NEAR(changes[1].pos_m.x, -1.0 + 0.03 * (tools_test::polygonVertex(4, 5, {0, 0, 1}, kR).x + 1.0), 1e-9);
 }
 
 TEST(RunMetrics, EventStepsAreSortedAndUnique) {

@@ -25,7 +25,16 @@ inline metrics::UavSample uav(int step, int id, metrics::Vec3 pos, int slot = -1
   return s;
 }
 
-// UAV k of `ids` at polygon vertex k (metrics::polygonSlot) of radius scale*R about centre,
+// Vertex `k` of a regular `n`-gon of radius r about c in the horizontal plane, at angle
+// 2*pi*k/n from +x, counter-clockwise (one vertex: the centre): the test's own, in double,
+// for checking the flight core's polygon slots the metrics use.
+inline metrics::Vec3 polygonVertex(int k, int n, const metrics::Vec3& c, double r) {
+  if (n <= 1) return c;
+  const double a = 2.0 * kPi * k / n;
+  return {c.x + r * std::cos(a), c.y + r * std::sin(a), c.z};
+}
+
+// UAV k of `ids` at polygon vertex k (polygonVertex) of radius scale*R about centre,
 // holding slot k.
 inline metrics::Frame polygonFrame(int step, const std::vector<int>& ids, double radius_m, double scale,
                                    metrics::Vec3 centre = {0.0, 0.0, 1.0}) {
@@ -34,7 +43,7 @@ inline metrics::Frame polygonFrame(int step, const std::vector<int>& ids, double
   f.time_s = step * flight::kControlDt_s;
   const int n = static_cast<int>(ids.size());
   for (int k = 0; k < n; ++k) {
-    const auto p = metrics::polygonSlot(k, n, centre, scale * radius_m);
+    const auto p = polygonVertex(k, n, centre, scale * radius_m);
     f.uavs.push_back(uav(step, ids[static_cast<std::size_t>(k)], p, k));
   }
   return f;
@@ -91,7 +100,7 @@ inline metrics::Trajectory flightRun(double radius_m = 0.3) {
         continue;
       }
       const int slot = static_cast<int>(it - live.begin());
-      const auto target = metrics::polygonSlot(slot, static_cast<int>(live.size()), centre, radius_m);
+      const auto target = polygonVertex(slot, static_cast<int>(live.size()), centre, radius_m);
       auto& p = pos[static_cast<std::size_t>(id)];
       // First-order approach to the slot: 3 % of the remaining offset per step.
       p = p + 0.03 * (target - p);

@@ -2,8 +2,6 @@
 
 #include <limits>
 
-#include "sim/scenario.hpp"
-
 namespace metrics {
 
 SlotGeometry coreSlotGeometry(flight::FormationShape s) {
@@ -21,12 +19,6 @@ SlotGeometry coreSlotGeometry(flight::FormationShape s) {
     const auto& p = slots[static_cast<std::size_t>(slot)];
     return Vec3{p[0], p[1], p[2]};
   };
-}
-
-MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
-  MetricsOptions mo;
-  mo.slot_geometry = coreSlotGeometry(scenario.shape);
-  return mo;
 }
 
 }  // namespace metrics

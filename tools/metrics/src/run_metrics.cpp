@@ -1,6 +1,7 @@
 #include "metrics/run_metrics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -17,7 +18,6 @@ namespace metrics {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Mean of the finite values among the last `window` entries; nullopt if none is finite.
@@ -64,10 +64,10 @@ bool isScheduledRemoval(const sim::Scenario& scenario, int id, int lost_step) {
 
 }  // namespace
 
-Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m) {
-  if (slot_count <= 1) return centre_m;  // as flight::formationSlots: one UAV holds the centre
-  const double angle = 2.0 * kPi * slot / std::max(slot_count, 1);
-  return {centre_m.x + radius_m * std::cos(angle), centre_m.y + radius_m * std::sin(angle), centre_m.z};
+MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
+  MetricsOptions mo;
+  mo.slot_geometry = coreSlotGeometry(scenario.shape);
+  return mo;
 }
 
 Vec3 centroid(const std::vector<Vec3>& positions_m) {
@@ -79,10 +79,10 @@ Vec3 centroid(const std::vector<Vec3>& positions_m) {
 
 double swarmError(const std::vector<Vec3>& positions_m, double radius_m) {
   if (positions_m.empty()) return kNaN;
-  const Vec3 c = centroid(positions_m);
-  double sum = 0.0;
-  for (const auto& p : positions_m) sum += std::fabs(distance(p, c) - radius_m);
-  return sum / static_cast<double>(positions_m.size());
+  std::vector<std::array<double, 3>> p;
+  p.reserve(positions_m.size());
+  for (const auto& v : positions_m) p.push_back({v.x, v.y, v.z});
+  return flight::swarmError(p.data(), static_cast<int>(p.size()), radius_m);
 }
 
 int slotCount(const Frame& frame) {

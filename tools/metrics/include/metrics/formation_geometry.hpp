@@ -1,23 +1,22 @@
 #pragma once
-// Slot geometry from the flight core (flight::formationSlots), so the tools place slots
-// exactly where the UAVs were sent.
-#include "flight/core/formation.hpp"
-#include "metrics/run_metrics.hpp"
+// Slot geometry: the flight core's (flight::formationSlots), so the tools place slots
+// exactly where the UAVs were sent. The metrics have no geometry of their own.
+#include <functional>
 
-namespace sim {
-struct Scenario;
-}
+#include "flight/core/formation.hpp"
+#include "metrics/trajectory.hpp"
 
 namespace metrics {
 
-// Geometry for a formation shape. A slot the core cannot place (index beyond the count it
-// was asked for, n outside 1..kMaxAgents) comes back as NaN: that step's slot error is NaN
-// and the slot_error_final mean skips it.
-SlotGeometry coreSlotGeometry(flight::FormationShape shape);
+// World position of formation slot `slot` of `slot_count` around `centre_m` for size
+// (polygon radius R, other shapes' spacing) `radius_m`.
+using SlotGeometry =
+    std::function<Vec3(int slot, int slot_count, const Vec3& centre_m, double radius_m)>;
 
-// Default options with the flight core's slot geometry for the scenario's shape, i.e. the
-// slots the UAVs were sent to: what every tool that measures a flown scenario uses
-// (swarm_run, swarm_eval).
-MetricsOptions metricsOptionsFor(const sim::Scenario& scenario);
+// The core's geometry for a formation shape (heading 0), computed in the core's float. A
+// slot the core cannot place (index beyond the count it was asked for, n outside
+// 1..kMaxAgents) comes back as NaN: that step's slot error is NaN and the slot_error_final
+// mean skips it.
+SlotGeometry coreSlotGeometry(flight::FormationShape shape);
 
 }  // namespace metrics

@@ -5,10 +5,11 @@
 // swarm_error.csv columns: step,time_s,n_alive,swarm_error_m,slot_error_m
 //   n_alive        alive UAVs at that step
 //   swarm_error_m  E = (1/N) sum_i | ||p_i - c|| - R |, c = centroid of the N alive UAVs
-//                  (paper Eq. 10); "nan" when no UAV is alive
-//   slot_error_m   mean ||p_i - slot position|| over alive UAVs with a slot (slot >= 0);
+//                  (paper Eq. 10; flight::swarmError, flight/core/src/formation.cpp);
+//                  "nan" when no UAV is alive
+//   slot_error_m   mean ||p_i - slot position|| over alive UAVs with a slot (slot >= 0),
+//                  slots from the flight core's geometry (formation_geometry.hpp);
 //                  "nan" when no alive UAV has a slot
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,24 +19,14 @@
 #include "flight/core/formation.hpp"
 #include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
+#include "metrics/formation_geometry.hpp"
 #include "metrics/trajectory.hpp"
 #include "sim/scenario.hpp"
 
 namespace metrics {
 
-// World position of formation slot `slot` of `slot_count` around `centre_m` for radius R.
-// The flight core owns the real geometry; swarm_run should pass it in so slot_error uses
-// exactly the slots the UAVs flew to.
-using SlotGeometry =
-    std::function<Vec3(int slot, int slot_count, const Vec3& centre_m, double radius_m)>;
-
-// Regular polygon in the horizontal plane, slot k at angle 2*pi*k/n from +x (world ENU),
-// counter-clockwise seen from above, one slot = the centre: flight::formationSlots for
-// shape polygon, heading 0. The fallback when no geometry is given.
-Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m);
-
 Vec3 centroid(const std::vector<Vec3>& positions_m);
-// Paper Eq. 10. NaN for an empty set.
+// Paper Eq. 10, the flight core's flight::swarmError (its double form). NaN for an empty set.
 double swarmError(const std::vector<Vec3>& positions_m, double radius_m);
 
 struct StepError {
@@ -55,15 +46,22 @@ std::vector<int> eventSteps(const sim::Scenario& scenario);
 // swarm_view place slots with it.
 int slotCount(const Frame& frame);
 
-std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
-                                        const SlotGeometry& geometry = polygonSlot);
+// Slots placed by `geometry` (default: the core's polygon) around the alive UAVs' centroid.
+std::vector<StepError> swarmErrorSeries(
+    const Trajectory& trajectory, double radius_m,
+    const SlotGeometry& geometry = coreSlotGeometry(flight::FormationShape::kPolygon));
 
 struct MetricsOptions {
   double settle_threshold_m = flight::kSettleThreshold_m;  // E below this: "in formation"
   double collision_distance_m = flight::kCollisionDistance_m;  // closer: a contact
   int final_window_steps = 100;         // "_final" metrics average the last this many steps
-  SlotGeometry slot_geometry = polygonSlot;
+  SlotGeometry slot_geometry = coreSlotGeometry(flight::FormationShape::kPolygon);
 };
+
+// Default options with the flight core's slot geometry for the scenario's shape, i.e. the
+// slots the UAVs were sent to: what every tool that measures a flown scenario uses
+// (swarm_run, swarm_eval).
+MetricsOptions metricsOptionsFor(const sim::Scenario& scenario);
 
 struct RunInfo {
   std::string controller;               // "pid" or the actor variant

@@ -10,8 +10,8 @@
 #include "flight/core/actor_spec.hpp"
 #include "flight/core/observation.hpp"
 #include "metrics/run_metrics.hpp"
-#include "sim/scenario.hpp"
 #include "metrics/trajectory.hpp"
+#include "sim/scenario.hpp"
 
 namespace plot {
 
@@ -67,7 +67,7 @@ cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigur
 struct TrajectoryFigureOptions {
   std::string title;
   double radius_m = 0.3;                  // R, for the final formation ring and slots
-  metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
+  metrics::SlotGeometry slot_geometry = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   std::optional<sim::Scenario> scenario;  // waypoints (goal markers), removal events
   bool full_map = false;                  // show the whole 6 x 6 x 3 m map instead of the data
   FigureSize size{1600, 820, 2.0};
@@ -77,7 +77,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
 // ---- Video of a run ----
 struct RunVideoOptions {
   double radius_m = 0.3;
-  metrics::SlotGeometry slot_geometry = metrics::polygonSlot;
+  metrics::SlotGeometry slot_geometry = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   std::optional<sim::Scenario> scenario;
   double comm_radius_m = flight::kCommRadius_m;  // neighbour links drawn within this (d_c)
   int max_neighbors = flight::kMaxNeighbors;  // links to the K nearest inside d_c; 0 = all

@@ -35,8 +35,12 @@ Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, S
 float formationRadius(const FormationSpec& spec, int n);
 
 // Swarm error E = (1/N) sum_i | ||p_i - c|| - R |, c = (1/N) sum_j p_j (paper Eq. 10;
-// docs/design.md#metrics-keys). Returns 0 for n <= 0.
+// docs/design.md#metrics-keys). Returns 0 for n <= 0. The one definition of E: the trainer
+// calls the float one, the host tools (the metrics, swarm_ground) the double one, which
+// is the same code (formation.cpp) in the precision the tools compute in (frames.hpp).
+// No onboard code calls the double one (the firmware's --gc-sections drops it).
 float swarmError(const Vec3f* pos_m, int n, float radius_m);
+double swarmError(const std::array<double, 3>* pos_m, int n, double radius_m);
 
 // Settle threshold [m]: a swarm whose E stays below this is "in formation" (the metrics'
 // settle_step and recovery_steps, the trainer's settled episodes; docs/design.md#metrics-keys).
