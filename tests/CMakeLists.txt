@@ -1,7 +1,7 @@
 include(SwarmTesting)
 # Each area owns its subfolder; a folder joins the build once it has a CMakeLists.txt.
 set(_unit_dirs unit/core)
-set(_host_dirs unit/trainer unit/tools unit/node functional/dds functional/sim
+set(_host_dirs unit/trainer unit/tools unit/node unit/scenario functional/dds functional/sim
                functional/node functional/trainer functional/tools functional/view functional/reliability
                fuzz docs)
 foreach(d IN LISTS _unit_dirs)

@@ -3,7 +3,7 @@ swarm_functional_test(sim_functional_tests
   test_physics.cpp
   test_events.cpp
   test_integrator.cpp
-  test_scenario.cpp
+  test_scenario_swarm.cpp
   test_trajectory_csv.cpp
   test_allocations.cpp
   test_command_table.cpp

@@ -1,12 +1,11 @@
-// Scenario loader: built-ins, the shipped files, and rejection of bad input with the
-// offending key in a one-line message.
+// The scenario reader (library swarm_scenario, no Simbody): built-ins, the shipped files,
+// shape names, and rejection of bad input with the offending key in a one-line message.
+// What a scenario does to the Simbody swarm: tests/functional/sim/test_scenario_swarm.cpp.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
-#include "sim/scenario_swarm.hpp"
+#include "sim/scenario.hpp"
 
 namespace {
 
@@ -94,9 +93,23 @@ events:
   ASSERT_EQ(s.events.size(), 3u);
   EXPECT_EQ(s.events[0].step, 50);  // sorted by step
   EXPECT_EQ(s.events[2].remove_id, 2);  // UAV 2 exists: added at step 150
-  const sim::SimConfig c = sim::simConfigFor(s, [] { sim::SimConfig b; b.capacity = 1; return b; }());
-  EXPECT_EQ(c.capacity, 3);
-  EXPECT_EQ(c.uavs, 2);
+  EXPECT_EQ(s.addCount(), 1);
+}
+
+TEST(SimScenario, ShapeNamesAreTheSchemasAndRoundTrip) {
+  for (const auto shape : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
+                           flight::FormationShape::kV, flight::FormationShape::kGrid}) {
+    flight::FormationShape back = flight::FormationShape::kPolygon;
+    ASSERT_TRUE(sim::shapeFromName(sim::toString(shape), &back)) << sim::toString(shape);
+    EXPECT_EQ(back, shape);
+    const std::string yaml = std::string("shape: ") + sim::toString(shape) + "\n";
+    EXPECT_EQ(sim::parseScenario(yaml, "t.yaml").shape, shape);
+  }
+  EXPECT_STREQ(sim::toString(flight::FormationShape::kV), "v");
+  flight::FormationShape out = flight::FormationShape::kGrid;
+  EXPECT_FALSE(sim::shapeFromName("Polygon", &out));
+  EXPECT_FALSE(sim::shapeFromName("", &out));
+  EXPECT_EQ(out, flight::FormationShape::kGrid);
 }
 
 struct BadCase {
@@ -182,33 +195,6 @@ TEST(SimScenario, UnknownNameListsTheBuiltins) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("unknown scenario 'no-such-scenario'"), std::string::npos) << msg;
     EXPECT_NE(msg.find("node-join"), std::string::npos) << msg;
-  }
-}
-
-TEST(SimScenario, EventsApplyToTheSwarm) {
-  const sim::Scenario s = sim::loadScenario("node-join");
-  sim::Swarm swarm;
-  swarm.reset(s.seed, sim::simConfigFor(s));
-  EXPECT_EQ(sim::applyScenarioEvents(s, 199, swarm), 0);
-  EXPECT_EQ(sim::applyScenarioEvents(s, 200, swarm), 1);
-  EXPECT_EQ(swarm.liveCount(0), 6);
-  EXPECT_TRUE(swarm.alive(0, 5));
-}
-
-TEST(SimScenario, QuadParamFileRejectsUnknownKeys) {
-  const std::string path = ::testing::TempDir() + "/quad_bad.yaml";
-  {
-    std::ifstream in(std::string(SWARM_SOURCE_DIR) + "/configs/quad/crazyflie.yaml");
-    std::stringstream text;
-    text << in.rdbuf();
-    std::ofstream out(path);
-    out << text.str() << "propellers: 4\n";
-  }
-  try {
-    sim::loadQuadParams(path);
-    FAIL() << "accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("propellers: unknown key"), std::string::npos) << e.what();
   }
 }
 
