@@ -6,6 +6,11 @@ target_include_directories(swarm_ground_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(swarm_ground_lib PUBLIC swarm_scenario swarm_msgs PRIVATE flight_node_lib)
 swarm_warnings(swarm_ground_lib)
 
+# Starting and stopping programs (ChildProcess): the runner, tests and benchmarks.
+add_library(swarm_process STATIC child_process.cpp)
+target_include_directories(swarm_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+swarm_warnings(swarm_process)
+
 add_executable(swarm_ground swarm_ground.cpp)
 target_link_libraries(swarm_ground PRIVATE swarm_ground_lib swarm_dds flight_core CLI11::CLI11)
 swarm_warnings(swarm_ground)
@@ -14,9 +19,9 @@ if(NOT TARGET swarm_sim OR NOT TARGET swarm_plot)
   message(STATUS "swarm_run not built yet: needs swarm_sim and swarm_plot")
   return()
 endif()
-add_executable(swarm_run swarm_run.cpp child_process.cpp)
+add_executable(swarm_run swarm_run.cpp)
 # The scenario library, not the simulator: swarm_run and swarm_ground do not link Simbody.
-target_link_libraries(swarm_run PRIVATE swarm_scenario swarm_dds swarm_metrics CLI11::CLI11)
+target_link_libraries(swarm_run PRIVATE swarm_process swarm_scenario swarm_dds swarm_metrics CLI11::CLI11)
 target_compile_definitions(swarm_run PRIVATE
   SWARM_BIN_SIM="$<TARGET_FILE:swarm_sim>"
   SWARM_BIN_NODE="$<TARGET_FILE:flight_node>"

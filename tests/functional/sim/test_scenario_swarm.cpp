@@ -1,5 +1,5 @@
 // A scenario applied to the Simbody swarm (sim/scenario_swarm.hpp), and the strict YAML
-// helper as the parameter file reader uses it. The reader itself: tests/unit/scenario.
+// helper as the parameter file reader uses it. The reader itself: tests/unit/sim.
 #include <gtest/gtest.h>
 
 #include <fstream>
