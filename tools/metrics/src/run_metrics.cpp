@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -63,6 +64,16 @@ bool isScheduledRemoval(const sim::Scenario& scenario, int id, int lost_step) {
 }
 
 }  // namespace
+
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const std::string& run_dir) {
+  if (!name_or_path.empty()) return sim::loadScenario(name_or_path);
+  // swarm_run may leave the scenario it flew next to the results.
+  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
+    const std::filesystem::path p = std::filesystem::path(run_dir) / name;
+    if (std::filesystem::is_regular_file(p)) return sim::loadScenario(p.string());
+  }
+  return std::nullopt;
+}
 
 MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
   MetricsOptions mo;

@@ -153,15 +153,10 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
   }
 }
 
-// --scenario is a built-in name or a YAML path (sim::loadScenario, the strict reader);
-// without it, RUN/scenario.yaml when swarm_run left one there.
+// --scenario: a built-in name or a YAML path; without it, RUN/scenario.yaml if present
+// (metrics::findScenario, the strict reader).
 std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
-  if (!name_or_path.empty()) return sim::loadScenario(name_or_path);
-  // swarm_run may leave the scenario it flew next to the results.
-  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
-    if (fs::is_regular_file(run_dir / name)) return sim::loadScenario((run_dir / name).string());
-  }
-  return std::nullopt;
+  return metrics::findScenario(name_or_path, run_dir.string());
 }
 
 std::vector<metrics::StepError> loadErrors(const fs::path& dir, double radius_m) {

@@ -58,6 +58,12 @@ struct MetricsOptions {
   SlotGeometry slot_geometry = coreSlotGeometry(flight::FormationShape::kPolygon);
 };
 
+// The scenario of a run as the tools' --scenario takes it (swarm_plot, swarm_view --replay),
+// read by the strict reader (sim::loadScenario): a built-in name or a YAML path; empty:
+// RUN_DIR/scenario.yaml (or .yml) when swarm_run left one there, else none. Throws
+// std::runtime_error with the reader's one-line reason.
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const std::string& run_dir);
+
 // Default options with the flight core's slot geometry for the scenario's shape, i.e. the
 // slots the UAVs were sent to: what every tool that measures a flown scenario uses
 // (swarm_run, swarm_eval).
