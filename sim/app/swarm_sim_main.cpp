@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "sim/scenario.hpp"
+#include "sim/scenario_swarm.hpp"
 #include "sim/swarm.hpp"
 #include "swarm_sim/server.hpp"
 

@@ -17,7 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "metrics/scenario_info.hpp"
+#include "metrics/run_metrics.hpp"
 #include "swarm_dds/bus.hpp"
 #include "swarm_view/channels.hpp"
 #include "swarm_view/model.hpp"
@@ -95,7 +95,7 @@ int replay(const std::string& dir, const std::string& scenario_arg,
            double rate_hz, double max_wall_s) {
   namespace sv = swarm_view;
   const sv::ReplayRun run = sv::loadReplayRun(
-      dir, metrics::findScenarioInfo(scenario_arg, dir, SWARM_SCENARIO_DIR));
+      dir, metrics::findScenario(scenario_arg, dir));
   if (!run.warning.empty()) std::fprintf(stderr, "swarm_view: warning: %s\n", run.warning.c_str());
   std::vector<double> times;
   for (const auto& f : run.trajectory) times.push_back(f.time_s);

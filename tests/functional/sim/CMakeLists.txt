@@ -3,7 +3,7 @@ swarm_functional_test(sim_functional_tests
   test_physics.cpp
   test_events.cpp
   test_integrator.cpp
-  test_scenario.cpp
+  test_scenario_swarm.cpp
   test_allocations.cpp)
 target_link_libraries(sim_functional_tests PRIVATE swarm_sim_lib Threads::Threads)
 target_compile_definitions(sim_functional_tests PRIVATE

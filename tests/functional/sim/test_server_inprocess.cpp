@@ -15,7 +15,7 @@
 #include <string>
 #include <thread>
 
-#include "sim/scenario.hpp"
+#include "sim/scenario_swarm.hpp"
 #include "swarm_dds/bus.hpp"
 #include "swarm_sim/server.hpp"
 

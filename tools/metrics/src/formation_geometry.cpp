@@ -1,25 +1,10 @@
 #include "metrics/formation_geometry.hpp"
 
 #include <limits>
-#include <stdexcept>
-
-#include "flight/core/formation.hpp"
 
 namespace metrics {
 
-SlotGeometry coreSlotGeometry(const std::string& shape) {
-  flight::FormationShape s = flight::FormationShape::kPolygon;
-  if (shape == "polygon") {
-    s = flight::FormationShape::kPolygon;
-  } else if (shape == "line") {
-    s = flight::FormationShape::kLine;
-  } else if (shape == "v") {
-    s = flight::FormationShape::kV;
-  } else if (shape == "grid") {
-    s = flight::FormationShape::kGrid;
-  } else {
-    throw std::runtime_error("unknown formation shape '" + shape + "' (polygon, line, v, grid)");
-  }
+SlotGeometry coreSlotGeometry(flight::FormationShape s) {
   return [s](int slot, int count, const Vec3& centre_m, double size_m) {
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     flight::FormationSpec spec;

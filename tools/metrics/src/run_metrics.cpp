@@ -1,7 +1,9 @@
 #include "metrics/run_metrics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -17,7 +19,6 @@ namespace metrics {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Mean of the finite values among the last `window` entries; nullopt if none is finite.
@@ -51,10 +52,10 @@ std::optional<std::size_t> firstStaysBelow(const std::vector<StepError>& series,
   return first;
 }
 
-bool isScheduledRemoval(const ScenarioInfo& scenario, int id, int lost_step) {
+bool isScheduledRemoval(const sim::Scenario& scenario, int id, int lost_step) {
   for (const auto& e : scenario.events) {
     // The row of the event step may show the UAV before or after the event was applied.
-    if (e.kind == TopologyEvent::Kind::kRemove && e.remove_id == id &&
+    if (e.kind == sim::ScenarioEvent::Kind::kRemove && e.remove_id == id &&
         (e.step == lost_step || e.step + 1 == lost_step)) {
       return true;
     }
@@ -64,10 +65,20 @@ bool isScheduledRemoval(const ScenarioInfo& scenario, int id, int lost_step) {
 
 }  // namespace
 
-Vec3 polygonSlot(int slot, int slot_count, const Vec3& centre_m, double radius_m) {
-  if (slot_count <= 1) return centre_m;  // as flight::formationSlots: one UAV holds the centre
-  const double angle = 2.0 * kPi * slot / std::max(slot_count, 1);
-  return {centre_m.x + radius_m * std::cos(angle), centre_m.y + radius_m * std::sin(angle), centre_m.z};
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const std::string& run_dir) {
+  if (!name_or_path.empty()) return sim::loadScenario(name_or_path);
+  // swarm_run may leave the scenario it flew next to the results.
+  for (const char* name : {"scenario.yaml", "scenario.yml"}) {
+    const std::filesystem::path p = std::filesystem::path(run_dir) / name;
+    if (std::filesystem::is_regular_file(p)) return sim::loadScenario(p.string());
+  }
+  return std::nullopt;
+}
+
+MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
+  MetricsOptions mo;
+  mo.slot_geometry = coreSlotGeometry(scenario.shape);
+  return mo;
 }
 
 Vec3 centroid(const std::vector<Vec3>& positions_m) {
@@ -79,10 +90,10 @@ Vec3 centroid(const std::vector<Vec3>& positions_m) {
 
 double swarmError(const std::vector<Vec3>& positions_m, double radius_m) {
   if (positions_m.empty()) return kNaN;
-  const Vec3 c = centroid(positions_m);
-  double sum = 0.0;
-  for (const auto& p : positions_m) sum += std::fabs(distance(p, c) - radius_m);
-  return sum / static_cast<double>(positions_m.size());
+  std::vector<std::array<double, 3>> p;
+  p.reserve(positions_m.size());
+  for (const auto& v : positions_m) p.push_back({v.x, v.y, v.z});
+  return flight::swarmError(p.data(), static_cast<int>(p.size()), radius_m);
 }
 
 int slotCount(const Frame& frame) {
@@ -131,7 +142,15 @@ std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double rad
   return out;
 }
 
-RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& scenario,
+std::vector<int> eventSteps(const sim::Scenario& scenario) {
+  std::vector<int> steps;
+  for (const auto& e : scenario.events) steps.push_back(static_cast<int>(e.step));
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
+}
+
+RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& scenario,
                              const RunInfo& run, const MetricsOptions& options) {
   if (trajectory.empty()) {
     throw std::runtime_error("empty trajectory");
@@ -234,7 +253,7 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const ScenarioInfo& s
   if (!scenario.waypoints.empty()) {
     std::vector<Vec3> pos;
     for (const auto* s : aliveUavs(trajectory.back())) pos.push_back(s->pos_m);
-    if (!pos.empty()) m.goal_error_final = distance(centroid(pos), scenario.waypoints.back().pos_m);
+    if (!pos.empty()) m.goal_error_final = distance(centroid(pos), toVec3(scenario.waypoints.back().pos_m));
   }
   if (run.wall_time_s && *run.wall_time_s > 0.0) {
     m.real_time_factor = m.steps * run.dt_s / *run.wall_time_s;

@@ -16,7 +16,7 @@
 #include "metrics/csv_table.hpp"
 #include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
-#include "metrics/scenario_info.hpp"
+#include "sim/scenario.hpp"
 #include "metrics/trajectory.hpp"
 #include "metrics/welch.hpp"
 #include "plot/figures.hpp"
@@ -153,9 +153,10 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
   }
 }
 
-// --scenario: a YAML path or a built-in name; without it, RUN/scenario.yaml if present.
-std::optional<metrics::ScenarioInfo> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
-  return metrics::findScenarioInfo(name_or_path, run_dir.string(), SWARM_SCENARIO_DIR);
+// --scenario: a built-in name or a YAML path; without it, RUN/scenario.yaml if present
+// (metrics::findScenario, the strict reader).
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
+  return metrics::findScenario(name_or_path, run_dir.string());
 }
 
 std::vector<metrics::StepError> loadErrors(const fs::path& dir, double radius_m) {
@@ -386,13 +387,13 @@ int main(int argc, char** argv) {
       const fs::path path = trajectoryPath(traj_run);
       traj_opt.scenario = findScenario(traj_scenario, path.parent_path());
       traj_opt.radius_m = traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
-      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : "polygon");
+      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : flight::FormationShape::kPolygon);
       plot::writePng(traj_out, plot::renderTrajectoryFigure(metrics::readTrajectoryCsv(path.string()), traj_opt));
     } else if (*vid) {
       const fs::path path = trajectoryPath(vid_run);
       vid_opt.scenario = findScenario(vid_scenario, path.parent_path());
       vid_opt.radius_m = vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
-      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : "polygon");
+      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : flight::FormationShape::kPolygon);
       const auto trajectory = metrics::readTrajectoryCsv(path.string());
       const fs::path err_csv = path.parent_path() / "swarm_error.csv";
       const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "metrics/csv_table.hpp"
+#include "flight_node/mission_codec.hpp"
 #include "metrics/formation_geometry.hpp"
 
 namespace swarm_view {
@@ -63,7 +64,7 @@ void ReplayTimeline::advance(double wall_dt_s) {
   if (ended()) pause();
 }
 
-ReplayRun loadReplayRun(const std::string& dir, std::optional<metrics::ScenarioInfo> scenario) {
+ReplayRun loadReplayRun(const std::string& dir, std::optional<sim::Scenario> scenario) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
   const std::string traj = dir + "/trajectory.csv", err = dir + "/swarm_error.csv";
@@ -106,18 +107,6 @@ ReplayRun loadReplayRun(const std::string& dir, std::optional<metrics::ScenarioI
   return run;
 }
 
-namespace {
-
-// The shape of a scenario as the mission message carries it.
-std::uint8_t shapeCode(const std::string& shape) {
-  if (shape == "line") return msg::SHAPE_LINE;
-  if (shape == "v") return msg::SHAPE_V;
-  if (shape == "grid") return msg::SHAPE_GRID;
-  return msg::SHAPE_POLYGON;
-}
-
-}  // namespace
-
 ReplayScene::ReplayScene(const ReplayRun& run) : run_(run) {
   reset();
   feed(0);
@@ -147,10 +136,11 @@ void ReplayScene::feed(std::size_t k) {
       c.waypoint_index(static_cast<std::uint16_t>(t.waypoint_index));
     } else if (run_.scenario && !run_.scenario->waypoints.empty()) {
       const auto& p = run_.scenario->waypoints.front().pos_m;
-      c.target_m({p.x, p.y, p.z});
+      c.target_m(p);  // sim::Vec3, the message's std::array<double, 3>
     }
     c.radius_m(run_.scenario ? run_.scenario->radius_m : 0.0);
-    c.shape(shapeCode(run_.scenario ? run_.scenario->shape : "polygon"));
+    c.shape(flight_node::shapeToWire(run_.scenario ? run_.scenario->shape
+                                                    : flight::FormationShape::kPolygon));
     model_.onMission(c);
   }
   if (k > 0) {

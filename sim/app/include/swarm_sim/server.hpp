@@ -33,6 +33,7 @@
 #include <string>
 
 #include "sim/scenario.hpp"
+#include "sim/swarm.hpp"
 
 namespace swarm_sim {
 

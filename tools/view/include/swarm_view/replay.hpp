@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "metrics/run_metrics.hpp"
-#include "metrics/scenario_info.hpp"
 #include "metrics/trajectory.hpp"
+#include "sim/scenario.hpp"
 #include "swarm_view/model.hpp"
 
 namespace swarm_view {
@@ -73,7 +73,7 @@ class ReplayTimeline {
 struct ReplayRun {
   metrics::Trajectory trajectory;
   std::vector<metrics::StepError> errors;  ///< one per frame, same steps
-  std::optional<metrics::ScenarioInfo> scenario;  ///< radius and shape for the ring and slots
+  std::optional<sim::Scenario> scenario;  ///< radius and shape for the ring and slots
   struct Target {
     int step = 0;
     int waypoint_index = 0;
@@ -87,7 +87,7 @@ struct ReplayRun {
 /// an unreadable one is skipped, with `warning` saying why).
 /// Throws std::runtime_error with a one-line reason naming the file: missing, unreadable,
 /// corrupt, or a swarm_error.csv whose steps are not the trajectory's.
-ReplayRun loadReplayRun(const std::string& dir, std::optional<metrics::ScenarioInfo> scenario);
+ReplayRun loadReplayRun(const std::string& dir, std::optional<sim::Scenario> scenario);
 
 /// The swarm model at one frame of a run: the frames up to it are fed to a SwarmModel as
 /// UavStates (and MotorCommand slots), so the scene, the trail and the slot events are the

@@ -1,4 +1,4 @@
-// Scenario loader (see sim/scenario.hpp).
+// Scenario reader (see sim/scenario.hpp).
 #include "sim/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -10,9 +10,11 @@
 
 #include "builtin_scenarios.hpp"
 #include "flight/core/frames.hpp"
-#include "yaml_util.hpp"
+#include "sim/yaml_util.hpp"
 
 namespace sim {
+
+using flight::FormationShape;
 
 const char* toString(FormationShape shape) {
   switch (shape) {
@@ -22,6 +24,17 @@ const char* toString(FormationShape shape) {
     case FormationShape::kGrid: return "grid";
   }
   return "unknown";
+}
+
+bool shapeFromName(const std::string& name, FormationShape* shape) {
+  for (const FormationShape s : {FormationShape::kPolygon, FormationShape::kLine,
+                                 FormationShape::kV, FormationShape::kGrid}) {
+    if (name == toString(s)) {
+      *shape = s;
+      return true;
+    }
+  }
+  return false;
 }
 
 int Scenario::addCount() const {
@@ -84,11 +97,9 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   }
   if (r.has("shape")) {
     const std::string shape = r.string("shape");
-    if (shape == "polygon") s.shape = FormationShape::kPolygon;
-    else if (shape == "line") s.shape = FormationShape::kLine;
-    else if (shape == "v") s.shape = FormationShape::kV;
-    else if (shape == "grid") s.shape = FormationShape::kGrid;
-    else r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
+    if (!shapeFromName(shape, &s.shape)) {
+      r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
+    }
   }
   s.radius_m = r.number("radius", 1e-3, flight::kMapHalfWidth_m, 0.3);  // at most the map
   s.steps = r.integer("steps", 1, kMaxSteps, 800);
@@ -177,28 +188,6 @@ Scenario loadScenario(const std::string& name_or_path) {
   std::stringstream text;
   text << in.rdbuf();
   return parseScenario(text.str(), name_or_path);
-}
-
-SimConfig simConfigFor(const Scenario& scenario, SimConfig base) {
-  base.uavs = scenario.uavs;
-  base.start_pos_m = scenario.start_m;
-  base.capacity = std::max(base.capacity, scenario.uavs + scenario.addCount());
-  return base;
-}
-
-int applyScenarioEvents(const Scenario& scenario, long long step, Swarm& swarm, int group) {
-  int applied = 0;
-  for (const ScenarioEvent& e : scenario.events) {
-    if (e.step != step) continue;
-    if (e.kind == ScenarioEvent::Kind::kRemove) {
-      if (!swarm.alive(group, e.remove_id)) continue;
-      swarm.removeUav(group, e.remove_id);
-    } else {
-      swarm.addUav(group, e.add_pos_m);
-    }
-    ++applied;
-  }
-  return applied;
 }
 
 }  // namespace sim
