@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "command_table.hpp"
+#include "swarm_sim/wire_events.hpp"
 #include "flight/core/frames.hpp"
 #include "sim/swarm.hpp"
 #include "sim/trajectory_csv.hpp"
@@ -302,22 +303,9 @@ class Server::Impl {
   }
 
   void onPhysicsEvent(const sim::SimEvent& e, long long k) {
-    std::uint8_t kind = 0, status = 0;
-    switch (e.kind) {
-      case sim::EventKind::kRemoved:
-      case sim::EventKind::kAdded:
-        return;  // published when applied
-      case sim::EventKind::kCollided:
-        kind = msg::EVENT_COLLIDED;
-        status = msg::UAV_COLLIDED;
-        break;
-      case sim::EventKind::kCrashedGround:
-      case sim::EventKind::kCrashedTilt:
-      case sim::EventKind::kLeftMap:
-        kind = msg::EVENT_CRASHED;
-        status = msg::UAV_CRASHED;
-        break;
-    }
+    const WireEvent w = wireEventOf(e.kind);
+    if (!w.from_physics) return;  // published when applied
+    const std::uint8_t kind = w.event_kind, status = w.status;
     table_.forget(e.id);
     publishFinalState(e.id, k, status);
     publishEvent(kind, e.id, e.pos_m, k);

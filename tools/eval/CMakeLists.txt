@@ -15,7 +15,7 @@ endif()
 add_library(swarm_eval_lib STATIC src/mission.cpp src/scenario_override.cpp src/batch.cpp)
 target_link_libraries(swarm_eval_lib
   PUBLIC swarm_eval_stats swarm_sim_lib flight_node_lib swarm_metrics
-  PRIVATE swarm_ground_lib fmt::fmt)
+  PRIVATE swarm_ground_lib swarm_sim_wire fmt::fmt)
 swarm_warnings(swarm_eval_lib)
 
 add_executable(swarm_eval swarm_eval_main.cpp)

@@ -12,6 +12,7 @@
 #include "sim/scenario_swarm.hpp"
 #include "sim/trajectory_csv.hpp"
 #include "swarm_app/ground_logic.hpp"
+#include "swarm_sim/wire_events.hpp"
 
 namespace eval {
 
@@ -197,20 +198,9 @@ class Flight {
   }
 
   void onPhysicsEvent(const sim::SimEvent& e, long long k) {
-    std::uint8_t status = 0;
-    switch (e.kind) {
-      case sim::EventKind::kRemoved:
-      case sim::EventKind::kAdded:
-        return;  // sent when applied
-      case sim::EventKind::kCollided:
-        status = msg::UAV_COLLIDED;
-        break;
-      case sim::EventKind::kCrashedGround:
-      case sim::EventKind::kCrashedTilt:
-      case sim::EventKind::kLeftMap:
-        status = msg::UAV_CRASHED;
-        break;
-    }
+    const swarm_sim::WireEvent w = swarm_sim::wireEventOf(e.kind);
+    if (!w.from_physics) return;  // sent when applied
+    const std::uint8_t status = w.status;
     toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.id)], k, status));
   }
 
