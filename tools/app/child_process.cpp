@@ -53,6 +53,9 @@ ChildProcess::ChildProcess(std::string name, std::vector<std::string> argv,
         ::dup2(pipe_fds[1], kReadyFd);  // the copy has no FD_CLOEXEC
       }
     }
+    // Nothing else the parent holds open (a test runner's pipes, sockets) leaks into the
+    // program: it gets stdin, stdout, stderr and, with ready_pipe, its readiness fd.
+    ::close_range(ready_pipe ? kReadyFd + 1 : kReadyFd, ~0U, 0);
     ::execv(args[0], args.data());
     const std::string msg = "cannot execute " + std::string(args[0]) + "\n";
     (void)!::write(STDERR_FILENO, msg.data(), msg.size());
