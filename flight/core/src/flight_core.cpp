@@ -108,8 +108,8 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   bool use_pid = config_.mode == ControllerMode::kPid;
   if (!use_pid) {
     Observation obs;
-    // The actor was trained on fixed goals and lags a moving one by about its response
-    // time; its goal is the reference taken that far ahead along the feed-forward velocity.
+    // The goal is the reference taken actor_goal_lead_s ahead along the feed-forward
+    // velocity, as the trainer's env.transit builds it.
     Vec3f goal = sp.pos_m;
     for (int a = 0; a < 3; ++a) goal[a] += sp.vel_m_s[a] * config_.actor_goal_lead_s;
     const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal,
