@@ -84,7 +84,8 @@ TEST(TransitEnv, ThePidTeacherArrivesWithTheReferenceAndHolds) {
       for (int i = 0; i < 5; ++i) {
         const auto& p = st[static_cast<std::size_t>(env.sim().slot(0, i))].pos_m;
         const flight::Vec3f& sl = env.slot(0, i);
-        const float to_slot = static_cast<float>(std::hypot(sl[0] - p[0], sl[1] - p[1], sl[2] - p[2]));
+        const float to_slot = static_cast<float>(std::hypot(static_cast<double>(sl[0]) - p[0], static_cast<double>(sl[1]) - p[1],
+                                                                static_cast<double>(sl[2]) - p[2]));
         lead_over_goal = std::max(lead_over_goal, to_slot - norm(goalVector(env.rawObs(0, i))));
       }
     }
