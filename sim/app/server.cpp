@@ -92,7 +92,7 @@ class Server::Impl {
         // while it does, a step lasts at least one control period, so that it costs the
         // nodes as many control steps as it would in real time.
         std::this_thread::sleep_until(step_start + Ms(10));
-        ++paced_steps_;
+        ++stats_.paced_steps;
       }
       writeCsv(k);
       const sim::StepResult& r = swarm_.step(actions_);
@@ -116,21 +116,18 @@ class Server::Impl {
     stats_.wall_s = wall_s;
     stats_.run_s = run_s;
     stats_.live = swarm_.liveCount(0);
-    stats_.lag_reports = lag_reports_;
-    stats_.failed = failed_;
-    stats_.readmitted = readmitted_;
     stats_.rejected_commands = rejected_.load();
-    stats_.paced_steps = paced_steps_;
-    if (paced_steps_ > 0) {
+    if (stats_.paced_steps > 0) {
       std::fprintf(stderr, "swarm_sim: %lld lockstep steps paced to real time while a UAV had no "
-                   "formation slot\n", paced_steps_);
+                   "formation slot\n", stats_.paced_steps);
     }
     std::fprintf(stderr,
                  "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
                  "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
                  sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * flight::kControlDt_s / wall_s : 0.0,
                  run_s > 0 && k > 1 ? (k - 1) * flight::kControlDt_s / run_s : 0.0,
-                 stats_.live, lag_reports_, failed_, readmitted_, stats_.rejected_commands);
+                 stats_.live, stats_.lag_reports, stats_.failed, stats_.readmitted,
+                 stats_.rejected_commands);
     return stop_.load(std::memory_order_relaxed) ? 130 : 0;
   }
 
@@ -284,7 +281,7 @@ class Server::Impl {
             publishFinalState(id, k, msg::UAV_REMOVED);
           }
           publishEvent(msg::EVENT_FAILED, id, pos, k);
-          ++failed_;
+          ++stats_.failed;
           log("step %lld: UAV %d failed (silent %.2f s)", k, id, silent_s);
           continue;
         }
@@ -292,7 +289,7 @@ class Server::Impl {
           table_.setLagging(id, true);
           publishEvent(msg::EVENT_LAGGING, id,
                        swarm_.result().states[static_cast<std::size_t>(id)].pos_m, k);
-          ++lag_reports_;
+          ++stats_.lag_reports;
           log("step %lld: UAV %d lagging (last command for step %lld)", k, id,
               static_cast<long long>(e.step));
         }
@@ -312,17 +309,6 @@ class Server::Impl {
     log("step %lld: UAV %d %s", k, e.id, sim::toString(e.kind));
   }
 
-  void fillState(msg::UavState& m, const sim::UavState& s, long long k, std::uint8_t status) const {
-    m.id(static_cast<std::uint16_t>(s.id));
-    m.step(static_cast<std::uint32_t>(k));
-    m.time_s(static_cast<double>(k) * flight::kControlDt_s);
-    m.pos_m(s.pos_m);
-    m.vel_m_s(s.vel_m_s);
-    m.quat_wxyz(s.quat_wxyz);
-    m.omega_rad_s(s.omega_rad_s);
-    m.status(status);
-  }
-
   // The write order alternates with the step's parity. Fast DDS 2.9 re-arms a writer's
   // deadline timer (a cancel + restart on the participant's event thread) whenever it writes
   // the instance that owns the timer, i.e. the one written longest ago. In a fixed order that
@@ -338,7 +324,7 @@ class Server::Impl {
       const int id = (k % 2 == 0) ? i : n - 1 - i;
       if (!swarm_.alive(0, id)) continue;
       const bool lagging = !opt_.open_loop && table_.get(id).lagging;
-      fillState(state_msg_, states[static_cast<std::size_t>(id)], k,
+      fillWireState(state_msg_, states[static_cast<std::size_t>(id)], k,
                 lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
       state_writer_->write(state_msg_);
     }
@@ -349,7 +335,7 @@ class Server::Impl {
     sim::UavState s;
     s.id = id;
     s.pos_m = failed_pos_[static_cast<std::size_t>(id)];
-    fillState(state_msg_, s, k, msg::UAV_FAILED);
+    fillWireState(state_msg_, s, k, msg::UAV_FAILED);
     state_writer_->write(state_msg_);
   }
 
@@ -371,14 +357,14 @@ class Server::Impl {
       suspended_[static_cast<std::size_t>(id)] = false;
       readmit_seen_[static_cast<std::size_t>(id)] = false;
       table_.readmit(id, Clock::now());
-      ++readmitted_;
+      ++stats_.readmitted;
       publishEvent(msg::EVENT_READMITTED, id, pos, k);
       log("step %lld: UAV %d re-admitted at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
     }
   }
 
   void publishFinalState(int id, long long k, std::uint8_t status) {
-    fillState(state_msg_, swarm_.result().states[static_cast<std::size_t>(id)], k, status);
+    fillWireState(state_msg_, swarm_.result().states[static_cast<std::size_t>(id)], k, status);
     state_writer_->write(state_msg_);
   }
 
@@ -436,10 +422,6 @@ class Server::Impl {
   std::unique_ptr<sim::TrajectoryCsvWriter> csv_;
   msg::UavState state_msg_;
   std::uint32_t event_seq_ = 0;
-  int lag_reports_ = 0;
-  long long paced_steps_ = 0;
-  int failed_ = 0;
-  int readmitted_ = 0;
   std::atomic<long> rejected_{0};
 };
 

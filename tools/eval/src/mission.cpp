@@ -28,16 +28,8 @@ constexpr std::uint64_t kSimSource = 1;
 constexpr std::uint64_t kMaxBidsPerStep = 2000000;
 
 msg::UavState wireState(const sim::UavState& s, long long k, std::uint8_t status) {
-  // As swarm_sim's fillState.
   msg::UavState m;
-  m.id(static_cast<std::uint16_t>(s.id));
-  m.step(static_cast<std::uint32_t>(k));
-  m.time_s(static_cast<double>(k) * flight::kControlDt_s);
-  m.pos_m(s.pos_m);
-  m.vel_m_s(s.vel_m_s);
-  m.quat_wxyz(s.quat_wxyz);
-  m.omega_rad_s(s.omega_rad_s);
-  m.status(status);
+  swarm_sim::fillWireState(m, s, k, status);
   return m;
 }
 

@@ -15,6 +15,7 @@ const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { SceneUpdate, FrameTransforms } = require("@foxglove/schemas/jsonschema");
 const Ajv = require("ajv");
 const WebSocket = require("ws");
+const { connectFoxglove } = require("./connect");
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, "")] = process.argv[i + 1];
@@ -32,27 +33,6 @@ const decoder = new TextDecoder();
 
 const stats = { scene: 0, tf: 0, metrics: 0, sceneTimes: [], invalid: 0, firstInvalid: "",
                 drawnCounts: [], liveCounts: [], steps: [], schemaMismatch: [] };
-
-// Connects, retrying while the server is not up; `setup` attaches the handlers before any
-// message can arrive (serverInfo and advertise come right after the handshake).
-function connectFoxglove(setup) {
-  return new Promise((resolve) => {
-    const deadline = Date.now() + 60000;
-    const attempt = () => {
-      const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
-      const client = new FoxgloveClient({ ws });
-      setup(client);
-      let opened = false;
-      client.on("open", () => { opened = true; resolve(client); });
-      client.on("error", () => {});
-      client.on("close", () => {
-        if (!opened && Date.now() < deadline) setTimeout(attempt, 200);
-        else if (!opened) { fail("could not connect to " + url); resolve(null); }
-      });
-    };
-    attempt();
-  });
-}
 
 let mainDone;
 const mainClosed = new Promise((resolve) => { mainDone = resolve; });
@@ -154,8 +134,8 @@ function extraClient() {
 }
 
 (async () => {
-  const client = await connectFoxglove(setupMain);
-  if (!client) { console.error(failures.join("\n")); process.exit(1); }
+  const client = await connectFoxglove(url, setupMain, 60000);
+  if (!client) { fail("could not connect to " + url); console.error(failures.join("\n")); process.exit(1); }
   const extras = Array.from({ length: extra }, extraClient);
   setTimeout(() => { client.close(); mainDone(); }, maxS * 1000);
   const stalled = stalledClient();

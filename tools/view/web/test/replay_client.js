@@ -13,10 +13,9 @@
 // Every /swarm/scene and /swarm/tf message must validate against @foxglove/schemas.
 "use strict";
 const fs = require("fs");
-const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { SceneUpdate, FrameTransforms } = require("@foxglove/schemas/jsonschema");
 const Ajv = require("ajv");
-const WebSocket = require("ws");
+const { connectFoxglove } = require("./connect");
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, "")] = process.argv[i + 1];
@@ -33,26 +32,6 @@ const ajv = new Ajv({ strict: false });
 const validate = { "/swarm/scene": ajv.compile(SceneUpdate), "/swarm/tf": ajv.compile(FrameTransforms) };
 const decoder = new TextDecoder();
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-// Connects, retrying while the server is not up; `setup` attaches the handlers before any
-// message can arrive (serverInfo and advertise come right after the handshake).
-function connect(setup) {
-  return new Promise((resolve) => {
-    const deadline = Date.now() + 30000;
-    const attempt = () => {
-      const client = new FoxgloveClient({ ws: new WebSocket(args.url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]) });
-      setup(client);
-      let opened = false;
-      client.on("open", () => { opened = true; resolve(client); });
-      client.on("error", () => {});
-      client.on("close", () => {
-        if (!opened && Date.now() < deadline) setTimeout(attempt, 200);
-        else if (!opened) resolve(null);
-      });
-    };
-    attempt();
-  });
-}
 
 const seen = { info: null, invalid: 0, firstInvalid: "", log: [], times: [], errors: [] };
 const topicOf = new Map();
@@ -75,7 +54,7 @@ function setup(client) {
 }
 
 (async () => {
-  const client = await connect(setup);
+  const client = await connectFoxglove(args.url, setup, 30000);
   if (!client) { console.error("FAIL: could not connect to " + args.url); process.exit(1); }
   const set = (params) => client.setParameters(params, "test");
   // Waits until /swarm/metrics reports `step`; the scene and tf of the same update follow it
