@@ -70,6 +70,23 @@ int main(int argc, char** argv) {
   std::string transit = "on";
   app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  flight::TransitConfig cfg_transit;
+  app.add_option("--transit-speed", cfg_transit.max_speed_m_s,
+                 "peak speed of the synchronised transit on the longest path [m/s]")
+      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+  app.add_option("--transit-accel", cfg_transit.max_accel_m_s2,
+                 "peak acceleration of the synchronised transit [m/s^2]")
+      ->check(CLI::Range(0.05, 20.0))->capture_default_str();
+  app.add_option("--transit-jerk", cfg_transit.max_jerk_m_s3,
+                 "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
+      ->check(CLI::Range(0.5, 1000.0))->capture_default_str();
+  app.add_option("--transit-lead", cfg_transit.accel_lead_s,
+                 "the transit's acceleration feed-forward is sampled this much ahead [s]")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  std::string transit_profile = flight::transitProfileName(cfg_transit.profile);
+  app.add_option("--transit-profile", transit_profile,
+                 "time scaling of the synchronised transit: s-curve | min-jerk")
+      ->check(CLI::IsMember({"s-curve", "min-jerk"}))->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
@@ -94,6 +111,8 @@ int main(int argc, char** argv) {
   cfg.mission.safety_filter = safety == "on";
   cfg.mission.transit = transit == "on";
   cfg.mission.safety = cfg_safety;
+  cfg.mission.transit_params = cfg_transit;
+  (void)flight::parseTransitProfile(transit_profile.c_str(), &cfg.mission.transit_params.profile);
   std::vector<std::uint8_t> weight_bytes;
   if (controller == "actor") {
     if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;

@@ -66,6 +66,14 @@ Setter flag(const Ctx& c, bool* dst) {
   };
 }
 
+Setter transitProfile(const Ctx& c, flight::TransitProfile* dst) {
+  return [&c, dst](const YAML::Node& n, const std::string& key) {
+    const std::string v = as<std::string>(c, n, key, "a string");
+    if (flight::parseTransitProfile(v.c_str(), dst) != flight::Status::kOk)
+      c.fail(key, "must be s-curve or min-jerk, not '" + v + "'");
+  };
+}
+
 Setter intList(const Ctx& c, std::vector<int>* dst) {
   return [&c, dst](const YAML::Node& n, const std::string& key) {
     if (!n.IsSequence() || n.size() < 1 || n.size() > 4) c.fail(key, "must be a list of 1-4 widths");
@@ -166,6 +174,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"transit_prob", num(c, &e.transit_prob, 0.0, 1.0)},
                 {"transit_speed_m_s", num(c, &e.transit_cfg.max_speed_m_s, 0.05, 5.0)},
                 {"transit_accel_m_s2", num(c, &e.transit_cfg.max_accel_m_s2, 0.05, 20.0)},
+                {"transit_jerk_m_s3", num(c, &e.transit_cfg.max_jerk_m_s3, 0.5, 1000.0)},
+                {"transit_profile", transitProfile(c, &e.transit_cfg.profile)},
                 {"actor_goal_lead_s", num(c, &e.actor_goal_lead_s, 0.0, 2.0)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",

@@ -219,12 +219,13 @@ void SwarmEnv::planTransits(int g) {
     plans_[ai].goal_m = slots_[ai];
     longest = std::max(longest, dist3(plans_[ai].start_m, plans_[ai].goal_m));
   }
-  // One t_f for the group, from its longest path: every reference starts and arrives together.
-  const float duration = flight::transitDuration(longest, cfg_.transit_cfg);
+  // One scaling for the group, from its longest path: every reference starts and arrives
+  // together.
+  const flight::TransitScaling scaling = flight::transitScaling(longest, cfg_.transit_cfg);
   for (int i = 0; i < n; ++i) {
     flight::TransitPlan& p = plans_[base + static_cast<std::size_t>(i)];
     p.start_step = 0;
-    p.duration_s = duration;
+    p.scaling = scaling;
     p.accel_lead_s = cfg_.transit_cfg.accel_lead_s;
     p.valid = true;
   }

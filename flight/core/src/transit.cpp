@@ -1,27 +1,147 @@
 #include "flight/core/transit.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "flight/core/safety.hpp"
 
 namespace flight {
 
-Status validateTransitConfig(const TransitConfig& c) {
-  if (!isFinite(c.max_speed_m_s) || !(c.max_speed_m_s > 0.0f) || !isFinite(c.max_accel_m_s2) ||
-      !(c.max_accel_m_s2 > 0.0f) || !isFinite(c.min_duration_s) || c.min_duration_s < 0.0f ||
-      !isFinite(c.accel_lead_s) || c.accel_lead_s < 0.0f) {
+const char* transitProfileName(TransitProfile profile) {
+  return profile == TransitProfile::kMinJerk ? "min-jerk" : "s-curve";
+}
+
+Status parseTransitProfile(const char* name, TransitProfile* profile) {
+  if (name == nullptr || profile == nullptr) return Status::kInvalidArgument;
+  if (std::strcmp(name, "s-curve") == 0) {
+    *profile = TransitProfile::kSCurve;
+  } else if (std::strcmp(name, "min-jerk") == 0) {
+    *profile = TransitProfile::kMinJerk;
+  } else {
     return Status::kInvalidArgument;
   }
   return Status::kOk;
 }
 
-float transitDuration(float longest_path_m, const TransitConfig& c) {
-  if (!isFinite(longest_path_m) || longest_path_m <= 0.0f) return c.min_duration_s;
-  const float by_speed = kBetaPeakRate * longest_path_m / c.max_speed_m_s;
-  const float by_accel = std::sqrt(kBetaPeakAccel * longest_path_m / c.max_accel_m_s2);
-  float tf = by_speed > by_accel ? by_speed : by_accel;
-  if (tf < c.min_duration_s) tf = c.min_duration_s;
-  return tf;
+Status validateTransitConfig(const TransitConfig& c) {
+  if (!isFinite(c.max_speed_m_s) || !(c.max_speed_m_s > 0.0f) || !isFinite(c.max_accel_m_s2) ||
+      !(c.max_accel_m_s2 > 0.0f) || !isFinite(c.max_jerk_m_s3) || !(c.max_jerk_m_s3 > 0.0f) ||
+      !isFinite(c.min_duration_s) || c.min_duration_s < 0.0f || !isFinite(c.accel_lead_s) ||
+      c.accel_lead_s < 0.0f ||
+      (c.profile != TransitProfile::kSCurve && c.profile != TransitProfile::kMinJerk)) {
+    return Status::kInvalidArgument;
+  }
+  return Status::kOk;
+}
+
+TransitScaling transitScaling(float longest_path_m, const TransitConfig& c) {
+  TransitScaling s;
+  s.profile = c.profile;
+  s.duration_s = c.min_duration_s;
+  if (!isFinite(longest_path_m) || longest_path_m <= 0.0f) return s;
+  const float L = longest_path_m, v = c.max_speed_m_s, a = c.max_accel_m_s2, j = c.max_jerk_m_s3;
+  float tf = 0.0f;
+  if (c.profile == TransitProfile::kMinJerk) {
+    const float by_speed = kBetaPeakRate * L / v;
+    const float by_accel = std::sqrt(kBetaPeakAccel * L / a);
+    tf = by_speed > by_accel ? by_speed : by_accel;
+  } else {
+    // Accelerating from rest to a speed vp with peak acceleration ap = j tj takes
+    // tj + accel + tj = vp / ap + tj and covers vp (vp / ap + tj) / 2; decelerating mirrors it.
+    float tj = 0.0f, ta = 0.0f, tc = 0.0f;
+    float ap = a, vp = v;
+    if (v * j < a * a) ap = std::sqrt(v * j);  // v is reached before a
+    tj = ap / j;
+    if (L >= vp * (vp / ap + tj)) {
+      ta = vp / ap - tj;
+      tc = (L - vp * (vp / ap + tj)) / vp;
+    } else {
+      // v is not reached: the largest vp with L = vp (vp / a + a / j) if a still is ...
+      const float r = a / j;
+      vp = 0.5f * a * (-r + std::sqrt(r * r + 4.0f * L / a));
+      if (vp >= a * r) {
+        tj = r;
+        ta = vp / a - r;
+      } else {  // ... else pure jerk ramps: L = 2 j tj^3
+        tj = std::cbrt(L / (2.0f * j));
+        ta = 0.0f;
+      }
+    }
+    if (ta < 0.0f) ta = 0.0f;  // rounding
+    s.path_m = L;
+    s.jerk_m_s3 = j;
+    s.ramp_s = tj;
+    s.accel_s = ta;
+    s.cruise_s = tc;
+    tf = 4.0f * tj + 2.0f * ta + tc;
+  }
+  if (tf < c.min_duration_s) {
+    s.time_scale = tf / c.min_duration_s;  // run the profile slower: lower speed, acc., jerk
+    tf = c.min_duration_s;
+  }
+  s.duration_s = tf;
+  return s;
+}
+
+float transitDuration(float longest_path_m, const TransitConfig& config) {
+  return transitScaling(longest_path_m, config).duration_s;
+}
+
+namespace {
+
+// The minimum-jerk beta, beta', beta'' at tau = t / tf in [0, 1].
+void minJerkAt(float t, float tf, float* b, float* db, float* ddb) {
+  const float tau = t / tf;
+  const float t2 = tau * tau, t3 = t2 * tau;
+  const float b0 = t3 * (10.0f + tau * (-15.0f + 6.0f * tau));
+  *b = b0 < 1.0f ? b0 : 1.0f;  // rounding near tau = 1
+  *db = t2 * (30.0f + tau * (-60.0f + 30.0f * tau)) / tf;
+  *ddb = tau * (60.0f + tau * (-180.0f + 120.0f * tau)) / (tf * tf);
+}
+
+// The S-curve's path s, speed and acceleration at profile time t (segments integrated in
+// closed form, constant jerk in each).
+void sCurveAt(const TransitScaling& sc, float t, float* b, float* db, float* ddb) {
+  const float j = sc.jerk_m_s3;
+  const float seg[7] = {sc.ramp_s, sc.accel_s, sc.ramp_s, sc.cruise_s,
+                        sc.ramp_s, sc.accel_s, sc.ramp_s};
+  const float jerk[7] = {j, 0.0f, -j, 0.0f, -j, 0.0f, j};
+  float pos = 0.0f, vel = 0.0f, acc = 0.0f, left = t;
+  for (int k = 0; k < 7 && left > 0.0f; ++k) {
+    const float d = left < seg[k] ? left : seg[k];
+    pos += d * (vel + d * (0.5f * acc + d * jerk[k] / 6.0f));
+    vel += d * (acc + 0.5f * d * jerk[k]);
+    acc += d * jerk[k];
+    left -= d;
+  }
+  float beta = pos / sc.path_m;
+  if (beta > 1.0f) beta = 1.0f;
+  if (beta < 0.0f) beta = 0.0f;
+  *b = beta;
+  *db = (vel > 0.0f ? vel : 0.0f) * sc.time_scale / sc.path_m;
+  *ddb = acc * sc.time_scale * sc.time_scale / sc.path_m;
+}
+
+}  // namespace
+
+void sampleScaling(const TransitScaling& sc, float t, float* b, float* db, float* ddb) {
+  *db = 0.0f;
+  *ddb = 0.0f;
+  if (!(t > 0.0f)) {
+    *b = 0.0f;
+    return;
+  }
+  if (!(sc.duration_s > 0.0f) || t >= sc.duration_s) {
+    *b = 1.0f;
+    return;
+  }
+  if (sc.profile == TransitProfile::kMinJerk) {
+    minJerkAt(t, sc.duration_s, b, db, ddb);
+  } else if (sc.path_m > 0.0f) {
+    sCurveAt(sc, t * sc.time_scale, b, db, ddb);
+  } else {
+    *b = 1.0f;  // nothing to fly: every path of the epoch has length 0
+  }
 }
 
 Status planTransit(const AuctionAgent& agent, const TransitConfig& config, TransitPlan* plan) {
@@ -38,37 +158,23 @@ Status planTransit(const AuctionAgent& agent, const TransitConfig& config, Trans
   plan->start_m = agent.startPosition(agent.id());
   plan->goal_m = agent.slotPosition(agent.assignedSlot());
   plan->start_step = agent.transitStartStep();
-  plan->duration_s = transitDuration(longest, config);
+  plan->scaling = transitScaling(longest, config);
   plan->accel_lead_s = config.accel_lead_s;
   plan->valid = true;
   return Status::kOk;
 }
 
-namespace {
-
-// beta'' at time t of a transit of duration tf (0 outside [0, tf]).
-float betaAccel(float t, float tf) {
-  if (t <= 0.0f || t >= tf) return 0.0f;
-  const float tau = t / tf;
-  return tau * (60.0f + tau * (-180.0f + 120.0f * tau)) / (tf * tf);
-}
-
-}  // namespace
-
 TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_s) {
   TransitReference r;
   const float t = step > plan.start_step ? static_cast<float>(step - plan.start_step) * dt_s : 0.0f;
-  if (!plan.valid || !(plan.duration_s > 0.0f) || t >= plan.duration_s) {
+  if (!plan.valid || !(plan.scaling.duration_s > 0.0f) || t >= plan.scaling.duration_s) {
     r.pos_m = plan.goal_m;
     r.arrived = true;
     return r;
   }
-  const float tf = plan.duration_s;
-  const float tau = t / tf;
-  const float t2 = tau * tau, t3 = t2 * tau;
-  const float beta = t3 * (10.0f + tau * (-15.0f + 6.0f * tau));
-  const float dbeta = t2 * (30.0f + tau * (-60.0f + 30.0f * tau)) / tf;
-  const float ddbeta = betaAccel(t + plan.accel_lead_s, tf);
+  float beta = 0.0f, dbeta = 0.0f, ddbeta = 0.0f, unused = 0.0f;
+  sampleScaling(plan.scaling, t, &beta, &dbeta, &unused);
+  sampleScaling(plan.scaling, t + plan.accel_lead_s, &unused, &unused, &ddbeta);
   for (int a = 0; a < 3; ++a) {
     const float d = plan.goal_m[a] - plan.start_m[a];
     r.pos_m[a] = plan.start_m[a] + beta * d;

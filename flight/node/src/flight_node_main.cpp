@@ -175,6 +175,13 @@ int main(int argc, char** argv) {
   app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
                  "peak acceleration of the synchronised transit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0));
+  app.add_option("--transit-jerk", cfg.transit.max_jerk_m_s3,
+                 "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
+      ->check(CLI::Range(0.5, 1000.0));
+  std::string transit_profile = flight::transitProfileName(cfg.transit.profile);
+  app.add_option("--transit-profile", transit_profile,
+                 "time scaling of the synchronised transit: s-curve | min-jerk")
+      ->check(CLI::IsMember({"s-curve", "min-jerk"}))->capture_default_str();
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
       ->check(CLI::Range(0.0, 100.0));
@@ -197,6 +204,7 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
   cfg.transit.enabled = !no_transit;
+  (void)flight::parseTransitProfile(transit_profile.c_str(), &cfg.transit.profile);
   cfg.safety.enabled = safety == "on";
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {

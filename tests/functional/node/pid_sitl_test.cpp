@@ -94,10 +94,10 @@ TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillime
     plan.start_m = {0.0f, 0.0f, 1.0f};
     plan.goal_m = {float(goal[0]), float(goal[1]), float(goal[2])};
     plan.start_step = 0;
-    plan.duration_s = flight::transitDuration(float(dist({0.0, 0.0, 1.0}, goal)), {});
+    plan.scaling = flight::transitScaling(float(dist({0.0, 0.0, 1.0}, goal)), {});
     plan.accel_lead_s = flight::TransitConfig{}.accel_lead_s;
     plan.valid = true;
-    const uint32_t arrive = static_cast<uint32_t>(plan.duration_s / kDt) + 1;
+    const uint32_t arrive = static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 1;
     double worst_track = 0.0, worst_hold = 0.0;
     for (uint32_t k = 0; k < arrive + 500; ++k) {
       const auto ref = flight::sampleTransit(plan, k, kDt);
@@ -110,7 +110,7 @@ TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillime
       if (k >= arrive + 300) worst_hold = std::max(worst_hold, dist(next, goal));
     }
     std::printf("goal (%.1f %.1f %.1f): t_f %.2f s, worst tracking %.4f m, hold %.4f m\n", goal[0],
-                goal[1], goal[2], double(plan.duration_s), worst_track, worst_hold);
+                goal[1], goal[2], double(plan.scaling.duration_s), worst_track, worst_hold);
     EXPECT_LT(worst_track, kTransitTrackingBudget_m);
     EXPECT_LT(worst_hold, 0.003) << "steady slot error 3 s after arrival";
   }

@@ -30,8 +30,9 @@ std::vector<Vec3f> separatedPoints(std::mt19937& rng, int n, float half_width, f
   return v;
 }
 
-TEST(Transit, DurationRespectsSpeedAccelerationAndMinimum) {
+TEST(Transit, MinJerkDurationRespectsSpeedAccelerationAndMinimum) {
   TransitConfig c;
+  c.profile = TransitProfile::kMinJerk;
   c.max_speed_m_s = 1.0f;
   c.max_accel_m_s2 = 2.0f;
   c.min_duration_s = 0.5f;
@@ -45,22 +46,143 @@ TEST(Transit, DurationRespectsSpeedAccelerationAndMinimum) {
   bad = c;
   bad.min_duration_s = -1.0f;
   EXPECT_EQ(validateTransitConfig(bad), Status::kInvalidArgument);
+  bad = c;
+  bad.max_jerk_m_s3 = NAN;
+  EXPECT_EQ(validateTransitConfig(bad), Status::kInvalidArgument);
+  bad = c;
+  bad.profile = static_cast<TransitProfile>(7);
+  EXPECT_EQ(validateTransitConfig(bad), Status::kInvalidArgument);
   EXPECT_EQ(validateTransitConfig(c), Status::kOk);
 }
 
-TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
+TEST(Transit, SCurveDurationIsTheTimeOptimalOneInEachRegime) {
   TransitConfig c;
+  c.profile = TransitProfile::kSCurve;
+  c.max_speed_m_s = 2.0f;
+  c.max_accel_m_s2 = 4.0f;
+  c.max_jerk_m_s3 = 40.0f;
+  c.min_duration_s = 0.0f;
+  const float v = c.max_speed_m_s, a = c.max_accel_m_s2, j = c.max_jerk_m_s3;
+  // Long path: ramps of a / j, acceleration to v, cruise; t_f = L / v + v / a + a / j.
+  EXPECT_NEAR(transitDuration(3.0f, c), 3.0f / v + v / a + a / j, 1e-5f);
+  // v not reached, a reached: L = vp (vp / a + a / j), t_f = 2 (vp / a + a / j).
+  const float vp = 1.2f, L2 = vp * (vp / a + a / j);
+  EXPECT_NEAR(transitDuration(L2, c), 2.0f * (vp / a + a / j), 1e-5f);
+  // Very short: jerk ramps only, L = 2 j tj^3, t_f = 4 tj.
+  const float tj = 0.05f;
+  EXPECT_NEAR(transitDuration(2.0f * j * tj * tj * tj, c), 4.0f * tj, 1e-5f);
+  // Faster than minimum jerk under the same speed and acceleration limits (on paths where
+  // the jerk limit, which minimum jerk does not have, is not what binds).
+  for (const float L : {0.5f, 1.0f, 3.0f}) {
+    TransitConfig mj = c;
+    mj.profile = TransitProfile::kMinJerk;
+    EXPECT_LT(transitDuration(L, c), transitDuration(L, mj)) << L;
+  }
+  // The minimum duration slows a short profile down uniformly.
+  c.min_duration_s = 0.5f;
+  const TransitScaling s = transitScaling(0.01f, c);
+  EXPECT_FLOAT_EQ(s.duration_s, 0.5f);
+  EXPECT_LT(s.time_scale, 1.0f);
+  EXPECT_FLOAT_EQ(transitDuration(0.0f, c), 0.5f);
+  EXPECT_FLOAT_EQ(transitDuration(NAN, c), 0.5f);
+}
+
+// Samples the scaling of the longest path and checks that beta is monotone from 0 to 1,
+// that the analytic rates match finite differences, and the peak speed / acceleration /
+// jerk against the limits on the longest path (`touch`: which limits are reached).
+void checkScaling(const TransitConfig& c, float L, bool touch_v, bool touch_a) {
+  const TransitScaling s = transitScaling(L, c);
+  const float h = 1e-3f;
+  float prev_b = 0.0f, vmax = 0.0f, amax = 0.0f, jmax = 0.0f, prev_dd = 0.0f;
+  for (float t = 0.0f; t <= s.duration_s + 0.05f; t += h) {
+    float b = 0, db = 0, ddb = 0, b2 = 0, db2 = 0, ddb2 = 0;
+    sampleScaling(s, t, &b, &db, &ddb);
+    sampleScaling(s, t + h, &b2, &db2, &ddb2);
+    ASSERT_GE(b, prev_b - 1e-6f) << "monotone at t " << t;
+    ASSERT_GE(b, 0.0f);
+    ASSERT_LE(b, 1.0f);
+    if (t + h < s.duration_s) {  // in metres on the longest path: float noise stays small
+      EXPECT_NEAR((b2 - b) * L / h, 0.5f * (db + db2) * L, 1e-2f) << "beta' at t " << t;
+      EXPECT_NEAR((db2 - db) * L / h, 0.5f * (ddb + ddb2) * L, 2e-2f + c.max_jerk_m_s3 * h)
+          << "beta'' at t " << t;
+    }
+    vmax = std::max(vmax, db * L);
+    amax = std::max(amax, std::fabs(ddb * L));
+    if (t > 0.0f) jmax = std::max(jmax, std::fabs(ddb - prev_dd) * L / h);
+    prev_dd = ddb;
+    prev_b = b;
+  }
+  float b = 0, db = 0, ddb = 0;
+  sampleScaling(s, s.duration_s, &b, &db, &ddb);
+  EXPECT_EQ(b, 1.0f);
+  EXPECT_EQ(db, 0.0f);
+  sampleScaling(s, 0.0f, &b, &db, &ddb);
+  EXPECT_EQ(b, 0.0f);
+  EXPECT_LE(vmax, c.max_speed_m_s * 1.001f) << L;
+  EXPECT_LE(amax, c.max_accel_m_s2 * 1.001f) << L;
+  if (c.profile == TransitProfile::kSCurve) EXPECT_LE(jmax, c.max_jerk_m_s3 * 1.02f) << L;
+  if (touch_v) EXPECT_GE(vmax, c.max_speed_m_s * 0.999f) << L;
+  if (touch_a) EXPECT_GE(amax, c.max_accel_m_s2 * 0.999f) << L;
+}
+
+TEST(Transit, SCurveStaysWithinItsLimitsAndUsesThem) {
+  TransitConfig c;
+  c.profile = TransitProfile::kSCurve;
+  c.max_speed_m_s = 2.0f;
+  c.max_accel_m_s2 = 4.0f;
+  c.max_jerk_m_s3 = 40.0f;
+  c.min_duration_s = 0.0f;
+  checkScaling(c, 3.0f, true, true);   // cruise
+  checkScaling(c, 1.0f, false, true);  // a reached, v not
+  checkScaling(c, 0.02f, false, false);  // jerk ramps only
+  c.max_jerk_m_s3 = 5.0f;              // v j < a^2: v is reached before a
+  checkScaling(c, 3.0f, true, false);
+  c.min_duration_s = 1.0f;             // stretched: below every limit
+  checkScaling(c, 0.05f, false, false);
+  c.profile = TransitProfile::kMinJerk;
+  c.min_duration_s = 0.0f;
+  checkScaling(c, 3.0f, true, false);
+}
+
+TEST(Transit, SCurveEntersTheGoalBallSoonerThanMinimumJerk) {
+  // The point of the profile: under the same speed and acceleration limits the reference
+  // comes within 5 % of the path's end earlier, as well as arriving earlier.
+  TransitConfig sc;
+  sc.max_speed_m_s = 1.0f;
+  sc.max_accel_m_s2 = 1.0f;
+  TransitConfig mj = sc;
+  mj.profile = TransitProfile::kMinJerk;
+  auto entry = [](const TransitConfig& c, float L) {
+    const TransitScaling s = transitScaling(L, c);
+    for (float t = 0.0f;; t += 1e-3f) {
+      float b = 0, db = 0, ddb = 0;
+      sampleScaling(s, t, &b, &db, &ddb);
+      if (b >= 0.95f) return t;
+    }
+  };
+  for (const float L : {0.5f, 2.0f, 4.0f}) {
+    std::printf("L %.1f m: within 5 %% of the end after %.3f s (s-curve) / %.3f s (min-jerk)\n",
+                static_cast<double>(L), static_cast<double>(entry(sc, L)),
+                static_cast<double>(entry(mj, L)));
+    EXPECT_LT(entry(sc, L), (L < 1.0f ? 0.95f : 0.9f) * entry(mj, L)) << L;
+  }
+}
+
+TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
+  for (const TransitProfile profile : {TransitProfile::kSCurve, TransitProfile::kMinJerk}) {
+  TransitConfig c;
+  c.profile = profile;
   TransitPlan plan;
   plan.start_m = {0, 0, 1};
   plan.goal_m = {1.5f, -0.5f, 1.2f};
   plan.start_step = 50;
-  plan.duration_s = transitDuration(dist(plan.start_m, plan.goal_m), c);
+  plan.scaling = transitScaling(dist(plan.start_m, plan.goal_m), c);
   plan.valid = true;
   const auto before = sampleTransit(plan, 10, kDt);
   EXPECT_EQ(before.pos_m, plan.start_m);
   float vmax = 0, amax = 0;
   Vec3f prev = plan.start_m, prev_v{};
-  const uint32_t end = plan.start_step + static_cast<uint32_t>(plan.duration_s / kDt) + 2;
+  const uint32_t end = plan.start_step + static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 2;
   for (uint32_t k = plan.start_step; k <= end; ++k) {
     const auto r = sampleTransit(plan, k, kDt);
     const float v = dist(r.pos_m, prev) / kDt;  // finite difference: the analytic ff must match
@@ -77,6 +199,7 @@ TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
   EXPECT_TRUE(after.arrived);
   EXPECT_EQ(after.pos_m, plan.goal_m);
   EXPECT_EQ(after.vel_m_s, Vec3f{});
+  }
 }
 
 // Plans every agent's transit from a converged auction and returns the smallest distance
@@ -85,11 +208,11 @@ float minReferenceSeparation(const std::vector<AuctionAgent>& agents, int n, con
   std::vector<TransitPlan> plans(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     EXPECT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]), Status::kOk);
-    EXPECT_EQ(plans[static_cast<size_t>(i)].duration_s, plans[0].duration_s);
+    EXPECT_EQ(plans[static_cast<size_t>(i)].scaling.duration_s, plans[0].scaling.duration_s);
     EXPECT_EQ(plans[static_cast<size_t>(i)].start_step, plans[0].start_step);
   }
   float min_sep = INFINITY;
-  const uint32_t steps = static_cast<uint32_t>(plans[0].duration_s / kDt) + 2;
+  const uint32_t steps = static_cast<uint32_t>(plans[0].scaling.duration_s / kDt) + 2;
   for (uint32_t k = 0; k <= steps; ++k) {
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b)
@@ -112,6 +235,9 @@ TEST(Transit, SwapStableAssignmentsKeepReferencesTwoRApart) {
     AuctionResult r;
     ASSERT_EQ(runAuction(p.data(), n, s.data(), {}, agents.data(), &r), Status::kOk);
     worst = std::min(worst, minReferenceSeparation(agents, n, TransitConfig{}));
+    TransitConfig mj;
+    mj.profile = TransitProfile::kMinJerk;
+    worst = std::min(worst, minReferenceSeparation(agents, n, mj));
   }
   std::printf("worst reference separation over 200 instances: %.3f m (bound %.3f)\n",
               static_cast<double>(worst), static_cast<double>(2 * R));
@@ -128,10 +254,10 @@ TEST(Transit, ACrossedAssignmentWouldCollideSoTheGuaranteeIsNotVacuous) {
   a.goal_m = s[1];
   b.start_m = p[1];
   b.goal_m = s[0];
-  a.duration_s = b.duration_s = 2.0f;
+  a.scaling = b.scaling = transitScaling(1.8f, TransitConfig{});
   a.valid = b.valid = true;
   float crossed = INFINITY;
-  for (uint32_t k = 0; k <= 200; ++k)
+  for (uint32_t k = 0; k <= static_cast<uint32_t>(a.scaling.duration_s / kDt) + 1; ++k)
     crossed = std::min(crossed, dist(sampleTransit(a, k, kDt).pos_m, sampleTransit(b, k, kDt).pos_m));
   EXPECT_LT(crossed, 0.15f);
   std::vector<AuctionAgent> agents(kMaxAgents);

@@ -100,7 +100,22 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"reward:\n  w_coll_anneal_frac: 1.2\n", "reward.w_coll_anneal_frac"},
                       BadCase{"reward:\n  w_coll: 0\n  w_coll_anneal_frac: 0.5\n", "reward.w_coll_anneal_frac: anneals w_coll"},
                       BadCase{"reward:\n  ori_cost: euler\n", "reward.ori_cost: quat or tilt"},
-                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"}));
+                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"},
+                      BadCase{"env:\n  transit_profile: cubic\n", "env.transit_profile: must be s-curve or min-jerk"},
+                      BadCase{"env:\n  transit_jerk_m_s3: 0\n", "env.transit_jerk_m_s3: value 0 outside"}));
+
+TEST(Config, TransitKeysDefaultToTheFlightCoresTransit) {
+  const TrainConfig d = loadTrainConfig(writeTemp("env:\n  transit: true\n"));
+  const flight::TransitConfig core{};
+  EXPECT_EQ(d.env.transit_cfg.profile, core.profile);
+  EXPECT_EQ(d.env.transit_cfg.max_speed_m_s, core.max_speed_m_s);
+  EXPECT_EQ(d.env.transit_cfg.max_accel_m_s2, core.max_accel_m_s2);
+  EXPECT_EQ(d.env.transit_cfg.max_jerk_m_s3, core.max_jerk_m_s3);
+  const TrainConfig c = loadTrainConfig(writeTemp(
+      "env:\n  transit: true\n  transit_profile: min-jerk\n  transit_jerk_m_s3: 7.5\n"));
+  EXPECT_EQ(c.env.transit_cfg.profile, flight::TransitProfile::kMinJerk);
+  EXPECT_FLOAT_EQ(c.env.transit_cfg.max_jerk_m_s3, 7.5f);
+}
 
 TEST(Config, CollisionAwareKeysLoad) {
   const TrainConfig c = loadTrainConfig(writeTemp(

@@ -113,6 +113,12 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["seeds"] = fmt::format("{}-{}", info.seeds.first, info.seeds.last);
   j["safety_filter"] = info.safety_filter;
   j["transit"] = info.transit;
+  if (info.transit) {
+    j["transit_profile"] = flight::transitProfileName(info.transit_params.profile);
+    j["transit_speed_m_s"] = info.transit_params.max_speed_m_s;
+    j["transit_accel_m_s2"] = info.transit_params.max_accel_m_s2;
+    j["transit_jerk_m_s3"] = info.transit_params.max_jerk_m_s3;
+  }
 
   int with_collision = 0, collisions = 0, crashes = 0;
   std::vector<std::uint64_t> seeds_collision, seeds_crash;

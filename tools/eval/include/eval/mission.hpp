@@ -48,6 +48,9 @@ struct MissionConfig {
   bool safety_filter = true;  // --safety on|off: NodeConfig::safety.enabled
   flight::BvcConfig safety{};  // the filter's parameters (--safety-radius, --safety-horizon)
   bool transit = true;        // --transit on|off: NodeConfig::transit.enabled
+  // The transit's limits and profile (--transit-speed, --transit-accel, --transit-profile);
+  // its `enabled` is ignored (`transit` above decides).
+  flight::TransitConfig transit_params{};
 };
 
 struct FlightRecord {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "flight/core/transit.hpp"
 #include "metrics/run_metrics.hpp"
 
 namespace eval {
@@ -57,6 +58,7 @@ struct BatchInfo {
   SeedRange seeds;
   bool safety_filter = false;           // requested (--safety on|off)
   bool transit = true;                  // --transit: the synchronised transit to the slots
+  flight::TransitConfig transit_params{};  // its profile and limits (--transit-*)
 };
 
 // summary.json: runs, runs_with_collision, collisions_total, crashes_total, min_separation_m
