@@ -66,12 +66,14 @@ TEST(EvalPercentile, InterpolatesBetweenClosestRanks) {
 }
 
 TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
-  const std::vector<eval::RunRow> rows = {
+  std::vector<eval::RunRow> rows = {
       row(10, 0, 0, 0.31, 0.010, 200),
       row(11, 1, 2, 0.08, 0.020, 300),        // a collision: two UAVs lost
       row(12, 2, 2, 0.05, 0.030, std::nullopt),  // never settled
       row(13, 0, 1, 0.29, 0.040, 250),        // a crash without a collision
   };
+  const double tracking[] = {0.01, 0.03, 0.0, 0.02};
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].tracking_error_max_m = tracking[i];
   eval::BatchInfo info;
   info.scenario = "formation";
   info.controller = "pid";
@@ -101,6 +103,9 @@ TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
   EXPECT_TRUE(j["recovery_steps_mean"].is_null());
   EXPECT_EQ(j["seeds"], "10-13");
   EXPECT_DOUBLE_EQ(j["s_per_seed"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["tracking_error_max_m"].get<double>(), 0.03);
+  EXPECT_DOUBLE_EQ(j["tracking_error_max_p95_m"].get<double>(),
+                   eval::percentile({0.01, 0.03, 0.0, 0.02}, 95));
 }
 
 TEST(EvalSummary, NoRunsGiveNullsNotZeros) {
@@ -128,6 +133,7 @@ TEST(EvalRunsCsv, OneCellPerHeaderColumnAndEmptyForNull) {
   EXPECT_EQ(at("uavs"), "5");
   EXPECT_EQ(at("settle_step"), "");
   EXPECT_EQ(at("recovery_steps"), "42");
+  EXPECT_EQ(at("tracking_error_max_m"), "0.0000");
   EXPECT_DOUBLE_EQ(std::stod(at("min_separation_m")), 0.08);
   EXPECT_DOUBLE_EQ(std::stod(at("swarm_error_final")), 0.02);
 }

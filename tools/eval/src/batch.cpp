@@ -27,6 +27,7 @@ RunRow evaluateSeed(const BatchConfig& config, std::uint64_t seed,
                                            run, metrics::metricsOptionsFor(config.scenario));
   row.fallback_steps = rec.fallback_steps;
   row.epochs = rec.epochs;
+  row.tracking_error_max_m = rec.tracking_error_max_m;
   row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (trajectory_out != nullptr) *trajectory_out = std::move(rec.trajectory);
   return row;

@@ -1,5 +1,7 @@
 #include "eval/mission.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -57,6 +59,7 @@ class Flight {
       flushBids();
       updateGround(k);
       writeFrame(k);
+      trackTransit(k);
       const sim::StepResult& r = swarm_.step(actions_);
       for (const sim::SimEvent& e : r.events) onPhysicsEvent(e, k + 1);
     }
@@ -195,6 +198,28 @@ class Flight {
     if (!w.from_physics) return;  // sent when applied
     const std::uint8_t status = w.status;
     toAll(wireState(swarm_.result().states[static_cast<std::size_t>(e.id)], k, status));
+  }
+
+  // Each node's distance to its transit reference while the reference moves: the state of
+  // step k against the reference its node flew at step k.
+  void trackTransit(long long k) {
+    const auto& states = swarm_.result().states;
+    for (int id = 0; id < swarm_.capacity(); ++id) {
+      const auto* n = node(id);
+      if (n == nullptr) continue;
+      const flight::TransitPlan& plan = n->transitPlan();
+      if (!plan.valid || k < static_cast<long long>(plan.start_step)) continue;
+      if (static_cast<double>(k - plan.start_step) * flight::kControlDt_s >= plan.scaling.duration_s)
+        continue;
+      const auto& p = states[static_cast<std::size_t>(id)].pos_m;
+      const flight::Vec3f& r = n->reference();
+      double e2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double d = p[static_cast<std::size_t>(a)] - static_cast<double>(r[static_cast<std::size_t>(a)]);
+        e2 += d * d;
+      }
+      rec_.tracking_error_max_m = std::max(rec_.tracking_error_max_m, std::sqrt(e2));
+    }
   }
 
   // A trajectory.csv frame: the rows swarm_sim's writeCsv writes (sim::trajectoryRowOf).

@@ -90,16 +90,16 @@ double percentile(std::vector<double> v, double p) {
 std::string runsCsvHeader() {
   return "seed,uavs,uavs_final,steps,collisions,crashes,min_separation_m,swarm_error_final,"
          "swarm_error_mean,slot_error_final,settle_step,recovery_steps,goal_error_final,"
-         "fallback_steps,epochs,wall_s";
+         "fallback_steps,epochs,tracking_error_max_m,wall_s";
 }
 
 std::string runsCsvLine(const RunRow& r) {
   const metrics::RunMetrics& m = r.metrics;
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3f}", r.seed, m.uavs_initial,
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4f},{:.3f}", r.seed, m.uavs_initial,
                      m.uavs_final, m.steps, m.collisions, m.crashes, cell(m.min_separation_m),
                      cell(m.swarm_error_final), cell(m.swarm_error_mean), cell(m.slot_error_final),
                      cell(m.settle_step), cell(m.recovery_steps), cell(m.goal_error_final),
-                     r.fallback_steps, r.epochs, r.wall_s);
+                     r.fallback_steps, r.epochs, r.tracking_error_max_m, r.wall_s);
 }
 
 nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& info) {
@@ -146,6 +146,8 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
     if (r.metrics.recovery_steps) return *r.metrics.recovery_steps;
     return std::nullopt;
   });
+  std::vector<double> tracking;
+  for (const auto& r : rows) tracking.push_back(r.tracking_error_max_m);
   j["runs"] = rows.size();
   j["runs_with_collision"] = with_collision;
   j["collisions_total"] = collisions;
@@ -162,6 +164,9 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["runs_recovered"] = recovery.size();
   j["recovery_steps_mean"] = orNull(mean(recovery));
   j["recovery_steps_p95"] = orNull(percentile(recovery, 95.0));
+  j["tracking_error_max_m"] =
+      tracking.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::max_element(tracking.begin(), tracking.end()));
+  j["tracking_error_max_p95_m"] = orNull(percentile(tracking, 95.0));
   j["seeds_with_collision"] = seeds_collision;
   j["seeds_with_crash"] = seeds_crash;
   j["wall_s"] = wall;

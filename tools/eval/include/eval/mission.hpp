@@ -59,6 +59,9 @@ struct FlightRecord {
   std::uint64_t epochs = 0;          // auction epochs started, summed over the nodes
   std::uint64_t missed_commands = 0; // own states a node did not answer (kept its last)
   std::uint64_t bids = 0;            // bids carried by the bus
+  // The largest distance between a UAV and its transit reference while the reference moves
+  // (0 without transit): what the CAPT tracking budget bounds (flight/core transit.hpp).
+  double tracking_error_max_m = 0.0;
 };
 
 // Flies `scenario` from the random start of `seed` (or its explicit start). Throws

@@ -40,6 +40,7 @@ struct RunRow {
   metrics::RunMetrics metrics;      // computeRunMetrics of the flight
   std::uint64_t fallback_steps = 0; // actor steps that fell back to the PID (all nodes)
   std::uint64_t epochs = 0;         // auction epochs started, summed over the nodes
+  double tracking_error_max_m = 0.0;  // FlightRecord::tracking_error_max_m
   double wall_s = 0.0;              // wall time of the flight and its metrics
 };
 
@@ -64,7 +65,8 @@ struct BatchInfo {
 // summary.json: runs, runs_with_collision, collisions_total, crashes_total, min_separation_m
 // (smallest over the runs) and min_separation_p05_m (5th percentile of the runs' minima),
 // swarm_error_final_mean/_p95, settle_step_mean/_p95 (over the runs that settled),
-// runs_settled, recovery_steps_mean/_p95, slot_error_final_mean, seeds_with_collision,
+// runs_settled, recovery_steps_mean/_p95, slot_error_final_mean, tracking_error_max_m
+// (largest over the runs) and tracking_error_max_p95_m, seeds_with_collision,
 // seeds_with_crash, wall_s, s_per_seed, and the BatchInfo. Means and percentiles over no
 // value are null.
 nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& info);
