@@ -11,7 +11,7 @@
 //    +j; the cruise and the constant-acceleration segments vanish on short paths). It
 //    reaches the slot sooner than the minimum-jerk curve under the same limits and decelerates
 //    at the full limit to the end, where minimum jerk creeps in (its last 5 % of the path
-//    take 20 % of t_f).
+//    take 19 % of t_f).
 //  - kMinJerk: beta(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / t_f, with
 //    t_f = max(kBetaPeakRate L / v_max, sqrt(kBetaPeakAccel L / a_max)).
 // Either way t_f is at least min_duration_s (a shorter profile is slowed down uniformly).
@@ -22,15 +22,16 @@
 // Guarantee (CAPT, Theorem 4.1 restated for our case): if the assignment is swap-stable
 // under the squared distance (the auction's swap pass makes it so) and every pair of starts
 // and every pair of goals is more than 2 sqrt(2) R apart, two references never come closer
-// than 2 R, for any shared monotone beta (the proof uses only that all UAVs are at the same
-// beta). A UAV that tracks its reference within e_track keeps its centre more than
-// 2 (R - e_track) from every other such UAV. With the default formation spacing (slots
-// >= 0.25 m apart) and the collision distance of the metrics (0.10 m between centres),
-// R = 0.25 / (2 sqrt 2) = 0.088 m, so a tracking error below (2 R - 0.10) / 2 = 0.038 m
-// is the budget; the default limits below are chosen so the PID (with feed-forward) stays
-// inside it (docs/collision.md, "Tracking error against the limits"). Random starts closer
-// than 2 sqrt(2) R, or a tracking error beyond the budget, are what the onboard safety
-// filter is for (safety_filter.hpp).
+// than 2 R, for any shared beta in [0, 1] (the proof bounds the distance of two references
+// at every common beta, whatever its time course). A UAV that tracks its reference within
+// e_track keeps its centre more than 2 (R - e_track) from every other such UAV. With the
+// default formation spacing (slots >= 0.25 m apart) and the collision distance of the
+// metrics (0.10 m between centres), R = 0.25 / (2 sqrt 2) = 0.088 m, so a tracking error
+// below (2 R - 0.10) / 2 = 0.038 m is the budget; the default limits (TransitConfig) are
+// chosen so the PID, with its feed-forward, stays inside it while the safety filter leaves
+// its setpoint alone. Random starts closer than 2 sqrt(2) R, or a tracking error beyond
+// the budget (the actor's; the PID's while the filter moves its setpoint), are what the
+// onboard safety filter is for (safety_filter.hpp).
 #include "flight/core/auction.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
