@@ -22,7 +22,7 @@
 
 namespace {
 
-void checkFlies(const uint8_t* data, size_t size, const flight::QuantizedActor& actor,
+void checkFlies(const uint8_t* data, size_t size, const flight::QuantisedActor& actor,
                 const flight::WeightFileInfo& info) {
   flight::Action u{};
   FUZZ_CHECK(flight::actorForwardInt8(actor, info.golden_input, &u) == flight::Status::kOk);
@@ -59,7 +59,7 @@ void checkFlies(const uint8_t* data, size_t size, const flight::QuantizedActor& 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  flight::QuantizedActor actor;
+  flight::QuantisedActor actor;
   flight::WeightFileInfo info;
   const flight::Status ps = flight::parseWeightFile(data, size, &actor, &info);
   const bool oracle = swarm_fuzz::oracleAccepts(data, size);
@@ -72,7 +72,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(actor.valid);
   FUZZ_CHECK(swarm_fuzz::viewsInside(actor, data, size));
 
-  flight::QuantizedActor loaded;
+  flight::QuantisedActor loaded;
   flight::WeightFileInfo linfo;
   const flight::Status ls = flight::loadWeightFile(data, size, &loaded, &linfo);
   FUZZ_CHECK(ls == flight::Status::kOk || swarm_fuzz::isSelfTestRefusal(ls));

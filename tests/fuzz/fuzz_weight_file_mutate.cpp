@@ -91,7 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (reseal) (void)flight::sealWeightFile(buf.data(), buf.size());
 
-  flight::QuantizedActor actor;
+  flight::QuantisedActor actor;
   flight::WeightFileInfo info;
   const flight::Status ps = flight::parseWeightFile(buf.data(), buf.size(), &actor, &info);
   const bool oracle = swarm_fuzz::oracleAccepts(buf.data(), buf.size());
@@ -104,7 +104,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (!changed) {
     FUZZ_CHECK(ps == flight::Status::kOk);
-    flight::QuantizedActor loaded;
+    flight::QuantisedActor loaded;
     FUZZ_CHECK(flight::loadWeightFile(buf.data(), buf.size(), &loaded, nullptr) ==
                flight::Status::kOk);
   }

@@ -68,7 +68,7 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
   desc.variant = static_cast<ActorVariant>(le32(d + 12));
   desc.self_dim = le32(d + 16);
   desc.neighbour_dim = le32(d + 20);
-  desc.max_neighbors = le32(d + 24);
+  desc.max_neighbours = le32(d + 24);
   desc.key_dim = le32(d + 28);
   desc.attn_dim = le32(d + 32);
   desc.hidden1 = le32(d + 36);
@@ -83,10 +83,10 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
   bool nul = false;
   for (size_t i = 0; i < kProvenanceAlgoLen; ++i) nul = nul || d[304 + shift + 24 + i] == 0;
   if (!nul) return false;
-  const int golden_floats = kSelfDim + kMaxNeighbors * kNeighbourDim;
+  const int golden_floats = kSelfDim + kMaxNeighbours * kNeighbourDim;
   if (!finiteRange(d + 368 + shift, golden_floats)) return false;
   const uint32_t count = le32(d + 368 + shift + 4 * golden_floats);
-  if (count > static_cast<uint32_t>(kMaxNeighbors)) return false;
+  if (count > static_cast<uint32_t>(kMaxNeighbours)) return false;
   for (int k = 0; k < kActionDim; ++k) {
     const float u = lef32(d + 556 + shift + 4 * k);
     if (!(std::isfinite(u) && u >= -1.0f && u <= 1.0f)) return false;
@@ -125,7 +125,7 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
 }
 
 // Every int8 view of an accepted actor must lie inside the file buffer (zero-copy).
-inline bool viewsInside(const flight::QuantizedActor& a, const uint8_t* d, size_t size) {
+inline bool viewsInside(const flight::QuantisedActor& a, const uint8_t* d, size_t size) {
   const flight::QuantLinear* ls[] = {&a.wq, &a.wk, &a.wv, &a.wo, &a.w1, &a.w2, &a.w3};
   for (const flight::QuantLinear* l : ls) {
     if (l->rows == 0) continue;

@@ -417,12 +417,12 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     flight::normaliseObservation(obs, norm_, &obs);
     float* o = dst + static_cast<std::size_t>(i) * static_cast<std::size_t>(obsDim());
     for (int e = 0; e < flight::kSelfDim; ++e) o[e] = obs.self[static_cast<std::size_t>(e)];
-    for (int j = 0; j < flight::kMaxNeighbors; ++j) {
+    for (int j = 0; j < flight::kMaxNeighbours; ++j) {
       for (int e = 0; e < flight::kNeighbourDim; ++e) {
         o[flight::kSelfDim + j * flight::kNeighbourDim + e] =
             j < obs.neighbour_count ? obs.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)] : 0.0f;
       }
-      o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
+      o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
     }
     // Action history (the flight core's ring, newest first, not normalised) after the mask:
     // what the core's actor appends to its first layer's input.

@@ -53,11 +53,11 @@ int appendHistory(const ActorDescriptor& desc, const Observation& o, float* x) {
 
 // Masked softmax with the self entry (score 0) as entry 0, then z = sum a_j v_j, where the
 // self entry's value is 0. Shared by both paths so they differ only in the matrix products.
-void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors>& v,
+void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMaxNeighbours>& v,
             int count, int dk, float* z) {
   float m = 0.0f;  // the self entry's score
   for (int j = 0; j < count; ++j) m = e[j] > m ? e[j] : m;
-  float w[kMaxNeighbors];
+  float w[kMaxNeighbours];
   float sum = std::exp(0.0f - m);
   for (int j = 0; j < count; ++j) {
     w[j] = std::exp(e[j] - m);
@@ -71,7 +71,7 @@ void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMa
   }
 }
 
-int clampCount(int n) { return n < 0 ? 0 : (n > kMaxNeighbors ? kMaxNeighbors : n); }
+int clampCount(int n) { return n < 0 ? 0 : (n > kMaxNeighbours ? kMaxNeighbours : n); }
 
 bool tensorsPresent(const ActorDescriptor& desc, const FloatTensors& w) {
   for (int i = 0; i < kTensorCount; ++i) {
@@ -160,7 +160,7 @@ void linear(const QuantLinear& layer, const float* x, float* y, bool saturating)
 // One int8 forward pass. saturating == false is the flight path, unchanged. saturating ==
 // true (finite raw input only) clamps every value that overflowed to +-FLT_MAX, so that no
 // inf or NaN reaches the next quantisation (which would return NaN) or the softmax.
-void forwardInt8(const QuantizedActor& a, const Observation& raw, bool saturating, Action* u) {
+void forwardInt8(const QuantisedActor& a, const Observation& raw, bool saturating, Action* u) {
   Observation o;
   normaliseObservation(raw, a.norm, &o);
   const int count = clampCount(o.neighbour_count);
@@ -180,8 +180,8 @@ void forwardInt8(const QuantizedActor& a, const Observation& raw, bool saturatin
     const int dk = a.wq.rows;
     float q[kMaxAttnDim];
     linear(a.wq, &o.self[kStateQueryOffset], q, saturating);
-    float e[kMaxNeighbors];
-    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
+    float e[kMaxNeighbours];
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbours> v;  // rows < count written
     const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
     for (int j = 0; j < count; ++j) {
       float k[kMaxAttnDim];
@@ -283,8 +283,8 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
     const int dn = static_cast<int>(desc.neighbour_dim);
     float q[kMaxAttnDim];
     denseFloat(w[TensorId::kWq], nullptr, dk, kStateQueryDim, &o.self[kStateQueryOffset], q);
-    float e[kMaxNeighbors];
-    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbors> v;  // rows < count written
+    float e[kMaxNeighbours];
+    std::array<std::array<float, kMaxAttnDim>, kMaxNeighbours> v;  // rows < count written
     const float inv_sqrt_dk = 1.0f / std::sqrt(static_cast<float>(dk));
     for (int j = 0; j < count; ++j) {
       float k[kMaxAttnDim];
@@ -327,7 +327,7 @@ Status actorForwardFloat(const ActorDescriptor& desc, const FloatTensors& w,
   return actorForwardFloatNormalised(desc, w, n, u);
 }
 
-Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action* u) {
+Status actorForwardInt8(const QuantisedActor& a, const Observation& raw, Action* u) {
   if (u == nullptr) return Status::kInvalidArgument;
   if (!a.valid) return Status::kNotInitialised;
   forwardInt8(a, raw, false, u);
@@ -342,7 +342,7 @@ Status actorForwardInt8(const QuantizedActor& a, const Observation& raw, Action*
   return Status::kActorOverflow;
 }
 
-QuantizedActor& QuantizedActor::operator=(const QuantizedActor& other) {
+QuantisedActor& QuantisedActor::operator=(const QuantisedActor& other) {
   if (this == &other) return *this;
   desc = other.desc;
   obs_config = other.obs_config;
@@ -358,7 +358,7 @@ QuantizedActor& QuantizedActor::operator=(const QuantizedActor& other) {
   return *this;
 }
 
-void QuantizedActor::rebind() {
+void QuantisedActor::rebind() {
   wq.row_scale = wq_scale.data(); wq.bias = nullptr;
   wk.row_scale = wk_scale.data(); wk.bias = nullptr;
   wv.row_scale = wv_scale.data(); wv.bias = nullptr;

@@ -51,12 +51,12 @@ Status validateDescriptor(const ActorDescriptor& desc) {
   // Zero or beyond-capacity sizes first: they are "absurd" whatever the variant says.
   if (desc.hidden1 == 0 || desc.hidden1 > kMaxHidden || desc.hidden2 == 0 ||
       desc.hidden2 > kMaxHidden || desc.self_dim == 0 || desc.self_dim > 1024 ||
-      desc.action_dim == 0 || desc.action_dim > 64 || desc.max_neighbors > kMaxAgents ||
+      desc.action_dim == 0 || desc.action_dim > 64 || desc.max_neighbours > kMaxAgents ||
       desc.neighbour_dim > 64 || desc.key_dim > kMaxAttnDim || desc.attn_dim > kMaxAttnDim) {
     return Status::kAbsurdSize;
   }
   if (desc.self_dim != kSelfDim || desc.action_dim != kActionDim ||
-      desc.max_neighbors != kMaxNeighbors) {
+      desc.max_neighbours != kMaxNeighbours) {
     return Status::kDimensionMismatch;
   }
   if (desc.variant == ActorVariant::kGat) {

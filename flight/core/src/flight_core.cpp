@@ -4,7 +4,7 @@ namespace flight {
 
 Status FlightCore::init(const FlightCoreConfig& config, const uint8_t* weights, size_t size) {
   initialised_ = false;
-  // Not `actor_ = QuantizedActor{}`: that temporary is ~6 KB of stack on the MCU.
+  // Not `actor_ = QuantisedActor{}`: that temporary is ~6 KB of stack on the MCU.
   actor_.valid = false;
   info_ = WeightFileInfo{};
   if (config.uav_id < 0 || config.uav_id >= kMaxAgents) return Status::kInvalidArgument;
@@ -132,7 +132,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
       const float r = actor_.valid ? actor_.obs_config.comm_radius_m : ObservationConfig{}.comm_radius_m;
       count += (dx * dx + dy * dy + dz * dz <= r * r) ? 1 : 0;
     }
-    out.neighbour_count = count < kMaxNeighbors ? count : kMaxNeighbors;
+    out.neighbour_count = count < kMaxNeighbours ? count : kMaxNeighbours;
   }
   if (use_pid) {
     out.flags |= kStepUsedPid;

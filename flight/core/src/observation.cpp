@@ -95,7 +95,7 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
   }
 
   // K nearest inside d_c by insertion into a sorted K-array: O(N K), no sort of N.
-  std::array<Candidate, kMaxNeighbors> best{};
+  std::array<Candidate, kMaxNeighbours> best{};
   int n_best = 0;
   // A non-positive radius sees nobody (squaring it would silently make it positive).
   const float r2 = config.comm_radius_m > 0.0f ? config.comm_radius_m * config.comm_radius_m : -1.0f;
@@ -107,8 +107,8 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
     const float dz = c.pos_m[2] - self.pos_m[2];
     const Candidate cand{dx * dx + dy * dy + dz * dz, c.id, i};
     if (!(cand.dist2 <= r2)) continue;
-    if (n_best == kMaxNeighbors && !nearer(cand, best[kMaxNeighbors - 1])) continue;
-    int pos = n_best < kMaxNeighbors ? n_best++ : kMaxNeighbors - 1;
+    if (n_best == kMaxNeighbours && !nearer(cand, best[kMaxNeighbours - 1])) continue;
+    int pos = n_best < kMaxNeighbours ? n_best++ : kMaxNeighbours - 1;
     while (pos > 0 && nearer(cand, best[pos - 1])) {
       best[pos] = best[pos - 1];
       --pos;
@@ -142,8 +142,8 @@ void normaliseObservation(const Observation& raw, const Normalisation& norm, Obs
   }
   const int count = raw.neighbour_count < 0
                         ? 0
-                        : (raw.neighbour_count > kMaxNeighbors ? kMaxNeighbors : raw.neighbour_count);
-  for (int j = 0; j < kMaxNeighbors; ++j) {
+                        : (raw.neighbour_count > kMaxNeighbours ? kMaxNeighbours : raw.neighbour_count);
+  for (int j = 0; j < kMaxNeighbours; ++j) {
     for (int e = 0; e < kNeighbourDim; ++e) {
       // Padding rows stay exactly zero: the MLP baseline's "zero-padded" input and the GAT
       // mask both assume it.
@@ -163,7 +163,7 @@ void normaliseObservation(const Observation& raw, const Normalisation& norm, Obs
 void flattenMlpInput(const Observation& normalised, std::array<float, kMlpInputDim>* x) {
   if (x == nullptr) return;
   for (int e = 0; e < kSelfDim; ++e) (*x)[e] = normalised.self[e];
-  for (int j = 0; j < kMaxNeighbors; ++j) {
+  for (int j = 0; j < kMaxNeighbours; ++j) {
     for (int e = 0; e < kNeighbourDim; ++e) {
       (*x)[kSelfDim + j * kNeighbourDim + e] =
           j < normalised.neighbour_count ? normalised.neighbours[j][e] : 0.0f;

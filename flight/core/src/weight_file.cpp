@@ -45,7 +45,7 @@ static_assert(kV1.golden_in == 368 && kV1.golden_out == 556, "v1 offsets are fro
 static_assert(kV1.provenance - kV1.norm == 4 * (2 * kSelfDim + 2 * kNeighbourDim), "norm");
 static_assert(kV1.golden_in - kV1.provenance == 24 + kProvenanceAlgoLen, "provenance");
 static_assert(kV1.golden_out - kV1.golden_in ==
-                  4 * (kSelfDim + kMaxNeighbors * kNeighbourDim) + 4 + 4 * kMaxNeighbors,
+                  4 * (kSelfDim + kMaxNeighbours * kNeighbourDim) + 4 + 4 * kMaxNeighbours,
               "golden input");
 static_assert(kV1.golden_history - kV1.golden_out == 4 * kActionDim, "golden output");
 
@@ -108,7 +108,7 @@ void writeDescriptor(uint8_t* p, const ActorDescriptor& d) {
   putU32(p + 0, static_cast<uint32_t>(d.variant));
   putU32(p + 4, d.self_dim);
   putU32(p + 8, d.neighbour_dim);
-  putU32(p + 12, d.max_neighbors);
+  putU32(p + 12, d.max_neighbours);
   putU32(p + 16, d.key_dim);
   putU32(p + 20, d.attn_dim);
   putU32(p + 24, d.hidden1);
@@ -129,7 +129,7 @@ ActorDescriptor readDescriptor(const uint8_t* p, uint32_t version) {
   d.variant = static_cast<ActorVariant>(getU32(p + 0));
   d.self_dim = getU32(p + 4);
   d.neighbour_dim = getU32(p + 8);
-  d.max_neighbors = getU32(p + 12);
+  d.max_neighbours = getU32(p + 12);
   d.key_dim = getU32(p + 16);
   d.attn_dim = getU32(p + 20);
   d.hidden1 = getU32(p + 24);
@@ -141,26 +141,26 @@ ActorDescriptor readDescriptor(const uint8_t* p, uint32_t version) {
 void writeObservation(uint8_t* p, const Observation& o) {
   for (int e = 0; e < kSelfDim; ++e) putF32(p + 4 * e, o.self[e]);
   p += 4 * kSelfDim;
-  for (int j = 0; j < kMaxNeighbors; ++j) {
+  for (int j = 0; j < kMaxNeighbours; ++j) {
     for (int e = 0; e < kNeighbourDim; ++e) putF32(p + 4 * (j * kNeighbourDim + e), o.neighbours[j][e]);
   }
-  p += 4 * kMaxNeighbors * kNeighbourDim;
+  p += 4 * kMaxNeighbours * kNeighbourDim;
   putU32(p, static_cast<uint32_t>(o.neighbour_count));
   p += 4;
-  for (int j = 0; j < kMaxNeighbors; ++j) putU32(p + 4 * j, static_cast<uint32_t>(o.neighbour_ids[j]));
+  for (int j = 0; j < kMaxNeighbours; ++j) putU32(p + 4 * j, static_cast<uint32_t>(o.neighbour_ids[j]));
 }
 
 Observation readObservation(const uint8_t* p) {
   Observation o;
   for (int e = 0; e < kSelfDim; ++e) o.self[e] = getF32(p + 4 * e);
   p += 4 * kSelfDim;
-  for (int j = 0; j < kMaxNeighbors; ++j) {
+  for (int j = 0; j < kMaxNeighbours; ++j) {
     for (int e = 0; e < kNeighbourDim; ++e) o.neighbours[j][e] = getF32(p + 4 * (j * kNeighbourDim + e));
   }
-  p += 4 * kMaxNeighbors * kNeighbourDim;
+  p += 4 * kMaxNeighbours * kNeighbourDim;
   o.neighbour_count = static_cast<int>(getU32(p));
   p += 4;
-  for (int j = 0; j < kMaxNeighbors; ++j) o.neighbour_ids[j] = static_cast<int32_t>(getU32(p + 4 * j));
+  for (int j = 0; j < kMaxNeighbours; ++j) o.neighbour_ids[j] = static_cast<int32_t>(getU32(p + 4 * j));
   return o;
 }
 
@@ -217,7 +217,7 @@ bool finiteObs(const Observation& o) {
       if (!std::isfinite(x)) return false;
     }
   }
-  return o.neighbour_count >= 0 && o.neighbour_count <= kMaxNeighbors;
+  return o.neighbour_count >= 0 && o.neighbour_count <= kMaxNeighbours;
 }
 
 bool finiteNorm(const Normalisation& n) {
@@ -230,8 +230,8 @@ bool finiteNorm(const Normalisation& n) {
   return true;
 }
 
-// Destination arrays in QuantizedActor for tensor id (scale array or bias array).
-QuantLinear* layerFor(QuantizedActor* a, TensorId id) {
+// Destination arrays in QuantisedActor for tensor id (scale array or bias array).
+QuantLinear* layerFor(QuantisedActor* a, TensorId id) {
   switch (id) {
     case TensorId::kWq: return &a->wq;
     case TensorId::kWk: return &a->wk;
@@ -243,7 +243,7 @@ QuantLinear* layerFor(QuantizedActor* a, TensorId id) {
     default: return nullptr;
   }
 }
-float* scaleArrayFor(QuantizedActor* a, TensorId id) {
+float* scaleArrayFor(QuantisedActor* a, TensorId id) {
   switch (id) {
     case TensorId::kWq: return a->wq_scale.data();
     case TensorId::kWk: return a->wk_scale.data();
@@ -255,7 +255,7 @@ float* scaleArrayFor(QuantizedActor* a, TensorId id) {
     default: return nullptr;
   }
 }
-float* biasArrayFor(QuantizedActor* a, TensorId id) {
+float* biasArrayFor(QuantisedActor* a, TensorId id) {
   switch (id) {
     case TensorId::kBo: return a->bo.data();
     case TensorId::kB1: return a->b1.data();
@@ -380,7 +380,7 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
 
   // Golden output = what the reader's int8 path computes on these very bytes (the golden
   // input included, as the reader sees it).
-  QuantizedActor actor;
+  QuantisedActor actor;
   WeightFileInfo info;
   const Status ps = parseWeightFile(out, size, &actor, &info);
   if (ps != Status::kOk) return ps;
@@ -391,7 +391,7 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
   return sealWeightFile(out, size);
 }
 
-Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
+Status parseWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
                        WeightFileInfo* info) {
   if (actor == nullptr) return Status::kInvalidArgument;
   actor->valid = false;
@@ -418,7 +418,7 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
   if (fileSizeFor(desc, version) != size) return Status::kSizeMismatch;
   const Layout L = layout(version, desc);
 
-  QuantizedActor& a = *actor;
+  QuantisedActor& a = *actor;
   a.desc = desc;
   a.obs_config.comm_radius_m = getF32(data + L.obs_config);
   a.obs_config.goal_clip_m = getF32(data + L.obs_config + 4);
@@ -501,7 +501,7 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
   return Status::kOk;
 }
 
-Status runGoldenSelfTest(const QuantizedActor& actor, const WeightFileInfo& info) {
+Status runGoldenSelfTest(const QuantisedActor& actor, const WeightFileInfo& info) {
   Action u{};
   const Status s = actorForwardInt8(actor, info.golden_input, &u);
   if (s != Status::kOk) return s;
@@ -514,7 +514,7 @@ Status runGoldenSelfTest(const QuantizedActor& actor, const WeightFileInfo& info
   return Status::kOk;
 }
 
-Status loadWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
+Status loadWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
                       WeightFileInfo* info) {
   WeightFileInfo local;
   WeightFileInfo* inf = info != nullptr ? info : &local;

@@ -69,7 +69,7 @@ uint32_t stackUsedBytes() {
 
 // A second parsed actor, only for the bare-inference timing; in .bench_bss so the RAM
 // figure of the deployable part does not count it (mps2_an386.ld).
-alignas(flight::QuantizedActor) uint8_t g_bench_storage[sizeof(flight::QuantizedActor)]
+alignas(flight::QuantisedActor) uint8_t g_bench_storage[sizeof(flight::QuantisedActor)]
     __attribute__((section(".bench_bss")));
 
 // Flies firmware::DemoScenario through the facade, one `tag` line per step (the command's
@@ -142,7 +142,7 @@ extern "C" int swarm_app_main() {
 
   flight::Observation bench_obs{};
   const uint32_t step_ticks = runDemo("STEP", &bench_obs);
-  auto* bench = new (g_bench_storage) flight::QuantizedActor();
+  auto* bench = new (g_bench_storage) flight::QuantisedActor();
   uint32_t actor_ticks = 0;
   if (flight::parseWeightFile(swarm_fw_weights, weights_size, bench, nullptr) == flight::Status::kOk) {
     flight::Action u{};

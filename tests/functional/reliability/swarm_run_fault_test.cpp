@@ -107,7 +107,7 @@ TEST(SwarmRunFaults, ResealedWeightChangeFailsTheBootSelfTest) {
     auto g = good;
     g[off] = static_cast<uint8_t>(g[off] ^ 0x7F);
     ASSERT_EQ(flight::sealWeightFile(g.data(), g.size()), flight::Status::kOk);
-    flight::QuantizedActor a;
+    flight::QuantisedActor a;
     if (flight::loadWeightFile(g.data(), g.size(), &a, nullptr) == flight::Status::kGoldenMismatch)
       f = g;
   }

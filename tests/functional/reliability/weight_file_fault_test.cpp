@@ -40,7 +40,7 @@ TEST(WeightFileFaults, EverySingleBitFlipIsRefused) {
     for (int bit = 0; bit < 8; ++bit) {
       auto f = good;
       f[byte] ^= static_cast<uint8_t>(1u << bit);
-      flight::QuantizedActor a;
+      flight::QuantisedActor a;
       const flight::Status s = flight::loadWeightFile(f.data(), f.size(), &a, nullptr);
       EXPECT_NE(s, flight::Status::kOk) << "flip of byte " << byte << " bit " << bit << " accepted";
       EXPECT_FALSE(a.valid);
@@ -60,14 +60,14 @@ TEST(WeightFileFaults, EveryTruncationAndAnyTrailingGarbageIsRefused) {
   const auto good = validFile();
   for (size_t n = 0; n < good.size(); ++n) {
     const std::vector<uint8_t> f(good.begin(), good.begin() + static_cast<long>(n));
-    flight::QuantizedActor a;
+    flight::QuantisedActor a;
     EXPECT_NE(flight::loadWeightFile(f.empty() ? nullptr : f.data(), f.size(), &a, nullptr),
               flight::Status::kOk) << n << " bytes kept";
   }
   for (size_t extra : {1u, 3u, 4u, 1000u}) {
     auto f = good;
     f.resize(f.size() + extra, 0);
-    flight::QuantizedActor a;
+    flight::QuantisedActor a;
     EXPECT_NE(flight::loadWeightFile(f.data(), f.size(), &a, nullptr), flight::Status::kOk) << extra;
   }
 }
@@ -85,7 +85,7 @@ TEST(WeightFileFaults, ResealedSingleByteChangesAreRefusedOrFlySafely) {
       f[byte] = v;
       ASSERT_EQ(flight::sealWeightFile(f.data(), f.size()), flight::Status::kOk);
       ++tried;
-      flight::QuantizedActor a;
+      flight::QuantisedActor a;
       const flight::Status s = flight::loadWeightFile(f.data(), f.size(), &a, nullptr);
       EXPECT_EQ(s == flight::Status::kOk, swarm_fuzz::oracleAccepts(f.data(), f.size()) &&
                                               !swarm_fuzz::isSelfTestRefusal(s))

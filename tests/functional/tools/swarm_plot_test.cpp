@@ -122,8 +122,8 @@ class SwarmPlot : public ::testing::Test {
     EXPECT_GT(inkPixels(img), total / 100) << "almost blank";
     EXPECT_LT(inkPixels(img), total / 2) << "mostly ink: background not drawn?";
     // The first data series is drawn in the first palette colour, the second in the second.
-    EXPECT_GT(colourPixels(img, plot::paletteColor(0)), 300) << "no first series";
-    EXPECT_GT(colourPixels(img, plot::paletteColor(1)), 300) << "no second series";
+    EXPECT_GT(colourPixels(img, plot::paletteColour(0)), 300) << "no first series";
+    EXPECT_GT(colourPixels(img, plot::paletteColour(1)), 300) << "no second series";
   }
 
   static fs::path dir_;
@@ -193,7 +193,7 @@ TEST_F(SwarmPlot, VideoDecodesWithOneFramePerStrideAndMotion) {
   EXPECT_EQ(frames, 151) << "rows 0..599 at stride 4: 0, 4, ..., 596 and the last row 599";
   ASSERT_FALSE(first.empty());
   EXPECT_GT(inkPixels(first), first.cols * first.rows / 100) << "blank frame";
-  EXPECT_GT(colourPixels(first, plot::paletteColor(0), 50.0), 40) << "UAV 0 not drawn";
+  EXPECT_GT(colourPixels(first, plot::paletteColour(0), 50.0), 40) << "UAV 0 not drawn";
   cv::Mat diff;
   cv::absdiff(first, last, diff);
   cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);

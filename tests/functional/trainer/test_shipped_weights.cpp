@@ -51,7 +51,7 @@ struct FlightResult {
   int crashes = 0;
 };
 
-FlightResult fly(const flight::QuantizedActor& actor, std::uint64_t seed) {
+FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
   sim::SimConfig cfg;
   cfg.groups = 1;
   cfg.uavs = kUavs;
@@ -126,7 +126,7 @@ TEST_P(ShippedWeights, FormAndHoldThePentagon) {
   const Shipped sw = GetParam();
   const auto bytes = readAll(std::string(SWARM_SOURCE_DIR) + "/configs/weights/" + sw.algo + "/actor.qw");
   ASSERT_FALSE(bytes.empty()) << "configs/weights/" << sw.algo << "/actor.qw missing";
-  flight::QuantizedActor actor;
+  flight::QuantisedActor actor;
   flight::WeightFileInfo info;
   ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &actor, &info), flight::Status::kOk);
   EXPECT_EQ(actor.desc.variant, sw.variant);

@@ -65,7 +65,7 @@ TEST(VaryingN, EpisodesDrawEverySizeAndAbsentAgentsAreInert) {
         }
         // A present agent sees at most n - 1 neighbours (mask entries after the features).
         float mask = 0.0f;
-        for (int j = 0; j < flight::kMaxNeighbors; ++j) mask += o[flight::kSelfDim + flight::kMaxNeighbors * flight::kNeighbourDim + j];
+        for (int j = 0; j < flight::kMaxNeighbours; ++j) mask += o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j];
         EXPECT_LE(mask, static_cast<float>(n - 1));
       }
     }

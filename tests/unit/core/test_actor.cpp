@@ -61,7 +61,7 @@ Action specForward(const ActorDescriptor& d, const RandomActor& a, const Observa
       x.push_back(std::tanh(s));
     }
   } else {
-    for (int j = 0; j < kMaxNeighbors; ++j)
+    for (int j = 0; j < kMaxNeighbours; ++j)
       for (int c = 0; c < 6; ++c) x.push_back(j < n.neighbour_count ? static_cast<double>(n.neighbours[j][c]) : 0.0);
   }
   // Action history, newest first, 4 per entry, not normalised.
@@ -117,7 +117,7 @@ TEST_P(ActorVariants, Int8WithinTwoHundredthsOfFloatOn10kObservations) {
   const Normalisation norm = test::realisticNorm();
   const std::vector<uint8_t> file = test::makeWeightFile(a, norm);
   ASSERT_FALSE(file.empty());
-  QuantizedActor q;
+  QuantisedActor q;
   ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
   std::mt19937 rng(99);
   float max_du = 0.0f;
@@ -218,7 +218,7 @@ TEST(HistoryActor, EveryEntryOfTheHistoryReachesTheOutputAndNothingBeyondH) {
     const RandomActor a(d, 12);
     const Normalisation norm = test::realisticNorm();
     const std::vector<uint8_t> file = test::makeWeightFile(a, norm);
-    QuantizedActor q;
+    QuantisedActor q;
     ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
     std::mt19937 rng(8);
     const Observation base = test::randomObservation(rng, {}, 5);
@@ -251,7 +251,7 @@ TEST(HistoryActor, NonFiniteHistoryPropagatesSoTheGuardCanCatchIt) {
   const ActorDescriptor d = test::withHistory(mlpDesc(64), 4);
   const RandomActor a(d, 13);
   const std::vector<uint8_t> file = test::makeWeightFile(a);
-  QuantizedActor q;
+  QuantisedActor q;
   ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
   std::mt19937 rng(9);
   Observation o = test::randomObservation(rng, {}, 4);
@@ -264,7 +264,7 @@ TEST(HistoryActor, NonFiniteHistoryPropagatesSoTheGuardCanCatchIt) {
 TEST(Int8Actor, NonFiniteObservationPropagatesSoTheGuardCanCatchIt) {
   const RandomActor a(gatDesc(64, 3, 8, 8), 6);
   const std::vector<uint8_t> file = test::makeWeightFile(a);
-  QuantizedActor q;
+  QuantisedActor q;
   ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
   std::mt19937 rng(4);
   Observation raw = test::randomObservation(rng);
@@ -291,7 +291,7 @@ TEST(Int8Actor, FiniteButExtremeInputGivesFiniteBoundedOutput) {
   for (const ActorDescriptor& d : {gatDesc(64, 3, 8, 8), mlpDesc(64)}) {
     const RandomActor a(d, 9);
     const std::vector<uint8_t> file = test::makeWeightFile(a);
-    QuantizedActor q;
+    QuantisedActor q;
     ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
     std::mt19937 rng(5);
     Observation raw = test::randomObservation(rng);
@@ -307,7 +307,7 @@ TEST(Int8Actor, FiniteButExtremeInputGivesFiniteBoundedOutput) {
     ASSERT_EQ(actorForwardInt8(q, raw, &u), Status::kActorOverflow);
     EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
     // inf * 0 in the normalisation: (FLT_MAX - -FLT_MAX) * 0.
-    QuantizedActor zero_scale = q;
+    QuantisedActor zero_scale = q;
     zero_scale.norm.neighbour_offset[1] = -kMax;
     zero_scale.norm.neighbour_scale[1] = 0.0f;
     zero_scale.norm.self_offset[kObsVelocity] = kMax;
@@ -315,7 +315,7 @@ TEST(Int8Actor, FiniteButExtremeInputGivesFiniteBoundedOutput) {
     ASSERT_EQ(actorForwardInt8(zero_scale, raw, &u), Status::kActorOverflow);
     EXPECT_TRUE(finiteInUnitBox(u)) << u[0] << " " << u[1] << " " << u[2] << " " << u[3];
     // Ordinary input, but row scales so large that row_scale * sx overflows.
-    QuantizedActor big_rows = q;
+    QuantisedActor big_rows = q;
     big_rows.w1_scale.fill(1e38f);
     big_rows.w2_scale.fill(1e38f);
     raw = test::randomObservation(rng);
@@ -329,7 +329,7 @@ TEST(Int8Actor, FiniteButExtremeInputGivesFiniteBoundedOutput) {
 }
 
 TEST(Int8Actor, RefusesWithoutValidModel) {
-  QuantizedActor q;
+  QuantisedActor q;
   Observation o;
   Action u{};
   EXPECT_EQ(actorForwardInt8(q, o, &u), Status::kNotInitialised);
@@ -345,12 +345,12 @@ TEST(FloatActor, RejectsMissingTensor) {
   EXPECT_EQ(actorForwardFloat(d, t, test::realisticNorm(), o, &u), Status::kInvalidArgument);
 }
 
-TEST(QuantizedActor, CopyRepointsItsOwnScaleArrays) {
+TEST(QuantisedActor, CopyRepointsItsOwnScaleArrays) {
   const RandomActor a(mlpDesc(64), 8);
   const std::vector<uint8_t> file = test::makeWeightFile(a);
-  QuantizedActor q;
+  QuantisedActor q;
   ASSERT_EQ(loadWeightFile(file.data(), file.size(), &q, nullptr), Status::kOk);
-  QuantizedActor c(q);
+  QuantisedActor c(q);
   EXPECT_EQ(c.w1.row_scale, c.w1_scale.data());
   EXPECT_EQ(c.w2.bias, c.b2.data());
   EXPECT_EQ(c.w1.w, q.w1.w);  // int8 data stays a view into the file

@@ -143,7 +143,7 @@ TEST(Observation, SkipsSelfInvalidIdsAndNonFiniteCandidates) {
 TEST(Observation, PaddingRowsAreZeroWithIdMinusOne) {
   const Observation o = build(hoverAt(0, 0, 1), {nb(3, 0.2f, 0.1f, 1.1f, 0.3f)});
   ASSERT_EQ(o.neighbour_count, 1);
-  for (int j = 1; j < kMaxNeighbors; ++j) {
+  for (int j = 1; j < kMaxNeighbours; ++j) {
     EXPECT_EQ(o.neighbour_ids[j], -1);
     for (float x : o.neighbours[j]) EXPECT_EQ(x, 0.0f);
   }

@@ -76,7 +76,7 @@ class WeightFileTest : public ::testing::Test {
     ASSERT_FALSE(file_.empty());
   }
   Status load(const std::vector<uint8_t>& b) {
-    QuantizedActor a;
+    QuantisedActor a;
     return loadWeightFile(b.data(), b.size(), &a, nullptr);
   }
   std::unique_ptr<test::RandomActor> actor_;
@@ -132,7 +132,7 @@ TEST(WeightFileWriter, RejectsMissingTensorAndUnterminatedAlgo) {
 }
 
 TEST_F(WeightFileTest, RoundTripKeepsEveryField) {
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
   EXPECT_TRUE(a.valid);
@@ -161,7 +161,7 @@ TEST_F(WeightFileTest, RoundTripKeepsEveryField) {
 }
 
 TEST_F(WeightFileTest, GoldenOutputIsWhatTheReaderComputes) {
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(parseWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
   Action u{};
@@ -174,7 +174,7 @@ TEST_F(WeightFileTest, CallerGoldenInputIsStored) {
   std::mt19937 rng(8);
   const Observation g = test::randomObservation(rng);
   const auto f = test::makeWeightFile(*actor_, test::realisticNorm(), &g);
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(loadWeightFile(f.data(), f.size(), &a, &info), Status::kOk);
   EXPECT_EQ(info.golden_input.self, g.self);
@@ -331,7 +331,7 @@ TEST_F(WeightFileTest, GoldenOutputMismatchFailsBootSelfTest) {
   std::vector<uint8_t> b = file_;
   putF32(b, kOffGoldenOut + 8, getF32(b, kOffGoldenOut + 8) + 0.05f);
   reseal(b);
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   EXPECT_EQ(parseWeightFile(b.data(), b.size(), &a, &info), Status::kOk);  // structurally fine
   EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a, &info), Status::kGoldenMismatch);
@@ -357,7 +357,7 @@ TEST_F(WeightFileTest, TinyGoldenDriftWithinToleranceIsAccepted) {
 }
 
 TEST_F(WeightFileTest, FailedParseLeavesActorInvalid) {
-  QuantizedActor a;
+  QuantisedActor a;
   ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, nullptr), Status::kOk);
   std::vector<uint8_t> b = file_;
   b[0] = 0;
@@ -368,7 +368,7 @@ TEST_F(WeightFileTest, FailedParseLeavesActorInvalid) {
 TEST(WeightFileMlp, RoundTripAndSelfTest) {
   const test::RandomActor a(test::mlpDesc(64), 9);
   const auto f = test::makeWeightFile(a);
-  QuantizedActor q;
+  QuantisedActor q;
   ASSERT_EQ(loadWeightFile(f.data(), f.size(), &q, nullptr), Status::kOk);
   EXPECT_EQ(q.desc.variant, ActorVariant::kMlp);
   EXPECT_EQ(q.w1.cols, kMlpInputDim);
@@ -389,7 +389,7 @@ const uint8_t kGoldenFile[] = {
 };
 
 TEST(WeightFileFixture, FileWrittenOnX86LoadsAndSelfTestsHere) {
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(loadWeightFile(kGoldenFile, sizeof kGoldenFile, &a, &info), Status::kOk);
   EXPECT_EQ(a.desc.variant, ActorVariant::kGat);
@@ -436,7 +436,7 @@ TEST(WeightFileMutation, RandomCorruptionIsRefusedOrHarmless) {
     if (sealed) {
       ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk);
     }
-    QuantizedActor a;
+    QuantisedActor a;
     WeightFileInfo info;
     const Status s = loadWeightFile(b.data(), b.size(), &a, &info);
     if (!sealed) {
@@ -475,7 +475,7 @@ class HistoryFileTest : public ::testing::Test {
     ASSERT_FALSE(file_.empty());
   }
   Status load(const std::vector<uint8_t>& b) {
-    QuantizedActor a;
+    QuantisedActor a;
     return loadWeightFile(b.data(), b.size(), &a, nullptr);
   }
   std::unique_ptr<test::RandomActor> actor_;
@@ -483,7 +483,7 @@ class HistoryFileTest : public ::testing::Test {
 };
 
 TEST_F(HistoryFileTest, RoundTripCarriesHistoryLengthActivationAndGoldenHistory) {
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
   EXPECT_EQ(info.format_version, kWeightFormatVersion);
@@ -542,7 +542,7 @@ TEST_F(HistoryFileTest, GoldenHistoryIsCheckedAndUsedBySelfTest) {
   reseal(b);
   EXPECT_EQ(load(b), Status::kBadGoldenInput);
   // A reader that ignored the stored history (zeros) would compute another output.
-  QuantizedActor a;
+  QuantisedActor a;
   WeightFileInfo info;
   ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, &info), Status::kOk);
   Observation dropped = info.golden_input;
@@ -564,7 +564,7 @@ TEST(WeightFileV1, OldVersionStillLoadsAndActsLikeItsV2Twin) {
   const std::vector<uint8_t> v2 = test::makeWeightFile(actor);
   const std::vector<uint8_t> v1 = toV1(v2);
   ASSERT_EQ(v1.size() + kV1Shift, v2.size());
-  QuantizedActor a1, a2;
+  QuantisedActor a1, a2;
   WeightFileInfo i1, i2;
   ASSERT_EQ(loadWeightFile(v1.data(), v1.size(), &a1, &i1), Status::kOk);
   ASSERT_EQ(loadWeightFile(v2.data(), v2.size(), &a2, &i2), Status::kOk);

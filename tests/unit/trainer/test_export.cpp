@@ -109,7 +109,7 @@ TEST(Export, WeightFileLoadsAndInt8StaysCloseToFloat) {
   prov.seed = 5;
   prov.train_steps = 1234;
   const auto bytes = buildWeightFile(actor, flight::identityNormalisation(), flight::ObservationConfig{}, prov);
-  flight::QuantizedActor q;
+  flight::QuantisedActor q;
   flight::WeightFileInfo info;
   ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &q, &info), flight::Status::kOk);
   EXPECT_EQ(info.provenance.train_steps, 1234u);
@@ -148,7 +148,7 @@ TEST(Export, HistoryTanhActorExportsAndFliesLikeTheTrainerActor) {
     const char algo[] = "TD3";
     std::copy(algo, algo + sizeof algo, prov.algo.begin());
     const auto bytes = buildWeightFile(actor, norm, flight::ObservationConfig{}, prov);
-    flight::QuantizedActor q;
+    flight::QuantisedActor q;
     flight::WeightFileInfo info;
     // loadWeightFile runs the golden self-test on the stored (non-trivial) golden history.
     ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &q, &info), flight::Status::kOk);

@@ -32,7 +32,7 @@ struct Model {
   FloatTensors tensors;
   Normalisation norm = identityNormalisation();
   std::vector<uint8_t> file;
-  QuantizedActor q;
+  QuantisedActor q;
 
   Model(bool gat, uint32_t hidden) : desc(makeDesc(gat, hidden)), storage(kTensorCount) {
     std::mt19937 rng(1);

@@ -28,7 +28,7 @@ int px(double v) { return std::max(1, static_cast<int>(std::lround(v))); }
 
 }  // namespace
 
-const cv::Scalar& paletteColor(std::size_t i) {
+const cv::Scalar& paletteColour(std::size_t i) {
   static const cv::Scalar kPalette[] = {
       {180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},  {189, 103, 148},
       {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23}};
@@ -88,12 +88,12 @@ cv::Size textSize(const std::string& s, double font_scale, double scale, int thi
 }
 
 void putTextScaled(cv::Mat& canvas, const std::string& s, cv::Point2d org, double font_scale,
-                   const cv::Scalar& color, double scale, int thickness) {
+                   const cv::Scalar& colour, double scale, int thickness) {
   cv::putText(canvas, s, cv::Point(static_cast<int>(org.x), static_cast<int>(org.y)), kFont,
-              font_scale * scale, color, px(thickness * scale), cv::LINE_AA);
+              font_scale * scale, colour, px(thickness * scale), cv::LINE_AA);
 }
 
-void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& color,
+void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& colour,
                   double size_px, double thickness_px) {
   const int t = px(thickness_px);
   const double r = size_px / 2.0;
@@ -101,19 +101,19 @@ void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& co
     std::vector<cv::Point> fp;
     for (const auto& p : pts) fp.push_back(fixedPoint(p));
     if (filled) {
-      cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{fp}, color, cv::LINE_AA, kShift);
+      cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{fp}, colour, cv::LINE_AA, kShift);
     } else {
-      cv::polylines(canvas, fp, true, color, t, cv::LINE_AA, kShift);
+      cv::polylines(canvas, fp, true, colour, t, cv::LINE_AA, kShift);
     }
   };
   switch (m) {
     case Marker::kNone:
       break;
     case Marker::kCircle:
-      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), color, t, cv::LINE_AA, kShift);
+      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, t, cv::LINE_AA, kShift);
       break;
     case Marker::kCircleFilled:
-      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), color, cv::FILLED, cv::LINE_AA, kShift);
+      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, cv::FILLED, cv::LINE_AA, kShift);
       break;
     case Marker::kSquare:
       poly({{c.x - r, c.y - r}, {c.x + r, c.y - r}, {c.x + r, c.y + r}, {c.x - r, c.y + r}}, false);
@@ -127,12 +127,12 @@ void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& co
       poly({{c.x, c.y - r * 1.2}, {c.x + r, c.y}, {c.x, c.y + r * 1.2}, {c.x - r, c.y}}, true);
       break;
     case Marker::kCross:
-      cv::line(canvas, fixedPoint({c.x - r, c.y}), fixedPoint({c.x + r, c.y}), color, t, cv::LINE_AA, kShift);
-      cv::line(canvas, fixedPoint({c.x, c.y - r}), fixedPoint({c.x, c.y + r}), color, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y}), fixedPoint({c.x + r, c.y}), colour, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x, c.y - r}), fixedPoint({c.x, c.y + r}), colour, t, cv::LINE_AA, kShift);
       break;
     case Marker::kX:
-      cv::line(canvas, fixedPoint({c.x - r, c.y - r}), fixedPoint({c.x + r, c.y + r}), color, t, cv::LINE_AA, kShift);
-      cv::line(canvas, fixedPoint({c.x - r, c.y + r}), fixedPoint({c.x + r, c.y - r}), color, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y - r}), fixedPoint({c.x + r, c.y + r}), colour, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y + r}), fixedPoint({c.x + r, c.y - r}), colour, t, cv::LINE_AA, kShift);
       break;
     case Marker::kStar: {
       std::vector<cv::Point2d> pts;
@@ -264,7 +264,7 @@ void Axes::drawBackground() {
 
 void Axes::drawFrame() { cv::rectangle(canvas_, plot_, kBlack, px(scale_), cv::LINE_AA); }
 
-void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv::Scalar& color,
+void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv::Scalar& colour,
                     double thickness, LineStyle style, double scale) {
   if (pts.size() < 2) return;
   const int t = px(thickness);
@@ -272,7 +272,7 @@ void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv:
     std::vector<cv::Point> fp;
     fp.reserve(pts.size());
     for (const auto& p : pts) fp.push_back(fixedPoint(p));
-    cv::polylines(roi, fp, false, color, t, cv::LINE_AA, kShift);
+    cv::polylines(roi, fp, false, colour, t, cv::LINE_AA, kShift);
     return;
   }
   // Dash pattern in pixels, scaled with the line so thick dashes stay dashes.
@@ -290,7 +290,7 @@ void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv:
       if (drawing) {
         const cv::Point2d p0 = a + (b - a) * (pos / len);
         const cv::Point2d p1 = a + (b - a) * ((pos + seg) / len);
-        cv::line(roi, fixedPoint(p0), fixedPoint(p1), color, t, cv::LINE_AA, kShift);
+        cv::line(roi, fixedPoint(p0), fixedPoint(p1), colour, t, cv::LINE_AA, kShift);
       }
       pos += seg;
       phase += seg;
@@ -299,14 +299,14 @@ void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv:
   }
 }
 
-void Axes::line(const std::vector<double>& xs, const std::vector<double>& ys, const cv::Scalar& color,
+void Axes::line(const std::vector<double>& xs, const std::vector<double>& ys, const cv::Scalar& colour,
                 double thickness_px, LineStyle style) {
   cv::Mat roi = canvas_(plot_);
   std::vector<cv::Point2d> run;
   const std::size_t n = std::min(xs.size(), ys.size());
   for (std::size_t i = 0; i <= n; ++i) {
     if (i == n || !std::isfinite(xs[i]) || !std::isfinite(ys[i])) {
-      drawPolylinePx(roi, run, color, thickness_px * scale_, style, scale_);
+      drawPolylinePx(roi, run, colour, thickness_px * scale_, style, scale_);
       run.clear();
       continue;
     }
@@ -315,7 +315,7 @@ void Axes::line(const std::vector<double>& xs, const std::vector<double>& ys, co
 }
 
 void Axes::band(const std::vector<double>& xs, const std::vector<double>& lo,
-                const std::vector<double>& hi, const cv::Scalar& color, double alpha) {
+                const std::vector<double>& hi, const cv::Scalar& colour, double alpha) {
   cv::Mat roi = canvas_(plot_);
   cv::Mat overlay = roi.clone();
   const std::size_t n = std::min({xs.size(), lo.size(), hi.size()});
@@ -324,7 +324,7 @@ void Axes::band(const std::vector<double>& xs, const std::vector<double>& lo,
     if (upper.size() >= 2) {
       std::vector<cv::Point> poly = upper;
       poly.insert(poly.end(), lower.rbegin(), lower.rend());
-      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, color, cv::LINE_AA, kShift);
+      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, colour, cv::LINE_AA, kShift);
     }
     upper.clear();
     lower.clear();
@@ -341,35 +341,35 @@ void Axes::band(const std::vector<double>& xs, const std::vector<double>& lo,
   cv::addWeighted(overlay, alpha, roi, 1.0 - alpha, 0.0, roi);
 }
 
-void Axes::marker(double x, double y, Marker m, const cv::Scalar& color, double size_px, double thickness_px) {
+void Axes::marker(double x, double y, Marker m, const cv::Scalar& colour, double size_px, double thickness_px) {
   if (!std::isfinite(x) || !std::isfinite(y)) return;
   cv::Mat roi = canvas_(plot_);
-  drawMarkerPx(roi, toPlot(x, y), m, color, size_px * scale_, thickness_px * scale_);
+  drawMarkerPx(roi, toPlot(x, y), m, colour, size_px * scale_, thickness_px * scale_);
 }
 
-void Axes::vline(double x, const cv::Scalar& color, LineStyle style, double thickness_px) {
+void Axes::vline(double x, const cv::Scalar& colour, LineStyle style, double thickness_px) {
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x, y0_);
-  drawPolylinePx(roi, {{p.x, 0.0}, {p.x, static_cast<double>(plot_.height)}}, color, thickness_px * scale_, style, scale_);
+  drawPolylinePx(roi, {{p.x, 0.0}, {p.x, static_cast<double>(plot_.height)}}, colour, thickness_px * scale_, style, scale_);
 }
 
-void Axes::hline(double y, const cv::Scalar& color, LineStyle style, double thickness_px) {
+void Axes::hline(double y, const cv::Scalar& colour, LineStyle style, double thickness_px) {
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x0_, y);
-  drawPolylinePx(roi, {{0.0, p.y}, {static_cast<double>(plot_.width), p.y}}, color, thickness_px * scale_, style, scale_);
+  drawPolylinePx(roi, {{0.0, p.y}, {static_cast<double>(plot_.width), p.y}}, colour, thickness_px * scale_, style, scale_);
 }
 
-void Axes::text(double x, double y, const std::string& s, const cv::Scalar& color, double dx_px,
+void Axes::text(double x, double y, const std::string& s, const cv::Scalar& colour, double dx_px,
                 double dy_px, double font_scale) {
   if (!std::isfinite(x) || !std::isfinite(y)) return;
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x, y);
   const cv::Point2d org{p.x + dx_px * scale_, p.y + dy_px * scale_};
   putTextScaled(roi, s, org, font_scale, kWhite, scale_, 4);
-  putTextScaled(roi, s, org, font_scale, color, scale_);
+  putTextScaled(roi, s, org, font_scale, colour, scale_);
 }
 
-void Axes::circle(double x, double y, double r, const cv::Scalar& color, double thickness_px, LineStyle style) {
+void Axes::circle(double x, double y, double r, const cv::Scalar& colour, double thickness_px, LineStyle style) {
   std::vector<double> xs, ys;
   constexpr int kSegments = 120;
   for (int k = 0; k <= kSegments; ++k) {
@@ -377,7 +377,7 @@ void Axes::circle(double x, double y, double r, const cv::Scalar& color, double 
     xs.push_back(x + r * std::cos(a));
     ys.push_back(y + r * std::sin(a));
   }
-  line(xs, ys, color, thickness_px, style);
+  line(xs, ys, colour, thickness_px, style);
 }
 
 namespace {
@@ -413,11 +413,11 @@ void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Po
       cv::Rect patch(static_cast<int>(sx0), static_cast<int>(cy - 7 * s), static_cast<int>(sample_w), static_cast<int>(14 * s));
       patch &= cv::Rect(0, 0, canvas.cols, canvas.rows);
       cv::Mat pr = canvas(patch);
-      cv::Mat col(pr.size(), pr.type(), e.color);
+      cv::Mat col(pr.size(), pr.type(), e.colour);
       cv::addWeighted(col, band_alpha, pr, 1.0 - band_alpha, 0.0, pr);
     }
-    if (e.line) drawPolylinePx(canvas, {{sx0, cy}, {sx1, cy}}, e.color, 2.0 * s, e.style, s);
-    if (e.marker != Marker::kNone) drawMarkerPx(canvas, {(sx0 + sx1) / 2.0, cy}, e.marker, e.color, 9 * s, 2 * s);
+    if (e.line) drawPolylinePx(canvas, {{sx0, cy}, {sx1, cy}}, e.colour, 2.0 * s, e.style, s);
+    if (e.marker != Marker::kNone) drawMarkerPx(canvas, {(sx0 + sx1) / 2.0, cy}, e.marker, e.colour, 9 * s, 2 * s);
     const auto ts = textSize(e.label, kLegendFont, s);
     putTextScaled(canvas, e.label, {sx1 + pad, cy + ts.height / 2.0}, kLegendFont, kBlack, s);
   }

@@ -36,8 +36,8 @@ cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigur
   ax.drawBackground();
   std::vector<LegendEntry> legend;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    ax.line(xs[i], ys[i], paletteColor(i), 2.0);
-    legend.push_back({runs[i].label, paletteColor(i)});
+    ax.line(xs[i], ys[i], paletteColour(i), 2.0);
+    legend.push_back({runs[i].label, paletteColour(i)});
   }
   for (std::size_t k = 0; k < opt.event_steps.size(); ++k) {
     ax.vline(opt.event_steps[k], kBlack, LineStyle::kDashed, 1.5);

@@ -18,10 +18,10 @@ namespace plot {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const cv::Scalar kLinkColor(170, 170, 170);
-const cv::Scalar kGoalColor(0, 170, 255);
-const cv::Scalar kJoinColor(60, 160, 30);
-const cv::Scalar kCurveColor(180, 119, 31);
+const cv::Scalar kLinkColour(170, 170, 170);
+const cv::Scalar kGoalColour(0, 170, 255);
+const cv::Scalar kJoinColour(60, 160, 30);
+const cv::Scalar kCurveColour(180, 119, 31);
 
 // Renders frames of one run. The axes backgrounds and the faded full error curve are drawn
 // once into base_; each frame copies it and draws the moving parts.
@@ -87,9 +87,9 @@ class VideoRenderer {
     if (opt.scenario) {
       for (std::size_t k = 0; k < opt.scenario->waypoints.size(); ++k) {
         const metrics::Vec3 w = metrics::toVec3(opt.scenario->waypoints[k].pos_m);
-        p.top.marker(w.x, w.y, Marker::kStar, kGoalColor, 14.0);
+        p.top.marker(w.x, w.y, Marker::kStar, kGoalColour, 14.0);
         p.top.text(w.x, w.y, fmt::format("WP{}", k + 1), kBlack, 9.0, -7.0, 0.45);
-        p.side.marker(w.x, w.z, Marker::kStar, kGoalColor, 14.0);
+        p.side.marker(w.x, w.z, Marker::kStar, kGoalColour, 14.0);
       }
     }
   }
@@ -114,7 +114,7 @@ class VideoRenderer {
         ys.push_back(t[k].y);
         zs.push_back(t[k].z);
       }
-      const cv::Scalar col = fade(paletteColor(static_cast<std::size_t>(id)));
+      const cv::Scalar col = fade(paletteColour(static_cast<std::size_t>(id)));
       p.top.line(xs, ys, col, 1.5);
       p.side.line(xs, zs, col, 1.5);
     }
@@ -129,16 +129,16 @@ class VideoRenderer {
         if (d <= opt_.comm_radius_m) near.push_back({d, b});
       }
       std::sort(near.begin(), near.end());
-      if (opt_.max_neighbors > 0 && near.size() > static_cast<std::size_t>(opt_.max_neighbors)) {
-        near.resize(static_cast<std::size_t>(opt_.max_neighbors));
+      if (opt_.max_neighbours > 0 && near.size() > static_cast<std::size_t>(opt_.max_neighbours)) {
+        near.resize(static_cast<std::size_t>(opt_.max_neighbours));
       }
       for (const auto& [d, b] : near) links.insert({std::min(a, b), std::max(a, b)});
     }
     for (const auto& [a, b] : links) {
       const auto& pa = alive[a]->pos_m;
       const auto& pb = alive[b]->pos_m;
-      p.top.line({pa.x, pb.x}, {pa.y, pb.y}, kLinkColor, 1.2);
-      p.side.line({pa.x, pb.x}, {pa.z, pb.z}, kLinkColor, 1.2);
+      p.top.line({pa.x, pb.x}, {pa.y, pb.y}, kLinkColour, 1.2);
+      p.side.line({pa.x, pb.x}, {pa.z, pb.z}, kLinkColour, 1.2);
     }
 
     // Slots around the current centroid.
@@ -163,7 +163,7 @@ class VideoRenderer {
     for (const auto& ch : changes_) {
       if (ch.step > f.step) continue;
       if (ch.kind == metrics::TopologyChange::Kind::kJoined) {
-        p.top.marker(ch.pos_m.x, ch.pos_m.y, Marker::kTriangle, kJoinColor, 12.0, 1.5);
+        p.top.marker(ch.pos_m.x, ch.pos_m.y, Marker::kTriangle, kJoinColour, 12.0, 1.5);
       } else {
         p.top.marker(ch.pos_m.x, ch.pos_m.y, Marker::kX, kRed, 12.0, 2.0);
         p.top.text(ch.pos_m.x, ch.pos_m.y, fmt::format("{} lost", ch.id), kRed, 8.0, 14.0, 0.42);
@@ -173,7 +173,7 @@ class VideoRenderer {
 
     // UAVs.
     for (const auto* u : alive) {
-      const auto& col = paletteColor(static_cast<std::size_t>(u->id));
+      const auto& col = paletteColour(static_cast<std::size_t>(u->id));
       p.top.marker(u->pos_m.x, u->pos_m.y, Marker::kCircleFilled, col, 12.0);
       p.top.text(u->pos_m.x, u->pos_m.y, std::to_string(u->id), kBlack, 8.0, -8.0, 0.5);
       p.side.marker(u->pos_m.x, u->pos_m.z, Marker::kCircleFilled, col, 10.0);
@@ -190,9 +190,9 @@ class VideoRenderer {
       ys.push_back(e.swarm_error_m);
       e_now = e.swarm_error_m;
     }
-    p.err.line(xs, ys, kCurveColor, 2.0);
+    p.err.line(xs, ys, kCurveColour, 2.0);
     p.err.vline(f.step, kGrey, LineStyle::kSolid, 1.0);
-    if (std::isfinite(e_now)) p.err.marker(f.step, e_now, Marker::kCircleFilled, kCurveColor, 8.0);
+    if (std::isfinite(e_now)) p.err.marker(f.step, e_now, Marker::kCircleFilled, kCurveColour, 8.0);
     p.err.drawFrame();
 
     const std::string head = fmt::format("step {}   t = {:.2f} s   alive {}   E = {}", f.step, f.time_s,

@@ -126,13 +126,13 @@ cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const Tr
       lo[k] = b.mean[k] - b.std[k];
       hi[k] = b.mean[k] + b.std[k];
     }
-    ax.band(b.x, lo, hi, paletteColor(i), 0.22);
+    ax.band(b.x, lo, hi, paletteColour(i), 0.22);
   }
   for (std::size_t i = 0; i < bands.size(); ++i) {
-    ax.line(bands[i].x, bands[i].mean, paletteColor(i), 2.2);
+    ax.line(bands[i].x, bands[i].mean, paletteColour(i), 2.2);
     const int seeds = static_cast<int>(algos[i].seeds.size());
     legend.push_back({algos[i].label + " (" + std::to_string(seeds) + (seeds == 1 ? " seed)" : " seeds)"),
-                      paletteColor(i), LineStyle::kSolid, true, Marker::kNone, true});
+                      paletteColour(i), LineStyle::kSolid, true, Marker::kNone, true});
   }
   ax.drawFrame();
   ax.legend(legend, Corner::kAuto, 0.22);

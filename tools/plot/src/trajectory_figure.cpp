@@ -15,9 +15,9 @@ namespace plot {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const cv::Scalar kGoalColor(0, 170, 255);    // amber
-const cv::Scalar kJoinColor(60, 160, 30);    // green
-const cv::Scalar kCrashColor(30, 30, 30);
+const cv::Scalar kGoalColour(0, 170, 255);    // amber
+const cv::Scalar kJoinColour(60, 160, 30);    // green
+const cv::Scalar kCrashColour(30, 30, 30);
 
 struct Track {
   std::vector<double> x, y, z;
@@ -123,12 +123,12 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   side.hline(0.0, kGrey, LineStyle::kSolid, 3.0);  // ground
 
   // Tracks.
-  std::map<int, cv::Scalar> color_of;
+  std::map<int, cv::Scalar> colour_of;
   for (const auto& [id, t] : tracks) {
     if (!t.started) continue;
-    color_of[id] = paletteColor(static_cast<std::size_t>(id));  // same colour per id as the video
-    top.line(t.x, t.y, color_of[id], 1.6);
-    side.line(t.x, t.z, color_of[id], 1.6);
+    colour_of[id] = paletteColour(static_cast<std::size_t>(id));  // same colour per id as the video
+    top.line(t.x, t.y, colour_of[id], 1.6);
+    side.line(t.x, t.z, colour_of[id], 1.6);
   }
   top.line(cx, cy, kBlack, 1.4, LineStyle::kDotted);
   side.line(cx, cz, kBlack, 1.4, LineStyle::kDotted);
@@ -137,17 +137,17 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   if (opt.scenario) {
     for (std::size_t k = 0; k < opt.scenario->waypoints.size(); ++k) {
       const metrics::Vec3 p = metrics::toVec3(opt.scenario->waypoints[k].pos_m);
-      top.marker(p.x, p.y, Marker::kStar, kGoalColor, 16.0);
+      top.marker(p.x, p.y, Marker::kStar, kGoalColour, 16.0);
       top.text(p.x, p.y, fmt::format("WP{}", k + 1), kBlack, 10.0, -8.0);
-      side.marker(p.x, p.z, Marker::kStar, kGoalColor, 16.0);
+      side.marker(p.x, p.z, Marker::kStar, kGoalColour, 16.0);
     }
   }
 
   // Start markers.
   for (const auto& [id, t] : tracks) {
     if (!t.started) continue;
-    top.marker(t.start.x, t.start.y, Marker::kCircle, color_of[id], 11.0, 2.0);
-    side.marker(t.start.x, t.start.z, Marker::kCircle, color_of[id], 11.0, 2.0);
+    top.marker(t.start.x, t.start.y, Marker::kCircle, colour_of[id], 11.0, 2.0);
+    side.marker(t.start.x, t.start.z, Marker::kCircle, colour_of[id], 11.0, 2.0);
   }
 
   // Topology events.
@@ -155,13 +155,13 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   for (const auto& c : metrics::topologyChanges(trajectory)) {
     if (c.kind == metrics::TopologyChange::Kind::kJoined) {
       any_joined = true;
-      top.marker(c.pos_m.x, c.pos_m.y, Marker::kTriangleFilled, kJoinColor, 14.0);
-      side.marker(c.pos_m.x, c.pos_m.z, Marker::kTriangleFilled, kJoinColor, 14.0);
-      top.text(c.pos_m.x, c.pos_m.y, fmt::format("{} joined @{}", c.id, c.step), kJoinColor, 10.0, 16.0);
+      top.marker(c.pos_m.x, c.pos_m.y, Marker::kTriangleFilled, kJoinColour, 14.0);
+      side.marker(c.pos_m.x, c.pos_m.z, Marker::kTriangleFilled, kJoinColour, 14.0);
+      top.text(c.pos_m.x, c.pos_m.y, fmt::format("{} joined @{}", c.id, c.step), kJoinColour, 10.0, 16.0);
       continue;
     }
     const bool removed = scheduledRemoval(opt.scenario, c.id, c.step);
-    const cv::Scalar col = removed ? kRed : kCrashColor;
+    const cv::Scalar col = removed ? kRed : kCrashColour;
     (removed ? any_removed : any_crashed) = true;
     top.marker(c.pos_m.x, c.pos_m.y, Marker::kX, col, 14.0, 3.0);
     side.marker(c.pos_m.x, c.pos_m.z, Marker::kX, col, 14.0, 3.0);
@@ -213,8 +213,8 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
     }
   }
   for (const auto* u : alive) {
-    top.marker(u->pos_m.x, u->pos_m.y, Marker::kCircleFilled, color_of[u->id], 10.0);
-    side.marker(u->pos_m.x, u->pos_m.z, Marker::kCircleFilled, color_of[u->id], 10.0);
+    top.marker(u->pos_m.x, u->pos_m.y, Marker::kCircleFilled, colour_of[u->id], 10.0);
+    side.marker(u->pos_m.x, u->pos_m.z, Marker::kCircleFilled, colour_of[u->id], 10.0);
     top.text(u->pos_m.x, u->pos_m.y, std::to_string(u->id), kBlack, 7.0, -7.0, 0.45);
   }
   top.drawFrame();
@@ -222,16 +222,16 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
 
   // Legends below the side view: UAV colours, then symbols.
   std::vector<LegendEntry> uavs, symbols;
-  for (const auto& [id, col] : color_of) uavs.push_back({fmt::format("UAV {}", id), col});
+  for (const auto& [id, col] : colour_of) uavs.push_back({fmt::format("UAV {}", id), col});
   symbols.push_back({"start", kBlack, LineStyle::kSolid, false, Marker::kCircle});
   symbols.push_back({"end", kBlack, LineStyle::kSolid, false, Marker::kCircleFilled});
   if (any_slot) symbols.push_back({"slot at end", kBlack, LineStyle::kSolid, false, Marker::kSquare});
   symbols.push_back({fmt::format("R = {:.2f} m ring", opt.radius_m), kGrey, LineStyle::kDashed});
   symbols.push_back({"centroid", kBlack, LineStyle::kDotted});
-  if (opt.scenario && !opt.scenario->waypoints.empty()) symbols.push_back({"goal (waypoint)", kGoalColor, LineStyle::kSolid, false, Marker::kStar});
+  if (opt.scenario && !opt.scenario->waypoints.empty()) symbols.push_back({"goal (waypoint)", kGoalColour, LineStyle::kSolid, false, Marker::kStar});
   if (any_removed) symbols.push_back({"removed (event)", kRed, LineStyle::kSolid, false, Marker::kX});
-  if (any_crashed) symbols.push_back({opt.scenario ? "crashed" : "lost", kCrashColor, LineStyle::kSolid, false, Marker::kX});
-  if (any_joined) symbols.push_back({"joined (event)", kJoinColor, LineStyle::kSolid, false, Marker::kTriangleFilled});
+  if (any_crashed) symbols.push_back({opt.scenario ? "crashed" : "lost", kCrashColour, LineStyle::kSolid, false, Marker::kX});
+  if (any_joined) symbols.push_back({"joined (event)", kJoinColour, LineStyle::kSolid, false, Marker::kTriangleFilled});
   // Split the UAV list into columns of at most the symbol count so many UAVs still fit.
   const int legend_y = static_cast<int>((side_h + 10) * s);
   int legend_x = static_cast<int>((left_w + 80) * s);

@@ -14,7 +14,7 @@ enum class LineStyle { kSolid, kDashed, kDotted };
 enum class Marker { kNone, kCircle, kCircleFilled, kSquare, kTriangle, kTriangleFilled, kCross, kX, kStar, kDiamond };
 
 // Ten distinguishable colours (matplotlib "tab10"), BGR.
-const cv::Scalar& paletteColor(std::size_t i);
+const cv::Scalar& paletteColour(std::size_t i);
 inline const cv::Scalar kBlack(0, 0, 0);
 inline const cv::Scalar kGrey(150, 150, 150);
 inline const cv::Scalar kLightGrey(225, 225, 225);
@@ -23,7 +23,7 @@ inline const cv::Scalar kRed(0, 0, 150);  // dark red: palette entry 3 is the pl
 
 struct LegendEntry {
   std::string label;
-  cv::Scalar color = kBlack;
+  cv::Scalar colour = kBlack;
   LineStyle style = LineStyle::kSolid;
   bool line = true;
   Marker marker = Marker::kNone;
@@ -61,21 +61,21 @@ class Axes {
   void drawFrame();
 
   // NaN values break the line (no sample, no segment).
-  void line(const std::vector<double>& xs, const std::vector<double>& ys, const cv::Scalar& color,
+  void line(const std::vector<double>& xs, const std::vector<double>& ys, const cv::Scalar& colour,
             double thickness_px = 2.0, LineStyle style = LineStyle::kSolid);
   // Filled area between lo and hi, blended with `alpha`.
   void band(const std::vector<double>& xs, const std::vector<double>& lo,
-            const std::vector<double>& hi, const cv::Scalar& color, double alpha = 0.25);
-  void marker(double x, double y, Marker m, const cv::Scalar& color, double size_px = 8.0,
+            const std::vector<double>& hi, const cv::Scalar& colour, double alpha = 0.25);
+  void marker(double x, double y, Marker m, const cv::Scalar& colour, double size_px = 8.0,
               double thickness_px = 2.0);
-  void vline(double x, const cv::Scalar& color, LineStyle style, double thickness_px = 1.5);
-  void hline(double y, const cv::Scalar& color, LineStyle style, double thickness_px = 1.5);
+  void vline(double x, const cv::Scalar& colour, LineStyle style, double thickness_px = 1.5);
+  void hline(double y, const cv::Scalar& colour, LineStyle style, double thickness_px = 1.5);
   // Text at data point (x, y), offset by (dx, dy) output pixels, clipped to the plot area,
   // on a white halo so it stays readable over lines.
-  void text(double x, double y, const std::string& s, const cv::Scalar& color,
+  void text(double x, double y, const std::string& s, const cv::Scalar& colour,
             double dx_px = 6.0, double dy_px = -6.0, double font_scale = 0.5);
   // Circle of radius r (data units of x) around (x, y).
-  void circle(double x, double y, double r, const cv::Scalar& color, double thickness_px,
+  void circle(double x, double y, double r, const cv::Scalar& colour, double thickness_px,
               LineStyle style = LineStyle::kSolid);
   void legend(const std::vector<LegendEntry>& entries, Corner corner = Corner::kTopRight,
               double band_alpha = 0.25);
@@ -101,14 +101,14 @@ class Axes {
 
 // Text helpers on a raw canvas (sizes in output pixels times `scale`).
 void putTextScaled(cv::Mat& canvas, const std::string& s, cv::Point2d org, double font_scale,
-                   const cv::Scalar& color, double scale, int thickness = 1);
+                   const cv::Scalar& colour, double scale, int thickness = 1);
 cv::Size textSize(const std::string& s, double font_scale, double scale, int thickness = 1);
 // Draws a marker centred at a canvas pixel; sizes in canvas pixels (already scaled).
-void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& color,
+void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& colour,
                   double size_px, double thickness_px);
 // Polyline through canvas pixels, solid/dashed/dotted; thickness in canvas pixels, `scale`
 // sizes the dash pattern.
-void drawPolylinePx(cv::Mat& canvas, const std::vector<cv::Point2d>& pts, const cv::Scalar& color,
+void drawPolylinePx(cv::Mat& canvas, const std::vector<cv::Point2d>& pts, const cv::Scalar& colour,
                     double thickness, LineStyle style, double scale);
 // Legend box with its top-left corner at a canvas pixel; legendSize gives its size first.
 cv::Size legendSize(const std::vector<LegendEntry>& entries, double scale);

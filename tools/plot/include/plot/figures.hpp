@@ -80,7 +80,7 @@ struct RunVideoOptions {
   metrics::SlotGeometry slot_geometry = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   std::optional<sim::Scenario> scenario;
   double comm_radius_m = flight::kCommRadius_m;  // neighbour links drawn within this (d_c)
-  int max_neighbors = flight::kMaxNeighbors;  // links to the K nearest inside d_c; 0 = all
+  int max_neighbours = flight::kMaxNeighbours;  // links to the K nearest inside d_c; 0 = all
   int stride = 2;              // one video frame every this many steps
   double fps = 50.0;           // 100 Hz / stride 2 at 50 fps = real time
   double trail_s = 1.0;        // length of the fading track behind each UAV

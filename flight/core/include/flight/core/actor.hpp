@@ -54,7 +54,7 @@ struct QuantLinear {
 // file buffer (char types may alias any storage, no alignment needed); the float scales
 // and biases are copied into fixed arrays here (the buffer may be unaligned, and a float*
 // into a byte buffer would be an aliasing violation). The buffer must outlive the actor.
-struct QuantizedActor {
+struct QuantisedActor {
   ActorDescriptor desc{};
   ObservationConfig obs_config{};
   Normalisation norm{};
@@ -65,10 +65,10 @@ struct QuantizedActor {
   std::array<float, kActionDim> w3_scale{}, b3{};
   bool valid = false;
 
-  QuantizedActor() = default;
+  QuantisedActor() = default;
   // The views point into this object's own arrays: copying must re-point them.
-  QuantizedActor(const QuantizedActor& other) { *this = other; }
-  QuantizedActor& operator=(const QuantizedActor& other);
+  QuantisedActor(const QuantisedActor& other) { *this = other; }
+  QuantisedActor& operator=(const QuantisedActor& other);
   // Re-points every QuantLinear's row_scale/bias at this object's arrays (after a copy or
   // after filling the arrays).
   void rebind();
@@ -81,7 +81,7 @@ struct QuantizedActor {
 // FLT_MAX-scale input, normalisation or row scale); u is then the result of a second,
 // saturating pass (every inf clamped to +-FLT_MAX): in [-1, 1], but far outside what the
 // network was trained on, so FlightCore flies PID instead.
-Status actorForwardInt8(const QuantizedActor& actor, const Observation& raw, Action* u);
+Status actorForwardInt8(const QuantisedActor& actor, const Observation& raw, Action* u);
 
 // Building block, exposed for benchmarks/tests: y = row_scale * sx * (W8 . q16(x)) + b.
 void quantLinearForward(const QuantLinear& layer, const float* x, float* y);

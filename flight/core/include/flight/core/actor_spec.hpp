@@ -76,7 +76,7 @@ constexpr int kNeighbourDim = 6;    // [dp (3), dv (3)]
 constexpr int kStateQueryDim = 6;   // s = [v, omega]
 constexpr int kStateQueryOffset = kObsVelocity;
 static_assert(kObsOmega == kObsVelocity + 3, "s = [v, omega] must be contiguous");
-constexpr int kMlpInputDim = kSelfDim + kMaxNeighbors * kNeighbourDim;  // 43
+constexpr int kMlpInputDim = kSelfDim + kMaxNeighbours * kNeighbourDim;  // 43
 
 // Capacities of the actor (compile-time; files beyond them are rejected as absurd).
 constexpr int kMaxHidden = 256;
@@ -86,9 +86,9 @@ constexpr int kMaxAttnDim = 32;     // dk and dh
 constexpr int kMaxActionHistory = 32;
 constexpr int kMaxHistoryInput = kActionDim * kMaxActionHistory;
 constexpr int kMaxLayerInput = kSelfDim +
-                               (kMaxAttnDim > kMaxNeighbors * kNeighbourDim
+                               (kMaxAttnDim > kMaxNeighbours * kNeighbourDim
                                     ? kMaxAttnDim
-                                    : kMaxNeighbors * kNeighbourDim) +
+                                    : kMaxNeighbours * kNeighbourDim) +
                                kMaxHistoryInput;
 static_assert(kMaxLayerInput <= kMaxHidden, "scratch buffers are sized by kMaxHidden");
 
@@ -103,7 +103,7 @@ struct ActorDescriptor {
   ActorVariant variant = ActorVariant::kGat;
   uint32_t self_dim = kSelfDim;            // D_self, must equal kSelfDim
   uint32_t neighbour_dim = 3;              // dn: GAT 3 or 6; MLP: 6 (per-neighbour width)
-  uint32_t max_neighbors = kMaxNeighbors;  // K, must equal kMaxNeighbors
+  uint32_t max_neighbours = kMaxNeighbours;  // K, must equal kMaxNeighbours
   uint32_t key_dim = 16;                   // dk (GAT), 0 for MLP
   uint32_t attn_dim = 16;                  // dh (GAT), 0 for MLP
   uint32_t hidden1 = 256;                  // H1

@@ -83,7 +83,7 @@ class FlightCore {
   StepOutput step(const UavState& self, uint32_t step);
 
   bool initialised() const { return initialised_; }
-  const QuantizedActor& actor() const { return actor_; }
+  const QuantisedActor& actor() const { return actor_; }
   const WeightFileInfo& weightInfo() const { return info_; }
   // The last H commands step() returned, newest first (H from the weight file, 0 without
   // one); updated every step in both modes, so a PID-to-actor switch sees the real past.
@@ -93,7 +93,7 @@ class FlightCore {
 
  private:
   FlightCoreConfig config_{};
-  QuantizedActor actor_{};
+  QuantisedActor actor_{};
   WeightFileInfo info_{};
   PidController pid_{};
   BvcFilter bvc_{};

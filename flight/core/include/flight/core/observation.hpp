@@ -45,8 +45,8 @@ class ActionHistory {
 // Raw (physical units) or normalised observation; same struct for both.
 struct Observation {
   std::array<float, kSelfDim> self{};
-  std::array<std::array<float, kNeighbourDim>, kMaxNeighbors> neighbours{};  // zero-padded
-  std::array<int32_t, kMaxNeighbors> neighbour_ids{-1, -1, -1};  // -1 for padding rows
+  std::array<std::array<float, kNeighbourDim>, kMaxNeighbours> neighbours{};  // zero-padded
+  std::array<int32_t, kMaxNeighbours> neighbour_ids{-1, -1, -1};  // -1 for padding rows
   int neighbour_count = 0;  // rows [0, count) are valid, nearest first
   // Action history, newest first, 4 per entry: [0, 4 * history_length) valid, rest zero.
   // Never normalised (normaliseObservation copies it).

@@ -7,7 +7,7 @@
 namespace flight {
 
 constexpr int kMaxAgents = 64;     // swarm capacity (one bit each in a uint64 live mask)
-constexpr int kMaxNeighbors = 3;   // K nearest neighbours in the observation (paper: K = 3)
+constexpr int kMaxNeighbours = 3;   // K nearest neighbours in the observation (paper: K = 3)
 constexpr int kActionDim = 4;      // one command per rotor, u in [-1, 1]
 
 using Vec3f = std::array<float, 3>;

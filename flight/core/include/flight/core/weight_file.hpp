@@ -8,7 +8,7 @@
 //     0     4  magic "SWQW"
 //     4     4  format_version (= kWeightFormatVersion = 2)
 //     8     4  total_size  (bytes of the whole file, CRC included)
-//    12    44  descriptor: variant, self_dim, neighbour_dim, max_neighbors, key_dim,
+//    12    44  descriptor: variant, self_dim, neighbour_dim, max_neighbours, key_dim,
 //              attn_dim, hidden1, hidden2, action_dim, action_history (H),
 //              hidden_activation (1 ReLU, 2 tanh)
 //    56     8  observation config: comm_radius_m, goal_clip_m (f32)
@@ -96,15 +96,15 @@ struct WeightFileInfo {
 // total_size vs size, CRC, descriptor, descriptor vs size, observation config,
 // normalisation, provenance, golden input/output, then per tensor: biases, row scales,
 // padding. The first defect found is returned. Does NOT run the golden self-test.
-Status parseWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
+Status parseWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
                        WeightFileInfo* info);
 
 // Boot self-test: runs the int8 actor on the stored golden input and compares with the
 // stored golden output (kGoldenTolerance). kGoldenMismatch on failure.
-Status runGoldenSelfTest(const QuantizedActor& actor, const WeightFileInfo& info);
+Status runGoldenSelfTest(const QuantisedActor& actor, const WeightFileInfo& info);
 
 // parse + self-test: what the node calls. On any failure *actor is left invalid.
-Status loadWeightFile(const uint8_t* data, size_t size, QuantizedActor* actor,
+Status loadWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
                       WeightFileInfo* info);
 
 // CRC-32 (IEEE 802.3, as zlib's crc32()); `crc` chains calls (pass the previous result).
