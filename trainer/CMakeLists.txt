@@ -4,7 +4,7 @@
 add_library(trainer_nn STATIC src/layers.cpp src/networks.cpp src/replay.cpp src/maddpg.cpp src/config.cpp)
 target_include_directories(trainer_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # flight_core for the observation/normalisation types the configs carry (header use only).
-target_link_libraries(trainer_nn PUBLIC Eigen3::Eigen flight_core PRIVATE yaml-cpp)
+target_link_libraries(trainer_nn PUBLIC Eigen3::Eigen flight_core PRIVATE swarm_yaml)
 swarm_warnings(trainer_nn)
 
 add_library(trainer_export STATIC src/export.cpp src/actor_init.cpp)

@@ -68,7 +68,7 @@ if(TARGET trainer_nn)
   # config.cpp compiled in directly: trainer_lib would drag in the whole environment and
   # training loop (Simbody, Eigen learners) for one YAML parser.
   swarm_fuzz_target(train_config SOURCES fuzz_train_config.cpp ../../trainer/src/config.cpp
-                    LIBS trainer_nn yaml-cpp)
+                    LIBS trainer_nn swarm_yaml)
 endif()
 if(TARGET flight_node_lib)
   swarm_fuzz_target(node_logic SOURCES fuzz_node_logic.cpp LIBS flight_node_lib)

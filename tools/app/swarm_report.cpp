@@ -18,7 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 #include "metrics/welch.hpp"
 
 namespace {
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
       const fs::path csv = seed_dir / "episodes.csv";
       if (!fs::exists(csv)) continue;
       try {
-        const auto t = metrics::CsvTable::read(csv.string());
+        const auto t = sim::CsvTable::read(csv.string());
         std::vector<double> rewards;
         const auto r = t.column("reward_mean");
         const bool has_eval = t.hasColumn("eval");

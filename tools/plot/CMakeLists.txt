@@ -5,7 +5,6 @@ set(_metrics_dir ${CMAKE_CURRENT_SOURCE_DIR}/../metrics)
 find_package(Boost REQUIRED)  # header-only Boost.Math (students_t) for Welch's t-test
 
 add_library(swarm_metrics STATIC
-  ${_metrics_dir}/src/csv_table.cpp
   ${_metrics_dir}/src/trajectory.cpp
   ${_metrics_dir}/src/run_metrics.cpp
   ${_metrics_dir}/src/welch.cpp

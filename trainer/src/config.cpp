@@ -2,11 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sim/yaml_util.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
-#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -14,44 +15,17 @@
 namespace trainer {
 namespace {
 
-struct Ctx {
-  std::string file;
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    std::string msg = file + ": " + key + ": " + why;
-    for (char& ch : msg) {
-      if (ch == '\n' || ch == '\r') ch = ' ';  // one-line errors (docs/design.md#project-rules)
-    }
-    throw std::runtime_error(msg);
-  }
-};
-
-// Every as<T>() goes through here so that a yaml-cpp conversion error becomes our
-// "<file>: <key>: <reason>" message instead of escaping raw.
-template <typename T>
-T as(const Ctx& c, const YAML::Node& n, const std::string& key, const char* what) {
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    c.fail(key, std::string("not ") + what);
-  }
-}
-
-std::string keyOf(const Ctx& c, const YAML::Node& k, const std::string& section) {
-  if (!k.IsScalar()) c.fail(section, "keys must be plain names");
-  return k.Scalar();
-}
+// The strict node checks are the shared ones (sim/yaml_util.hpp): one-line errors
+// "<file>: <key>: <reason>", unknown and repeated keys refused. What is the trainer's own
+// is the key tables below: each section maps its keys to setters.
+using Ctx = sim::detail::YamlChecks;
 
 using Setter = std::function<void(const YAML::Node&, const std::string& key)>;
 
 template <typename T>
 Setter num(const Ctx& c, T* dst, double lo, double hi) {
   return [&c, dst, lo, hi](const YAML::Node& n, const std::string& key) {
-    const double v = as<double>(c, n, key, "a number");
-    if (!(v >= lo && v <= hi)) {
-      std::ostringstream os;
-      os << "value " << v << " outside [" << lo << ", " << hi << "]";
-      c.fail(key, os.str());
-    }
+    const double v = c.numberNode(n, key, lo, hi);
     // The cast below would truncate 1.9 to 1; a whole number in any notation (1e6) is fine.
     if constexpr (std::is_integral_v<T>) {
       if (v != std::floor(v)) c.fail(key, "value " + n.Scalar() + " is not an integer");
@@ -61,9 +35,7 @@ Setter num(const Ctx& c, T* dst, double lo, double hi) {
 }
 
 Setter flag(const Ctx& c, bool* dst) {
-  return [&c, dst](const YAML::Node& n, const std::string& key) {
-    *dst = as<bool>(c, n, key, "a boolean");
-  };
+  return [&c, dst](const YAML::Node& n, const std::string& key) { *dst = c.booleanNode(n, key); };
 }
 
 Setter intList(const Ctx& c, std::vector<int>* dst) {
@@ -71,9 +43,7 @@ Setter intList(const Ctx& c, std::vector<int>* dst) {
     if (!n.IsSequence() || n.size() < 1 || n.size() > 4) c.fail(key, "must be a list of 1-4 widths");
     dst->clear();
     for (const auto& e : n) {
-      const int w = as<int>(c, e, key, "an integer list");
-      if (w < 1 || w > 256) c.fail(key, "widths must be 1..256 (flight core capacity)");
-      dst->push_back(w);
+      dst->push_back(static_cast<int>(c.integerNode(e, key, 1, 256)));  // flight core capacity
     }
   };
 }
@@ -82,13 +52,10 @@ void applySection(const Ctx& c, const YAML::Node& node, const std::string& secti
                   const std::map<std::string, Setter>& setters) {
   if (!node) return;
   if (!node.IsMap()) c.fail(section, "must be a map");
-  std::set<std::string> seen;
+  c.checkKeys(node, section, [&setters](const std::string& k) { return setters.count(k) > 0; });
   for (const auto& kv : node) {
-    const std::string key = keyOf(c, kv.first, section);
-    if (!seen.insert(key).second) c.fail(section + "." + key, "repeated key");
-    auto it = setters.find(key);
-    if (it == setters.end()) c.fail(section + "." + key, "unknown key");
-    it->second(kv.second, section + "." + key);
+    const std::string& key = kv.first.Scalar();
+    setters.at(key)(kv.second, section + "." + key);
   }
 }
 
@@ -108,18 +75,15 @@ TrainConfig loadTrainConfig(const std::string& path) {
     Ctx{path}.fail("(file)", std::string("YAML parse error: ") + e.what());
   }
   const Ctx c{path};
-  if (!root.IsMap()) c.fail("(root)", "must be a map");
-  std::set<std::string> sections;
-  for (const auto& kv : root) {
-    const std::string k = keyOf(c, kv.first, "(root)");
-    if (!sections.insert(k).second) c.fail(k, "repeated section");
-    if (k != "env" && k != "reward" && k != "network" && k != "algo" && k != "name" && k != "description") {
-      c.fail(k, "unknown section");
-    }
+  if (!root.IsMap()) c.fail("document", "must be a mapping");
+  c.checkKeys(root, "document", [](const std::string& k) {
+    return k == "env" || k == "reward" || k == "network" || k == "algo" || k == "name" ||
+           k == "description";
+  });
+  for (const char* k : {"name", "description"}) {
     // Never read, but a mapping here would hide whatever it holds (repeated or bogus keys).
-    if ((k == "name" || k == "description") && !kv.second.IsScalar() && !kv.second.IsNull()) {
-      c.fail(k, "must be a string");
-    }
+    const YAML::Node n = root[k];
+    if (n && !n.IsScalar() && !n.IsNull()) c.fail(k, "must be a string");
   }
   EnvConfig& e = cfg.env;
   std::vector<int> centre_dummy;
@@ -192,7 +156,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"q_act", num(c, &r.q_act, 0.0, 1e4)},
                 {"q_yaw_rate", num(c, &r.q_yaw_rate, 0.0, 1e4)},
                 {"ori_cost", [&c, &r](const YAML::Node& v, const std::string& key) {
-                   const std::string k = as<std::string>(c, v, key, "a string");
+                   const std::string k = c.stringNode(v, key);
                    if (k != "quat" && k != "tilt") c.fail(key, "quat or tilt");
                    r.ori_tilt_only = k == "tilt";
                  }},
@@ -209,23 +173,23 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"critic_hidden", intList(c, &n.critic_hidden)},
                 {"dk", num(c, &n.dk, 1, 32)},
                 {"actor_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
-                   n.actor_activation = as<std::string>(c, v, key, "a string");
+                   n.actor_activation = c.stringNode(v, key);
                    if (n.actor_activation != "relu" && n.actor_activation != "tanh") c.fail(key, "relu or tanh");
                  }},
                 {"critic_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
-                   n.critic_activation = as<std::string>(c, v, key, "a string");
+                   n.critic_activation = c.stringNode(v, key);
                    if (n.critic_activation != "relu" && n.critic_activation != "tanh") c.fail(key, "relu or tanh");
                  }},
                 {"dh", num(c, &n.dh, 1, 32)},
                 {"attention", [&c, &n](const YAML::Node& v, const std::string& key) {
-                   n.attention = as<std::string>(c, v, key, "a string");
+                   n.attention = c.stringNode(v, key);
                    if (n.attention != "distance" && n.attention != "kinematic") c.fail(key, "distance or kinematic");
                  }}});
   if (n.actor_hidden.size() != 2) c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
   AlgoConfig& a = cfg.algo;
   applySection(c, root["algo"], "algo",
                {{"teacher", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.teacher = as<std::string>(c, v, key, "a string");
+                   a.teacher = c.stringNode(v, key);
                    if (a.teacher != "none" && a.teacher != "pid") c.fail(key, "none or pid");
                  }},
                 {"critic_every", num(c, &a.critic_every, 0, 1000)},
@@ -233,11 +197,11 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
                 {"stop_on_pass", flag(c, &a.stop_on_pass)},
                 {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.eval_policy = as<std::string>(c, v, key, "a string");
+                   a.eval_policy = c.stringNode(v, key);
                    if (a.eval_policy != "actor" && a.eval_policy != "target") c.fail(key, "actor or target");
                  }},
                 {"init_actor", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.init_actor = as<std::string>(c, v, key, "a string");
+                   a.init_actor = c.stringNode(v, key);
                    if (a.init_actor.empty()) c.fail(key, "empty path (leave the key out for a random initialisation)");
                  }},
                 {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
@@ -249,7 +213,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
                 {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
                 {"warmup_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.warmup_policy = as<std::string>(c, v, key, "a string");
+                   a.warmup_policy = c.stringNode(v, key);
                    if (a.warmup_policy != "random" && a.warmup_policy != "pid") c.fail(key, "random or pid");
                  }},
                 {"pid_noise", num(c, &a.pid_noise, 0.0, 1.0)},
@@ -265,7 +229,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
                 {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
                 {"noise_kind", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   const std::string k = as<std::string>(c, v, key, "a string");
+                   const std::string k = c.stringNode(v, key);
                    if (k == "gaussian") a.noise.kind = NoiseKind::kGaussian;
                    else if (k == "ou") a.noise.kind = NoiseKind::kOu;
                    else c.fail(key, "gaussian or ou");

@@ -1,6 +1,7 @@
 #pragma once
 // trajectory.csv: one row per UAV per control step. Header-only writer and reader, shared
-// by swarm_sim / swarm_run (writers) and the metrics and plot tools (readers).
+// by swarm_sim / swarm_run (writers) and the metrics and plot tools (readers); the reader
+// parses with the one CSV reader, sim::CsvTable (swarm_scenario).
 //
 // Columns, exactly in this order (units: s, m, m/s, rad, rad/s; u is normalised [-1, 1]):
 //   step,time_s,id,alive,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw,wx,wy,wz,
@@ -11,6 +12,7 @@
 // (round-trips doubles exactly).
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "flight/core/frames.hpp"
+#include "sim/csv_table.hpp"
 #include "sim/swarm.hpp"
 
 namespace sim {
@@ -64,7 +67,6 @@ inline const char* trajectoryCsvHeader() {
   return "step,time_s,id,alive,px,py,pz,vx,vy,vz,qw,qx,qy,qz,roll,pitch,yaw,wx,wy,wz,"
          "u0,u1,u2,u3,slot";
 }
-constexpr int kTrajectoryCsvColumns = 25;
 
 class TrajectoryCsvWriter {
  public:
@@ -104,71 +106,41 @@ class TrajectoryCsvWriter {
   std::FILE* file_ = nullptr;
 };
 
-namespace detail {
-// Splits one CSV line into exactly kTrajectoryCsvColumns doubles; false when malformed.
-inline bool parseTrajectoryLine(const char* line, std::array<double, kTrajectoryCsvColumns>& out) {
-  const char* p = line;
-  for (int c = 0; c < kTrajectoryCsvColumns; ++c) {
-    char* end = nullptr;
-    out[c] = std::strtod(p, &end);
-    if (end == p) return false;
-    p = end;
-    if (c + 1 < kTrajectoryCsvColumns) {
-      if (*p != ',') return false;
-      ++p;
-    }
-  }
-  while (*p == '\r' || *p == '\n' || *p == ' ') ++p;
-  return *p == '\0';
-}
-}  // namespace detail
-
-// Reads a whole trajectory.csv. Throws std::runtime_error naming the file and line when
-// the header differs from trajectoryCsvHeader() or a row is malformed.
+// Reads a whole trajectory.csv with the one CSV reader (sim/csv_table.hpp). Throws
+// std::runtime_error naming the file (and the row) when the header differs from
+// trajectoryCsvHeader(), a row is ragged or not numeric, or step, id, alive or slot is not
+// a whole number.
 inline std::vector<TrajectoryRow> readTrajectoryCsv(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  if (f == nullptr) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
-  std::vector<TrajectoryRow> rows;
-  std::string line;
-  char buf[4096];
-  long line_no = 0;
-  auto fail = [&](const std::string& why) {
-    std::fclose(f);
-    throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " + why);
-  };
-  while (std::fgets(buf, sizeof buf, f) != nullptr) {
-    line.assign(buf);
-    while (!line.empty() && line.back() != '\n' && std::fgets(buf, sizeof buf, f) != nullptr) {
-      line.append(buf);
-    }
-    ++line_no;
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
-    if (line_no == 1) {
-      if (line != trajectoryCsvHeader()) fail("unexpected header (want " + std::string(trajectoryCsvHeader()) + ")");
-      continue;
-    }
-    if (line.empty()) continue;
-    std::array<double, kTrajectoryCsvColumns> v{};
-    if (!detail::parseTrajectoryLine(line.c_str(), v)) fail("malformed row");
-    TrajectoryRow r;
-    r.step = static_cast<std::uint64_t>(v[0]);
-    r.time_s = v[1];
-    r.id = static_cast<int>(v[2]);
-    r.alive = v[3] != 0.0;
-    for (int i = 0; i < 3; ++i) r.pos_m[i] = v[4 + i];
-    for (int i = 0; i < 3; ++i) r.vel_m_s[i] = v[7 + i];
-    for (int i = 0; i < 4; ++i) r.quat_wxyz[i] = v[10 + i];
-    r.roll_rad = v[14];
-    r.pitch_rad = v[15];
-    r.yaw_rad = v[16];
-    for (int i = 0; i < 3; ++i) r.omega_rad_s[i] = v[17 + i];
-    for (int i = 0; i < 4; ++i) r.u[i] = v[20 + i];
-    r.slot = static_cast<int>(v[24]);
-    rows.push_back(r);
+  const CsvTable t = CsvTable::read(path);
+  if (t.header() != splitCsvLine(trajectoryCsvHeader())) {
+    throw std::runtime_error(path + ": unexpected header (want " + trajectoryCsvHeader() + ")");
   }
-  std::fclose(f);
-  if (line_no == 0) {
-    throw std::runtime_error(path + ": empty file (no header)");
+  std::vector<TrajectoryRow> rows;
+  rows.reserve(t.rowCount());
+  for (std::size_t i = 0; i < t.rowCount(); ++i) {
+    auto whole = [&](std::size_t col, double lo, double hi) {
+      const double v = t.at(i, col);
+      if (!(v >= lo && v <= hi) || v != std::floor(v)) {
+        throw std::runtime_error(path + ": row " + std::to_string(i + 1) + ": " + t.header()[col] +
+                                 " is not a whole number in range");
+      }
+      return v;
+    };
+    TrajectoryRow r;
+    r.step = static_cast<std::uint64_t>(whole(0, 0.0, 9.0e15));
+    r.time_s = t.at(i, 1);
+    r.id = static_cast<int>(whole(2, 0.0, 1.0e6));
+    r.alive = whole(3, 0.0, 1.0) != 0.0;
+    for (std::size_t k = 0; k < 3; ++k) r.pos_m[k] = t.at(i, 4 + k);
+    for (std::size_t k = 0; k < 3; ++k) r.vel_m_s[k] = t.at(i, 7 + k);
+    for (std::size_t k = 0; k < 4; ++k) r.quat_wxyz[k] = t.at(i, 10 + k);
+    r.roll_rad = t.at(i, 14);
+    r.pitch_rad = t.at(i, 15);
+    r.yaw_rad = t.at(i, 16);
+    for (std::size_t k = 0; k < 3; ++k) r.omega_rad_s[k] = t.at(i, 17 + k);
+    for (std::size_t k = 0; k < 4; ++k) r.u[k] = t.at(i, 20 + k);
+    r.slot = static_cast<int>(whole(24, -1.0, 1.0e6));
+    rows.push_back(r);
   }
   return rows;
 }

@@ -20,7 +20,7 @@
 #include "eval/scenario_override.hpp"
 #include "flight/core/formation.hpp"
 #include "flight/core/safety_filter.hpp"
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 #include "metrics/trajectory.hpp"
 #include "sim/scenario_swarm.hpp"
 #include "sim/swarm.hpp"
@@ -72,7 +72,7 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
   EXPECT_EQ(j["runs"], 3);
   EXPECT_EQ(j["safety_filter"], false);
 
-  const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
+  const auto t = sim::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 3u);
   const auto seed = t.column("seed"), uavs = t.column("uavs"), e = t.column("swarm_error_final");
   const auto sep = t.column("min_separation_m"), settle = t.column("settle_step");
@@ -100,7 +100,7 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
   // The same seed flies the same flight.
   ASSERT_EQ(swarmEval("--scenario formation --controller pid --seeds 5 --safety off --out " +
                           (dir / "again").string(), dir, &err), 0) << err;
-  const auto again = metrics::CsvTable::read((dir / "again" / "runs.csv").string());
+  const auto again = sim::CsvTable::read((dir / "again" / "runs.csv").string());
   ASSERT_EQ(again.rowCount(), 1u);
   EXPECT_EQ(again.column("swarm_error_final")[0], e[1]);
   EXPECT_EQ(again.column("settle_step")[0], settle[1]);
@@ -133,7 +133,7 @@ TEST(SwarmEval, AUavJoiningOnAnotherOnesSlotAppearsClearOfIt) {
   EXPECT_EQ(j["runs_with_collision"], 0);
   EXPECT_EQ(j["crashes_total"].get<int>(), 0);
   EXPECT_GE(j["min_separation_m"].get<double>(), flight::kCollisionDistance_m);
-  const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
+  const auto t = sim::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 1u);
   EXPECT_EQ(t.column("uavs_final")[0], 6.0) << "5 + 1 joined, none lost";
 }
@@ -155,7 +155,7 @@ TEST(SwarmEval, CountsACollisionOfTwoUavsStartingInContact) {
   EXPECT_EQ(j["collisions_total"], 2);
   EXPECT_EQ(j["crashes_total"], 4);
   EXPECT_LT(j["min_separation_m"].get<double>(), 0.07);
-  const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
+  const auto t = sim::CsvTable::read((dir / "out" / "runs.csv").string());
   ASSERT_EQ(t.rowCount(), 2u);
   EXPECT_EQ(t.column("uavs_final")[0], 1.0);
 }
@@ -196,7 +196,7 @@ TEST(SwarmEval, NodeLossAndNodeJoinReForm) {
     std::string err;
     ASSERT_EQ(swarmEval("--scenario " + name + " --controller pid --safety off --out " +
                             (dir / "out").string(), dir, &err), 0) << err;
-    const auto t = metrics::CsvTable::read((dir / "out" / "runs.csv").string());
+    const auto t = sim::CsvTable::read((dir / "out" / "runs.csv").string());
     ASSERT_EQ(t.rowCount(), 1u);
     EXPECT_EQ(t.column("uavs_final")[0], final_uavs) << name;
     EXPECT_EQ(t.column("crashes")[0], 0.0) << name << ": a scheduled removal is no crash";

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "eval/stats.hpp"
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 
 namespace {
 
@@ -113,8 +113,8 @@ TEST(EvalSummary, NoRunsGiveNullsNotZeros) {
 
 TEST(EvalRunsCsv, OneCellPerHeaderColumnAndEmptyForNull) {
   const std::string header = eval::runsCsvHeader();
-  const auto cols = metrics::splitCsvLine(header);
-  const auto cells = metrics::splitCsvLine(eval::runsCsvLine(row(7, 1, 2, 0.08, 0.02, std::nullopt, 42)));
+  const auto cols = sim::splitCsvLine(header);
+  const auto cells = sim::splitCsvLine(eval::runsCsvLine(row(7, 1, 2, 0.08, 0.02, std::nullopt, 42)));
   ASSERT_EQ(cells.size(), cols.size());
   auto at = [&](const std::string& name) {
     for (std::size_t i = 0; i < cols.size(); ++i)

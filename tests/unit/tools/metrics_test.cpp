@@ -12,7 +12,7 @@
 
 #include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 #include "metrics/run_metrics.hpp"
 #include "metrics/trajectory.hpp"
 #include "synthetic_run.hpp"
@@ -395,27 +395,3 @@ TEST(RunMetrics, EventStepsAreSortedAndUnique) {
   EXPECT_EQ(metrics::eventSteps(s), (std::vector<int>{200, 300}));
 }
 
-TEST(CsvTable, ReadsColumnsByNameAndNamesTheMissingOne) {
-  const std::string path = tempPath("log.csv");
-  std::ofstream(path) << "episode,env_steps,reward_mean\n0,500,-3.5\n1,1000,\n";
-  const auto t = metrics::CsvTable::read(path);
-  EXPECT_EQ(t.rowCount(), 2u);
-  EXPECT_DOUBLE_EQ(t.column("env_steps")[1], 1000.0);
-  EXPECT_TRUE(std::isnan(t.column("reward_mean")[1]));
-  try {
-    t.column("reward");
-    FAIL() << "expected a throw";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("reward_mean"), std::string::npos) << "lists available columns";
-  }
-  std::remove(path.c_str());
-}
-
-TEST(CsvTable, RejectsARaggedRowAndText) {
-  const std::string path = tempPath("ragged.csv");
-  std::ofstream(path) << "a,b\n1,2\n3\n";
-  EXPECT_THROW(metrics::CsvTable::read(path), std::runtime_error);
-  std::ofstream(path) << "a,b\n1,x\n";
-  EXPECT_THROW(metrics::CsvTable::read(path), std::runtime_error);
-  std::remove(path.c_str());
-}

@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 
 namespace metrics {
 
@@ -306,7 +306,7 @@ void writeSwarmErrorCsv(const std::string& path, const std::vector<StepError>& s
 }
 
 std::vector<StepError> readSwarmErrorCsv(const std::string& path) {
-  const CsvTable t = CsvTable::read(path);
+  const sim::CsvTable t = sim::CsvTable::read(path);
   const auto step = t.columnIndex("step");
   const auto time = t.columnIndex("time_s");
   const auto n = t.columnIndex("n_alive");

@@ -13,7 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 #include "metrics/formation_geometry.hpp"
 #include "metrics/run_metrics.hpp"
 #include "sim/scenario.hpp"
@@ -119,7 +119,7 @@ RowFilter parseFilter(const std::string& text) {
 
 // x and y of the rows that pass every filter. Without filters, rows with eval = 1 are dropped
 // when the log has that column: swarm_train puts evaluation rows (reward 0) among the episodes.
-plot::SeedCurve selectCurve(const metrics::CsvTable& table, const std::string& x_col, const std::string& y_col,
+plot::SeedCurve selectCurve(const sim::CsvTable& table, const std::string& x_col, const std::string& y_col,
                             const std::vector<RowFilter>& filters) {
   std::vector<RowFilter> use = filters;
   if (use.empty() && table.hasColumn("eval")) use.push_back({"eval", 0.0});
@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
   vid->add_option("--radius", vid_radius, "R [m] (default: the scenario's, else 0.3)");
   vid->add_option("--comm-radius", vid_opt.comm_radius_m, "neighbour link distance d_c [m]")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  vid->add_option("--neighbors", vid_opt.max_neighbors, "links to the K nearest within d_c (0 = all)")
+  vid->add_option("--neighbours", vid_opt.max_neighbours, "links to the K nearest within d_c (0 = all)")
       ->capture_default_str()->check(CLI::Range(0, 64));
   vid->add_option("--stride", vid_opt.stride, "steps per video frame")->capture_default_str()->check(CLI::Range(1, 1000));
   vid->add_option("--fps", vid_opt.fps, "frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
@@ -303,7 +303,7 @@ int main(int argc, char** argv) {
         plot::AlgorithmCurves a;
         a.label = train_labels[i];
         for (const auto& log : seedLogs(train_runs[i], train_log)) {
-          const auto table = metrics::CsvTable::read(log.string());
+          const auto table = sim::CsvTable::read(log.string());
           a.seeds.push_back(selectCurve(table, x_col, y_col, filters));
         }
         algos.push_back(std::move(a));
@@ -338,7 +338,7 @@ int main(int argc, char** argv) {
         std::vector<double>* out[2] = {&a, &b};
         for (std::size_t i = 0; i < 2; ++i) {
           for (const auto& log : seedLogs(welch_runs[i], welch_log)) {
-            const auto table = metrics::CsvTable::read(log.string());
+            const auto table = sim::CsvTable::read(log.string());
             const auto curve = selectCurve(table, welch_y, welch_y, filters);
             out[i]->push_back(metrics::tailMean(curve.y, welch_tail));
           }

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 #include "flight_node/mission_codec.hpp"
 #include "metrics/formation_geometry.hpp"
 
@@ -90,7 +90,7 @@ ReplayRun loadReplayRun(const std::string& dir, std::optional<sim::Scenario> sce
   if (fs::is_regular_file(ground)) {
     // Optional (the waypoint marker): a bad file is a warning, not the end of the replay.
     try {
-      const auto t = metrics::CsvTable::read(ground);
+      const auto t = sim::CsvTable::read(ground);
       const auto step = t.column("step"), wp = t.column("waypoint_index");
       const auto x = t.column("target_x"), y = t.column("target_y"), z = t.column("target_z");
       for (std::size_t r = 0; r < t.rowCount(); ++r) {

@@ -1,5 +1,5 @@
 #pragma once
-// Strict YAML reading shared by the parameter and scenario loaders: every key must be
+// Strict YAML reading shared by the airframe, scenario and training-config loaders: every key must be
 // known, every value range-checked, and every error is one line "file: key: reason".
 #include <yaml-cpp/yaml.h>
 
@@ -45,40 +45,30 @@ inline std::string escapeForMessage(const std::string& s) {
   throw std::runtime_error(escapeForMessage(message));
 }
 
-class YamlReader {
+// The node-level checks of one file: numbers, integers, booleans, strings and the keys of
+// a mapping, each refused in one line "file: key: reason". YamlReader builds on them; a
+// reader that walks its own key tables (the trainer's config) uses them directly.
+class YamlChecks {
  public:
-  YamlReader(std::string file, YAML::Node node, std::string prefix = "")
-      : file_(std::move(file)), node_(std::move(node)), prefix_(std::move(prefix)) {
-    if (!node_.IsMap()) fail(prefix_.empty() ? "document" : prefix_, "must be a mapping");
-  }
+  explicit YamlChecks(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
     throwOneLine(file_ + ": " + key + ": " + why);
   }
-  std::string keyName(const std::string& key) const {
-    return prefix_.empty() ? key : prefix_ + "." + key;
-  }
 
-  // Also refuses a repeated key: node_[key] finds only the first of them, so a second
-  // "uavs: 70" after "uavs: 3" would be neither read nor range-checked.
-  void allowOnly(std::initializer_list<const char*> keys) const {
+  // Refuses a key of mapping `n` that is not plain, not known (`known(name)` is false) or
+  // repeated: node[key] finds only the first of them, so a second "uavs: 70" after
+  // "uavs: 3" would be neither read nor range-checked. `where` names the mapping.
+  template <typename IsKnown>
+  void checkKeys(const YAML::Node& n, const std::string& where, IsKnown known) const {
     std::set<std::string> seen;
-    for (const auto& kv : node_) {
-      if (!kv.first.IsScalar()) {
-        fail(prefix_.empty() ? "document" : prefix_, "keys must be plain names, not lists or mappings");
-      }
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) fail(where, "keys must be plain names, not lists or mappings");
       const std::string& k = kv.first.Scalar();
-      bool known = false;
-      for (const char* a : keys) known = known || k == a;
-      if (!known) fail(keyName(k), "unknown key");
-      if (!seen.insert(k).second) fail(keyName(k), "repeated key");
+      const std::string name = where == "document" ? k : where + "." + k;
+      if (!known(k)) fail(name, "unknown key");
+      if (!seen.insert(k).second) fail(name, "repeated key");
     }
-  }
-  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
-  YAML::Node get(const std::string& key) const {
-    YAML::Node n = node_[key];
-    if (!n) fail(keyName(key), "missing");
-    return n;
   }
 
   static std::string fmtNum(double v) {
@@ -99,12 +89,6 @@ class YamlReader {
     }
     return v;
   }
-  double number(const std::string& key, double lo, double hi) const {
-    return numberNode(get(key), keyName(key), lo, hi);
-  }
-  double number(const std::string& key, double lo, double hi, double def) const {
-    return has(key) ? number(key, lo, hi) : def;
-  }
   long long integerNode(const YAML::Node& n, const std::string& key, long long lo,
                         long long hi) const {
     if (!n.IsScalar()) fail(key, "must be an integer");
@@ -120,23 +104,16 @@ class YamlReader {
     }
     return v;
   }
-  long long integer(const std::string& key, long long lo, long long hi) const {
-    return integerNode(get(key), keyName(key), lo, hi);
-  }
-  long long integer(const std::string& key, long long lo, long long hi, long long def) const {
-    return has(key) ? integer(key, lo, hi) : def;
-  }
-  bool boolean(const std::string& key) const {
-    YAML::Node n = get(key);
+  bool booleanNode(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "must be true or false");
     try {
       return n.as<bool>();
     } catch (const YAML::Exception&) {
-      fail(keyName(key), "must be true or false, got '" + n.Scalar() + "'");
+      fail(key, "must be true or false, got '" + n.Scalar() + "'");
     }
   }
-  std::string string(const std::string& key) const {
-    YAML::Node n = get(key);
-    if (!n.IsScalar()) fail(keyName(key), "must be a string");
+  std::string stringNode(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "must be a string");
     return n.Scalar();
   }
   std::array<double, 3> vec3Node(const YAML::Node& n, const std::string& key, double lo,
@@ -148,14 +125,61 @@ class YamlReader {
     }
     return v;
   }
-  std::array<double, 3> vec3(const std::string& key, double lo, double hi) const {
-    return vec3Node(get(key), keyName(key), lo, hi);
-  }
-  const YAML::Node& node() const { return node_; }
   const std::string& file() const { return file_; }
 
  private:
   std::string file_;
+};
+
+// One mapping of a file, read key by key.
+class YamlReader : public YamlChecks {
+ public:
+  YamlReader(std::string file, YAML::Node node, std::string prefix = "")
+      : YamlChecks(std::move(file)), node_(std::move(node)), prefix_(std::move(prefix)) {
+    if (!node_.IsMap()) fail(where(), "must be a mapping");
+  }
+
+  std::string keyName(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+
+  void allowOnly(std::initializer_list<const char*> keys) const {
+    checkKeys(node_, where(), [&keys](const std::string& k) {
+      for (const char* a : keys) {
+        if (k == a) return true;
+      }
+      return false;
+    });
+  }
+  bool has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+  YAML::Node get(const std::string& key) const {
+    YAML::Node n = node_[key];
+    if (!n) fail(keyName(key), "missing");
+    return n;
+  }
+
+  double number(const std::string& key, double lo, double hi) const {
+    return numberNode(get(key), keyName(key), lo, hi);
+  }
+  double number(const std::string& key, double lo, double hi, double def) const {
+    return has(key) ? number(key, lo, hi) : def;
+  }
+  long long integer(const std::string& key, long long lo, long long hi) const {
+    return integerNode(get(key), keyName(key), lo, hi);
+  }
+  long long integer(const std::string& key, long long lo, long long hi, long long def) const {
+    return has(key) ? integer(key, lo, hi) : def;
+  }
+  bool boolean(const std::string& key) const { return booleanNode(get(key), keyName(key)); }
+  std::string string(const std::string& key) const { return stringNode(get(key), keyName(key)); }
+  std::array<double, 3> vec3(const std::string& key, double lo, double hi) const {
+    return vec3Node(get(key), keyName(key), lo, hi);
+  }
+  const YAML::Node& node() const { return node_; }
+
+ private:
+  std::string where() const { return prefix_.empty() ? "document" : prefix_; }
+
   YAML::Node node_;
   std::string prefix_;
 };

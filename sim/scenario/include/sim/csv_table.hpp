@@ -1,10 +1,11 @@
 #pragma once
-// A small numeric CSV reader shared by the metrics and plot tools: training logs, swarm_error.csv.
+// The one numeric CSV reader: trajectory.csv (sim/trajectory_csv.hpp), training logs,
+// swarm_error.csv, eval tables.
 // Columns are looked up by header name so callers do not depend on column order.
 #include <string>
 #include <vector>
 
-namespace metrics {
+namespace sim {
 
 class CsvTable {
  public:
@@ -30,4 +31,4 @@ class CsvTable {
 // Splits one CSV line on commas and trims spaces / a trailing '\r' (files written on Windows).
 std::vector<std::string> splitCsvLine(const std::string& line);
 
-}  // namespace metrics
+}  // namespace sim

@@ -1,4 +1,4 @@
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
-namespace metrics {
+namespace sim {
 
 std::vector<std::string> splitCsvLine(const std::string& line) {
   std::vector<std::string> cells;
@@ -111,4 +111,4 @@ std::vector<double> CsvTable::column(const std::string& name) const {
   return out;
 }
 
-}  // namespace metrics
+}  // namespace sim
