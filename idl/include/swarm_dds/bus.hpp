@@ -32,6 +32,18 @@ namespace swarm_dds {
 
 namespace dds = eprosima::fastdds::dds;
 
+/// Polls `done` every 2 ms until it holds (true) or `timeout` passes (false): the matching
+/// waits of Writer and Reader.
+template <class Pred>
+bool waitUntil(Pred done, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
 template <class T>
 class Writer {
  public:
@@ -46,12 +58,7 @@ class Writer {
   }
   /// Waits until at least `n` readers matched; false on timeout.
   bool waitMatched(int n, std::chrono::milliseconds timeout) const {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (matched() < n) {
-      if (std::chrono::steady_clock::now() > until) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    return true;
+    return waitUntil([this, n] { return matched() >= n; }, timeout);
   }
   dds::DataWriter* raw() const { return writer_; }
 
@@ -89,12 +96,7 @@ class Reader : public dds::DataReaderListener {
   int matched() const { return matched_.load(std::memory_order_relaxed); }
   long received() const { return received_.load(std::memory_order_relaxed); }
   bool waitMatched(int n, std::chrono::milliseconds timeout) const {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    while (matched() < n) {
-      if (std::chrono::steady_clock::now() > until) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    return true;
+    return waitUntil([this, n] { return matched() >= n; }, timeout);
   }
   dds::DataReader* raw() const { return reader_; }
   void attach(dds::DataReader* r) { reader_ = r; }

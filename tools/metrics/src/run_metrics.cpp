@@ -107,6 +107,12 @@ int slotCount(const Frame& frame) {
   return std::max(n_alive, max_slot + 1);
 }
 
+Vec3 aliveCentroid(const Frame& frame) {
+  std::vector<Vec3> pos;
+  for (const auto* s : aliveUavs(frame)) pos.push_back(s->pos_m);
+  return centroid(pos);
+}
+
 std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
                                         const SlotGeometry& geometry) {
   std::vector<StepError> out;

@@ -142,15 +142,9 @@ class VideoRenderer {
     }
 
     // Slots around the current centroid.
-    std::vector<metrics::Vec3> pos;
-    int max_slot = -1;
-    for (const auto* u : alive) {
-      pos.push_back(u->pos_m);
-      max_slot = std::max(max_slot, u->slot);
-    }
-    const auto c = metrics::centroid(pos);
+    const auto c = metrics::aliveCentroid(f);
     if (!alive.empty()) p.top.circle(c.x, c.y, opt_.radius_m, kLightGrey, 1.0, LineStyle::kDashed);
-    const int slot_count = std::max(static_cast<int>(alive.size()), max_slot + 1);
+    const int slot_count = metrics::slotCount(f);
     for (const auto* u : alive) {
       if (u->slot < 0) continue;
       const auto sp = opt_.slot_geometry(u->slot, slot_count, c, opt_.radius_m);

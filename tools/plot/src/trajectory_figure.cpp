@@ -173,13 +173,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   // order, the ring of radius R.
   const metrics::Frame& last = trajectory.back();
   const auto alive = metrics::aliveUavs(last);
-  std::vector<metrics::Vec3> pos;
-  int max_slot = -1;
-  for (const auto* u : alive) {
-    pos.push_back(u->pos_m);
-    max_slot = std::max(max_slot, u->slot);
-  }
-  const auto c = metrics::centroid(pos);
+  const auto c = metrics::aliveCentroid(last);
   bool any_slot = false;
   if (!alive.empty()) {
     top.circle(c.x, c.y, opt.radius_m, kGrey, 1.2, LineStyle::kDashed);
@@ -204,7 +198,7 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
       py.push_back(py.front());
       top.line(px, py, cv::Scalar(90, 90, 90), 1.2);
     }
-    const int slot_count = std::max(static_cast<int>(alive.size()), max_slot + 1);
+    const int slot_count = metrics::slotCount(last);
     for (const auto* u : by_slot) {
       any_slot = true;
       const auto sp = opt.slot_geometry(u->slot, slot_count, c, opt.radius_m);

@@ -45,6 +45,8 @@ std::vector<int> eventSteps(const sim::Scenario& scenario);
 // still holds a higher index (until the auction re-runs after an event). The slot error and
 // swarm_view place slots with it.
 int slotCount(const Frame& frame);
+// Centroid of the frame's alive UAVs, which E and the slots are taken about (NaN when none).
+Vec3 aliveCentroid(const Frame& frame);
 
 // Slots placed by `geometry` (default: the core's polygon) around the alive UAVs' centroid.
 std::vector<StepError> swarmErrorSeries(
