@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <string>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -75,16 +76,33 @@ ChildProcess::~ChildProcess() {
   if (ready_fd_ >= 0) ::close(ready_fd_);
 }
 
-bool ChildProcess::ready() {
-  if (ready_ || ready_fd_ < 0) return ready_;
-  char buf[64];
+bool writeReadyLine(int fd, const std::string& line) {
+  const std::string text = line + "\n";
+  return ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+}
+
+const std::vector<std::string>& ChildProcess::readyLines() {
+  constexpr std::size_t kMaxLines = 64, kMaxLine = 4096;
+  if (ready_fd_ < 0) return ready_lines_;
+  char buf[256];
   for (;;) {
     const ssize_t n = ::read(ready_fd_, buf, sizeof buf);
     if (n <= 0) break;  // nothing more now (EAGAIN), or the child closed it (0)
-    ready_buf_.append(buf, static_cast<std::size_t>(n));
-    if (ready_buf_.size() > 4096) ready_buf_.erase(0, ready_buf_.size() - 64);
+    for (ssize_t i = 0; i < n; ++i) {
+      if (buf[i] != '\n') {
+        if (ready_buf_.size() < kMaxLine) ready_buf_ += buf[i];
+      } else {
+        if (ready_lines_.size() < kMaxLines) ready_lines_.push_back(ready_buf_);
+        if (ready_buf_ == kReadyLine) ready_ = true;
+        ready_buf_.clear();
+      }
+    }
   }
-  ready_ = ready_buf_.find("ready\n") != std::string::npos;
+  return ready_lines_;
+}
+
+bool ChildProcess::ready() {
+  if (!ready_) readyLines();
   return ready_;
 }
 

@@ -60,11 +60,35 @@ TEST(ChildProcess, ReadyOnlyWhenTheChildSaysSoOnItsPipe) {
   EXPECT_TRUE(becomesReady(pieces));
 }
 
+TEST(ChildProcess, ReadyLinesKeepEveryWholeLineInOrder) {
+  // swarm_view's handshake: where it listens, later "ready".
+  ChildProcess c("sh", {"/bin/sh", "-c", "echo 'listening ws://127.0.0.1:1/' >&3; sleep 0.05; "
+                                       "printf 'rea' >&3; sleep 0.05; echo dy >&3; sleep 60"},
+                 logPath("lines"), true);
+  ASSERT_TRUE(becomesReady(c));
+  const auto& lines = c.readyLines();
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0], std::string(swarm_tools::kListeningPrefix) + "ws://127.0.0.1:1/");
+  EXPECT_EQ(lines[1], swarm_tools::kReadyLine);
+}
+
+TEST(ChildProcess, WriteReadyLineIsWhatReadyReads) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  ASSERT_TRUE(swarm_tools::writeReadyLine(fds[1], swarm_tools::kReadyLine));
+  char buf[16] = {};
+  ASSERT_EQ(::read(fds[0], buf, sizeof buf - 1), 6);
+  EXPECT_STREQ(buf, "ready\n");
+  ::close(fds[0]);
+  ::close(fds[1]);
+}
+
 TEST(ChildProcess, WithoutAPipeFdThreeIsNotOpenAndReadyIsFalse) {
   ChildProcess c("sh", {"/bin/sh", "-c", "echo ready >&3 && exit 0 || exit 9"}, logPath("nopipe"));
   ASSERT_TRUE(c.waitExit(5000));
   EXPECT_EQ(c.exitCode(), 9);  // fd 3 was not inherited
   EXPECT_FALSE(c.ready());
+  EXPECT_TRUE(c.readyLines().empty());
 }
 
 }  // namespace

@@ -11,8 +11,14 @@
 namespace swarm_tools {
 
 // The child's end of the readiness pipe (ready_pipe): a program that supports it takes
-// `--ready-fd 3` and writes "ready\n" there once it can do its work.
+// `--ready-fd 3` and writes the line kReadyLine there once it can do its work. swarm_view
+// first writes kListeningPrefix + where to watch, once its server listens.
 constexpr int kReadyFd = 3;
+constexpr const char* kReadyLine = "ready";
+constexpr const char* kListeningPrefix = "listening ";
+
+/// Writes `line` and a newline to a readiness fd; false (errno set) if it could not.
+bool writeReadyLine(int fd, const std::string& line);
 
 class ChildProcess {
  public:
@@ -41,6 +47,9 @@ class ChildProcess {
   /// With ready_pipe: true once the child wrote the line "ready" to its readiness pipe
   /// (latched; never blocks). Without: false.
   bool ready();
+  /// With ready_pipe: every whole line the child wrote to its readiness pipe so far (the
+  /// first 64; never blocks). Without: none.
+  const std::vector<std::string>& readyLines();
 
  private:
   std::string name_;
@@ -49,7 +58,8 @@ class ChildProcess {
   int exit_code_ = -1;
   int ready_fd_ = -1;       // the parent's (read) end of the readiness pipe
   bool ready_ = false;
-  std::string ready_buf_;   // what arrived on it so far
+  std::string ready_buf_;   // the line arriving on it
+  std::vector<std::string> ready_lines_;  // the whole lines that arrived
 };
 
 }  // namespace swarm_tools
