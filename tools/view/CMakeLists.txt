@@ -16,6 +16,7 @@ set_source_files_properties(swarm_view_main.cpp PROPERTIES COMPILE_OPTIONS -Wno-
 # The web folder: index.html, app.js, and what `npm install` (tools/setup) puts there.
 set(SWARM_VIEW_WEB_DIR ${CMAKE_CURRENT_SOURCE_DIR}/web CACHE INTERNAL "")
 add_executable(swarm_view swarm_view_main.cpp)
-target_link_libraries(swarm_view PRIVATE swarm_view_lib swarm_dds CLI11::CLI11)
+# swarm_process: the readiness-pipe protocol (swarm_app/child_process.hpp).
+target_link_libraries(swarm_view PRIVATE swarm_view_lib swarm_dds swarm_process CLI11::CLI11)
 target_compile_definitions(swarm_view PRIVATE SWARM_VIEW_WEB_DIR="${SWARM_VIEW_WEB_DIR}")
 swarm_warnings(swarm_view)

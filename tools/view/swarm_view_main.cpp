@@ -8,16 +8,21 @@
 #include <chrono>
 #include <csignal>
 #include <sys/resource.h>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "metrics/run_metrics.hpp"
+#include "swarm_app/child_process.hpp"
 #include "swarm_dds/bus.hpp"
 #include "swarm_view/channels.hpp"
 #include "swarm_view/model.hpp"
@@ -207,10 +212,17 @@ int main(int argc, char** argv) {
   app.add_option("--replay", replay_dir, "serve the finished run in DIR (trajectory.csv, "
                  "swarm_error.csv; ground.csv if present) instead of the live swarm, with play, "
                  "pause, speed and seek");
+  int ready_fd = -1, ready_clients = 0;
+  app.add_option("--ready-fd", ready_fd, "live: write \"listening WHERE\" to this inherited file "
+                 "descriptor once the server listens, then \"ready\" once the DDS readers exist "
+                 "and --ready-clients clients subscribed to /swarm/scene, then close it (the "
+                 "mission runner's readiness signal)")
+      ->check(CLI::Range(3, 1023));
+  app.add_option("--ready-clients", ready_clients, "with --ready-fd: clients to wait for")
+      ->check(CLI::Range(0, 100000))->capture_default_str();
   app.add_option("--scenario", scenario_arg, "with --replay: scenario YAML or built-in name, for "
                  "the formation ring and slots (default: DIR/scenario.yaml if present)");
   CLI11_PARSE(app, argc, argv);
-  // swarm_run --view-clients reads these lines from the log.
   so.log = [](const std::string& line) { std::fprintf(stderr, "swarm_view: %s\n", line.c_str()); };
 
   std::signal(SIGINT, onSignal);
@@ -238,11 +250,19 @@ int main(int argc, char** argv) {
   try {
     swarm_view::Server server(so, channels);
     server.start();
-    std::fprintf(stderr, "swarm_view: Foxglove WebSocket ws://%s:%u/", so.bind.c_str(),
-                 server.wsPort());
+    std::string where = "Foxglove WebSocket ws://" + so.bind + ":" + std::to_string(server.wsPort()) + "/";
     if (server.httpPort() != 0)
-      std::fprintf(stderr, ", web page http://%s:%u/", so.bind.c_str(), server.httpPort());
-    std::fprintf(stderr, "\n");
+      where += ", web page http://" + so.bind + ":" + std::to_string(server.httpPort()) + "/";
+    std::fprintf(stderr, "swarm_view: %s\n", where.c_str());
+    // The runner's readiness pipe (swarm_tools::ChildProcess): where, then "ready", then closed.
+    const auto say = [&ready_fd](const std::string& line) {
+      if (ready_fd < 0) return;
+      if (!swarm_tools::writeReadyLine(ready_fd, line)) {
+        std::fprintf(stderr, "swarm_view: cannot write to --ready-fd %d: %s\n", ready_fd,
+                     std::strerror(errno));
+      }
+    };
+    say(swarm_tools::kListeningPrefix + where);
 
     swarm_dds::ParticipantOptions opts;
     opts.name = "swarm_view";
@@ -279,6 +299,11 @@ int main(int argc, char** argv) {
     std::uint64_t sent_version = ~0ull;
     long published = 0;
     while (pacer.wait()) {
+      if (ready_fd >= 0 && server.subscribers(kScene) >= ready_clients) {
+        say(swarm_tools::kReadyLine);
+        ::close(ready_fd);
+        ready_fd = -1;
+      }
       std::shared_ptr<const std::string> scene, tf, metrics_msg;
       std::uint64_t ts = 0;
       std::int64_t origin = 0;

@@ -369,6 +369,11 @@ bool Server::wanted(std::uint32_t channel_id) const {
   return i >= 0 && impl_->subscribers[static_cast<std::size_t>(i)].load() > 0;
 }
 
+int Server::subscribers(std::uint32_t channel_id) const {
+  const int i = impl_->slot(channel_id);
+  return i >= 0 ? impl_->subscribers[static_cast<std::size_t>(i)].load() : 0;
+}
+
 void Server::publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
                      std::shared_ptr<const std::string> payload, std::int64_t origin_ns) {
   net::post(impl_->ioc, [impl = impl_.get(), channel_id, timestamp_ns, payload, origin_ns] {

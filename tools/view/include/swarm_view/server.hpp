@@ -67,6 +67,8 @@ class Server {
 
   /// True when some client subscribes to `channel_id` (so the caller can skip building it).
   bool wanted(std::uint32_t channel_id) const;
+  /// How many clients subscribe to `channel_id` now.
+  int subscribers(std::uint32_t channel_id) const;
   /// Queues `payload` for every client subscribed to `channel_id`. `origin_ns`: wall clock
   /// [ns since the epoch] of the DDS sample behind it, for latency(); 0: not measured.
   void publish(std::uint32_t channel_id, std::uint64_t timestamp_ns,
