@@ -23,3 +23,8 @@ if(TARGET swarm_process)
   swarm_unit_test(tools_child_process_test child_process_test.cpp)
   target_link_libraries(tools_child_process_test PRIVATE swarm_process)
 endif()
+
+if(TARGET swarm_run_logic)
+  swarm_unit_test(tools_supervisor_test supervisor_test.cpp)
+  target_link_libraries(tools_supervisor_test PRIVATE swarm_run_logic)
+endif()
