@@ -1,7 +1,7 @@
 #pragma once
 // The boot phase of a mission: the simulator starts only once every flight node, the ground
 // station and (with --view) swarm_view are up and said so on their readiness pipes
-// (ChildProcess). BootGate turns one poll of them into "wait", "go" or "stop, because ...".
+// (ChildProcess). judgeBoot turns one poll of them into "wait", "go" or "stop, because ...".
 // No processes: the supervisor fills the snapshots, the unit tests write them by hand.
 #include <string>
 #include <vector>

@@ -12,7 +12,8 @@ namespace swarm_tools {
 
 // The child's end of the readiness pipe (ready_pipe): a program that supports it takes
 // `--ready-fd 3` and writes the line kReadyLine there once it can do its work. swarm_view
-// first writes kListeningPrefix + where to watch, once its server listens.
+// first writes kListeningPrefix + where to watch, once its server listens
+// (docs/design.md#readiness-handshake).
 constexpr int kReadyFd = 3;
 constexpr const char* kReadyLine = "ready";
 constexpr const char* kListeningPrefix = "listening ";

@@ -1,10 +1,10 @@
 #pragma once
 // MissionSupervisor: swarm_run's process supervision. Starts the ground station, one
 // flight_node per UAV and (with --view) swarm_view, waits until each said "ready" on its
-// readiness pipe (BootGate), starts swarm_sim, then watches the run: the simulator's step
-// (DDS), the fault plan (FaultSchedule), a node for every UAV that joins, a node that dies,
-// the timeout and Ctrl-C. Stops every process it started, also on failure. Messages go to
-// stderr as one line each, "swarm_run: ...".
+// readiness pipe (judgeBoot; docs/design.md#readiness-handshake), starts swarm_sim, then
+// watches the run: the simulator's step (DDS), the fault plan (FaultSchedule), a node for
+// every UAV that joins, a node that dies, the timeout and Ctrl-C. Stops every process it
+// started, also on failure. Messages go to stderr as one line each, "swarm_run: ...".
 #include <csignal>
 #include <cstdint>
 #include <memory>
