@@ -9,11 +9,11 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
-#include <set>
 #include <thread>
 
 #include "swarm_app/boot_gate.hpp"
 #include "swarm_app/child_process.hpp"
+#include "swarm_app/node_roster.hpp"
 #include "swarm_dds/bus.hpp"
 
 namespace swarm_app {
@@ -29,7 +29,7 @@ struct MissionSupervisor::Impl {
   std::string log_dir;
   std::vector<std::string> dds_args, sched_args;
   std::map<int, std::unique_ptr<ChildProcess>> nodes;
-  std::set<int> removed;  // ids whose UAV the sim removed or lost: their node may exit
+  NodeRoster roster;
   std::unique_ptr<ChildProcess> ground, simproc, viewer;
   bool view_announced = false;
 
@@ -180,7 +180,7 @@ struct MissionSupervisor::Impl {
       case Kind::kKillNode:
         std::fprintf(stderr, "swarm_run: fault injection: SIGKILL flight_node %d at step %u\n", a.id, at);
         nodes[a.id]->signal(SIGKILL);
-        removed.insert(a.id);
+        roster.onKilled(a.id);
         break;
       case Kind::kRestartSim:
         break;  // restartSim()
@@ -249,16 +249,15 @@ struct MissionSupervisor::Impl {
         for (int id : joined)
           if (!nodes.count(id)) startNode(id);
         joined.clear();
-        removed.insert(lost.begin(), lost.end());
+        for (int id : lost) roster.onLost(id);
         lost.clear();
-        for (int id : back) removed.erase(id);  // re-admitted: its node matters again
+        for (int id : back) roster.onReadmitted(id);
         back.clear();
       }
       for (auto& [id, n] : nodes) {
-        if (!n->running() && !removed.count(id) && n->exitCode() != 0) {
+        if (!n->running() && roster.diedUnexpectedly(id, n->exitCode())) {
           std::fprintf(stderr, "swarm_run: %s died (exit %d): %s\n", n->name().c_str(),
                        n->exitCode(), n->lastLogLine().c_str());
-          removed.insert(id);  // report once; the sim sees it go silent and fails it
         }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));

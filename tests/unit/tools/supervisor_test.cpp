@@ -1,5 +1,6 @@
 // swarm_run's supervision logic without processes or DDS: the fault plans (parsed by CLI11
-// at parse time), their schedule by simulator step, and the boot gate's verdicts.
+// at parse time), their schedule by simulator step, the boot gate's verdicts and the roster
+// of nodes the run counts on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 
 #include "swarm_app/boot_gate.hpp"
 #include "swarm_app/fault_plan.hpp"
+#include "swarm_app/node_roster.hpp"
 
 namespace {
 
@@ -241,6 +243,19 @@ TEST(BootGate, InterruptAndTimeoutSayWhatWasMissing) {
   v = judgeBoot(waiting, ground, &view, false, true);
   EXPECT_EQ(v.message,
             "swarm_view: not enough --view-clients after " + std::to_string(kBootLimitS) + " s");
+}
+
+TEST(NodeRoster, ANodeDiesOnlyWhileTheRunCountsOnItAndIsReportedOnce) {
+  NodeRoster r;
+  EXPECT_FALSE(r.diedUnexpectedly(0, 0)) << "a clean exit is no death";
+  EXPECT_TRUE(r.diedUnexpectedly(1, 134));
+  EXPECT_FALSE(r.diedUnexpectedly(1, 134)) << "reported once";
+  r.onKilled(2);  // the fault plan's SIGKILL
+  EXPECT_FALSE(r.diedUnexpectedly(2, 137));
+  r.onLost(3);  // the simulator failed its UAV
+  EXPECT_FALSE(r.diedUnexpectedly(3, 1));
+  r.onReadmitted(3);  // back: its node matters again
+  EXPECT_TRUE(r.diedUnexpectedly(3, 1));
 }
 
 }  // namespace
