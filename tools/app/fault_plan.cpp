@@ -123,10 +123,10 @@ void addFaultOptions(CLI::App& app, FaultPlan& plan) {
                  "it reaches STEP and start a fresh one (the world restarts from the scenario's "
                  "start; the flight nodes keep running); the first run's ground truth is kept as "
                  "trajectory_before_restart.csv")
-      ->check(CLI::Range(0LL, 10000000LL));
+      ->type_name("STEP")->check(CLI::Range(0LL, 10000000LL));
   app.add_option("--restart-gap-ms", plan.restart_gap_ms, "time without a simulator between the "
                  "kill and the restart")
-      ->check(CLI::Range(0, 60000))->capture_default_str();
+      ->type_name("MS")->check(CLI::Range(0, 60000))->capture_default_str();
 }
 
 FaultSchedule::FaultSchedule(FaultPlan plan)
