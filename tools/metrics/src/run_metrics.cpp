@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "metrics/csv_table.hpp"
+#include "sim/csv_table.hpp"
 
 namespace metrics {
 
@@ -105,6 +105,12 @@ int slotCount(const Frame& frame) {
     max_slot = std::max(max_slot, s->slot);
   }
   return std::max(n_alive, max_slot + 1);
+}
+
+Vec3 aliveCentroid(const Frame& frame) {
+  std::vector<Vec3> pos;
+  for (const auto* s : aliveUavs(frame)) pos.push_back(s->pos_m);
+  return centroid(pos);
 }
 
 std::vector<StepError> swarmErrorSeries(const Trajectory& trajectory, double radius_m,
@@ -306,7 +312,7 @@ void writeSwarmErrorCsv(const std::string& path, const std::vector<StepError>& s
 }
 
 std::vector<StepError> readSwarmErrorCsv(const std::string& path) {
-  const CsvTable t = CsvTable::read(path);
+  const sim::CsvTable t = sim::CsvTable::read(path);
   const auto step = t.columnIndex("step");
   const auto time = t.columnIndex("time_s");
   const auto n = t.columnIndex("n_alive");
