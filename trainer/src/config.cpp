@@ -40,7 +40,7 @@ Setter flag(const Ctx& c, bool* dst) {
 
 Setter transitProfile(const Ctx& c, flight::TransitProfile* dst) {
   return [&c, dst](const YAML::Node& n, const std::string& key) {
-    const std::string v = as<std::string>(c, n, key, "a string");
+    const std::string v = c.stringNode(n, key);
     if (flight::parseTransitProfile(v.c_str(), dst) != flight::Status::kOk)
       c.fail(key, "must be s-curve or min-jerk, not '" + v + "'");
   };

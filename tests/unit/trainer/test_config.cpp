@@ -102,7 +102,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"reward:\n  ori_cost: euler\n", "reward.ori_cost: quat or tilt"},
                       BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"},
                       BadCase{"env:\n  transit_profile: cubic\n", "env.transit_profile: must be s-curve or min-jerk"},
-                      BadCase{"env:\n  transit_jerk_m_s3: 0\n", "env.transit_jerk_m_s3: value 0 outside"}));
+                      BadCase{"env:\n  transit_jerk_m_s3: 0\n", "env.transit_jerk_m_s3: value 0 out of range"}));
 
 TEST(Config, TransitKeysDefaultToTheFlightCoresTransit) {
   const TrainConfig d = loadTrainConfig(writeTemp("env:\n  transit: true\n"));
