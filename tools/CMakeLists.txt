@@ -11,7 +11,7 @@ endforeach()
 if(SWARM_BUILD_BENCH)
   # Benchmark folders register their executables in the SWARM_BENCHMARKS global property;
   # `benchmarks` builds them all and benchmarks.txt lists them for tools/bench.
-  foreach(d dds sim core trainer)
+  foreach(d dds sim core trainer view)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/${d}/CMakeLists.txt)
       add_subdirectory(bench/${d})
     endif()
