@@ -161,7 +161,7 @@ int replay(const std::string& dir, const std::string& scenario_arg,
       scene.moveTo(timeline.frame());
       const sv::SwarmModel& model = scene.model();
       ts = model.timeNs();
-      if (server.wanted(kScene)) scene_msg = std::make_shared<std::string>(model.sceneUpdate().dump());
+      if (server.wanted(kScene)) scene_msg = std::make_shared<std::string>(model.sceneText());
       if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
       if (server.wanted(kMetrics))
         metrics_msg = std::make_shared<std::string>(scene.metricsJson(timeline).dump());
@@ -288,7 +288,7 @@ int main(int argc, char** argv) {
         sent_version = model.version();
         ts = model.timeNs();
         origin = newest_state_ns;
-        if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneUpdate().dump());
+        if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneText());
         if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
         if (server.wanted(kMetrics))
           metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());

@@ -165,6 +165,41 @@ TEST(ViewProtocol, ClientThatDoesNotDrainHoldsAtMostItsQueue) {
   EXPECT_EQ(t, static_cast<std::uint64_t>(published - 1));
 }
 
+// --- JSON text with holes -----------------------------------------------------------------
+
+TEST(ViewJsonText, TemplateFillsItsHolesWithTheGivenJsonText) {
+  using swarm_view::JsonTemplate;
+  const json j = {{"b", {{"t", JsonTemplate::hole(0)}, {"n", 3}}},
+                  {"a", JsonTemplate::hole(2)},
+                  {"c", {JsonTemplate::hole(0), "x"}}};
+  const JsonTemplate t(j);
+  EXPECT_EQ(t.holes(), 3u);  // hole 0 twice, hole 2 once, no hole 1
+  std::string out = "prefix:";
+  t.append(out, {R"({"sec":1})", "unused", "[1,2]"});
+  EXPECT_EQ(out.substr(0, 7), "prefix:");
+  const json back = json::parse(out.substr(7));
+  EXPECT_EQ(back["a"], json::parse("[1,2]"));
+  EXPECT_EQ(back["b"]["t"]["sec"], 1);
+  EXPECT_EQ(back["b"]["n"], 3);
+  EXPECT_EQ(back["c"][0]["sec"], 1);
+  EXPECT_EQ(back["c"][1], "x");
+  // Filling it again gives the same text for the same values.
+  std::string again;
+  t.append(again, {R"({"sec":1})", "unused", "[1,2]"});
+  EXPECT_EQ(again, out.substr(7));
+}
+
+TEST(ViewJsonText, PointWriterWritesWhatNlohmannWrites) {
+  swarm_view::PointWriter w;
+  std::string out;
+  w.append(out, 0.1, -2.5, 1e-4);
+  out += ',';
+  w.append(out, 3.0, 0.0, -0.12345678901234);
+  const json a = {{"x", 0.1}, {"y", -2.5}, {"z", 1e-4}};
+  const json b = {{"x", 3.0}, {"y", 0.0}, {"z", -0.12345678901234}};
+  EXPECT_EQ(out, a.dump() + "," + b.dump());
+}
+
 // --- the swarm model ---------------------------------------------------------------------
 
 msg::UavState state(int id, std::uint32_t step, double x, double y, double z) {
@@ -240,7 +275,7 @@ TEST(ViewModel, SwarmErrorIsTheMetricsLibrarysOnTheLiveUavs) {
 TEST(ViewModel, RemovedAndSilentUavsLeaveTheScene) {
   Placed p;
   place(p, 5, 0.4, 0.0, 100);
-  auto scene = p.model.sceneUpdate();
+  auto scene = json::parse(p.model.sceneText());
   EXPECT_EQ(countEntities(scene, "uav_"), 5);
   EXPECT_EQ(countEntities(scene, "slot_"), 5);
   EXPECT_EQ(countEntities(scene, "formation_ring"), 1);
@@ -262,7 +297,7 @@ TEST(ViewModel, RemovedAndSilentUavsLeaveTheScene) {
   EXPECT_NE(events[0]["text"].get<std::string>().find("uav 3 removed"), std::string::npos);
   EXPECT_EQ(events[1]["text"], "step 102: uav 1 assigned slot 3");
   EXPECT_EQ(p.model.metrics().last_event, "step 102: uav 1 assigned slot 3");
-  scene = p.model.sceneUpdate();
+  scene = json::parse(p.model.sceneText());
   EXPECT_EQ(countEntities(scene, "uav_"), 4);
   for (const auto& ent : scene["entities"]) EXPECT_NE(ent["id"], "uav_3");
 
@@ -288,7 +323,7 @@ TEST(ViewModel, TransformsAreWorldToUavWithTheStateAttitude) {
   EXPECT_DOUBLE_EQ(tf[0]["rotation"]["z"].get<double>(), h);
   EXPECT_DOUBLE_EQ(tf[0]["timestamp"]["nsec"].get<double>(), 70000000.0);
   // The body entity lives in the UAV's frame, locked to it.
-  const auto scene = model.sceneUpdate();
+  const auto scene = json::parse(model.sceneText());
   const auto& body = scene["entities"][0];
   EXPECT_EQ(body["frame_id"], "uav_2");
   EXPECT_EQ(body["frame_locked"], true);
@@ -312,17 +347,59 @@ TEST(ViewModel, MetricsCarryTheNewestEventsNumbered) {
   EXPECT_EQ(events.back()["text"], "step " + std::to_string(n - 1) + ": uav 1 lagging");
 }
 
+// The body entity is serialised once and reused: it must still carry each update's timestamp,
+// and change when the UAV's slot or its lagging state does.
+TEST(ViewModel, CachedBodyFollowsTimestampSlotAndLagging) {
+  swarm_view::SwarmModel model;
+  const auto bodyOf = [&] {
+    const json scene = json::parse(model.sceneText());
+    for (const auto& e : scene["entities"])
+      if (e["id"] == "uav_1") return e;
+    ADD_FAILURE() << "no body";
+    return json();
+  };
+  model.onCommand(command(1, 10, 2));
+  model.onState(state(1, 10, 0.0, 0.0, 1.0));
+  json b = bodyOf();
+  EXPECT_EQ(b["timestamp"]["nsec"], 100000000);
+  EXPECT_EQ(b["metadata"][0]["value"], "2");
+  const json colour = b["cubes"][0]["color"];
+
+  model.onState(state(1, 25, 0.0, 0.0, 1.0));
+  b = bodyOf();
+  EXPECT_EQ(b["timestamp"]["nsec"], 250000000);
+  EXPECT_EQ(b["lifetime"]["nsec"], 0);
+  EXPECT_EQ(b["metadata"][0]["value"], "2");
+
+  model.onCommand(command(1, 26, 4));
+  EXPECT_EQ(bodyOf()["metadata"][0]["value"], "4");
+
+  auto lagging = state(1, 27, 0.0, 0.0, 1.0);
+  lagging.status(msg::UAV_LAGGING);
+  model.onState(lagging);
+  b = bodyOf();
+  EXPECT_NE(b["cubes"][0]["color"], colour);
+  EXPECT_EQ(b["cubes"][0]["color"]["r"], 0.6);
+  model.onState(state(1, 28, 0.0, 0.0, 1.0));
+  EXPECT_EQ(bodyOf()["cubes"][0]["color"], colour);
+}
+
 TEST(ViewModel, TrailKeepsABoundedHistory) {
   swarm_view::SwarmModel model;
   const std::uint32_t steps = static_cast<std::uint32_t>(swarm_view::kTrailPoints) *
                               swarm_view::kTrailEverySteps * 2;
   for (std::uint32_t k = 0; k <= steps; ++k) model.onState(state(0, k, 0.001 * k, 0.0, 1.0));
-  const auto scene = model.sceneUpdate();
+  const auto scene = json::parse(model.sceneText());
   for (const auto& e : scene["entities"]) {
     if (e["id"] != "trail_0") continue;
     const auto& pts = e["lines"][0]["points"];
     EXPECT_EQ(pts.size(), swarm_view::kTrailPoints + 1);  // + the current position
-    EXPECT_NEAR(pts.back()["x"].get<double>(), 0.001 * steps, 1e-12);
+    // Rounded to the scene's resolution, and to nothing coarser.
+    const double x = pts.back()["x"].get<double>();
+    EXPECT_NEAR(x, 0.001 * steps, swarm_view::kSceneResolution_m / 2 + 1e-12);
+    const double in_steps = x / swarm_view::kSceneResolution_m;
+    EXPECT_NEAR(in_steps, std::round(in_steps), 1e-6);
+    EXPECT_LE(std::to_string(x).size(), 10u);
     return;
   }
   FAIL() << "no trail entity";

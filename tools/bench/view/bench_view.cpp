@@ -54,7 +54,7 @@ void BM_SceneUpdate(benchmark::State& st) {
   const auto model = flownModel(kFlown);
   std::size_t bytes = 0;
   for (auto _ : st) {
-    const std::string s = model.sceneUpdate().dump();
+    const std::string s = model.sceneText();
     bytes = s.size();
     benchmark::DoNotOptimize(s.data());
   }

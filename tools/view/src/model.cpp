@@ -31,15 +31,25 @@ json stamp(double t_s) {
   const long long ns = std::llround(std::max(t_s, 0.0) * 1e9);
   return {{"sec", ns / 1000000000}, {"nsec", ns % 1000000000}};
 }
+// What the scene draws travels rounded (kSceneResolution_m, kSceneColourStep): a double
+// prints with up to 17 digits, a rounded one with its few (the division, not a multiplication
+// by the inverse, makes the result the double nearest the short decimal).
+double roundTo(double v, double step) { return std::round(v / step) * step; }
+constexpr double kSceneColourStep = 1e-3;
 json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
+json point(double x, double y, double z) {  // a scene position, rounded
+  const double r = kSceneResolution_m;
+  return vec(roundTo(x, r), roundTo(y, r), roundTo(z, r));
+}
 json quatZ(double yaw) {  // rotation about +z
   return {{"x", 0.0}, {"y", 0.0}, {"z", std::sin(yaw / 2)}, {"w", std::cos(yaw / 2)}};
 }
 json pose(double x, double y, double z, const json& q = quatZ(0.0)) {
-  return {{"position", vec(x, y, z)}, {"orientation", q}};
+  return {{"position", point(x, y, z)}, {"orientation", q}};
 }
 json rgba(double r, double g, double b, double a = 1.0) {
-  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
+  const double c = kSceneColourStep;
+  return {{"r", roundTo(r, c)}, {"g", roundTo(g, c)}, {"b", roundTo(b, c)}, {"a", roundTo(a, c)}};
 }
 // A distinct colour per UAV id (golden-angle hue walk).
 json uavColour(int id, double a = 1.0) {
@@ -56,20 +66,26 @@ json uavColour(int id, double a = 1.0) {
   }
   return rgba(0.2 + 0.7 * r, 0.2 + 0.7 * g, 0.2 + 0.7 * b, a);
 }
-json entity(const std::string& id, const std::string& frame, double t_s, bool frame_locked) {
-  return {{"timestamp", stamp(t_s)}, {"frame_id", frame},       {"id", id},
+// The holes of the scene's templates (json_text.hpp).
+constexpr int kStampHole = 0;  // every entity's timestamp (and the deletion's)
+constexpr int kPointsHole = 1, kPositionHole = 2, kEndsHole = 3;
+
+// An entity whose timestamp is the hole kStampHole.
+json entity(const std::string& id, const std::string& frame, bool frame_locked) {
+  return {{"timestamp", JsonTemplate::hole(kStampHole)}, {"frame_id", frame},       {"id", id},
           {"lifetime", stamp(0.0)},  {"frame_locked", frame_locked}, {"metadata", json::array()},
           {"arrows", json::array()}, {"cubes", json::array()},   {"spheres", json::array()},
           {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
           {"texts", json::array()},  {"models", json::array()}};
 }
-json line(int type, const std::vector<std::array<double, 3>>& pts, const json& colour,
-          double thickness) {
-  json points = json::array();
-  points.get_ref<json::array_t&>().reserve(pts.size());
-  for (const auto& p : pts) points.push_back(vec(p[0], p[1], p[2]));
+void appendScenePoint(PointWriter& w, std::string& out, double x, double y, double z) {
+  const double r = kSceneResolution_m;
+  w.append(out, roundTo(x, r), roundTo(y, r), roundTo(z, r));
+}
+// A line primitive whose points are hole `points_hole`.
+json line(int type, int points_hole, const json& colour, double thickness) {
   return {{"type", type},          {"pose", pose(0, 0, 0)},  {"thickness", thickness},
-          {"scale_invariant", true}, {"points", std::move(points)}, {"color", colour},
+          {"scale_invariant", true}, {"points", JsonTemplate::hole(points_hole)}, {"color", colour},
           {"colors", json::array()}, {"indices", json::array()}};
 }
 constexpr int kLineStrip = 0, kLineLoop = 1, kLineList = 2;
@@ -129,7 +145,9 @@ void SwarmModel::onState(const msg::UavState& s) {
   }
   u.state = s;
   if (u.trail.empty() || s.step() >= u.trail_step + kTrailEverySteps || s.step() < u.trail_step) {
-    u.trail.push_back({s.pos_m()[0], s.pos_m()[1], s.pos_m()[2]});
+    std::string text;
+    appendScenePoint(points_, text, s.pos_m()[0], s.pos_m()[1], s.pos_m()[2]);
+    u.trail.push_back(std::move(text));
     u.trail_step = s.step();
     while (u.trail.size() > kTrailPoints) u.trail.pop_front();
   }
@@ -142,6 +160,7 @@ void SwarmModel::onState(const msg::UavState& s) {
 
 void SwarmModel::onMission(const msg::FormationCommand& m) {
   mission_ = m;
+  waypoint_ = JsonTemplate();
   have_mission_ = true;
   ++version_;
 }
@@ -264,8 +283,61 @@ json SwarmModel::frameTransforms() const {
   return {{"transforms", std::move(list)}};
 }
 
-json SwarmModel::sceneUpdate() const {
-  json entities = json::array();
+void SwarmModel::buildUavText(int id, const Uav& u) const {
+  UavText& t = u.text;
+  const bool lagging = u.state.status() == msg::UAV_LAGGING;
+  if (t.valid && t.slot == u.slot && t.lagging == lagging) return;
+
+  // The body in its own frame (uav_<id>, /swarm/tf): centre plate, two arms in X, rotors.
+  json body = entity(uavFrame(id), uavFrame(id), true);
+  const json colour = lagging ? rgba(0.6, 0.6, 0.6) : uavColour(id);
+  body["cubes"].push_back({{"pose", pose(0, 0, 0)},
+                           {"size", vec(kBodySide_m, kBodySide_m, kBodyHeight_m)},
+                           {"color", colour}});
+  const double arm = flight::airframe::kArm_m;
+  for (double yaw : {kPi / 4, -kPi / 4}) {
+    body["cubes"].push_back({{"pose", pose(0, 0, 0, quatZ(yaw))},
+                             {"size", vec(2 * arm, kArmWidth_m, kArmWidth_m / 2)},
+                             {"color", rgba(0.15, 0.15, 0.15)}});
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double a = kPi / 4 + k * kPi / 2;
+    body["cylinders"].push_back(
+        {{"pose", pose(arm * std::cos(a), arm * std::sin(a), kArmWidth_m)},
+         {"size", vec(kRotorDiameter_m, kRotorDiameter_m, 0.002)},
+         {"bottom_scale", 1.0},
+         {"top_scale", 1.0},
+         {"color", k < 2 ? rgba(0.9, 0.2, 0.2, 0.6) : rgba(0.2, 0.2, 0.9, 0.6)}});
+  }
+  body["texts"].push_back({{"pose", pose(0, 0, 0.05)},
+                           {"billboard", true},
+                           {"font_size", 14.0},
+                           {"scale_invariant", true},
+                           {"color", colour},
+                           {"text", "uav " + std::to_string(id)}});
+  body["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
+  t.body = JsonTemplate(body);
+
+  json path = entity("trail_" + std::to_string(id), "world", false);
+  path["lines"].push_back(line(kLineStrip, kPointsHole, uavColour(id, 0.7), 2.0));
+  t.trail = JsonTemplate(path);
+
+  // The slot marker and a line from the UAV to it.
+  json slot = entity("slot_" + std::to_string(id), "world", false);
+  slot["spheres"].push_back({{"pose", {{"position", JsonTemplate::hole(kPositionHole)},
+                                       {"orientation", quatZ(0.0)}}},
+                             {"size", vec(kSlotMarker_m, kSlotMarker_m, kSlotMarker_m)},
+                             {"color", uavColour(id, 0.35)}});
+  slot["lines"].push_back(line(kLineList, kEndsHole, uavColour(id, 0.5), 1.0));
+  slot["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
+  t.slot_marker = JsonTemplate(slot);
+
+  t.slot = u.slot;
+  t.lagging = lagging;
+  t.valid = true;
+}
+
+std::string SwarmModel::sceneText() const {
   const metrics::Frame frame = liveFrame();
   const metrics::Vec3 centre = frame.uavs.empty() ? metrics::Vec3{} : [&] {
     std::vector<metrics::Vec3> pos;
@@ -276,85 +348,91 @@ json SwarmModel::sceneUpdate() const {
   const auto geometry = metrics::coreSlotGeometry(shape());
   const int slot_count = metrics::slotCount(frame);
 
+  // A foxglove.SceneUpdate {"deletions": [...], "entities": [...]}. Every update replaces the
+  // whole scene (delete all, then every entity): the entities of UAVs that are gone disappear.
+  if (deletions_.empty()) {
+    deletions_ = JsonTemplate(json{{"deletions", json::array({{{"timestamp", JsonTemplate::hole(kStampHole)},
+                                                               {"type", kDeleteAll},
+                                                               {"id", ""}}})},
+                                   {"entities", JsonTemplate::hole(kPointsHole)}});
+  }
+  const std::string stamp_text = stamp(time_s_).dump();
+  std::string entities, points, position, ends;
+  entities.reserve(scene_bytes_ + 256);
+  entities += '[';
+  const auto separate = [&] {
+    if (entities.size() > 1) entities += ',';
+  };
   for (const auto& [id, u] : uavs_) {
     if (!live(u)) continue;
-    // The body in its own frame (uav_<id>, /swarm/tf): centre plate, two arms in X, rotors.
-    json body = entity(uavFrame(id), uavFrame(id), time_s_, true);
-    const bool lagging = u.state.status() == msg::UAV_LAGGING;
-    const json colour = lagging ? rgba(0.6, 0.6, 0.6) : uavColour(id);
-    body["cubes"].push_back({{"pose", pose(0, 0, 0)},
-                             {"size", vec(kBodySide_m, kBodySide_m, kBodyHeight_m)},
-                             {"color", colour}});
-    const double arm = flight::airframe::kArm_m;
-    for (double yaw : {kPi / 4, -kPi / 4}) {
-      body["cubes"].push_back({{"pose", pose(0, 0, 0, quatZ(yaw))},
-                               {"size", vec(2 * arm, kArmWidth_m, kArmWidth_m / 2)},
-                               {"color", rgba(0.15, 0.15, 0.15)}});
-    }
-    for (int k = 0; k < 4; ++k) {
-      const double a = kPi / 4 + k * kPi / 2;
-      body["cylinders"].push_back(
-          {{"pose", pose(arm * std::cos(a), arm * std::sin(a), kArmWidth_m)},
-           {"size", vec(kRotorDiameter_m, kRotorDiameter_m, 0.002)},
-           {"bottom_scale", 1.0},
-           {"top_scale", 1.0},
-           {"color", k < 2 ? rgba(0.9, 0.2, 0.2, 0.6) : rgba(0.2, 0.2, 0.9, 0.6)}});
-    }
-    body["texts"].push_back({{"pose", pose(0, 0, 0.05)},
-                             {"billboard", true},
-                             {"font_size", 14.0},
-                             {"scale_invariant", true},
-                             {"color", colour},
-                             {"text", "uav " + std::to_string(id)}});
-    body["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
-    entities.push_back(std::move(body));
+    buildUavText(id, u);
+    const auto& p = u.state.pos_m();
+    separate();
+    u.text.body.append(entities, {stamp_text});
 
-    json path = entity("trail_" + std::to_string(id), "world", time_s_, false);
-    std::vector<std::array<double, 3>> pts(u.trail.begin(), u.trail.end());
-    pts.push_back({u.state.pos_m()[0], u.state.pos_m()[1], u.state.pos_m()[2]});
-    path["lines"].push_back(line(kLineStrip, pts, uavColour(id, 0.7), 2.0));
-    entities.push_back(std::move(path));
+    points = '[';
+    for (const auto& q : u.trail) {
+      points += q;
+      points += ',';
+    }
+    appendScenePoint(points_, points, p[0], p[1], p[2]);  // the current position last
+    points += ']';
+    separate();
+    u.text.trail.append(entities, {stamp_text, points});
 
     if (u.slot >= 0) {
-      const metrics::Vec3 p = geometry(u.slot, slot_count, centre, radius);
-      if (std::isfinite(p.x)) {
-        json slot = entity("slot_" + std::to_string(id), "world", time_s_, false);
-        slot["spheres"].push_back({{"pose", pose(p.x, p.y, p.z)},
-                                   {"size", vec(kSlotMarker_m, kSlotMarker_m, kSlotMarker_m)},
-                                   {"color", uavColour(id, 0.35)}});
-        const auto& q = u.state.pos_m();
-        slot["lines"].push_back(line(kLineList, {{q[0], q[1], q[2]}, {p.x, p.y, p.z}},
-                                     uavColour(id, 0.5), 1.0));
-        slot["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
-        entities.push_back(std::move(slot));
+      const metrics::Vec3 at = geometry(u.slot, slot_count, centre, radius);
+      if (std::isfinite(at.x)) {
+        position.clear();
+        appendScenePoint(points_, position, at.x, at.y, at.z);
+        ends = '[';
+        appendScenePoint(points_, ends, p[0], p[1], p[2]);
+        ends += ',';
+        ends += position;
+        ends += ']';
+        separate();
+        u.text.slot_marker.append(entities, {stamp_text, {}, position, ends});
       }
     }
   }
   if (!frame.uavs.empty() && radius > 0.0) {
     // The formation ring: the circle E measures against (radius R about the centroid).
-    json ring = entity("formation_ring", "world", time_s_, false);
-    std::vector<std::array<double, 3>> pts;
+    if (ring_.empty()) {
+      json ring = entity("formation_ring", "world", false);
+      ring["lines"].push_back(line(kLineLoop, kPointsHole, rgba(0.9, 0.9, 0.9, 0.8), 1.5));
+      ring_ = JsonTemplate(ring);
+    }
+    points = '[';
     for (int k = 0; k < kRingSegments; ++k) {
       const double a = 2 * kPi * k / kRingSegments;
-      pts.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a), centre.z});
+      if (k > 0) points += ',';
+      appendScenePoint(points_, points, centre.x + radius * std::cos(a),
+                       centre.y + radius * std::sin(a), centre.z);
     }
-    ring["lines"].push_back(line(kLineLoop, pts, rgba(0.9, 0.9, 0.9, 0.8), 1.5));
-    entities.push_back(std::move(ring));
+    points += ']';
+    separate();
+    ring_.append(entities, {stamp_text, points});
   }
   if (have_mission_) {
-    const auto& t = mission_.target_m();
-    json wp = entity("waypoint", "world", time_s_, false);
-    wp["spheres"].push_back({{"pose", pose(t[0], t[1], t[2])},
-                             {"size", vec(kWaypointMarker_m, kWaypointMarker_m, kWaypointMarker_m)},
-                             {"color", rgba(1.0, 0.8, 0.1, 0.8)}});
-    wp["metadata"].push_back(
-        {{"key", "waypoint_index"}, {"value", std::to_string(mission_.waypoint_index())}});
-    entities.push_back(std::move(wp));
+    if (waypoint_.empty()) {
+      const auto& t = mission_.target_m();
+      json wp = entity("waypoint", "world", false);
+      wp["spheres"].push_back({{"pose", pose(t[0], t[1], t[2])},
+                               {"size", vec(kWaypointMarker_m, kWaypointMarker_m, kWaypointMarker_m)},
+                               {"color", rgba(1.0, 0.8, 0.1, 0.8)}});
+      wp["metadata"].push_back(
+          {{"key", "waypoint_index"}, {"value", std::to_string(mission_.waypoint_index())}});
+      waypoint_ = JsonTemplate(wp);
+    }
+    separate();
+    waypoint_.append(entities, {stamp_text});
   }
-  // Every update replaces the whole scene: entities of UAVs that are gone disappear.
-  json deletions = json::array({{{"timestamp", stamp(time_s_)}, {"type", kDeleteAll}, {"id", ""}}});
-  // Moved, not copied: the trails make the entities the bulk of the message.
-  return {{"deletions", std::move(deletions)}, {"entities", std::move(entities)}};
+  entities += ']';
+  std::string out;
+  out.reserve(entities.size() + 128);
+  deletions_.append(out, {stamp_text, entities});
+  scene_bytes_ = entities.size();
+  return out;
 }
 
 }  // namespace swarm_view

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "Swarm.h"
+#include "swarm_view/json_text.hpp"
 #include "flight/core/formation.hpp"
 #include "metrics/trajectory.hpp"
 
@@ -26,9 +27,12 @@ namespace swarm_view {
 /// (the simulator stops publishing a removed UAV's state).
 inline constexpr std::uint32_t kStaleSteps = 5;
 /// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them (10 s at
-/// 100 Hz; the trails are most of a scene message, built at every update).
-inline constexpr std::uint32_t kTrailEverySteps = 10;
-inline constexpr std::size_t kTrailPoints = 100;
+/// 100 Hz, a point per 0.2 s; the trails are most of a scene message, sent at every update).
+inline constexpr std::uint32_t kTrailEverySteps = 20;
+inline constexpr std::size_t kTrailPoints = 50;
+/// /swarm/scene's positions are rounded to this [m] (a display needs no more; unrounded
+/// doubles made the scene text three times longer). /swarm/tf carries them unrounded.
+inline constexpr double kSceneResolution_m = 1e-4;
 /// /swarm/metrics carries the newest this many events, numbered, so that a client that reads
 /// at a lower rate than events happen still sees each of them.
 inline constexpr std::size_t kRecentEvents = 32;
@@ -61,17 +65,31 @@ class SwarmModel {
   int liveCount() const;
   Metrics metrics() const;
 
-  nlohmann::json sceneUpdate() const;
+  /// /swarm/scene: a foxglove.SceneUpdate, serialised. Its entities' structure is serialised
+  /// once (json_text.hpp) and again only when it changes; each update fills in the timestamp
+  /// and the points.
+  std::string sceneText() const;
   nlohmann::json frameTransforms() const;
   nlohmann::json metricsJson() const;
 
  private:
+  // One UAV's entities as templates, and the slot and lagging state they were built with.
+  struct UavText {
+    bool valid = false;
+    int slot = -1;
+    bool lagging = false;
+    JsonTemplate body;         // hole 0: timestamp
+    JsonTemplate trail;        // holes: 0 points, 1 timestamp
+    JsonTemplate slot_marker;  // holes: 0 sphere position, 1 line points, 2 timestamp
+  };
   struct Uav {
     swarm_msgs::msg::UavState state;
     int slot = -1;
-    std::deque<std::array<double, 3>> trail;
-    std::uint32_t trail_step = 0;  // step of the newest trail point
+    std::deque<std::string> trail;  // the kept trail points, rounded, as JSON text
+    std::uint32_t trail_step = 0;   // step of the newest trail point
+    mutable UavText text;           // sceneText()'s cache
   };
+  void buildUavText(int id, const Uav& u) const;
   bool live(const Uav& u) const;
   /// The live UAVs as one frame of tools/metrics' trajectory type.
   metrics::Frame liveFrame() const;
@@ -87,6 +105,11 @@ class SwarmModel {
   std::string last_event_;
   std::deque<std::pair<std::uint64_t, std::string>> recent_;  // (number, text), newest last
   std::uint64_t events_ = 0;
+  // sceneText()'s cache: the last scene's size (to reserve the next), the templates that are
+  // not a UAV's, and what writes points.
+  mutable std::size_t scene_bytes_ = 0;
+  mutable JsonTemplate deletions_, ring_, waypoint_;  // waypoint_: empty after a new mission
+  mutable PointWriter points_;
   void addEvent(std::string text);
 };
 
