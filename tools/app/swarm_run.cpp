@@ -104,9 +104,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-transit", no_transit, "nodes fly straight to their slots (no shared transit)");
   std::string client_sched = "auto";
   app.add_option("--client-sched", client_sched,
-                 "CPU scheduling policy of the flight nodes and the ground station: other | "
-                 "batch | auto (batch in lockstep, where it keeps them from preempting the "
-                 "simulator's state fan-out; other with --realtime)")
+                 "CPU scheduling policy of the flight nodes, the ground station and swarm_view: "
+                 "other | batch | auto (batch in lockstep, where it keeps them from preempting "
+                 "the simulator's state fan-out; other with --realtime)")
       ->check(CLI::IsMember({"auto", "other", "batch"}))
       ->capture_default_str();
   app.add_option("--dds-profile", profile, "Fast DDS XML profile for every process");
@@ -319,6 +319,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> va = {bins.view, "--port", std::to_string(view_port),
                                      "--http-port", std::to_string(view_http_port)};
       va.insert(va.end(), dds_args.begin(), dds_args.end());
+      va.insert(va.end(), sched_args.begin(), sched_args.end());
       viewer = std::make_unique<ChildProcess>("swarm_view", va, log_dir + "swarm_view.log");
     }
     for (int id = 0; id < sc.uavs; ++id) startNode(id);

@@ -19,6 +19,7 @@
 
 #include "metrics/run_metrics.hpp"
 #include "swarm_dds/bus.hpp"
+#include "swarm_dds/scheduling.hpp"
 #include "swarm_view/channels.hpp"
 #include "swarm_view/model.hpp"
 #include "swarm_view/replay.hpp"
@@ -185,7 +186,7 @@ int main(int argc, char** argv) {
   swarm_view::ServerOptions so;
   so.web_dir = SWARM_VIEW_WEB_DIR;
   std::string profile, schema_dir = std::string(SWARM_VIEW_WEB_DIR) + "/schemas";
-  std::string replay_dir, scenario_arg;
+  std::string replay_dir, scenario_arg, sched = "other";
   int domain = -1;
   double rate_hz = 50.0, max_wall_s = 0.0;
   app.add_option("--bind", so.bind, "address to listen on (anything but loopback exposes the "
@@ -203,6 +204,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--dds-profile", profile, "Fast DDS XML profile (default: loopback only)");
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
+  app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   app.add_option("--max-wall-s", max_wall_s, "exit after this many seconds (0: never)");
   app.add_option("--replay", replay_dir, "serve the finished run in DIR (trajectory.csv, "
                  "swarm_error.csv; ground.csv if present) instead of the live swarm, with play, "
@@ -210,6 +212,12 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_arg, "with --replay: scenario YAML or built-in name, for "
                  "the formation ring and slots (default: DIR/scenario.yaml if present)");
   CLI11_PARSE(app, argc, argv);
+  // Before any thread exists: the DDS participant's, the server's and this publishing thread
+  // then all carry it (swarm_run --view passes its --client-sched).
+  if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
+    std::fprintf(stderr, "swarm_view: %s\n", error.c_str());
+    return 2;
+  }
   // swarm_run --view-clients reads these lines from the log.
   so.log = [](const std::string& line) { std::fprintf(stderr, "swarm_view: %s\n", line.c_str()); };
 
