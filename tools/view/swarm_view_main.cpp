@@ -188,14 +188,19 @@ int main(int argc, char** argv) {
   std::string profile, schema_dir = std::string(SWARM_VIEW_WEB_DIR) + "/schemas";
   std::string replay_dir, scenario_arg, sched = "other";
   int domain = -1;
-  double rate_hz = 50.0, max_wall_s = 0.0;
+  double rate_hz = 50.0, scene_hz = 30.0, max_wall_s = 0.0;
   app.add_option("--bind", so.bind, "address to listen on (anything but loopback exposes the "
                  "swarm to the network)")->capture_default_str();
   app.add_option("--port", so.ws_port, "Foxglove WebSocket port (0: any free port)")
       ->capture_default_str();
   app.add_option("--http-port", so.http_port, "web page port (0: no web page)")
       ->capture_default_str();
-  app.add_option("--rate-hz", rate_hz, "publish rate of every channel (wall clock)")
+  app.add_option("--rate-hz", rate_hz, "publish rate of /swarm/tf and /swarm/metrics (and of "
+                 "/swarm/scene with --replay) [Hz, wall clock]")
+      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  app.add_option("--scene-hz", scene_hz, "publish rate of /swarm/scene in a live run, at most "
+                 "--rate-hz [Hz, wall clock]: its UAV bodies are locked to their /swarm/tf frames "
+                 "and move at --rate-hz; the trails, slots and ring follow at this rate")
       ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--queue", so.queue_frames, "per-client send queue [frames]; when full the "
                  "oldest frame is dropped")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -284,22 +289,35 @@ int main(int argc, char** argv) {
     });
 
     Pacer pacer(rate_hz, max_wall_s);
-    std::uint64_t sent_version = ~0ull;
+    // /swarm/tf and /swarm/metrics at every tick with news, /swarm/scene on the ticks that
+    // keep it at scene_hz on average (and once more after the last news).
+    const double scene_period_s = 1.0 / std::min(scene_hz, rate_hz);
+    double scene_due_s = 0.0;
+    std::uint64_t sent_version = ~0ull, scene_version = ~0ull;
     long published = 0;
     while (pacer.wait()) {
+      scene_due_s = std::min(scene_due_s + pacer.periodS(), 2 * scene_period_s);
       std::shared_ptr<const std::string> scene, tf, metrics_msg;
       std::uint64_t ts = 0;
       std::int64_t origin = 0;
       {
         std::lock_guard<std::mutex> lock(m);
-        if (model.version() == sent_version) continue;
-        sent_version = model.version();
+        const std::uint64_t version = model.version();
+        const bool scene_now = scene_due_s >= scene_period_s && version != scene_version;
+        if (version == sent_version && !scene_now) continue;
         ts = model.timeNs();
         origin = newest_state_ns;
-        if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneText());
-        if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
-        if (server.wanted(kMetrics))
-          metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
+        if (scene_now) {
+          if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneText());
+          scene_version = version;
+          scene_due_s -= scene_period_s;
+        }
+        if (version != sent_version) {
+          sent_version = version;
+          if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
+          if (server.wanted(kMetrics))
+            metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
+        }
       }
       if (scene) server.publish(kScene, ts, scene, origin);
       if (tf) server.publish(kTf, ts, tf);
