@@ -195,12 +195,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--http-port", so.http_port, "web page port (0: no web page)")
       ->capture_default_str();
-  app.add_option("--rate-hz", rate_hz, "publish rate of /swarm/tf and /swarm/metrics (and of "
-                 "/swarm/scene with --replay) [Hz, wall clock]")
+  app.add_option("--rate-hz", rate_hz, "publish rate of /swarm/tf (with --replay: of every "
+                 "channel) [Hz, wall clock]")
       ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-  app.add_option("--scene-hz", scene_hz, "publish rate of /swarm/scene in a live run, at most "
-                 "--rate-hz [Hz, wall clock]: its UAV bodies are locked to their /swarm/tf frames "
-                 "and move at --rate-hz; the trails, slots and ring follow at this rate")
+  app.add_option("--scene-hz", scene_hz, "publish rate of /swarm/scene and /swarm/metrics in a "
+                 "live run, at most --rate-hz [Hz, wall clock]: the UAV bodies are locked to their "
+                 "/swarm/tf frames and move at --rate-hz; trails, slots, ring and metrics follow "
+                 "at this rate")
       ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--queue", so.queue_frames, "per-client send queue [frames]; when full the "
                  "oldest frame is dropped")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -289,11 +290,12 @@ int main(int argc, char** argv) {
     });
 
     Pacer pacer(rate_hz, max_wall_s);
-    // /swarm/tf and /swarm/metrics at every tick with news, /swarm/scene on the ticks that
-    // keep it at scene_hz on average (and once more after the last news).
+    // /swarm/tf at every tick with news; /swarm/scene and /swarm/metrics on the ticks that
+    // keep them at scene_hz on average (and once more after the last news). A client's cost
+    // is mostly per message, the scene's bytes are most of the bridge's.
     const double scene_period_s = 1.0 / std::min(scene_hz, rate_hz);
     double scene_due_s = 0.0;
-    std::uint64_t sent_version = ~0ull, scene_version = ~0ull;
+    std::uint64_t tf_version = ~0ull, scene_version = ~0ull;
     long published = 0;
     while (pacer.wait()) {
       scene_due_s = std::min(scene_due_s + pacer.periodS(), 2 * scene_period_s);
@@ -304,19 +306,19 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(m);
         const std::uint64_t version = model.version();
         const bool scene_now = scene_due_s >= scene_period_s && version != scene_version;
-        if (version == sent_version && !scene_now) continue;
+        if (version == tf_version && !scene_now) continue;
         ts = model.timeNs();
         origin = newest_state_ns;
         if (scene_now) {
           if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneText());
+          if (server.wanted(kMetrics))
+            metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
           scene_version = version;
           scene_due_s -= scene_period_s;
         }
-        if (version != sent_version) {
-          sent_version = version;
+        if (version != tf_version) {
+          tf_version = version;
           if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
-          if (server.wanted(kMetrics))
-            metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
         }
       }
       if (scene) server.publish(kScene, ts, scene, origin);
