@@ -318,7 +318,8 @@ int main(int argc, char** argv) {
         }
         if (version != tf_version) {
           tf_version = version;
-          if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
+          if (server.wanted(kTf))
+            tf = std::make_shared<std::string>(model.frameTransforms().dump());
         }
       }
       if (scene) server.publish(kScene, ts, scene, origin);

@@ -72,11 +72,20 @@ constexpr int kPointsHole = 1, kPositionHole = 2, kEndsHole = 3;
 
 // An entity whose timestamp is the hole kStampHole.
 json entity(const std::string& id, const std::string& frame, bool frame_locked) {
-  return {{"timestamp", JsonTemplate::hole(kStampHole)}, {"frame_id", frame},       {"id", id},
-          {"lifetime", stamp(0.0)},  {"frame_locked", frame_locked}, {"metadata", json::array()},
-          {"arrows", json::array()}, {"cubes", json::array()},   {"spheres", json::array()},
-          {"cylinders", json::array()}, {"lines", json::array()}, {"triangles", json::array()},
-          {"texts", json::array()},  {"models", json::array()}};
+  return {{"timestamp", JsonTemplate::hole(kStampHole)},
+          {"frame_id", frame},
+          {"id", id},
+          {"lifetime", stamp(0.0)},
+          {"frame_locked", frame_locked},
+          {"metadata", json::array()},
+          {"arrows", json::array()},
+          {"cubes", json::array()},
+          {"spheres", json::array()},
+          {"cylinders", json::array()},
+          {"lines", json::array()},
+          {"triangles", json::array()},
+          {"texts", json::array()},
+          {"models", json::array()}};
 }
 void appendScenePoint(PointWriter& w, std::string& out, double x, double y, double z) {
   const double r = kSceneResolution_m;
@@ -84,9 +93,14 @@ void appendScenePoint(PointWriter& w, std::string& out, double x, double y, doub
 }
 // A line primitive whose points are hole `points_hole`.
 json line(int type, int points_hole, const json& colour, double thickness) {
-  return {{"type", type},          {"pose", pose(0, 0, 0)},  {"thickness", thickness},
-          {"scale_invariant", true}, {"points", JsonTemplate::hole(points_hole)}, {"color", colour},
-          {"colors", json::array()}, {"indices", json::array()}};
+  return {{"type", type},
+          {"pose", pose(0, 0, 0)},
+          {"thickness", thickness},
+          {"scale_invariant", true},
+          {"points", JsonTemplate::hole(points_hole)},
+          {"color", colour},
+          {"colors", json::array()},
+          {"indices", json::array()}};
 }
 constexpr int kLineStrip = 0, kLineLoop = 1, kLineList = 2;
 constexpr int kDeleteAll = 1;
@@ -351,9 +365,10 @@ std::string SwarmModel::sceneText() const {
   // A foxglove.SceneUpdate {"deletions": [...], "entities": [...]}. Every update replaces the
   // whole scene (delete all, then every entity): the entities of UAVs that are gone disappear.
   if (deletions_.empty()) {
-    deletions_ = JsonTemplate(json{{"deletions", json::array({{{"timestamp", JsonTemplate::hole(kStampHole)},
-                                                               {"type", kDeleteAll},
-                                                               {"id", ""}}})},
+    const json deletion = {{"timestamp", JsonTemplate::hole(kStampHole)},
+                           {"type", kDeleteAll},
+                           {"id", ""}};
+    deletions_ = JsonTemplate(json{{"deletions", json::array({deletion})},
                                    {"entities", JsonTemplate::hole(kPointsHole)}});
   }
   const std::string stamp_text = stamp(time_s_).dump();
@@ -417,8 +432,9 @@ std::string SwarmModel::sceneText() const {
     if (waypoint_.empty()) {
       const auto& t = mission_.target_m();
       json wp = entity("waypoint", "world", false);
+      const double d = kWaypointMarker_m;
       wp["spheres"].push_back({{"pose", pose(t[0], t[1], t[2])},
-                               {"size", vec(kWaypointMarker_m, kWaypointMarker_m, kWaypointMarker_m)},
+                               {"size", vec(d, d, d)},
                                {"color", rgba(1.0, 0.8, 0.1, 0.8)}});
       wp["metadata"].push_back(
           {{"key", "waypoint_index"}, {"value", std::to_string(mission_.waypoint_index())}});

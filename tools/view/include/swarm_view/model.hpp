@@ -17,9 +17,9 @@
 #include <nlohmann/json.hpp>
 
 #include "Swarm.h"
-#include "swarm_view/json_text.hpp"
 #include "flight/core/formation.hpp"
 #include "metrics/trajectory.hpp"
+#include "swarm_view/json_text.hpp"
 
 namespace swarm_view {
 
@@ -27,7 +27,7 @@ namespace swarm_view {
 /// (the simulator stops publishing a removed UAV's state).
 inline constexpr std::uint32_t kStaleSteps = 5;
 /// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them (10 s at
-/// 100 Hz, a point per 0.2 s; the trails are most of a scene message, sent at every update).
+/// 100 Hz, a point per 0.2 s; the trails are most of a scene message).
 inline constexpr std::uint32_t kTrailEverySteps = 20;
 inline constexpr std::size_t kTrailPoints = 50;
 /// /swarm/scene's positions are rounded to this [m] (a display needs no more; unrounded
@@ -78,9 +78,9 @@ class SwarmModel {
     bool valid = false;
     int slot = -1;
     bool lagging = false;
-    JsonTemplate body;         // hole 0: timestamp
-    JsonTemplate trail;        // holes: 0 points, 1 timestamp
-    JsonTemplate slot_marker;  // holes: 0 sphere position, 1 line points, 2 timestamp
+    JsonTemplate body;         // holes (model.cpp): timestamp
+    JsonTemplate trail;        // timestamp, points
+    JsonTemplate slot_marker;  // timestamp, sphere position, line points
   };
   struct Uav {
     swarm_msgs::msg::UavState state;
