@@ -70,6 +70,7 @@ struct MissionSupervisor::Impl {
                                    "--ready-fd", std::to_string(swarm_tools::kReadyFd),
                                    "--ready-clients", std::to_string(o.view.clients)};
     va.insert(va.end(), dds_args.begin(), dds_args.end());
+    va.insert(va.end(), sched_args.begin(), sched_args.end());
     viewer = std::make_unique<ChildProcess>("swarm_view", va, log_dir + "swarm_view.log",
                                             /*ready_pipe=*/true);
   }

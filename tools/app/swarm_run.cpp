@@ -123,9 +123,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   app.add_flag("--no-transit", o.no_transit, "nodes fly straight to their slots (no shared transit)");
   app.add_option("--client-sched", client_sched,
-                 "CPU scheduling policy of the flight nodes and the ground station: other | "
-                 "batch | auto (batch in lockstep, where it keeps them from preempting the "
-                 "simulator's state fan-out; other with --realtime)")
+                 "CPU scheduling policy of the flight nodes, the ground station and swarm_view: "
+                 "other | batch | auto (batch in lockstep, where it keeps them from preempting "
+                 "the simulator's state fan-out; other with --realtime)")
       ->check(CLI::IsMember({"auto", "other", "batch"}))
       ->capture_default_str();
   app.add_option("--dds-profile", o.dds_profile, "Fast DDS XML profile for every process");

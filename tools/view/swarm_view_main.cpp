@@ -24,6 +24,7 @@
 #include "metrics/run_metrics.hpp"
 #include "swarm_app/child_process.hpp"
 #include "swarm_dds/bus.hpp"
+#include "swarm_dds/scheduling.hpp"
 #include "swarm_view/channels.hpp"
 #include "swarm_view/model.hpp"
 #include "swarm_view/replay.hpp"
@@ -166,7 +167,7 @@ int replay(const std::string& dir, const std::string& scenario_arg,
       scene.moveTo(timeline.frame());
       const sv::SwarmModel& model = scene.model();
       ts = model.timeNs();
-      if (server.wanted(kScene)) scene_msg = std::make_shared<std::string>(model.sceneUpdate().dump());
+      if (server.wanted(kScene)) scene_msg = std::make_shared<std::string>(model.sceneText());
       if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
       if (server.wanted(kMetrics))
         metrics_msg = std::make_shared<std::string>(scene.metricsJson(timeline).dump());
@@ -190,16 +191,22 @@ int main(int argc, char** argv) {
   swarm_view::ServerOptions so;
   so.web_dir = SWARM_VIEW_WEB_DIR;
   std::string profile, schema_dir = std::string(SWARM_VIEW_WEB_DIR) + "/schemas";
-  std::string replay_dir, scenario_arg;
+  std::string replay_dir, scenario_arg, sched = "other";
   int domain = -1;
-  double rate_hz = 50.0, max_wall_s = 0.0;
+  double rate_hz = 50.0, scene_hz = 30.0, max_wall_s = 0.0;
   app.add_option("--bind", so.bind, "address to listen on (anything but loopback exposes the "
                  "swarm to the network)")->capture_default_str();
   app.add_option("--port", so.ws_port, "Foxglove WebSocket port (0: any free port)")
       ->capture_default_str();
   app.add_option("--http-port", so.http_port, "web page port (0: no web page)")
       ->capture_default_str();
-  app.add_option("--rate-hz", rate_hz, "publish rate of every channel (wall clock)")
+  app.add_option("--rate-hz", rate_hz, "publish rate of /swarm/tf (with --replay: of every "
+                 "channel) [Hz, wall clock]")
+      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  app.add_option("--scene-hz", scene_hz, "publish rate of /swarm/scene and /swarm/metrics in a "
+                 "live run, at most --rate-hz [Hz, wall clock]: the UAV bodies are locked to their "
+                 "/swarm/tf frames and move at --rate-hz; trails, slots, ring and metrics follow "
+                 "at this rate")
       ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--queue", so.queue_frames, "per-client send queue [frames]; when full the "
                  "oldest frame is dropped")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -208,6 +215,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--dds-profile", profile, "Fast DDS XML profile (default: loopback only)");
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
+  app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   app.add_option("--max-wall-s", max_wall_s, "exit after this many seconds (0: never)");
   app.add_option("--replay", replay_dir, "serve the finished run in DIR (trajectory.csv, "
                  "swarm_error.csv; ground.csv if present) instead of the live swarm, with play, "
@@ -223,6 +231,12 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_arg, "with --replay: scenario YAML or built-in name, for "
                  "the formation ring and slots (default: DIR/scenario.yaml if present)");
   CLI11_PARSE(app, argc, argv);
+  // Before any thread exists: the DDS participant's, the server's and this publishing thread
+  // then all carry it (swarm_run --view passes its --client-sched).
+  if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
+    std::fprintf(stderr, "swarm_view: %s\n", error.c_str());
+    return 2;
+  }
   so.log = [](const std::string& line) { std::fprintf(stderr, "swarm_view: %s\n", line.c_str()); };
 
   std::signal(SIGINT, onSignal);
@@ -296,7 +310,12 @@ int main(int argc, char** argv) {
     });
 
     Pacer pacer(rate_hz, max_wall_s);
-    std::uint64_t sent_version = ~0ull;
+    // /swarm/tf at every tick with news; /swarm/scene and /swarm/metrics on the ticks that
+    // keep them at scene_hz on average (and once more after the last news). A client's cost
+    // is mostly per message, the scene's bytes are most of the bridge's.
+    const double scene_period_s = 1.0 / std::min(scene_hz, rate_hz);
+    double scene_due_s = 0.0;
+    std::uint64_t tf_version = ~0ull, scene_version = ~0ull;
     long published = 0;
     while (pacer.wait()) {
       if (ready_fd >= 0 && server.subscribers(kScene) >= ready_clients) {
@@ -304,19 +323,29 @@ int main(int argc, char** argv) {
         ::close(ready_fd);
         ready_fd = -1;
       }
+      scene_due_s = std::min(scene_due_s + pacer.periodS(), 2 * scene_period_s);
       std::shared_ptr<const std::string> scene, tf, metrics_msg;
       std::uint64_t ts = 0;
       std::int64_t origin = 0;
       {
         std::lock_guard<std::mutex> lock(m);
-        if (model.version() == sent_version) continue;
-        sent_version = model.version();
+        const std::uint64_t version = model.version();
+        const bool scene_now = scene_due_s >= scene_period_s && version != scene_version;
+        if (version == tf_version && !scene_now) continue;
         ts = model.timeNs();
         origin = newest_state_ns;
-        if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneUpdate().dump());
-        if (server.wanted(kTf)) tf = std::make_shared<std::string>(model.frameTransforms().dump());
-        if (server.wanted(kMetrics))
-          metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
+        if (scene_now) {
+          if (server.wanted(kScene)) scene = std::make_shared<std::string>(model.sceneText());
+          if (server.wanted(kMetrics))
+            metrics_msg = std::make_shared<std::string>(model.metricsJson().dump());
+          scene_version = version;
+          scene_due_s -= scene_period_s;
+        }
+        if (version != tf_version) {
+          tf_version = version;
+          if (server.wanted(kTf))
+            tf = std::make_shared<std::string>(model.frameTransforms().dump());
+        }
       }
       if (scene) server.publish(kScene, ts, scene, origin);
       if (tf) server.publish(kTf, ts, tf);
