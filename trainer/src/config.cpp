@@ -231,6 +231,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"critic_every", num(c, &a.critic_every, 0, 1000)},
                 {"actor_every", num(c, &a.actor_every, 0, 100000)},
                 {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
+                {"threads", num(c, &a.threads, 1, 2)},
+                {"chunk_steps", num(c, &a.chunk_steps, 0, 1e6)},
                 {"stop_on_pass", flag(c, &a.stop_on_pass)},
                 {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.eval_policy = as<std::string>(c, v, key, "a string");
@@ -292,6 +294,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
     if (a.actor_every % a.critic_every != 0) c.fail("algo.actor_every", "must be a multiple of critic_every");
     a.updates_per_step = 1.0f / static_cast<float>(a.critic_every);
     a.policy_delay = a.actor_every / a.critic_every;
+  }
+  if (a.threads == 2 && a.chunk_steps == 0) {
+    c.fail("algo.threads", "2 needs algo.chunk_steps > 0 (the lagged schedule both threads share)");
+  }
+  if (a.chunk_steps > 0 && a.warmup_policy == "pid") {
+    c.fail("algo.chunk_steps", "the lagged schedule cannot run warmup_policy: pid (behaviour cloning moves the actor during collection)");
   }
   e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");

@@ -61,6 +61,33 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
   size_ = std::min(size_ + 1, cfg_.capacity_steps);
 }
 
+void ReplayBuffer::append(const ReplayBuffer& src) {
+  if (src.cfg_.agents != cfg_.agents || src.cfg_.obs_dim != cfg_.obs_dim || src.cfg_.act_dim != cfg_.act_dim ||
+      src.cfg_.store_reward_terms != cfg_.store_reward_terms) {
+    throw std::invalid_argument("replay: append from a buffer with another row layout");
+  }
+  const std::size_t first = src.size_ < src.cfg_.capacity_steps ? 0 : src.next_;
+  for (std::size_t k = 0; k < src.size_; ++k) {
+    const std::size_t r = (first + k) % src.cfg_.capacity_steps;
+    add(&src.obs_[src.idx(r, 0, cfg_.obs_dim)], &src.act_[src.idx(r, 0, cfg_.act_dim)],
+        &src.rew_[r * static_cast<std::size_t>(cfg_.agents)], &src.next_obs_[src.idx(r, 0, cfg_.obs_dim)], src.term_[r] != 0,
+        &src.ord_[src.idx(r, 0, cfg_.agents)], &src.next_ord_[src.idx(r, 0, cfg_.agents)],
+        &src.live_[r * static_cast<std::size_t>(cfg_.agents)],
+        cfg_.store_reward_terms ? &src.terms_[src.idx(r, 0, kRewardTerms)] : nullptr);
+  }
+}
+
+void ReplayBuffer::clear() {
+  size_ = 0;
+  next_ = 0;
+  live_transitions_ = 0;
+  max_priority_ = 1.0;
+  if (cfg_.prioritized) {
+    tree_ = SumTree();
+    tree_.resize(cfg_.capacity_steps * static_cast<std::size_t>(cfg_.agents));
+  }
+}
+
 void ReplayBuffer::relabel(const RewardConfig& c) {
   if (!cfg_.store_reward_terms) throw std::logic_error("replay: relabel without stored reward terms");
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <sstream>
 
@@ -43,43 +44,6 @@ std::string gitCommit() {
   // Uncommitted changes to tracked files: the commit alone does not reproduce this run.
   if (std::system("git diff --quiet HEAD -- 2>/dev/null") != 0) out += "-dirty";
   return out;
-}
-
-nlohmann::json evalJson(const EvalResult& e) {
-  return {{"swarm_error_m", e.swarm_error_m}, {"slot_error_m", e.slot_error_m},
-          {"crash_rate", e.crash_rate},       {"settle_s", e.settle_s},
-          {"settled", e.settled},             {"held", e.held},
-          {"passes", e.passes()},             {"episodes", e.episodes}};
-}
-
-void applyOverrides(const RunOptions& opt, TrainConfig& cfg) {
-  if (!opt.attention.empty()) cfg.net.attention = opt.attention;
-  if (opt.td3 == 0) {
-    cfg.algo.twin_critics = false;
-    cfg.algo.target_noise = 0.0f;
-    cfg.algo.policy_delay = 1;
-  } else if (opt.td3 == 1) {
-    cfg.algo.twin_critics = true;
-    if (cfg.algo.target_noise <= 0.0f) cfg.algo.target_noise = 0.2f;
-    if (cfg.algo.policy_delay < 2) cfg.algo.policy_delay = 2;
-  }
-  if (opt.obs_noise >= 0.0f) {
-    cfg.env.obs_noise_pos_m = 0.001f * opt.obs_noise;
-    cfg.env.obs_noise_rot = 0.001f * opt.obs_noise;
-    cfg.env.obs_noise_vel_m_s = 0.002f * opt.obs_noise;
-    cfg.env.obs_noise_omega_rad_s = 0.002f * opt.obs_noise;
-  }
-  if (opt.randomise >= 0.0f) {
-    cfg.env.mass_rand_frac = opt.randomise;
-    cfg.env.motor_tau_rand_frac = opt.randomise;
-  }
-  if (opt.groups > 0) cfg.env.groups = opt.groups;
-  if (opt.uavs > 0) cfg.env.uavs = opt.uavs;
-  if (opt.uavs_min >= 0) cfg.env.uavs_min = opt.uavs_min;
-  if (cfg.env.uavs_min > cfg.env.uavs) {
-    throw std::runtime_error("--uavs-min " + std::to_string(cfg.env.uavs_min) + " exceeds the swarm size " + std::to_string(cfg.env.uavs));
-  }
-  if (opt.steps > 0) cfg.algo.total_steps = opt.steps;
 }
 
 struct RunState {
@@ -160,10 +124,531 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   rb.load(is);
 }
 
-// Score for picking the exported policy: crashes dominate, then the formation metric.
-double evalScore(const EvalResult& e, int n) {
-  const double metric = n > 1 ? e.swarm_error_m + 0.2 * e.slot_error_m : e.slot_error_m;
-  return e.crash_rate * 10.0 + metric;
+// Phase 1, setup: the options (from the CLI, or from run.json when resuming) and the
+// config with the CLI's overrides applied.
+struct ResolvedRun {
+  RunOptions opt;
+  bool resuming = false;
+  TrainConfig cfg;
+};
+
+ResolvedRun resolveRun(const RunOptions& cli) {
+  ResolvedRun r;
+  r.resuming = !cli.resume_dir.empty();
+  r.opt = cli;
+  if (r.resuming) {
+    std::ifstream rj(fs::path(cli.resume_dir) / "run.json");
+    if (!rj) throw std::runtime_error(cli.resume_dir + ": no run.json (not a swarm_train output directory)");
+    nlohmann::json j;
+    rj >> j;
+    r.opt = resumeOptions(j.get<RunRecord>(), cli, cli.resume_dir);
+  }
+  r.cfg = loadTrainConfig(r.opt.config_path);
+  applyOverrides(r.opt, r.cfg);
+  return r;
+}
+
+/// One training run, phase by phase: collection (one iteration of every sim group into a
+/// replay), the scheduled updates, the bookkeeping after an iteration or chunk (evaluation,
+/// checkpoint, progress line), and at the end the export (actor.qw, actor_params.bin,
+/// manifest.json). run() drives them on the interleaved or the chunked-lag schedule.
+class TrainingRun {
+ public:
+  explicit TrainingRun(ResolvedRun r);
+  int run();
+
+ private:
+  // Collection: one step of every group with `policy`, its rows into `sink`, the step
+  // counter and (at a scheduled change) the training env's reward weights advanced.
+  WeightChange collectIteration(Actor& policy, ReplayBuffer& sink);
+  // The learner side of a weight change: evaluation env and replay relabelled.
+  void applyWeightsToLearnerSide();
+  // Evaluation, checkpoint and progress line; returns true when the run stops here.
+  bool afterIteration();
+  void runEval();
+  void runInterleaved();
+  void runChunked();
+  int finish();
+  double wall() const { return wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+  RunOptions opt_;
+  bool resuming_;
+  TrainConfig cfg_;
+  fs::path dir_;
+  std::string commit_;
+  int N_, G_, D_, P_, DP_;
+  static constexpr int A = 4;
+  bool scheduled_;
+  long long total_;
+  SwarmEnv env_, eval_env_;
+  LearnerConfig lc_;
+  Learner learner_;
+  nlohmann::json init_actor_json_ = nullptr;
+  ReplayConfig rc_;
+  ReplayBuffer rb_;
+  ExplorationNoise noise_;
+  Rng rng_;
+  UpdateSchedule schedule_;
+  RunState rs_;
+  std::string ckpt_;
+  std::ofstream csv_, eval_csv_;
+  // Collection buffers.
+  std::vector<float> actions_, obs_prev_, obs_next_;
+  Mat obs_act_;
+  std::vector<std::uint8_t> order_prev_, present_prev_;
+  std::uniform_real_distribution<float> uni_{-1.0f, 1.0f};
+  std::normal_distribution<float> gauss_{0.0f, 1.0f};
+  bool pid_warmup_;
+  std::vector<float> pid_u_;
+  // Behaviour-cloning set (obs, PID command) of the warm-up, a ring over agent samples.
+  std::size_t bc_cap_;
+  std::vector<float> bc_obs_, bc_act_;
+  std::size_t bc_size_ = 0, bc_next_ = 0;
+  Mat bc_o_, bc_t_;
+  double bc_credit_ = 0.0;
+  float bc_loss_ = 0.0f;
+  // Clock, logs, counters.
+  std::chrono::steady_clock::time_point t0_;
+  double wall0_ = 0.0;
+  double last_print_ = -1e9;
+  long long last_print_steps_ = 0;
+  double last_print_wall_ = 0.0;
+  long long next_eval_ = 0, next_ckpt_ = 0;
+  double recent_reward_ = 0.0, recent_err_ = 0.0, recent_slot_ = 0.0;
+  int recent_n_ = 0;
+  UpdateStats ust_;
+  bool eval_target_;
+  FloatBuffer trained_params_;
+};
+
+EnvConfig evalEnvConfig(const TrainConfig& cfg) {
+  EnvConfig e = cfg.env;
+  e.groups = cfg.algo.eval_episodes;
+  e.obs_noise_pos_m = e.obs_noise_rot = e.obs_noise_vel_m_s = e.obs_noise_omega_rad_s = 0.0f;
+  e.mass_rand_frac = e.motor_tau_rand_frac = 0.0f;
+  if (!e.eval_disturbance) e.disturbance_force_std_n = 0.0f;
+  e.collision_replay_prob = 0.0f;  // evaluation always starts fresh
+  return e;
+}
+
+ReplayConfig replayConfig(const TrainConfig& cfg, const LearnerConfig& lc, int obs_row_dim, bool scheduled) {
+  const int N = cfg.env.uavs;
+  ReplayConfig rc;
+  rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
+  rc.agents = N;
+  rc.obs_dim = obs_row_dim;
+  rc.store_reward_terms = scheduled;
+  rc.act_dim = 4;
+  rc.prioritized = lc.prioritized;
+  rc.alpha = cfg.algo.per_alpha;
+  rc.beta_start = cfg.algo.per_beta_start;
+  rc.eps = cfg.algo.per_eps;
+  rc.beta_steps = cfg.algo.per_beta_steps > 0
+                      ? cfg.algo.per_beta_steps
+                      : static_cast<long long>(static_cast<double>(cfg.algo.total_steps) * static_cast<double>(cfg.algo.updates_per_step));
+  return rc;
+}
+
+TrainingRun::TrainingRun(ResolvedRun r)
+    : opt_(std::move(r.opt)),
+      resuming_(r.resuming),
+      cfg_(std::move(r.cfg)),
+      dir_(opt_.out_dir),
+      commit_((fs::create_directories(dir_), gitCommit())),
+      N_(cfg_.env.uavs),
+      G_(cfg_.env.groups),
+      D_(0),
+      P_(cfg_.algo.asymmetric_critic ? SwarmEnv::kPrivDim : 0),
+      DP_(0),
+      scheduled_(hasScheduledWeights(cfg_.curriculum, cfg_.reward)),
+      total_(cfg_.algo.total_steps),
+      env_(cfg_.env, cfg_.reward, opt_.seed),
+      eval_env_(evalEnvConfig(cfg_), cfg_.reward, opt_.seed + 7777),
+      lc_(makeLearnerConfig(cfg_, opt_.algo, env_.obsDim(), SwarmEnv::kPrivDim)),
+      learner_(lc_, opt_.seed),
+      noise_(cfg_.algo.noise, G_ * N_ * A),
+      rng_(opt_.seed * 7919ULL + 3ULL),
+      schedule_(cfg_.algo, G_, N_),
+      pid_warmup_(cfg_.algo.teacher == "pid" && cfg_.algo.warmup_policy == "pid"),
+      eval_target_(cfg_.algo.eval_policy == "target") {
+  if (!resuming_) {
+    writeFileAtomic((dir_ / "config.yaml").string(), cfg_.source_text);
+    writeFileAtomic((dir_ / "run.json").string(), nlohmann::json(runRecordOf(opt_, total_)).dump(2));
+  }
+  // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
+  D_ = env_.obsDim();
+  DP_ = D_ + P_;
+  if (!cfg_.algo.init_actor.empty()) {
+    const std::vector<std::uint8_t> raw = readFileBytes(cfg_.algo.init_actor);
+    const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg_.algo.init_actor, N_, learner_.actor());
+    learner_.actorTarget().params().values() = learner_.actor().params().values();
+    init_actor_json_ = {{"path", cfg_.algo.init_actor},
+                        {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
+                        {"source_uavs", info.source_uavs},
+                        {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed}};
+    if (!opt_.quiet && !resuming_) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg_.algo.init_actor, info.source_uavs,
+                                              info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
+  }
+  rc_ = replayConfig(cfg_, lc_, DP_, scheduled_);
+  rb_ = ReplayBuffer(rc_);
+  ckpt_ = (dir_ / "checkpoint.bin").string();
+  if (resuming_) {
+    loadCheckpoint(ckpt_, rs_, learner_, rb_, rng_);
+    if (!opt_.quiet) fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt_.out_dir, rs_.env_steps, rs_.episodes, rb_.size());
+  }
+  if (scheduled_) {
+    const RewardConfig rw = rewardAt(cfg_.curriculum, cfg_.reward, rs_.env_steps, total_);
+    env_.setReward(rw);
+    eval_env_.setReward(rw);
+  }
+  const auto mode = resuming_ ? std::ios::app : std::ios::trunc;
+  csv_.open((dir_ / "episodes.csv").string(), mode);
+  if (!resuming_) csv_ << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
+  eval_csv_.open((dir_ / "eval.csv").string(), mode);
+  if (!resuming_) eval_csv_ << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,episodes,held,passes\n";
+
+  actions_.resize(static_cast<std::size_t>(G_ * N_ * A));
+  obs_prev_.resize(static_cast<std::size_t>(G_ * N_ * DP_));  // agent-major rows of DP
+  obs_next_.resize(static_cast<std::size_t>(N_ * DP_));
+  obs_act_.resize(D_, G_ * N_);  // the actor's part of obs_prev
+  order_prev_.resize(static_cast<std::size_t>(G_ * N_ * N_));
+  present_prev_.assign(static_cast<std::size_t>(G_ * N_), 1);
+  pid_u_.resize(actions_.size());
+  bc_cap_ = static_cast<std::size_t>(std::max<long long>(1, cfg_.algo.warmup_random_steps)) * static_cast<std::size_t>(N_);
+  if (pid_warmup_) {
+    bc_obs_.resize(bc_cap_ * static_cast<std::size_t>(D_));
+    bc_act_.resize(bc_cap_ * 4);
+  }
+  bc_o_.resize(D_, cfg_.algo.batch);
+  bc_t_.resize(A, cfg_.algo.batch);
+  t0_ = std::chrono::steady_clock::now();
+  wall0_ = rs_.wall_s;
+  last_print_steps_ = rs_.env_steps;
+  last_print_wall_ = wall();
+  next_eval_ = (rs_.env_steps / cfg_.algo.eval_every_steps + 1) * cfg_.algo.eval_every_steps;
+  next_ckpt_ = (rs_.env_steps / cfg_.algo.checkpoint_every_steps + 1) * cfg_.algo.checkpoint_every_steps;
+}
+
+WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
+  const int G = G_, N = N_, D = D_, P = P_, DP = DP_;
+  for (int g = 0; g < G; ++g) {
+    for (int i = 0; i < N; ++i) {
+      float* row = &obs_prev_[static_cast<std::size_t>((g * N + i) * DP)];
+      std::copy(env_.obs(g) + i * D, env_.obs(g) + (i + 1) * D, row);
+      if (P > 0) std::copy(env_.priv(g) + i * P, env_.priv(g) + (i + 1) * P, row + D);
+      obs_act_.col(g * N + i) = Eigen::Map<const Vec>(row, D);
+    }
+    std::copy(env_.order(g), env_.order(g) + N * N, &order_prev_[static_cast<std::size_t>(g * N * N)]);
+    std::copy(env_.presentMask(g), env_.presentMask(g) + N, &present_prev_[static_cast<std::size_t>(g * N)]);
+  }
+  const AlgoConfig& a = cfg_.algo;
+  const bool in_warmup = rs_.env_steps < a.warmup_random_steps;
+  if (pid_warmup_) env_.pidActions(pid_u_.data());  // keeps the PID integrators in step
+  if (in_warmup && pid_warmup_) {
+    const bool dagger = rs_.env_steps >= a.warmup_random_steps / 2;
+    if (dagger) {
+      const Mat& u = policy.forward(obs_act_);
+      for (int c = 0; c < G * N; ++c)
+        for (int k = 0; k < A; ++k) actions_[static_cast<std::size_t>(c * A + k)] = u(k, c);
+    } else {
+      actions_ = pid_u_;
+    }
+    for (float& x : actions_) x = std::clamp(x + a.pid_noise * gauss_(rng_), -1.0f, 1.0f);
+  } else if (in_warmup) {
+    for (float& x : actions_) x = uni_(rng_);
+  } else {
+    const Mat& u = policy.forward(obs_act_);
+    for (int c = 0; c < G * N; ++c)
+      for (int k = 0; k < A; ++k)
+        actions_[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise_.sample(c * A + k, rs_.env_steps, rng_), -1.0f, 1.0f);
+  }
+  // Absent agents (varying N) fly nothing; their stored action is zero like the critic's.
+  for (int c = 0; c < G * N; ++c) {
+    if (!present_prev_[static_cast<std::size_t>(c)]) std::fill_n(&actions_[static_cast<std::size_t>(c * A)], A, 0.0f);
+  }
+  // Behaviour cloning of the PID teacher (the interleaved schedule only: it moves the actor).
+  if (pid_warmup_ && (in_warmup || a.bc_during_rl)) {
+    for (int c = 0; c < G * N; ++c) {
+      if (!present_prev_[static_cast<std::size_t>(c)]) continue;
+      std::copy(&obs_prev_[static_cast<std::size_t>(c * DP)], &obs_prev_[static_cast<std::size_t>(c * DP)] + D, &bc_obs_[bc_next_ * static_cast<std::size_t>(D)]);
+      std::copy(&pid_u_[static_cast<std::size_t>(c * A)], &pid_u_[static_cast<std::size_t>(c * A)] + A, &bc_act_[bc_next_ * 4]);
+      bc_next_ = (bc_next_ + 1) % bc_cap_;
+      bc_size_ = std::min(bc_size_ + 1, bc_cap_);
+    }
+    const float bc_rate = (!in_warmup && a.bc_rl_updates_per_step >= 0.0f) ? a.bc_rl_updates_per_step : a.bc_updates_per_step;
+    bc_credit_ += static_cast<double>(bc_rate) * G;
+    std::uniform_int_distribution<std::size_t> pick(0, bc_size_ - 1);
+    while (bc_credit_ >= 1.0 && bc_size_ >= static_cast<std::size_t>(a.batch)) {
+      bc_credit_ -= 1.0;
+      for (int b = 0; b < a.batch; ++b) {
+        const std::size_t j = pick(rng_);
+        bc_o_.col(b) = Eigen::Map<const Vec>(&bc_obs_[j * static_cast<std::size_t>(D)], D);
+        bc_t_.col(b) = Eigen::Map<const Vec>(&bc_act_[j * 4], A);
+      }
+      bc_loss_ = learner_.bcUpdate(bc_o_, bc_t_, a.bc_lr, in_warmup);
+    }
+  }
+  env_.step(actions_.data());
+  for (int g = 0; g < G; ++g) {
+    const float* next = env_.nextObs(g);
+    if (P > 0) {
+      for (int i = 0; i < N; ++i) {
+        std::copy(env_.nextObs(g) + i * D, env_.nextObs(g) + (i + 1) * D, &obs_next_[static_cast<std::size_t>(i * DP)]);
+        std::copy(env_.nextPriv(g) + i * P, env_.nextPriv(g) + (i + 1) * P, &obs_next_[static_cast<std::size_t>(i * DP + D)]);
+      }
+      next = obs_next_.data();
+    }
+    sink.add(&obs_prev_[static_cast<std::size_t>(g * N * DP)], &actions_[static_cast<std::size_t>(g * N * A)], env_.rewards(g),
+             next, env_.terminal(g), &order_prev_[static_cast<std::size_t>(g * N * N)], env_.nextOrder(g),
+             &present_prev_[static_cast<std::size_t>(g * N)], scheduled_ ? env_.rewardTerms(g) : nullptr);
+    if (env_.done(g)) {
+      const EpisodeStats& ep = env_.lastEpisode(g);
+      ++rs_.episodes;
+      noise_.resetChannels(g * N * A, N * A);
+      csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},0\n", rs_.episodes, rs_.env_steps + G, wall(), ep.reward_mean,
+                          ep.swarm_error_m, ep.slot_error_m, ep.crashed ? 1 : 0, ep.steps);
+      recent_reward_ += ep.reward_mean;
+      recent_err_ += ep.swarm_error_m;
+      recent_slot_ += ep.slot_error_m;
+      ++recent_n_;
+    }
+  }
+  const long long steps_before = rs_.env_steps;
+  rs_.env_steps += G;
+  const WeightChange change = weightChangeBetween(cfg_.curriculum, cfg_.reward, steps_before, rs_.env_steps, total_);
+  if (change.any()) {
+    // New weights from now on (the replay is relabelled on the learner's side).
+    const RewardConfig rw = rewardAt(cfg_.curriculum, cfg_.reward, rs_.env_steps, total_);
+    env_.setReward(rw);
+    if (!opt_.quiet && change.curriculum) {
+      fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs_.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
+    }
+  }
+  return change;
+}
+
+void TrainingRun::applyWeightsToLearnerSide() {
+  // Every stored reward relabelled with the weights now in force (the env already has them).
+  eval_env_.setReward(env_.reward());
+  rb_.relabel(env_.reward());
+}
+
+void TrainingRun::runEval() {
+  // eval_policy target: fly (and remember) the target actor's parameters, then restore.
+  if (eval_target_) {
+    trained_params_ = learner_.actor().params().values();
+    learner_.actor().params().values() = learner_.actorTarget().params().values();
+  }
+  const EvalResult e = evaluate(learner_, eval_env_, kEvalSeed);
+  rs_.last_eval = e;
+  const double score = evalScore(e, N_);
+  if (score < rs_.best_score) {
+    rs_.best_score = score;
+    rs_.best_step = rs_.env_steps;
+    rs_.best_eval = e;
+    rs_.best_actor = learner_.actor().params().values();
+  }
+  if (eval_target_) rs_.last_eval_actor = learner_.actor().params().values();
+  if (eval_target_) learner_.actor().params().values() = trained_params_;
+  if (e.passes() && rs_.first_pass_step < 0) {
+    rs_.first_pass_step = rs_.env_steps;
+    rs_.first_pass_wall_s = wall();
+  }
+  eval_csv_ << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{},{},{}\n", rs_.env_steps, wall(), learner_.updates(),
+                           e.swarm_error_m, e.slot_error_m, e.crash_rate, e.settle_s, e.settled, e.episodes, e.held,
+                           e.passes() ? 1 : 0);
+  eval_csv_.flush();
+  csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},1\n", rs_.episodes, rs_.env_steps, wall(), 0.0,
+                      e.swarm_error_m, e.slot_error_m, static_cast<int>(e.crash_rate * e.episodes + 0.5),
+                      cfg_.env.episode_steps);
+  if (!opt_.quiet) {
+    fmt::print("eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
+               rs_.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.held,
+               e.episodes, e.settle_s, ust_.q_mean, ust_.critic_loss, e.passes() ? " PASS" : "");
+    fmt::print("  tail offsets |e_x| {:.3f} |e_y| {:.3f} |e_z| {:.3f} m, |omega_z| {:.2f} rad/s\n", e.abs_err_tail_m[0],
+               e.abs_err_tail_m[1], e.abs_err_tail_m[2], e.yaw_rate_tail);
+    std::fflush(stdout);
+  }
+}
+
+bool TrainingRun::afterIteration() {
+  if (rs_.env_steps >= next_eval_) {
+    next_eval_ += cfg_.algo.eval_every_steps;
+    runEval();
+    if (cfg_.algo.stop_on_pass && rs_.last_eval.passes()) {
+      if (!opt_.quiet) fmt::print("first passing evaluation at {} env steps, {:.1f} s: stopping (algo.stop_on_pass)\n", rs_.env_steps, wall());
+      return true;
+    }
+  }
+  if (rs_.env_steps >= next_ckpt_) {
+    next_ckpt_ += cfg_.algo.checkpoint_every_steps;
+    rs_.wall_s = wall();
+    csv_.flush();
+    saveCheckpoint(ckpt_, rs_, learner_, rb_, rng_);
+  }
+  const double now = wall();
+  if (!opt_.quiet && now - last_print_ > 5.0) {
+    const double sps = static_cast<double>(rs_.env_steps - last_print_steps_) / std::max(1e-9, now - last_print_wall_);
+    const double eta = sps > 0 ? static_cast<double>(total_ - rs_.env_steps) / sps : 0.0;
+    fmt::print("steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} | bc {:.4f} | ETA {:>5.0f} s\n",
+               rs_.env_steps, rs_.episodes, recent_n_ ? recent_reward_ / recent_n_ : 0.0, recent_n_ ? recent_err_ / recent_n_ : 0.0,
+               recent_n_ ? recent_slot_ / recent_n_ : 0.0, sps, learner_.updates(), bc_loss_, eta);
+    std::fflush(stdout);
+    recent_reward_ = recent_err_ = recent_slot_ = 0.0;
+    recent_n_ = 0;
+    last_print_ = now;
+    last_print_steps_ = rs_.env_steps;
+    last_print_wall_ = now;
+  }
+  return false;
+}
+
+// The interleaved schedule (algo.chunk_steps 0): each iteration's rows go straight into
+// the replay, then its updates run on it (the actor acts with every update so far).
+void TrainingRun::runInterleaved() {
+  while (rs_.env_steps < total_) {
+    if (collectIteration(learner_.actor(), rb_).any()) applyWeightsToLearnerSide();
+    const int n = schedule_.due(rs_.env_steps, rb_.size(), rs_.update_credit);
+    const bool actor_on = schedule_.actorOn(rs_.env_steps);
+    for (int u = 0; u < n; ++u) ust_ = learner_.update(rb_, actor_on);
+    if (afterIteration()) return;
+  }
+}
+
+// The chunked-lag schedule (algo.chunk_steps > 0, run_phases.hpp): the collector flies a
+// snapshot of the actor into a staging replay while the learner runs the chunk's planned
+// updates on the main replay; at the chunk's end the rows join the replay, a weight
+// change relabels it, the snapshot catches up, then evaluation and checkpoint.
+void TrainingRun::runChunked() {
+  const int iterations = chunkIterations(cfg_.algo.chunk_steps, G_);
+  ReplayConfig sc = rc_;
+  sc.capacity_steps = static_cast<std::size_t>(iterations) * static_cast<std::size_t>(G_);
+  sc.prioritized = false;
+  ReplayBuffer staging(sc);
+  Actor collect_actor = learner_.actor();
+  auto learn = [this](const ChunkPlan& plan) {
+    for (int i = 0; i < plan.iterations; ++i)
+      for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u) ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);
+  };
+  while (rs_.env_steps < total_) {
+    const ChunkPlan plan = planChunk(schedule_, iterations, G_, rs_.env_steps, total_, rb_.size(), rs_.update_credit);
+    bool weights_changed = false;
+    auto collect = [&] {
+      for (int i = 0; i < plan.iterations; ++i) weights_changed = collectIteration(collect_actor, staging).any() || weights_changed;
+    };
+    if (cfg_.algo.threads == 2) {
+      // The learner on a second thread; the collector here. They share nothing until the
+      // future's get() (the env, staging, collection RNG and snapshot are the collector's;
+      // the learner, its RNG and the replay are the learner's).
+      std::future<void> learner_done = std::async(std::launch::async, learn, std::cref(plan));
+      try {
+        collect();
+      } catch (...) {
+        learner_done.wait();
+        throw;
+      }
+      learner_done.get();
+    } else {
+      collect();
+      learn(plan);
+    }
+    rb_.append(staging);
+    staging.clear();
+    if (weights_changed) applyWeightsToLearnerSide();
+    collect_actor.params().values() = learner_.actor().params().values();
+    if (afterIteration()) return;
+  }
+}
+
+// Export: the final policy when it passes the evaluation (no crash, every episode
+// settled), otherwise the best evaluated one (what flies), not merely the last; then
+// actor.qw, actor_params.bin and manifest.json.
+int TrainingRun::finish() {
+  std::string run_end = "step budget";
+  if (next_eval_ - cfg_.algo.eval_every_steps != rs_.env_steps) runEval();  // not just evaluated
+  if (cfg_.algo.stop_on_pass && rs_.last_eval.passes()) run_end = "stopped at the first passing evaluation";
+  rs_.wall_s = wall();
+  csv_.flush();
+  saveCheckpoint(ckpt_, rs_, learner_, rb_, rng_);
+
+  const EvalResult final_eval = rs_.last_eval;
+  const bool final_passes = finalEvalExported(final_eval, cfg_.algo.stop_on_pass);
+  if (final_passes) {
+    rs_.best_step = rs_.env_steps;
+    rs_.best_eval = final_eval;
+    if (eval_target_ && !rs_.last_eval_actor.empty()) learner_.actor().params().values() = rs_.last_eval_actor;
+  } else if (!rs_.best_actor.empty()) {
+    learner_.actor().params().values() = rs_.best_actor;
+  }
+  flight::Provenance prov;
+  prov.config_hash = fnv1a(cfg_.source_text);
+  prov.seed = opt_.seed;
+  prov.train_steps = static_cast<std::uint64_t>(rs_.best_step >= 0 ? rs_.best_step : rs_.env_steps);
+  const std::string an = algoName(opt_.algo);
+  std::copy(an.begin(), an.end(), prov.algo.begin());
+  // Every actor the trainer builds is exportable (.qw v2 carries H and the hidden activation).
+  const auto bytes = buildWeightFile(learner_.actor(), env_.normalisation(), cfg_.env.obs, prov);
+  writeFileAtomic((dir_ / "actor.qw").string(), bytes);
+  // The same actor in float, for algo.init_actor of a later run.
+  writeFileAtomic((dir_ / "actor_params.bin").string(), serialiseActorParams(learner_.actor(), N_));
+  const TrainConfig& cfg = cfg_;
+  nlohmann::json m = {
+      {"algo", an},
+      {"seed", opt_.seed},
+      {"env_steps", rs_.env_steps},
+      {"exported_step", prov.train_steps},
+      {"exported", final_passes ? "final policy (passes the evaluation)" : "best evaluated policy"},
+      {"updates", learner_.updates()},
+      {"episodes", rs_.episodes},
+      {"wall_s", rs_.wall_s},
+      {"git_commit", commit_},
+      {"config_hash", fmt::format("{:016x}", prov.config_hash)},
+      {"command", opt_.command_line},
+      {"teacher", cfg.algo.teacher},
+      {"actor_qw", "actor.qw"},
+      {"action_history", cfg.env.action_history},
+      {"init_actor", init_actor_json_},
+      {"first_pass", rs_.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs_.first_pass_step}, {"wall_s", rs_.first_pass_wall_s}}
+                                              : nlohmann::json(nullptr)},
+      {"run_end", run_end},
+      {"reward_final", {{"q_pos", env_.reward().q_pos}, {"q_vel", env_.reward().q_vel}, {"q_act", env_.reward().q_act},
+                        {"w_coll", env_.reward().w_coll}}},
+      {"collision_aware", {{"w_coll", cfg.reward.w_coll},
+                           {"w_coll_anneal_frac", cfg.reward.w_coll_anneal_frac},
+                           {"collision_replay_prob", cfg.env.collision_replay_prob},
+                           {"collision_replay_back_s", cfg.env.collision_replay_back_s},
+                           {"collision_replay_capacity", cfg.env.collision_replay_capacity},
+                           {"snapshots_stored", env_.collisionSnapshotsStored()},
+                           {"episodes_from_snapshot", env_.episodesFromSnapshot()}}},
+      {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
+                   {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
+                   {"twin_critics", lc_.algo.twin_critics}, {"policy_delay", lc_.algo.policy_delay},
+                   {"critic_every", cfg.algo.critic_every}, {"actor_every", cfg.algo.actor_every},
+                   {"asymmetric_critic", cfg.algo.asymmetric_critic}}},
+      {"schedule", {{"chunk_steps", cfg.algo.chunk_steps}, {"threads", cfg.algo.threads}}},
+      {"swarm", {{"uavs", cfg.env.uavs}, {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
+                 {"groups", cfg.env.groups}}},
+      {"eval_best", rs_.best_eval},
+      {"eval_final", final_eval},
+      {"eval_seed", kEvalSeed},
+      {"host_arch", "x86-64-v3"},
+      {"config", cfg.source_text}};
+  writeFileAtomic((dir_ / "manifest.json").string(), m.dump(2));
+  if (!opt_.quiet) {
+    fmt::print("done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash {:.0f}%) -> {}\n", rs_.env_steps,
+               rs_.wall_s, prov.train_steps, rs_.best_eval.swarm_error_m, rs_.best_eval.slot_error_m, 100.0 * rs_.best_eval.crash_rate,
+               (dir_ / "actor.qw").string());
+  }
+  return 0;
+}
+
+int TrainingRun::run() {
+  if (cfg_.algo.chunk_steps > 0) {
+    runChunked();
+  } else {
+    runInterleaved();
+  }
+  return finish();
 }
 
 }  // namespace
@@ -214,398 +699,9 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
   return r;
 }
 
-int runTraining(const RunOptions& opt_in) {
-  RunOptions opt = opt_in;
-  const bool resuming = !opt.resume_dir.empty();
-  if (resuming) {
-    opt.out_dir = opt.resume_dir;
-    std::ifstream rj(fs::path(opt.out_dir) / "run.json");
-    if (!rj) throw std::runtime_error(opt.out_dir + ": no run.json (not a swarm_train output directory)");
-    nlohmann::json j;
-    rj >> j;
-    opt.config_path = (fs::path(opt.out_dir) / "config.yaml").string();
-    opt.algo = parseAlgo(j.at("algo_flag").get<std::string>());
-    opt.seed = j.at("seed").get<std::uint64_t>();
-    if (opt_in.steps == 0) opt.steps = j.at("total_steps").get<long long>();
-    opt.attention = j.value("attention", std::string());
-    opt.td3 = j.value("td3", -1);
-    opt.obs_noise = j.value("obs_noise", -1.0f);
-    opt.randomise = j.value("randomise", -1.0f);
-    opt.groups = j.value("groups", 0);
-    opt.uavs = j.value("uavs", 0);
-    opt.uavs_min = j.value("uavs_min", -1);
-  }
-  TrainConfig cfg = loadTrainConfig(opt.config_path);
-  applyOverrides(opt, cfg);
-  fs::create_directories(opt.out_dir);
-  const fs::path dir(opt.out_dir);
-  const std::string commit = gitCommit();
-  if (!resuming) {
-    writeFileAtomic((dir / "config.yaml").string(), cfg.source_text);
-    nlohmann::json j = {{"algo_flag", algoFlag(opt.algo)},
-                        {"seed", opt.seed},
-                        {"total_steps", cfg.algo.total_steps},
-                        {"attention", opt.attention},
-                        {"td3", opt.td3},
-                        {"obs_noise", opt.obs_noise},
-                        {"randomise", opt.randomise},
-                        {"groups", opt.groups},
-                        {"uavs", opt.uavs},
-                        {"uavs_min", opt.uavs_min},
-                        {"command", opt.command_line}};
-    writeFileAtomic((dir / "run.json").string(), j.dump(2));
-  }
-
-  const int N = cfg.env.uavs, G = cfg.env.groups, A = 4;
-  const bool use_curriculum = cfg.curriculum.every_steps > 0;
-  // Scheduled weights (curriculum, annealed w_coll): the replay keeps each transition's
-  // reward terms and is relabelled whenever the weights in force change.
-  const bool anneal_coll = cfg.reward.w_coll_anneal_frac > 0.0f && cfg.reward.w_coll > 0.0f;
-  const bool scheduled = use_curriculum || anneal_coll;
-  const long long total = cfg.algo.total_steps;
-  SwarmEnv env(cfg.env, cfg.reward, opt.seed);
-  const int D = env.obsDim();
-  // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
-  const int P = cfg.algo.asymmetric_critic ? SwarmEnv::kPrivDim : 0, DP = D + P;
-  EnvConfig eval_cfg = cfg.env;
-  eval_cfg.groups = cfg.algo.eval_episodes;
-  eval_cfg.obs_noise_pos_m = eval_cfg.obs_noise_rot = eval_cfg.obs_noise_vel_m_s = eval_cfg.obs_noise_omega_rad_s = 0.0f;
-  eval_cfg.mass_rand_frac = eval_cfg.motor_tau_rand_frac = 0.0f;
-  if (!eval_cfg.eval_disturbance) eval_cfg.disturbance_force_std_n = 0.0f;
-  eval_cfg.collision_replay_prob = 0.0f;  // evaluation always starts fresh
-  SwarmEnv eval_env(eval_cfg, cfg.reward, opt.seed + 7777);
-
-  LearnerConfig lc = makeLearnerConfig(cfg, opt.algo, D, SwarmEnv::kPrivDim);
-  Learner learner(lc, opt.seed);
-  nlohmann::json init_actor_json = nullptr;
-  if (!cfg.algo.init_actor.empty()) {
-    const std::vector<std::uint8_t> raw = readFileBytes(cfg.algo.init_actor);
-    const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg.algo.init_actor, N, learner.actor());
-    learner.actorTarget().params().values() = learner.actor().params().values();
-    init_actor_json = {{"path", cfg.algo.init_actor},
-                       {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
-                       {"source_uavs", info.source_uavs},
-                       {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed}};
-    if (!opt.quiet && !resuming) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg.algo.init_actor, info.source_uavs,
-                                            info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
-  }
-  ReplayConfig rc;
-  rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
-  rc.agents = N;
-  rc.obs_dim = DP;
-  rc.store_reward_terms = scheduled;
-  rc.act_dim = A;
-  rc.prioritized = lc.prioritized;
-  rc.alpha = cfg.algo.per_alpha;
-  rc.beta_start = cfg.algo.per_beta_start;
-  rc.eps = cfg.algo.per_eps;
-  rc.beta_steps = cfg.algo.per_beta_steps > 0
-                      ? cfg.algo.per_beta_steps
-                      : static_cast<long long>(static_cast<double>(cfg.algo.total_steps) * static_cast<double>(cfg.algo.updates_per_step));
-  ReplayBuffer rb(rc);
-  ExplorationNoise noise(cfg.algo.noise, G * N * A);
-  Rng rng(opt.seed * 7919ULL + 3ULL);
-
-  RunState rs;
-  const std::string ckpt = (dir / "checkpoint.bin").string();
-  if (resuming) {
-    loadCheckpoint(ckpt, rs, learner, rb, rng);
-    if (!opt.quiet) fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt.out_dir, rs.env_steps, rs.episodes, rb.size());
-  }
-  if (scheduled) {
-    const RewardConfig rw = rewardAt(cfg.curriculum, cfg.reward, rs.env_steps, total);
-    env.setReward(rw);
-    eval_env.setReward(rw);
-  }
-  const std::string csv_path = (dir / "episodes.csv").string();
-  std::ofstream csv(csv_path, resuming ? std::ios::app : std::ios::trunc);
-  if (!resuming) csv << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
-  std::ofstream eval_csv((dir / "eval.csv").string(), resuming ? std::ios::app : std::ios::trunc);
-  if (!resuming) eval_csv << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,episodes,held,passes\n";
-
-  std::vector<float> actions(static_cast<std::size_t>(G * N * A));
-  std::vector<float> obs_prev(static_cast<std::size_t>(G * N * DP));  // agent-major rows of DP
-  std::vector<float> obs_next(static_cast<std::size_t>(N * DP));
-  Mat obs_act(D, G * N);  // the actor's part of obs_prev
-  std::vector<std::uint8_t> order_prev(static_cast<std::size_t>(G * N * N));
-  std::vector<std::uint8_t> present_prev(static_cast<std::size_t>(G * N), 1);
-  std::uniform_real_distribution<float> uni(-1.0f, 1.0f);
-  std::normal_distribution<float> gauss(0.0f, 1.0f);
-  const bool pid_warmup = cfg.algo.teacher == "pid" && cfg.algo.warmup_policy == "pid";
-  std::vector<float> pid_u(actions.size());
-  // Behaviour-cloning set (obs, PID command) of the warm-up, a ring over agent samples.
-  const std::size_t bc_cap = static_cast<std::size_t>(std::max<long long>(1, cfg.algo.warmup_random_steps)) * static_cast<std::size_t>(N);
-  std::vector<float> bc_obs, bc_act;
-  std::size_t bc_size = 0, bc_next = 0;
-  if (pid_warmup) {
-    bc_obs.resize(bc_cap * static_cast<std::size_t>(D));
-    bc_act.resize(bc_cap * 4);
-  }
-  Mat bc_o(D, cfg.algo.batch), bc_t(A, cfg.algo.batch);
-  double bc_credit = 0.0;
-  float bc_loss = 0.0f;
-  const auto t0 = std::chrono::steady_clock::now();
-  const double wall0 = rs.wall_s;
-  auto wall = [&] { return wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  double last_print = -1e9;
-  long long last_print_steps = rs.env_steps;
-  double last_print_wall = wall();
-  long long next_eval = (rs.env_steps / cfg.algo.eval_every_steps + 1) * cfg.algo.eval_every_steps;
-  long long next_ckpt = (rs.env_steps / cfg.algo.checkpoint_every_steps + 1) * cfg.algo.checkpoint_every_steps;
-  double recent_reward = 0.0, recent_err = 0.0, recent_slot = 0.0;
-  int recent_n = 0;
-  UpdateStats ust;
-
-  const bool eval_target = cfg.algo.eval_policy == "target";
-  FloatBuffer trained_params;
-  auto runEval = [&]() {
-    // eval_policy target: fly (and remember) the target actor's parameters, then restore.
-    if (eval_target) {
-      trained_params = learner.actor().params().values();
-      learner.actor().params().values() = learner.actorTarget().params().values();
-    }
-    const EvalResult e = evaluate(learner, eval_env, kEvalSeed);
-    rs.last_eval = e;
-    const double score = evalScore(e, N);
-    if (score < rs.best_score) {
-      rs.best_score = score;
-      rs.best_step = rs.env_steps;
-      rs.best_eval = e;
-      rs.best_actor = learner.actor().params().values();
-    }
-    if (eval_target) rs.last_eval_actor = learner.actor().params().values();
-    if (eval_target) learner.actor().params().values() = trained_params;
-    if (e.passes() && rs.first_pass_step < 0) {
-      rs.first_pass_step = rs.env_steps;
-      rs.first_pass_wall_s = wall();
-    }
-    eval_csv << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{},{},{}\n", rs.env_steps, wall(), learner.updates(),
-                            e.swarm_error_m, e.slot_error_m, e.crash_rate, e.settle_s, e.settled, e.episodes, e.held,
-                            e.passes() ? 1 : 0);
-    eval_csv.flush();
-    csv << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},1\n", rs.episodes, rs.env_steps, wall(), 0.0,
-                       e.swarm_error_m, e.slot_error_m, static_cast<int>(e.crash_rate * e.episodes + 0.5),
-                       cfg.env.episode_steps);
-    if (!opt.quiet) {
-      fmt::print("eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
-                 rs.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.held,
-                 e.episodes, e.settle_s, ust.q_mean, ust.critic_loss, e.passes() ? " PASS" : "");
-      fmt::print("  tail offsets |e_x| {:.3f} |e_y| {:.3f} |e_z| {:.3f} m, |omega_z| {:.2f} rad/s\n", e.abs_err_tail_m[0],
-                 e.abs_err_tail_m[1], e.abs_err_tail_m[2], e.yaw_rate_tail);
-      std::fflush(stdout);
-    }
-  };
-
-  std::string total_steps_note = "step budget";
-  while (rs.env_steps < total) {
-    for (int g = 0; g < G; ++g) {
-      for (int i = 0; i < N; ++i) {
-        float* row = &obs_prev[static_cast<std::size_t>((g * N + i) * DP)];
-        std::copy(env.obs(g) + i * D, env.obs(g) + (i + 1) * D, row);
-        if (P > 0) std::copy(env.priv(g) + i * P, env.priv(g) + (i + 1) * P, row + D);
-        obs_act.col(g * N + i) = Eigen::Map<const Vec>(row, D);
-      }
-      std::copy(env.order(g), env.order(g) + N * N, &order_prev[static_cast<std::size_t>(g * N * N)]);
-      std::copy(env.presentMask(g), env.presentMask(g) + N, &present_prev[static_cast<std::size_t>(g * N)]);
-    }
-    const bool in_warmup = rs.env_steps < cfg.algo.warmup_random_steps;
-    if (pid_warmup) env.pidActions(pid_u.data());  // keeps the PID integrators in step
-    if (in_warmup && pid_warmup) {
-      const bool dagger = rs.env_steps >= cfg.algo.warmup_random_steps / 2;
-      if (dagger) {
-        const Mat& u = learner.act(obs_act);
-        for (int c = 0; c < G * N; ++c)
-          for (int k = 0; k < A; ++k) actions[static_cast<std::size_t>(c * A + k)] = u(k, c);
-      } else {
-        actions = pid_u;
-      }
-      for (float& a : actions) a = std::clamp(a + cfg.algo.pid_noise * gauss(rng), -1.0f, 1.0f);
-    } else if (in_warmup) {
-      for (float& a : actions) a = uni(rng);
-    } else {
-      const Mat& u = learner.act(obs_act);
-      for (int c = 0; c < G * N; ++c)
-        for (int k = 0; k < A; ++k)
-          actions[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise.sample(c * A + k, rs.env_steps, rng), -1.0f, 1.0f);
-    }
-    // Absent agents (varying N) fly nothing; their stored action is zero like the critic's.
-    for (int c = 0; c < G * N; ++c) {
-      if (!present_prev[static_cast<std::size_t>(c)]) std::fill_n(&actions[static_cast<std::size_t>(c * A)], A, 0.0f);
-    }
-    if (pid_warmup && (in_warmup || cfg.algo.bc_during_rl)) {
-      for (int c = 0; c < G * N; ++c) {
-        if (!present_prev[static_cast<std::size_t>(c)]) continue;
-        std::copy(&obs_prev[static_cast<std::size_t>(c * DP)], &obs_prev[static_cast<std::size_t>(c * DP)] + D, &bc_obs[bc_next * static_cast<std::size_t>(D)]);
-        std::copy(&pid_u[static_cast<std::size_t>(c * A)], &pid_u[static_cast<std::size_t>(c * A)] + A, &bc_act[bc_next * 4]);
-        bc_next = (bc_next + 1) % bc_cap;
-        bc_size = std::min(bc_size + 1, bc_cap);
-      }
-      const float bc_rate = (!in_warmup && cfg.algo.bc_rl_updates_per_step >= 0.0f) ? cfg.algo.bc_rl_updates_per_step
-                                                                                  : cfg.algo.bc_updates_per_step;
-      bc_credit += static_cast<double>(bc_rate) * G;
-      std::uniform_int_distribution<std::size_t> pick(0, bc_size - 1);
-      while (bc_credit >= 1.0 && bc_size >= static_cast<std::size_t>(cfg.algo.batch)) {
-        bc_credit -= 1.0;
-        for (int b = 0; b < cfg.algo.batch; ++b) {
-          const std::size_t j = pick(rng);
-          bc_o.col(b) = Eigen::Map<const Vec>(&bc_obs[j * static_cast<std::size_t>(D)], D);
-          bc_t.col(b) = Eigen::Map<const Vec>(&bc_act[j * 4], A);
-        }
-        bc_loss = learner.bcUpdate(bc_o, bc_t, cfg.algo.bc_lr, in_warmup);
-      }
-    }
-    env.step(actions.data());
-    for (int g = 0; g < G; ++g) {
-      const float* next = env.nextObs(g);
-      if (P > 0) {
-        for (int i = 0; i < N; ++i) {
-          std::copy(env.nextObs(g) + i * D, env.nextObs(g) + (i + 1) * D, &obs_next[static_cast<std::size_t>(i * DP)]);
-          std::copy(env.nextPriv(g) + i * P, env.nextPriv(g) + (i + 1) * P, &obs_next[static_cast<std::size_t>(i * DP + D)]);
-        }
-        next = obs_next.data();
-      }
-      rb.add(&obs_prev[static_cast<std::size_t>(g * N * DP)], &actions[static_cast<std::size_t>(g * N * A)], env.rewards(g),
-             next, env.terminal(g), &order_prev[static_cast<std::size_t>(g * N * N)], env.nextOrder(g),
-             &present_prev[static_cast<std::size_t>(g * N)], scheduled ? env.rewardTerms(g) : nullptr);
-      if (env.done(g)) {
-        const EpisodeStats& ep = env.lastEpisode(g);
-        ++rs.episodes;
-        noise.resetChannels(g * N * A, N * A);
-        csv << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},0\n", rs.episodes, rs.env_steps + G, wall(), ep.reward_mean,
-                           ep.swarm_error_m, ep.slot_error_m, ep.crashed ? 1 : 0, ep.steps);
-        recent_reward += ep.reward_mean;
-        recent_err += ep.swarm_error_m;
-        recent_slot += ep.slot_error_m;
-        ++recent_n;
-      }
-    }
-    const long long steps_before = rs.env_steps;
-    rs.env_steps += G;
-    const bool curriculum_step =
-        use_curriculum && rs.env_steps / cfg.curriculum.every_steps != steps_before / cfg.curriculum.every_steps;
-    const bool anneal_step = anneal_coll && collAnnealStage(cfg.reward, rs.env_steps, total) !=
-                                                collAnnealStage(cfg.reward, steps_before, total);
-    if (curriculum_step || anneal_step) {
-      // New weights from now on, and every stored reward relabelled with them.
-      const RewardConfig rw = rewardAt(cfg.curriculum, cfg.reward, rs.env_steps, total);
-      env.setReward(rw);
-      eval_env.setReward(rw);
-      rb.relabel(rw);
-      if (!opt.quiet && curriculum_step) fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
-    }
-    if (rs.env_steps >= cfg.algo.warmup_critic_steps && rb.size() * static_cast<std::size_t>(N) >= static_cast<std::size_t>(cfg.algo.batch)) {
-      rs.update_credit += static_cast<double>(cfg.algo.updates_per_step) * G;
-      const bool actor_on = rs.env_steps >= cfg.algo.warmup_actor_steps;
-      while (rs.update_credit >= 1.0) {
-        rs.update_credit -= 1.0;
-        ust = learner.update(rb, actor_on);
-      }
-    }
-    if (rs.env_steps >= next_eval) {
-      next_eval += cfg.algo.eval_every_steps;
-      runEval();
-      if (cfg.algo.stop_on_pass && rs.last_eval.passes()) {
-        if (!opt.quiet) fmt::print("first passing evaluation at {} env steps, {:.1f} s: stopping (algo.stop_on_pass)\n", rs.env_steps, wall());
-        break;
-      }
-    }
-    if (rs.env_steps >= next_ckpt) {
-      next_ckpt += cfg.algo.checkpoint_every_steps;
-      rs.wall_s = wall();
-      csv.flush();
-      saveCheckpoint(ckpt, rs, learner, rb, rng);
-    }
-    const double now = wall();
-    if (!opt.quiet && now - last_print > 5.0) {
-      const double sps = static_cast<double>(rs.env_steps - last_print_steps) / std::max(1e-9, now - last_print_wall);
-      const double eta = sps > 0 ? static_cast<double>(total - rs.env_steps) / sps : 0.0;
-      fmt::print("steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} | bc {:.4f} | ETA {:>5.0f} s\n",
-                 rs.env_steps, rs.episodes, recent_n ? recent_reward / recent_n : 0.0, recent_n ? recent_err / recent_n : 0.0,
-                 recent_n ? recent_slot / recent_n : 0.0, sps, learner.updates(), bc_loss, eta);
-      std::fflush(stdout);
-      recent_reward = recent_err = recent_slot = 0.0;
-      recent_n = 0;
-      last_print = now;
-      last_print_steps = rs.env_steps;
-      last_print_wall = now;
-    }
-  }
-  if (next_eval - cfg.algo.eval_every_steps != rs.env_steps) runEval();  // not just evaluated
-  if (cfg.algo.stop_on_pass && rs.last_eval.passes()) total_steps_note = "stopped at the first passing evaluation";
-  rs.wall_s = wall();
-  csv.flush();
-  saveCheckpoint(ckpt, rs, learner, rb, rng);
-
-  // Export the final policy when it passes the evaluation (no crash, every episode settled);
-  // otherwise the best evaluated one (what flies), not merely the last.
-  const EvalResult final_eval = rs.last_eval;
-  const bool final_passes = final_eval.episodes > 0 && final_eval.crash_rate == 0.0 && final_eval.settled == final_eval.episodes &&
-                            (!cfg.algo.stop_on_pass || final_eval.passes());
-  if (final_passes) {
-    rs.best_step = rs.env_steps;
-    rs.best_eval = final_eval;
-    if (eval_target && !rs.last_eval_actor.empty()) learner.actor().params().values() = rs.last_eval_actor;
-  } else if (!rs.best_actor.empty()) {
-    learner.actor().params().values() = rs.best_actor;
-  }
-  flight::Provenance prov;
-  prov.config_hash = fnv1a(cfg.source_text);
-  prov.seed = opt.seed;
-  prov.train_steps = static_cast<std::uint64_t>(rs.best_step >= 0 ? rs.best_step : rs.env_steps);
-  const std::string an = algoName(opt.algo);
-  std::copy(an.begin(), an.end(), prov.algo.begin());
-  // Every actor the trainer builds is exportable (.qw v2 carries H and the hidden activation).
-  const auto bytes = buildWeightFile(learner.actor(), env.normalisation(), cfg.env.obs, prov);
-  writeFileAtomic((dir / "actor.qw").string(), bytes);
-  // The same actor in float, for algo.init_actor of a later run.
-  writeFileAtomic((dir / "actor_params.bin").string(), serialiseActorParams(learner.actor(), N));
-  nlohmann::json m = {
-      {"algo", an},
-      {"seed", opt.seed},
-      {"env_steps", rs.env_steps},
-      {"exported_step", prov.train_steps},
-      {"exported", final_passes ? "final policy (passes the evaluation)" : "best evaluated policy"},
-      {"updates", learner.updates()},
-      {"episodes", rs.episodes},
-      {"wall_s", rs.wall_s},
-      {"git_commit", commit},
-      {"config_hash", fmt::format("{:016x}", prov.config_hash)},
-      {"command", opt.command_line},
-      {"teacher", cfg.algo.teacher},
-      {"actor_qw", "actor.qw"},
-      {"action_history", cfg.env.action_history},
-      {"init_actor", init_actor_json},
-      {"first_pass", rs.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs.first_pass_step}, {"wall_s", rs.first_pass_wall_s}}
-                                             : nlohmann::json(nullptr)},
-      {"run_end", total_steps_note},
-      {"reward_final", {{"q_pos", env.reward().q_pos}, {"q_vel", env.reward().q_vel}, {"q_act", env.reward().q_act},
-                        {"w_coll", env.reward().w_coll}}},
-      {"collision_aware", {{"w_coll", cfg.reward.w_coll},
-                           {"w_coll_anneal_frac", cfg.reward.w_coll_anneal_frac},
-                           {"collision_replay_prob", cfg.env.collision_replay_prob},
-                           {"collision_replay_back_s", cfg.env.collision_replay_back_s},
-                           {"collision_replay_capacity", cfg.env.collision_replay_capacity},
-                           {"snapshots_stored", env.collisionSnapshotsStored()},
-                           {"episodes_from_snapshot", env.episodesFromSnapshot()}}},
-      {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
-                   {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
-                   {"twin_critics", lc.algo.twin_critics}, {"policy_delay", lc.algo.policy_delay},
-                   {"critic_every", cfg.algo.critic_every}, {"actor_every", cfg.algo.actor_every},
-                   {"asymmetric_critic", cfg.algo.asymmetric_critic}}},
-      {"swarm", {{"uavs", cfg.env.uavs}, {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
-                 {"groups", cfg.env.groups}}},
-      {"eval_best", evalJson(rs.best_eval)},
-      {"eval_final", evalJson(final_eval)},
-      {"eval_seed", kEvalSeed},
-      {"host_arch", "x86-64-v3"},
-      {"config", cfg.source_text}};
-  writeFileAtomic((dir / "manifest.json").string(), m.dump(2));
-  if (!opt.quiet) {
-    fmt::print("done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash {:.0f}%) -> {}\n", rs.env_steps,
-               rs.wall_s, prov.train_steps, rs.best_eval.swarm_error_m, rs.best_eval.slot_error_m, 100.0 * rs.best_eval.crash_rate,
-               (dir / "actor.qw").string());
-  }
-  return 0;
+int runTraining(const RunOptions& opt) {
+  TrainingRun run(resolveRun(opt));
+  return run.run();
 }
 
 }  // namespace trainer

@@ -23,3 +23,7 @@ target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)
 # Collision replay (issue 14): a forced collision's snapshot, restarts from it (real Simbody).
 swarm_functional_test(trainer_collision_replay_test test_collision_replay.cpp)
 target_link_libraries(trainer_collision_replay_test PRIVATE trainer_lib)
+
+# algo.threads 2 (collector and learner overlapped) == threads 1 on the chunked-lag schedule.
+swarm_functional_test(trainer_overlap_test test_overlap.cpp)
+target_link_libraries(trainer_overlap_test PRIVATE trainer_lib nlohmann_json::nlohmann_json)

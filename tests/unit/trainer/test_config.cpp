@@ -100,7 +100,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"reward:\n  w_coll_anneal_frac: 1.2\n", "reward.w_coll_anneal_frac"},
                       BadCase{"reward:\n  w_coll: 0\n  w_coll_anneal_frac: 0.5\n", "reward.w_coll_anneal_frac: anneals w_coll"},
                       BadCase{"reward:\n  ori_cost: euler\n", "reward.ori_cost: quat or tilt"},
-                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"}));
+                      BadCase{"algo:\n  init_actor: ''\n", "algo.init_actor: empty path"},
+                      // Overlap of collection and learning.
+                      BadCase{"algo:\n  threads: 3\n", "algo.threads"},
+                      BadCase{"algo:\n  threads: 2\n", "algo.threads: 2 needs algo.chunk_steps"},
+                      BadCase{"algo:\n  chunk_steps: -1\n", "algo.chunk_steps"},
+                      BadCase{"algo:\n  chunk_steps: 100\n  warmup_policy: pid\n", "algo.chunk_steps: the lagged schedule"}));
 
 TEST(Config, CollisionAwareKeysLoad) {
   const TrainConfig c = loadTrainConfig(writeTemp(

@@ -391,5 +391,36 @@ TEST(Replay, RewardTermsAreRequiredExactlyWhenStored) {
   EXPECT_THROW(with.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord), std::invalid_argument);
 }
 
+// The chunked-lag schedule collects into a staging buffer and appends it: the result is the
+// buffer that adding the same rows directly gives (contents, mask, PER priorities, ring).
+TEST(Replay, AppendFromStagingEqualsAddingDirectly) {
+  ReplayBuffer direct(smallConfig(true, 6)), joined(smallConfig(true, 6)), staging(smallConfig(false, 4));
+  fill(direct, 3);
+  fill(joined, 3);
+  std::vector<ReplaySample> s{{1, 0, 1.0f}};
+  const float td = 2.5f;  // raises the max priority the appended rows inherit
+  direct.updatePriorities(s, &td);
+  joined.updatePriorities(s, &td);
+  for (int chunk = 0; chunk < 2; ++chunk) {  // 2 x 4 rows: the ring of 6 wraps
+    fillWithAbsent(direct, 4);
+    staging.clear();
+    fillWithAbsent(staging, 4);
+    joined.append(staging);
+  }
+  ASSERT_EQ(joined.size(), direct.size());
+  EXPECT_EQ(joined.liveTransitions(), direct.liveTransitions());
+  for (std::size_t r = 0; r < 6; ++r) {
+    for (int a = 0; a < 2; ++a) {
+      EXPECT_EQ(joined.reward(r, a), direct.reward(r, a));
+      EXPECT_EQ(joined.live(r, a), direct.live(r, a));
+      EXPECT_EQ(joined.obs(r, a)[2], direct.obs(r, a)[2]);
+      EXPECT_DOUBLE_EQ(joined.probability(r, a), direct.probability(r, a));
+    }
+  }
+  ReplayConfig other = smallConfig(false, 4);
+  other.obs_dim = 4;
+  EXPECT_THROW(joined.append(ReplayBuffer(other)), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace trainer

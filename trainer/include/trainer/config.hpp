@@ -48,6 +48,17 @@ struct AlgoConfig {
   // Asymmetric critic: the critic also sees each agent's privileged state (rotor speeds,
   // disturbance force; SwarmEnv::kPrivDim), the actor does not.
   bool asymmetric_critic = false;
+  // Overlap of collection and learning (trainer/README.md, "Throughput"). chunk_steps 0:
+  // the interleaved schedule (every collection iteration, then its updates on the replay
+  // that already holds it). chunk_steps > 0: the chunked-lag schedule; the run advances in
+  // chunks of ceil(chunk_steps / groups) iterations, each collected with the actor as it was
+  // after the previous chunk's updates while the learner runs this chunk's updates on the
+  // replay up to the previous chunk's end. threads 1 runs that schedule on one thread
+  // (collect, then learn), threads 2 runs collector and learner at once; the two give
+  // bit-identical runs. threads 2 needs chunk_steps > 0; chunk_steps > 0 refuses the PID
+  // warm-up (behaviour cloning moves the actor during collection).
+  int threads = 1;
+  long long chunk_steps = 0;
   // Stop the run at the first evaluation that passes (every episode held < 0.05 m over
   // its last 1 s, no crash); the pass is exported.
   bool stop_on_pass = false;

@@ -49,6 +49,12 @@ class ReplayBuffer {
   void add(const float* obs, const float* act, const float* rew, const float* next_obs,
            bool terminal, const std::uint8_t* order, const std::uint8_t* next_order,
            const std::uint8_t* live = nullptr, const float* reward_terms = nullptr);
+  /// Appends every row of src, oldest first, as add() would (same config but capacity and
+  /// prioritized may differ). The chunked-lag schedule collects a chunk into a staging
+  /// buffer and appends it at the chunk's end.
+  void append(const ReplayBuffer& src);
+  /// Empties the buffer (keeps its storage; PER priorities reset).
+  void clear();
   /// Recomputes every stored reward from its stored terms with weights c (requires
   /// store_reward_terms; absent agents keep reward 0).
   void relabel(const RewardConfig& c);
