@@ -2,16 +2,20 @@
 //   bench_trainer --benchmark_filter=Env      (items/s = single-swarm env steps per second)
 //   bench_trainer --benchmark_filter=Update   (items/s = gradient updates per second)
 // Before the micro-benchmarks it runs the whole swarm_train code path (runTraining) for
-// N = 1, 64-64, batch 256, twice in the same process: the from-scratch recipe
-// (configs/train/hover_scratch.yaml, TD3, update-to-data 0.1) and the earlier pure-RL path
-// (configs/train/hover_2x64.yaml, PER-MADDPG-GAT, 0.5 updates per env step), and prints env
-// steps/s, updates/s and their ratio. --recipe-steps N (default 60000; 0 skips it).
+// N = 1, 64-64, batch 256, several times in the same process: the earlier pure-RL path
+// (configs/train/hover_2x64.yaml, PER-MADDPG-GAT, 0.5 updates per env step), the
+// from-scratch recipe (configs/train/hover_scratch.yaml, TD3, critic every 5 env steps,
+// actor every 10) on one thread (its shipped interleaved schedule) and with algo.threads 2
+// (chunked lag, --chunk-steps K, default 100), and the same two at L2F's ratio (critic every
+// 10, actor every 20). It prints env steps/s, updates/s and the ratios.
+// --recipe-steps N (default 60000; 0 skips it). --benchmark_filter=NONE runs only this part.
 #include <trainer/env.hpp>
 #include <trainer/maddpg.hpp>
 #include <trainer/train_loop.hpp>
 
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -89,15 +93,24 @@ BENCHMARK(BM_Update)->Args({64, 1, 1})->Args({64, 1, 5})->Args({64, 0, 5})->Args
 
 namespace {
 
+double cpuSeconds() {  // this process, all threads
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct PathRate {
   double wall_s = 0.0;
+  double cpu_s = 0.0;
   long long env_steps = 0;
   long long updates = 0;
 };
 
 // One quiet swarm_train run of `steps` env steps; evaluation and checkpoints pushed past
 // the end (the final evaluation and checkpoint still run, as in every real run).
-PathRate runPath(const std::string& config, trainer::Algo algo, long long steps, const std::string& tag) {
+// extra_algo: lines added to the config's algo section (e.g. threads, chunk_steps).
+PathRate runPath(const std::string& config, trainer::Algo algo, long long steps, const std::string& tag,
+                 const std::string& extra_algo = "", bool l2f_ratio = false) {
   std::ifstream in(std::string(SWARM_SOURCE_DIR) + "/" + config);
   if (!in) throw std::runtime_error(config + ": cannot open");
   std::stringstream ss;
@@ -105,6 +118,11 @@ PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
   std::string text = std::regex_replace(ss.str(), std::regex("eval_every_steps: *[0-9]+"), "eval_every_steps: 1000000000");
   text = std::regex_replace(text, std::regex("checkpoint_every_steps: *[0-9]+"), "checkpoint_every_steps: 1000000000");
   text = std::regex_replace(text, std::regex("stop_on_pass: *true"), "stop_on_pass: false");
+  if (l2f_ratio) {
+    text = std::regex_replace(text, std::regex("critic_every: *[0-9]+"), "critic_every: 10");
+    text = std::regex_replace(text, std::regex("actor_every: *[0-9]+"), "actor_every: 20");
+  }
+  if (!extra_algo.empty()) text = std::regex_replace(text, std::regex("\nalgo:\n"), "\nalgo:\n" + extra_algo);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench_trainer_" + std::to_string(::getpid()) + "_" + tag);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
@@ -117,9 +135,11 @@ PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
   opt.steps = steps;
   opt.quiet = true;
   const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpuSeconds();
   trainer::runTraining(opt);
   PathRate r;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_s = cpuSeconds() - c0;
   nlohmann::json m;
   std::ifstream((dir / "run" / "manifest.json").string()) >> m;
   r.env_steps = m.at("env_steps").get<long long>();
@@ -132,28 +152,43 @@ PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
 
 int main(int argc, char** argv) {
   long long recipe_steps = 60000;
+  long long chunk_steps = 100;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--recipe-steps") == 0 && i + 1 < argc) {
       recipe_steps = std::atoll(argv[++i]);
+    } else if (std::strcmp(argv[i], "--chunk-steps") == 0 && i + 1 < argc) {
+      chunk_steps = std::atoll(argv[++i]);
     } else {
       rest.push_back(argv[i]);
     }
   }
   if (recipe_steps > 0) {
-    const PathRate nw = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "new");
+    const std::string two = "  threads: 2\n  chunk_steps: " + std::to_string(chunk_steps) + "\n";
     const PathRate old = runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps, "old");
-    auto line = [](const char* name, const PathRate& r) {
-      std::printf("  %-52s %9.0f %10.1f %8.2f\n", name, static_cast<double>(r.env_steps) / r.wall_s,
-                  static_cast<double>(r.updates) / r.wall_s, r.wall_s);
+    const PathRate one = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one");
+    const PathRate par = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two", two);
+    const PathRate one_l2f = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one_l2f", "", true);
+    const PathRate par_l2f = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two_l2f", two, true);
+    auto sps = [](const PathRate& r) { return static_cast<double>(r.env_steps) / r.wall_s; };
+    auto ups = [](const PathRate& r) { return static_cast<double>(r.updates) / r.wall_s; };
+    auto line = [&](const std::string& name, const PathRate& r) {
+      std::printf("  %-62s %9.0f %10.1f %8.2f %7.2f\n", name.c_str(), sps(r), ups(r), r.wall_s, r.cpu_s);
+    };
+    auto ratio = [&](const char* name, const PathRate& a, const PathRate& b) {
+      std::printf("  ratio %-40s env steps/s %.2fx, updates/s %.2fx\n", name, sps(a) / sps(b), ups(a) / ups(b));
     };
     std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included):\n", recipe_steps);
-    std::printf("  %-52s %9s %10s %8s\n", "path", "steps/s", "updates/s", "wall s");
-    line("new: hover_scratch.yaml, td3, its critic_every / actor_every", nw);
+    std::printf("  %-62s %9s %10s %8s %7s\n", "path", "steps/s", "updates/s", "wall s", "CPU s");
     line("old: hover_2x64.yaml, per-maddpg-gat, 0.5 updates/step", old);
-    std::printf("  ratio new/old: env steps/s %.2fx, updates/s %.2fx\n",
-                (static_cast<double>(nw.env_steps) / nw.wall_s) / (static_cast<double>(old.env_steps) / old.wall_s),
-                (static_cast<double>(nw.updates) / nw.wall_s) / (static_cast<double>(old.updates) / old.wall_s));
+    line("recipe, 1 thread: hover_scratch.yaml, td3 (critic 5, actor 10)", one);
+    line("recipe, 2 threads (chunk_steps " + std::to_string(chunk_steps) + ")", par);
+    line("recipe at L2F's ratio (critic 10, actor 20), 1 thread", one_l2f);
+    line("recipe at L2F's ratio, 2 threads (chunk_steps " + std::to_string(chunk_steps) + ")", par_l2f);
+    ratio("recipe 1 thread / old:", one, old);
+    ratio("recipe 2 threads / old:", par, old);
+    ratio("recipe 2 threads / 1 thread:", par, one);
+    ratio("L2F ratio 2 threads / 1 thread:", par_l2f, one_l2f);
     std::fflush(stdout);
   }
   int n = static_cast<int>(rest.size());
