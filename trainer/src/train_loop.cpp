@@ -169,6 +169,8 @@ class TrainingRun {
   void runInterleaved();
   void runChunked();
   int finish();
+  // manifest.json: what was run, what was exported, how it evaluated.
+  void writeManifest(const flight::Provenance& prov, const EvalResult& final_eval, bool final_passes, const std::string& run_end);
   double wall() const { return wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
   RunOptions opt_;
@@ -591,7 +593,19 @@ int TrainingRun::finish() {
   writeFileAtomic((dir_ / "actor.qw").string(), bytes);
   // The same actor in float, for algo.init_actor of a later run.
   writeFileAtomic((dir_ / "actor_params.bin").string(), serialiseActorParams(learner_.actor(), N_));
+  writeManifest(prov, final_eval, final_passes, run_end);
+  if (!opt_.quiet) {
+    fmt::print("done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash {:.0f}%) -> {}\n", rs_.env_steps,
+               rs_.wall_s, prov.train_steps, rs_.best_eval.swarm_error_m, rs_.best_eval.slot_error_m, 100.0 * rs_.best_eval.crash_rate,
+               (dir_ / "actor.qw").string());
+  }
+  return 0;
+}
+
+void TrainingRun::writeManifest(const flight::Provenance& prov, const EvalResult& final_eval, bool final_passes,
+                                const std::string& run_end) {
   const TrainConfig& cfg = cfg_;
+  const std::string an = algoName(opt_.algo);
   nlohmann::json m = {
       {"algo", an},
       {"seed", opt_.seed},
@@ -634,12 +648,6 @@ int TrainingRun::finish() {
       {"host_arch", "x86-64-v3"},
       {"config", cfg.source_text}};
   writeFileAtomic((dir_ / "manifest.json").string(), m.dump(2));
-  if (!opt_.quiet) {
-    fmt::print("done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash {:.0f}%) -> {}\n", rs_.env_steps,
-               rs_.wall_s, prov.train_steps, rs_.best_eval.swarm_error_m, rs_.best_eval.slot_error_m, 100.0 * rs_.best_eval.crash_rate,
-               (dir_ / "actor.qw").string());
-  }
-  return 0;
 }
 
 int TrainingRun::run() {
