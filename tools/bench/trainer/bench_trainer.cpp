@@ -6,7 +6,7 @@
 // (configs/train/hover_2x64.yaml, PER-MADDPG-GAT, 0.5 updates per env step), the
 // from-scratch recipe (configs/train/hover_scratch.yaml, TD3, critic every 5 env steps,
 // actor every 10) on one thread (its shipped interleaved schedule) and with algo.threads 2
-// (chunked lag, --chunk-steps K, default 100), and the same two at L2F's ratio (critic every
+// (chunked lag, --chunk-steps K, default 20), and the same two at L2F's ratio (critic every
 // 10, actor every 20). It prints env steps/s, updates/s and the ratios.
 // --recipe-steps N (default 60000; 0 skips it). --benchmark_filter=NONE runs only this part.
 #include <trainer/env.hpp>
@@ -152,7 +152,7 @@ PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
 
 int main(int argc, char** argv) {
   long long recipe_steps = 60000;
-  long long chunk_steps = 100;
+  long long chunk_steps = 20;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--recipe-steps") == 0 && i + 1 < argc) {
