@@ -8,7 +8,8 @@
 // actor every 10) on one thread (its shipped interleaved schedule) and with algo.threads 2
 // (chunked lag, --chunk-steps K, default 20), and the same two at L2F's ratio (critic every
 // 10, actor every 20). It prints env steps/s, updates/s and the ratios.
-// --recipe-steps N (default 60000; 0 skips it). --benchmark_filter=NONE runs only this part.
+// --recipe-steps N (default 60000; 0 skips it), --repeat R (best of R rounds, default 1).
+// --benchmark_filter=NONE runs only this part.
 #include <trainer/env.hpp>
 #include <trainer/maddpg.hpp>
 #include <trainer/train_loop.hpp>
@@ -18,6 +19,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -153,10 +155,13 @@ PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
 int main(int argc, char** argv) {
   long long recipe_steps = 60000;
   long long chunk_steps = 20;
+  int repeat = 1;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--recipe-steps") == 0 && i + 1 < argc) {
       recipe_steps = std::atoll(argv[++i]);
+    } else if (std::strcmp(argv[i], "--repeat") == 0 && i + 1 < argc) {
+      repeat = std::max(1, std::atoi(argv[++i]));
     } else if (std::strcmp(argv[i], "--chunk-steps") == 0 && i + 1 < argc) {
       chunk_steps = std::atoll(argv[++i]);
     } else {
@@ -165,11 +170,19 @@ int main(int argc, char** argv) {
   }
   if (recipe_steps > 0) {
     const std::string two = "  threads: 2\n  chunk_steps: " + std::to_string(chunk_steps) + "\n";
-    const PathRate old = runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps, "old");
-    const PathRate one = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one");
-    const PathRate par = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two", two);
-    const PathRate one_l2f = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one_l2f", "", true);
-    const PathRate par_l2f = runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two_l2f", two, true);
+    // --repeat R: the five paths in turn, R rounds; each path keeps its fastest round (on a
+    // shared machine the load changes within a run, and the minimum is the least disturbed).
+    PathRate old, one, par, one_l2f, par_l2f;
+    auto best = [](PathRate& keep, const PathRate& r) {
+      if (keep.wall_s == 0.0 || r.wall_s < keep.wall_s) keep = r;
+    };
+    for (int k = 0; k < repeat; ++k) {
+      best(old, runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps, "old"));
+      best(one, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one"));
+      best(par, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two", two));
+      best(one_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one_l2f", "", true));
+      best(par_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two_l2f", two, true));
+    }
     auto sps = [](const PathRate& r) { return static_cast<double>(r.env_steps) / r.wall_s; };
     auto ups = [](const PathRate& r) { return static_cast<double>(r.updates) / r.wall_s; };
     auto line = [&](const std::string& name, const PathRate& r) {
@@ -178,7 +191,8 @@ int main(int argc, char** argv) {
     auto ratio = [&](const char* name, const PathRate& a, const PathRate& b) {
       std::printf("  ratio %-40s env steps/s %.2fx, updates/s %.2fx\n", name, sps(a) / sps(b), ups(a) / ups(b));
     };
-    std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included):\n", recipe_steps);
+    std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included), best of %d:\n",
+                recipe_steps, repeat);
     std::printf("  %-62s %9s %10s %8s %7s\n", "path", "steps/s", "updates/s", "wall s", "CPU s");
     line("old: hover_2x64.yaml, per-maddpg-gat, 0.5 updates/step", old);
     line("recipe, 1 thread: hover_scratch.yaml, td3 (critic 5, actor 10)", one);
