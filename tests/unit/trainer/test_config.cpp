@@ -105,7 +105,22 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCase{"algo:\n  threads: 3\n", "algo.threads"},
                       BadCase{"algo:\n  threads: 2\n", "algo.threads: 2 needs algo.chunk_steps"},
                       BadCase{"algo:\n  chunk_steps: -1\n", "algo.chunk_steps"},
-                      BadCase{"algo:\n  chunk_steps: 100\n  warmup_policy: pid\n", "algo.chunk_steps: the lagged schedule"}));
+                      BadCase{"algo:\n  chunk_steps: 100\n  warmup_policy: pid\n", "algo.chunk_steps: the lagged schedule"},
+                      BadCase{"env:\n  transit_profile: cubic\n", "env.transit_profile: must be s-curve or min-jerk"},
+                      BadCase{"env:\n  transit_jerk_m_s3: 0\n", "env.transit_jerk_m_s3: value 0 out of range"}));
+
+TEST(Config, TransitKeysDefaultToTheFlightCoresTransit) {
+  const TrainConfig d = loadTrainConfig(writeTemp("env:\n  transit: true\n"));
+  const flight::TransitConfig core{};
+  EXPECT_EQ(d.env.transit_cfg.profile, core.profile);
+  EXPECT_EQ(d.env.transit_cfg.max_speed_m_s, core.max_speed_m_s);
+  EXPECT_EQ(d.env.transit_cfg.max_accel_m_s2, core.max_accel_m_s2);
+  EXPECT_EQ(d.env.transit_cfg.max_jerk_m_s3, core.max_jerk_m_s3);
+  const TrainConfig c = loadTrainConfig(writeTemp(
+      "env:\n  transit: true\n  transit_profile: min-jerk\n  transit_jerk_m_s3: 7.5\n"));
+  EXPECT_EQ(c.env.transit_cfg.profile, flight::TransitProfile::kMinJerk);
+  EXPECT_FLOAT_EQ(c.env.transit_cfg.max_jerk_m_s3, 7.5f);
+}
 
 TEST(Config, CollisionAwareKeysLoad) {
   const TrainConfig c = loadTrainConfig(writeTemp(
