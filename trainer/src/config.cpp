@@ -234,8 +234,13 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"stop_on_pass", flag(c, &a.stop_on_pass)},
                 {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.eval_policy = as<std::string>(c, v, key, "a string");
-                   if (a.eval_policy != "actor" && a.eval_policy != "target") c.fail(key, "actor or target");
+                   if (a.eval_policy != "actor" && a.eval_policy != "target" && a.eval_policy != "ema") {
+                     c.fail(key, "actor, target or ema");
+                   }
                  }},
+                {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
+                {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
+                {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
                 {"init_actor", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.init_actor = as<std::string>(c, v, key, "a string");
                    if (a.init_actor.empty()) c.fail(key, "empty path (leave the key out for a random initialisation)");
@@ -293,10 +298,21 @@ TrainConfig loadTrainConfig(const std::string& path) {
     a.updates_per_step = 1.0f / static_cast<float>(a.critic_every);
     a.policy_delay = a.actor_every / a.critic_every;
   }
+  if (a.actor_lr_end >= 0.0f && a.actor_lr_anneal_steps <= a.warmup_actor_steps) {
+    c.fail("algo.actor_lr_anneal_steps", "must exceed warmup_actor_steps when actor_lr_end is set");
+  }
   e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
   if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
   return cfg;
+}
+
+float actorLrAt(const AlgoConfig& a, long long env_steps) {
+  if (a.actor_lr_end < 0.0f || env_steps <= a.warmup_actor_steps) return a.actor_lr;
+  if (env_steps >= a.actor_lr_anneal_steps) return a.actor_lr_end;
+  const double f = static_cast<double>(env_steps - a.warmup_actor_steps) /
+                   static_cast<double>(a.actor_lr_anneal_steps - a.warmup_actor_steps);
+  return static_cast<float>(static_cast<double>(a.actor_lr) + f * static_cast<double>(a.actor_lr_end - a.actor_lr));
 }
 
 Algo parseAlgo(const std::string& name) {

@@ -37,6 +37,7 @@ Learner::Learner(const LearnerConfig& cfg, std::uint64_t seed) : cfg_(cfg), rng_
   actor_ = Actor(cfg.actor);
   actor_.initWeights(rng_);
   actor_target_ = actor_;
+  actor_ema_ = actor_;
   const int n_critics = cfg.algo.twin_critics ? 2 : 1;
   for (int i = 0; i < n_critics; ++i) {
     critics_.emplace_back(cfg.critic);
@@ -161,6 +162,7 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
     actor_.backward(du_);
     actor_opt_.step(actor_.params(), a.grad_clip);
     actor_target_.params().softUpdateFrom(actor_.params(), a.tau);
+    if (a.eval_policy == "ema") actor_ema_.params().softUpdateFrom(actor_.params(), a.eval_ema_tau);
   }
   if (updates_ % a.policy_delay == 0) {
     for (std::size_t i = 0; i < critics_.size(); ++i) {
@@ -217,6 +219,7 @@ void Learner::save(std::ostream& os) const {
   os.write(reinterpret_cast<const char*>(&updates_), sizeof updates_);
   writeFloats(os, actor_.params().values());
   writeFloats(os, actor_target_.params().values());
+  writeFloats(os, actor_ema_.params().values());
   saveAdam(os, actor_opt_);
   for (std::size_t i = 0; i < critics_.size(); ++i) {
     writeFloats(os, critics_[i].params().values());
@@ -229,6 +232,7 @@ void Learner::load(std::istream& is) {
   is.read(reinterpret_cast<char*>(&updates_), sizeof updates_);
   readFloats(is, actor_.params().values());
   readFloats(is, actor_target_.params().values());
+  readFloats(is, actor_ema_.params().values());
   loadAdam(is, actor_opt_);
   for (std::size_t i = 0; i < critics_.size(); ++i) {
     readFloats(is, critics_[i].params().values());

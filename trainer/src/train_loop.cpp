@@ -20,7 +20,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 5;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart)
+constexpr std::uint32_t kCheckpointVersion = 6;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart); 6: the actor's moving average
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -282,6 +282,7 @@ int runTraining(const RunOptions& opt_in) {
     const std::vector<std::uint8_t> raw = readFileBytes(cfg.algo.init_actor);
     const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg.algo.init_actor, N, learner.actor());
     learner.actorTarget().params().values() = learner.actor().params().values();
+    learner.actorEma().params().values() = learner.actor().params().values();
     init_actor_json = {{"path", cfg.algo.init_actor},
                        {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
                        {"source_uavs", info.source_uavs},
@@ -356,13 +357,15 @@ int runTraining(const RunOptions& opt_in) {
   int recent_n = 0;
   UpdateStats ust;
 
-  const bool eval_target = cfg.algo.eval_policy == "target";
+  // eval_policy target / ema: evaluation flies (and export writes) a smoothed copy.
+  const bool eval_target = cfg.algo.eval_policy != "actor";
+  Actor& eval_source = cfg.algo.eval_policy == "ema" ? learner.actorEma() : learner.actorTarget();
   FloatBuffer trained_params;
   auto runEval = [&]() {
-    // eval_policy target: fly (and remember) the target actor's parameters, then restore.
+    // eval_policy target / ema: fly (and remember) the smoothed parameters, then restore.
     if (eval_target) {
       trained_params = learner.actor().params().values();
-      learner.actor().params().values() = learner.actorTarget().params().values();
+      learner.actor().params().values() = eval_source.params().values();
     }
     const EvalResult e = evaluate(learner, eval_env, kEvalSeed);
     rs.last_eval = e;
@@ -496,6 +499,7 @@ int runTraining(const RunOptions& opt_in) {
     if (rs.env_steps >= cfg.algo.warmup_critic_steps && rb.size() * static_cast<std::size_t>(N) >= static_cast<std::size_t>(cfg.algo.batch)) {
       rs.update_credit += static_cast<double>(cfg.algo.updates_per_step) * G;
       const bool actor_on = rs.env_steps >= cfg.algo.warmup_actor_steps;
+      learner.setActorLr(actorLrAt(cfg.algo, rs.env_steps));
       while (rs.update_credit >= 1.0) {
         rs.update_credit -= 1.0;
         ust = learner.update(rb, actor_on);

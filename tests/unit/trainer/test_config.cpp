@@ -160,6 +160,28 @@ TEST(Config, OrientationCostYawRateAndInitActorKeys) {
   EXPECT_FALSE(loadTrainConfig(writeTemp("reward:\n  ori_cost: quat\n")).reward.ori_tilt_only);
 }
 
+TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
+  const TrainConfig d = loadTrainConfig(writeTemp("name: defaults\n"));
+  EXPECT_EQ(d.algo.eval_policy, "actor");
+  // Off by default: the learning rate is actor_lr at every step.
+  for (long long t : {0LL, d.algo.warmup_actor_steps, 1000000LL}) EXPECT_FLOAT_EQ(actorLrAt(d.algo, t), d.algo.actor_lr);
+  const TrainConfig c = loadTrainConfig(writeTemp(
+      "algo:\n  eval_policy: ema\n  eval_ema_tau: 0.002\n  actor_lr: 0.001\n  actor_lr_end: 0.0001\n"
+      "  warmup_actor_steps: 30000\n  actor_lr_anneal_steps: 130000\n"));
+  EXPECT_EQ(c.algo.eval_policy, "ema");
+  EXPECT_FLOAT_EQ(c.algo.eval_ema_tau, 0.002f);
+  EXPECT_FLOAT_EQ(actorLrAt(c.algo, 0), 1e-3f);       // before the actor starts
+  EXPECT_FLOAT_EQ(actorLrAt(c.algo, 30000), 1e-3f);   // the actor's first step
+  EXPECT_FLOAT_EQ(actorLrAt(c.algo, 80000), 5.5e-4f); // halfway, linear
+  EXPECT_FLOAT_EQ(actorLrAt(c.algo, 130000), 1e-4f);
+  EXPECT_FLOAT_EQ(actorLrAt(c.algo, 300000), 1e-4f);  // held after the anneal
+  EXPECT_GT(actorLrAt(c.algo, 50000), actorLrAt(c.algo, 60000));
+  EXPECT_NE(loadError("algo:\n  eval_policy: smooth\n").find("algo.eval_policy: actor, target or ema"), std::string::npos);
+  EXPECT_NE(loadError("algo:\n  actor_lr_end: 0.0001\n  warmup_actor_steps: 30000\n  actor_lr_anneal_steps: 20000\n")
+                .find("algo.actor_lr_anneal_steps: must exceed warmup_actor_steps"),
+            std::string::npos);
+}
+
 TEST(Config, AlgoNamesRoundTrip) {
   EXPECT_EQ(parseAlgo("td3"), Algo::kTd3);
   EXPECT_STREQ(algoFlag(parseAlgo("td3")), "td3");

@@ -110,5 +110,47 @@ TEST(Learner, SaveLoadRestoresNetworksAndOptimiser) {
   EXPECT_EQ(b.actor().params().values(), a.actor().params().values());
 }
 
+TEST(Learner, EmaActorIsASlowAverageOfTheActorOnlyWhenAsked) {
+  LearnerConfig lc = banditConfig(false, false, true, 1);  // policy_delay 2
+  lc.algo.eval_policy = "ema";
+  lc.algo.eval_ema_tau = 0.25f;
+  Rng rng(35);
+  ReplayBuffer rb = banditReplay(lc, Eigen::Vector4f(0.5f, -0.3f, 0.1f, 0.6f), rng);
+  Learner a(lc, 36);
+  const FloatBuffer init = a.actor().params().values();
+  ASSERT_EQ(a.actorEma().params().values(), init);  // starts as the actor
+  a.update(rb);                                     // critic only
+  EXPECT_EQ(a.actorEma().params().values(), init);
+  a.update(rb);  // the first actor update: ema <- ema + tau (actor - ema)
+  const FloatBuffer& ema = a.actorEma().params().values();
+  const FloatBuffer& now = a.actor().params().values();
+  ASSERT_NE(now, init);
+  std::size_t moved = 0;
+  for (std::size_t i = 0; i < ema.size(); ++i) {
+    EXPECT_FLOAT_EQ(ema[i], init[i] + 0.25f * (now[i] - init[i])) << i;
+    if (ema[i] != now[i]) ++moved;
+  }
+  EXPECT_GT(moved, ema.size() / 2);  // it lags the actor
+  // Checkpoints carry it.
+  std::stringstream ss;
+  a.save(ss);
+  Learner b(lc, 99);
+  b.load(ss);
+  EXPECT_EQ(b.actorEma().params().values(), a.actorEma().params().values());
+  // Any other eval_policy leaves it alone (no cost, same training).
+  lc.algo.eval_policy = "actor";
+  Learner c(lc, 36);
+  for (int i = 0; i < 4; ++i) c.update(rb);
+  EXPECT_EQ(c.actorEma().params().values(), init);
+  EXPECT_EQ(c.actor().params().values().size(), init.size());
+}
+
+TEST(Learner, ActorLearningRateCanBeSet) {
+  Learner a(banditConfig(false, false, true, 1), 37);
+  EXPECT_FLOAT_EQ(a.actorLr(), 3e-3f);
+  a.setActorLr(1e-4f);
+  EXPECT_FLOAT_EQ(a.actorLr(), 1e-4f);
+}
+
 }  // namespace
 }  // namespace trainer

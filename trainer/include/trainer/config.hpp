@@ -52,8 +52,15 @@ struct AlgoConfig {
   // its last 1 s, no crash); the pass is exported.
   bool stop_on_pass = false;
   // Which policy evaluation flies and export writes: "actor" (the trained actor) or
-  // "target" (its Polyak-averaged target copy, tau per actor update: a smoothed policy).
+  // "target" (its Polyak-averaged target copy, tau per actor update: a smoothed policy) or
+  // "ema" (a slower exponential moving average of the actor's parameters, eval_ema_tau per
+  // actor update: weight averaging over ~1/eval_ema_tau actor updates; training is unchanged).
   std::string eval_policy = "actor";
+  float eval_ema_tau = 0.001f;
+  // Actor learning rate schedule: linear from actor_lr at warmup_actor_steps to actor_lr_end
+  // at actor_lr_anneal_steps env steps, then constant (actor_lr_end < 0: constant actor_lr).
+  float actor_lr_end = -1.0f;
+  long long actor_lr_anneal_steps = 0;
   // Start the actor (and its target) from an earlier run's actor_params.bin instead of a
   // random initialisation (trainer/actor_init.hpp); empty = random. Recorded in the manifest.
   std::string init_actor;
@@ -96,6 +103,9 @@ struct TrainConfig {
 
 /// Loads and validates; throws std::runtime_error("<file>: <key>: <reason>").
 TrainConfig loadTrainConfig(const std::string& path);
+
+/// The actor learning rate in force at env_steps (algo.actor_lr_end / actor_lr_anneal_steps).
+float actorLrAt(const AlgoConfig& a, long long env_steps);
 
 // kTd3: single-agent TD3 view of the same learner (MLP actor, uniform replay, twin critics,
 // target smoothing and delayed actor forced on); with N > 1 it is MADDPG with TD3 parts.

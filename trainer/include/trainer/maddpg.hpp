@@ -52,6 +52,10 @@ class Learner {
   Actor& actor() { return actor_; }
   const Actor& actor() const { return actor_; }
   Actor& actorTarget() { return actor_target_; }
+  /// Slow moving average of the actor (algo.eval_ema_tau per actor update; eval_policy ema).
+  Actor& actorEma() { return actor_ema_; }
+  void setActorLr(float lr) { actor_opt_.setLr(lr); }
+  float actorLr() const { return actor_opt_.lr(); }
   Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   long long updates() const { return updates_; }
   const LearnerConfig& config() const { return cfg_; }
@@ -65,7 +69,7 @@ class Learner {
 
   LearnerConfig cfg_;
   Rng rng_;
-  Actor actor_, actor_target_;
+  Actor actor_, actor_target_, actor_ema_;
   std::vector<Critic> critics_, critic_targets_;
   Adam actor_opt_;
   Adam bc_opt_;
