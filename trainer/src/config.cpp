@@ -238,6 +238,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                      c.fail(key, "actor, target or ema");
                    }
                  }},
+                {"anchor_init_alpha", num(c, &a.anchor_init_alpha, 0.0, 1e6)},
                 {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
                 {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
                 {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
@@ -297,6 +298,9 @@ TrainConfig loadTrainConfig(const std::string& path) {
     if (a.actor_every % a.critic_every != 0) c.fail("algo.actor_every", "must be a multiple of critic_every");
     a.updates_per_step = 1.0f / static_cast<float>(a.critic_every);
     a.policy_delay = a.actor_every / a.critic_every;
+  }
+  if (a.anchor_init_alpha > 0.0f && a.init_actor.empty()) {
+    c.fail("algo.anchor_init_alpha", "anchors to algo.init_actor, which is not set");
   }
   if (a.actor_lr_end >= 0.0f && a.actor_lr_anneal_steps <= a.warmup_actor_steps) {
     c.fail("algo.actor_lr_anneal_steps", "must exceed warmup_actor_steps when actor_lr_end is set");

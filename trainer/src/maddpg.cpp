@@ -149,15 +149,25 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
   if (allow_actor && updates_ % a.policy_delay == 0) {
     // Actor: maximise Q_1(x with own action = mu(o_own)); other agents' actions from the
     // buffer (MADDPG). Only dQ/d(own action) flows into the shared actor.
+    const bool anchored = has_anchor_ && a.anchor_init_alpha > 0.0f;
+    if (anchored) u_anchor_ = anchor_.forward(obs_own_);
     const Mat& u = actor_.forward(obs_own_);
     x_actor_ = x_;
     x_actor_.middleRows(cfg_.critic.actRow(0), A) = u;
     Critic& q = critics_[0];
     const Mat& qa = q.forward(x_actor_);
     last_actor_objective_ = qa.mean();
+    const float q_abs = qa.cwiseAbs().mean();
     dq_.setConstant(1, B, -1.0f / static_cast<float>(B));
     q.backward(dq_, &dx_);  // parameter grads of q are discarded (zeroed before its next step)
     du_ = dx_.middleRows(cfg_.critic.actRow(0), A);
+    if (anchored) {
+      // TD3+BC: d/du [-lambda Q + |u - u0|^2] / B, lambda = alpha / mean|Q| (held fixed).
+      const float lambda = a.anchor_init_alpha / std::max(1e-3f, q_abs);
+      du_ *= lambda;
+      du_.noalias() += (2.0f / static_cast<float>(B)) * (u - u_anchor_);
+      last_anchor_dist_ = (u - u_anchor_).colwise().squaredNorm().mean();
+    }
     actor_.params().zeroGrad();
     actor_.backward(du_);
     actor_opt_.step(actor_.params(), a.grad_clip);
@@ -170,6 +180,7 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
     }
   }
   st.actor_objective = last_actor_objective_;
+  st.anchor_dist = last_anchor_dist_;
   return st;
 }
 

@@ -283,6 +283,7 @@ int runTraining(const RunOptions& opt_in) {
     const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg.algo.init_actor, N, learner.actor());
     learner.actorTarget().params().values() = learner.actor().params().values();
     learner.actorEma().params().values() = learner.actor().params().values();
+    if (cfg.algo.anchor_init_alpha > 0.0f) learner.setAnchorFromActor();
     init_actor_json = {{"path", cfg.algo.init_actor},
                        {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
                        {"source_uavs", info.source_uavs},

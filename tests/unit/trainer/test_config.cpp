@@ -176,6 +176,9 @@ TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
   EXPECT_FLOAT_EQ(actorLrAt(c.algo, 130000), 1e-4f);
   EXPECT_FLOAT_EQ(actorLrAt(c.algo, 300000), 1e-4f);  // held after the anneal
   EXPECT_GT(actorLrAt(c.algo, 50000), actorLrAt(c.algo, 60000));
+  EXPECT_NE(loadError("algo:\n  anchor_init_alpha: 2.5\n").find("algo.anchor_init_alpha: anchors to algo.init_actor"),
+            std::string::npos);
+  EXPECT_FLOAT_EQ(loadTrainConfig(writeTemp("algo:\n  init_actor: a.bin\n  anchor_init_alpha: 2.5\n")).algo.anchor_init_alpha, 2.5f);
   EXPECT_NE(loadError("algo:\n  eval_policy: smooth\n").find("algo.eval_policy: actor, target or ema"), std::string::npos);
   EXPECT_NE(loadError("algo:\n  actor_lr_end: 0.0001\n  warmup_actor_steps: 30000\n  actor_lr_anneal_steps: 20000\n")
                 .find("algo.actor_lr_anneal_steps: must exceed warmup_actor_steps"),

@@ -145,6 +145,40 @@ TEST(Learner, EmaActorIsASlowAverageOfTheActorOnlyWhenAsked) {
   EXPECT_EQ(c.actor().params().values().size(), init.size());
 }
 
+TEST(Learner, AnchorHoldsTheActorAtItsInitialCommands) {
+  // The bandit pulls every action toward u*; an anchor to the initial actor with a tiny
+  // alpha (behaviour cloning dominates) keeps the commands where they started, a large alpha
+  // (Q dominates) lets them go to u*.
+  const Eigen::Vector4f u_star(0.5f, -0.3f, 0.1f, 0.6f);
+  Mat obs = Mat::Zero(ObsLayout{}.dim(), 1);
+  obs(ObsLayout{}.maskOffset(), 0) = 1.0f;
+  struct Out { float moved, to_star, start_to_star; };
+  const auto run = [&](float alpha, float* anchor_dist) {
+    LearnerConfig lc = banditConfig(false, false, true, 1);
+    lc.algo.anchor_init_alpha = alpha;
+    Rng rng(38);
+    ReplayBuffer rb = banditReplay(lc, u_star, rng);
+    Learner l(lc, 39);
+    l.setAnchorFromActor();
+    EXPECT_TRUE(l.hasAnchor());
+    const Eigen::Vector4f u0 = l.act(obs).col(0);
+    UpdateStats st;
+    for (int i = 0; i < 2000; ++i) st = l.update(rb);
+    *anchor_dist = st.anchor_dist;
+    const Eigen::Vector4f u = l.act(obs).col(0);
+    return Out{(u - u0).norm(), (u - u_star).norm(), (u0 - u_star).norm()};
+  };
+  float d_tight = 0.0f, d_loose = 0.0f;
+  const auto tight = run(1e-3f, &d_tight);
+  const auto loose = run(1e3f, &d_loose);
+  EXPECT_GT(tight.start_to_star, 0.5f);
+  EXPECT_LT(tight.moved, 0.1f) << "anchored actor moved away from its initial commands";
+  EXPECT_LT(d_tight, 0.01f);
+  EXPECT_LT(loose.to_star, 0.35f) << "a weak anchor must let the critic move the actor to u*";
+  EXPECT_LT(loose.to_star, 0.5f * loose.start_to_star);
+  EXPECT_GT(d_loose, d_tight);
+}
+
 TEST(Learner, ActorLearningRateCanBeSet) {
   Learner a(banditConfig(false, false, true, 1), 37);
   EXPECT_FLOAT_EQ(a.actorLr(), 3e-3f);

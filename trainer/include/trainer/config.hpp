@@ -64,6 +64,11 @@ struct AlgoConfig {
   // Start the actor (and its target) from an earlier run's actor_params.bin instead of a
   // random initialisation (trainer/actor_init.hpp); empty = random. Recorded in the manifest.
   std::string init_actor;
+  // Anchor to the initial actor (TD3+BC-style behaviour regularisation toward init_actor's
+  // own commands, no classical controller): the actor minimises
+  // -lambda Q(s, mu(s)) + |mu(s) - mu_0(s)|^2 with lambda = anchor_init_alpha / mean|Q|
+  // (0 = off; needs init_actor). mu_0 is the actor as loaded, frozen.
+  float anchor_init_alpha = 0.0f;
   bool twin_critics = true;               // TD3: min of two critics
   int policy_delay = 2;                   // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;              // TD3 target smoothing std

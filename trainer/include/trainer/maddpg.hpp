@@ -33,6 +33,7 @@ struct UpdateStats {
   float critic_loss = 0.0f;
   float q_mean = 0.0f;
   float actor_objective = 0.0f;  // mean Q of the policy's own action (last actor update)
+  float anchor_dist = 0.0f;      // mean |mu(s) - mu_0(s)|^2 (last actor update, anchor on)
 };
 
 class Learner {
@@ -54,6 +55,9 @@ class Learner {
   Actor& actorTarget() { return actor_target_; }
   /// Slow moving average of the actor (algo.eval_ema_tau per actor update; eval_policy ema).
   Actor& actorEma() { return actor_ema_; }
+  /// Freezes the current actor as the anchor mu_0 (algo.anchor_init_alpha > 0).
+  void setAnchorFromActor() { anchor_ = actor_; has_anchor_ = true; }
+  bool hasAnchor() const { return has_anchor_; }
   void setActorLr(float lr) { actor_opt_.setLr(lr); }
   float actorLr() const { return actor_opt_.lr(); }
   Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
@@ -69,13 +73,16 @@ class Learner {
 
   LearnerConfig cfg_;
   Rng rng_;
-  Actor actor_, actor_target_, actor_ema_;
+  Actor actor_, actor_target_, actor_ema_, anchor_;
+  bool has_anchor_ = false;
+  Mat u_anchor_;
   std::vector<Critic> critics_, critic_targets_;
   Adam actor_opt_;
   Adam bc_opt_;
   std::vector<Adam> critic_opts_;
   long long updates_ = 0;
   float last_actor_objective_ = 0.0f;
+  float last_anchor_dist_ = 0.0f;
   // Batch buffers (sized once; the update loop does not allocate).
   std::vector<ReplaySample> samples_;
   Mat x_, x_next_, obs_next_all_, obs_own_, x_actor_, y_, dq_, dx_, du_;
