@@ -238,6 +238,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
                      c.fail(key, "actor, target or ema");
                    }
                  }},
+                {"critic_init_q", num(c, &a.critic_init_q, -1e6, 1e6)},
                 {"anchor_init_alpha", num(c, &a.anchor_init_alpha, 0.0, 1e6)},
                 {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
                 {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},

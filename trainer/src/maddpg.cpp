@@ -42,6 +42,7 @@ Learner::Learner(const LearnerConfig& cfg, std::uint64_t seed) : cfg_(cfg), rng_
   for (int i = 0; i < n_critics; ++i) {
     critics_.emplace_back(cfg.critic);
     critics_.back().initWeights(rng_);
+    if (cfg.algo.critic_init_q != 0.0f) critics_.back().setOutputBias(cfg.algo.critic_init_q);
     critic_opts_.emplace_back(critics_.back().params().size(), cfg.algo.critic_lr);
   }
   critic_targets_ = critics_;

@@ -70,6 +70,8 @@ Critic::Critic(const CriticConfig& cfg) : cfg_(cfg) {
 
 void Critic::initWeights(Rng& rng) { mlp_.initWeights(params_, rng, 1.0f); }
 
+void Critic::setOutputBias(float q0) { params_.value(mlp_.layers().back().b).setConstant(q0); }
+
 const Mat& Critic::forward(const CMatRef& x) { return mlp_.forward(params_, x); }
 
 void Critic::backward(const CMatRef& dq, Mat* dx) { mlp_.backward(params_, dq, dx); }

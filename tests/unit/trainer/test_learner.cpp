@@ -179,6 +179,28 @@ TEST(Learner, AnchorHoldsTheActorAtItsInitialCommands) {
   EXPECT_GT(d_loose, d_tight);
 }
 
+TEST(Learner, CriticInitQSetsTheStartingValueOfCriticsAndTargets) {
+  LearnerConfig lc = banditConfig(false, false, true, 1);
+  Learner plain(lc, 40);
+  lc.algo.critic_init_q = 150.0f;
+  Learner lifted(lc, 40);  // same seed: same weights, only the output bias differs
+  Mat x = Mat::Random(lc.critic.inDim(), 8);
+  for (int i = 0; i < 2; ++i) {
+    const Mat q0 = plain.critic(i).forward(x);
+    const Mat q1 = lifted.critic(i).forward(x);
+    // The bias replaces the default one (|b| <= 1/sqrt(64)): the same shift for every input.
+    for (int b = 0; b < 8; ++b) {
+      EXPECT_NEAR(q1(0, b) - q0(0, b), 150.0f, 0.2f) << "critic " << i;
+      EXPECT_NEAR(q1(0, b) - q0(0, b), q1(0, 0) - q0(0, 0), 1e-3f);
+    }
+  }
+  // The update's reported Q (the critic before its first step) is the lifted one.
+  Rng rng(41);
+  ReplayBuffer rb = banditReplay(lc, Eigen::Vector4f::Zero(), rng);
+  EXPECT_GT(lifted.update(rb).q_mean, 100.0f);
+  EXPECT_LT(std::fabs(plain.update(rb).q_mean), 10.0f);
+}
+
 TEST(Learner, ActorLearningRateCanBeSet) {
   Learner a(banditConfig(false, false, true, 1), 37);
   EXPECT_FLOAT_EQ(a.actorLr(), 3e-3f);

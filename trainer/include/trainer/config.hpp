@@ -69,6 +69,10 @@ struct AlgoConfig {
   // -lambda Q(s, mu(s)) + |mu(s) - mu_0(s)|^2 with lambda = anchor_init_alpha / mean|Q|
   // (0 = off; needs init_actor). mu_0 is the actor as loaded, frozen.
   float anchor_init_alpha = 0.0f;
+  // Initial output bias of the critics and their targets (0: PyTorch-like init). Set near the
+  // value of staying alive, alive_bonus / (1 - gamma), the critic starts at the level it would
+  // otherwise take ~1/(1 - gamma) target time constants to reach by bootstrapping.
+  float critic_init_q = 0.0f;
   bool twin_critics = true;               // TD3: min of two critics
   int policy_delay = 2;                   // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;              // TD3 target smoothing std

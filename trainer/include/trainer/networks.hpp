@@ -80,6 +80,8 @@ class Critic {
   Critic() = default;
   explicit Critic(const CriticConfig& cfg);
   void initWeights(Rng& rng);
+  /// Sets the output layer's bias (the Q value the untrained critic starts near).
+  void setOutputBias(float q0);
   const Mat& forward(const CMatRef& x);  // 1 x B
   /// Accumulates parameter gradients; writes dQ/dx when dx is given.
   void backward(const CMatRef& dq, Mat* dx);
