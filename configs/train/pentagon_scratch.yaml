@@ -9,8 +9,12 @@
 # each UAV like the hover actor); the manifest records the file and its hash. No random
 # warm-up: the critic learns the initial policy's value first (critic from 5k env steps,
 # actor from 60k, actor lr 1e-4: with the actor from 20k at 3e-4 the far-spawn variant went
-# from 40 % to 100 % crash at the first actor updates). The reward weights start near where
-# the hover curriculum passed.
+# from 40 % to 100 % crash at the first actor updates, and actor from 60k at 1e-4 went from
+# passing to 100 % crash 5k steps after the actor started). The actor is anchored to its own
+# initial commands (algo.anchor_init_alpha, TD3+BC-style, toward init_actor's outputs, no
+# classical controller): with it the RL updates no longer destroy the transferred actor
+# (trainer/README.md section 6). The reward weights start near where the hover curriculum
+# passed.
 # Initial states are milder than hover's (+-0.1 m, tilt up to 0.5 rad, +-0.5 m/s,
 # +-0.5 rad/s around each slot): pentagon sides are 0.35 m and the sim's collision distance
 # is 0.10 m. Evaluation flies the same start distribution (fixed seeds), no noise, no
@@ -92,5 +96,6 @@ algo:
   eval_every_steps: 5000
   eval_episodes: 10
   checkpoint_every_steps: 50000
+  anchor_init_alpha: 2.5
   stop_on_pass: true
   total_steps: 200000

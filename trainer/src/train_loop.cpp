@@ -287,7 +287,8 @@ int runTraining(const RunOptions& opt_in) {
     init_actor_json = {{"path", cfg.algo.init_actor},
                        {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
                        {"source_uavs", info.source_uavs},
-                       {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed}};
+                       {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed},
+                       {"anchor_init_alpha", cfg.algo.anchor_init_alpha}};
     if (!opt.quiet && !resuming) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg.algo.init_actor, info.source_uavs,
                                             info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
   }
