@@ -7,8 +7,10 @@
 # else +-0.2 m, tilt up to 90 deg, +-1 m/s, +-1 rad/s), rotor lag, observation noise and a
 # random disturbance force per episode, asymmetric critic (rotor speeds, disturbance).
 # Where this file departs from L2F's numbers (measured, trainer/README.md "Making it learn"):
-# update-to-data 0.2 (critic every 5 env steps, actor every 10; L2F 10 / 20) and the
-# curriculum every 20k env steps (L2F 100k); evaluation every 5k steps.
+# update-to-data 0.2 (critic every 5 env steps, actor every 10; L2F 10 / 20), the
+# curriculum every 20k env steps (L2F 100k), evaluation every 5k steps, and ReLU hidden
+# layers with no action history (network.*_activation and env.action_history left at their
+# defaults relu / 0: tanh and H = 32 were slower here, trainer/README.md section 5).
 name: hover_scratch
 env:
   uavs: 1
