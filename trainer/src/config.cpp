@@ -210,8 +210,15 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"stop_on_pass", flag(c, &a.stop_on_pass)},
                 {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.eval_policy = c.stringNode(v, key);
-                   if (a.eval_policy != "actor" && a.eval_policy != "target") c.fail(key, "actor or target");
+                   if (a.eval_policy != "actor" && a.eval_policy != "target" && a.eval_policy != "ema") {
+                     c.fail(key, "actor, target or ema");
+                   }
                  }},
+                {"critic_init_q", num(c, &a.critic_init_q, -1e6, 1e6)},
+                {"anchor_init_alpha", num(c, &a.anchor_init_alpha, 0.0, 1e6)},
+                {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
+                {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
+                {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
                 {"init_actor", [&c, &a](const YAML::Node& v, const std::string& key) {
                    a.init_actor = c.stringNode(v, key);
                    if (a.init_actor.empty()) c.fail(key, "empty path (leave the key out for a random initialisation)");
@@ -275,10 +282,24 @@ TrainConfig loadTrainConfig(const std::string& path) {
   if (a.chunk_steps > 0 && a.warmup_policy == "pid") {
     c.fail("algo.chunk_steps", "the lagged schedule cannot run warmup_policy: pid (behaviour cloning moves the actor during collection)");
   }
+  if (a.anchor_init_alpha > 0.0f && a.init_actor.empty()) {
+    c.fail("algo.anchor_init_alpha", "anchors to algo.init_actor, which is not set");
+  }
+  if (a.actor_lr_end >= 0.0f && a.actor_lr_anneal_steps <= a.warmup_actor_steps) {
+    c.fail("algo.actor_lr_anneal_steps", "must exceed warmup_actor_steps when actor_lr_end is set");
+  }
   e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
   if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
   return cfg;
+}
+
+float actorLrAt(const AlgoConfig& a, long long env_steps) {
+  if (a.actor_lr_end < 0.0f || env_steps <= a.warmup_actor_steps) return a.actor_lr;
+  if (env_steps >= a.actor_lr_anneal_steps) return a.actor_lr_end;
+  const double f = static_cast<double>(env_steps - a.warmup_actor_steps) /
+                   static_cast<double>(a.actor_lr_anneal_steps - a.warmup_actor_steps);
+  return static_cast<float>(static_cast<double>(a.actor_lr) + f * static_cast<double>(a.actor_lr_end - a.actor_lr));
 }
 
 Algo parseAlgo(const std::string& name) {

@@ -37,10 +37,12 @@ Learner::Learner(const LearnerConfig& cfg, std::uint64_t seed) : cfg_(cfg), rng_
   actor_ = Actor(cfg.actor);
   actor_.initWeights(rng_);
   actor_target_ = actor_;
+  actor_ema_ = actor_;
   const int n_critics = cfg.algo.twin_critics ? 2 : 1;
   for (int i = 0; i < n_critics; ++i) {
     critics_.emplace_back(cfg.critic);
     critics_.back().initWeights(rng_);
+    if (cfg.algo.critic_init_q != 0.0f) critics_.back().setOutputBias(cfg.algo.critic_init_q);
     critic_opts_.emplace_back(critics_.back().params().size(), cfg.algo.critic_lr);
   }
   critic_targets_ = critics_;
@@ -148,19 +150,30 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
   if (allow_actor && updates_ % a.policy_delay == 0) {
     // Actor: maximise Q_1(x with own action = mu(o_own)); other agents' actions from the
     // buffer (MADDPG). Only dQ/d(own action) flows into the shared actor.
+    const bool anchored = has_anchor_ && a.anchor_init_alpha > 0.0f;
+    if (anchored) u_anchor_ = anchor_.forward(obs_own_);
     const Mat& u = actor_.forward(obs_own_);
     x_actor_ = x_;
     x_actor_.middleRows(cfg_.critic.actRow(0), A) = u;
     Critic& q = critics_[0];
     const Mat& qa = q.forward(x_actor_);
     last_actor_objective_ = qa.mean();
+    const float q_abs = qa.cwiseAbs().mean();
     dq_.setConstant(1, B, -1.0f / static_cast<float>(B));
     q.backward(dq_, &dx_);  // parameter grads of q are discarded (zeroed before its next step)
     du_ = dx_.middleRows(cfg_.critic.actRow(0), A);
+    if (anchored) {
+      // TD3+BC: d/du [-lambda Q + |u - u0|^2] / B, lambda = alpha / mean|Q| (held fixed).
+      const float lambda = a.anchor_init_alpha / std::max(1e-3f, q_abs);
+      du_ *= lambda;
+      du_.noalias() += (2.0f / static_cast<float>(B)) * (u - u_anchor_);
+      last_anchor_dist_ = (u - u_anchor_).colwise().squaredNorm().mean();
+    }
     actor_.params().zeroGrad();
     actor_.backward(du_);
     actor_opt_.step(actor_.params(), a.grad_clip);
     actor_target_.params().softUpdateFrom(actor_.params(), a.tau);
+    if (a.eval_policy == "ema") actor_ema_.params().softUpdateFrom(actor_.params(), a.eval_ema_tau);
   }
   if (updates_ % a.policy_delay == 0) {
     for (std::size_t i = 0; i < critics_.size(); ++i) {
@@ -168,6 +181,7 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
     }
   }
   st.actor_objective = last_actor_objective_;
+  st.anchor_dist = last_anchor_dist_;
   return st;
 }
 
@@ -217,6 +231,7 @@ void Learner::save(std::ostream& os) const {
   os.write(reinterpret_cast<const char*>(&updates_), sizeof updates_);
   writeFloats(os, actor_.params().values());
   writeFloats(os, actor_target_.params().values());
+  writeFloats(os, actor_ema_.params().values());
   saveAdam(os, actor_opt_);
   for (std::size_t i = 0; i < critics_.size(); ++i) {
     writeFloats(os, critics_[i].params().values());
@@ -229,6 +244,7 @@ void Learner::load(std::istream& is) {
   is.read(reinterpret_cast<char*>(&updates_), sizeof updates_);
   readFloats(is, actor_.params().values());
   readFloats(is, actor_target_.params().values());
+  readFloats(is, actor_ema_.params().values());
   loadAdam(is, actor_opt_);
   for (std::size_t i = 0; i < critics_.size(); ++i) {
     readFloats(is, critics_[i].params().values());

@@ -21,7 +21,7 @@ namespace {
 
 constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 5;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart)
+constexpr std::uint32_t kCheckpointVersion = 6;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart); 6: the actor's moving average
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -272,7 +272,7 @@ TrainingRun::TrainingRun(ResolvedRun r)
       rng_(opt_.seed * 7919ULL + 3ULL),
       schedule_(cfg_.algo, G_, N_),
       pid_warmup_(cfg_.algo.teacher == "pid" && cfg_.algo.warmup_policy == "pid"),
-      eval_target_(cfg_.algo.eval_policy == "target") {
+      eval_target_(cfg_.algo.eval_policy != "actor") {
   if (!resuming_) {
     writeFileAtomic((dir_ / "config.yaml").string(), cfg_.source_text);
     writeFileAtomic((dir_ / "run.json").string(), nlohmann::json(runRecordOf(opt_, total_)).dump(2));
@@ -284,10 +284,13 @@ TrainingRun::TrainingRun(ResolvedRun r)
     const std::vector<std::uint8_t> raw = readFileBytes(cfg_.algo.init_actor);
     const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg_.algo.init_actor, N_, learner_.actor());
     learner_.actorTarget().params().values() = learner_.actor().params().values();
+    learner_.actorEma().params().values() = learner_.actor().params().values();
+    if (cfg_.algo.anchor_init_alpha > 0.0f) learner_.setAnchorFromActor();
     init_actor_json_ = {{"path", cfg_.algo.init_actor},
                         {"fnv1a", fmt::format("{:016x}", info.fnv1a)},
                         {"source_uavs", info.source_uavs},
-                        {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed}};
+                        {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed},
+                        {"anchor_init_alpha", cfg_.algo.anchor_init_alpha}};
     if (!opt_.quiet && !resuming_) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg_.algo.init_actor, info.source_uavs,
                                               info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
   }
@@ -436,10 +439,11 @@ void TrainingRun::applyWeightsToLearnerSide() {
 }
 
 void TrainingRun::runEval() {
-  // eval_policy target: fly (and remember) the target actor's parameters, then restore.
+  // eval_policy target / ema: fly (and remember) the smoothed parameters, then restore.
   if (eval_target_) {
     trained_params_ = learner_.actor().params().values();
-    learner_.actor().params().values() = learner_.actorTarget().params().values();
+    const Actor& source = cfg_.algo.eval_policy == "ema" ? learner_.actorEma() : learner_.actorTarget();
+    learner_.actor().params().values() = source.params().values();
   }
   const EvalResult e = evaluate(learner_, eval_env_, kEvalSeed);
   rs_.last_eval = e;
@@ -512,6 +516,7 @@ void TrainingRun::runInterleaved() {
     if (collectIteration(learner_.actor(), rb_).any()) applyWeightsToLearnerSide();
     const int n = schedule_.due(rs_.env_steps, rb_.size(), rs_.update_credit);
     const bool actor_on = schedule_.actorOn(rs_.env_steps);
+    if (n > 0) learner_.setActorLr(actorLrAt(cfg_.algo, rs_.env_steps));
     for (int u = 0; u < n; ++u) ust_ = learner_.update(rb_, actor_on);
     if (afterIteration()) return;
   }
@@ -528,11 +533,18 @@ void TrainingRun::runChunked() {
   sc.prioritized = false;
   ReplayBuffer staging(sc);
   Actor collect_actor = learner_.actor();
-  auto learn = [this](const ChunkPlan& plan) {
-    for (int i = 0; i < plan.iterations; ++i)
+  // The actor's learning rate (algo.actor_lr_end) follows each iteration's env step, taken
+  // from the chunk's start before the threads begin (the collector moves rs_.env_steps).
+  auto learn = [this](const ChunkPlan& plan, long long chunk_start) {
+    for (int i = 0; i < plan.iterations; ++i) {
+      if (plan.updates[static_cast<std::size_t>(i)] > 0) {
+        learner_.setActorLr(actorLrAt(cfg_.algo, chunk_start + static_cast<long long>(i) * G_));
+      }
       for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u) ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);
+    }
   };
   while (rs_.env_steps < total_) {
+    const long long chunk_start = rs_.env_steps;
     const ChunkPlan plan = planChunk(schedule_, iterations, G_, rs_.env_steps, total_, rb_.size(), rs_.update_credit);
     bool weights_changed = false;
     auto collect = [&] {
@@ -542,7 +554,7 @@ void TrainingRun::runChunked() {
       // The learner on a second thread; the collector here. They share nothing until the
       // future's get() (the env, staging, collection RNG and snapshot are the collector's;
       // the learner, its RNG and the replay are the learner's).
-      std::future<void> learner_done = std::async(std::launch::async, learn, std::cref(plan));
+      std::future<void> learner_done = std::async(std::launch::async, learn, std::cref(plan), chunk_start);
       try {
         collect();
       } catch (...) {
@@ -552,7 +564,7 @@ void TrainingRun::runChunked() {
       learner_done.get();
     } else {
       collect();
-      learn(plan);
+      learn(plan, chunk_start);
     }
     rb_.append(staging);
     staging.clear();
