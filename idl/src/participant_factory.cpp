@@ -50,8 +50,8 @@ std::vector<Locator_t> shmUnicastLocator(const rtps::SharedMemTransportDescripto
   std::vector<Locator_t> out;
   if (::access("/dev/shm", W_OK) != 0) return out;
   static std::atomic<std::uint32_t> instance{0};
-  const std::uint32_t port = 65536u + (static_cast<std::uint32_t>(::getpid()) << 8) +
-                             (instance.fetch_add(1) & 0xFFu);
+  const std::uint32_t port =
+      65536u + (static_cast<std::uint32_t>(::getpid()) << 8) + (instance.fetch_add(1) & 0xFFu);
   std::unique_ptr<rtps::TransportInterface> t(shm.create_transport());
   eprosima::fastrtps::rtps::LocatorList_t list;
   if (t == nullptr || !t->getDefaultUnicastLocators(list, port)) return out;

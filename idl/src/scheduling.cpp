@@ -20,7 +20,9 @@ bool parseSchedPolicy(const std::string& text, SchedPolicy& out, std::string& er
   return false;
 }
 
-const char* schedPolicyName(SchedPolicy p) { return p == SchedPolicy::kBatch ? "batch" : "other"; }
+const char* schedPolicyName(SchedPolicy p) {
+  return p == SchedPolicy::kBatch ? "batch" : "other";
+}
 
 bool applySchedPolicy(SchedPolicy p, std::string& error) {
   sched_param param{};

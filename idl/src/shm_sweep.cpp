@@ -22,7 +22,9 @@ constexpr char kPortPrefix[] = "fastrtps_port";
 constexpr char kLockSuffix[] = "_el";
 constexpr std::uint64_t kFirstOwnPort = 65536;  // participant_factory.cpp's numbering
 
-bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+bool startsWith(const std::string& s, const char* prefix) {
+  return s.rfind(prefix, 0) == 0;
+}
 
 bool allOf(const std::string& s, std::size_t from, bool (*pred)(char)) {
   if (from >= s.size()) return false;
@@ -31,12 +33,16 @@ bool allOf(const std::string& s, std::size_t from, bool (*pred)(char)) {
   }
   return true;
 }
-bool isHex(char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); }
-bool isDigit(char c) { return c >= '0' && c <= '9'; }
+bool isHex(char c) {
+  return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+}
+bool isDigit(char c) {
+  return c >= '0' && c <= '9';
+}
 
 // Seconds since the file was last modified; negative if it does not exist.
 double ageOf(const std::string& path, std::time_t now) {
-  struct stat st{};
+  struct stat st {};
   if (::stat(path.c_str(), &st) != 0) return -1.0;
   return std::difftime(now, st.st_mtime);
 }

@@ -15,19 +15,19 @@ namespace swarm_sim {
 using Clock = std::chrono::steady_clock;
 
 struct CommandEntry {
-  bool expected = false;          // a live UAV whose node should answer
-  bool ever_answered = false;     // at least one command received since it appeared
-  std::int64_t step = -1;         // step of the latest accepted command
-  std::array<float, 4> u{};       // latest accepted command (zero = hover until the first)
-  int slot = -1;                  // formation slot reported by the node
-  Clock::time_point last_heard;   // reception of the latest command (or appearance)
-  bool lagging = false;           // currently reported as lagging
+  bool expected = false;         // a live UAV whose node should answer
+  bool ever_answered = false;    // at least one command received since it appeared
+  std::int64_t step = -1;        // step of the latest accepted command
+  std::array<float, 4> u{};      // latest accepted command (zero = hover until the first)
+  int slot = -1;                 // formation slot reported by the node
+  Clock::time_point last_heard;  // reception of the latest command (or appearance)
+  bool lagging = false;          // currently reported as lagging
   // Failed for silence and out of the round, but listened to: a command for a step >=
   // suspended_from (an answer to the UAV_FAILED state swarm_sim keeps publishing for it)
   // asks for re-admission.
   bool suspended = false;
   std::int64_t suspended_from = 0;
-  bool readmit_requested = false; // such a command arrived and was not yet taken
+  bool readmit_requested = false;  // such a command arrived and was not yet taken
   std::int64_t readmit_step = -1;  // the step the latest such command answered
 };
 

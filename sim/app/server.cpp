@@ -29,7 +29,11 @@ class Server::Impl {
  public:
   Impl(const ServerOptions& o, const sim::Scenario& sc, const sim::SimConfig& cfg,
        const std::atomic<bool>& stop)
-      : opt_(o), sc_(sc), stop_(stop), table_(cfg.capacity), existed_(static_cast<std::size_t>(cfg.capacity)) {
+      : opt_(o),
+        sc_(sc),
+        stop_(stop),
+        table_(cfg.capacity),
+        existed_(static_cast<std::size_t>(cfg.capacity)) {
     seed_ = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : sc.seed;
     steps_ = o.steps > 0 ? o.steps : sc.steps;
     swarm_.reset(seed_, cfg);
@@ -118,20 +122,22 @@ class Server::Impl {
     stats_.live = swarm_.liveCount(0);
     stats_.rejected_commands = rejected_.load();
     if (stats_.paced_steps > 0) {
-      std::fprintf(stderr, "swarm_sim: %lld lockstep steps paced to real time while a UAV had no "
-                   "formation slot\n", stats_.paced_steps);
+      std::fprintf(stderr,
+                   "swarm_sim: %lld lockstep steps paced to real time while a UAV had no "
+                   "formation slot\n",
+                   stats_.paced_steps);
     }
-    std::fprintf(stderr,
-                 "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
-                 "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
-                 sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * flight::kControlDt_s / wall_s : 0.0,
-                 run_s > 0 && k > 1 ? (k - 1) * flight::kControlDt_s / run_s : 0.0,
-                 stats_.live, stats_.lag_reports, stats_.failed, stats_.readmitted,
-                 stats_.rejected_commands);
+    std::fprintf(
+        stderr,
+        "swarm_sim: %s, %lld steps in %.2f s (%.1fx real time; %.1fx after start-up), "
+        "%d UAVs live, %d lagging reports, %d failed, %d re-admitted, %ld commands rejected\n",
+        sc_.name.c_str(), k, wall_s, wall_s > 0 ? k * flight::kControlDt_s / wall_s : 0.0,
+        run_s > 0 && k > 1 ? (k - 1) * flight::kControlDt_s / run_s : 0.0, stats_.live,
+        stats_.lag_reports, stats_.failed, stats_.readmitted, stats_.rejected_commands);
     return stop_.load(std::memory_order_relaxed) ? 130 : 0;
   }
 
- const ServerStats& stats() const { return stats_; }
+  const ServerStats& stats() const { return stats_; }
 
  private:
   // The command reader, created here rather than with Bus::reader() for one reason: its
@@ -144,8 +150,10 @@ class Server::Impl {
     dds::DomainParticipant* p = bus_->participant();
     dds::TypeSupport type(new Traits::PubSub());
     type.register_type(p);
-    dds::Topic* topic = p->create_topic(Traits::kName, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (topic == nullptr) throw std::runtime_error(std::string("cannot create topic ") + Traits::kName);
+    dds::Topic* topic =
+        p->create_topic(Traits::kName, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr)
+      throw std::runtime_error(std::string("cannot create topic ") + Traits::kName);
     dds::DataReaderQos q = swarm_dds::readerQos(Traits::kKind);
     auto& rl = q.resource_limits();
     const int instances = capacity + 8;
@@ -169,14 +177,16 @@ class Server::Impl {
                              ? nullptr
                              : cmd_subscriber_->create_datareader(topic, q, cmd_listener_.get(),
                                                                   dds::StatusMask::all());
-    if (r == nullptr) throw std::runtime_error(std::string("cannot create reader on ") + Traits::kName);
+    if (r == nullptr)
+      throw std::runtime_error(std::string("cannot create reader on ") + Traits::kName);
     cmd_listener_->attach(r);
   }
 
   void appear(int id, Clock::time_point now) {
     existed_[static_cast<std::size_t>(id)] = true;
     if (!opt_.open_loop) table_.expect(id, now);
-    appeared_at_.resize(std::max<std::size_t>(appeared_at_.size(), static_cast<std::size_t>(id) + 1));
+    appeared_at_.resize(
+        std::max<std::size_t>(appeared_at_.size(), static_cast<std::size_t>(id) + 1));
     appeared_at_[static_cast<std::size_t>(id)] = now;
   }
 
@@ -236,7 +246,8 @@ class Server::Impl {
     const swarm_sim::CommandEntry e = table_.get(id);
     if (!e.ever_answered) {
       return appeared_at_[static_cast<std::size_t>(id)] +
-             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.start_timeout_s));
+             std::chrono::duration_cast<Clock::duration>(
+                 std::chrono::duration<double>(opt_.start_timeout_s));
     }
     return published + Ms(opt_.lag_timeout_ms);
   }
@@ -325,7 +336,7 @@ class Server::Impl {
       if (!swarm_.alive(0, id)) continue;
       const bool lagging = !opt_.open_loop && table_.get(id).lagging;
       fillWireState(state_msg_, states[static_cast<std::size_t>(id)], k,
-                lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
+                    lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
       state_writer_->write(state_msg_);
     }
   }
@@ -429,7 +440,11 @@ Server::Server(const ServerOptions& o, const sim::Scenario& sc, const sim::SimCo
                const std::atomic<bool>& stop)
     : impl_(std::make_unique<Impl>(o, sc, cfg, stop)) {}
 Server::~Server() = default;
-int Server::run() { return impl_->run(); }
-const ServerStats& Server::stats() const { return impl_->stats(); }
+int Server::run() {
+  return impl_->run();
+}
+const ServerStats& Server::stats() const {
+  return impl_->stats();
+}
 
 }  // namespace swarm_sim

@@ -15,7 +15,9 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
-void onSignal(int) { g_stop.store(true, std::memory_order_relaxed); }
+void onSignal(int) {
+  g_stop.store(true, std::memory_order_relaxed);
+}
 
 struct Options {
   std::string scenario = "formation";
@@ -29,9 +31,10 @@ struct Options {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"swarm_sim: Simbody quadrotor swarm (SITL) served over DDS — publishes every "
-               "live UAV's state each 0.01 s step and applies the flight nodes' motor commands "
-               "(lockstep or 100 Hz real time); writes DIR/trajectory.csv"};
+  CLI::App app{
+      "swarm_sim: Simbody quadrotor swarm (SITL) served over DDS — publishes every "
+      "live UAV's state each 0.01 s step and applies the flight nodes' motor commands "
+      "(lockstep or 100 Hz real time); writes DIR/trajectory.csv"};
   app.add_option("--scenario", o.scenario,
                  "built-in name (formation, line, rectangle, node-loss, node-join) or YAML file")
       ->capture_default_str();
@@ -39,19 +42,24 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o.server.out_dir, "output directory for trajectory.csv (default: none)");
   app.add_option("--mode", o.server.mode, "lockstep | realtime")
-      ->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
   app.add_option("--domain", o.server.domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)")
       ->check(CLI::Range(0, 232));
-  app.add_option("--dds-profile", o.server.profile, "Fast DDS XML profile (default: loopback only)");
+  app.add_option("--dds-profile", o.server.profile,
+                 "Fast DDS XML profile (default: loopback only)");
   app.add_option("--lag-timeout-ms", o.server.lag_timeout_ms,
                  "lockstep: a UAV silent this long keeps its last command and is reported lagging")
-      ->check(CLI::Range(1, 600000))->capture_default_str();
+      ->check(CLI::Range(1, 600000))
+      ->capture_default_str();
   app.add_option("--fail-timeout-ms", o.server.fail_timeout_ms,
                  "a UAV silent this long is treated as failed and removed")
-      ->check(CLI::Range(1, 3600000))->capture_default_str();
+      ->check(CLI::Range(1, 3600000))
+      ->capture_default_str();
   app.add_option("--start-timeout-s", o.server.start_timeout_s,
                  "how long a new UAV's node may take to send its first command")
-      ->check(CLI::Range(0.001, 3600.0))->capture_default_str();
+      ->check(CLI::Range(0.001, 3600.0))
+      ->capture_default_str();
   app.add_option("--steps", o.server.steps, "override the scenario's length (steps at 100 Hz)")
       ->check(CLI::Range(1LL, 100000000LL));
   app.add_option("--capacity", o.capacity,
@@ -59,11 +67,14 @@ int main(int argc, char** argv) {
                  "cost integration time)")
       ->check(CLI::Range(1, 1024));
   app.add_option("--integrator", o.integrator, "rk3 (fixed 10 ms) | rk2 | se2 | merson")
-      ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))->capture_default_str();
-  app.add_option("--quad", o.quad_file, "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
+      ->check(CLI::IsMember({"rk3", "rk2", "se2", "merson"}))
+      ->capture_default_str();
+  app.add_option("--quad", o.quad_file,
+                 "quadrotor parameter file (default: configs/quad/crazyflie.yaml)");
   app.add_flag("!--no-allocation-pacing", o.server.pace_allocation,
                "lockstep: never slow down to real time while a UAV has no formation slot");
-  app.add_flag("--open-loop", o.server.open_loop, "no clients: every UAV gets u = 0 (hover), never waits");
+  app.add_flag("--open-loop", o.server.open_loop,
+               "no clients: every UAV gets u = 0 (hover), never waits");
   app.add_flag("!--no-readmit", o.server.readmit,
                "a UAV failed for silence stays failed even when its node answers again "
                "(default: re-admitted at the place it was taken out)");

@@ -21,7 +21,9 @@ namespace sim {
 double QuadParams::omegaHoverRpm() const {
   return std::sqrt(mass_kg * gravity_m_s2 / (4.0 * kf_N_per_rpm2));
 }
-double QuadParams::omegaHoverRadS() const { return omegaHoverRpm() * flight::kRadSPerRpm; }
+double QuadParams::omegaHoverRadS() const {
+  return omegaHoverRpm() * flight::kRadSPerRpm;
+}
 
 QuadParams loadQuadParams(const std::string& yaml_path) {
   std::ifstream in(yaml_path);

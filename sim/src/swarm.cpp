@@ -18,7 +18,9 @@ namespace {
 
 using flight::kRadSPerRpm;
 // Rotor arm direction in body FLU (unit, in the rotor plane) from a sign of frames.hpp.
-constexpr double rotorDir(int sign) { return sign * flight::kInvSqrt2; }
+constexpr double rotorDir(int sign) {
+  return sign * flight::kInvSqrt2;
+}
 // Ground contact: a stiff penalty spring so that a slow touchdown rests on the ground
 // instead of sinking through it. 2 mm static compression keeps the contact frequency
 // (~70 rad/s) well inside the stability region of a 5 ms fixed RK3 step; critical damping.
@@ -47,12 +49,18 @@ double uniform(std::uint64_t& rng, double lo, double hi) {
 
 const char* toString(EventKind kind) {
   switch (kind) {
-    case EventKind::kRemoved: return "removed";
-    case EventKind::kAdded: return "added";
-    case EventKind::kCrashedGround: return "crashed_ground";
-    case EventKind::kCrashedTilt: return "crashed_tilt";
-    case EventKind::kLeftMap: return "left_map";
-    case EventKind::kCollided: return "collided";
+    case EventKind::kRemoved:
+      return "removed";
+    case EventKind::kAdded:
+      return "added";
+    case EventKind::kCrashedGround:
+      return "crashed_ground";
+    case EventKind::kCrashedTilt:
+      return "crashed_tilt";
+    case EventKind::kLeftMap:
+      return "left_map";
+    case EventKind::kCollided:
+      return "collided";
   }
   return "unknown";
 }
@@ -60,9 +68,9 @@ const char* toString(EventKind kind) {
 // Per-slot data the rotor force reads. Written only between integrator calls.
 struct RotorSlot {
   bool active = false;
-  double omega0_rad_s[flight::kRotorCount] = {};   // rotor speed at the start of the step
-  double cmd_rad_s[flight::kRotorCount] = {};      // commanded speed (zero-order hold)
-  double ext_force_N[3] = {};                      // external force, world frame
+  double omega0_rad_s[flight::kRotorCount] = {};  // rotor speed at the start of the step
+  double cmd_rad_s[flight::kRotorCount] = {};     // commanded speed (zero-order hold)
+  double ext_force_N[3] = {};                     // external force, world frame
 };
 
 struct ForceData {
@@ -70,11 +78,11 @@ struct ForceData {
   std::vector<RotorSlot> slot;
   double mass_kg = 0.0;
   double gravity_m_s2 = 0.0;
-  double kf_N_s2 = 0.0;      // per (rad/s)^2
-  double km_Nm_s2 = 0.0;     // per (rad/s)^2
+  double kf_N_s2 = 0.0;   // per (rad/s)^2
+  double km_Nm_s2 = 0.0;  // per (rad/s)^2
   double arm_m = 0.0;
-  double inv_tau_1_s = 0.0;  // 0 = no lag
-  double step_start_s = 0.0; // system time at which the current control interval began
+  double inv_tau_1_s = 0.0;   // 0 = no lag
+  double step_start_s = 0.0;  // system time at which the current control interval began
   double drag_N_s_per_m[3] = {};
   double ground_k_N_m = 0.0;
   double ground_c_N_s_m = 0.0;
@@ -95,7 +103,8 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
                  SimTK::Vector& /*mobility_forces*/) const override {
     const ForceData& d = data_;
-    const double decay = d.inv_tau_1_s > 0.0 ? std::exp(-(state.getTime() - d.step_start_s) * d.inv_tau_1_s) : 0.0;
+    const double decay =
+        d.inv_tau_1_s > 0.0 ? std::exp(-(state.getTime() - d.step_start_s) * d.inv_tau_1_s) : 0.0;
     const std::size_t n = d.slot.size();
     for (std::size_t i = 0; i < n; ++i) {
       const RotorSlot& rs = d.slot[i];
@@ -159,13 +168,13 @@ struct Swarm::Impl {
 
   double omega_hover_rad_s = 0.0;
   double omega_max_rad_s = std::numeric_limits<double>::infinity();
-  std::vector<int> next_id;           // per group: next never-used id
-  std::vector<std::uint8_t> alive;    // per slot
-  std::vector<double> prev_vz_m_s;    // per slot, for the touchdown speed
-  std::vector<SimEvent> pending;      // topology events since the last step
-  std::vector<int> dead_scratch;      // slots to park after a step's checks (reused)
-  long long integrator_steps = 0;     // internal steps since the last reset()
-  long long integrator_steps_base = 0; // Simbody's running count at that reset()
+  std::vector<int> next_id;             // per group: next never-used id
+  std::vector<std::uint8_t> alive;      // per slot
+  std::vector<double> prev_vz_m_s;      // per slot, for the touchdown speed
+  std::vector<SimEvent> pending;        // topology events since the last step
+  std::vector<int> dead_scratch;        // slots to park after a step's checks (reused)
+  long long integrator_steps = 0;       // internal steps since the last reset()
+  long long integrator_steps_base = 0;  // Simbody's running count at that reset()
   Impl() = default;
 
   // Swarm::step's parts (below it).
@@ -214,8 +223,12 @@ void validate(const SimConfig& c) {
 
 }  // namespace
 
-double Swarm::omegaHoverRadS() const { return impl_ ? impl_->omega_hover_rad_s : 0.0; }
-long long Swarm::integratorSteps() const { return impl_ ? impl_->integrator_steps : 0; }
+double Swarm::omegaHoverRadS() const {
+  return impl_ ? impl_->omega_hover_rad_s : 0.0;
+}
+long long Swarm::integratorSteps() const {
+  return impl_ ? impl_->integrator_steps : 0;
+}
 
 int Swarm::liveCount(int group) const {
   int n = 0;
@@ -232,13 +245,11 @@ bool Swarm::alive(int group, int id) const {
 
 void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
   validate(config);
-  const bool rebuild = !impl_ || impl_->groups != config.groups ||
-                       impl_->capacity != config.capacity ||
-                       impl_->integrator_kind != config.integrator ||
-                       impl_->fixed_step_s != config.fixed_step_s ||
-                       impl_->accuracy != config.accuracy ||
-                       impl_->mass_kg != config.quad.mass_kg ||
-                       impl_->inertia != config.quad.inertia_kg_m2;
+  const bool rebuild =
+      !impl_ || impl_->groups != config.groups || impl_->capacity != config.capacity ||
+      impl_->integrator_kind != config.integrator || impl_->fixed_step_s != config.fixed_step_s ||
+      impl_->accuracy != config.accuracy || impl_->mass_kg != config.quad.mass_kg ||
+      impl_->inertia != config.quad.inertia_kg_m2;
   config_ = config;
   if (rebuild) {
     impl_ = std::make_unique<Impl>();
@@ -307,8 +318,8 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
   Impl& m = *impl_;
   const QuadParams& q = config.quad;
   m.omega_hover_rad_s = q.omegaHoverRadS();
-  m.omega_max_rad_s = q.clamp_max_rpm ? q.max_rpm * kRadSPerRpm
-                                      : std::numeric_limits<double>::infinity();
+  m.omega_max_rad_s =
+      q.clamp_max_rpm ? q.max_rpm * kRadSPerRpm : std::numeric_limits<double>::infinity();
   ForceData& d = m.data;
   d.mass_kg = q.mass_kg;
   d.gravity_m_s2 = q.gravity_m_s2;
@@ -393,8 +404,8 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
       st.pos_m = p;
       m.alive[sl] = 1;
     } else {
-      mb.setQToFitTransform(
-          s, SimTK::Transform(SimTK::Vec3(kParkOffset_m + kParkSpacing_m * sl, 0.0, -kParkOffset_m)));
+      mb.setQToFitTransform(s, SimTK::Transform(SimTK::Vec3(kParkOffset_m + kParkSpacing_m * sl,
+                                                            0.0, -kParkOffset_m)));
       mb.setUToFitVelocity(s, SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
       rs = RotorSlot{};
       m.alive[sl] = 0;
@@ -536,15 +547,19 @@ void Swarm::setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_
   const double qn = std::sqrt(quat_wxyz[0] * quat_wxyz[0] + quat_wxyz[1] * quat_wxyz[1] +
                               quat_wxyz[2] * quat_wxyz[2] + quat_wxyz[3] * quat_wxyz[3]);
   bool finite = std::isfinite(qn) && qn > 0.0;
-  for (int a = 0; a < 3; ++a) finite = finite && std::isfinite(vel_m_s[a]) && std::isfinite(omega_body_rad_s[a]);
-  if (!finite || !insideMap(pos_m)) throw std::invalid_argument("setUavState: state not finite or position off the map");
+  for (int a = 0; a < 3; ++a)
+    finite = finite && std::isfinite(vel_m_s[a]) && std::isfinite(omega_body_rad_s[a]);
+  if (!finite || !insideMap(pos_m))
+    throw std::invalid_argument("setUavState: state not finite or position off the map");
   Impl& m = *impl_;
   const int sl = slot(group, id);
   SimTK::State& s = m.integ->updAdvancedState();
   const SimTK::MobilizedBody& mb = m.matter.getMobilizedBody(m.data.body[sl]);
-  const SimTK::Rotation r_gb(SimTK::Quaternion(quat_wxyz[0] / qn, quat_wxyz[1] / qn, quat_wxyz[2] / qn, quat_wxyz[3] / qn));
+  const SimTK::Rotation r_gb(SimTK::Quaternion(quat_wxyz[0] / qn, quat_wxyz[1] / qn,
+                                               quat_wxyz[2] / qn, quat_wxyz[3] / qn));
   mb.setQToFitTransform(s, SimTK::Transform(r_gb, SimTK::Vec3(pos_m[0], pos_m[1], pos_m[2])));
-  const SimTK::Vec3 w_g = r_gb * SimTK::Vec3(omega_body_rad_s[0], omega_body_rad_s[1], omega_body_rad_s[2]);
+  const SimTK::Vec3 w_g =
+      r_gb * SimTK::Vec3(omega_body_rad_s[0], omega_body_rad_s[1], omega_body_rad_s[2]);
   mb.setUToFitVelocity(s, SimTK::SpatialVec(w_g, SimTK::Vec3(vel_m_s[0], vel_m_s[1], vel_m_s[2])));
   RotorSlot& rs = m.data.slot[sl];
   UavState& st = result_.states[sl];
@@ -627,7 +642,8 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
 
 // Zero-order hold: latch the commands. Omega0 is the closed-form rotor speed at the end of the
 // previous step (kept in the UavState).
-void Swarm::Impl::latchCommands(const SimConfig& config, const Action* actions, StepResult& result) {
+void Swarm::Impl::latchCommands(const SimConfig& config, const Action* actions,
+                                StepResult& result) {
   const int cap = config.capacity;
   const int slots = config.groups * cap;
   const double c = config.quad.action_scale;
@@ -644,7 +660,8 @@ void Swarm::Impl::latchCommands(const SimConfig& config, const Action* actions, 
       const float u = std::min(1.0f, std::max(-1.0f, a));
       st.u[k] = u;
       rs.omega0_rad_s[k] = st.rotor_rad_s[k];
-      rs.cmd_rad_s[k] = std::min(omega_max_rad_s, (1.0 + c * static_cast<double>(u)) * omega_hover_rad_s);
+      rs.cmd_rad_s[k] =
+          std::min(omega_max_rad_s, (1.0 + c * static_cast<double>(u)) * omega_hover_rad_s);
     }
   }
 }
@@ -735,8 +752,8 @@ void Swarm::Impl::detectCrashes(const SimConfig& config, int grp, StepResult& re
     const int sl = base + id;
     if (!alive[sl]) continue;
     const UavState& st = result.states[sl];
-    const double cos_tilt = 1.0 - 2.0 * (st.quat_wxyz[1] * st.quat_wxyz[1] +
-                                         st.quat_wxyz[2] * st.quat_wxyz[2]);
+    const double cos_tilt =
+        1.0 - 2.0 * (st.quat_wxyz[1] * st.quat_wxyz[1] + st.quat_wxyz[2] * st.quat_wxyz[2]);
     // Touchdown speed: the larger of the sink rates before and after the step (the contact
     // spring already brakes within the step).
     const double sink_m_s = std::max(-prev_vz_m_s[sl], -st.vel_m_s[2]);

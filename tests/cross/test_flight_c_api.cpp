@@ -126,8 +126,8 @@ TEST_F(FlightCApiTest, StepsMatchFlightCoreBitForBit) {
         n.id = id;
         n.pos_m = {s.pos_m[0] + 1.2f * u1(rng), s.pos_m[1] + 1.2f * u1(rng), s.pos_m[2]};
         n.vel_m_s = {0.3f * u1(rng), 0.3f * u1(rng), 0.0f};
-        swarm_neighbour_t c{n.id, {n.pos_m[0], n.pos_m[1], n.pos_m[2]},
-                            {n.vel_m_s[0], n.vel_m_s[1], n.vel_m_s[2]}};
+        swarm_neighbour_t c{
+            n.id, {n.pos_m[0], n.pos_m[1], n.pos_m[2]}, {n.vel_m_s[0], n.vel_m_s[1], n.vel_m_s[2]}};
         EXPECT_EQ(ref.updateNeighbour(n, k), swarm_flight_update_neighbour(&c, k) == 0);
       }
     }

@@ -49,20 +49,34 @@ class ByteReader {
     const uint8_t sel = u8();
     if (sel < 160) return lo + (hi - lo) * (u16() / 65535.0);  // plausible: most of the time
     switch (sel % 16) {
-      case 0: return std::numeric_limits<double>::quiet_NaN();
-      case 1: return -std::numeric_limits<double>::quiet_NaN();
-      case 2: return std::numeric_limits<double>::infinity();
-      case 3: return -std::numeric_limits<double>::infinity();
-      case 4: return std::numeric_limits<double>::max();
-      case 5: return -std::numeric_limits<double>::max();
-      case 6: return std::numeric_limits<double>::denorm_min();
-      case 7: return -0.0;
-      case 8: return 1e30;   // finite, overflows float (handlers convert to float)
-      case 9: return -1e30;
-      case 10: return 1000.0;  // the position bound of NodeLogic::validState
-      case 11: return 3.0;     // the map / radius bound
-      case 12: return lo;
-      case 13: return hi;
+      case 0:
+        return std::numeric_limits<double>::quiet_NaN();
+      case 1:
+        return -std::numeric_limits<double>::quiet_NaN();
+      case 2:
+        return std::numeric_limits<double>::infinity();
+      case 3:
+        return -std::numeric_limits<double>::infinity();
+      case 4:
+        return std::numeric_limits<double>::max();
+      case 5:
+        return -std::numeric_limits<double>::max();
+      case 6:
+        return std::numeric_limits<double>::denorm_min();
+      case 7:
+        return -0.0;
+      case 8:
+        return 1e30;  // finite, overflows float (handlers convert to float)
+      case 9:
+        return -1e30;
+      case 10:
+        return 1000.0;  // the position bound of NodeLogic::validState
+      case 11:
+        return 3.0;  // the map / radius bound
+      case 12:
+        return lo;
+      case 13:
+        return hi;
       default: {
         const uint64_t bits = u64();
         double d;
@@ -89,7 +103,7 @@ class ByteReader {
 
 }  // namespace swarm_fuzz
 
-#define FUZZ_CHECK(cond)                                               \
-  do {                                                                 \
-    if (!(cond)) ::swarm_fuzz::fail(#cond, __FILE__, __LINE__);        \
+#define FUZZ_CHECK(cond)                                        \
+  do {                                                          \
+    if (!(cond)) ::swarm_fuzz::fail(#cond, __FILE__, __LINE__); \
   } while (0)

@@ -46,7 +46,9 @@ const std::vector<uint8_t>& actorWeights() {
   return w;
 }
 
-int popcount(uint64_t m) { return static_cast<int>(std::bitset<64>(m).count()); }
+int popcount(uint64_t m) {
+  return static_cast<int>(std::bitset<64>(m).count());
+}
 
 bool fin3(const std::array<double, 3>& v) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
@@ -86,7 +88,6 @@ bool degenerateRadius(const msg::FormationCommand& m) {
   return m.radius_m() > 0.0 && !(static_cast<float>(m.radius_m()) > 0.0f);
 }
 
-
 bool bidShouldBeAccepted(const msg::AuctionBid& b) {
   return b.bidder() < flight::kMaxAgents && std::isfinite(b.price()) &&
          std::fabs(b.price()) <= 1e6 && b.slot() < flight::kMaxAgents &&
@@ -96,7 +97,7 @@ bool bidShouldBeAccepted(const msg::AuctionBid& b) {
 struct Node {
   NodeConfig cfg;
   NodeLogic logic;
-  bool alive = true;     // the harness still delivers its own state
+  bool alive = true;                          // the harness still delivers its own state
   std::optional<msg::MotorCommand> last_cmd;  // the last new command it produced
   bool have_mission = false;
   uint32_t mission_seq = 0;
@@ -130,16 +131,32 @@ class Swarm {
       const uint8_t sel = in_.u8();
       Node& target = nodes_[in_.u8() % nodes_.size()];
       switch (sel % 10) {
-        case 0: case 1: case 2: tick(sel); break;
-        case 3: hostileState(target); break;
-        case 4: hostileBid(target); break;
-        case 5: mission(sel, target); break;
-        case 6: kill(target, (sel & 16u) != 0); break;
-        case 7: target.alive = true; break;
+        case 0:
+        case 1:
+        case 2:
+          tick(sel);
+          break;
+        case 3:
+          hostileState(target);
+          break;
+        case 4:
+          hostileBid(target);
+          break;
+        case 5:
+          mission(sel, target);
+          break;
+        case 6:
+          kill(target, (sel & 16u) != 0);
+          break;
+        case 7:
+          target.alive = true;
+          break;
         case 8:
           target.pos = {in_.value(-2.9, 2.9), in_.value(-2.9, 2.9), in_.value(0.05, 2.9)};
           break;
-        default: flush(); break;
+        default:
+          flush();
+          break;
       }
     }
   }
@@ -163,10 +180,11 @@ class Swarm {
       for (float u : cmd->u()) FUZZ_CHECK(std::isfinite(u) && u >= -1.0f && u <= 1.0f);
       FUZZ_CHECK(cmd->source() <= msg::CMD_FALLBACK);
       if (cmd->slot() != nd.logic.assignedSlot() && std::getenv("SWARM_FUZZ_VERBOSE") != nullptr)
-        std::fprintf(stderr, "node %d step %u: command slot %d, assignedSlot %d, converged %d, "
-                     "target %d, live 0x%llx epoch %u\n", nd.cfg.id, s.step(), cmd->slot(),
-                     nd.logic.assignedSlot(), nd.logic.auctionConverged(),
-                     nd.logic.currentTarget().has_value(),
+        std::fprintf(stderr,
+                     "node %d step %u: command slot %d, assignedSlot %d, converged %d, "
+                     "target %d, live 0x%llx epoch %u\n",
+                     nd.cfg.id, s.step(), cmd->slot(), nd.logic.assignedSlot(),
+                     nd.logic.auctionConverged(), nd.logic.currentTarget().has_value(),
                      static_cast<unsigned long long>(nd.logic.liveMask()), nd.logic.epoch());
       FUZZ_CHECK(cmd->slot() == nd.logic.assignedSlot());  // idl: -1 unassigned
       // F13 (fixed): also for a state that overflows as a float (omega = 1e300 was refused
@@ -219,11 +237,20 @@ class Swarm {
   // One control step: every node hears every live peer's state, then its own; bids flow.
   void tick(uint8_t sel) {
     switch ((sel >> 4) % 8) {
-      case 0: break;                                    // duplicate step
-      case 1: step_ -= std::min<uint32_t>(step_, 1 + in_.u8()); break;  // back in time
-      case 2: step_ += 2 + in_.u8(); break;             // missed steps
-      case 3: step_ = in_.u32(); break;                 // arbitrary (restart, wrap)
-      default: step_ += 1; break;
+      case 0:
+        break;  // duplicate step
+      case 1:
+        step_ -= std::min<uint32_t>(step_, 1 + in_.u8());
+        break;  // back in time
+      case 2:
+        step_ += 2 + in_.u8();
+        break;  // missed steps
+      case 3:
+        step_ = in_.u32();
+        break;  // arbitrary (restart, wrap)
+      default:
+        step_ += 1;
+        break;
     }
     for (Node& nd : nodes_) {
       if (!nd.alive) continue;
@@ -248,10 +275,14 @@ class Swarm {
   uint16_t pickId(const Node& target) {
     const uint8_t s = in_.u8();
     switch (s % 4) {
-      case 0: return static_cast<uint16_t>(target.cfg.id);
-      case 1: return static_cast<uint16_t>(nodes_[s / 4 % nodes_.size()].cfg.id);
-      case 2: return static_cast<uint16_t>(s / 4);  // any id below 64
-      default: return in_.u16();                    // anything, 64..65535 included
+      case 0:
+        return static_cast<uint16_t>(target.cfg.id);
+      case 1:
+        return static_cast<uint16_t>(nodes_[s / 4 % nodes_.size()].cfg.id);
+      case 2:
+        return static_cast<uint16_t>(s / 4);  // any id below 64
+      default:
+        return in_.u16();  // anything, 64..65535 included
     }
   }
 
@@ -259,11 +290,16 @@ class Swarm {
     const uint32_t own = target.logic.lastStep();
     const uint8_t s = in_.u8();
     switch (s % 5) {
-      case 0: return own;
-      case 1: return own + 1;
-      case 2: return own - std::min<uint32_t>(own, in_.u8());
-      case 3: return own + in_.u16();
-      default: return in_.u32();
+      case 0:
+        return own;
+      case 1:
+        return own + 1;
+      case 2:
+        return own - std::min<uint32_t>(own, in_.u8());
+      case 3:
+        return own + in_.u16();
+      default:
+        return in_.u32();
     }
   }
 
@@ -316,7 +352,7 @@ class Swarm {
       if ((sel & 16u) != 0 && &nd != &target) continue;  // only one node hears it
       const bool ok = nd.logic.onMission(m);
       FUZZ_CHECK(ok == missionShouldBeAccepted(m));
-      FUZZ_CHECK(!(ok && degenerateRadius(m)));  // F6 (fixed)
+      FUZZ_CHECK(!(ok && degenerateRadius(m)));                    // F6 (fixed)
       if (ok && (!nd.have_mission || m.seq() > nd.mission_seq)) {  // applied, not a repeat
         nd.have_mission = true;
         nd.mission_seq = m.seq();

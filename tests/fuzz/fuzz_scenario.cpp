@@ -82,11 +82,13 @@ bool same(const sim::Scenario& a, const sim::Scenario& b) {
     return false;
   }
   for (size_t i = 0; i < a.waypoints.size(); ++i)
-    if (a.waypoints[i].pos_m != b.waypoints[i].pos_m || a.waypoints[i].at_step != b.waypoints[i].at_step)
+    if (a.waypoints[i].pos_m != b.waypoints[i].pos_m ||
+        a.waypoints[i].at_step != b.waypoints[i].at_step)
       return false;
   for (size_t i = 0; i < a.events.size(); ++i)
     if (a.events[i].step != b.events[i].step || a.events[i].kind != b.events[i].kind ||
-        a.events[i].remove_id != b.events[i].remove_id || a.events[i].add_pos_m != b.events[i].add_pos_m)
+        a.events[i].remove_id != b.events[i].remove_id ||
+        a.events[i].add_pos_m != b.events[i].add_pos_m)
       return false;
   return true;
 }
@@ -100,7 +102,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     s = sim::parseScenario(text, kSource);
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
-    if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "rejected: %s\n", e.what());
+    if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr)
+      std::fprintf(stderr, "rejected: %s\n", e.what());
     FUZZ_CHECK(what.rfind(std::string(kSource) + ": ", 0) == 0);
     for (const char ch : what) {
       const auto b = static_cast<unsigned char>(ch);

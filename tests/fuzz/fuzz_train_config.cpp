@@ -46,7 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     c = trainer::loadTrainConfig(path());
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
-    if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr) std::fprintf(stderr, "rejected: %s\n", e.what());
+    if (std::getenv("SWARM_FUZZ_VERBOSE") != nullptr)
+      std::fprintf(stderr, "rejected: %s\n", e.what());
     // F1b / F5 fixed in 57031cc: always checked now.
     FUZZ_CHECK(what.rfind(path() + ": ", 0) == 0);
     FUZZ_CHECK(what.find('\n') == std::string::npos);

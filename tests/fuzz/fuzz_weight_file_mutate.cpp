@@ -36,21 +36,30 @@ const std::vector<std::vector<uint8_t>>& bases() {
       swarm_fuzz::makeValidFile(swarm_fuzz::gatDescriptor(6, 5, 7, 9), 12),
       swarm_fuzz::makeValidFile(swarm_fuzz::mlpDescriptor(8), 13),
       // Format v2's action history and tanh hidden layers (golden history behind the CRC).
-      swarm_fuzz::makeValidFile(swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 1, 1, 1), 2), 14),
+      swarm_fuzz::makeValidFile(swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 1, 1, 1), 2),
+                                14),
   };
   return files;
 }
 
 float special(uint8_t v) {
   switch (v % 8) {
-    case 0: return std::numeric_limits<float>::quiet_NaN();
-    case 1: return std::numeric_limits<float>::infinity();
-    case 2: return -std::numeric_limits<float>::infinity();
-    case 3: return 0.0f;
-    case 4: return -0.0f;
-    case 5: return std::numeric_limits<float>::max();
-    case 6: return std::numeric_limits<float>::denorm_min();
-    default: return -1.0f;
+    case 0:
+      return std::numeric_limits<float>::quiet_NaN();
+    case 1:
+      return std::numeric_limits<float>::infinity();
+    case 2:
+      return -std::numeric_limits<float>::infinity();
+    case 3:
+      return 0.0f;
+    case 4:
+      return -0.0f;
+    case 5:
+      return std::numeric_limits<float>::max();
+    case 6:
+      return std::numeric_limits<float>::denorm_min();
+    default:
+      return -1.0f;
   }
 }
 

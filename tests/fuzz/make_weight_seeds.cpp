@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
       {"mlp_small.qw", swarm_fuzz::mlpDescriptor(8), 4},
       // Format v2's fields: an action history and tanh hidden layers.
       {"mlp_small_h3_tanh.qw", swarm_fuzz::withHistory(swarm_fuzz::mlpDescriptor(8), 3), 5},
-      {"gat_dn3_small_h2_tanh.qw", swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 4, 4, 8), 2), 6},
+      {"gat_dn3_small_h2_tanh.qw",
+       swarm_fuzz::withHistory(swarm_fuzz::gatDescriptor(3, 4, 4, 8), 2), 6},
   };
   for (const Seed& s : seeds) {
     const auto bytes = swarm_fuzz::makeValidFile(s.desc, s.seed);

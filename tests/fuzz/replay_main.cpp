@@ -17,7 +17,8 @@ int runFile(const std::filesystem::path& p) {
     std::fprintf(stderr, "replay: cannot read %s\n", p.c_str());
     return 1;
   }
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
   // Exact-size heap copy: ASan then catches a read one byte past the input.
   std::vector<uint8_t> buf(bytes.begin(), bytes.end());
   LLVMFuzzerTestOneInput(buf.empty() ? nullptr : buf.data(), buf.size());

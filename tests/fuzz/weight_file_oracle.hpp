@@ -75,7 +75,8 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
   desc.hidden2 = le32(d + 40);
   desc.action_dim = le32(d + 44);
   desc.action_history = v1 ? 0u : le32(d + 48);
-  desc.hidden_activation = v1 ? HiddenActivation::kRelu : static_cast<HiddenActivation>(le32(d + 52));
+  desc.hidden_activation =
+      v1 ? HiddenActivation::kRelu : static_cast<HiddenActivation>(le32(d + 52));
   if (validateDescriptor(desc) != Status::kOk) return false;
   const float radius = lef32(d + 48 + shift), clip = lef32(d + 52 + shift);
   if (!(std::isfinite(radius) && radius > 0.0f && std::isfinite(clip) && clip > 0.0f)) return false;
@@ -169,7 +170,8 @@ inline std::vector<uint8_t> makeValidFile(const flight::ActorDescriptor& desc, u
   return out;
 }
 
-inline flight::ActorDescriptor gatDescriptor(uint32_t dn, uint32_t dk, uint32_t dh, uint32_t hidden) {
+inline flight::ActorDescriptor gatDescriptor(uint32_t dn, uint32_t dk, uint32_t dh,
+                                             uint32_t hidden) {
   flight::ActorDescriptor d;
   d.variant = flight::ActorVariant::kGat;
   d.neighbour_dim = dn;

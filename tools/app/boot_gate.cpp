@@ -10,7 +10,8 @@ BootVerdict judgeBoot(const std::vector<ChildSnapshot>& nodes, const ChildSnapsh
   if (interrupted) return failed(kExitInterrupted, "interrupted during boot");
   const std::string after = " after " + std::to_string(kBootLimitS) + " s";
   if (timed_out) {
-    if (viewer && !viewer->listening) return failed(kExitBootFailed, "swarm_view: not listening" + after);
+    if (viewer && !viewer->listening)
+      return failed(kExitBootFailed, "swarm_view: not listening" + after);
     if (viewer && !viewer->ready)
       return failed(kExitBootFailed, "swarm_view: not enough --view-clients" + after);
     return failed(kExitBootFailed, "flight nodes not ready" + after);
@@ -22,7 +23,8 @@ BootVerdict judgeBoot(const std::vector<ChildSnapshot>& nodes, const ChildSnapsh
                                          std::to_string(n.exit_code) + "): " + n.last_log_line);
     all_ready = all_ready && n.ready;
   }
-  if (!ground.running) return failed(kExitBootFailed, ground.name + " failed: " + ground.last_log_line);
+  if (!ground.running)
+    return failed(kExitBootFailed, ground.name + " failed: " + ground.last_log_line);
   if (viewer) {
     if (!viewer->running)
       return failed(kExitBootFailed, viewer->name + " failed: " + viewer->last_log_line);

@@ -104,29 +104,46 @@ std::string parsePlan(const std::string& text, StepCommand* out) {
   return "";
 }
 
-std::istream& operator>>(std::istream& in, NodeKill& out) { return readPlan(in, out); }
-std::istream& operator>>(std::istream& in, NodePause& out) { return readPlan(in, out); }
-std::istream& operator>>(std::istream& in, StepCommand& out) { return readPlan(in, out); }
+std::istream& operator>>(std::istream& in, NodeKill& out) {
+  return readPlan(in, out);
+}
+std::istream& operator>>(std::istream& in, NodePause& out) {
+  return readPlan(in, out);
+}
+std::istream& operator>>(std::istream& in, StepCommand& out) {
+  return readPlan(in, out);
+}
 
 void addFaultOptions(CLI::App& app, FaultPlan& plan) {
-  app.add_option("--kill", plan.kills, "fault injection: SIGKILL flight_node ID when the sim "
+  app.add_option("--kill", plan.kills,
+                 "fault injection: SIGKILL flight_node ID when the sim "
                  "reaches STEP (ID:STEP, repeatable)")
-      ->type_name("ID:STEP")->check(planCheck<NodeKill>());
-  app.add_option("--pause", plan.pauses, "fault injection: SIGSTOP flight_node ID when the sim "
+      ->type_name("ID:STEP")
+      ->check(planCheck<NodeKill>());
+  app.add_option("--pause", plan.pauses,
+                 "fault injection: SIGSTOP flight_node ID when the sim "
                  "reaches STEP, SIGCONT at STEP2 (ID:STEP:STEP2, repeatable; a stalled node the "
                  "sim fails for silence and re-admits once it answers again)")
-      ->type_name("ID:STEP:STEP2")->check(planCheck<NodePause>());
-  app.add_option("--at-step", plan.commands, "run a shell command when the sim reaches STEP "
+      ->type_name("ID:STEP:STEP2")
+      ->check(planCheck<NodePause>());
+  app.add_option("--at-step", plan.commands,
+                 "run a shell command when the sim reaches STEP "
                  "(STEP:COMMAND, repeatable; e.g. cut a link); its exit status is logged")
-      ->type_name("STEP:COMMAND")->check(planCheck<StepCommand>());
-  app.add_option("--restart-sim", plan.restart_sim_at, "fault injection: SIGKILL swarm_sim when "
+      ->type_name("STEP:COMMAND")
+      ->check(planCheck<StepCommand>());
+  app.add_option("--restart-sim", plan.restart_sim_at,
+                 "fault injection: SIGKILL swarm_sim when "
                  "it reaches STEP and start a fresh one (the world restarts from the scenario's "
                  "start; the flight nodes keep running); the first run's ground truth is kept as "
                  "trajectory_before_restart.csv")
-      ->type_name("STEP")->check(CLI::Range(0LL, 10000000LL));
-  app.add_option("--restart-gap-ms", plan.restart_gap_ms, "time without a simulator between the "
+      ->type_name("STEP")
+      ->check(CLI::Range(0LL, 10000000LL));
+  app.add_option("--restart-gap-ms", plan.restart_gap_ms,
+                 "time without a simulator between the "
                  "kill and the restart")
-      ->type_name("MS")->check(CLI::Range(0, 60000))->capture_default_str();
+      ->type_name("MS")
+      ->check(CLI::Range(0, 60000))
+      ->capture_default_str();
 }
 
 FaultSchedule::FaultSchedule(FaultPlan plan)

@@ -49,14 +49,16 @@ struct MissionSupervisor::Impl {
     a.insert(a.end(), {"--safety", o.safety});
     if (o.no_transit) a.push_back("--no-transit");
     if (o.state_loss > 0) a.insert(a.end(), {"--state-loss", std::to_string(o.state_loss)});
-    if (o.state_delay_ms > 0) a.insert(a.end(), {"--state-delay-ms", std::to_string(o.state_delay_ms)});
+    if (o.state_delay_ms > 0)
+      a.insert(a.end(), {"--state-delay-ms", std::to_string(o.state_delay_ms)});
     if (o.comms_watchdog_s >= 0)
       a.insert(a.end(), {"--comms-watchdog-s", std::to_string(o.comms_watchdog_s)});
     a.insert(a.end(), dds_args.begin(), dds_args.end());
     a.insert(a.end(), sched_args.begin(), sched_args.end());
-    nodes[id] = std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
-                                               log_dir + "flight_node_" + std::to_string(id) + ".log",
-                                               /*ready_pipe=*/true);
+    nodes[id] =
+        std::make_unique<ChildProcess>("flight_node " + std::to_string(id), a,
+                                       log_dir + "flight_node_" + std::to_string(id) + ".log",
+                                       /*ready_pipe=*/true);
   }
 
   void startGroundAndViewer() {
@@ -65,10 +67,15 @@ struct MissionSupervisor::Impl {
     ga.insert(ga.end(), sched_args.begin(), sched_args.end());
     ground = std::make_unique<ChildProcess>("swarm_ground", ga, log_dir + "swarm_ground.log");
     if (!o.view.enabled) return;
-    std::vector<std::string> va = {o.bins.view, "--port", std::to_string(o.view.port),
-                                   "--http-port", std::to_string(o.view.http_port),
-                                   "--ready-fd", std::to_string(swarm_tools::kReadyFd),
-                                   "--ready-clients", std::to_string(o.view.clients)};
+    std::vector<std::string> va = {o.bins.view,
+                                   "--port",
+                                   std::to_string(o.view.port),
+                                   "--http-port",
+                                   std::to_string(o.view.http_port),
+                                   "--ready-fd",
+                                   std::to_string(swarm_tools::kReadyFd),
+                                   "--ready-clients",
+                                   std::to_string(o.view.clients)};
     va.insert(va.end(), dds_args.begin(), dds_args.end());
     va.insert(va.end(), sched_args.begin(), sched_args.end());
     viewer = std::make_unique<ChildProcess>("swarm_view", va, log_dir + "swarm_view.log",
@@ -117,7 +124,8 @@ struct MissionSupervisor::Impl {
         vs = snapshot(*viewer);
         announceViewer(&vs);
       }
-      const BootVerdict v = judgeBoot(ns, gs, viewer ? &vs : nullptr, interrupted(), Clock::now() > until);
+      const BootVerdict v =
+          judgeBoot(ns, gs, viewer ? &vs : nullptr, interrupted(), Clock::now() > until);
       if (v.state == BootVerdict::State::kReady) return 0;
       if (v.state == BootVerdict::State::kFailed) {
         std::fprintf(stderr, "swarm_run: %s\n", v.message.c_str());
@@ -128,9 +136,16 @@ struct MissionSupervisor::Impl {
   }
 
   std::vector<std::string> simArgs() const {
-    std::vector<std::string> sa = {o.bins.sim, "--scenario", o.scenario_arg, "--seed",
-                                   std::to_string(o.seed), "--out", o.out_dir, "--mode",
-                                   o.realtime ? "realtime" : "lockstep", "--verbose"};
+    std::vector<std::string> sa = {o.bins.sim,
+                                   "--scenario",
+                                   o.scenario_arg,
+                                   "--seed",
+                                   std::to_string(o.seed),
+                                   "--out",
+                                   o.out_dir,
+                                   "--mode",
+                                   o.realtime ? "realtime" : "lockstep",
+                                   "--verbose"};
     sa.insert(sa.end(), dds_args.begin(), dds_args.end());
     return sa;
   }
@@ -139,7 +154,8 @@ struct MissionSupervisor::Impl {
   // exit code (a node that died while the simulator was down).
   int restartSim(std::atomic<uint32_t>& sim_step, int gap_ms) {
     int rc = 0;
-    std::fprintf(stderr, "swarm_run: fault injection: SIGKILL swarm_sim at step %u, restart in %d ms\n",
+    std::fprintf(stderr,
+                 "swarm_run: fault injection: SIGKILL swarm_sim at step %u, restart in %d ms\n",
                  sim_step.load(), gap_ms);
     simproc->signal(SIGKILL);
     simproc->waitExit(5000);
@@ -154,7 +170,8 @@ struct MissionSupervisor::Impl {
       }
     }
     sim_step.store(0);
-    simproc = std::make_unique<ChildProcess>("swarm_sim", simArgs(), log_dir + "swarm_sim_restarted.log");
+    simproc =
+        std::make_unique<ChildProcess>("swarm_sim", simArgs(), log_dir + "swarm_sim_restarted.log");
     return rc;
   }
 
@@ -171,15 +188,18 @@ struct MissionSupervisor::Impl {
         break;
       }
       case Kind::kStopNode:
-        std::fprintf(stderr, "swarm_run: fault injection: SIGSTOP flight_node %d at step %u\n", a.id, at);
+        std::fprintf(stderr, "swarm_run: fault injection: SIGSTOP flight_node %d at step %u\n",
+                     a.id, at);
         nodes[a.id]->signal(SIGSTOP);
         break;
       case Kind::kContinueNode:
-        std::fprintf(stderr, "swarm_run: fault injection: SIGCONT flight_node %d at step %u\n", a.id, at);
+        std::fprintf(stderr, "swarm_run: fault injection: SIGCONT flight_node %d at step %u\n",
+                     a.id, at);
         nodes[a.id]->signal(SIGCONT);
         break;
       case Kind::kKillNode:
-        std::fprintf(stderr, "swarm_run: fault injection: SIGKILL flight_node %d at step %u\n", a.id, at);
+        std::fprintf(stderr, "swarm_run: fault injection: SIGKILL flight_node %d at step %u\n",
+                     a.id, at);
         nodes[a.id]->signal(SIGKILL);
         roster.onKilled(a.id);
         break;
@@ -280,11 +300,14 @@ MissionSupervisor::MissionSupervisor(MissionOptions options, const volatile std:
   i.stop = stop;
   i.log_dir = i.o.out_dir + "/logs/";
   i.dds_args = {"--domain", std::to_string(i.o.domain)};
-  if (!i.o.dds_profile.empty()) i.dds_args.insert(i.dds_args.end(), {"--dds-profile", i.o.dds_profile});
+  if (!i.o.dds_profile.empty())
+    i.dds_args.insert(i.dds_args.end(), {"--dds-profile", i.o.dds_profile});
   i.sched_args = {"--sched", i.o.client_sched};
 }
 
-MissionSupervisor::~MissionSupervisor() { impl_->stopAll(); }
+MissionSupervisor::~MissionSupervisor() {
+  impl_->stopAll();
+}
 
 int MissionSupervisor::run() {
   int rc = 0;

@@ -27,7 +27,9 @@ namespace {
 
 namespace msg = swarm_msgs::msg;
 volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+void onSignal(int) {
+  g_stop = 1;
+}
 
 struct Pos {
   double x, y, z;
@@ -36,8 +38,9 @@ struct Pos {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"swarm_ground: ground station — publishes the mission and its waypoints, "
-               "monitors the swarm over DDS"};
+  CLI::App app{
+      "swarm_ground: ground station — publishes the mission and its waypoints, "
+      "monitors the swarm over DDS"};
   std::string scenario_arg, profile, out_dir;
   int domain = -1;
   double max_wall_s = 0.0;
@@ -128,8 +131,7 @@ int main(int argc, char** argv) {
                   [&] { return finished || max_step > handled_step; });
       if (finished) break;
       if (max_wall_s > 0 &&
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
-              max_wall_s)
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > max_wall_s)
         break;
       if (max_step <= handled_step) continue;
       handled_step = max_step;
@@ -152,12 +154,12 @@ int main(int argc, char** argv) {
       if (ground.update(handled_step, n, {cx, cy, cz})) publish();
       if (log) {
         const auto& p = ground.target();
-        log << handled_step << ',' << ground.waypoint() << ',' << p[0] << ',' << p[1] << ','
-            << p[2] << ',' << n << ',' << cx << ',' << cy << ',' << cz << ',' << e << '\n';
+        log << handled_step << ',' << ground.waypoint() << ',' << p[0] << ',' << p[1] << ',' << p[2]
+            << ',' << n << ',' << cx << ',' << cy << ',' << cz << ',' << e << '\n';
       }
       if (handled_step % 100 == 0) {
-        std::fprintf(stderr, "swarm_ground: step %u alive %d E %.3f m waypoint %zu\n",
-                     handled_step, n, e, ground.waypoint());
+        std::fprintf(stderr, "swarm_ground: step %u alive %d E %.3f m waypoint %zu\n", handled_step,
+                     n, e, ground.waypoint());
       }
     }
   } catch (const std::exception& e) {

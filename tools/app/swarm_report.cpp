@@ -71,17 +71,21 @@ double num(const json& j, const char* key) {
 
 int main(int argc, char** argv) {
   CLI::App app{"swarm_report: write docs/results.md from a reproduction run"};
-  std::string train_root, eval_root, out = "docs/results.md", figures, command, reference = "per-maddpg-gat";
+  std::string train_root, eval_root, out = "docs/results.md", figures, command,
+                                     reference = "per-maddpg-gat";
   double tail = 0.1;
   app.add_option("--train", train_root, "training root: <algo>/seed<k>/episodes.csv")->required();
-  app.add_option("--eval", eval_root, "evaluation root: <scenario>/<controller>/seed<k>/metrics.json")
+  app.add_option("--eval", eval_root,
+                 "evaluation root: <scenario>/<controller>/seed<k>/metrics.json")
       ->required();
   app.add_option("--out", out, "markdown file to write")->capture_default_str();
   app.add_option("--figures", figures, "figure folder, relative to the markdown file");
   app.add_option("--command", command, "the command that produced the run (quoted in the report)");
   app.add_option("--tail", tail, "fraction of training episodes that counts as converged")
-      ->check(CLI::Range(0.01, 1.0))->capture_default_str();
-  app.add_option("--reference", reference, "algorithm tested against every other")->capture_default_str();
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  app.add_option("--reference", reference, "algorithm tested against every other")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::ostringstream md;
@@ -124,8 +128,8 @@ int main(int argc, char** argv) {
   md << "## Training (converged reward: mean episode reward over the last " << tail * 100
      << " % of training episodes, one value per seed)\n\n";
   if (!figures.empty()) md << "![training curves](" << figures << "/training.png)\n\n";
-  md << "| algorithm | seeds | converged reward | env steps | wall time [s] | Welch vs " << reference
-     << " (t, dof, p) |\n|---|---|---|---|---|---|\n";
+  md << "| algorithm | seeds | converged reward | env steps | wall time [s] | Welch vs "
+     << reference << " (t, dof, p) |\n|---|---|---|---|---|---|\n";
   for (const auto& [algo, v] : converged) {
     std::string welch = "—";
     if (algo != reference && converged.count(reference)) {
@@ -155,7 +159,8 @@ int main(int argc, char** argv) {
       md << "![trajectories " << sc << "](" << figures << "/trajectory_" << sc << ".png)\n\n";
     }
     md << "| controller | runs | E final [m] | slot error final [m] | settle step | recovery "
-          "steps | collisions | crashes | goal error [m] |\n|---|---|---|---|---|---|---|---|---|\n";
+          "steps | collisions | crashes | goal error [m] "
+          "|\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& ctl_dir : sortedDirs(sc_dir)) {
       std::vector<double> e, slot, settle, rec, coll, crash, goal;
       int recovered = 0, runs = 0;
@@ -176,10 +181,12 @@ int main(int argc, char** argv) {
       }
       if (runs == 0) continue;
       std::string rec_s = fmt(stats(rec), 0);
-      if (recovered < runs) rec_s += " (" + std::to_string(recovered) + "/" + std::to_string(runs) + ")";
+      if (recovered < runs)
+        rec_s += " (" + std::to_string(recovered) + "/" + std::to_string(runs) + ")";
       md << "| " << ctl_dir.filename().string() << " | " << runs << " | " << fmt(stats(e)) << " | "
          << fmt(stats(slot)) << " | " << fmt(stats(settle), 0) << " | " << rec_s << " | "
-         << fmt(stats(coll), 1) << " | " << fmt(stats(crash), 1) << " | " << fmt(stats(goal)) << " |\n";
+         << fmt(stats(coll), 1) << " | " << fmt(stats(crash), 1) << " | " << fmt(stats(goal))
+         << " |\n";
     }
     md << "\n";
   }

@@ -26,7 +26,9 @@ namespace fs = std::filesystem;
 using swarm_tools::ChildProcess;
 
 volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+void onSignal(int) {
+  g_stop = 1;
+}
 
 std::string fmtOpt(const std::optional<double>& v, const char* unit) {
   if (!v) return "n/a";
@@ -58,10 +60,11 @@ int writeMetrics(const swarm_app::MissionOptions& o, const sim::Scenario& sc, do
     std::printf("scenario %s, controller %s: %d -> %d UAVs, %d steps in %.1f s (%.1fx real time)\n",
                 mt.scenario.c_str(), mt.controller.c_str(), mt.uavs_initial, mt.uavs_final,
                 mt.steps, wall_s, mt.real_time_factor.value_or(0.0));
-    std::printf("  swarm error final %s, slot error final %s, settle step %s, recovery %s\n",
-                fmtOpt(mt.swarm_error_final, " m").c_str(), fmtOpt(mt.slot_error_final, " m").c_str(),
-                mt.settle_step ? std::to_string(*mt.settle_step).c_str() : "n/a",
-                mt.recovery_steps ? (std::to_string(*mt.recovery_steps) + " steps").c_str() : "n/a");
+    std::printf(
+        "  swarm error final %s, slot error final %s, settle step %s, recovery %s\n",
+        fmtOpt(mt.swarm_error_final, " m").c_str(), fmtOpt(mt.slot_error_final, " m").c_str(),
+        mt.settle_step ? std::to_string(*mt.settle_step).c_str() : "n/a",
+        mt.recovery_steps ? (std::to_string(*mt.recovery_steps) + " steps").c_str() : "n/a");
     std::printf("  collisions %d, crashes %d, min separation %s, goal error %s\n", mt.collisions,
                 mt.crashes, fmtOpt(mt.min_separation_m, " m").c_str(),
                 fmtOpt(mt.goal_error_final, " m").c_str());
@@ -99,8 +102,9 @@ int writePlots(const swarm_app::MissionOptions& o, const std::string& plot_bin, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"swarm_run: fly a scenario in SITL — swarm_sim + one flight_node per UAV + "
-               "ground station, as separate processes over DDS — and write metrics"};
+  CLI::App app{
+      "swarm_run: fly a scenario in SITL — swarm_sim + one flight_node per UAV + "
+      "ground station, as separate processes over DDS — and write metrics"};
   swarm_app::MissionOptions o;
   o.scenario_arg = "formation";
   o.bins = {SWARM_BIN_SIM, SWARM_BIN_NODE, SWARM_BIN_GROUND, SWARM_BIN_VIEW};
@@ -108,20 +112,26 @@ int main(int argc, char** argv) {
   long long seed = -1;
   int domain = -1;
   bool video = false, no_plots = false;
-  app.add_option("--scenario", o.scenario_arg, "built-in name (formation, line, rectangle, "
-                 "node-loss, node-join) or YAML file")->capture_default_str();
+  app.add_option("--scenario", o.scenario_arg,
+                 "built-in name (formation, line, rectangle, "
+                 "node-loss, node-join) or YAML file")
+      ->capture_default_str();
   app.add_option("--controller", o.controller, "pid | actor")
-      ->check(CLI::IsMember({"pid", "actor"}))->capture_default_str();
+      ->check(CLI::IsMember({"pid", "actor"}))
+      ->capture_default_str();
   app.add_option("--weights", o.weights, "actor weights (.qw); default: shipped PER-MADDPG-GAT")
       ->capture_default_str();
   app.add_option("--seed", seed, "initial-position seed (default: the scenario's)");
   app.add_option("--out", o.out_dir, "output directory")->required();
   app.add_flag("--video", video, "also write DIR/video.mp4");
-  app.add_flag("--realtime", o.realtime, "run the simulator at 100 Hz wall clock (default lockstep)");
+  app.add_flag("--realtime", o.realtime,
+               "run the simulator at 100 Hz wall clock (default lockstep)");
   app.add_flag("--no-plots", no_plots, "skip the PNG figures");
   app.add_option("--safety", o.safety, "every node's onboard safety filter: on | off")
-      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  app.add_flag("--no-transit", o.no_transit, "nodes fly straight to their slots (no shared transit)");
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_flag("--no-transit", o.no_transit,
+               "nodes fly straight to their slots (no shared transit)");
   app.add_option("--client-sched", client_sched,
                  "CPU scheduling policy of the flight nodes, the ground station and swarm_view: "
                  "other | batch | auto (batch in lockstep, where it keeps them from preempting "
@@ -130,28 +140,39 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--dds-profile", o.dds_profile, "Fast DDS XML profile for every process");
   app.add_option("--domain", domain, "DDS domain id (default: derived from the process id)");
-  app.add_option("--timeout-s", o.timeout_s, "abort the run after this many seconds (default: "
+  app.add_option("--timeout-s", o.timeout_s,
+                 "abort the run after this many seconds (default: "
                  "generous, from the scenario length)");
   swarm_app::addFaultOptions(app, o.faults);  // --kill, --pause, --at-step, --restart-sim
-  app.add_option("--state-loss", o.state_loss, "fault injection: every node drops this % of "
-                 "neighbour states")->check(CLI::Range(0.0, 100.0));
+  app.add_option("--state-loss", o.state_loss,
+                 "fault injection: every node drops this % of "
+                 "neighbour states")
+      ->check(CLI::Range(0.0, 100.0));
   app.add_option("--comms-watchdog-s", o.comms_watchdog_s,
                  "every flight_node's --comms-watchdog-s (default: the node's own)")
       ->check(CLI::Range(0.0, 3600.0));
-  app.add_option("--state-delay-ms", o.state_delay_ms, "fault injection: neighbour states arrive "
-                 "this late")->check(CLI::Range(0.0, 10000.0));
-  app.add_option("--node-netns", o.node_netns, "start flight_node ID inside the network namespace "
+  app.add_option("--state-delay-ms", o.state_delay_ms,
+                 "fault injection: neighbour states arrive "
+                 "this late")
+      ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--node-netns", o.node_netns,
+                 "start flight_node ID inside the network namespace "
                  "named by this pattern, '%d' replaced by ID (as `ip netns exec NAME ...`; root; "
                  "tools/netns-swarm sets them up)");
-  app.add_flag("--view", o.view.enabled, "also start swarm_view (watch the run live: web page on "
+  app.add_flag("--view", o.view.enabled,
+               "also start swarm_view (watch the run live: web page on "
                "http://127.0.0.1:VIEW_HTTP_PORT/, Foxglove on ws://127.0.0.1:VIEW_PORT)");
   app.add_option("--view-port", o.view.port, "swarm_view's Foxglove WebSocket port")
-      ->check(CLI::Range(1, 65535))->capture_default_str();
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
   app.add_option("--view-http-port", o.view.http_port, "swarm_view's web page port (0: none)")
-      ->check(CLI::Range(0, 65535))->capture_default_str();
-  app.add_option("--view-clients", o.view.clients, "with --view: start the simulator only once "
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app.add_option("--view-clients", o.view.clients,
+                 "with --view: start the simulator only once "
                  "this many clients (a browser tab, Foxglove, a test) subscribed to /swarm/scene")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   app.add_option("--bin-sim", o.bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", o.bins.node, "flight_node binary")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -190,8 +211,10 @@ int main(int argc, char** argv) {
   if (o.controller == "actor") {
     if (o.weights.empty()) o.weights = SWARM_DEFAULT_WEIGHTS;
     if (!fs::is_regular_file(o.weights)) {
-      std::fprintf(stderr, "swarm_run: weights '%s' not found (train with swarm_train or pass "
-                   "--controller pid)\n", o.weights.c_str());
+      std::fprintf(stderr,
+                   "swarm_run: weights '%s' not found (train with swarm_train or pass "
+                   "--controller pid)\n",
+                   o.weights.c_str());
       return 2;
     }
   }

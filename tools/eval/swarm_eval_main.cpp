@@ -34,59 +34,76 @@ std::string fmtOpt(const std::optional<double>& v, const char* f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"swarm_eval: fly a scenario over a range of start seeds in-process (Simbody + "
-               "the flight nodes' logic and flight core, the ground station's mission logic, no "
-               "DDS) and write DIR/runs.csv and DIR/summary.json"};
+  CLI::App app{
+      "swarm_eval: fly a scenario over a range of start seeds in-process (Simbody + "
+      "the flight nodes' logic and flight core, the ground station's mission logic, no "
+      "DDS) and write DIR/runs.csv and DIR/summary.json"};
   std::string scenario_arg, controller = "pid", weights, seeds_arg, safety = "on", out_dir;
   std::optional<int> uavs;
   std::optional<double> radius;
   bool trajectories = false;
   flight::BvcConfig cfg_safety;
-  app.add_option("--scenario", scenario_arg, "built-in name (formation, line, rectangle, "
-                 "node-loss, node-join) or YAML file")->required();
+  app.add_option("--scenario", scenario_arg,
+                 "built-in name (formation, line, rectangle, "
+                 "node-loss, node-join) or YAML file")
+      ->required();
   app.add_option("--controller", controller, "pid | actor")
-      ->check(CLI::IsMember({"pid", "actor"}))->capture_default_str();
+      ->check(CLI::IsMember({"pid", "actor"}))
+      ->capture_default_str();
   app.add_option("--weights", weights, "actor weights (.qw); default: shipped PER-MADDPG-GAT");
   app.add_option("--uavs", uavs, "override the scenario's UAV count (random starts only)");
   app.add_option("--radius", radius, "override the formation radius R [m]");
-  app.add_option("--seeds", seeds_arg, "start seeds A-B (inclusive) or one seed A; default: the "
+  app.add_option("--seeds", seeds_arg,
+                 "start seeds A-B (inclusive) or one seed A; default: the "
                  "scenario's seed. Seed S starts the UAVs where swarm_run --seed S does");
   app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
-      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--safety-radius", cfg_safety.safety_radius_m,
                  "safety filter: half the kept centre distance [m]")
-      ->check(CLI::Range(0.02, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.02, 1.0))
+      ->capture_default_str();
   app.add_option("--safety-horizon", cfg_safety.horizon_s, "safety filter: horizon [s]")
-      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+      ->check(CLI::Range(0.05, 5.0))
+      ->capture_default_str();
   app.add_option("--safety-sidestep", cfg_safety.sidestep_threshold_m,
                  "safety filter: wall distance that starts the sidestep [m]")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--safety-downwash", cfg_safety.downwash_z_stretch,
                  "safety filter: vertical stretch of the keep-out ellipsoid (1 = a sphere)")
-      ->check(CLI::Range(1.0, 5.0))->capture_default_str();
+      ->check(CLI::Range(1.0, 5.0))
+      ->capture_default_str();
   app.add_option("--safety-brake", cfg_safety.brake_accel_m_s2,
                  "safety filter: braking deceleration the margin assumes [m/s^2]")
-      ->check(CLI::Range(0.1, 1e6))->capture_default_str();
+      ->check(CLI::Range(0.1, 1e6))
+      ->capture_default_str();
   std::string transit = "on";
   app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
-      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   flight::TransitConfig cfg_transit;
   app.add_option("--transit-speed", cfg_transit.max_speed_m_s,
                  "peak speed of the synchronised transit on the longest path [m/s]")
-      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+      ->check(CLI::Range(0.05, 5.0))
+      ->capture_default_str();
   app.add_option("--transit-accel", cfg_transit.max_accel_m_s2,
                  "peak acceleration of the synchronised transit [m/s^2]")
-      ->check(CLI::Range(0.05, 20.0))->capture_default_str();
+      ->check(CLI::Range(0.05, 20.0))
+      ->capture_default_str();
   app.add_option("--transit-jerk", cfg_transit.max_jerk_m_s3,
                  "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
-      ->check(CLI::Range(0.5, 1000.0))->capture_default_str();
+      ->check(CLI::Range(0.5, 1000.0))
+      ->capture_default_str();
   app.add_option("--transit-lead", cfg_transit.accel_lead_s,
                  "the transit's acceleration feed-forward is sampled this much ahead [s]")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   std::string transit_profile = flight::transitProfileName(cfg_transit.profile);
   app.add_option("--transit-profile", transit_profile,
                  "time scaling of the synchronised transit: s-curve | min-jerk")
-      ->check(CLI::IsMember({"s-curve", "min-jerk"}))->capture_default_str();
+      ->check(CLI::IsMember({"s-curve", "min-jerk"}))
+      ->capture_default_str();
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
@@ -107,7 +124,8 @@ int main(int argc, char** argv) {
   cfg.controller = controller;
   cfg.out_dir = out_dir;
   cfg.trajectories = trajectories;
-  cfg.mission.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
+  cfg.mission.mode =
+      controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
   cfg.mission.safety_filter = safety == "on";
   cfg.mission.transit = transit == "on";
   cfg.mission.safety = cfg_safety;
@@ -118,11 +136,13 @@ int main(int argc, char** argv) {
     if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;
     std::ifstream f(weights, std::ios::binary);
     if (!fs::is_regular_file(weights) || !f) {
-      return fail(2, "weights '" + weights + "' not found (train with swarm_train or pass "
-                  "--controller pid)");
+      return fail(2, "weights '" + weights +
+                         "' not found (train with swarm_train or pass "
+                         "--controller pid)");
     }
     weight_bytes.resize(static_cast<std::size_t>(fs::file_size(weights)));
-    f.read(reinterpret_cast<char*>(weight_bytes.data()), static_cast<std::streamsize>(weight_bytes.size()));
+    f.read(reinterpret_cast<char*>(weight_bytes.data()),
+           static_cast<std::streamsize>(weight_bytes.size()));
     if (!f) return fail(2, "cannot read weights '" + weights + "'");
     // Validated and self-tested as flight_node does, before anything flies.
     flight_node::NodeLogic probe;
@@ -137,9 +157,12 @@ int main(int argc, char** argv) {
   }
 
   const std::uint64_t total = cfg.seeds.count();
-  std::fprintf(stderr, "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, transit %s, "
-               "seeds %llu-%llu -> %s\n", cfg.scenario.name.c_str(), cfg.scenario.uavs,
-               cfg.scenario.radius_m, controller.c_str(), safety.c_str(), transit.c_str(), static_cast<unsigned long long>(cfg.seeds.first),
+  std::fprintf(stderr,
+               "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, transit %s, "
+               "seeds %llu-%llu -> %s\n",
+               cfg.scenario.name.c_str(), cfg.scenario.uavs, cfg.scenario.radius_m,
+               controller.c_str(), safety.c_str(), transit.c_str(),
+               static_cast<unsigned long long>(cfg.seeds.first),
                static_cast<unsigned long long>(cfg.seeds.last), out_dir.c_str());
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -154,7 +177,8 @@ int main(int argc, char** argv) {
     if (!notable && i + 1 != total && i != 0 && now - last_print < std::chrono::seconds(2)) return;
     last_print = now;
     const double el = std::chrono::duration<double>(now - t0).count();
-    std::fprintf(stderr, "swarm_eval: seed %llu/%llu (seed %llu): collisions %d, crashes %d, min "
+    std::fprintf(stderr,
+                 "swarm_eval: seed %llu/%llu (seed %llu): collisions %d, crashes %d, min "
                  "separation %s, E %s, settle %s | runs with a collision %d, with a crash %d, "
                  "%.2f s/seed, %.0f s left\n",
                  static_cast<unsigned long long>(i + 1), static_cast<unsigned long long>(total),

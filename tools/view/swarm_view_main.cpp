@@ -34,7 +34,9 @@ namespace {
 
 namespace msg = swarm_msgs::msg;
 volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+void onSignal(int) {
+  g_stop = 1;
+}
 
 constexpr std::uint32_t kScene = swarm_view::kSceneChannel.id;
 constexpr std::uint32_t kTf = swarm_view::kTfChannel.id;
@@ -45,8 +47,10 @@ constexpr std::uint32_t kMetrics = swarm_view::kMetricsChannel.id;
 std::string loadSchema(const std::string& dir, const std::string& name) {
   std::ifstream f(dir + "/" + name + ".json");
   if (!f) {
-    std::fprintf(stderr, "swarm_view: warning: no schema %s/%s.json (run tools/setup); "
-                 "advertising %s without one\n", dir.c_str(), name.c_str(), name.c_str());
+    std::fprintf(stderr,
+                 "swarm_view: warning: no schema %s/%s.json (run tools/setup); "
+                 "advertising %s without one\n",
+                 dir.c_str(), name.c_str(), name.c_str());
     return "";
   }
   std::ostringstream s;
@@ -60,13 +64,16 @@ class Pacer {
   Pacer(double rate_hz, double max_wall_s)
       : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
             std::chrono::duration<double>(1.0 / rate_hz))),
-        max_wall_s_(max_wall_s), t0_(std::chrono::steady_clock::now()), next_(t0_) {}
+        max_wall_s_(max_wall_s),
+        t0_(std::chrono::steady_clock::now()),
+        next_(t0_) {}
   bool wait() {
     next_ += period_;
     std::this_thread::sleep_until(next_);
     const auto now = std::chrono::steady_clock::now();
     if (next_ < now) next_ = now;  // fell behind: do not burst
-    return !g_stop && !(max_wall_s_ > 0 && std::chrono::duration<double>(now - t0_).count() > max_wall_s_);
+    return !g_stop &&
+           !(max_wall_s_ > 0 && std::chrono::duration<double>(now - t0_).count() > max_wall_s_);
   }
   double periodS() const { return std::chrono::duration<double>(period_).count(); }
 
@@ -78,30 +85,34 @@ class Pacer {
 
 void printSummary(swarm_view::Server& server, long published) {
   const auto st = server.stats();
-  std::fprintf(stderr, "swarm_view: %ld updates published, %d clients connected, %llu frames "
-               "dropped, %llu bad client messages\n", published, st.clients,
-               static_cast<unsigned long long>(st.dropped),
+  std::fprintf(stderr,
+               "swarm_view: %ld updates published, %d clients connected, %llu frames "
+               "dropped, %llu bad client messages\n",
+               published, st.clients, static_cast<unsigned long long>(st.dropped),
                static_cast<unsigned long long>(st.errors));
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  const auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  const auto secs = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   // tools/bench/view-cost reads this line too.
-  std::fprintf(stderr, "swarm_view: cpu %.2f s user, %.2f s system\n", secs(ru.ru_utime), secs(ru.ru_stime));
+  std::fprintf(stderr, "swarm_view: cpu %.2f s user, %.2f s system\n", secs(ru.ru_utime),
+               secs(ru.ru_stime));
   const auto lat = server.latency();
   if (lat.frames > 0) {
     // tools/bench/view-cost reads this line.
-    std::fprintf(stderr, "swarm_view: latency DDS -> WebSocket over %zu frames: median %.2f ms, "
-                 "p99 %.2f ms, max %.2f ms\n", lat.frames, lat.median_ms, lat.p99_ms, lat.max_ms);
+    std::fprintf(stderr,
+                 "swarm_view: latency DDS -> WebSocket over %zu frames: median %.2f ms, "
+                 "p99 %.2f ms, max %.2f ms\n",
+                 lat.frames, lat.median_ms, lat.p99_ms, lat.max_ms);
   }
 }
 
 // --replay: serves a finished run from its CSV files; playback runs while a client watches.
-int replay(const std::string& dir, const std::string& scenario_arg,
-           swarm_view::ServerOptions so, const std::vector<swarm_view::Channel>& channels,
-           double rate_hz, double max_wall_s) {
+int replay(const std::string& dir, const std::string& scenario_arg, swarm_view::ServerOptions so,
+           const std::vector<swarm_view::Channel>& channels, double rate_hz, double max_wall_s) {
   namespace sv = swarm_view;
-  const sv::ReplayRun run = sv::loadReplayRun(
-      dir, metrics::findScenario(scenario_arg, dir));
+  const sv::ReplayRun run = sv::loadReplayRun(dir, metrics::findScenario(scenario_arg, dir));
   if (!run.warning.empty()) std::fprintf(stderr, "swarm_view: warning: %s\n", run.warning.c_str());
   std::vector<double> times;
   for (const auto& f : run.trajectory) times.push_back(f.time_s);
@@ -144,7 +155,8 @@ int replay(const std::string& dir, const std::string& scenario_arg,
   so.parameters = &params;
   sv::Server server(so, channels);
   server.start();
-  std::fprintf(stderr, "swarm_view: replaying %s (%zu steps, %.2f s): Foxglove WebSocket ws://%s:%u/",
+  std::fprintf(stderr,
+               "swarm_view: replaying %s (%zu steps, %.2f s): Foxglove WebSocket ws://%s:%u/",
                dir.c_str(), run.trajectory.size(), timeline.endS() - timeline.startS(),
                so.bind.c_str(), server.wsPort());
   if (server.httpPort() != 0)
@@ -186,30 +198,40 @@ int replay(const std::string& dir, const std::string& scenario_arg,
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"swarm_view: serve the live swarm over the Foxglove WebSocket protocol "
-               "(ws://BIND:PORT) and as a web page (http://BIND:HTTP_PORT/)"};
+  CLI::App app{
+      "swarm_view: serve the live swarm over the Foxglove WebSocket protocol "
+      "(ws://BIND:PORT) and as a web page (http://BIND:HTTP_PORT/)"};
   swarm_view::ServerOptions so;
   so.web_dir = SWARM_VIEW_WEB_DIR;
   std::string profile, schema_dir = std::string(SWARM_VIEW_WEB_DIR) + "/schemas";
   std::string replay_dir, scenario_arg, sched = "other";
   int domain = -1;
   double rate_hz = 50.0, scene_hz = 30.0, max_wall_s = 0.0;
-  app.add_option("--bind", so.bind, "address to listen on (anything but loopback exposes the "
-                 "swarm to the network)")->capture_default_str();
+  app.add_option("--bind", so.bind,
+                 "address to listen on (anything but loopback exposes the "
+                 "swarm to the network)")
+      ->capture_default_str();
   app.add_option("--port", so.ws_port, "Foxglove WebSocket port (0: any free port)")
       ->capture_default_str();
   app.add_option("--http-port", so.http_port, "web page port (0: no web page)")
       ->capture_default_str();
-  app.add_option("--rate-hz", rate_hz, "publish rate of /swarm/tf (with --replay: of every "
+  app.add_option("--rate-hz", rate_hz,
+                 "publish rate of /swarm/tf (with --replay: of every "
                  "channel) [Hz, wall clock]")
-      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-  app.add_option("--scene-hz", scene_hz, "publish rate of /swarm/scene and /swarm/metrics in a "
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--scene-hz", scene_hz,
+                 "publish rate of /swarm/scene and /swarm/metrics in a "
                  "live run, at most --rate-hz [Hz, wall clock]: the UAV bodies are locked to their "
                  "/swarm/tf frames and move at --rate-hz; trails, slots, ring and metrics follow "
                  "at this rate")
-      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-  app.add_option("--queue", so.queue_frames, "per-client send queue [frames]; when full the "
-                 "oldest frame is dropped")->check(CLI::Range(1, 100000))->capture_default_str();
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--queue", so.queue_frames,
+                 "per-client send queue [frames]; when full the "
+                 "oldest frame is dropped")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   app.add_option("--web-dir", so.web_dir, "web page folder")->capture_default_str();
   app.add_option("--schema-dir", schema_dir, "folder of foxglove.*.json schemas")
       ->capture_default_str();
@@ -217,18 +239,22 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
   app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
   app.add_option("--max-wall-s", max_wall_s, "exit after this many seconds (0: never)");
-  app.add_option("--replay", replay_dir, "serve the finished run in DIR (trajectory.csv, "
+  app.add_option("--replay", replay_dir,
+                 "serve the finished run in DIR (trajectory.csv, "
                  "swarm_error.csv; ground.csv if present) instead of the live swarm, with play, "
                  "pause, speed and seek");
   int ready_fd = -1, ready_clients = 0;
-  app.add_option("--ready-fd", ready_fd, "live: write \"listening WHERE\" to this inherited file "
+  app.add_option("--ready-fd", ready_fd,
+                 "live: write \"listening WHERE\" to this inherited file "
                  "descriptor once the server listens, then \"ready\" once the DDS readers exist "
                  "and --ready-clients clients subscribed to /swarm/scene, then close it (the "
                  "mission runner's readiness signal)")
       ->check(CLI::Range(3, 1023));
   app.add_option("--ready-clients", ready_clients, "with --ready-fd: clients to wait for")
-      ->check(CLI::Range(0, 100000))->capture_default_str();
-  app.add_option("--scenario", scenario_arg, "with --replay: scenario YAML or built-in name, for "
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  app.add_option("--scenario", scenario_arg,
+                 "with --replay: scenario YAML or built-in name, for "
                  "the formation ring and slots (default: DIR/scenario.yaml if present)");
   CLI11_PARSE(app, argc, argv);
   // Before any thread exists: the DDS participant's, the server's and this publishing thread
@@ -245,7 +271,8 @@ int main(int argc, char** argv) {
 
   std::vector<swarm_view::Channel> channels;
   for (const auto& c : swarm_view::kChannelSpecs) {
-    const std::string schema = c.id == kMetrics ? swarm_view::kMetricsSchema : loadSchema(schema_dir, c.schema_name);
+    const std::string schema =
+        c.id == kMetrics ? swarm_view::kMetricsSchema : loadSchema(schema_dir, c.schema_name);
     channels.push_back({c.id, c.topic, c.schema_name, schema});
   }
   if (!scenario_arg.empty() && replay_dir.empty()) {
@@ -264,7 +291,8 @@ int main(int argc, char** argv) {
   try {
     swarm_view::Server server(so, channels);
     server.start();
-    std::string where = "Foxglove WebSocket ws://" + so.bind + ":" + std::to_string(server.wsPort()) + "/";
+    std::string where =
+        "Foxglove WebSocket ws://" + so.bind + ":" + std::to_string(server.wsPort()) + "/";
     if (server.httpPort() != 0)
       where += ", web page http://" + so.bind + ":" + std::to_string(server.httpPort()) + "/";
     std::fprintf(stderr, "swarm_view: %s\n", where.c_str());
@@ -295,10 +323,11 @@ int main(int argc, char** argv) {
       model.onState(s);
       newest_state_ns = std::max(newest_state_ns, src);
     });
-    auto mission = bus.reader<msg::FormationCommand>([&](const msg::FormationCommand& c, const auto&) {
-      std::lock_guard<std::mutex> lock(m);
-      model.onMission(c);
-    });
+    auto mission =
+        bus.reader<msg::FormationCommand>([&](const msg::FormationCommand& c, const auto&) {
+          std::lock_guard<std::mutex> lock(m);
+          model.onMission(c);
+        });
     auto commands = bus.reader<msg::MotorCommand>([&](const msg::MotorCommand& c, const auto&) {
       std::lock_guard<std::mutex> lock(m);
       model.onCommand(c);

@@ -12,15 +12,27 @@ constexpr std::uint32_t kActorParamsVersion = 1;
 
 std::vector<std::int32_t> archOf(const Actor& a) {
   const ActorConfig& c = a.config();
-  std::vector<std::int32_t> v{c.kind == ActorKind::kGat ? 1 : 0, c.obs.dim(), c.obs.hist, c.tanh_hidden ? 1 : 0,
-                              c.attn_dn, c.dk, c.dh, static_cast<std::int32_t>(c.hidden.size())};
+  std::vector<std::int32_t> v{c.kind == ActorKind::kGat ? 1 : 0,
+                              c.obs.dim(),
+                              c.obs.hist,
+                              c.tanh_hidden ? 1 : 0,
+                              c.attn_dn,
+                              c.dk,
+                              c.dh,
+                              static_cast<std::int32_t>(c.hidden.size())};
   for (int w : c.hidden) v.push_back(w);
   return v;
 }
 
 const char* fieldName(std::size_t i) {
-  static const char* names[] = {"actor kind (0 MLP, 1 GAT)", "observation dim", "action history", "tanh hidden",
-                                "attn_dn", "dk", "dh", "hidden layer count"};
+  static const char* names[] = {"actor kind (0 MLP, 1 GAT)",
+                                "observation dim",
+                                "action history",
+                                "tanh hidden",
+                                "attn_dn",
+                                "dk",
+                                "dh",
+                                "hidden layer count"};
   return i < 8 ? names[i] : "hidden width";
 }
 
@@ -40,9 +52,12 @@ std::string serialiseActorParams(const Actor& actor, int uavs) {
   return out;
 }
 
-ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, int uavs, Actor& actor) {
+ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, int uavs,
+                            Actor& actor) {
   std::size_t pos = 0;
-  auto fail = [&what](const std::string& why) -> void { throw std::runtime_error(what + ": " + why); };
+  auto fail = [&what](const std::string& why) -> void {
+    throw std::runtime_error(what + ": " + why);
+  };
   auto get = [&](void* p, std::size_t n) {
     if (pos + n > bytes.size()) fail("truncated actor parameter file");
     std::memcpy(p, bytes.data() + pos, n);
@@ -53,15 +68,16 @@ ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, i
   if (magic != kActorParamsMagic) fail("not an actor_params.bin file");
   get(&version, 4);
   if (version != kActorParamsVersion) {
-    fail("actor parameter format " + std::to_string(version) + ", this trainer reads " + std::to_string(kActorParamsVersion));
+    fail("actor parameter format " + std::to_string(version) + ", this trainer reads " +
+         std::to_string(kActorParamsVersion));
   }
   const std::vector<std::int32_t> want = archOf(actor);
   for (std::size_t i = 0; i < want.size(); ++i) {
     std::int32_t got = 0;
     get(&got, 4);
     if (got != want[i]) {
-      fail(std::string("architecture differs: ") + fieldName(i) + " " + std::to_string(got) + " in the file, " +
-           std::to_string(want[i]) + " in this config");
+      fail(std::string("architecture differs: ") + fieldName(i) + " " + std::to_string(got) +
+           " in the file, " + std::to_string(want[i]) + " in this config");
     }
   }
   std::int32_t src_uavs = 0;
@@ -69,7 +85,8 @@ ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, i
   std::uint64_t n = 0;
   get(&n, 8);
   if (n != actor.params().size()) {
-    fail("parameter count " + std::to_string(n) + " in the file, " + std::to_string(actor.params().size()) + " in this config");
+    fail("parameter count " + std::to_string(n) + " in the file, " +
+         std::to_string(actor.params().size()) + " in this config");
   }
   get(actor.params().values().data(), n * sizeof(float));
   if (pos != bytes.size()) fail("trailing bytes after the parameters");

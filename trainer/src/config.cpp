@@ -48,7 +48,8 @@ Setter transitProfile(const Ctx& c, flight::TransitProfile* dst) {
 
 Setter intList(const Ctx& c, std::vector<int>* dst) {
   return [&c, dst](const YAML::Node& n, const std::string& key) {
-    if (!n.IsSequence() || n.size() < 1 || n.size() > 4) c.fail(key, "must be a list of 1-4 widths");
+    if (!n.IsSequence() || n.size() < 1 || n.size() > 4)
+      c.fail(key, "must be a list of 1-4 widths");
     dst->clear();
     for (const auto& e : n) {
       dst->push_back(static_cast<int>(c.integerNode(e, key, 1, 256)));  // flight core capacity
@@ -165,7 +166,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"q_omega", num(c, &r.q_omega, 0.0, 1e4)},
                 {"q_act", num(c, &r.q_act, 0.0, 1e4)},
                 {"q_yaw_rate", num(c, &r.q_yaw_rate, 0.0, 1e4)},
-                {"ori_cost", [&c, &r](const YAML::Node& v, const std::string& key) {
+                {"ori_cost",
+                 [&c, &r](const YAML::Node& v, const std::string& key) {
                    const std::string k = c.stringNode(v, key);
                    if (k != "quat" && k != "tilt") c.fail(key, "quat or tilt");
                    r.ori_tilt_only = k == "tilt";
@@ -175,104 +177,129 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"curriculum_pos_cap", num(c, &cfg.curriculum.pos_cap, 0.0, 1e4)},
                 {"curriculum_vel_act_factor", num(c, &cfg.curriculum.vel_act_factor, 1.0, 10.0)},
                 {"curriculum_vel_act_cap", num(c, &cfg.curriculum.vel_act_cap, 0.0, 1e4)}});
-  if (r.coll_d_avoid_m <= r.coll_d_min_m) c.fail("reward.coll_d_avoid_m", "must exceed coll_d_min_m");
-  if (r.w_coll_anneal_frac > 0.0f && r.w_coll == 0.0f) c.fail("reward.w_coll_anneal_frac", "anneals w_coll, which is 0");
+  if (r.coll_d_avoid_m <= r.coll_d_min_m)
+    c.fail("reward.coll_d_avoid_m", "must exceed coll_d_min_m");
+  if (r.w_coll_anneal_frac > 0.0f && r.w_coll == 0.0f)
+    c.fail("reward.w_coll_anneal_frac", "anneals w_coll, which is 0");
   NetworkConfig& n = cfg.net;
   applySection(c, root["network"], "network",
                {{"actor_hidden", intList(c, &n.actor_hidden)},
                 {"critic_hidden", intList(c, &n.critic_hidden)},
                 {"dk", num(c, &n.dk, 1, 32)},
-                {"actor_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
+                {"actor_activation",
+                 [&c, &n](const YAML::Node& v, const std::string& key) {
                    n.actor_activation = c.stringNode(v, key);
-                   if (n.actor_activation != "relu" && n.actor_activation != "tanh") c.fail(key, "relu or tanh");
+                   if (n.actor_activation != "relu" && n.actor_activation != "tanh")
+                     c.fail(key, "relu or tanh");
                  }},
-                {"critic_activation", [&c, &n](const YAML::Node& v, const std::string& key) {
+                {"critic_activation",
+                 [&c, &n](const YAML::Node& v, const std::string& key) {
                    n.critic_activation = c.stringNode(v, key);
-                   if (n.critic_activation != "relu" && n.critic_activation != "tanh") c.fail(key, "relu or tanh");
+                   if (n.critic_activation != "relu" && n.critic_activation != "tanh")
+                     c.fail(key, "relu or tanh");
                  }},
                 {"dh", num(c, &n.dh, 1, 32)},
                 {"attention", [&c, &n](const YAML::Node& v, const std::string& key) {
                    n.attention = c.stringNode(v, key);
-                   if (n.attention != "distance" && n.attention != "kinematic") c.fail(key, "distance or kinematic");
+                   if (n.attention != "distance" && n.attention != "kinematic")
+                     c.fail(key, "distance or kinematic");
                  }}});
-  if (n.actor_hidden.size() != 2) c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
+  if (n.actor_hidden.size() != 2)
+    c.fail("network.actor_hidden", "the flight core actor has exactly 2 hidden layers");
   AlgoConfig& a = cfg.algo;
-  applySection(c, root["algo"], "algo",
-               {{"teacher", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.teacher = c.stringNode(v, key);
-                   if (a.teacher != "none" && a.teacher != "pid") c.fail(key, "none or pid");
-                 }},
-                {"critic_every", num(c, &a.critic_every, 0, 1000)},
-                {"actor_every", num(c, &a.actor_every, 0, 100000)},
-                {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
-                {"threads", num(c, &a.threads, 1, 2)},
-                {"chunk_steps", num(c, &a.chunk_steps, 0, 1e6)},
-                {"stop_on_pass", flag(c, &a.stop_on_pass)},
-                {"eval_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.eval_policy = c.stringNode(v, key);
-                   if (a.eval_policy != "actor" && a.eval_policy != "target" && a.eval_policy != "ema") {
-                     c.fail(key, "actor, target or ema");
-                   }
-                 }},
-                {"critic_init_q", num(c, &a.critic_init_q, -1e6, 1e6)},
-                {"anchor_init_alpha", num(c, &a.anchor_init_alpha, 0.0, 1e6)},
-                {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
-                {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
-                {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
-                {"init_actor", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.init_actor = c.stringNode(v, key);
-                   if (a.init_actor.empty()) c.fail(key, "empty path (leave the key out for a random initialisation)");
-                 }},
-                {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
-                {"tau", num(c, &a.tau, 1e-5, 1.0)},
-                {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},
-                {"critic_lr", num(c, &a.critic_lr, 1e-7, 1.0)},
-                {"batch", num(c, &a.batch, 1, 8192)},
-                {"buffer_transitions", num(c, &a.buffer_transitions, 1000, 2e7)},
-                {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
-                {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
-                {"warmup_policy", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   a.warmup_policy = c.stringNode(v, key);
-                   if (a.warmup_policy != "random" && a.warmup_policy != "pid") c.fail(key, "random or pid");
-                 }},
-                {"pid_noise", num(c, &a.pid_noise, 0.0, 1.0)},
-                {"bc_updates_per_step", num(c, &a.bc_updates_per_step, 0.0, 64.0)},
-                {"bc_lr", num(c, &a.bc_lr, 1e-7, 1.0)},
-                {"bc_during_rl", flag(c, &a.bc_during_rl)},
-                {"bc_rl_updates_per_step", num(c, &a.bc_rl_updates_per_step, -1.0, 64.0)},
-                {"warmup_actor_steps", num(c, &a.warmup_actor_steps, 0, 1e9)},
-                {"updates_per_step", num(c, &a.updates_per_step, 0.01, 64.0)},
-                {"twin_critics", flag(c, &a.twin_critics)},
-                {"policy_delay", num(c, &a.policy_delay, 1, 100)},
-                {"target_noise", num(c, &a.target_noise, 0.0, 2.0)},
-                {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
-                {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
-                {"noise_kind", [&c, &a](const YAML::Node& v, const std::string& key) {
-                   const std::string k = c.stringNode(v, key);
-                   if (k == "gaussian") a.noise.kind = NoiseKind::kGaussian;
-                   else if (k == "ou") a.noise.kind = NoiseKind::kOu;
-                   else c.fail(key, "gaussian or ou");
-                 }},
-                {"noise_sigma_start", num(c, &a.noise.sigma_start, 0.0, 2.0)},
-                {"noise_sigma_end", num(c, &a.noise.sigma_end, 0.0, 2.0)},
-                {"noise_anneal_steps", num(c, &a.noise.anneal_steps, 0, 1e10)},
-                {"noise_ou_theta", num(c, &a.noise.ou_theta, 0.0, 1.0)},
-                {"per_alpha", num(c, &a.per_alpha, 0.0, 1.0)},
-                {"per_beta_start", num(c, &a.per_beta_start, 0.0, 1.0)},
-                {"per_beta_steps", num(c, &a.per_beta_steps, 0, 1e10)},
-                {"per_eps", num(c, &a.per_eps, 1e-12, 1.0)},
-                {"eval_every_steps", num(c, &a.eval_every_steps, 1, 1e10)},
-                {"eval_episodes", num(c, &a.eval_episodes, 1, 64)},
-                {"checkpoint_every_steps", num(c, &a.checkpoint_every_steps, 1, 1e10)},
-                {"total_steps", num(c, &a.total_steps, 1, 1e10)}});
+  applySection(
+      c, root["algo"], "algo",
+      {{"teacher",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          a.teacher = c.stringNode(v, key);
+          if (a.teacher != "none" && a.teacher != "pid") c.fail(key, "none or pid");
+        }},
+       {"critic_every", num(c, &a.critic_every, 0, 1000)},
+       {"actor_every", num(c, &a.actor_every, 0, 100000)},
+       {"asymmetric_critic", flag(c, &a.asymmetric_critic)},
+       {"threads", num(c, &a.threads, 1, 2)},
+       {"chunk_steps", num(c, &a.chunk_steps, 0, 1e6)},
+       {"stop_on_pass", flag(c, &a.stop_on_pass)},
+       {"eval_policy",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          a.eval_policy = c.stringNode(v, key);
+          if (a.eval_policy != "actor" && a.eval_policy != "target" && a.eval_policy != "ema") {
+            c.fail(key, "actor, target or ema");
+          }
+        }},
+       {"critic_init_q", num(c, &a.critic_init_q, -1e6, 1e6)},
+       {"anchor_init_alpha", num(c, &a.anchor_init_alpha, 0.0, 1e6)},
+       {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
+       {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
+       {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
+       {"init_actor",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          a.init_actor = c.stringNode(v, key);
+          if (a.init_actor.empty())
+            c.fail(key, "empty path (leave the key out for a random initialisation)");
+        }},
+       {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
+       {"tau", num(c, &a.tau, 1e-5, 1.0)},
+       {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},
+       {"critic_lr", num(c, &a.critic_lr, 1e-7, 1.0)},
+       {"batch", num(c, &a.batch, 1, 8192)},
+       {"buffer_transitions", num(c, &a.buffer_transitions, 1000, 2e7)},
+       {"warmup_random_steps", num(c, &a.warmup_random_steps, 0, 1e9)},
+       {"warmup_critic_steps", num(c, &a.warmup_critic_steps, 0, 1e9)},
+       {"warmup_policy",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          a.warmup_policy = c.stringNode(v, key);
+          if (a.warmup_policy != "random" && a.warmup_policy != "pid") c.fail(key, "random or pid");
+        }},
+       {"pid_noise", num(c, &a.pid_noise, 0.0, 1.0)},
+       {"bc_updates_per_step", num(c, &a.bc_updates_per_step, 0.0, 64.0)},
+       {"bc_lr", num(c, &a.bc_lr, 1e-7, 1.0)},
+       {"bc_during_rl", flag(c, &a.bc_during_rl)},
+       {"bc_rl_updates_per_step", num(c, &a.bc_rl_updates_per_step, -1.0, 64.0)},
+       {"warmup_actor_steps", num(c, &a.warmup_actor_steps, 0, 1e9)},
+       {"updates_per_step", num(c, &a.updates_per_step, 0.01, 64.0)},
+       {"twin_critics", flag(c, &a.twin_critics)},
+       {"policy_delay", num(c, &a.policy_delay, 1, 100)},
+       {"target_noise", num(c, &a.target_noise, 0.0, 2.0)},
+       {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
+       {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
+       {"noise_kind",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          const std::string k = c.stringNode(v, key);
+          if (k == "gaussian")
+            a.noise.kind = NoiseKind::kGaussian;
+          else if (k == "ou")
+            a.noise.kind = NoiseKind::kOu;
+          else
+            c.fail(key, "gaussian or ou");
+        }},
+       {"noise_sigma_start", num(c, &a.noise.sigma_start, 0.0, 2.0)},
+       {"noise_sigma_end", num(c, &a.noise.sigma_end, 0.0, 2.0)},
+       {"noise_anneal_steps", num(c, &a.noise.anneal_steps, 0, 1e10)},
+       {"noise_ou_theta", num(c, &a.noise.ou_theta, 0.0, 1.0)},
+       {"per_alpha", num(c, &a.per_alpha, 0.0, 1.0)},
+       {"per_beta_start", num(c, &a.per_beta_start, 0.0, 1.0)},
+       {"per_beta_steps", num(c, &a.per_beta_steps, 0, 1e10)},
+       {"per_eps", num(c, &a.per_eps, 1e-12, 1.0)},
+       {"eval_every_steps", num(c, &a.eval_every_steps, 1, 1e10)},
+       {"eval_episodes", num(c, &a.eval_episodes, 1, 64)},
+       {"checkpoint_every_steps", num(c, &a.checkpoint_every_steps, 1, 1e10)},
+       {"total_steps", num(c, &a.total_steps, 1, 1e10)}});
   if (a.teacher == "none") {
-    if (a.warmup_policy == "pid") c.fail("algo.warmup_policy", "pid needs algo.teacher: pid (the config says none)");
-    if (a.bc_during_rl) c.fail("algo.bc_during_rl", "behaviour cloning needs algo.teacher: pid (the config says none)");
-    if (a.bc_updates_per_step > 0.0f) c.fail("algo.bc_updates_per_step", "behaviour cloning needs algo.teacher: pid (the config says none)");
+    if (a.warmup_policy == "pid")
+      c.fail("algo.warmup_policy", "pid needs algo.teacher: pid (the config says none)");
+    if (a.bc_during_rl)
+      c.fail("algo.bc_during_rl",
+             "behaviour cloning needs algo.teacher: pid (the config says none)");
+    if (a.bc_updates_per_step > 0.0f)
+      c.fail("algo.bc_updates_per_step",
+             "behaviour cloning needs algo.teacher: pid (the config says none)");
   }
-  if ((a.critic_every > 0) != (a.actor_every > 0)) c.fail("algo.actor_every", "critic_every and actor_every go together");
+  if ((a.critic_every > 0) != (a.actor_every > 0))
+    c.fail("algo.actor_every", "critic_every and actor_every go together");
   if (a.critic_every > 0) {
-    if (a.actor_every % a.critic_every != 0) c.fail("algo.actor_every", "must be a multiple of critic_every");
+    if (a.actor_every % a.critic_every != 0)
+      c.fail("algo.actor_every", "must be a multiple of critic_every");
     a.updates_per_step = 1.0f / static_cast<float>(a.critic_every);
     a.policy_delay = a.actor_every / a.critic_every;
   }
@@ -280,7 +307,9 @@ TrainConfig loadTrainConfig(const std::string& path) {
     c.fail("algo.threads", "2 needs algo.chunk_steps > 0 (the lagged schedule both threads share)");
   }
   if (a.chunk_steps > 0 && a.warmup_policy == "pid") {
-    c.fail("algo.chunk_steps", "the lagged schedule cannot run warmup_policy: pid (behaviour cloning moves the actor during collection)");
+    c.fail("algo.chunk_steps",
+           "the lagged schedule cannot run warmup_policy: pid (behaviour cloning moves the actor "
+           "during collection)");
   }
   if (a.anchor_init_alpha > 0.0f && a.init_actor.empty()) {
     c.fail("algo.anchor_init_alpha", "anchors to algo.init_actor, which is not set");
@@ -299,7 +328,8 @@ float actorLrAt(const AlgoConfig& a, long long env_steps) {
   if (env_steps >= a.actor_lr_anneal_steps) return a.actor_lr_end;
   const double f = static_cast<double>(env_steps - a.warmup_actor_steps) /
                    static_cast<double>(a.actor_lr_anneal_steps - a.warmup_actor_steps);
-  return static_cast<float>(static_cast<double>(a.actor_lr) + f * static_cast<double>(a.actor_lr_end - a.actor_lr));
+  return static_cast<float>(static_cast<double>(a.actor_lr) +
+                            f * static_cast<double>(a.actor_lr_end - a.actor_lr));
 }
 
 Algo parseAlgo(const std::string& name) {
@@ -308,27 +338,38 @@ Algo parseAlgo(const std::string& name) {
   if (name == "maddpg-gat") return Algo::kMaddpgGat;
   if (name == "per-maddpg-gat") return Algo::kPerMaddpgGat;
   if (name == "td3") return Algo::kTd3;
-  throw std::invalid_argument("unknown --algo '" + name + "' (maddpg|per-maddpg|maddpg-gat|per-maddpg-gat|td3)");
+  throw std::invalid_argument("unknown --algo '" + name +
+                              "' (maddpg|per-maddpg|maddpg-gat|per-maddpg-gat|td3)");
 }
 
 const char* algoName(Algo a) {
   switch (a) {
-    case Algo::kMaddpg: return "MADDPG";
-    case Algo::kPerMaddpg: return "PER-MADDPG";
-    case Algo::kMaddpgGat: return "MADDPG-GAT";
-    case Algo::kPerMaddpgGat: return "PER-MADDPG-GAT";
-    case Algo::kTd3: return "TD3";
+    case Algo::kMaddpg:
+      return "MADDPG";
+    case Algo::kPerMaddpg:
+      return "PER-MADDPG";
+    case Algo::kMaddpgGat:
+      return "MADDPG-GAT";
+    case Algo::kPerMaddpgGat:
+      return "PER-MADDPG-GAT";
+    case Algo::kTd3:
+      return "TD3";
   }
   return "?";
 }
 
 const char* algoFlag(Algo a) {
   switch (a) {
-    case Algo::kMaddpg: return "maddpg";
-    case Algo::kPerMaddpg: return "per-maddpg";
-    case Algo::kMaddpgGat: return "maddpg-gat";
-    case Algo::kPerMaddpgGat: return "per-maddpg-gat";
-    case Algo::kTd3: return "td3";
+    case Algo::kMaddpg:
+      return "maddpg";
+    case Algo::kPerMaddpg:
+      return "per-maddpg";
+    case Algo::kMaddpgGat:
+      return "maddpg-gat";
+    case Algo::kPerMaddpgGat:
+      return "per-maddpg-gat";
+    case Algo::kTd3:
+      return "td3";
   }
   return "?";
 }

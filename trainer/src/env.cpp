@@ -12,7 +12,7 @@
 namespace trainer {
 namespace {
 
-constexpr int kTailSteps = 100;              // metrics.json: "mean E over the last 100 steps"
+constexpr int kTailSteps = 100;  // metrics.json: "mean E over the last 100 steps"
 
 std::atomic<long long> g_pid_calls{0};
 
@@ -25,10 +25,14 @@ flight::UavState toCore(const sim::UavState& s) {
   flight::UavState o;
   for (int k = 0; k < 3; ++k) {
     o.pos_m[static_cast<std::size_t>(k)] = static_cast<float>(s.pos_m[static_cast<std::size_t>(k)]);
-    o.vel_m_s[static_cast<std::size_t>(k)] = static_cast<float>(s.vel_m_s[static_cast<std::size_t>(k)]);
-    o.omega_rad_s[static_cast<std::size_t>(k)] = static_cast<float>(s.omega_rad_s[static_cast<std::size_t>(k)]);
+    o.vel_m_s[static_cast<std::size_t>(k)] =
+        static_cast<float>(s.vel_m_s[static_cast<std::size_t>(k)]);
+    o.omega_rad_s[static_cast<std::size_t>(k)] =
+        static_cast<float>(s.omega_rad_s[static_cast<std::size_t>(k)]);
   }
-  for (int k = 0; k < 4; ++k) o.att_q[static_cast<std::size_t>(k)] = static_cast<float>(s.quat_wxyz[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < 4; ++k)
+    o.att_q[static_cast<std::size_t>(k)] =
+        static_cast<float>(s.quat_wxyz[static_cast<std::size_t>(k)]);
   return o;
 }
 
@@ -39,41 +43,54 @@ float dist3(const flight::Vec3f& a, const flight::Vec3f& b) {
 
 }  // namespace
 
-long long pidCallCount() { return g_pid_calls.load(); }
+long long pidCallCount() {
+  return g_pid_calls.load();
+}
 
 flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
   flight::Normalisation n = flight::identityNormalisation();
   // Absolute position gets scale 0: the policy sees the slot only through the goal vector,
   // so it is translation invariant and flies formations around any centre or waypoint.
-  for (int e = flight::kObsPosition; e < flight::kObsPosition + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.0f;
+  for (int e = flight::kObsPosition; e < flight::kObsPosition + 3; ++e)
+    n.self_scale[static_cast<std::size_t>(e)] = 0.0f;
   // Angular rates reach ~10 rad/s in a recovery; bring them to O(1).
-  for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
+  for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e)
+    n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
   // Goal vector is clipped to 1 m; 2x makes the last 0.5 m (the precision range) visible.
-  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e) n.self_scale[static_cast<std::size_t>(e)] = cfg.goal_obs_scale;
+  for (int e = flight::kObsGoal; e < flight::kObsGoal + 3; ++e)
+    n.self_scale[static_cast<std::size_t>(e)] = cfg.goal_obs_scale;
   // Neighbours live inside d_c = 1.5 m, pentagon sides are 0.35 m.
   for (int e = 0; e < 3; ++e) n.neighbour_scale[static_cast<std::size_t>(e)] = 2.0f;
   return n;
 }
 
 SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64_t seed)
-    : cfg_(cfg), reward_cfg_(reward), norm_(defaultNormalisation(cfg)), sim_(std::make_unique<sim::Swarm>()),
-      rng_(seed), next_seed_(seed * 1000003ULL + 17ULL) {
+    : cfg_(cfg),
+      reward_cfg_(reward),
+      norm_(defaultNormalisation(cfg)),
+      sim_(std::make_unique<sim::Swarm>()),
+      rng_(seed),
+      next_seed_(seed * 1000003ULL + 17ULL) {
   if (cfg.uavs < 1 || cfg.uavs > 32) throw std::invalid_argument("env: uavs must be 1..32");
   if (cfg.groups < 1) throw std::invalid_argument("env: groups must be >= 1");
-  if (cfg.uavs_min < 0 || cfg.uavs_min > cfg.uavs) throw std::invalid_argument("env: uavs_min must be 0 (fixed) or 1..uavs");
+  if (cfg.uavs_min < 0 || cfg.uavs_min > cfg.uavs)
+    throw std::invalid_argument("env: uavs_min must be 0 (fixed) or 1..uavs");
   const std::size_t gn = static_cast<std::size_t>(cfg.groups * cfg.uavs);
   actions_.assign(gn, sim::Action{});
   if (cfg.action_history < 0 || cfg.action_history > flight::kMaxActionHistory) {
-    throw std::invalid_argument("env: action_history must be 0.." + std::to_string(flight::kMaxActionHistory) +
+    throw std::invalid_argument("env: action_history must be 0.." +
+                                std::to_string(flight::kMaxActionHistory) +
                                 " (flight::kMaxActionHistory)");
   }
   if (!(cfg.collision_replay_prob >= 0.0f && cfg.collision_replay_prob <= 1.0f)) {
     throw std::invalid_argument("env: collision_replay_prob must be in [0, 1]");
   }
-  if (!(cfg.collision_replay_back_s >= static_cast<float>(flight::kControlDt_s)) || cfg.collision_replay_back_s > 10.0f) {
+  if (!(cfg.collision_replay_back_s >= static_cast<float>(flight::kControlDt_s)) ||
+      cfg.collision_replay_back_s > 10.0f) {
     throw std::invalid_argument("env: collision_replay_back_s must be in [0.01, 10] s");
   }
-  if (cfg.collision_replay_capacity < 1) throw std::invalid_argument("env: collision_replay_capacity must be >= 1");
+  if (cfg.collision_replay_capacity < 1)
+    throw std::invalid_argument("env: collision_replay_capacity must be >= 1");
   obs_.assign(gn * static_cast<std::size_t>(obsDim()), 0.0f);
   hist_.assign(gn, flight::ActionHistory{});
   for (flight::ActionHistory& h : hist_) h.reset(cfg.action_history);
@@ -106,10 +123,13 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   transit_clock0_.assign(static_cast<std::size_t>(cfg.groups), 0);
   if (replayOn()) {
     // The ring holds the states of the last back_s: its oldest entry is the one to keep.
-    ring_len_ = std::max(1, static_cast<int>(std::lround(static_cast<double>(cfg.collision_replay_back_s) / flight::kControlDt_s)));
+    ring_len_ =
+        std::max(1, static_cast<int>(std::lround(static_cast<double>(cfg.collision_replay_back_s) /
+                                                 flight::kControlDt_s)));
     SwarmSnapshot blank;
     blank.agents.assign(static_cast<std::size_t>(cfg.uavs), AgentSnapshot{});
-    ring_.assign(static_cast<std::size_t>(cfg.groups), std::vector<SwarmSnapshot>(static_cast<std::size_t>(ring_len_), blank));
+    ring_.assign(static_cast<std::size_t>(cfg.groups),
+                 std::vector<SwarmSnapshot>(static_cast<std::size_t>(ring_len_), blank));
     ring_head_.assign(static_cast<std::size_t>(cfg.groups), 0);
     ring_count_.assign(static_cast<std::size_t>(cfg.groups), 0);
     coll_store_.reserve(static_cast<std::size_t>(cfg.collision_replay_capacity));
@@ -121,7 +141,8 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
 SwarmEnv::~SwarmEnv() = default;
 
 void SwarmEnv::pidActions(float* out) {
-  if (pid_.empty()) throw std::logic_error("env: pidActions() without a PID teacher (algo.teacher: none)");
+  if (pid_.empty())
+    throw std::logic_error("env: pidActions() without a PID teacher (algo.teacher: none)");
   const int n = cfg_.uavs;
   const auto& st = sim_->result().states;
   for (int g = 0; g < cfg_.groups; ++g) {
@@ -139,7 +160,8 @@ void SwarmEnv::pidActions(float* out) {
       flight::Action u{};
       ++g_pid_calls;
       pid_[ai].step(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]), sp, &u);
-      for (int k = 0; k < 4; ++k) out[ai * 4 + static_cast<std::size_t>(k)] = u[static_cast<std::size_t>(k)];
+      for (int k = 0; k < 4; ++k)
+        out[ai * 4 + static_cast<std::size_t>(k)] = u[static_cast<std::size_t>(k)];
     }
   }
 }
@@ -167,13 +189,17 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
   const flight::QuadParams teacher_quad = sim::flightQuadParams(sim_cfg_.quad);
   for (auto& c : pid_) {
     ++g_pid_calls;
-    if (c.init(teacher_quad, flight::PidGains{}, static_cast<float>(flight::kControlDt_s)) != flight::Status::kOk)
+    if (c.init(teacher_quad, flight::PidGains{}, static_cast<float>(flight::kControlDt_s)) !=
+        flight::Status::kOk)
       throw std::runtime_error("env: PID init failed");
   }
-  for (int g = 0; g < cfg_.groups; ++g) startEpisode(g, seed + static_cast<std::uint64_t>(g) * 7919ULL);
+  for (int g = 0; g < cfg_.groups; ++g)
+    startEpisode(g, seed + static_cast<std::uint64_t>(g) * 7919ULL);
 }
 
-void SwarmEnv::resetAll() { rebuildSim(next_seed_++); }
+void SwarmEnv::resetAll() {
+  rebuildSim(next_seed_++);
+}
 
 void SwarmEnv::resetAllWithSeeds(std::uint64_t base_seed) {
   for (int g = 0; g < cfg_.groups; ++g) {
@@ -195,17 +221,21 @@ void SwarmEnv::assignSlots(int g) {
   }
   std::vector<flight::Vec3f> pos(static_cast<std::size_t>(n));
   const auto& st = sim_->result().states;
-  for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+  for (int i = 0; i < n; ++i)
+    pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
   // Auction agents are large (fixed inboxes): heap, and fresh for every auction so that no
   // state of an earlier episode (or of another env in this thread) can leak into this one.
   std::vector<flight::AuctionAgent> agents(static_cast<std::size_t>(n));
   flight::AuctionResult result;
-  if (flight::runAuction(pos.data(), n, slots.data(), flight::AuctionConfig{}, agents.data(), &result) !=
-      flight::Status::kOk) {
+  if (flight::runAuction(pos.data(), n, slots.data(), flight::AuctionConfig{}, agents.data(),
+                         &result) != flight::Status::kOk) {
     throw std::runtime_error("env: auction did not converge");
   }
-  for (int i = 0; i < n; ++i) slots_[base + static_cast<std::size_t>(i)] = slots[static_cast<std::size_t>(result.slot_of[static_cast<std::size_t>(i)])];
-  for (int i = n; i < cfg_.uavs; ++i) slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
+  for (int i = 0; i < n; ++i)
+    slots_[base + static_cast<std::size_t>(i)] =
+        slots[static_cast<std::size_t>(result.slot_of[static_cast<std::size_t>(i)])];
+  for (int i = n; i < cfg_.uavs; ++i)
+    slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
 void SwarmEnv::planTransits(int g) {
@@ -265,7 +295,8 @@ void SwarmEnv::takeSnapshot(int g, SwarmSnapshot* dst) const {
     a.plan = plans_[ai];
     a.hist = hist_[ai];
   }
-  dst->transit_clock = transit_clock0_[static_cast<std::size_t>(g)] + steps_[static_cast<std::size_t>(g)];
+  dst->transit_clock =
+      transit_clock0_[static_cast<std::size_t>(g)] + steps_[static_cast<std::size_t>(g)];
 }
 
 void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from) {
@@ -289,12 +320,14 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   live_n_[static_cast<std::size_t>(g)] = live;
   for (int i = 0; i < n; ++i) present_[base + static_cast<std::size_t>(i)] = i < live ? 1 : 0;
   if (from != nullptr) {
-    for (int i = 0; i < n; ++i) slots_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].slot;
+    for (int i = 0; i < n; ++i)
+      slots_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].slot;
   } else {
     assignSlots(g);
   }
   for (int i = 0; i < n; ++i) {
-    prev_u_[base + static_cast<std::size_t>(i)] = from != nullptr ? from->agents[static_cast<std::size_t>(i)].prev_u : flight::Action{};
+    prev_u_[base + static_cast<std::size_t>(i)] =
+        from != nullptr ? from->agents[static_cast<std::size_t>(i)].prev_u : flight::Action{};
     if (from != nullptr) {
       hist_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].hist;
     } else {
@@ -311,7 +344,8 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
       sim_->setUavState(g, i, a.pos_m, a.vel_m_s, a.quat_wxyz, a.omega_rad_s);
       sim_->setRotorSpeeds(g, i, a.rotor_rad_s);
       dist_force_[base + static_cast<std::size_t>(i)] = a.force_n;
-      if (a.force_n[0] != 0.0 || a.force_n[1] != 0.0 || a.force_n[2] != 0.0) sim_->setExternalForce(g, i, {a.force_n[0], a.force_n[1], a.force_n[2]});
+      if (a.force_n[0] != 0.0 || a.force_n[1] != 0.0 || a.force_n[2] != 0.0)
+        sim_->setExternalForce(g, i, {a.force_n[0], a.force_n[1], a.force_n[2]});
     }
   } else if (cfg_.init_around_slot || cfg_.disturbance_force_std_n > 0.0f) {
     // Its own generator from the episode seed, so evaluation starts are fixed.
@@ -325,7 +359,8 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
         sim::Vec3 p{sl[0], sl[1], sl[2]}, v{}, w{};
         std::array<double, 4> q{1.0, 0.0, 0.0, 0.0};
         if (u01(init_rng) >= static_cast<double>(cfg_.init_at_slot_frac)) {
-          for (int k = 0; k < 3; ++k) p[static_cast<std::size_t>(k)] += static_cast<double>(cfg_.init_pos_m) * upm(init_rng);
+          for (int k = 0; k < 3; ++k)
+            p[static_cast<std::size_t>(k)] += static_cast<double>(cfg_.init_pos_m) * upm(init_rng);
           // Rotation by a uniform angle about a uniform random axis.
           double ax[3] = {normal(init_rng), normal(init_rng), normal(init_rng)};
           const double an = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
@@ -334,15 +369,19 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
             const double sh = std::sin(0.5 * angle) / an;
             q = {std::cos(0.5 * angle), ax[0] * sh, ax[1] * sh, ax[2] * sh};
           }
-          for (int k = 0; k < 3; ++k) v[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_vel_m_s) * upm(init_rng);
-          for (int k = 0; k < 3; ++k) w[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_omega_rad_s) * upm(init_rng);
+          for (int k = 0; k < 3; ++k)
+            v[static_cast<std::size_t>(k)] = static_cast<double>(cfg_.init_vel_m_s) * upm(init_rng);
+          for (int k = 0; k < 3; ++k)
+            w[static_cast<std::size_t>(k)] =
+                static_cast<double>(cfg_.init_omega_rad_s) * upm(init_rng);
         }
         sim_->setUavState(g, i, p, v, q, w);
       }
       std::array<double, 3>& f = dist_force_[ai];
       f = {0.0, 0.0, 0.0};
       if (cfg_.disturbance_force_std_n > 0.0f) {
-        for (double& fk : f) fk = static_cast<double>(cfg_.disturbance_force_std_n) * normal(init_rng);
+        for (double& fk : f)
+          fk = static_cast<double>(cfg_.disturbance_force_std_n) * normal(init_rng);
         sim_->setExternalForce(g, i, {f[0], f[1], f[2]});
       }
     }
@@ -350,11 +389,13 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)].valid = false;
   transit_clock0_[static_cast<std::size_t>(g)] = 0;
   if (from != nullptr) {  // the snapshot's references, at the point they had reached
-    for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].plan;
+    for (int i = 0; i < n; ++i)
+      plans_[base + static_cast<std::size_t>(i)] = from->agents[static_cast<std::size_t>(i)].plan;
     transit_clock0_[static_cast<std::size_t>(g)] = from->transit_clock;
   } else if (cfg_.transit) {  // from the episode's initial states
     Rng transit_rng(seed ^ 0x7a3517c0de5eed01ULL);
-    if (std::uniform_real_distribution<float>(0.0f, 1.0f)(transit_rng) < cfg_.transit_prob) planTransits(g);
+    if (std::uniform_real_distribution<float>(0.0f, 1.0f)(transit_rng) < cfg_.transit_prob)
+      planTransits(g);
   }
   fillPriv(g, &priv_[base * kPrivDim]);
   running_[static_cast<std::size_t>(g)] = EpisodeStats{};
@@ -364,11 +405,13 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   tail_count_[static_cast<std::size_t>(g)] = 0;
   settle_[static_cast<std::size_t>(g)] = 0;
   steps_[static_cast<std::size_t>(g)] = 0;
-  buildObs(g, &obs_[static_cast<std::size_t>(g) * stride()], &order_[base * static_cast<std::size_t>(n)], true);
+  buildObs(g, &obs_[static_cast<std::size_t>(g) * stride()],
+           &order_[base * static_cast<std::size_t>(n)], true);
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) {
     prev_goal_dist_[base + static_cast<std::size_t>(i)] =
-        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m, referenceAt(base + static_cast<std::size_t>(i), 0).pos_m);
+        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m,
+              referenceAt(base + static_cast<std::size_t>(i), 0).pos_m);
   }
   from_snapshot_[static_cast<std::size_t>(g)] = from != nullptr ? 1 : 0;
   if (replayOn()) {  // the ring restarts with the episode's first state
@@ -392,27 +435,37 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     cands[static_cast<std::size_t>(i)].vel_m_s = core[static_cast<std::size_t>(i)].vel_m_s;
   }
   std::normal_distribution<float> normal(0.0f, 1.0f);
-  const bool noisy = add_noise && (cfg_.obs_noise_pos_m > 0.0f || cfg_.obs_noise_rot > 0.0f ||
-                                   cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
+  const bool noisy =
+      add_noise && (cfg_.obs_noise_pos_m > 0.0f || cfg_.obs_noise_rot > 0.0f ||
+                    cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
   for (int i = 0; i < n; ++i) {
     flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
     // The goal input as FlightCore builds it onboard: the reference, led along its velocity.
-    const flight::TransitReference ref = referenceAt(base + static_cast<std::size_t>(i), steps_[static_cast<std::size_t>(g)]);
+    const flight::TransitReference ref =
+        referenceAt(base + static_cast<std::size_t>(i), steps_[static_cast<std::size_t>(g)]);
     flight::Vec3f goal = ref.pos_m;
-    for (int k = 0; k < 3; ++k) goal[static_cast<std::size_t>(k)] += ref.vel_m_s[static_cast<std::size_t>(k)] * cfg_.actor_goal_lead_s;
-    const flight::Status s = flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n,
-                                                      goal,
-                                                      prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw,
-                                                      &hist_[base + static_cast<std::size_t>(i)]);
-    if (s != flight::Status::kOk || !present(g, i)) raw = flight::Observation{};  // crashed/parked/absent: zero obs
+    for (int k = 0; k < 3; ++k)
+      goal[static_cast<std::size_t>(k)] +=
+          ref.vel_m_s[static_cast<std::size_t>(k)] * cfg_.actor_goal_lead_s;
+    const flight::Status s =
+        flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n, goal,
+                                 prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw,
+                                 &hist_[base + static_cast<std::size_t>(i)]);
+    if (s != flight::Status::kOk || !present(g, i))
+      raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
     if (noisy) {
-      for (int e = 0; e < 9; ++e) obs.self[static_cast<std::size_t>(e)] += cfg_.obs_noise_rot * normal(rng_);
+      for (int e = 0; e < 9; ++e)
+        obs.self[static_cast<std::size_t>(e)] += cfg_.obs_noise_rot * normal(rng_);
       for (int e = 0; e < 3; ++e) {
-        obs.self[static_cast<std::size_t>(flight::kObsPosition + e)] += cfg_.obs_noise_pos_m * normal(rng_);
-        obs.self[static_cast<std::size_t>(flight::kObsGoal + e)] += cfg_.obs_noise_pos_m * normal(rng_);
-        obs.self[static_cast<std::size_t>(flight::kObsVelocity + e)] += cfg_.obs_noise_vel_m_s * normal(rng_);
-        obs.self[static_cast<std::size_t>(flight::kObsOmega + e)] += cfg_.obs_noise_omega_rad_s * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsPosition + e)] +=
+            cfg_.obs_noise_pos_m * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsGoal + e)] +=
+            cfg_.obs_noise_pos_m * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsVelocity + e)] +=
+            cfg_.obs_noise_vel_m_s * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsOmega + e)] +=
+            cfg_.obs_noise_omega_rad_s * normal(rng_);
       }
     }
     flight::normaliseObservation(obs, norm_, &obs);
@@ -421,13 +474,17 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     for (int j = 0; j < flight::kMaxNeighbours; ++j) {
       for (int e = 0; e < flight::kNeighbourDim; ++e) {
         o[flight::kSelfDim + j * flight::kNeighbourDim + e] =
-            j < obs.neighbour_count ? obs.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)] : 0.0f;
+            j < obs.neighbour_count
+                ? obs.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)]
+                : 0.0f;
       }
-      o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j] = j < obs.neighbour_count ? 1.0f : 0.0f;
+      o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j] =
+          j < obs.neighbour_count ? 1.0f : 0.0f;
     }
     // Action history (the flight core's ring, newest first, not normalised) after the mask:
     // what the core's actor appends to its first layer's input.
-    for (int e = 0; e < 4 * cfg_.action_history; ++e) o[kObsDim + e] = obs.history[static_cast<std::size_t>(e)];
+    for (int e = 0; e < 4 * cfg_.action_history; ++e)
+      o[kObsDim + e] = obs.history[static_cast<std::size_t>(e)];
     if (!present(g, i)) std::fill(o, o + obsDim(), 0.0f);  // (noise was drawn all the same)
     // Critic order: own agent first, then the others by distance (ties by id).
     std::uint8_t* ord = order_dst + static_cast<std::size_t>(i * n);
@@ -437,10 +494,12 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
     std::sort(idx.begin(), idx.begin() + n, [&](int a, int b) {
       if (a == i || b == i) return a == i && b != i;
       if (present(g, a) != present(g, b)) return present(g, a);  // absent agents last
-      const float da = dist3(core[static_cast<std::size_t>(a)].pos_m, pi), db = dist3(core[static_cast<std::size_t>(b)].pos_m, pi);
+      const float da = dist3(core[static_cast<std::size_t>(a)].pos_m, pi),
+                  db = dist3(core[static_cast<std::size_t>(b)].pos_m, pi);
       return da < db || (da == db && a < b);
     });
-    for (int k = 0; k < n; ++k) ord[k] = static_cast<std::uint8_t>(idx[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < n; ++k)
+      ord[k] = static_cast<std::uint8_t>(idx[static_cast<std::size_t>(k)]);
   }
 }
 
@@ -455,8 +514,12 @@ void SwarmEnv::fillPriv(int g, float* dst) const {
     float* o = dst + static_cast<std::size_t>(i) * kPrivDim;
     const sim::UavState& s = st[static_cast<std::size_t>(sim_->slot(g, i))];
     const bool on = present(g, i) && s.alive;
-    for (int k = 0; k < 4; ++k) o[k] = on ? static_cast<float>((s.rotor_rad_s[static_cast<std::size_t>(k)] / wh - 1.0) / c) : 0.0f;
-    for (int k = 0; k < 3; ++k) o[4 + k] = on ? static_cast<float>(dist_force_[ai][static_cast<std::size_t>(k)] / f_ref) : 0.0f;
+    for (int k = 0; k < 4; ++k)
+      o[k] = on ? static_cast<float>((s.rotor_rad_s[static_cast<std::size_t>(k)] / wh - 1.0) / c)
+                : 0.0f;
+    for (int k = 0; k < 3; ++k)
+      o[4 + k] =
+          on ? static_cast<float>(dist_force_[ai][static_cast<std::size_t>(k)] / f_ref) : 0.0f;
   }
 }
 
@@ -464,7 +527,8 @@ float SwarmEnv::swarmError(int g) const {
   const int n = liveCount(g);
   std::array<flight::Vec3f, 32> pos{};
   const auto& st = sim_->result().states;
-  for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+  for (int i = 0; i < n; ++i)
+    pos[static_cast<std::size_t>(i)] = toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
   flight::FormationSpec spec;
   spec.size_m = cfg_.radius_m;
   return flight::swarmError(pos.data(), n, flight::formationRadius(spec, n));
@@ -474,7 +538,9 @@ void SwarmEnv::step(const float* actions) {
   const int n = cfg_.uavs;
   const std::size_t gn = static_cast<std::size_t>(cfg_.groups * n);
   for (std::size_t s = 0; s < gn; ++s) {
-    for (int k = 0; k < 4; ++k) actions_[s][static_cast<std::size_t>(k)] = std::clamp(actions[s * 4 + static_cast<std::size_t>(k)], -1.0f, 1.0f);
+    for (int k = 0; k < 4; ++k)
+      actions_[s][static_cast<std::size_t>(k)] =
+          std::clamp(actions[s * 4 + static_cast<std::size_t>(k)], -1.0f, 1.0f);
   }
   const sim::StepResult& res = sim_->step(actions_);
   std::array<bool, 32> crashed{};
@@ -493,7 +559,9 @@ void SwarmEnv::step(const float* actions) {
     }
     const int live = liveCount(g);
     std::array<flight::Vec3f, 32> pos{};
-    for (int i = 0; i < n; ++i) pos[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
+    for (int i = 0; i < n; ++i)
+      pos[static_cast<std::size_t>(i)] =
+          toCore(res.states[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m;
     double slot_err = 0.0;
     double rew_sum = 0.0;
     bool left_box = false;
@@ -518,14 +586,18 @@ void SwarmEnv::step(const float* actions) {
       in.u_prev = prev_u_[ai];
       float nearest = 1e9f;
       for (int j = 0; j < live; ++j) {
-        if (j != i) nearest = std::min(nearest, dist3(pos[static_cast<std::size_t>(i)], pos[static_cast<std::size_t>(j)]));
+        if (j != i)
+          nearest = std::min(
+              nearest, dist3(pos[static_cast<std::size_t>(i)], pos[static_cast<std::size_t>(j)]));
       }
       in.nearest_m = nearest;
       in.crashed = crashed[static_cast<std::size_t>(i)];
       const RewardTerms t = trainer::rewardTerms(reward_cfg_, in);
       std::copy(t.begin(), t.end(), &terms_[ai * kRewardTerms]);
       rew_[ai] = combineReward(reward_cfg_, t);
-      if (cfg_.terminate_dist_m > 0.0f && !in.crashed && norm3(in.pos_err_m) > cfg_.terminate_dist_m) left_box = true;
+      if (cfg_.terminate_dist_m > 0.0f && !in.crashed &&
+          norm3(in.pos_err_m) > cfg_.terminate_dist_m)
+        left_box = true;
       rew_sum += static_cast<double>(rew_[ai]);
       const float d = norm3(in.pos_err_m);
       prev_goal_dist_[ai] = d;
@@ -550,7 +622,9 @@ void SwarmEnv::step(const float* actions) {
       err_tail_[gi] += static_cast<double>(err);
       slot_tail_[gi] += slot_err;
       const sim::UavState& s0 = res.states[static_cast<std::size_t>(sim_->slot(g, 0))];
-      for (int k = 0; k < 3; ++k) diag_tail_[gi][static_cast<std::size_t>(k)] += static_cast<double>(pos[0][static_cast<std::size_t>(k)] - slots_[base][static_cast<std::size_t>(k)]);
+      for (int k = 0; k < 3; ++k)
+        diag_tail_[gi][static_cast<std::size_t>(k)] += static_cast<double>(
+            pos[0][static_cast<std::size_t>(k)] - slots_[base][static_cast<std::size_t>(k)]);
       diag_tail_[gi][3] += std::fabs(s0.omega_rad_s[2]);
       ++tail_count_[gi];
     }
@@ -561,7 +635,9 @@ void SwarmEnv::step(const float* actions) {
       if (tail_count_[gi] > 0) {
         ep.swarm_error_m = err_tail_[gi] / tail_count_[gi];
         ep.slot_error_m = slot_tail_[gi] / tail_count_[gi];
-        for (int k = 0; k < 3; ++k) ep.err_tail_m[static_cast<std::size_t>(k)] = diag_tail_[gi][static_cast<std::size_t>(k)] / tail_count_[gi];
+        for (int k = 0; k < 3; ++k)
+          ep.err_tail_m[static_cast<std::size_t>(k)] =
+              diag_tail_[gi][static_cast<std::size_t>(k)] / tail_count_[gi];
         ep.yaw_rate_tail = diag_tail_[gi][3] / tail_count_[gi];
       } else {  // crashed before the tail window: report the state at the crash
         ep.swarm_error_m = static_cast<double>(err);
@@ -585,11 +661,14 @@ void SwarmEnv::step(const float* actions) {
           } else {
             coll_store_[store_next_] = snap;
           }
-          store_next_ = (store_next_ + 1) % static_cast<std::size_t>(cfg_.collision_replay_capacity);
+          store_next_ =
+              (store_next_ + 1) % static_cast<std::size_t>(cfg_.collision_replay_capacity);
           ++coll_stored_;
         }
-        if (!coll_store_.empty() && std::uniform_real_distribution<float>(0.0f, 1.0f)(rng_) < cfg_.collision_replay_prob) {
-          from = &coll_store_[std::uniform_int_distribution<std::size_t>(0, coll_store_.size() - 1)(rng_)];
+        if (!coll_store_.empty() &&
+            std::uniform_real_distribution<float>(0.0f, 1.0f)(rng_) < cfg_.collision_replay_prob) {
+          from = &coll_store_[std::uniform_int_distribution<std::size_t>(
+              0, coll_store_.size() - 1)(rng_)];
           ++coll_restarts_;
         }
       }
@@ -603,10 +682,13 @@ void SwarmEnv::step(const float* actions) {
         takeSnapshot(g, &ring_[gi][static_cast<std::size_t>(head)]);
         ring_count_[gi] = std::min(ring_count_[gi] + 1, ring_len_);
       }
-      std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(), &obs_[gi * stride()]);
-      std::copy(&next_order_[base * static_cast<std::size_t>(n)], &next_order_[base * static_cast<std::size_t>(n)] + n * n,
+      std::copy(&next_obs_[gi * stride()], &next_obs_[gi * stride()] + stride(),
+                &obs_[gi * stride()]);
+      std::copy(&next_order_[base * static_cast<std::size_t>(n)],
+                &next_order_[base * static_cast<std::size_t>(n)] + n * n,
                 &order_[base * static_cast<std::size_t>(n)]);
-      std::copy(&next_priv_[base * kPrivDim], &next_priv_[base * kPrivDim] + static_cast<std::size_t>(n) * kPrivDim,
+      std::copy(&next_priv_[base * kPrivDim],
+                &next_priv_[base * kPrivDim] + static_cast<std::size_t>(n) * kPrivDim,
                 &priv_[base * kPrivDim]);
     }
   }

@@ -25,7 +25,9 @@ std::vector<float> rowMajor(const ParamSet& p, const Block& b) {
 flight::FloatTensors ExportedTensors::view() const {
   flight::FloatTensors v;
   for (int i = 0; i < flight::kTensorCount; ++i) {
-    v.t[static_cast<std::size_t>(i)] = data[static_cast<std::size_t>(i)].empty() ? nullptr : data[static_cast<std::size_t>(i)].data();
+    v.t[static_cast<std::size_t>(i)] = data[static_cast<std::size_t>(i)].empty()
+                                           ? nullptr
+                                           : data[static_cast<std::size_t>(i)].data();
   }
   return v;
 }
@@ -36,8 +38,10 @@ ExportedTensors exportTensors(const Actor& actor) {
   const ActorConfig& c = actor.config();
   const ParamSet& p = actor.params();
   const auto& layers = actor.mlp().layers();
-  if (layers.size() != 3) throw std::invalid_argument("export: the flight core actor has 2 hidden layers");
-  e.desc.variant = c.kind == ActorKind::kGat ? flight::ActorVariant::kGat : flight::ActorVariant::kMlp;
+  if (layers.size() != 3)
+    throw std::invalid_argument("export: the flight core actor has 2 hidden layers");
+  e.desc.variant =
+      c.kind == ActorKind::kGat ? flight::ActorVariant::kGat : flight::ActorVariant::kMlp;
   e.desc.neighbour_dim = c.kind == ActorKind::kGat ? static_cast<std::uint32_t>(c.attn_dn) : 6u;
   e.desc.key_dim = c.kind == ActorKind::kGat ? static_cast<std::uint32_t>(c.dk) : 0u;
   e.desc.attn_dim = c.kind == ActorKind::kGat ? static_cast<std::uint32_t>(c.dh) : 0u;
@@ -47,8 +51,11 @@ ExportedTensors exportTensors(const Actor& actor) {
     throw std::invalid_argument("export: action history above flight::kMaxActionHistory");
   }
   e.desc.action_history = static_cast<std::uint32_t>(c.obs.hist);
-  e.desc.hidden_activation = c.tanh_hidden ? flight::HiddenActivation::kTanh : flight::HiddenActivation::kRelu;
-  auto put = [&](TensorId id, std::vector<float> v) { e.data[static_cast<std::size_t>(id)] = std::move(v); };
+  e.desc.hidden_activation =
+      c.tanh_hidden ? flight::HiddenActivation::kTanh : flight::HiddenActivation::kRelu;
+  auto put = [&](TensorId id, std::vector<float> v) {
+    e.data[static_cast<std::size_t>(id)] = std::move(v);
+  };
   if (c.kind == ActorKind::kGat) {
     const Attention& att = actor.attention();
     put(TensorId::kWq, rowMajor(p, att.wq()));
@@ -82,7 +89,8 @@ std::vector<std::uint8_t> buildWeightFile(const Actor& actor, const flight::Norm
   std::vector<std::uint8_t> bytes(need);
   std::size_t written = 0;
   const flight::Status s = flight::writeWeightFile(src, bytes.data(), bytes.size(), &written);
-  if (s != flight::Status::kOk) throw std::runtime_error(std::string("export: ") + flight::statusMessage(s));
+  if (s != flight::Status::kOk)
+    throw std::runtime_error(std::string("export: ") + flight::statusMessage(s));
   bytes.resize(written);
   return bytes;
 }
@@ -103,7 +111,8 @@ void writeFileAtomic(const std::string& path, const std::string& bytes) {
   }
   // fsync before rename: after a crash the new name never points at a half-written file.
   if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(tmp + ": fsync/close failed");
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename: " + std::strerror(errno));
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(path + ": rename: " + std::strerror(errno));
 }
 
 void writeFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes) {
@@ -113,7 +122,8 @@ void writeFileAtomic(const std::string& path, const std::vector<std::uint8_t>& b
 std::vector<std::uint8_t> readFileBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open");
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in),
+                                   std::istreambuf_iterator<char>());
 }
 
 }  // namespace trainer

@@ -38,21 +38,32 @@ void Linear::backward(ParamSet& p, const CMatRef& x, const CMatRef& dy, Mat* dx)
 
 void activate(Activation act, Mat& y) {
   switch (act) {
-    case Activation::kNone: break;
-    case Activation::kRelu: y = y.cwiseMax(0.0f); break;
-    case Activation::kTanh: y = y.array().tanh().matrix(); break;
+    case Activation::kNone:
+      break;
+    case Activation::kRelu:
+      y = y.cwiseMax(0.0f);
+      break;
+    case Activation::kTanh:
+      y = y.array().tanh().matrix();
+      break;
   }
 }
 
 void activationBackward(Activation act, const Mat& y, Mat& dy) {
   switch (act) {
-    case Activation::kNone: break;
-    case Activation::kRelu: dy = (y.array() > 0.0f).select(dy, 0.0f); break;
-    case Activation::kTanh: dy.array() *= 1.0f - y.array().square(); break;
+    case Activation::kNone:
+      break;
+    case Activation::kRelu:
+      dy = (y.array() > 0.0f).select(dy, 0.0f);
+      break;
+    case Activation::kTanh:
+      dy.array() *= 1.0f - y.array().square();
+      break;
   }
 }
 
-Mlp::Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act, Activation hidden_act)
+Mlp::Mlp(ParamSet& p, int in_dim, const std::vector<int>& hidden, int out_dim, Activation out_act,
+         Activation hidden_act)
     : out_act_(out_act), hidden_act_(hidden_act) {
   int prev = in_dim;
   for (int h : hidden) {

@@ -80,9 +80,12 @@ void Learner::gatherBatch(const ReplayBuffer& rb) {
       }
       const int jn = rb.nextOrder(s.row, s.agent, k);
       present_[static_cast<std::size_t>(b * N + k)] = rb.live(s.row, jn) ? 1 : 0;
-      obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn), D);
-      x_next_.col(b).segment(k * F, S) = obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k).head(S);
-      if (P > 0) x_next_.col(b).segment(k * F + S, P) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn) + D, P);
+      obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k) =
+          Eigen::Map<const Vec>(rb.nextObs(s.row, jn), D);
+      x_next_.col(b).segment(k * F, S) =
+          obs_next_all_.col(static_cast<Eigen::Index>(b) * N + k).head(S);
+      if (P > 0)
+        x_next_.col(b).segment(k * F + S, P) = Eigen::Map<const Vec>(rb.nextObs(s.row, jn) + D, P);
     }
     obs_own_.col(b) = Eigen::Map<const Vec>(rb.obs(s.row, s.agent), D);
     rew_(b) = rb.reward(s.row, s.agent);
@@ -120,7 +123,8 @@ UpdateStats Learner::update(ReplayBuffer& rb, bool allow_actor) {
   }
   y_.resize(1, B);
   y_ = critic_targets_[0].forward(x_next_);
-  for (std::size_t i = 1; i < critic_targets_.size(); ++i) y_ = y_.cwiseMin(critic_targets_[i].forward(x_next_));
+  for (std::size_t i = 1; i < critic_targets_.size(); ++i)
+    y_ = y_.cwiseMin(critic_targets_[i].forward(x_next_));
   for (int b = 0; b < B; ++b) y_(0, b) = rew_(b) + a.gamma * not_done_(b) * y_(0, b);
 
   UpdateStats st;
@@ -203,13 +207,15 @@ template <class Floats>
 void writeFloats(std::ostream& os, const Floats& v) {
   const std::uint64_t n = v.size();
   os.write(reinterpret_cast<const char*>(&n), sizeof n);
-  os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(float)));
+  os.write(reinterpret_cast<const char*>(v.data()),
+           static_cast<std::streamsize>(n * sizeof(float)));
 }
 template <class Floats>
 void readFloats(std::istream& is, Floats& v) {
   std::uint64_t n = 0;
   is.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!is || n != v.size()) throw std::runtime_error("checkpoint: network shape differs from the config");
+  if (!is || n != v.size())
+    throw std::runtime_error("checkpoint: network shape differs from the config");
   is.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(float)));
 }
 void saveAdam(std::ostream& os, const Adam& o) {

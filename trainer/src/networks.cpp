@@ -43,7 +43,8 @@ const Mat& Actor::forward(const CMatRef& obs) {
   for (int b = 0; b < batch; ++b) {
     mask_(0, b) = 1.0f;  // self: n = 0, always present
     for (int j = 0; j < L.k; ++j) {
-      n_.col(b * entries + 1 + j) = obs.col(b).segment(L.nbrOffset() + j * L.nbr_feat, cfg_.attn_dn);
+      n_.col(b * entries + 1 + j) =
+          obs.col(b).segment(L.nbrOffset() + j * L.nbr_feat, cfg_.attn_dn);
       mask_(1 + j, b) = obs(L.maskOffset() + j, b) > 0.5f ? 1.0f : 0.0f;
     }
   }
@@ -65,15 +66,24 @@ void Actor::backward(const CMatRef& du) {
 }
 
 Critic::Critic(const CriticConfig& cfg) : cfg_(cfg) {
-  mlp_ = Mlp(params_, cfg.inDim(), cfg.hidden, 1, Activation::kNone, cfg.tanh_hidden ? Activation::kTanh : Activation::kRelu);
+  mlp_ = Mlp(params_, cfg.inDim(), cfg.hidden, 1, Activation::kNone,
+             cfg.tanh_hidden ? Activation::kTanh : Activation::kRelu);
 }
 
-void Critic::initWeights(Rng& rng) { mlp_.initWeights(params_, rng, 1.0f); }
+void Critic::initWeights(Rng& rng) {
+  mlp_.initWeights(params_, rng, 1.0f);
+}
 
-void Critic::setOutputBias(float q0) { params_.value(mlp_.layers().back().b).setConstant(q0); }
+void Critic::setOutputBias(float q0) {
+  params_.value(mlp_.layers().back().b).setConstant(q0);
+}
 
-const Mat& Critic::forward(const CMatRef& x) { return mlp_.forward(params_, x); }
+const Mat& Critic::forward(const CMatRef& x) {
+  return mlp_.forward(params_, x);
+}
 
-void Critic::backward(const CMatRef& dq, Mat* dx) { mlp_.backward(params_, dq, dx); }
+void Critic::backward(const CMatRef& dq, Mat* dx) {
+  mlp_.backward(params_, dq, dx);
+}
 
 }  // namespace trainer

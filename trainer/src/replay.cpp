@@ -22,7 +22,8 @@ ReplayBuffer::ReplayBuffer(const ReplayConfig& cfg) : cfg_(cfg) {
   ord_.assign(rows * n * n, 0);
   next_ord_.assign(rows * n * n, 0);
   live_.assign(rows * n, 0);
-  if (cfg.store_reward_terms) terms_.assign(rows * n * static_cast<std::size_t>(kRewardTerms), 0.0f);
+  if (cfg.store_reward_terms)
+    terms_.assign(rows * n * static_cast<std::size_t>(kRewardTerms), 0.0f);
   if (cfg.prioritized) tree_.resize(rows * n);
 }
 
@@ -31,10 +32,12 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
                        const std::uint8_t* live, const float* reward_terms) {
   const std::size_t row = next_;
   if (cfg_.store_reward_terms != (reward_terms != nullptr)) {
-    throw std::invalid_argument("replay: reward terms given to a buffer that does not store them, or missing");
+    throw std::invalid_argument(
+        "replay: reward terms given to a buffer that does not store them, or missing");
   }
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
-  if (live != nullptr && live[0] == 0) throw std::invalid_argument("replay: agent 0 of a row must be present");
+  if (live != nullptr && live[0] == 0)
+    throw std::invalid_argument("replay: agent 0 of a row must be present");
   if (size_ == cfg_.capacity_steps) {  // overwriting the oldest row
     for (std::size_t a = 0; a < n; ++a) live_transitions_ -= live_[row * n + a];
   }
@@ -42,12 +45,16 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
     live_[row * n + a] = (live == nullptr || live[a] != 0) ? 1 : 0;
     live_transitions_ += live_[row * n + a];
   }
-  std::copy(obs, obs + n * static_cast<std::size_t>(cfg_.obs_dim), &obs_[idx(row, 0, cfg_.obs_dim)]);
-  std::copy(next_obs, next_obs + n * static_cast<std::size_t>(cfg_.obs_dim), &next_obs_[idx(row, 0, cfg_.obs_dim)]);
-  std::copy(act, act + n * static_cast<std::size_t>(cfg_.act_dim), &act_[idx(row, 0, cfg_.act_dim)]);
+  std::copy(obs, obs + n * static_cast<std::size_t>(cfg_.obs_dim),
+            &obs_[idx(row, 0, cfg_.obs_dim)]);
+  std::copy(next_obs, next_obs + n * static_cast<std::size_t>(cfg_.obs_dim),
+            &next_obs_[idx(row, 0, cfg_.obs_dim)]);
+  std::copy(act, act + n * static_cast<std::size_t>(cfg_.act_dim),
+            &act_[idx(row, 0, cfg_.act_dim)]);
   std::copy(rew, rew + n, &rew_[row * n]);
   if (reward_terms != nullptr) {
-    std::copy(reward_terms, reward_terms + n * static_cast<std::size_t>(kRewardTerms), &terms_[idx(row, 0, kRewardTerms)]);
+    std::copy(reward_terms, reward_terms + n * static_cast<std::size_t>(kRewardTerms),
+              &terms_[idx(row, 0, kRewardTerms)]);
   }
   term_[row] = terminal ? 1 : 0;
   std::copy(order, order + n * n, &ord_[idx(row, 0, cfg_.agents)]);
@@ -55,22 +62,24 @@ void ReplayBuffer::add(const float* obs, const float* act, const float* rew, con
   if (cfg_.prioritized) {
     // New transitions get the current maximum priority so each is replayed at least once soon.
     // Absent agents get priority 0: never sampled.
-    for (std::size_t a = 0; a < n; ++a) tree_.set(row * n + a, live_[row * n + a] ? max_priority_ : 0.0);
+    for (std::size_t a = 0; a < n; ++a)
+      tree_.set(row * n + a, live_[row * n + a] ? max_priority_ : 0.0);
   }
   next_ = (next_ + 1) % cfg_.capacity_steps;
   size_ = std::min(size_ + 1, cfg_.capacity_steps);
 }
 
 void ReplayBuffer::append(const ReplayBuffer& src) {
-  if (src.cfg_.agents != cfg_.agents || src.cfg_.obs_dim != cfg_.obs_dim || src.cfg_.act_dim != cfg_.act_dim ||
-      src.cfg_.store_reward_terms != cfg_.store_reward_terms) {
+  if (src.cfg_.agents != cfg_.agents || src.cfg_.obs_dim != cfg_.obs_dim ||
+      src.cfg_.act_dim != cfg_.act_dim || src.cfg_.store_reward_terms != cfg_.store_reward_terms) {
     throw std::invalid_argument("replay: append from a buffer with another row layout");
   }
   const std::size_t first = src.size_ < src.cfg_.capacity_steps ? 0 : src.next_;
   for (std::size_t k = 0; k < src.size_; ++k) {
     const std::size_t r = (first + k) % src.cfg_.capacity_steps;
     add(&src.obs_[src.idx(r, 0, cfg_.obs_dim)], &src.act_[src.idx(r, 0, cfg_.act_dim)],
-        &src.rew_[r * static_cast<std::size_t>(cfg_.agents)], &src.next_obs_[src.idx(r, 0, cfg_.obs_dim)], src.term_[r] != 0,
+        &src.rew_[r * static_cast<std::size_t>(cfg_.agents)],
+        &src.next_obs_[src.idx(r, 0, cfg_.obs_dim)], src.term_[r] != 0,
         &src.ord_[src.idx(r, 0, cfg_.agents)], &src.next_ord_[src.idx(r, 0, cfg_.agents)],
         &src.live_[r * static_cast<std::size_t>(cfg_.agents)],
         cfg_.store_reward_terms ? &src.terms_[src.idx(r, 0, kRewardTerms)] : nullptr);
@@ -89,7 +98,8 @@ void ReplayBuffer::clear() {
 }
 
 void ReplayBuffer::relabel(const RewardConfig& c) {
-  if (!cfg_.store_reward_terms) throw std::logic_error("replay: relabel without stored reward terms");
+  if (!cfg_.store_reward_terms)
+    throw std::logic_error("replay: relabel without stored reward terms");
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
   for (std::size_t row = 0; row < size_; ++row) {
     for (std::size_t a = 0; a < n; ++a) {
@@ -102,14 +112,17 @@ void ReplayBuffer::relabel(const RewardConfig& c) {
 }
 
 double ReplayBuffer::beta(long long update_step) const {
-  const double f = cfg_.beta_steps > 0
-                       ? std::min(1.0, static_cast<double>(update_step) / static_cast<double>(cfg_.beta_steps))
-                       : 1.0;
-  return static_cast<double>(cfg_.beta_start) + f * static_cast<double>(cfg_.beta_end - cfg_.beta_start);
+  const double f =
+      cfg_.beta_steps > 0
+          ? std::min(1.0, static_cast<double>(update_step) / static_cast<double>(cfg_.beta_steps))
+          : 1.0;
+  return static_cast<double>(cfg_.beta_start) +
+         f * static_cast<double>(cfg_.beta_end - cfg_.beta_start);
 }
 
 double ReplayBuffer::probability(std::size_t row, int agent) const {
-  const std::size_t leaf = row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent);
+  const std::size_t leaf =
+      row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent);
   if (!cfg_.prioritized) return live_[leaf] ? 1.0 / static_cast<double>(live_transitions_) : 0.0;
   return tree_.get(leaf) / tree_.total();
 }
@@ -155,7 +168,9 @@ void ReplayBuffer::updatePriorities(const std::vector<ReplaySample>& samples, co
   if (!cfg_.prioritized) return;
   const std::size_t n = static_cast<std::size_t>(cfg_.agents);
   for (std::size_t j = 0; j < samples.size(); ++j) {
-    const double p = std::pow(static_cast<double>(std::fabs(td_abs[j])) + static_cast<double>(cfg_.eps), static_cast<double>(cfg_.alpha));
+    const double p =
+        std::pow(static_cast<double>(std::fabs(td_abs[j])) + static_cast<double>(cfg_.eps),
+                 static_cast<double>(cfg_.alpha));
     const std::size_t leaf = samples[j].row * n + static_cast<std::size_t>(samples[j].agent);
     if (live_[leaf] == 0) continue;  // (sample() never returns one; keep absent agents at 0)
     tree_.set(leaf, p);
@@ -190,7 +205,8 @@ void ReplayBuffer::save(std::ostream& os) const {
   writeRows(os, next_obs_, size_ * n * static_cast<std::size_t>(cfg_.obs_dim));
   writeRows(os, act_, size_ * n * static_cast<std::size_t>(cfg_.act_dim));
   writeRows(os, rew_, size_ * n);
-  if (cfg_.store_reward_terms) writeRows(os, terms_, size_ * n * static_cast<std::size_t>(kRewardTerms));
+  if (cfg_.store_reward_terms)
+    writeRows(os, terms_, size_ * n * static_cast<std::size_t>(kRewardTerms));
   writeRows(os, term_, size_);
   writeRows(os, ord_, size_ * n * n);
   writeRows(os, next_ord_, size_ * n * n);
@@ -217,7 +233,8 @@ void ReplayBuffer::load(std::istream& is) {
   readRows(is, next_ord_);
   readRows(is, live_);
   live_transitions_ = 0;
-  for (std::size_t i = 0; i < size_ * static_cast<std::size_t>(cfg_.agents); ++i) live_transitions_ += live_[i];
+  for (std::size_t i = 0; i < size_ * static_cast<std::size_t>(cfg_.agents); ++i)
+    live_transitions_ += live_[i];
   std::vector<double> raw = tree_.raw();
   readRows(is, raw);
   tree_.setRaw(raw);

@@ -9,9 +9,9 @@
 namespace trainer {
 
 void to_json(nlohmann::json& j, const RunRecord& r) {
-  j = {{"algo_flag", r.algo_flag}, {"seed", r.seed},           {"total_steps", r.total_steps},
-       {"attention", r.attention}, {"td3", r.td3},             {"obs_noise", r.obs_noise},
-       {"randomise", r.randomise}, {"groups", r.groups},       {"uavs", r.uavs},
+  j = {{"algo_flag", r.algo_flag}, {"seed", r.seed},      {"total_steps", r.total_steps},
+       {"attention", r.attention}, {"td3", r.td3},        {"obs_noise", r.obs_noise},
+       {"randomise", r.randomise}, {"groups", r.groups},  {"uavs", r.uavs},
        {"uavs_min", r.uavs_min},   {"command", r.command}};
 }
 
@@ -88,17 +88,21 @@ void applyOverrides(const RunOptions& opt, TrainConfig& cfg) {
   if (opt.uavs > 0) cfg.env.uavs = opt.uavs;
   if (opt.uavs_min >= 0) cfg.env.uavs_min = opt.uavs_min;
   if (cfg.env.uavs_min > cfg.env.uavs) {
-    throw std::runtime_error("--uavs-min " + std::to_string(cfg.env.uavs_min) + " exceeds the swarm size " +
-                             std::to_string(cfg.env.uavs));
+    throw std::runtime_error("--uavs-min " + std::to_string(cfg.env.uavs_min) +
+                             " exceeds the swarm size " + std::to_string(cfg.env.uavs));
   }
   if (opt.steps > 0) cfg.algo.total_steps = opt.steps;
 }
 
 void to_json(nlohmann::json& j, const EvalResult& e) {
-  j = {{"swarm_error_m", e.swarm_error_m}, {"slot_error_m", e.slot_error_m},
-       {"crash_rate", e.crash_rate},       {"settle_s", e.settle_s},
-       {"settled", e.settled},             {"held", e.held},
-       {"passes", e.passes()},             {"episodes", e.episodes}};
+  j = {{"swarm_error_m", e.swarm_error_m},
+       {"slot_error_m", e.slot_error_m},
+       {"crash_rate", e.crash_rate},
+       {"settle_s", e.settle_s},
+       {"settled", e.settled},
+       {"held", e.held},
+       {"passes", e.passes()},
+       {"episodes", e.episodes}};
 }
 
 double evalScore(const EvalResult& e, int agents) {
@@ -107,7 +111,8 @@ double evalScore(const EvalResult& e, int agents) {
 }
 
 bool finalEvalExported(const EvalResult& e, bool stop_on_pass) {
-  return e.episodes > 0 && e.crash_rate == 0.0 && e.settled == e.episodes && (!stop_on_pass || e.passes());
+  return e.episodes > 0 && e.crash_rate == 0.0 && e.settled == e.episodes &&
+         (!stop_on_pass || e.passes());
 }
 
 int UpdateSchedule::due(long long env_steps_after, std::size_t replay_rows, double& credit) const {
@@ -124,8 +129,8 @@ int UpdateSchedule::due(long long env_steps_after, std::size_t replay_rows, doub
   return n;
 }
 
-WeightChange weightChangeBetween(const CurriculumConfig& k, const RewardConfig& r, long long before, long long after,
-                                 long long total) {
+WeightChange weightChangeBetween(const CurriculumConfig& k, const RewardConfig& r, long long before,
+                                 long long after, long long total) {
   WeightChange w;
   w.curriculum = k.every_steps > 0 && after / k.every_steps != before / k.every_steps;
   const bool anneal_coll = r.w_coll_anneal_frac > 0.0f && r.w_coll > 0.0f;
@@ -144,12 +149,13 @@ int ChunkPlan::totalUpdates() const {
 }
 
 int chunkIterations(long long chunk_steps, int groups) {
-  if (chunk_steps <= 0 || groups <= 0) throw std::invalid_argument("chunkIterations: chunk_steps and groups must be > 0");
+  if (chunk_steps <= 0 || groups <= 0)
+    throw std::invalid_argument("chunkIterations: chunk_steps and groups must be > 0");
   return static_cast<int>((chunk_steps + groups - 1) / groups);
 }
 
-ChunkPlan planChunk(const UpdateSchedule& s, int iterations, int groups, long long env_steps, long long total,
-                    std::size_t replay_rows, double& credit) {
+ChunkPlan planChunk(const UpdateSchedule& s, int iterations, int groups, long long env_steps,
+                    long long total, std::size_t replay_rows, double& credit) {
   ChunkPlan p;
   for (int i = 0; i < iterations; ++i) {
     const long long before = env_steps + static_cast<long long>(i) * groups;

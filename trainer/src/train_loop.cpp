@@ -19,9 +19,11 @@ namespace trainer {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr std::uint64_t kEvalSeed = 900001;  // same start states for every evaluation
+constexpr std::uint64_t kEvalSeed = 900001;             // same start states for every evaluation
 constexpr std::uint32_t kCheckpointMagic = 0x54504b43;  // "CKPT"
-constexpr std::uint32_t kCheckpointVersion = 6;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward terms (c(d_nn) apart); 6: the actor's moving average
+constexpr std::uint32_t kCheckpointVersion =
+    6;  // 3: replay rows carry the present-agent mask; 4: first pass, reward terms; 5: 8 reward
+        // terms (c(d_nn) apart); 6: the actor's moving average
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -56,13 +58,14 @@ struct RunState {
   EvalResult best_eval;
   EvalResult last_eval;
   FloatBuffer best_actor;
-  FloatBuffer last_eval_actor;     // eval_policy target: the parameters the last evaluation flew (not checkpointed)
+  FloatBuffer last_eval_actor;  // eval_policy target: the parameters the last evaluation flew (not
+                                // checkpointed)
   long long first_pass_step = -1;  // first evaluation that passes (EvalResult::passes)
   double first_pass_wall_s = -1.0;
 };
 
-void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& learner, const ReplayBuffer& rb,
-                    const Rng& rng) {
+void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& learner,
+                    const ReplayBuffer& rb, const Rng& rng) {
   std::ostringstream os(std::ios::binary);
   os.write(reinterpret_cast<const char*>(&kCheckpointMagic), 4);
   os.write(reinterpret_cast<const char*>(&kCheckpointVersion), 4);
@@ -78,7 +81,8 @@ void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& 
   os.write(reinterpret_cast<const char*>(&rs.first_pass_wall_s), sizeof rs.first_pass_wall_s);
   const std::uint64_t nb = rs.best_actor.size();
   os.write(reinterpret_cast<const char*>(&nb), sizeof nb);
-  os.write(reinterpret_cast<const char*>(rs.best_actor.data()), static_cast<std::streamsize>(nb * sizeof(float)));
+  os.write(reinterpret_cast<const char*>(rs.best_actor.data()),
+           static_cast<std::streamsize>(nb * sizeof(float)));
   std::ostringstream rng_text;
   rng_text << rng;
   const std::string rt = rng_text.str();
@@ -90,7 +94,8 @@ void saveCheckpoint(const std::string& path, const RunState& rs, const Learner& 
   writeFileAtomic(path, os.str());
 }
 
-void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, ReplayBuffer& rb, Rng& rng) {
+void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, ReplayBuffer& rb,
+                    Rng& rng) {
   std::ifstream is(path, std::ios::binary);
   if (!is) throw std::runtime_error(path + ": cannot open checkpoint");
   std::uint32_t magic = 0, version = 0;
@@ -98,8 +103,10 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   is.read(reinterpret_cast<char*>(&version), 4);
   if (magic != kCheckpointMagic) throw std::runtime_error(path + ": not a checkpoint");
   if (version != kCheckpointVersion) {
-    throw std::runtime_error(path + ": checkpoint format " + std::to_string(version) + ", this swarm_train reads format " +
-                             std::to_string(kCheckpointVersion) + " (resume with the trainer that wrote it)");
+    throw std::runtime_error(path + ": checkpoint format " + std::to_string(version) +
+                             ", this swarm_train reads format " +
+                             std::to_string(kCheckpointVersion) +
+                             " (resume with the trainer that wrote it)");
   }
   is.read(reinterpret_cast<char*>(&rs.env_steps), sizeof rs.env_steps);
   is.read(reinterpret_cast<char*>(&rs.episodes), sizeof rs.episodes);
@@ -114,7 +121,8 @@ void loadCheckpoint(const std::string& path, RunState& rs, Learner& learner, Rep
   std::uint64_t nb = 0;
   is.read(reinterpret_cast<char*>(&nb), sizeof nb);
   rs.best_actor.resize(nb);
-  is.read(reinterpret_cast<char*>(rs.best_actor.data()), static_cast<std::streamsize>(nb * sizeof(float)));
+  is.read(reinterpret_cast<char*>(rs.best_actor.data()),
+          static_cast<std::streamsize>(nb * sizeof(float)));
   std::uint64_t rl = 0;
   is.read(reinterpret_cast<char*>(&rl), sizeof rl);
   std::string rt(rl, '\0');
@@ -138,7 +146,9 @@ ResolvedRun resolveRun(const RunOptions& cli) {
   r.opt = cli;
   if (r.resuming) {
     std::ifstream rj(fs::path(cli.resume_dir) / "run.json");
-    if (!rj) throw std::runtime_error(cli.resume_dir + ": no run.json (not a swarm_train output directory)");
+    if (!rj)
+      throw std::runtime_error(cli.resume_dir +
+                               ": no run.json (not a swarm_train output directory)");
     nlohmann::json j;
     rj >> j;
     r.opt = resumeOptions(j.get<RunRecord>(), cli, cli.resume_dir);
@@ -170,8 +180,11 @@ class TrainingRun {
   void runChunked();
   int finish();
   // manifest.json: what was run, what was exported, how it evaluated.
-  void writeManifest(const flight::Provenance& prov, const EvalResult& final_eval, bool final_passes, const std::string& run_end);
-  double wall() const { return wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  void writeManifest(const flight::Provenance& prov, const EvalResult& final_eval,
+                     bool final_passes, const std::string& run_end);
+  double wall() const {
+    return wall0_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
 
   RunOptions opt_;
   bool resuming_;
@@ -233,10 +246,12 @@ EnvConfig evalEnvConfig(const TrainConfig& cfg) {
   return e;
 }
 
-ReplayConfig replayConfig(const TrainConfig& cfg, const LearnerConfig& lc, int obs_row_dim, bool scheduled) {
+ReplayConfig replayConfig(const TrainConfig& cfg, const LearnerConfig& lc, int obs_row_dim,
+                          bool scheduled) {
   const int N = cfg.env.uavs;
   ReplayConfig rc;
-  rc.capacity_steps = std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
+  rc.capacity_steps =
+      std::max<std::size_t>(1000, cfg.algo.buffer_transitions / static_cast<std::size_t>(N));
   rc.agents = N;
   rc.obs_dim = obs_row_dim;
   rc.store_reward_terms = scheduled;
@@ -247,7 +262,8 @@ ReplayConfig replayConfig(const TrainConfig& cfg, const LearnerConfig& lc, int o
   rc.eps = cfg.algo.per_eps;
   rc.beta_steps = cfg.algo.per_beta_steps > 0
                       ? cfg.algo.per_beta_steps
-                      : static_cast<long long>(static_cast<double>(cfg.algo.total_steps) * static_cast<double>(cfg.algo.updates_per_step));
+                      : static_cast<long long>(static_cast<double>(cfg.algo.total_steps) *
+                                               static_cast<double>(cfg.algo.updates_per_step));
   return rc;
 }
 
@@ -275,14 +291,16 @@ TrainingRun::TrainingRun(ResolvedRun r)
       eval_target_(cfg_.algo.eval_policy != "actor") {
   if (!resuming_) {
     writeFileAtomic((dir_ / "config.yaml").string(), cfg_.source_text);
-    writeFileAtomic((dir_ / "run.json").string(), nlohmann::json(runRecordOf(opt_, total_)).dump(2));
+    writeFileAtomic((dir_ / "run.json").string(),
+                    nlohmann::json(runRecordOf(opt_, total_)).dump(2));
   }
   // Replay observation rows: the actor's D values, then (asymmetric critic) the privileged P.
   D_ = env_.obsDim();
   DP_ = D_ + P_;
   if (!cfg_.algo.init_actor.empty()) {
     const std::vector<std::uint8_t> raw = readFileBytes(cfg_.algo.init_actor);
-    const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()), cfg_.algo.init_actor, N_, learner_.actor());
+    const ActorInitInfo info = initActorFrom(std::string(raw.begin(), raw.end()),
+                                             cfg_.algo.init_actor, N_, learner_.actor());
     learner_.actorTarget().params().values() = learner_.actor().params().values();
     learner_.actorEma().params().values() = learner_.actor().params().values();
     if (cfg_.algo.anchor_init_alpha > 0.0f) learner_.setAnchorFromActor();
@@ -291,15 +309,18 @@ TrainingRun::TrainingRun(ResolvedRun r)
                         {"source_uavs", info.source_uavs},
                         {"neighbour_inputs_zeroed", info.neighbour_inputs_zeroed},
                         {"anchor_init_alpha", cfg_.algo.anchor_init_alpha}};
-    if (!opt_.quiet && !resuming_) fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg_.algo.init_actor, info.source_uavs,
-                                              info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
+    if (!opt_.quiet && !resuming_)
+      fmt::print("actor initialised from {} (a {}-UAV run{})\n", cfg_.algo.init_actor,
+                 info.source_uavs, info.neighbour_inputs_zeroed ? "; neighbour inputs zeroed" : "");
   }
   rc_ = replayConfig(cfg_, lc_, DP_, scheduled_);
   rb_ = ReplayBuffer(rc_);
   ckpt_ = (dir_ / "checkpoint.bin").string();
   if (resuming_) {
     loadCheckpoint(ckpt_, rs_, learner_, rb_, rng_);
-    if (!opt_.quiet) fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt_.out_dir, rs_.env_steps, rs_.episodes, rb_.size());
+    if (!opt_.quiet)
+      fmt::print("resumed {} at env step {} ({} episodes, replay {} rows)\n", opt_.out_dir,
+                 rs_.env_steps, rs_.episodes, rb_.size());
   }
   if (scheduled_) {
     const RewardConfig rw = rewardAt(cfg_.curriculum, cfg_.reward, rs_.env_steps, total_);
@@ -308,9 +329,12 @@ TrainingRun::TrainingRun(ResolvedRun r)
   }
   const auto mode = resuming_ ? std::ios::app : std::ios::trunc;
   csv_.open((dir_ / "episodes.csv").string(), mode);
-  if (!resuming_) csv_ << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
+  if (!resuming_)
+    csv_ << "episode,env_steps,wall_s,reward_mean,swarm_error,slot_error,crashes,length,eval\n";
   eval_csv_.open((dir_ / "eval.csv").string(), mode);
-  if (!resuming_) eval_csv_ << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,episodes,held,passes\n";
+  if (!resuming_)
+    eval_csv_ << "env_steps,wall_s,updates,swarm_error,slot_error,crash_rate,settle_s,settled,"
+                 "episodes,held,passes\n";
 
   actions_.resize(static_cast<std::size_t>(G_ * N_ * A));
   obs_prev_.resize(static_cast<std::size_t>(G_ * N_ * DP_));  // agent-major rows of DP
@@ -319,7 +343,8 @@ TrainingRun::TrainingRun(ResolvedRun r)
   order_prev_.resize(static_cast<std::size_t>(G_ * N_ * N_));
   present_prev_.assign(static_cast<std::size_t>(G_ * N_), 1);
   pid_u_.resize(actions_.size());
-  bc_cap_ = static_cast<std::size_t>(std::max<long long>(1, cfg_.algo.warmup_random_steps)) * static_cast<std::size_t>(N_);
+  bc_cap_ = static_cast<std::size_t>(std::max<long long>(1, cfg_.algo.warmup_random_steps)) *
+            static_cast<std::size_t>(N_);
   if (pid_warmup_) {
     bc_obs_.resize(bc_cap_ * static_cast<std::size_t>(D_));
     bc_act_.resize(bc_cap_ * 4);
@@ -331,7 +356,8 @@ TrainingRun::TrainingRun(ResolvedRun r)
   last_print_steps_ = rs_.env_steps;
   last_print_wall_ = wall();
   next_eval_ = (rs_.env_steps / cfg_.algo.eval_every_steps + 1) * cfg_.algo.eval_every_steps;
-  next_ckpt_ = (rs_.env_steps / cfg_.algo.checkpoint_every_steps + 1) * cfg_.algo.checkpoint_every_steps;
+  next_ckpt_ =
+      (rs_.env_steps / cfg_.algo.checkpoint_every_steps + 1) * cfg_.algo.checkpoint_every_steps;
 }
 
 WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
@@ -343,8 +369,10 @@ WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
       if (P > 0) std::copy(env_.priv(g) + i * P, env_.priv(g) + (i + 1) * P, row + D);
       obs_act_.col(g * N + i) = Eigen::Map<const Vec>(row, D);
     }
-    std::copy(env_.order(g), env_.order(g) + N * N, &order_prev_[static_cast<std::size_t>(g * N * N)]);
-    std::copy(env_.presentMask(g), env_.presentMask(g) + N, &present_prev_[static_cast<std::size_t>(g * N)]);
+    std::copy(env_.order(g), env_.order(g) + N * N,
+              &order_prev_[static_cast<std::size_t>(g * N * N)]);
+    std::copy(env_.presentMask(g), env_.presentMask(g) + N,
+              &present_prev_[static_cast<std::size_t>(g * N)]);
   }
   const AlgoConfig& a = cfg_.algo;
   const bool in_warmup = rs_.env_steps < a.warmup_random_steps;
@@ -365,22 +393,29 @@ WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
     const Mat& u = policy.forward(obs_act_);
     for (int c = 0; c < G * N; ++c)
       for (int k = 0; k < A; ++k)
-        actions_[static_cast<std::size_t>(c * A + k)] = std::clamp(u(k, c) + noise_.sample(c * A + k, rs_.env_steps, rng_), -1.0f, 1.0f);
+        actions_[static_cast<std::size_t>(c * A + k)] =
+            std::clamp(u(k, c) + noise_.sample(c * A + k, rs_.env_steps, rng_), -1.0f, 1.0f);
   }
   // Absent agents (varying N) fly nothing; their stored action is zero like the critic's.
   for (int c = 0; c < G * N; ++c) {
-    if (!present_prev_[static_cast<std::size_t>(c)]) std::fill_n(&actions_[static_cast<std::size_t>(c * A)], A, 0.0f);
+    if (!present_prev_[static_cast<std::size_t>(c)])
+      std::fill_n(&actions_[static_cast<std::size_t>(c * A)], A, 0.0f);
   }
   // Behaviour cloning of the PID teacher (the interleaved schedule only: it moves the actor).
   if (pid_warmup_ && (in_warmup || a.bc_during_rl)) {
     for (int c = 0; c < G * N; ++c) {
       if (!present_prev_[static_cast<std::size_t>(c)]) continue;
-      std::copy(&obs_prev_[static_cast<std::size_t>(c * DP)], &obs_prev_[static_cast<std::size_t>(c * DP)] + D, &bc_obs_[bc_next_ * static_cast<std::size_t>(D)]);
-      std::copy(&pid_u_[static_cast<std::size_t>(c * A)], &pid_u_[static_cast<std::size_t>(c * A)] + A, &bc_act_[bc_next_ * 4]);
+      std::copy(&obs_prev_[static_cast<std::size_t>(c * DP)],
+                &obs_prev_[static_cast<std::size_t>(c * DP)] + D,
+                &bc_obs_[bc_next_ * static_cast<std::size_t>(D)]);
+      std::copy(&pid_u_[static_cast<std::size_t>(c * A)],
+                &pid_u_[static_cast<std::size_t>(c * A)] + A, &bc_act_[bc_next_ * 4]);
       bc_next_ = (bc_next_ + 1) % bc_cap_;
       bc_size_ = std::min(bc_size_ + 1, bc_cap_);
     }
-    const float bc_rate = (!in_warmup && a.bc_rl_updates_per_step >= 0.0f) ? a.bc_rl_updates_per_step : a.bc_updates_per_step;
+    const float bc_rate = (!in_warmup && a.bc_rl_updates_per_step >= 0.0f)
+                              ? a.bc_rl_updates_per_step
+                              : a.bc_updates_per_step;
     bc_credit_ += static_cast<double>(bc_rate) * G;
     std::uniform_int_distribution<std::size_t> pick(0, bc_size_ - 1);
     while (bc_credit_ >= 1.0 && bc_size_ >= static_cast<std::size_t>(a.batch)) {
@@ -398,20 +433,25 @@ WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
     const float* next = env_.nextObs(g);
     if (P > 0) {
       for (int i = 0; i < N; ++i) {
-        std::copy(env_.nextObs(g) + i * D, env_.nextObs(g) + (i + 1) * D, &obs_next_[static_cast<std::size_t>(i * DP)]);
-        std::copy(env_.nextPriv(g) + i * P, env_.nextPriv(g) + (i + 1) * P, &obs_next_[static_cast<std::size_t>(i * DP + D)]);
+        std::copy(env_.nextObs(g) + i * D, env_.nextObs(g) + (i + 1) * D,
+                  &obs_next_[static_cast<std::size_t>(i * DP)]);
+        std::copy(env_.nextPriv(g) + i * P, env_.nextPriv(g) + (i + 1) * P,
+                  &obs_next_[static_cast<std::size_t>(i * DP + D)]);
       }
       next = obs_next_.data();
     }
-    sink.add(&obs_prev_[static_cast<std::size_t>(g * N * DP)], &actions_[static_cast<std::size_t>(g * N * A)], env_.rewards(g),
-             next, env_.terminal(g), &order_prev_[static_cast<std::size_t>(g * N * N)], env_.nextOrder(g),
-             &present_prev_[static_cast<std::size_t>(g * N)], scheduled_ ? env_.rewardTerms(g) : nullptr);
+    sink.add(&obs_prev_[static_cast<std::size_t>(g * N * DP)],
+             &actions_[static_cast<std::size_t>(g * N * A)], env_.rewards(g), next,
+             env_.terminal(g), &order_prev_[static_cast<std::size_t>(g * N * N)], env_.nextOrder(g),
+             &present_prev_[static_cast<std::size_t>(g * N)],
+             scheduled_ ? env_.rewardTerms(g) : nullptr);
     if (env_.done(g)) {
       const EpisodeStats& ep = env_.lastEpisode(g);
       ++rs_.episodes;
       noise_.resetChannels(g * N * A, N * A);
-      csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},0\n", rs_.episodes, rs_.env_steps + G, wall(), ep.reward_mean,
-                          ep.swarm_error_m, ep.slot_error_m, ep.crashed ? 1 : 0, ep.steps);
+      csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},0\n", rs_.episodes,
+                          rs_.env_steps + G, wall(), ep.reward_mean, ep.swarm_error_m,
+                          ep.slot_error_m, ep.crashed ? 1 : 0, ep.steps);
       recent_reward_ += ep.reward_mean;
       recent_err_ += ep.swarm_error_m;
       recent_slot_ += ep.slot_error_m;
@@ -420,13 +460,15 @@ WeightChange TrainingRun::collectIteration(Actor& policy, ReplayBuffer& sink) {
   }
   const long long steps_before = rs_.env_steps;
   rs_.env_steps += G;
-  const WeightChange change = weightChangeBetween(cfg_.curriculum, cfg_.reward, steps_before, rs_.env_steps, total_);
+  const WeightChange change =
+      weightChangeBetween(cfg_.curriculum, cfg_.reward, steps_before, rs_.env_steps, total_);
   if (change.any()) {
     // New weights from now on (the replay is relabelled on the learner's side).
     const RewardConfig rw = rewardAt(cfg_.curriculum, cfg_.reward, rs_.env_steps, total_);
     env_.setReward(rw);
     if (!opt_.quiet && change.curriculum) {
-      fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n", rs_.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
+      fmt::print("curriculum @ {}: q_pos {:.3f} q_vel {:.4f} q_act {:.4f} (replay relabelled)\n",
+                 rs_.env_steps, rw.q_pos, rw.q_vel, rw.q_act);
     }
   }
   return change;
@@ -442,7 +484,8 @@ void TrainingRun::runEval() {
   // eval_policy target / ema: fly (and remember) the smoothed parameters, then restore.
   if (eval_target_) {
     trained_params_ = learner_.actor().params().values();
-    const Actor& source = cfg_.algo.eval_policy == "ema" ? learner_.actorEma() : learner_.actorTarget();
+    const Actor& source =
+        cfg_.algo.eval_policy == "ema" ? learner_.actorEma() : learner_.actorTarget();
     learner_.actor().params().values() = source.params().values();
   }
   const EvalResult e = evaluate(learner_, eval_env_, kEvalSeed);
@@ -460,19 +503,23 @@ void TrainingRun::runEval() {
     rs_.first_pass_step = rs_.env_steps;
     rs_.first_pass_wall_s = wall();
   }
-  eval_csv_ << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{},{},{}\n", rs_.env_steps, wall(), learner_.updates(),
-                           e.swarm_error_m, e.slot_error_m, e.crash_rate, e.settle_s, e.settled, e.episodes, e.held,
+  eval_csv_ << fmt::format("{},{:.2f},{},{:.5f},{:.5f},{:.3f},{:.3f},{},{},{},{}\n", rs_.env_steps,
+                           wall(), learner_.updates(), e.swarm_error_m, e.slot_error_m,
+                           e.crash_rate, e.settle_s, e.settled, e.episodes, e.held,
                            e.passes() ? 1 : 0);
   eval_csv_.flush();
-  csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},1\n", rs_.episodes, rs_.env_steps, wall(), 0.0,
-                      e.swarm_error_m, e.slot_error_m, static_cast<int>(e.crash_rate * e.episodes + 0.5),
-                      cfg_.env.episode_steps);
+  csv_ << fmt::format("{},{},{:.2f},{:.4f},{:.5f},{:.5f},{},{},1\n", rs_.episodes, rs_.env_steps,
+                      wall(), 0.0, e.swarm_error_m, e.slot_error_m,
+                      static_cast<int>(e.crash_rate * e.episodes + 0.5), cfg_.env.episode_steps);
   if (!opt_.quiet) {
-    fmt::print("eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
-               rs_.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled, e.episodes, e.held,
-               e.episodes, e.settle_s, ust_.q_mean, ust_.critic_loss, e.passes() ? " PASS" : "");
-    fmt::print("  tail offsets |e_x| {:.3f} |e_y| {:.3f} |e_z| {:.3f} m, |omega_z| {:.2f} rad/s\n", e.abs_err_tail_m[0],
-               e.abs_err_tail_m[1], e.abs_err_tail_m[2], e.yaw_rate_tail);
+    fmt::print(
+        "eval @ {} steps ({:.0f} s): E {:.4f} m, slot err {:.4f} m, crash {:.0f}%, settled {}/{}, "
+        "held {}/{}, settle {:.2f} s (Q {:.2f}, loss {:.4f}){}\n",
+        rs_.env_steps, wall(), e.swarm_error_m, e.slot_error_m, 100.0 * e.crash_rate, e.settled,
+        e.episodes, e.held, e.episodes, e.settle_s, ust_.q_mean, ust_.critic_loss,
+        e.passes() ? " PASS" : "");
+    fmt::print("  tail offsets |e_x| {:.3f} |e_y| {:.3f} |e_z| {:.3f} m, |omega_z| {:.2f} rad/s\n",
+               e.abs_err_tail_m[0], e.abs_err_tail_m[1], e.abs_err_tail_m[2], e.yaw_rate_tail);
     std::fflush(stdout);
   }
 }
@@ -482,7 +529,10 @@ bool TrainingRun::afterIteration() {
     next_eval_ += cfg_.algo.eval_every_steps;
     runEval();
     if (cfg_.algo.stop_on_pass && rs_.last_eval.passes()) {
-      if (!opt_.quiet) fmt::print("first passing evaluation at {} env steps, {:.1f} s: stopping (algo.stop_on_pass)\n", rs_.env_steps, wall());
+      if (!opt_.quiet)
+        fmt::print(
+            "first passing evaluation at {} env steps, {:.1f} s: stopping (algo.stop_on_pass)\n",
+            rs_.env_steps, wall());
       return true;
     }
   }
@@ -494,11 +544,15 @@ bool TrainingRun::afterIteration() {
   }
   const double now = wall();
   if (!opt_.quiet && now - last_print_ > 5.0) {
-    const double sps = static_cast<double>(rs_.env_steps - last_print_steps_) / std::max(1e-9, now - last_print_wall_);
+    const double sps = static_cast<double>(rs_.env_steps - last_print_steps_) /
+                       std::max(1e-9, now - last_print_wall_);
     const double eta = sps > 0 ? static_cast<double>(total_ - rs_.env_steps) / sps : 0.0;
-    fmt::print("steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} | bc {:.4f} | ETA {:>5.0f} s\n",
-               rs_.env_steps, rs_.episodes, recent_n_ ? recent_reward_ / recent_n_ : 0.0, recent_n_ ? recent_err_ / recent_n_ : 0.0,
-               recent_n_ ? recent_slot_ / recent_n_ : 0.0, sps, learner_.updates(), bc_loss_, eta);
+    fmt::print(
+        "steps {:>9} ep {:>6} reward {:>9.2f} E {:.4f} slot {:.4f} | {:>7.0f} steps/s | upd {:>8} "
+        "| bc {:.4f} | ETA {:>5.0f} s\n",
+        rs_.env_steps, rs_.episodes, recent_n_ ? recent_reward_ / recent_n_ : 0.0,
+        recent_n_ ? recent_err_ / recent_n_ : 0.0, recent_n_ ? recent_slot_ / recent_n_ : 0.0, sps,
+        learner_.updates(), bc_loss_, eta);
     std::fflush(stdout);
     recent_reward_ = recent_err_ = recent_slot_ = 0.0;
     recent_n_ = 0;
@@ -540,21 +594,25 @@ void TrainingRun::runChunked() {
       if (plan.updates[static_cast<std::size_t>(i)] > 0) {
         learner_.setActorLr(actorLrAt(cfg_.algo, chunk_start + static_cast<long long>(i) * G_));
       }
-      for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u) ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);
+      for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u)
+        ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);
     }
   };
   while (rs_.env_steps < total_) {
     const long long chunk_start = rs_.env_steps;
-    const ChunkPlan plan = planChunk(schedule_, iterations, G_, rs_.env_steps, total_, rb_.size(), rs_.update_credit);
+    const ChunkPlan plan =
+        planChunk(schedule_, iterations, G_, rs_.env_steps, total_, rb_.size(), rs_.update_credit);
     bool weights_changed = false;
     auto collect = [&] {
-      for (int i = 0; i < plan.iterations; ++i) weights_changed = collectIteration(collect_actor, staging).any() || weights_changed;
+      for (int i = 0; i < plan.iterations; ++i)
+        weights_changed = collectIteration(collect_actor, staging).any() || weights_changed;
     };
     if (cfg_.algo.threads == 2) {
       // The learner on a second thread; the collector here. They share nothing until the
       // future's get() (the env, staging, collection RNG and snapshot are the collector's;
       // the learner, its RNG and the replay are the learner's).
-      std::future<void> learner_done = std::async(std::launch::async, learn, std::cref(plan), chunk_start);
+      std::future<void> learner_done =
+          std::async(std::launch::async, learn, std::cref(plan), chunk_start);
       try {
         collect();
       } catch (...) {
@@ -580,7 +638,8 @@ void TrainingRun::runChunked() {
 int TrainingRun::finish() {
   std::string run_end = "step budget";
   if (next_eval_ - cfg_.algo.eval_every_steps != rs_.env_steps) runEval();  // not just evaluated
-  if (cfg_.algo.stop_on_pass && rs_.last_eval.passes()) run_end = "stopped at the first passing evaluation";
+  if (cfg_.algo.stop_on_pass && rs_.last_eval.passes())
+    run_end = "stopped at the first passing evaluation";
   rs_.wall_s = wall();
   csv_.flush();
   saveCheckpoint(ckpt_, rs_, learner_, rb_, rng_);
@@ -590,7 +649,8 @@ int TrainingRun::finish() {
   if (final_passes) {
     rs_.best_step = rs_.env_steps;
     rs_.best_eval = final_eval;
-    if (eval_target_ && !rs_.last_eval_actor.empty()) learner_.actor().params().values() = rs_.last_eval_actor;
+    if (eval_target_ && !rs_.last_eval_actor.empty())
+      learner_.actor().params().values() = rs_.last_eval_actor;
   } else if (!rs_.best_actor.empty()) {
     learner_.actor().params().values() = rs_.best_actor;
   }
@@ -607,15 +667,17 @@ int TrainingRun::finish() {
   writeFileAtomic((dir_ / "actor_params.bin").string(), serialiseActorParams(learner_.actor(), N_));
   writeManifest(prov, final_eval, final_passes, run_end);
   if (!opt_.quiet) {
-    fmt::print("done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash {:.0f}%) -> {}\n", rs_.env_steps,
-               rs_.wall_s, prov.train_steps, rs_.best_eval.swarm_error_m, rs_.best_eval.slot_error_m, 100.0 * rs_.best_eval.crash_rate,
-               (dir_ / "actor.qw").string());
+    fmt::print(
+        "done: {} env steps in {:.1f} s; exported step {} (E {:.4f} m, slot {:.4f} m, crash "
+        "{:.0f}%) -> {}\n",
+        rs_.env_steps, rs_.wall_s, prov.train_steps, rs_.best_eval.swarm_error_m,
+        rs_.best_eval.slot_error_m, 100.0 * rs_.best_eval.crash_rate, (dir_ / "actor.qw").string());
   }
   return 0;
 }
 
-void TrainingRun::writeManifest(const flight::Provenance& prov, const EvalResult& final_eval, bool final_passes,
-                                const std::string& run_end) {
+void TrainingRun::writeManifest(const flight::Provenance& prov, const EvalResult& final_eval,
+                                bool final_passes, const std::string& run_end) {
   const TrainConfig& cfg = cfg_;
   const std::string an = algoName(opt_.algo);
   nlohmann::json m = {
@@ -634,26 +696,39 @@ void TrainingRun::writeManifest(const flight::Provenance& prov, const EvalResult
       {"actor_qw", "actor.qw"},
       {"action_history", cfg.env.action_history},
       {"init_actor", init_actor_json_},
-      {"first_pass", rs_.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs_.first_pass_step}, {"wall_s", rs_.first_pass_wall_s}}
+      {"first_pass", rs_.first_pass_step >= 0 ? nlohmann::json{{"env_steps", rs_.first_pass_step},
+                                                               {"wall_s", rs_.first_pass_wall_s}}
                                               : nlohmann::json(nullptr)},
       {"run_end", run_end},
-      {"reward_final", {{"q_pos", env_.reward().q_pos}, {"q_vel", env_.reward().q_vel}, {"q_act", env_.reward().q_act},
-                        {"w_coll", env_.reward().w_coll}}},
-      {"collision_aware", {{"w_coll", cfg.reward.w_coll},
-                           {"w_coll_anneal_frac", cfg.reward.w_coll_anneal_frac},
-                           {"collision_replay_prob", cfg.env.collision_replay_prob},
-                           {"collision_replay_back_s", cfg.env.collision_replay_back_s},
-                           {"collision_replay_capacity", cfg.env.collision_replay_capacity},
-                           {"snapshots_stored", env_.collisionSnapshotsStored()},
-                           {"episodes_from_snapshot", env_.episodesFromSnapshot()}}},
-      {"network", {{"actor_hidden", cfg.net.actor_hidden}, {"critic_hidden", cfg.net.critic_hidden},
-                   {"dk", cfg.net.dk}, {"dh", cfg.net.dh}, {"attention", cfg.net.attention},
-                   {"twin_critics", lc_.algo.twin_critics}, {"policy_delay", lc_.algo.policy_delay},
-                   {"critic_every", cfg.algo.critic_every}, {"actor_every", cfg.algo.actor_every},
-                   {"asymmetric_critic", cfg.algo.asymmetric_critic}}},
+      {"reward_final",
+       {{"q_pos", env_.reward().q_pos},
+        {"q_vel", env_.reward().q_vel},
+        {"q_act", env_.reward().q_act},
+        {"w_coll", env_.reward().w_coll}}},
+      {"collision_aware",
+       {{"w_coll", cfg.reward.w_coll},
+        {"w_coll_anneal_frac", cfg.reward.w_coll_anneal_frac},
+        {"collision_replay_prob", cfg.env.collision_replay_prob},
+        {"collision_replay_back_s", cfg.env.collision_replay_back_s},
+        {"collision_replay_capacity", cfg.env.collision_replay_capacity},
+        {"snapshots_stored", env_.collisionSnapshotsStored()},
+        {"episodes_from_snapshot", env_.episodesFromSnapshot()}}},
+      {"network",
+       {{"actor_hidden", cfg.net.actor_hidden},
+        {"critic_hidden", cfg.net.critic_hidden},
+        {"dk", cfg.net.dk},
+        {"dh", cfg.net.dh},
+        {"attention", cfg.net.attention},
+        {"twin_critics", lc_.algo.twin_critics},
+        {"policy_delay", lc_.algo.policy_delay},
+        {"critic_every", cfg.algo.critic_every},
+        {"actor_every", cfg.algo.actor_every},
+        {"asymmetric_critic", cfg.algo.asymmetric_critic}}},
       {"schedule", {{"chunk_steps", cfg.algo.chunk_steps}, {"threads", cfg.algo.threads}}},
-      {"swarm", {{"uavs", cfg.env.uavs}, {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
-                 {"groups", cfg.env.groups}}},
+      {"swarm",
+       {{"uavs", cfg.env.uavs},
+        {"uavs_min", cfg.env.uavs_min > 0 ? cfg.env.uavs_min : cfg.env.uavs},
+        {"groups", cfg.env.groups}}},
       {"eval_best", rs_.best_eval},
       {"eval_final", final_eval},
       {"eval_seed", kEvalSeed},
@@ -698,7 +773,9 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
         const double metric = ep.uavs > 1 ? ep.swarm_error_m : ep.slot_error_m;
         if (!ep.crashed && metric < 0.05) ++r.settled;
         if (ep.held) ++r.held;
-        for (int k = 0; k < 3; ++k) r.abs_err_tail_m[static_cast<std::size_t>(k)] += std::fabs(ep.err_tail_m[static_cast<std::size_t>(k)]);
+        for (int k = 0; k < 3; ++k)
+          r.abs_err_tail_m[static_cast<std::size_t>(k)] +=
+              std::fabs(ep.err_tail_m[static_cast<std::size_t>(k)]);
         r.yaw_rate_tail += ep.yaw_rate_tail;
         if (ep.settle_step >= 0) {
           settle_sum += ep.settle_step * 0.01;

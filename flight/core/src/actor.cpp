@@ -6,7 +6,6 @@
 #include <cstring>
 #include <limits>
 
-
 namespace flight {
 
 namespace {
@@ -71,7 +70,9 @@ void attend(const float* e, const std::array<std::array<float, kMaxAttnDim>, kMa
   }
 }
 
-int clampCount(int n) { return n < 0 ? 0 : (n > kMaxNeighbours ? kMaxNeighbours : n); }
+int clampCount(int n) {
+  return n < 0 ? 0 : (n > kMaxNeighbours ? kMaxNeighbours : n);
+}
 
 bool tensorsPresent(const ActorDescriptor& desc, const FloatTensors& w) {
   for (int i = 0; i < kTensorCount; ++i) {
@@ -347,25 +348,44 @@ QuantisedActor& QuantisedActor::operator=(const QuantisedActor& other) {
   desc = other.desc;
   obs_config = other.obs_config;
   norm = other.norm;
-  wq = other.wq; wk = other.wk; wv = other.wv; wo = other.wo;
-  w1 = other.w1; w2 = other.w2; w3 = other.w3;
-  wq_scale = other.wq_scale; wk_scale = other.wk_scale; wv_scale = other.wv_scale;
-  wo_scale = other.wo_scale; bo = other.bo;
-  w1_scale = other.w1_scale; b1 = other.b1; w2_scale = other.w2_scale; b2 = other.b2;
-  w3_scale = other.w3_scale; b3 = other.b3;
+  wq = other.wq;
+  wk = other.wk;
+  wv = other.wv;
+  wo = other.wo;
+  w1 = other.w1;
+  w2 = other.w2;
+  w3 = other.w3;
+  wq_scale = other.wq_scale;
+  wk_scale = other.wk_scale;
+  wv_scale = other.wv_scale;
+  wo_scale = other.wo_scale;
+  bo = other.bo;
+  w1_scale = other.w1_scale;
+  b1 = other.b1;
+  w2_scale = other.w2_scale;
+  b2 = other.b2;
+  w3_scale = other.w3_scale;
+  b3 = other.b3;
   valid = other.valid;
   rebind();
   return *this;
 }
 
 void QuantisedActor::rebind() {
-  wq.row_scale = wq_scale.data(); wq.bias = nullptr;
-  wk.row_scale = wk_scale.data(); wk.bias = nullptr;
-  wv.row_scale = wv_scale.data(); wv.bias = nullptr;
-  wo.row_scale = wo_scale.data(); wo.bias = bo.data();
-  w1.row_scale = w1_scale.data(); w1.bias = b1.data();
-  w2.row_scale = w2_scale.data(); w2.bias = b2.data();
-  w3.row_scale = w3_scale.data(); w3.bias = b3.data();
+  wq.row_scale = wq_scale.data();
+  wq.bias = nullptr;
+  wk.row_scale = wk_scale.data();
+  wk.bias = nullptr;
+  wv.row_scale = wv_scale.data();
+  wv.bias = nullptr;
+  wo.row_scale = wo_scale.data();
+  wo.bias = bo.data();
+  w1.row_scale = w1_scale.data();
+  w1.bias = b1.data();
+  w2.row_scale = w2_scale.data();
+  w2.bias = b2.data();
+  w3.row_scale = w3_scale.data();
+  w3.bias = b3.data();
 }
 
 }  // namespace flight

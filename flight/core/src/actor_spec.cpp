@@ -21,18 +21,30 @@ TensorShape tensorShape(const ActorDescriptor& desc, TensorId id) {
   const int h2 = static_cast<int>(desc.hidden2);
   const int na = static_cast<int>(desc.action_dim);
   switch (id) {
-    case TensorId::kWq: return gat ? TensorShape{dk, kStateQueryDim, false} : TensorShape{};
-    case TensorId::kWk: return gat ? TensorShape{dk, dn, false} : TensorShape{};
-    case TensorId::kWv: return gat ? TensorShape{dk, dn, false} : TensorShape{};
-    case TensorId::kWo: return gat ? TensorShape{dh, dk, false} : TensorShape{};
-    case TensorId::kBo: return gat ? TensorShape{dh, 1, true} : TensorShape{};
-    case TensorId::kW1: return TensorShape{h1, firstLayerInputDim(desc), false};
-    case TensorId::kB1: return TensorShape{h1, 1, true};
-    case TensorId::kW2: return TensorShape{h2, h1, false};
-    case TensorId::kB2: return TensorShape{h2, 1, true};
-    case TensorId::kW3: return TensorShape{na, h2, false};
-    case TensorId::kB3: return TensorShape{na, 1, true};
-    case TensorId::kCount: break;
+    case TensorId::kWq:
+      return gat ? TensorShape{dk, kStateQueryDim, false} : TensorShape{};
+    case TensorId::kWk:
+      return gat ? TensorShape{dk, dn, false} : TensorShape{};
+    case TensorId::kWv:
+      return gat ? TensorShape{dk, dn, false} : TensorShape{};
+    case TensorId::kWo:
+      return gat ? TensorShape{dh, dk, false} : TensorShape{};
+    case TensorId::kBo:
+      return gat ? TensorShape{dh, 1, true} : TensorShape{};
+    case TensorId::kW1:
+      return TensorShape{h1, firstLayerInputDim(desc), false};
+    case TensorId::kB1:
+      return TensorShape{h1, 1, true};
+    case TensorId::kW2:
+      return TensorShape{h2, h1, false};
+    case TensorId::kB2:
+      return TensorShape{h2, 1, true};
+    case TensorId::kW3:
+      return TensorShape{na, h2, false};
+    case TensorId::kB3:
+      return TensorShape{na, 1, true};
+    case TensorId::kCount:
+      break;
   }
   return TensorShape{};
 }

@@ -17,7 +17,9 @@ int popcount64(uint64_t m) {
   return n;
 }
 
-uint64_t bit(int32_t id) { return uint64_t{1} << static_cast<unsigned>(id); }
+uint64_t bit(int32_t id) {
+  return uint64_t{1} << static_cast<unsigned>(id);
+}
 
 }  // namespace
 
@@ -28,9 +30,7 @@ float squaredDistance(const Vec3f& a, const Vec3f& b) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 Status AuctionAgent::init(int32_t id, const AuctionConfig& config) {
   if (id < 0 || id >= kMaxAgents || !isFinite(config.epsilon_m2) || !(config.epsilon_m2 > 0.0f) ||
@@ -72,9 +72,10 @@ Status AuctionAgent::startEpoch(uint32_t epoch, uint64_t live_mask, const Vec3f*
   converged_ = false;
   phase_start_ = false;
   own_slot_ = -1;
-  eps_m2_ = (config_.epsilon_start_m2 > config_.epsilon_m2 && slot_count >= config_.scaling_min_agents)
-               ? config_.epsilon_start_m2
-               : config_.epsilon_m2;
+  eps_m2_ =
+      (config_.epsilon_start_m2 > config_.epsilon_m2 && slot_count >= config_.scaling_min_agents)
+          ? config_.epsilon_start_m2
+          : config_.epsilon_m2;
   received_mask_.fill(0);
   for (int k = 0; k < kMaxAgents; ++k) {
     price_[k] = 0.0f;
@@ -142,8 +143,7 @@ void AuctionAgent::computeBid() {
   // A holder keeps its slot while it is within epsilon of the best benefit (epsilon-CS).
   // Outside a phase start that always holds (it did when won, and later price rises of
   // other slots only help); at a phase start it is checked against the finer epsilon.
-  if (own_slot_ >= 0 &&
-      (!phase_start_ || -cost_[own_slot_] - price_[own_slot_] >= v1 - eps_m2_)) {
+  if (own_slot_ >= 0 && (!phase_start_ || -cost_[own_slot_] - price_[own_slot_] >= v1 - eps_m2_)) {
     own_msg_.slot = own_slot_;
     own_msg_.price = price_[own_slot_];
     own_msg_.assigned = true;
@@ -156,7 +156,9 @@ void AuctionAgent::computeBid() {
   own_msg_.assigned = false;
 }
 
-BidMessage AuctionAgent::outgoing() const { return own_msg_; }
+BidMessage AuctionAgent::outgoing() const {
+  return own_msg_;
+}
 
 Status AuctionAgent::receive(const BidMessage& msg) {
   if (id_ < 0) return Status::kNotInitialised;
@@ -314,10 +316,10 @@ void AuctionAgent::runSwapPass() {
         const int32_t sa = slot_of_[a];
         const int32_t sb = slot_of_[b];
         if (sa < 0 || sb < 0) continue;
-        const float now = squaredDistance(start_pos_[a], slots_[sa]) +
-                          squaredDistance(start_pos_[b], slots_[sb]);
-        const float swapped_cost = squaredDistance(start_pos_[a], slots_[sb]) +
-                                   squaredDistance(start_pos_[b], slots_[sa]);
+        const float now =
+            squaredDistance(start_pos_[a], slots_[sa]) + squaredDistance(start_pos_[b], slots_[sb]);
+        const float swapped_cost =
+            squaredDistance(start_pos_[a], slots_[sb]) + squaredDistance(start_pos_[b], slots_[sa]);
         if (now - swapped_cost > kSwapToleranceM2) {
           slot_of_[a] = sb;
           slot_of_[b] = sa;

@@ -12,10 +12,13 @@ static_assert(SWARM_FLIGHT_STEP_ACTOR_NON_FINITE == flight::kStepActorNonFinite,
 static_assert(SWARM_FLIGHT_STEP_SELF_STATE_INVALID == flight::kStepSelfStateInvalid, "flag values");
 static_assert(SWARM_FLIGHT_STEP_SLOT_INVALID == flight::kStepSlotInvalid, "flag values");
 static_assert(SWARM_FLIGHT_STEP_ACTION_CLAMPED == flight::kStepActionClamped, "flag values");
-static_assert(SWARM_FLIGHT_STEP_NEIGHBOUR_REJECTED == flight::kStepNeighbourRejected, "flag values");
+static_assert(SWARM_FLIGHT_STEP_NEIGHBOUR_REJECTED == flight::kStepNeighbourRejected,
+              "flag values");
 static_assert(static_cast<int>(flight::Status::kOk) == SWARM_FLIGHT_OK, "ok code");
 
-int code(flight::Status s) { return static_cast<int>(s); }
+int code(flight::Status s) {
+  return static_cast<int>(s);
+}
 
 }  // namespace
 
@@ -40,7 +43,9 @@ int swarm_flight_init(const swarm_flight_config_t* config, const uint8_t* weight
   return code(g_core.init(c, weights, size));
 }
 
-int swarm_flight_initialised(void) { return g_core.initialised() ? 1 : 0; }
+int swarm_flight_initialised(void) {
+  return g_core.initialised() ? 1 : 0;
+}
 
 int swarm_flight_self_test(void) {
   if (!g_core.initialised()) return code(flight::Status::kNotInitialised);

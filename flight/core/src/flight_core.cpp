@@ -112,8 +112,8 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
     // velocity, as the trainer's env.transit builds it.
     Vec3f goal = sp.pos_m;
     for (int a = 0; a < 3; ++a) goal[a] += sp.vel_m_s[a] * config_.actor_goal_lead_s;
-    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal,
-                                       prev_u_, actor_.obs_config, &obs, &history_);
+    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal, prev_u_,
+                                       actor_.obs_config, &obs, &history_);
     out.neighbour_count = obs.neighbour_count;
     Action u_act{};
     const Status as = os == Status::kOk ? actorForwardInt8(actor_, obs, &u_act) : os;
@@ -129,7 +129,8 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
       const float dx = fresh_[i].pos_m[0] - self.pos_m[0];
       const float dy = fresh_[i].pos_m[1] - self.pos_m[1];
       const float dz = fresh_[i].pos_m[2] - self.pos_m[2];
-      const float r = actor_.valid ? actor_.obs_config.comm_radius_m : ObservationConfig{}.comm_radius_m;
+      const float r =
+          actor_.valid ? actor_.obs_config.comm_radius_m : ObservationConfig{}.comm_radius_m;
       count += (dx * dx + dy * dy + dz * dz <= r * r) ? 1 : 0;
     }
     out.neighbour_count = count < kMaxNeighbours ? count : kMaxNeighbours;

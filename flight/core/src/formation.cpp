@@ -29,7 +29,8 @@ Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, S
       }
       break;
     case FormationShape::kLine:
-      for (int k = 0; k < n; ++k) ly[k] = (static_cast<float>(k) - 0.5f * static_cast<float>(n - 1)) * s;
+      for (int k = 0; k < n; ++k)
+        ly[k] = (static_cast<float>(k) - 0.5f * static_cast<float>(n - 1)) * s;
       break;
     case FormationShape::kV: {
       // Apex first, then left/right arm alternately, 45 deg behind the apex.

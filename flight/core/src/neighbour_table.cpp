@@ -4,7 +4,9 @@
 
 namespace flight {
 
-void NeighbourTable::clear() { present_ = 0; }
+void NeighbourTable::clear() {
+  present_ = 0;
+}
 
 bool NeighbourTable::update(const NeighbourState& n, uint32_t step) {
   if (n.id < 0 || n.id >= kMaxAgents || !isFinite(n.pos_m) || !isFinite(n.vel_m_s)) return false;

@@ -15,9 +15,10 @@ Normalisation identityNormalisation() {
 
 std::array<float, 9> rotationFromQuaternion(const Quatf& q) {
   const float w = q[0], x = q[1], y = q[2], z = q[3];
-  return {1.0f - 2.0f * (y * y + z * z), 2.0f * (x * y - w * z), 2.0f * (x * z + w * y),
-          2.0f * (x * y + w * z), 1.0f - 2.0f * (x * x + z * z), 2.0f * (y * z - w * x),
-          2.0f * (x * z - w * y), 2.0f * (y * z + w * x), 1.0f - 2.0f * (x * x + y * y)};
+  return {
+      1.0f - 2.0f * (y * y + z * z), 2.0f * (x * y - w * z),        2.0f * (x * z + w * y),
+      2.0f * (x * y + w * z),        1.0f - 2.0f * (x * x + z * z), 2.0f * (y * z - w * x),
+      2.0f * (x * z - w * y),        2.0f * (y * z + w * x),        1.0f - 2.0f * (x * x + y * y)};
 }
 
 void ActionHistory::reset(int length) {
@@ -98,7 +99,8 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
   std::array<Candidate, kMaxNeighbours> best{};
   int n_best = 0;
   // A non-positive radius sees nobody (squaring it would silently make it positive).
-  const float r2 = config.comm_radius_m > 0.0f ? config.comm_radius_m * config.comm_radius_m : -1.0f;
+  const float r2 =
+      config.comm_radius_m > 0.0f ? config.comm_radius_m * config.comm_radius_m : -1.0f;
   for (int i = 0; i < candidate_count; ++i) {
     const NeighbourState& c = candidates[i];
     if (c.id < 0 || c.id == self_id || !isFinite(c.pos_m) || !isFinite(c.vel_m_s)) continue;
@@ -140,9 +142,10 @@ void normaliseObservation(const Observation& raw, const Normalisation& norm, Obs
   for (int e = 0; e < kSelfDim; ++e) {
     o.self[e] = (raw.self[e] - norm.self_offset[e]) * norm.self_scale[e];
   }
-  const int count = raw.neighbour_count < 0
-                        ? 0
-                        : (raw.neighbour_count > kMaxNeighbours ? kMaxNeighbours : raw.neighbour_count);
+  const int count =
+      raw.neighbour_count < 0
+          ? 0
+          : (raw.neighbour_count > kMaxNeighbours ? kMaxNeighbours : raw.neighbour_count);
   for (int j = 0; j < kMaxNeighbours; ++j) {
     for (int e = 0; e < kNeighbourDim; ++e) {
       // Padding rows stay exactly zero: the MLP baseline's "zero-padded" input and the GAT

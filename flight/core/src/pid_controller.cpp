@@ -10,14 +10,20 @@ namespace flight {
 
 namespace {
 
-float clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+float clampf(float x, float lo, float hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
 
 Vec3f cross(const Vec3f& a, const Vec3f& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-float norm(const Vec3f& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+float norm(const Vec3f& a) {
+  return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
 
-bool positive(float x) { return isFinite(x) && x > 0.0f; }
+bool positive(float x) {
+  return isFinite(x) && x > 0.0f;
+}
 bool nonNegative(const std::array<float, 3>& g) {
   return isFinite(g) && g[0] >= 0.0f && g[1] >= 0.0f && g[2] >= 0.0f;
 }
@@ -89,7 +95,8 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
   const Quatf& q = s.att_q;
   const float qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (!(qn > 1e-6f)) return Status::kNonFiniteInput;
-  const std::array<float, 9> R = rotationFromQuaternion({q[0] / qn, q[1] / qn, q[2] / qn, q[3] / qn});
+  const std::array<float, 9> R =
+      rotationFromQuaternion({q[0] / qn, q[1] / qn, q[2] / qn, q[3] / qn});
   const PidGains& g = gains_;
 
   // Position loop (world). The error is clipped so a far setpoint does not saturate

@@ -2,7 +2,9 @@
 
 namespace flight {
 
-bool isFinite(const Vec3f& v) { return isFinite(v[0]) && isFinite(v[1]) && isFinite(v[2]); }
+bool isFinite(const Vec3f& v) {
+  return isFinite(v[0]) && isFinite(v[1]) && isFinite(v[2]);
+}
 
 bool isFinite(const UavState& s) {
   return isFinite(s.pos_m) && isFinite(s.vel_m_s) && isFinite(s.omega_rad_s) &&

@@ -9,15 +9,27 @@ namespace flight {
 namespace {
 
 constexpr float kMaxSidestepAngle_rad = 1.5708f;  // pi/2, rounded up so the float pi/2 passes
-constexpr float kTiny = 1.0e-9f;  // below this a vector has no direction
+constexpr float kTiny = 1.0e-9f;                  // below this a vector has no direction
 
-float dot(const Vec3f& a, const Vec3f& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-float norm(const Vec3f& a) { return std::sqrt(dot(a, a)); }
-Vec3f sub(const Vec3f& a, const Vec3f& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3f add(const Vec3f& a, const Vec3f& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3f scale(const Vec3f& a, float s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+float dot(const Vec3f& a, const Vec3f& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+float norm(const Vec3f& a) {
+  return std::sqrt(dot(a, a));
+}
+Vec3f sub(const Vec3f& a, const Vec3f& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3f add(const Vec3f& a, const Vec3f& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3f scale(const Vec3f& a, float s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
 
-bool positiveFinite(float x) { return isFinite(x) && x > 0.0f; }
+bool positiveFinite(float x) {
+  return isFinite(x) && x > 0.0f;
+}
 
 // Largest t in [0, t_max] with t v on our side of every wall a . x <= b, our position
 // counted as inside (b < 0 reads as 0): the ray from our position along v.
@@ -41,12 +53,11 @@ Status BvcFilter::init(const BvcConfig& c) {
                   positiveFinite(c.max_speed_m_s) && isFinite(c.sidestep_threshold_m) &&
                   c.sidestep_threshold_m >= 0.0f && isFinite(c.sidestep_max_angle_rad) &&
                   c.sidestep_max_angle_rad >= 0.0f &&
-                  c.sidestep_max_angle_rad <= kMaxSidestepAngle_rad &&
-                  c.max_neighbours >= 1 && c.max_neighbours <= kMaxAgents &&
-                  c.max_iterations >= 1 && c.max_iterations <= 1000 &&
-                  positiveFinite(c.tolerance_m) && positiveFinite(c.horizon_s * c.max_speed_m_s) &&
-                  isFinite(c.reaction_time_s) && c.reaction_time_s >= 0.0f &&
-                  positiveFinite(c.brake_accel_m_s2);
+                  c.sidestep_max_angle_rad <= kMaxSidestepAngle_rad && c.max_neighbours >= 1 &&
+                  c.max_neighbours <= kMaxAgents && c.max_iterations >= 1 &&
+                  c.max_iterations <= 1000 && positiveFinite(c.tolerance_m) &&
+                  positiveFinite(c.horizon_s * c.max_speed_m_s) && isFinite(c.reaction_time_s) &&
+                  c.reaction_time_s >= 0.0f && positiveFinite(c.brake_accel_m_s2);
   if (!ok) return Status::kInvalidArgument;
   config_ = c;
   return Status::kOk;
@@ -108,10 +119,10 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
     // parked one the two are equal. A neighbour without a finite velocity counts as parked.
     const Vec3f rel_vel = isFinite(nb[i].vel_m_s) ? sub(own_vel, nb[i].vel_m_s) : own_vel;
     const float closing = dot(rel_vel, a);
-    const float b = closing > 0.0f
-                        ? b_cell - closing * (c.reaction_time_s +
-                                              0.5f * closing / c.brake_accel_m_s2)
-                        : b_cell;
+    const float b =
+        closing > 0.0f
+            ? b_cell - closing * (c.reaction_time_s + 0.5f * closing / c.brake_accel_m_s2)
+            : b_cell;
     if (b < 0.0f && b_cell >= 0.0f) result->flags |= kBvcBraking;
     if (!(b < ball_full)) continue;  // the whole ball is on our side: cannot matter
     if (m < c.max_neighbours) {

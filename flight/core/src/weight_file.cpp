@@ -79,7 +79,9 @@ void putF32(uint8_t* p, float f) {
   putU32(p, bits);
 }
 
-size_t pad4(size_t n) { return (n + 3u) & ~static_cast<size_t>(3u); }
+size_t pad4(size_t n) {
+  return (n + 3u) & ~static_cast<size_t>(3u);
+}
 
 // Bytes tensor `s` occupies in the file.
 size_t tensorBytes(const TensorShape& s) {
@@ -142,12 +144,14 @@ void writeObservation(uint8_t* p, const Observation& o) {
   for (int e = 0; e < kSelfDim; ++e) putF32(p + 4 * e, o.self[e]);
   p += 4 * kSelfDim;
   for (int j = 0; j < kMaxNeighbours; ++j) {
-    for (int e = 0; e < kNeighbourDim; ++e) putF32(p + 4 * (j * kNeighbourDim + e), o.neighbours[j][e]);
+    for (int e = 0; e < kNeighbourDim; ++e)
+      putF32(p + 4 * (j * kNeighbourDim + e), o.neighbours[j][e]);
   }
   p += 4 * kMaxNeighbours * kNeighbourDim;
   putU32(p, static_cast<uint32_t>(o.neighbour_count));
   p += 4;
-  for (int j = 0; j < kMaxNeighbours; ++j) putU32(p + 4 * j, static_cast<uint32_t>(o.neighbour_ids[j]));
+  for (int j = 0; j < kMaxNeighbours; ++j)
+    putU32(p + 4 * j, static_cast<uint32_t>(o.neighbour_ids[j]));
 }
 
 Observation readObservation(const uint8_t* p) {
@@ -155,12 +159,14 @@ Observation readObservation(const uint8_t* p) {
   for (int e = 0; e < kSelfDim; ++e) o.self[e] = getF32(p + 4 * e);
   p += 4 * kSelfDim;
   for (int j = 0; j < kMaxNeighbours; ++j) {
-    for (int e = 0; e < kNeighbourDim; ++e) o.neighbours[j][e] = getF32(p + 4 * (j * kNeighbourDim + e));
+    for (int e = 0; e < kNeighbourDim; ++e)
+      o.neighbours[j][e] = getF32(p + 4 * (j * kNeighbourDim + e));
   }
   p += 4 * kMaxNeighbours * kNeighbourDim;
   o.neighbour_count = static_cast<int>(getU32(p));
   p += 4;
-  for (int j = 0; j < kMaxNeighbours; ++j) o.neighbour_ids[j] = static_cast<int32_t>(getU32(p + 4 * j));
+  for (int j = 0; j < kMaxNeighbours; ++j)
+    o.neighbour_ids[j] = static_cast<int32_t>(getU32(p + 4 * j));
   return o;
 }
 
@@ -233,35 +239,56 @@ bool finiteNorm(const Normalisation& n) {
 // Destination arrays in QuantisedActor for tensor id (scale array or bias array).
 QuantLinear* layerFor(QuantisedActor* a, TensorId id) {
   switch (id) {
-    case TensorId::kWq: return &a->wq;
-    case TensorId::kWk: return &a->wk;
-    case TensorId::kWv: return &a->wv;
-    case TensorId::kWo: return &a->wo;
-    case TensorId::kW1: return &a->w1;
-    case TensorId::kW2: return &a->w2;
-    case TensorId::kW3: return &a->w3;
-    default: return nullptr;
+    case TensorId::kWq:
+      return &a->wq;
+    case TensorId::kWk:
+      return &a->wk;
+    case TensorId::kWv:
+      return &a->wv;
+    case TensorId::kWo:
+      return &a->wo;
+    case TensorId::kW1:
+      return &a->w1;
+    case TensorId::kW2:
+      return &a->w2;
+    case TensorId::kW3:
+      return &a->w3;
+    default:
+      return nullptr;
   }
 }
 float* scaleArrayFor(QuantisedActor* a, TensorId id) {
   switch (id) {
-    case TensorId::kWq: return a->wq_scale.data();
-    case TensorId::kWk: return a->wk_scale.data();
-    case TensorId::kWv: return a->wv_scale.data();
-    case TensorId::kWo: return a->wo_scale.data();
-    case TensorId::kW1: return a->w1_scale.data();
-    case TensorId::kW2: return a->w2_scale.data();
-    case TensorId::kW3: return a->w3_scale.data();
-    default: return nullptr;
+    case TensorId::kWq:
+      return a->wq_scale.data();
+    case TensorId::kWk:
+      return a->wk_scale.data();
+    case TensorId::kWv:
+      return a->wv_scale.data();
+    case TensorId::kWo:
+      return a->wo_scale.data();
+    case TensorId::kW1:
+      return a->w1_scale.data();
+    case TensorId::kW2:
+      return a->w2_scale.data();
+    case TensorId::kW3:
+      return a->w3_scale.data();
+    default:
+      return nullptr;
   }
 }
 float* biasArrayFor(QuantisedActor* a, TensorId id) {
   switch (id) {
-    case TensorId::kBo: return a->bo.data();
-    case TensorId::kB1: return a->b1.data();
-    case TensorId::kB2: return a->b2.data();
-    case TensorId::kB3: return a->b3.data();
-    default: return nullptr;
+    case TensorId::kBo:
+      return a->bo.data();
+    case TensorId::kB1:
+      return a->b1.data();
+    case TensorId::kB2:
+      return a->b2.data();
+    case TensorId::kB3:
+      return a->b3.data();
+    default:
+      return nullptr;
   }
 }
 
@@ -278,7 +305,8 @@ namespace {
 size_t fileSizeFor(const ActorDescriptor& desc, uint32_t version) {
   if (validateDescriptor(desc) != Status::kOk) return 0;
   size_t n = layout(version, desc).tensors;
-  for (int i = 0; i < kTensorCount; ++i) n += tensorBytes(tensorShape(desc, static_cast<TensorId>(i)));
+  for (int i = 0; i < kTensorCount; ++i)
+    n += tensorBytes(tensorShape(desc, static_cast<TensorId>(i)));
   return n + kCrcSize;
 }
 
@@ -318,10 +346,10 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
     }
   }
   const int hist_floats = historyInputDim(src.desc);
-  const Observation golden = src.golden_input != nullptr
-                                 ? *src.golden_input
-                                 : builtinGoldenInput(src.obs_config,
-                                                      static_cast<int>(src.desc.action_history));
+  const Observation golden =
+      src.golden_input != nullptr
+          ? *src.golden_input
+          : builtinGoldenInput(src.obs_config, static_cast<int>(src.desc.action_history));
   if (!finiteObs(golden) || !historyInRange(golden, hist_floats)) return Status::kBadGoldenInput;
   const Layout L = layout(kWeightFormatVersion, src.desc);
 

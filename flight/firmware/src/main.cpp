@@ -44,9 +44,13 @@ void startSysTick() {
   *kSystCvr = 0u;
   *kSystCsr = 0x5u;  // ENABLE | CLKSOURCE = processor clock
 }
-uint32_t sysTick() { return *kSystCvr; }
+uint32_t sysTick() {
+  return *kSystCvr;
+}
 // Ticks from a to b (the counter counts down and wraps at 2^24).
-uint32_t ticksBetween(uint32_t a, uint32_t b) { return (a - b) & 0x00FFFFFFu; }
+uint32_t ticksBetween(uint32_t a, uint32_t b) {
+  return (a - b) & 0x00FFFFFFu;
+}
 
 __attribute__((noinline)) uint32_t calibrationTicks() {
   uint32_t n = kCalibIterations;
@@ -64,7 +68,8 @@ __attribute__((noinline)) void paintStack() {
 uint32_t stackUsedBytes() {
   const uint32_t* p = &_sstack;
   while (p < &_estack && *p == kStackPaint) ++p;
-  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) - reinterpret_cast<uintptr_t>(p));
+  return static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) -
+                               reinterpret_cast<uintptr_t>(p));
 }
 
 // A second parsed actor, only for the bare-inference timing; in .bench_bss so the RAM
@@ -83,14 +88,22 @@ uint32_t runDemo(const char* tag, flight::Observation* bench_obs) {
   for (uint32_t k = 0; k < firmware::kDemoSteps; ++k) {
     scenario.next(k, &s);
     const uint32_t t0 = sysTick();
-    for (int j = 0; j < s.neighbour_count; ++j) (void)swarm_flight_update_neighbour(&s.neighbours[j], k);
+    for (int j = 0; j < s.neighbour_count; ++j)
+      (void)swarm_flight_update_neighbour(&s.neighbours[j], k);
     if (s.new_slot) (void)swarm_flight_set_slot(s.slot_pos_m, 0.0f);
     const swarm_uav_state_t self = s.self;
     swarm_flight_output_t out;
     const int rc = swarm_flight_step(&self, k, &out);
     ticks += ticksBetween(t0, sysTick());
-    line.str(tag).str(" ").u32(k).str(" rc=").i32(rc).str(" flags=").hex32(out.flags)
-        .str(" n=").i32(out.neighbour_count);
+    line.str(tag)
+        .str(" ")
+        .u32(k)
+        .str(" rc=")
+        .i32(rc)
+        .str(" flags=")
+        .hex32(out.flags)
+        .str(" n=")
+        .i32(out.neighbour_count);
     for (float u : out.u) line.str(" ").f32bits(u);
     line.flush();
     if (k == 0u && bench_obs != nullptr) {
@@ -133,8 +146,13 @@ extern "C" int swarm_app_main() {
   uint32_t t0 = sysTick();
   const int init_rc = swarm_flight_init(&config, swarm_fw_weights, weights_size);
   const uint32_t init_ticks = ticksBetween(t0, sysTick());
-  line.str("INIT rc=").i32(init_rc).str(" ticks=").u32(init_ticks).str(" ")
-      .str(swarm_flight_status_message(init_rc)).flush();
+  line.str("INIT rc=")
+      .i32(init_rc)
+      .str(" ticks=")
+      .u32(init_ticks)
+      .str(" ")
+      .str(swarm_flight_status_message(init_rc))
+      .flush();
   if (init_rc != SWARM_FLIGHT_OK) return 1;  // refuse to fly
   const int self_rc = swarm_flight_self_test();
   line.str("SELFTEST rc=").i32(self_rc).str(" ").str(swarm_flight_status_message(self_rc)).flush();
@@ -144,10 +162,12 @@ extern "C" int swarm_app_main() {
   const uint32_t step_ticks = runDemo("STEP", &bench_obs);
   auto* bench = new (g_bench_storage) flight::QuantisedActor();
   uint32_t actor_ticks = 0;
-  if (flight::parseWeightFile(swarm_fw_weights, weights_size, bench, nullptr) == flight::Status::kOk) {
+  if (flight::parseWeightFile(swarm_fw_weights, weights_size, bench, nullptr) ==
+      flight::Status::kOk) {
     flight::Action u{};
     t0 = sysTick();
-    for (uint32_t i = 0; i < kBenchInferences; ++i) (void)flight::actorForwardInt8(*bench, bench_obs, &u);
+    for (uint32_t i = 0; i < kBenchInferences; ++i)
+      (void)flight::actorForwardInt8(*bench, bench_obs, &u);
     actor_ticks = ticksBetween(t0, sysTick());
   }
   // The same run in PID mode (no weights): the fallback controller, bit for bit against
@@ -159,12 +179,28 @@ extern "C" int swarm_app_main() {
   if (pid_rc != SWARM_FLIGHT_OK) return 1;
   const uint32_t pid_ticks = runDemo("PID", nullptr);
   const uint32_t calib_ticks = calibrationTicks();
-  line.str("BENCH calib_insns=").u32(2u * kCalibIterations).str(" calib_ticks=").u32(calib_ticks)
-      .str(" steps=").u32(firmware::kDemoSteps).str(" step_ticks=").u32(step_ticks)
-      .str(" inferences=").u32(kBenchInferences).str(" actor_ticks=").u32(actor_ticks)
-      .str(" init_ticks=").u32(init_ticks).str(" pid_step_ticks=").u32(pid_ticks).flush();
-  line.str("STACK used_bytes=").u32(stackUsedBytes()).str(" reserved_bytes=")
-      .u32(static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) - reinterpret_cast<uintptr_t>(&_sstack)))
+  line.str("BENCH calib_insns=")
+      .u32(2u * kCalibIterations)
+      .str(" calib_ticks=")
+      .u32(calib_ticks)
+      .str(" steps=")
+      .u32(firmware::kDemoSteps)
+      .str(" step_ticks=")
+      .u32(step_ticks)
+      .str(" inferences=")
+      .u32(kBenchInferences)
+      .str(" actor_ticks=")
+      .u32(actor_ticks)
+      .str(" init_ticks=")
+      .u32(init_ticks)
+      .str(" pid_step_ticks=")
+      .u32(pid_ticks)
+      .flush();
+  line.str("STACK used_bytes=")
+      .u32(stackUsedBytes())
+      .str(" reserved_bytes=")
+      .u32(static_cast<uint32_t>(reinterpret_cast<uintptr_t>(&_estack) -
+                                 reinterpret_cast<uintptr_t>(&_sstack)))
       .flush();
   line.str("DONE").flush();
   return 0;

@@ -18,7 +18,9 @@ uint32_t call(uint32_t op, const void* arg) {
 
 }  // namespace
 
-void write(const char* text) { (void)call(kSysWrite0, text); }
+void write(const char* text) {
+  (void)call(kSysWrite0, text);
+}
 
 void exit(int status) {
   // SYS_EXIT_EXTENDED carries the status; plain SYS_EXIT on 32-bit Arm only says

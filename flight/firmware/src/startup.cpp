@@ -51,7 +51,10 @@ __attribute__((section(".isr_vector"), used)) const Vector swarm_vectors[16] = {
     swarm_fault_handler,  // MemManage
     swarm_fault_handler,  // BusFault
     swarm_fault_handler,  // UsageFault
-    nullptr, nullptr, nullptr, nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,
     swarm_fault_handler,  // SVCall
     swarm_fault_handler,  // DebugMon
     nullptr,

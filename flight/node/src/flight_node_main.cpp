@@ -45,7 +45,8 @@ using Item = std::variant<StateIn, msg::AuctionBid, msg::FormationCommand>;
 // FNV-1a of the writer's GUID: a non-zero id per simulator instance.
 uint64_t writerId(const eprosima::fastdds::dds::SampleInfo& info) {
   uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < 16; ++i) h = (h ^ info.publication_handle.value[i]) * 1099511628211ULL;
+  for (std::size_t i = 0; i < 16; ++i)
+    h = (h ^ info.publication_handle.value[i]) * 1099511628211ULL;
   return h != 0 ? h : 1;
 }
 
@@ -68,7 +69,9 @@ bool networkLinkUp() {
 }
 
 volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+void onSignal(int) {
+  g_stop = 1;
+}
 
 class Inbox {
  public:
@@ -139,8 +142,9 @@ bool readFile(const std::string& path, std::vector<uint8_t>& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"flight_node: one UAV's onboard flight module (observation -> GAT actor or PID "
-               "-> motor command) with the decentralized slot auction, over DDS"};
+  CLI::App app{
+      "flight_node: one UAV's onboard flight module (observation -> GAT actor or PID "
+      "-> motor command) with the decentralized slot auction, over DDS"};
   int id = -1;
   std::string weights_path, controller = "actor", profile;
   int domain = -1;
@@ -150,12 +154,12 @@ int main(int argc, char** argv) {
   double state_delay_ms = 0.0;
   app.add_option("--id", id, "UAV id (0..63)")->required()->check(CLI::Range(0, 63));
   app.add_option("--weights", weights_path, "int8 actor weight file (.qw); required for actor");
-  app.add_option("--controller", controller, "actor | pid")
-      ->check(CLI::IsMember({"actor", "pid"}));
+  app.add_option("--controller", controller, "actor | pid")->check(CLI::IsMember({"actor", "pid"}));
   app.add_option("--dds-profile", profile, "Fast DDS XML profile (default: loopback only)");
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DDS_DOMAIN or 0)");
   app.add_option("--fail-after-steps", cfg.fail_after_steps,
-                 "a peer silent this many control steps is failed")->check(CLI::Range(1, 100000));
+                 "a peer silent this many control steps is failed")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--epsilon", cfg.epsilon_m2, "auction bid increment [m^2]")
       ->check(CLI::Range(1e-6, 1.0));
   bool no_transit = false;
@@ -166,12 +170,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 5.0));
   std::string safety = "on";
   app.add_option("--safety", safety, "onboard safety filter (buffered Voronoi cell): on | off")
-      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--safety-radius", cfg.safety.safety_radius_m,
                  "safety filter: half the kept centre distance [m]")
-      ->check(CLI::Range(0.02, 1.0))->capture_default_str();
+      ->check(CLI::Range(0.02, 1.0))
+      ->capture_default_str();
   app.add_option("--safety-horizon", cfg.safety.horizon_s, "safety filter: horizon [s]")
-      ->check(CLI::Range(0.05, 5.0))->capture_default_str();
+      ->check(CLI::Range(0.05, 5.0))
+      ->capture_default_str();
   app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
                  "peak acceleration of the synchronised transit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0));
@@ -181,7 +188,8 @@ int main(int argc, char** argv) {
   std::string transit_profile = flight::transitProfileName(cfg.transit.profile);
   app.add_option("--transit-profile", transit_profile,
                  "time scaling of the synchronised transit: s-curve | min-jerk")
-      ->check(CLI::IsMember({"s-curve", "min-jerk"}))->capture_default_str();
+      ->check(CLI::IsMember({"s-curve", "min-jerk"}))
+      ->capture_default_str();
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
       ->check(CLI::Range(0.0, 100.0));
@@ -255,8 +263,8 @@ int main(int argc, char** argv) {
       c->bus = std::make_unique<swarm_dds::Bus>(opts);
       c->cmd_writer = c->bus->writer<msg::MotorCommand>();
       c->bid_writer = c->bus->writer<msg::AuctionBid>();
-      c->state_reader = c->bus->reader<msg::UavState>(
-          [&](const msg::UavState& s, const auto& info) {
+      c->state_reader =
+          c->bus->reader<msg::UavState>([&](const msg::UavState& s, const auto& info) {
 #ifdef SWARM_FAULT_INJECTION
             if (deaf.deaf.load(std::memory_order_relaxed)) return;
 #endif
@@ -317,8 +325,10 @@ int main(int argc, char** argv) {
             if (deaf.armed && s->step() >= deaf.step) {
               deaf.armed = false;
               deaf.deaf.store(true, std::memory_order_relaxed);
-              std::fprintf(stderr, "flight_node %d: fault injection: deaf from its step %u "
-                           "until its participant is rebuilt\n", id, s->step());
+              std::fprintf(stderr,
+                           "flight_node %d: fault injection: deaf from its step %u "
+                           "until its participant is rebuilt\n",
+                           id, s->step());
               std::fflush(stderr);
             }
 #endif
@@ -326,12 +336,14 @@ int main(int argc, char** argv) {
           if (s->id() != id) {
             if (!faults.active() || faults.admit(*s)) logic.onState(*s, in->source);
           } else {
-            faults.release(s->step(), [&](const msg::UavState& late) { logic.onState(late, in->source); });
+            faults.release(s->step(),
+                           [&](const msg::UavState& late) { logic.onState(late, in->source); });
             logic.onState(*s, in->source);
           }
-        }
-        else if (const auto* b = std::get_if<msg::AuctionBid>(&item)) logic.onBid(*b);
-        else logic.onMission(std::get<msg::FormationCommand>(item));
+        } else if (const auto* b = std::get_if<msg::AuctionBid>(&item))
+          logic.onBid(*b);
+        else
+          logic.onMission(std::get<msg::FormationCommand>(item));
         for (const auto& bid : logic.takeBids()) comms->bid_writer->write(bid);
         if (auto cmd = logic.takeCommand()) comms->cmd_writer->write(*cmd);
       }
@@ -341,13 +353,15 @@ int main(int argc, char** argv) {
         case flight_node::WatchdogDecision::kStillPostponed:
           break;
         case flight_node::WatchdogDecision::kPostponed:
-          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s and no network "
+          std::fprintf(stderr,
+                       "flight_node %d: no state of its own for %.1f s and no network "
                        "link up: participant rebuild postponed until a link is back\n",
                        id, watchdog.silentS());
           std::fflush(stderr);
           break;
         case flight_node::WatchdogDecision::kRebuild:
-          std::fprintf(stderr, "flight_node %d: no state of its own for %.1f s (last at its step "
+          std::fprintf(stderr,
+                       "flight_node %d: no state of its own for %.1f s (last at its step "
                        "%u): rebuilding its DDS participant (%d so far)\n",
                        id, watchdog.silentS(), logic.lastStep(), watchdog.rebuilds());
           std::fflush(stderr);
@@ -371,15 +385,18 @@ int main(int argc, char** argv) {
       }
       if (logic.counters().sim_restarts != restarts_reported) {
         restarts_reported = logic.counters().sim_restarts;
-        std::fprintf(stderr, "flight_node %d: simulator restarted (%llu so far) at its step %u: "
-                     "controller reset, re-auctioning\n", id,
-                     static_cast<unsigned long long>(restarts_reported), logic.lastStep());
+        std::fprintf(stderr,
+                     "flight_node %d: simulator restarted (%llu so far) at its step %u: "
+                     "controller reset, re-auctioning\n",
+                     id, static_cast<unsigned long long>(restarts_reported), logic.lastStep());
         std::fflush(stderr);
       }
       if (logic.counters().sim_failures != failures_reported) {
         failures_reported = logic.counters().sim_failures;
-        std::fprintf(stderr, "flight_node %d: simulator failed this UAV for silence (seen at its "
-                     "step %u): answering to be re-admitted\n", id, logic.lastStep());
+        std::fprintf(stderr,
+                     "flight_node %d: simulator failed this UAV for silence (seen at its "
+                     "step %u): answering to be re-admitted\n",
+                     id, logic.lastStep());
         std::fflush(stderr);
       }
       if (logic.counters().readmissions != readmissions_reported) {
@@ -401,20 +418,19 @@ int main(int argc, char** argv) {
   }
   const auto& c = logic.counters();
   if (verbose) {
-    std::fprintf(stderr,
-                 "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
-                 "missions %llu, commands %llu, fallback steps %llu, epochs %llu, simulator restarts "
-                 "%llu, failed by the simulator %llu, re-admitted %llu, peer states dropped "
-                 "%llu/%llu, participant rebuilds %d\n",
-                 id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
-                 (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
-                 (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
-                 (unsigned long long)c.commands,
-                 (unsigned long long)c.fallback_steps, (unsigned long long)c.epochs,
-                 (unsigned long long)c.sim_restarts, (unsigned long long)c.sim_failures,
-                 (unsigned long long)c.readmissions,
-                 (unsigned long long)faults.dropped(), (unsigned long long)faults.offered(),
-                 rebuilds);
+    std::fprintf(
+        stderr,
+        "flight_node %d: %s; states %llu (rejected %llu), bids %llu (rejected %llu), "
+        "missions %llu, commands %llu, fallback steps %llu, epochs %llu, simulator restarts "
+        "%llu, failed by the simulator %llu, re-admitted %llu, peer states dropped "
+        "%llu/%llu, participant rebuilds %d\n",
+        id, logic.ownAlive() ? "stopped" : "UAV down", (unsigned long long)c.states,
+        (unsigned long long)c.rejected_states, (unsigned long long)c.bids,
+        (unsigned long long)c.rejected_bids, (unsigned long long)c.missions,
+        (unsigned long long)c.commands, (unsigned long long)c.fallback_steps,
+        (unsigned long long)c.epochs, (unsigned long long)c.sim_restarts,
+        (unsigned long long)c.sim_failures, (unsigned long long)c.readmissions,
+        (unsigned long long)faults.dropped(), (unsigned long long)faults.offered(), rebuilds);
   }
   return 0;
 }

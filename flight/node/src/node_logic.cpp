@@ -14,8 +14,8 @@ namespace flight_node {
 
 namespace {
 
-constexpr size_t kMaxPendingBids = 4096;  // bids of future epochs kept for a late join
-constexpr uint32_t kRestartGapSteps = 100; // own step going back this far = sim restarted
+constexpr size_t kMaxPendingBids = 4096;    // bids of future epochs kept for a late join
+constexpr uint32_t kRestartGapSteps = 100;  // own step going back this far = sim restarted
 // Smallest formation size accepted [m]: below the 0.10 m collision distance a formation is
 // meaningless, and it keeps the value far from float underflow (the core works in float).
 constexpr double kMinRadius_m = 0.05;
@@ -31,7 +31,9 @@ flight::Vec3f toVec3f(const std::array<double, 3>& v) {
   return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
 }
 
-int popcount(uint64_t m) { return static_cast<int>(std::bitset<64>(m).count()); }
+int popcount(uint64_t m) {
+  return static_cast<int>(std::bitset<64>(m).count());
+}
 
 }  // namespace
 
@@ -47,7 +49,8 @@ flight::Status NodeLogic::init(const NodeConfig& config, const uint8_t* weights,
   if (st != flight::Status::kOk) return st;
   flight::AuctionConfig ac;
   ac.epsilon_m2 = config.epsilon_m2;
-  if (config.transit.enabled && flight::validateTransitConfig(config.transit) != flight::Status::kOk)
+  if (config.transit.enabled &&
+      flight::validateTransitConfig(config.transit) != flight::Status::kOk)
     return flight::Status::kInvalidArgument;
   return agent_.init(config.id, ac);
 }
@@ -63,7 +66,8 @@ bool NodeLogic::validState(const msg::UavState& s) const {
   for (double c : s.pos_m())
     if (std::fabs(c) > 1000.0) return false;
   const auto& v = s.vel_m_s();
-  if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > double{config_.max_speed_m_s}) return false;
+  if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > double{config_.max_speed_m_s})
+    return false;
   // A Crazyflie's gyro saturates at 2000 deg/s (35 rad/s); anything far above is corrupt
   // (and would overflow the core's float arithmetic).
   for (double w : s.omega_rad_s())
@@ -195,7 +199,8 @@ void NodeLogic::startEpoch(uint32_t epoch) {
     hold_pos_ = previous ? *previous : own_pos_;
   }
   plan_ = flight::TransitPlan{};
-  if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, start, own_step_) != flight::Status::kOk)
+  if (agent_.startEpoch(epoch, live_mask_, slots.data(), n, start, own_step_) !=
+      flight::Status::kOk)
     return;
   have_auction_ = true;
   if (std::getenv("SWARM_NODE_TRACE"))
@@ -212,8 +217,10 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   std::deque<flight::BidMessage> keep;
   std::deque<flight::BidMessage> replay;
   for (const auto& b : pending_) {
-    if (b.epoch == epoch) replay.push_back(b);
-    else if (b.epoch > epoch) keep.push_back(b);
+    if (b.epoch == epoch)
+      replay.push_back(b);
+    else if (b.epoch > epoch)
+      keep.push_back(b);
   }
   pending_.swap(keep);
   for (const auto& b : replay) feedBid(b);
@@ -233,15 +240,14 @@ void NodeLogic::feedBid(const flight::BidMessage& b) {
   const flight::Status st = agent_.receive(b);
   if (std::getenv("SWARM_NODE_TRACE"))
     std::fprintf(stderr, "node %d: step %u bid from %d epoch %u round %u mask 0x%llx: %s\n",
-                 config_.id, own_step_, b.bidder, b.epoch, b.round,
-                 (unsigned long long)b.live_mask, flight::statusMessage(st));
+                 config_.id, own_step_, b.bidder, b.epoch, b.round, (unsigned long long)b.live_mask,
+                 flight::statusMessage(st));
   if (!was_converged && !agent_.converged() && agent_.round() != round_before) publishOwnBid();
 }
 
 bool NodeLogic::onBid(const msg::AuctionBid& b) {
-  if (b.bidder() >= flight::kMaxAgents || !std::isfinite(b.price()) ||
-      std::fabs(b.price()) > 1e6 || b.slot() >= flight::kMaxAgents ||
-      (b.live_mask() & (uint64_t{1} << b.bidder())) == 0) {
+  if (b.bidder() >= flight::kMaxAgents || !std::isfinite(b.price()) || std::fabs(b.price()) > 1e6 ||
+      b.slot() >= flight::kMaxAgents || (b.live_mask() & (uint64_t{1} << b.bidder())) == 0) {
     ++counters_.rejected_bids;
     return false;
   }
@@ -267,10 +273,10 @@ bool NodeLogic::onMission(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
   flight::FormationSpec spec;
   const bool ok = shapeFromWire(m.shape(), &spec.shape) == flight::Status::kOk && finite3(t) &&
-                  std::fabs(t[0]) <= flight::kMapHalfWidth_m && std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
-                  t[2] <= flight::kMapHeight_m &&
-                  std::isfinite(m.radius_m()) && m.radius_m() >= kMinRadius_m &&
-                  m.radius_m() <= kMaxRadius_m;
+                  std::fabs(t[0]) <= flight::kMapHalfWidth_m &&
+                  std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
+                  t[2] <= flight::kMapHeight_m && std::isfinite(m.radius_m()) &&
+                  m.radius_m() >= kMinRadius_m && m.radius_m() <= kMaxRadius_m;
   if (!ok) {
     ++counters_.rejected_missions;
     return false;
@@ -297,8 +303,7 @@ std::optional<flight::Vec3f> NodeLogic::currentTarget() const {
   const int slot = agent_.assignedSlot();
   if (slot < 0 || slot >= n) return std::nullopt;  // never index with a forged assignment
   flight::SlotArray slots{};
-  if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk)
-    return std::nullopt;
+  if (formationSlots(formation_, n, target_, &slots) != flight::Status::kOk) return std::nullopt;
   return slots[static_cast<size_t>(agent_.assignedSlot())];
 }
 

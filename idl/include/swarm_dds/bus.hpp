@@ -132,7 +132,8 @@ class Bus {
     dds::Topic* t = topic<T>();
     dds::DataWriter* w =
         publisher_->create_datawriter(t, writerQos(TopicTraits<T>::kKind, readers));
-    if (w == nullptr) throw std::runtime_error(std::string("cannot create writer on ") + t->get_name());
+    if (w == nullptr)
+      throw std::runtime_error(std::string("cannot create writer on ") + t->get_name());
     return std::make_unique<Writer<T>>(w);
   }
 
@@ -146,7 +147,8 @@ class Bus {
     auto r = std::make_unique<Reader<T>>(std::move(cb), std::move(on_deadline));
     dds::DataReader* dr = subscriber_->create_datareader(
         t, readerQos(TopicTraits<T>::kKind, watch_deadline), r.get(), dds::StatusMask::all());
-    if (dr == nullptr) throw std::runtime_error(std::string("cannot create reader on ") + t->get_name());
+    if (dr == nullptr)
+      throw std::runtime_error(std::string("cannot create reader on ") + t->get_name());
     r->attach(dr);
     return r;
   }

@@ -19,8 +19,8 @@ namespace swarm_dds {
 
 struct ParticipantOptions {
   std::string name = "swarm";
-  int domain_id = 0;          ///< DDS domain; also settable with SWARM_DDS_DOMAIN
-  std::string profile_file;   ///< empty: loopback-only default; else XML profile file
+  int domain_id = 0;         ///< DDS domain; also settable with SWARM_DDS_DOMAIN
+  std::string profile_file;  ///< empty: loopback-only default; else XML profile file
   /// Highest participant index a peer probes on 127.0.0.1 (Fast DDS defaults to 4, too few
   /// for a swarm of flight nodes on one host).
   std::uint32_t max_peers = 100;

@@ -25,7 +25,7 @@ struct QuadParams {
   double arm_m = flight::airframe::kArm_m;                    // centre to rotor axis
   double kf_N_per_rpm2 = flight::airframe::kKf_N_per_rpm2;    // thrust = kf * Omega_rpm^2
   double km_Nm_per_rpm2 = flight::airframe::kKm_Nm_per_rpm2;  // yaw reaction = km * Omega_rpm^2
-  double motor_tau_s = flight::airframe::kMotorTau_s;  // first-order rotor lag; 0 = no lag
+  double motor_tau_s = flight::airframe::kMotorTau_s;         // first-order rotor lag; 0 = no lag
   // linear drag F = -diag(d) * v, world ENU
   std::array<double, 3> drag_N_s_per_m{flight::airframe::kDrag_N_s_per_m[0],
                                        flight::airframe::kDrag_N_s_per_m[1],

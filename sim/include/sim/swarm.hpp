@@ -5,9 +5,9 @@
 // live UAV, gravity, linear drag, rotor thrust kf*Omega_k^2 along body +z at each rotor arm
 // position, and the yaw reaction s_k*km*Omega_k^2 (rotor layout and signs:
 // flight/core/include/flight/core/frames.hpp). Motor command u_k in [-1, 1] maps to
-// Omega_cmd = (1 + c*u_k)*Omega_hover (c = QuadParams::action_scale); the rotor follows with a first-order lag
-// of time constant tau, solved in closed form inside each zero-order-hold control interval
-// (exact, no extra continuous state, deterministic).
+// Omega_cmd = (1 + c*u_k)*Omega_hover (c = QuadParams::action_scale); the rotor follows with a
+// first-order lag of time constant tau, solved in closed form inside each zero-order-hold control
+// interval (exact, no extra continuous state, deterministic).
 //
 // Command signs (tested): left rotors (2, 3) faster than right (0, 1) -> positive roll rate
 // (about body +x, right side down); rear (1, 2) faster than front (0, 3) -> positive pitch
@@ -53,43 +53,44 @@ enum class IntegratorKind {
 
 struct SimConfig {
   QuadParams quad = crazyflieParams();
-  int groups = 1;          // independent swarms in one Simbody system
-  int uavs = 5;            // initial UAVs per group, ids 0..uavs-1
-  int capacity = 64;       // pre-allocated bodies per group (>= uavs); parked bodies still
-                           // cost integration time, so the trainer sets uavs + adds
-  std::vector<Vec3> start_pos_m;   // explicit initial positions (one per UAV, same for every
-                                   // group); empty = random in the air
-  double min_separation_m = 0.3;   // random start: minimum pairwise distance
-  double spawn_half_width_m = 2.0; // random start: x, y in [-w, w]
+  int groups = 1;                   // independent swarms in one Simbody system
+  int uavs = 5;                     // initial UAVs per group, ids 0..uavs-1
+  int capacity = 64;                // pre-allocated bodies per group (>= uavs); parked bodies still
+                                    // cost integration time, so the trainer sets uavs + adds
+  std::vector<Vec3> start_pos_m;    // explicit initial positions (one per UAV, same for every
+                                    // group); empty = random in the air
+  double min_separation_m = 0.3;    // random start: minimum pairwise distance
+  double spawn_half_width_m = 2.0;  // random start: x, y in [-w, w]
   double spawn_z_min_m = 0.5;
   double spawn_z_max_m = 1.5;
 
   IntegratorKind integrator = IntegratorKind::kRungeKutta3;
-  double fixed_step_s = flight::kControlDt_s;  // internal step of the fixed-step integrators (one RK3
-                                   // step per control step; error vs RK-Merson: see tests)
-  double accuracy = 1e-4;          // RK-Merson relative accuracy
+  double fixed_step_s =
+      flight::kControlDt_s;  // internal step of the fixed-step integrators (one RK3
+                             // step per control step; error vs RK-Merson: see tests)
+  double accuracy = 1e-4;    // RK-Merson relative accuracy
 
-  bool motor_lag = true;           // false: rotors jump to the commanded speed
+  bool motor_lag = true;  // false: rotors jump to the commanded speed
   // Crash rules. A touchdown with a sink rate above this is a crash: 1 m/s is the speed
   // after a 5 cm free fall, a hard landing (our threshold, not a measured airframe limit).
   double crash_speed_m_s = 1.0;
-  double max_tilt_rad = 1.5707963267948966;   // tilt (angle of body z from world z)
+  double max_tilt_rad = 1.5707963267948966;  // tilt (angle of body z from world z)
   double collision_distance_m = flight::kCollisionDistance_m;  // both crash when closer
   bool detect_collisions = true;
   bool detect_crashes = true;
 };
 
 struct UavState {
-  int id = -1;                 // per-group id
+  int id = -1;  // per-group id
   int group = 0;
   bool alive = false;
-  Vec3 pos_m{};                // world ENU (group-local); last position when not alive
-  Vec3 vel_m_s{};              // world ENU
-  std::array<double, 4> quat_wxyz{1.0, 0.0, 0.0, 0.0};  // body -> world
+  Vec3 pos_m{};    // world ENU (group-local); last position when not alive
+  Vec3 vel_m_s{};  // world ENU
+  std::array<double, 4> quat_wxyz{1.0, 0.0, 0.0, 0.0};    // body -> world
   double roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;  // Z-Y-X, yaw in (-pi, pi]
-  Vec3 omega_rad_s{};          // body FLU angular velocity
-  std::array<double, 4> rotor_rad_s{};  // rotor speeds at the end of the step
-  Action u{};                  // command applied during the step (after clamping)
+  Vec3 omega_rad_s{};                                     // body FLU angular velocity
+  std::array<double, 4> rotor_rad_s{};                    // rotor speeds at the end of the step
+  Action u{};  // command applied during the step (after clamping)
 };
 
 enum class EventKind {
@@ -106,17 +107,17 @@ struct SimEvent {
   EventKind kind = EventKind::kRemoved;
   int group = 0;
   int id = -1;
-  int other_id = -1;         // collision partner, else -1
-  std::uint64_t step = 0;    // the group's step count when it happened
+  int other_id = -1;       // collision partner, else -1
+  std::uint64_t step = 0;  // the group's step count when it happened
   Vec3 pos_m{};
 };
 
 struct StepResult {
-  std::vector<std::uint64_t> step;   // per group: control steps done since its reset
-  std::vector<double> time_s;        // per group: step * 0.01 s
-  std::vector<UavState> states;      // groups*capacity, slot = group*capacity + id
-  std::vector<SimEvent> events;      // what happened in this step (and topology changes
-                                     // requested since the previous step)
+  std::vector<std::uint64_t> step;  // per group: control steps done since its reset
+  std::vector<double> time_s;       // per group: step * 0.01 s
+  std::vector<UavState> states;     // groups*capacity, slot = group*capacity + id
+  std::vector<SimEvent> events;     // what happened in this step (and topology changes
+                                    // requested since the previous step)
 };
 
 // Entry placement (Swarm::clearEntryPosition): the random start's minimum separation, and

@@ -44,8 +44,8 @@ struct TrajectoryRow {
 // The trajectory row of UAV `id` in state `s` at control step `step`, flown with command `u`
 // for `slot`: what swarm_sim writes, and what swarm_eval records in memory. A UAV that is not
 // alive has u = 0 and no slot.
-inline TrajectoryRow trajectoryRowOf(const UavState& s, std::uint64_t step, int id,
-                                     const Action& u, int slot) {
+inline TrajectoryRow trajectoryRowOf(const UavState& s, std::uint64_t step, int id, const Action& u,
+                                     int slot) {
   TrajectoryRow r;
   r.step = step;
   r.time_s = static_cast<double>(step) * flight::kControlDt_s;

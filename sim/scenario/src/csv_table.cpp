@@ -15,7 +15,8 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   auto flush = [&]() {
     const auto first = cell.find_first_not_of(" \t\r");
     const auto last = cell.find_last_not_of(" \t\r");
-    cells.push_back(first == std::string::npos ? std::string() : cell.substr(first, last - first + 1));
+    cells.push_back(first == std::string::npos ? std::string()
+                                               : cell.substr(first, last - first + 1));
     cell.clear();
   };
   for (char c : line) {

@@ -18,10 +18,14 @@ using flight::FormationShape;
 
 const char* toString(FormationShape shape) {
   switch (shape) {
-    case FormationShape::kPolygon: return "polygon";
-    case FormationShape::kLine: return "line";
-    case FormationShape::kV: return "v";
-    case FormationShape::kGrid: return "grid";
+    case FormationShape::kPolygon:
+      return "polygon";
+    case FormationShape::kLine:
+      return "line";
+    case FormationShape::kV:
+      return "v";
+    case FormationShape::kGrid:
+      return "grid";
   }
   return "unknown";
 }
@@ -72,13 +76,13 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    detail::throwOneLine(source + ": YAML syntax error at line " +
-                         std::to_string(e.mark.line + 1) + ": " + e.msg);
+    detail::throwOneLine(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) +
+                         ": " + e.msg);
   }
   if (!root || root.IsNull()) throw std::runtime_error(source + ": empty scenario");
   detail::YamlReader r(source, root);
-  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "steps", "waypoints",
-               "reach_m", "events"});
+  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "steps", "waypoints", "reach_m",
+               "events"});
   Scenario s;
   s.name = r.has("name") ? r.string("name") : stemOf(source);
   if (s.name.empty()) r.fail("name", "must not be empty");
@@ -88,8 +92,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
     const YAML::Node n = r.get("start");
     if (!n.IsSequence()) r.fail("start", "must be a list of [x, y, z] positions");
     if (static_cast<int>(n.size()) != s.uavs) {
-      r.fail("start", "has " + std::to_string(n.size()) + " positions, uavs is " +
-                          std::to_string(s.uavs));
+      r.fail("start",
+             "has " + std::to_string(n.size()) + " positions, uavs is " + std::to_string(s.uavs));
     }
     for (std::size_t i = 0; i < n.size(); ++i) {
       s.start_m.push_back(mapPosition(r, n[i], "start[" + std::to_string(i) + "]"));
@@ -181,7 +185,8 @@ Scenario loadScenario(const std::string& name_or_path) {
   std::ifstream in(name_or_path);
   if (!in) {
     std::string names;
-    for (const auto& b : detail::kBuiltinScenarios) names += (names.empty() ? "" : ", ") + std::string(b.name);
+    for (const auto& b : detail::kBuiltinScenarios)
+      names += (names.empty() ? "" : ", ") + std::string(b.name);
     throw std::runtime_error("unknown scenario '" + name_or_path + "' (built-in: " + names +
                              "; or a path to a YAML file)");
   }

@@ -32,8 +32,8 @@ struct Seen {
 
 class DiscoveryProbe : public dds::DomainParticipantListener {
  public:
-  void on_participant_discovery(dds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT)
       return;
     std::lock_guard<std::mutex> lock(m_);
@@ -52,7 +52,10 @@ class DiscoveryProbe : public dds::DomainParticipantListener {
     std::unique_lock<std::mutex> lock(m_);
     return cv_.wait_for(lock, timeout, [&] {
       for (const auto& s : seen_)
-        if (s.name == name) { out = s; return true; }
+        if (s.name == name) {
+          out = s;
+          return true;
+        }
       return false;
     });
   }

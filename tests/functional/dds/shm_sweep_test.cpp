@@ -65,7 +65,7 @@ TEST_F(ShmSweep, RemovesOnlyWhatDeadProcessesLeft) {
     touch(p + "_el");
     touch("sem." + p + "_mutex");
   }
-  touch("fastrtps_port7413");  // a well-known port of some other Fast DDS application
+  touch("fastrtps_port7413");          // a well-known port of some other Fast DDS application
   touch("fastrtps_0123456789abcdef");  // dead participant: nobody holds its lock
   touch("fastrtps_0123456789abcdef_el");
   touch("fastrtps_fedcba9876543210");  // live participant
@@ -93,9 +93,9 @@ TEST_F(ShmSweep, RemovesOnlyWhatDeadProcessesLeft) {
   EXPECT_FALSE(has("fastrtps_0123456789abcdef"));
   EXPECT_FALSE(has("fastrtps_0123456789abcdef_el"));
   for (const std::string& kept :
-       {live_port, live_port + "_el", "sem." + live_port + "_mutex", std::string("fastrtps_port7413"),
-        std::string("fastrtps_fedcba9876543210"), std::string("fastrtps_fedcba9876543210_el"),
-        std::string("fastrtps_00000000000000aa"),
+       {live_port, live_port + "_el", "sem." + live_port + "_mutex",
+        std::string("fastrtps_port7413"), std::string("fastrtps_fedcba9876543210"),
+        std::string("fastrtps_fedcba9876543210_el"), std::string("fastrtps_00000000000000aa"),
         std::string("fast_datasharing_01.0f.7f.01.00.00.00.01.00.00.00.00_0.0.3.4"),
         std::string("fastrtps_notasegment"), foreign_port, foreign_port + "_el"}) {
     EXPECT_TRUE(has(kept)) << kept;

@@ -42,8 +42,8 @@ TEST(ClosedLoopDds, PidFormsPentagonThenSquareAfterANodeIsKilled) {
   const int domain = 150 + ::getpid() % 50;
   const std::string cmd = std::string(SWARM_RUN_BIN) + " --scenario " + scenario.string() +
                           " --controller pid --no-plots --kill 3:700 --domain " +
-                          std::to_string(domain) + " --out " + (dir / "out").string() +
-                          " > " + (dir / "run.log").string() + " 2>&1";
+                          std::to_string(domain) + " --out " + (dir / "out").string() + " > " +
+                          (dir / "run.log").string() + " 2>&1";
   ASSERT_EQ(run(cmd), 0) << "swarm_run failed, see " << (dir / "run.log");
   EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
 
@@ -113,11 +113,16 @@ TEST(ClosedLoopDds, SimulatorRestartedMidRunIsFlownAgain) {
   EXPECT_NE(text.find("SIGKILL swarm_sim"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "out" / "trajectory_before_restart.csv"));
   for (int id = 0; id < 5; ++id) {
-    const std::string nl = readText(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
+    const std::string nl =
+        readText(dir / "out" / "logs" / ("flight_node_" + std::to_string(id) + ".log"));
     // Printed when the restart is detected (not at exit: a node's DDS teardown after the
     // dead simulator can outlast swarm_run's SIGTERM grace, and its summary line with it).
-    EXPECT_NE(nl.find("simulator restarted (1 so far)"), std::string::npos) << "node " << id << ":\n" << nl;
-    EXPECT_EQ(nl.find("simulator restarted (2 so far)"), std::string::npos) << "node " << id << ":\n" << nl;
+    EXPECT_NE(nl.find("simulator restarted (1 so far)"), std::string::npos)
+        << "node " << id << ":\n"
+        << nl;
+    EXPECT_EQ(nl.find("simulator restarted (2 so far)"), std::string::npos)
+        << "node " << id << ":\n"
+        << nl;
   }
   std::ifstream mf(dir / "out" / "metrics.json");
   const auto m = nlohmann::json::parse(mf);

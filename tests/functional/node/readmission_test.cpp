@@ -60,7 +60,8 @@ constexpr int kBackAt = 1000;
 
 void writeScenario(const fs::path& p, int steps = kSteps) {
   std::ofstream(p) << "name: pentagon-readmit\nuavs: 5\nseed: 11\nshape: polygon\n"
-                      "radius: 0.3\nsteps: " << steps << "\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
+                      "radius: 0.3\nsteps: "
+                   << steps << "\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
 }
 
 // Checks the run in `dir` and prints its figures. `silent_re` / `back_re` find the steps at
@@ -87,13 +88,13 @@ void checkFailAndReadmission(const fs::path& dir, const std::string& what,
   const double e_before = meanE(rows, kSilentAt - 100, kSilentAt, 5);
   const double e_square = meanE(rows, kBackAt - 100, kBackAt, 4);
   const double e_after = meanE(rows, kSteps - 100, kSteps, 5);
-  std::printf("%s: silent at step %d, failed at %d (%d steps), square from %s; back at %d, "
-              "re-admitted at %d (%d steps), pentagon from %s; E pentagon %.4f m, square "
-              "%.4f m, pentagon again %.4f m\n",
-              what.c_str(), *silent, *failed, *failed - *silent,
-              square ? std::to_string(*square).c_str() : "never", *back, *readmitted,
-              *readmitted - *back, pentagon ? std::to_string(*pentagon).c_str() : "never",
-              e_before, e_square, e_after);
+  std::printf(
+      "%s: silent at step %d, failed at %d (%d steps), square from %s; back at %d, "
+      "re-admitted at %d (%d steps), pentagon from %s; E pentagon %.4f m, square "
+      "%.4f m, pentagon again %.4f m\n",
+      what.c_str(), *silent, *failed, *failed - *silent,
+      square ? std::to_string(*square).c_str() : "never", *back, *readmitted, *readmitted - *back,
+      pentagon ? std::to_string(*pentagon).c_str() : "never", e_before, e_square, e_after);
   ::testing::Test::RecordProperty("detect_steps", *failed - *silent);
   ::testing::Test::RecordProperty("readmit_steps", *readmitted - *back);
   // Lockstep: the simulator waits up to the lag timeout per step until the 2 s failure
@@ -168,10 +169,11 @@ TEST(Readmission, DeafNodeRebuildsItsParticipantAndIsReadmitted) {
   ASSERT_FALSE(rows.empty());
   const auto pentagon = formedFrom(rows, *readmitted, kDeafSteps + 1);
   const double e_after = meanE(rows, kDeafSteps - 100, kDeafSteps, 5);
-  std::printf("deaf node 3: deaf at step %d, failed at %d, re-admitted at %d (%d steps after the "
-              "failure), pentagon from %s; E pentagon again %.4f m\n",
-              *deaf, *failed, *readmitted, *readmitted - *failed,
-              pentagon ? std::to_string(*pentagon).c_str() : "never", e_after);
+  std::printf(
+      "deaf node 3: deaf at step %d, failed at %d, re-admitted at %d (%d steps after the "
+      "failure), pentagon from %s; E pentagon again %.4f m\n",
+      *deaf, *failed, *readmitted, *readmitted - *failed,
+      pentagon ? std::to_string(*pentagon).c_str() : "never", e_after);
   EXPECT_GE(*failed, *deaf);
   EXPECT_GT(*readmitted, *failed);
   ASSERT_TRUE(pentagon) << "the five never formed the pentagon again";
@@ -185,12 +187,11 @@ void flyLinkCut(const fs::path& dir, const std::string& extra) {
   writeScenario(dir / "s.yaml");
   // Static ARP: the figures are then DDS's and the simulator's; with ARP, the node's first
   // packets after the restore wait for the kernel's ARP retry (up to 1 s, see reliability.md).
-  const std::string cmd = std::string(NETNS_SWARM) + " --arp static --cut 3:" +
-                          std::to_string(kSilentAt) + " --restore " + std::to_string(kBackAt) +
-                          " --swarm-run " + SWARM_RUN_BIN + " -- --scenario " +
-                          (dir / "s.yaml").string() + " --controller pid --no-plots " + extra +
-                          " --out " + (dir / "out").string() + " > " + (dir / "run.log").string() +
-                          " 2>&1";
+  const std::string cmd =
+      std::string(NETNS_SWARM) + " --arp static --cut 3:" + std::to_string(kSilentAt) +
+      " --restore " + std::to_string(kBackAt) + " --swarm-run " + SWARM_RUN_BIN +
+      " -- --scenario " + (dir / "s.yaml").string() + " --controller pid --no-plots " + extra +
+      " --out " + (dir / "out").string() + " > " + (dir / "run.log").string() + " 2>&1";
   const int rc = run(cmd);
   if (rc == 77) {
     const std::string log = readText(dir / "run.log");
@@ -225,8 +226,8 @@ TEST(Readmission, SeveralHostsLinkCutLongerThanTheWatchdogKeepsTheParticipant) {
   flyLinkCut(dir, "--comms-watchdog-s 1");
   if (HasFailure() || IsSkipped()) return;
   const std::string node_log = readText(dir / "out" / "logs" / "flight_node_3.log");
-  EXPECT_NE(node_log.find("participant rebuild postponed until a link is back"),
-            std::string::npos) << node_log;
+  EXPECT_NE(node_log.find("participant rebuild postponed until a link is back"), std::string::npos)
+      << node_log;
   EXPECT_EQ(node_log.find("rebuilding its DDS participant"), std::string::npos) << node_log;
   if (!HasFailure()) fs::remove_all(dir);
 }

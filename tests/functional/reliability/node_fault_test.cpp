@@ -265,7 +265,9 @@ TEST(NodeFaults, AbsurdAngularRateIsRejectedNotFlownAsAnActorCommand) {
   const bool accepted = n.onState(s);
   const auto cmd = n.takeCommand();
   EXPECT_FALSE(accepted) << "|omega| = 1e300 rad/s accepted as a valid state";
-  if (cmd) EXPECT_EQ(cmd->source(), msg::CMD_PID) << "PID node labelled its command " << int(cmd->source());
+  if (cmd)
+    EXPECT_EQ(cmd->source(), msg::CMD_PID)
+        << "PID node labelled its command " << int(cmd->source());
 }
 
 // FINDING F12 (docs/reliability.md): TransportFaults (the --state-delay injection, commit
@@ -280,7 +282,7 @@ TEST(NodeFaults, DelayInjectionIsNotBlockedByOneFutureStampedState) {
   tf.admit(state(1, 500, {0.0, 0.0, 1.0}));    // peer 1, stamped 500 steps ahead
   size_t delivered = 0;
   for (uint32_t k = 1; k <= 50; ++k) {
-    tf.admit(state(2, k, {0.5, 0.0, 1.0}));    // peer 2, on time
+    tf.admit(state(2, k, {0.5, 0.0, 1.0}));  // peer 2, on time
     tf.release(k, [&](const msg::UavState& st) { delivered += st.id() == 2 ? 1 : 0; });
   }
   EXPECT_EQ(delivered, 48u) << "peer 2's states (due at own step k + 2) were held back";

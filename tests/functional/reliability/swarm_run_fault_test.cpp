@@ -23,15 +23,17 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("reliability_" + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / ("reliability_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
 void writeFile(const fs::path& p, const std::vector<uint8_t>& bytes) {
-  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                           static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
 }
 
 std::string readText(const fs::path& p) {
@@ -66,13 +68,16 @@ std::vector<uint8_t> validFile() {
 }
 
 // Domains 60-99: clear of closed_loop_test (100-229); Fast DDS caps the id at 232.
-int domainFor(int k) { return 60 + (::getpid() + k) % 40; }
+int domainFor(int k) {
+  return 60 + (::getpid() + k) % 40;
+}
 
 void expectRefusedBeforeFlight(const RunResult& r, const std::string& reason) {
   EXPECT_EQ(r.rc, 3) << r.log;
   EXPECT_NE(r.log.find("flight_node"), std::string::npos) << "no node named:\n" << r.log;
   EXPECT_NE(r.log.find("refused to start"), std::string::npos) << r.log;
-  EXPECT_NE(r.log.find(reason), std::string::npos) << "reason '" << reason << "' missing:\n" << r.log;
+  EXPECT_NE(r.log.find(reason), std::string::npos) << "reason '" << reason << "' missing:\n"
+                                                   << r.log;
   EXPECT_FALSE(r.flew) << "the simulator flew the others anyway";
 }
 

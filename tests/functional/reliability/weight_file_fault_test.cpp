@@ -48,11 +48,17 @@ TEST(WeightFileFaults, EverySingleBitFlipIsRefused) {
       crc += s == flight::Status::kCrcMismatch ? 1 : 0;
     }
   }
-  EXPECT_FALSE(nodeAccepts([&] { auto f = good; f[700] ^= 1; return f; }()));
+  EXPECT_FALSE(nodeAccepts([&] {
+    auto f = good;
+    f[700] ^= 1;
+    return f;
+  }()));
   RecordProperty("bit_flips", std::to_string(good.size() * 8));
   RecordProperty("refused", std::to_string(refused));
-  std::printf("single-bit flips: %zu of %zu refused (%zu by the CRC, the rest by an earlier "
-              "header check)\n", refused, good.size() * 8, crc);
+  std::printf(
+      "single-bit flips: %zu of %zu refused (%zu by the CRC, the rest by an earlier "
+      "header check)\n",
+      refused, good.size() * 8, crc);
 }
 
 // Every truncation (0 .. size-1 bytes kept) and appended garbage is refused.
@@ -62,13 +68,15 @@ TEST(WeightFileFaults, EveryTruncationAndAnyTrailingGarbageIsRefused) {
     const std::vector<uint8_t> f(good.begin(), good.begin() + static_cast<long>(n));
     flight::QuantisedActor a;
     EXPECT_NE(flight::loadWeightFile(f.empty() ? nullptr : f.data(), f.size(), &a, nullptr),
-              flight::Status::kOk) << n << " bytes kept";
+              flight::Status::kOk)
+        << n << " bytes kept";
   }
   for (size_t extra : {1u, 3u, 4u, 1000u}) {
     auto f = good;
     f.resize(f.size() + extra, 0);
     flight::QuantisedActor a;
-    EXPECT_NE(flight::loadWeightFile(f.data(), f.size(), &a, nullptr), flight::Status::kOk) << extra;
+    EXPECT_NE(flight::loadWeightFile(f.data(), f.size(), &a, nullptr), flight::Status::kOk)
+        << extra;
   }
 }
 
@@ -87,8 +95,8 @@ TEST(WeightFileFaults, ResealedSingleByteChangesAreRefusedOrFlySafely) {
       ++tried;
       flight::QuantisedActor a;
       const flight::Status s = flight::loadWeightFile(f.data(), f.size(), &a, nullptr);
-      EXPECT_EQ(s == flight::Status::kOk, swarm_fuzz::oracleAccepts(f.data(), f.size()) &&
-                                              !swarm_fuzz::isSelfTestRefusal(s))
+      EXPECT_EQ(s == flight::Status::kOk,
+                swarm_fuzz::oracleAccepts(f.data(), f.size()) && !swarm_fuzz::isSelfTestRefusal(s))
           << "byte " << byte << " = " << int{v} << ": " << flight::statusMessage(s);
       if (s != flight::Status::kOk) {
         ++refused;
@@ -109,9 +117,10 @@ TEST(WeightFileFaults, ResealedSingleByteChangesAreRefusedOrFlySafely) {
   }
   RecordProperty("resealed_changes", std::to_string(tried));
   RecordProperty("refused", std::to_string(refused));
-  std::printf("resealed single-byte changes: %zu tried, %zu refused (%zu by the golden "
-              "self-test), %zu accepted and flew with finite u\n",
-              tried, refused, golden, tried - refused);
+  std::printf(
+      "resealed single-byte changes: %zu tried, %zu refused (%zu by the golden "
+      "self-test), %zu accepted and flew with finite u\n",
+      tried, refused, golden, tried - refused);
 }
 
 }  // namespace

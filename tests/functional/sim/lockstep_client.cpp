@@ -1,7 +1,7 @@
 // sim_lockstep_client: a stand-in for flight nodes in the swarm_sim lockstep tests. Answers
 // every UAV state of its UAVs with a MotorCommand for the same step (u = 0.01*(id+1) on all
-// rotors, so the test can find it in trajectory.csv; --hover: u = 0), and checks that the simulator never
-// publishes step k+1 before this client answered step k. Writes a report file:
+// rotors, so the test can find it in trajectory.csv; --hover: u = 0), and checks that the simulator
+// never publishes step k+1 before this client answered step k. Writes a report file:
 //   answered <id> <count> <first> <last>
 //   event <kind> <id> <step>
 //   violations <n>

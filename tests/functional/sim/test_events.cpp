@@ -260,7 +260,8 @@ TEST(SimEvents, ReadmitPutsAUavThatLeftBackUnderItsOldId) {
   EXPECT_EQ(sw.liveCount(0), 5);
   const sim::StepResult& r = sw.step(a);
   bool reported = false;
-  for (const auto& e : r.events) reported = reported || (e.kind == sim::EventKind::kAdded && e.id == 2);
+  for (const auto& e : r.events)
+    reported = reported || (e.kind == sim::EventKind::kAdded && e.id == 2);
   EXPECT_TRUE(reported);
   const sim::UavState& s = r.states[2];
   EXPECT_TRUE(s.alive);

@@ -48,9 +48,9 @@ std::vector<sim::UavState> fly(sim::IntegratorKind kind, double accuracy, int st
 Errors compare(const std::vector<sim::UavState>& a, const std::vector<sim::UavState>& ref) {
   Errors e;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    e.pos_m = std::max(e.pos_m, std::hypot(a[i].pos_m[0] - ref[i].pos_m[0],
-                                           a[i].pos_m[1] - ref[i].pos_m[1],
-                                           a[i].pos_m[2] - ref[i].pos_m[2]));
+    e.pos_m = std::max(e.pos_m,
+                       std::hypot(a[i].pos_m[0] - ref[i].pos_m[0], a[i].pos_m[1] - ref[i].pos_m[1],
+                                  a[i].pos_m[2] - ref[i].pos_m[2]));
     e.vel_m_s = std::max(e.vel_m_s, std::hypot(a[i].vel_m_s[0] - ref[i].vel_m_s[0],
                                                a[i].vel_m_s[1] - ref[i].vel_m_s[1],
                                                a[i].vel_m_s[2] - ref[i].vel_m_s[2]));
@@ -70,13 +70,14 @@ TEST(SimIntegrator, FixedStepErrorAgainstTightMersonIsBoundedAndReported) {
   const Errors se2 = compare(fly(sim::IntegratorKind::kSemiExplicitEuler2, 1e-4, steps), ref);
   const Errors rk2 = compare(fly(sim::IntegratorKind::kRungeKutta2, 1e-4, steps), ref);
   const Errors mer = compare(fly(sim::IntegratorKind::kRungeKuttaMerson, 1e-4, steps), ref);
-  std::printf("integrator error over 0.6 s vs RK-Merson 1e-10 (max over the run):\n"
-              "  RK3 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
-              "  SemiExplicitEuler2: pos %.3e m  vel %.3e m/s  att %.3e rad\n"
-              "  RK2 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
-              "  RK-Merson 1e-4:     pos %.3e m  vel %.3e m/s  att %.3e rad\n",
-              rk3.pos_m, rk3.vel_m_s, rk3.att_rad, se2.pos_m, se2.vel_m_s, se2.att_rad,
-              rk2.pos_m, rk2.vel_m_s, rk2.att_rad, mer.pos_m, mer.vel_m_s, mer.att_rad);
+  std::printf(
+      "integrator error over 0.6 s vs RK-Merson 1e-10 (max over the run):\n"
+      "  RK3 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
+      "  SemiExplicitEuler2: pos %.3e m  vel %.3e m/s  att %.3e rad\n"
+      "  RK2 fixed 10 ms:    pos %.3e m  vel %.3e m/s  att %.3e rad\n"
+      "  RK-Merson 1e-4:     pos %.3e m  vel %.3e m/s  att %.3e rad\n",
+      rk3.pos_m, rk3.vel_m_s, rk3.att_rad, se2.pos_m, se2.vel_m_s, se2.att_rad, rk2.pos_m,
+      rk2.vel_m_s, rk2.att_rad, mer.pos_m, mer.vel_m_s, mer.att_rad);
   RecordProperty("rk3_pos_err_m", std::to_string(rk3.pos_m));
   RecordProperty("se2_pos_err_m", std::to_string(se2.pos_m));
   RecordProperty("rk2_pos_err_m", std::to_string(rk2.pos_m));

@@ -74,7 +74,9 @@ Report readReport(const std::string& path) {
   return r;
 }
 
-int domain() { return 100 + static_cast<int>(getpid() % 100); }
+int domain() {
+  return 100 + static_cast<int>(getpid() % 100);
+}
 
 TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
   const std::string dir = tempDir("lockstep");
@@ -82,8 +84,8 @@ TEST(SimLockstepDds, AdvancesExactlyOneStepPerCommandRound) {
   const std::string dom = std::to_string(domain());
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2", "--domain", dom, "--report",
                 dir + "/report.txt", "--timeout-s", "90"});
-  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
-             "--out", dir, "--mode", "lockstep", "--start-timeout-s", "30",
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom, "--out",
+             dir, "--mode", "lockstep", "--start-timeout-s", "30",
              // generous: this test is about exact stepping, not about the timeout path
              "--lag-timeout-ms", "5000", "--fail-timeout-ms", "20000"});
   ASSERT_TRUE(client.started() && sim.started());
@@ -135,9 +137,9 @@ TEST(SimLockstepDds, TwelveUavsAreAllServed) {
   const std::string dom = std::to_string(domain() + 4);
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2,3,4,5,6,7,8,9,10,11", "--hover", "--domain",
                 dom, "--report", dir + "/report.txt", "--timeout-s", "90"});
-  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 12, steps), "--domain", dom,
-             "--out", dir, "--start-timeout-s", "30", "--lag-timeout-ms", "5000",
-             "--fail-timeout-ms", "20000"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 12, steps), "--domain", dom, "--out",
+             dir, "--start-timeout-s", "30", "--lag-timeout-ms", "5000", "--fail-timeout-ms",
+             "20000"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(120), 0);
   EXPECT_EQ(client.wait(30), 0);
@@ -158,9 +160,17 @@ TEST(SimLockstepDds, StepsWithoutAFormationSlotArePacedToRealTime) {
     Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--hover", "--slot-from",
                   std::to_string(slot_from), "--domain", dom, "--report", dir + "/report.txt",
                   "--timeout-s", "90"});
-    std::vector<std::string> args = {SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps),
-                                     "--domain", dom, "--start-timeout-s", "30",
-                                     "--lag-timeout-ms", "5000", "--fail-timeout-ms", "20000"};
+    std::vector<std::string> args = {SWARM_SIM_BIN,
+                                     "--scenario",
+                                     writeScenario(dir, 2, steps),
+                                     "--domain",
+                                     dom,
+                                     "--start-timeout-s",
+                                     "30",
+                                     "--lag-timeout-ms",
+                                     "5000",
+                                     "--fail-timeout-ms",
+                                     "20000"};
     if (!pacing) args.push_back("--no-allocation-pacing");
     const auto t0 = std::chrono::steady_clock::now();
     Child sim(args, dir + "/sim.err");
@@ -188,9 +198,9 @@ TEST(SimLockstepDds, SilentUavLagsThenFailsWhileOthersContinue) {
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1,2", "--domain", dom, "--report",
                 dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
                 "--timeout-s", "90"});
-  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom,
-             "--out", dir, "--lag-timeout-ms", "100", "--fail-timeout-ms", "1000",
-             "--start-timeout-s", "30"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 3, steps), "--domain", dom, "--out",
+             dir, "--lag-timeout-ms", "100", "--fail-timeout-ms", "1000", "--start-timeout-s",
+             "30"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(120), 0);
   EXPECT_EQ(client.wait(30), 0);
@@ -239,8 +249,8 @@ TEST(SimRealtimeDds, RunsAtHundredHertzWallClock) {
   const std::string dom = std::to_string(domain() + 2);
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--domain", dom, "--report",
                 dir + "/report.txt", "--timeout-s", "60"});
-  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom,
-             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "5000"},
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom, "--out",
+             dir, "--mode", "realtime", "--fail-timeout-ms", "5000"},
             dir + "/sim.err");
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(60), 0);
@@ -273,8 +283,8 @@ TEST(SimRealtimeDds, SilentUavIsFailedAfterTheTimeoutWhileTheClockRuns) {
   Child client({SIM_LOCKSTEP_CLIENT, "--ids", "0,1", "--domain", dom, "--report",
                 dir + "/report.txt", "--stop-id", "1", "--stop-after", std::to_string(stop_after),
                 "--timeout-s", "60"});
-  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom,
-             "--out", dir, "--mode", "realtime", "--fail-timeout-ms", "1000"});
+  Child sim({SWARM_SIM_BIN, "--scenario", writeScenario(dir, 2, steps), "--domain", dom, "--out",
+             dir, "--mode", "realtime", "--fail-timeout-ms", "1000"});
   ASSERT_TRUE(client.started() && sim.started());
   EXPECT_EQ(sim.wait(60), 0);
   EXPECT_EQ(client.wait(30), 0);

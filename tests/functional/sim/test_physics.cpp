@@ -207,10 +207,13 @@ TEST(SimPhysics, SetUavStateIsReportedAndIntegrated) {
   EXPECT_DOUBLE_EQ(s0.omega_rad_s[2], 1.0);
   swarm.step(actions(swarm));
   const sim::UavState& s1 = swarm.result().states[0];
-  EXPECT_NEAR(s1.pos_m[0], 0.1 + 0.5 * flight::kControlDt_s, 1e-6);  // no thrust along world x at roll 90
+  EXPECT_NEAR(s1.pos_m[0], 0.1 + 0.5 * flight::kControlDt_s,
+              1e-6);                          // no thrust along world x at roll 90
   EXPECT_NEAR(s1.omega_rad_s[2], 1.0, 1e-3);  // body rate kept (equal rotors: no torque)
-  EXPECT_THROW(swarm.setUavState(0, 3, {0, 0, 1}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}), std::invalid_argument);
-  EXPECT_THROW(swarm.setUavState(0, 0, {0, 0, 9}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}), std::invalid_argument);
+  EXPECT_THROW(swarm.setUavState(0, 3, {0, 0, 1}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}),
+               std::invalid_argument);
+  EXPECT_THROW(swarm.setUavState(0, 0, {0, 0, 9}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}),
+               std::invalid_argument);
 }
 
 TEST(SimPhysics, ExternalForceAcceleratesByForceOverMassAndIsClearedOnRespawn) {
@@ -225,7 +228,8 @@ TEST(SimPhysics, ExternalForceAcceleratesByForceOverMassAndIsClearedOnRespawn) {
   const int steps = 20;
   for (int i = 0; i < steps; ++i) swarm.step(a);
   const double t = steps * flight::kControlDt_s;
-  EXPECT_NEAR(swarm.result().states[0].vel_m_s[1], f / c.quad.mass_kg * t, 1e-3 * f / c.quad.mass_kg * t);
+  EXPECT_NEAR(swarm.result().states[0].vel_m_s[1], f / c.quad.mass_kg * t,
+              1e-3 * f / c.quad.mass_kg * t);
   swarm.resetGroup(0, 2);
   for (int i = 0; i < steps; ++i) swarm.step(a);
   EXPECT_NEAR(swarm.result().states[0].vel_m_s[1], 0.0, 1e-9);

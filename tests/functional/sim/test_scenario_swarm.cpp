@@ -14,7 +14,11 @@ TEST(SimScenario, ConfigHoldsEveryAddedUav) {
   const sim::Scenario s = sim::parseScenario(
       "uavs: 2\nsteps: 300\nevents:\n  - {step: 150, add: [1, 1, 1]}\n  - {step: 50, remove: 1}\n",
       "t.yaml");
-  const sim::SimConfig c = sim::simConfigFor(s, [] { sim::SimConfig b; b.capacity = 1; return b; }());
+  const sim::SimConfig c = sim::simConfigFor(s, [] {
+    sim::SimConfig b;
+    b.capacity = 1;
+    return b;
+  }());
   EXPECT_EQ(c.capacity, 3);
   EXPECT_EQ(c.uavs, 2);
   sim::SimConfig big;

@@ -23,7 +23,9 @@ namespace {
 
 namespace msg = swarm_msgs::msg;
 
-int domain() { return 140 + static_cast<int>(getpid() % 60); }
+int domain() {
+  return 140 + static_cast<int>(getpid() % 60);
+}
 
 sim::Scenario scenario(int uavs, int steps) {
   return sim::parseScenario("name: server-test\nuavs: " + std::to_string(uavs) +

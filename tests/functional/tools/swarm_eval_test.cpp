@@ -30,7 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path freshDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("swarm_eval_test_" + name + "_" + std::to_string(::getpid()));
+  fs::path d =
+      fs::temp_directory_path() / ("swarm_eval_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -39,8 +40,8 @@ fs::path freshDir(const std::string& name) {
 // Runs swarm_eval with `args`; returns its exit status, stderr in `err`.
 int swarmEval(const std::string& args, const fs::path& dir, std::string* err = nullptr) {
   const fs::path log = dir / "stderr.txt";
-  const std::string cmd = std::string(SWARM_EVAL_BIN) + " " + args + " > " + (dir / "stdout.txt").string() +
-                          " 2> " + log.string();
+  const std::string cmd = std::string(SWARM_EVAL_BIN) + " " + args + " > " +
+                          (dir / "stdout.txt").string() + " 2> " + log.string();
   const int st = std::system(cmd.c_str());
   if (err != nullptr) {
     std::ifstream f(log);
@@ -60,13 +61,16 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
   const fs::path dir = freshDir("formation");
   std::string err;
   ASSERT_EQ(swarmEval("--scenario formation --controller pid --seeds 4-6 --safety off --out " +
-                          (dir / "out").string(), dir, &err), 0) << err;
+                          (dir / "out").string(),
+                      dir, &err),
+            0)
+      << err;
   EXPECT_NE(err.find("seed 3/3"), std::string::npos) << "no progress line: " << err;
 
   const auto j = readJson(dir / "out" / "summary.json");
-  for (const char* key : {"runs", "runs_with_collision", "collisions_total", "crashes_total",
-                          "min_separation_m", "swarm_error_final_mean", "swarm_error_final_p95",
-                          "settle_step_mean", "settle_step_p95"}) {
+  for (const char* key :
+       {"runs", "runs_with_collision", "collisions_total", "crashes_total", "min_separation_m",
+        "swarm_error_final_mean", "swarm_error_final_p95", "settle_step_mean", "settle_step_p95"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["runs"], 3);
@@ -95,11 +99,15 @@ TEST(SwarmEval, ThreeSeedsOfFormationWithThePid) {
     e_sum += e[i];
   }
   EXPECT_NEAR(j["swarm_error_final_mean"].get<double>(), e_sum / 3.0, 1e-9);
-  EXPECT_GE(j["swarm_error_final_p95"].get<double>(), j["swarm_error_final_mean"].get<double>() - 1e-12);
+  EXPECT_GE(j["swarm_error_final_p95"].get<double>(),
+            j["swarm_error_final_mean"].get<double>() - 1e-12);
 
   // The same seed flies the same flight.
   ASSERT_EQ(swarmEval("--scenario formation --controller pid --seeds 5 --safety off --out " +
-                          (dir / "again").string(), dir, &err), 0) << err;
+                          (dir / "again").string(),
+                      dir, &err),
+            0)
+      << err;
   const auto again = sim::CsvTable::read((dir / "again" / "runs.csv").string());
   ASSERT_EQ(again.rowCount(), 1u);
   EXPECT_EQ(again.column("swarm_error_final")[0], e[1]);
@@ -122,12 +130,15 @@ TEST(SwarmEval, AUavJoiningOnAnotherOnesSlotAppearsClearOfIt) {
     std::ofstream f(yaml);
     f << "uavs: 5\nseed: 3\nshape: polygon\nradius: 0.3\nsteps: 420\n"
       << "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n"
-      << "events:\n  - {step: 350, add: [" << slots[0][0] << ", " << double{slots[0][1]} + 0.01 << ", "
-      << slots[0][2] << "]}\n";
+      << "events:\n  - {step: 350, add: [" << slots[0][0] << ", " << double{slots[0][1]} + 0.01
+      << ", " << slots[0][2] << "]}\n";
   }
   std::string err;
   ASSERT_EQ(swarmEval("--scenario " + yaml.string() + " --controller pid --safety off --out " +
-                          (dir / "out").string(), dir, &err), 0) << err;
+                          (dir / "out").string(),
+                      dir, &err),
+            0)
+      << err;
   const auto j = readJson(dir / "out" / "summary.json");
   EXPECT_EQ(j["runs"], 1);
   EXPECT_EQ(j["runs_with_collision"], 0);
@@ -148,8 +159,13 @@ TEST(SwarmEval, CountsACollisionOfTwoUavsStartingInContact) {
       << "shape: polygon\nradius: 0.3\nsteps: 100\nwaypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n";
   }
   std::string err;
-  ASSERT_EQ(swarmEval("--scenario " + yaml.string() + " --controller pid --safety off --seeds 0-1 "
-                      "--out " + (dir / "out").string(), dir, &err), 0) << err;
+  ASSERT_EQ(swarmEval("--scenario " + yaml.string() +
+                          " --controller pid --safety off --seeds 0-1 "
+                          "--out " +
+                          (dir / "out").string(),
+                      dir, &err),
+            0)
+      << err;
   const auto j = readJson(dir / "out" / "summary.json");
   EXPECT_EQ(j["runs_with_collision"], 2) << "explicit starts: every seed flies the same";
   EXPECT_EQ(j["collisions_total"], 2);
@@ -166,7 +182,11 @@ TEST(SwarmEval, ASeedStartsWhereTheScenarioFileAndSeedStartSwarmSim) {
   const fs::path dir = freshDir("starts");
   std::string err;
   ASSERT_EQ(swarmEval("--scenario formation --uavs 6 --radius 0.35 --seeds 11-12 --trajectories "
-                      "--safety off --out " + (dir / "out").string(), dir, &err), 0) << err;
+                      "--safety off --out " +
+                          (dir / "out").string(),
+                      dir, &err),
+            0)
+      << err;
   const sim::Scenario sc = sim::loadScenario((dir / "out" / "scenario.yaml").string());
   EXPECT_EQ(sc.uavs, 6);
   EXPECT_DOUBLE_EQ(sc.radius_m, 0.35);
@@ -190,12 +210,15 @@ TEST(SwarmEval, ASeedStartsWhereTheScenarioFileAndSeedStartSwarmSim) {
 }
 
 TEST(SwarmEval, NodeLossAndNodeJoinReForm) {
-  for (const auto& [name, final_uavs] : {std::pair<std::string, int>{"node-loss", 4},
-                                         std::pair<std::string, int>{"node-join", 6}}) {
+  for (const auto& [name, final_uavs] :
+       {std::pair<std::string, int>{"node-loss", 4}, std::pair<std::string, int>{"node-join", 6}}) {
     const fs::path dir = freshDir(name);
     std::string err;
     ASSERT_EQ(swarmEval("--scenario " + name + " --controller pid --safety off --out " +
-                            (dir / "out").string(), dir, &err), 0) << err;
+                            (dir / "out").string(),
+                        dir, &err),
+              0)
+        << err;
     const auto t = sim::CsvTable::read((dir / "out" / "runs.csv").string());
     ASSERT_EQ(t.rowCount(), 1u);
     EXPECT_EQ(t.column("uavs_final")[0], final_uavs) << name;

@@ -42,7 +42,8 @@ class SwarmPlot : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const char* keep = std::getenv("SWARM_PLOT_TEST_KEEP");
-    dir_ = keep ? fs::path(keep) : fs::temp_directory_path() / ("swarm_plot_test_" + std::to_string(::getpid()));
+    dir_ = keep ? fs::path(keep)
+                : fs::temp_directory_path() / ("swarm_plot_test_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     makeRun(dir_ / "gat", 0.0);
     makeRun(dir_ / "pid", 0.04);
@@ -61,17 +62,20 @@ class SwarmPlot : public ::testing::Test {
       for (auto& u : f.uavs) u.pos_m.x += wobble_m * std::sin(0.05 * f.step + u.id);
     }
     metrics::writeTrajectoryCsv((run / "trajectory.csv").string(), t);
-    metrics::writeSwarmErrorCsv((run / "swarm_error.csv").string(), metrics::swarmErrorSeries(t, 0.3));
-    std::ofstream(run / "scenario.yaml") << "name: synthetic\nuavs: 5\nshape: polygon\nradius: 0.3\nsteps: 600\n"
-                                            "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n  - {pos: [1.5, 0.0, 1.0], at_step: 400}\n"
-                                            "events:\n  - {step: 200, remove: 3}\n  - {step: 300, add: [-1.0, 1.0, 1.0]}\n";
+    metrics::writeSwarmErrorCsv((run / "swarm_error.csv").string(),
+                                metrics::swarmErrorSeries(t, 0.3));
+    std::ofstream(run / "scenario.yaml")
+        << "name: synthetic\nuavs: 5\nshape: polygon\nradius: 0.3\nsteps: 600\n"
+           "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n  - {pos: [1.5, 0.0, 1.0], at_step: 400}\n"
+           "events:\n  - {step: 200, remove: 3}\n  - {step: 300, add: [-1.0, 1.0, 1.0]}\n";
   }
 
   // Two algorithms x 3 seeds of an episode log; the better one has a higher plateau.
   static void makeTraining() {
     std::mt19937 rng(1);
     std::normal_distribution<double> noise(0.0, 4.0);
-    for (const auto& [algo, plateau] : {std::pair<std::string, double>{"per-maddpg-gat", -5.0}, {"maddpg", -20.0}}) {
+    for (const auto& [algo, plateau] :
+         {std::pair<std::string, double>{"per-maddpg-gat", -5.0}, {"maddpg", -20.0}}) {
       for (int seed = 0; seed < 3; ++seed) {
         const fs::path d = dir_ / "train" / algo / ("seed" + std::to_string(seed));
         fs::create_directories(d);
@@ -85,7 +89,8 @@ class SwarmPlot : public ::testing::Test {
           const double r = plateau - 60.0 * std::exp(-x / (30000.0 + 10000.0 * seed)) + noise(rng);
           const double e = 0.3 * std::exp(-x / (20000.0 - 500.0 * plateau));
           log << ep << ',' << x << ',' << ep * 0.5 << ',' << r << ',' << e << ",0,0,500,0\n";
-          if (ep % 50 == 0) log << ep << ',' << x + 250.0 << ',' << ep * 0.5 << ",0.0," << e << ",0,0,500,1\n";
+          if (ep % 50 == 0)
+            log << ep << ',' << x + 250.0 << ',' << ep * 0.5 << ",0.0," << e << ",0,0,500,1\n";
         }
       }
     }
@@ -93,7 +98,8 @@ class SwarmPlot : public ::testing::Test {
 
   static Result run(const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(SWARM_PLOT_BIN) + " " + args + " > " + out.string() + " 2> " + err.string();
+    const std::string cmd =
+        std::string(SWARM_PLOT_BIN) + " " + args + " > " + out.string() + " 2> " + err.string();
     const int status = std::system(cmd.c_str());
     Result r;
     r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -144,7 +150,8 @@ TEST_F(SwarmPlot, HelpListsTheSubcommands) {
 TEST_F(SwarmPlot, TrainingCurvesPng) {
   const fs::path out = dir_ / "training.png";
   const auto r = run("training --runs " + (dir_ / "train/per-maddpg-gat").string() + " --runs " +
-                     (dir_ / "train/maddpg").string() + " --label PER-MADDPG-GAT --label MADDPG --out " + out.string());
+                     (dir_ / "train/maddpg").string() +
+                     " --label PER-MADDPG-GAT --label MADDPG --out " + out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   expectPlot(out, 1400, 850);
 }
@@ -152,32 +159,36 @@ TEST_F(SwarmPlot, TrainingCurvesPng) {
 TEST_F(SwarmPlot, TrainingCurvesFromCommaSeparatedFilesAndAnotherColumn) {
   const fs::path out = dir_ / "training_error.png";
   const auto a = dir_ / "train/maddpg";
-  const auto r = run("training --runs " + (a / "seed0/episodes.csv").string() + "," + (a / "seed1").string() +
-                     " --runs " + (dir_ / "train/per-maddpg-gat/seed2").string() +
-                     " --x episode --y swarm_error --width 900 --height 600 --out " + out.string());
+  const auto r =
+      run("training --runs " + (a / "seed0/episodes.csv").string() + "," + (a / "seed1").string() +
+          " --runs " + (dir_ / "train/per-maddpg-gat/seed2").string() +
+          " --x episode --y swarm_error --width 900 --height 600 --out " + out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   expectPlot(out, 900, 600);
 }
 
 TEST_F(SwarmPlot, SwarmErrorPngWithEventLines) {
   const fs::path out = dir_ / "swarm_error.png";
-  const auto r = run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
-                     " --label GAT --label PID --event-step 200 --event-step 300 --threshold 0.05 --out " +
-                     out.string());
+  const auto r =
+      run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
+          " --label GAT --label PID --event-step 200 --event-step 300 --threshold 0.05 --out " +
+          out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   expectPlot(out, 1400, 850);
 }
 
 TEST_F(SwarmPlot, TrajectoryPngTopAndSideView) {
   const fs::path out = dir_ / "trajectory.png";
-  const auto r = run("trajectory --run " + (dir_ / "gat").string() + " --title synthetic --out " + out.string());
+  const auto r = run("trajectory --run " + (dir_ / "gat").string() + " --title synthetic --out " +
+                     out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   expectPlot(out, 1600, 820);
 }
 
 TEST_F(SwarmPlot, VideoDecodesWithOneFramePerStrideAndMotion) {
   const fs::path out = dir_ / "run.mp4";
-  const auto r = run("video --run " + (dir_ / "gat").string() + " --stride 4 --out " + out.string());
+  const auto r =
+      run("video --run " + (dir_ / "gat").string() + " --stride 4 --out " + out.string());
   ASSERT_EQ(r.rc, 0) << r.err;
   cv::VideoCapture cap(out.string());
   ASSERT_TRUE(cap.isOpened()) << "mp4 does not open";
@@ -201,7 +212,8 @@ TEST_F(SwarmPlot, VideoDecodesWithOneFramePerStrideAndMotion) {
 }
 
 TEST_F(SwarmPlot, MissingRunFolderFailsWithOneLine) {
-  const auto r = run("trajectory --run " + (dir_ / "nope").string() + " --out " + (dir_ / "x.png").string());
+  const auto r =
+      run("trajectory --run " + (dir_ / "nope").string() + " --out " + (dir_ / "x.png").string());
   EXPECT_EQ(r.rc, 1);
   EXPECT_EQ(r.err.rfind("swarm_plot: ", 0), 0u) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -210,13 +222,15 @@ TEST_F(SwarmPlot, MissingRunFolderFailsWithOneLine) {
 TEST_F(SwarmPlot, EvaluationRowsAreLeftOutOfTrainingCurves) {
   // The eval = 1 rows carry reward 0: kept (--where length=500 keeps every row) they change
   // the curve; by default they are dropped exactly as with --where eval=0.
-  const fs::path kept = dir_ / "training_eval_kept.png", dropped = dir_ / "training_eval_dropped.png",
+  const fs::path kept = dir_ / "training_eval_kept.png",
+                 dropped = dir_ / "training_eval_dropped.png",
                  deflt = dir_ / "training_eval_default.png";
   const std::string base = "training --runs " + (dir_ / "train/maddpg").string();
   ASSERT_EQ(run(base + " --where eval=0 --out " + dropped.string()).rc, 0);
   ASSERT_EQ(run(base + " --where length=500 --out " + kept.string()).rc, 0);
   ASSERT_EQ(run(base + " --out " + deflt.string()).rc, 0);
-  const cv::Mat a = cv::imread(dropped.string()), b = cv::imread(kept.string()), c = cv::imread(deflt.string());
+  const cv::Mat a = cv::imread(dropped.string()), b = cv::imread(kept.string()),
+                c = cv::imread(deflt.string());
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());
   ASSERT_FALSE(c.empty());
@@ -261,8 +275,9 @@ TEST_F(SwarmPlot, UnknownColumnIsNamed) {
 }
 
 TEST_F(SwarmPlot, LabelCountMustMatchRuns) {
-  const auto r = run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
-                     " --label only-one --out " + (dir_ / "x.png").string());
+  const auto r =
+      run("error --run " + (dir_ / "gat").string() + " --run " + (dir_ / "pid").string() +
+          " --label only-one --out " + (dir_ / "x.png").string());
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("--label"), std::string::npos) << r.err;
 }

@@ -35,7 +35,9 @@ struct Recorded {
   std::vector<std::vector<float>> actions;         // actions[t] flown from states[t]
 };
 
-std::vector<float> obsOf(const SwarmEnv& env) { return {env.obs(0), env.obs(0) + 2 * env.obsDim()}; }
+std::vector<float> obsOf(const SwarmEnv& env) {
+  return {env.obs(0), env.obs(0) + 2 * env.obsDim()};
+}
 
 std::vector<sim::UavState> both(const SwarmEnv& env) {
   return {env.sim().result().states[static_cast<std::size_t>(env.sim().slot(0, 0))],
@@ -55,7 +57,8 @@ Recorded flyIntoEachOther(SwarmEnv& env) {
       // Towards -x for the UAV on the +x slot: nose up, front rotors faster.
       const float toward = env.slot(0, i)[0] > 0.0f ? 1.0f : -1.0f;
       // Tilt for 0.05 s, stop the rotation for 0.05 s, then drift (they meet at ~0.33 s).
-      const float d = (t < 5 ? 0.1f : (t < 10 ? -0.1f : 0.0f)) * toward + 0.01f * static_cast<float>(t % 3);
+      const float d =
+          (t < 5 ? 0.1f : (t < 10 ? -0.1f : 0.0f)) * toward + 0.01f * static_cast<float>(t % 3);
       const float a[4] = {d, -d, -d, d};
       for (int k = 0; k < 4; ++k) u[static_cast<std::size_t>(4 * i + k)] = 0.1f + a[k];
     }
@@ -93,7 +96,8 @@ TEST_P(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt
   const int T = env.lastEpisode(0).steps;  // the step that collided (states[T] is never seen)
   ASSERT_TRUE(env.lastEpisode(0).crashed);
   bool collided = false;  // the step's events are still there after the reset
-  for (const sim::SimEvent& ev : env.sim().result().events) collided = collided || ev.kind == sim::EventKind::kCollided;
+  for (const sim::SimEvent& ev : env.sim().result().events)
+    collided = collided || ev.kind == sim::EventKind::kCollided;
   ASSERT_TRUE(collided) << "the episode ended, but not in a collision";
   ASSERT_GT(T, kBackSteps + 2) << "collided too early to test the look-back";
   ASSERT_EQ(static_cast<int>(rec.states.size()), T);
@@ -109,20 +113,25 @@ TEST_P(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt
   const std::vector<sim::UavState> now = both(env);
   for (int i = 0; i < 2; ++i) {
     SCOPED_TRACE(i);
-    EXPECT_EQ(snap.agents[static_cast<std::size_t>(i)].pos_m, want[static_cast<std::size_t>(i)].pos_m);
+    EXPECT_EQ(snap.agents[static_cast<std::size_t>(i)].pos_m,
+              want[static_cast<std::size_t>(i)].pos_m);
     EXPECT_EQ(now[static_cast<std::size_t>(i)].pos_m, want[static_cast<std::size_t>(i)].pos_m);
     EXPECT_EQ(now[static_cast<std::size_t>(i)].vel_m_s, want[static_cast<std::size_t>(i)].vel_m_s);
-    EXPECT_EQ(now[static_cast<std::size_t>(i)].omega_rad_s, want[static_cast<std::size_t>(i)].omega_rad_s);
-    EXPECT_EQ(now[static_cast<std::size_t>(i)].rotor_rad_s, want[static_cast<std::size_t>(i)].rotor_rad_s);
+    EXPECT_EQ(now[static_cast<std::size_t>(i)].omega_rad_s,
+              want[static_cast<std::size_t>(i)].omega_rad_s);
+    EXPECT_EQ(now[static_cast<std::size_t>(i)].rotor_rad_s,
+              want[static_cast<std::size_t>(i)].rotor_rad_s);
     for (int k = 0; k < 4; ++k) {
       EXPECT_NEAR(now[static_cast<std::size_t>(i)].quat_wxyz[static_cast<std::size_t>(k)],
                   want[static_cast<std::size_t>(i)].quat_wxyz[static_cast<std::size_t>(k)], 1e-12);
     }
-    EXPECT_NE(want[static_cast<std::size_t>(i)].rotor_rad_s[0], want[static_cast<std::size_t>(i)].rotor_rad_s[1]);  // not hover
+    EXPECT_NE(want[static_cast<std::size_t>(i)].rotor_rad_s[0],
+              want[static_cast<std::size_t>(i)].rotor_rad_s[1]);  // not hover
     EXPECT_EQ(env.slot(0, i), snap.agents[static_cast<std::size_t>(i)].slot);
   }
   // What the actors see (goal, previous command, neighbours) is what they saw then.
-  const std::vector<float> o = obsOf(env), o_want = rec.obs[static_cast<std::size_t>(T - kBackSteps)];
+  const std::vector<float> o = obsOf(env),
+                           o_want = rec.obs[static_cast<std::size_t>(T - kBackSteps)];
   ASSERT_EQ(o.size(), o_want.size());
   for (std::size_t k = 0; k < o.size(); ++k) EXPECT_NEAR(o[k], o_want[k], 1e-6f) << "obs " << k;
   // The restored state flies on as the original did: the same command gives the same next
@@ -133,8 +142,10 @@ TEST_P(CollisionReplay, ForcedCollisionStoresTheSnapshotAndProbOneRestartsFromIt
   const std::vector<sim::UavState>& orig = rec.states[static_cast<std::size_t>(T - kBackSteps + 1)];
   for (int i = 0; i < 2; ++i) {
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(next[static_cast<std::size_t>(i)].pos_m[static_cast<std::size_t>(k)], orig[static_cast<std::size_t>(i)].pos_m[static_cast<std::size_t>(k)], 1e-9);
-      EXPECT_NEAR(next[static_cast<std::size_t>(i)].omega_rad_s[static_cast<std::size_t>(k)], orig[static_cast<std::size_t>(i)].omega_rad_s[static_cast<std::size_t>(k)], 1e-7);
+      EXPECT_NEAR(next[static_cast<std::size_t>(i)].pos_m[static_cast<std::size_t>(k)],
+                  orig[static_cast<std::size_t>(i)].pos_m[static_cast<std::size_t>(k)], 1e-9);
+      EXPECT_NEAR(next[static_cast<std::size_t>(i)].omega_rad_s[static_cast<std::size_t>(k)],
+                  orig[static_cast<std::size_t>(i)].omega_rad_s[static_cast<std::size_t>(k)], 1e-7);
     }
   }
   // Evaluation starts never come from the store.

@@ -47,8 +47,8 @@ TEST(TrainerKillResume, ResumesFromTheLastCheckpointAfterSigkill) {
 
   swarm_tools::ChildProcess child(
       "swarm_train",
-      {train, "--config", (dir / "cfg.yaml").string(), "--algo", "maddpg", "--seed", "5",
-       "--steps", std::to_string(kSteps), "--out", out.string()},
+      {train, "--config", (dir / "cfg.yaml").string(), "--algo", "maddpg", "--seed", "5", "--steps",
+       std::to_string(kSteps), "--out", out.string()},
       (dir / "first.log").string());
   // Kill it once a checkpoint exists (and before it finishes).
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -70,7 +70,9 @@ TEST(TrainerKillResume, ResumesFromTheLastCheckpointAfterSigkill) {
   ASSERT_EQ(std::system(cmd.c_str()), 0) << readAll(dir / "resume.log");
   const std::string log = readAll(dir / "resume.log");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex(R"(resumed .* at env step ([0-9]+) \(([0-9]+) episodes, replay ([0-9]+) rows\))")))
+  ASSERT_TRUE(std::regex_search(
+      log, m,
+      std::regex(R"(resumed .* at env step ([0-9]+) \(([0-9]+) episodes, replay ([0-9]+) rows\))")))
       << log;
   const long step = std::stol(m[1]), rows = std::stol(m[3]);
   EXPECT_GE(step, 1000) << "resumed from nothing";

@@ -31,18 +31,22 @@ TEST(ScratchEnv, InitialStatesFollowTheConfiguredDistributionAndRepeatPerSeed) {
   for (std::uint64_t seed = 10; seed < 20; ++seed) {
     env.resetAllWithSeeds(seed * 100);
     for (int g = 0; g < c.groups; ++g) {
-      const sim::UavState& s = env.sim().result().states[static_cast<std::size_t>(env.sim().slot(g, 0))];
+      const sim::UavState& s =
+          env.sim().result().states[static_cast<std::size_t>(env.sim().slot(g, 0))];
       const flight::Vec3f& slot = env.slot(g, 0);
-      const bool rest = s.vel_m_s == sim::Vec3{} && s.omega_rad_s == sim::Vec3{} && s.quat_wxyz[0] == 1.0;
+      const bool rest =
+          s.vel_m_s == sim::Vec3{} && s.omega_rad_s == sim::Vec3{} && s.quat_wxyz[0] == 1.0;
       bool at = rest;
       for (int k = 0; k < 3; ++k) {
-        const double dp = s.pos_m[static_cast<std::size_t>(k)] - static_cast<double>(slot[static_cast<std::size_t>(k)]);
+        const double dp = s.pos_m[static_cast<std::size_t>(k)] -
+                          static_cast<double>(slot[static_cast<std::size_t>(k)]);
         at = at && std::fabs(dp) < 1e-6;
         EXPECT_LE(std::fabs(dp), c.init_pos_m + 1e-6);
         EXPECT_LE(std::fabs(s.vel_m_s[static_cast<std::size_t>(k)]), c.init_vel_m_s + 1e-9);
         EXPECT_LE(std::fabs(s.omega_rad_s[static_cast<std::size_t>(k)]), c.init_omega_rad_s + 1e-9);
       }
-      const double cos_tilt = 1.0 - 2.0 * (s.quat_wxyz[1] * s.quat_wxyz[1] + s.quat_wxyz[2] * s.quat_wxyz[2]);
+      const double cos_tilt =
+          1.0 - 2.0 * (s.quat_wxyz[1] * s.quat_wxyz[1] + s.quat_wxyz[2] * s.quat_wxyz[2]);
       max_tilt = std::max(max_tilt, std::acos(std::clamp(cos_tilt, -1.0, 1.0)));
       at_slot += at ? 1 : 0;
       ++total;
@@ -106,13 +110,15 @@ TEST(ScratchEnv, PrivilegedStateAndActionHistory) {
   for (int k = 0; k < 12; ++k) EXPECT_EQ(h0[k], 0.0f);  // empty history at the start
   std::vector<float> u(static_cast<std::size_t>(c.groups * 4));
   for (int t = 1; t <= 4; ++t) {
-    for (int k = 0; k < 8; ++k) u[static_cast<std::size_t>(k)] = 0.01f * static_cast<float>(t * 10 + k % 4);
+    for (int k = 0; k < 8; ++k)
+      u[static_cast<std::size_t>(k)] = 0.01f * static_cast<float>(t * 10 + k % 4);
     env.step(u.data());
   }
   ASSERT_FALSE(env.done(0));
   const float* h = env.nextObs(0) + SwarmEnv::kObsDim;
   for (int j = 0; j < 3; ++j) {  // newest first: steps 4, 3, 2
-    for (int k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(h[4 * j + k], 0.01f * static_cast<float>((4 - j) * 10 + k)) << j << " " << k;
+    for (int k = 0; k < 4; ++k)
+      EXPECT_FLOAT_EQ(h[4 * j + k], 0.01f * static_cast<float>((4 - j) * 10 + k)) << j << " " << k;
   }
   // The rotors now follow the (higher) commands: the privileged rotor state moved up.
   EXPECT_GT(env.nextPriv(0)[0], 0.1f);

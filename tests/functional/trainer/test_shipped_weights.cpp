@@ -1,5 +1,5 @@
-// Closed loop: each shipped weight file (PER-MADDPG-GAT first), loaded through the flight core reader
-// (CRC, validation, golden self-test) and run with the int8 actor exactly as onboard, flies
+// Closed loop: each shipped weight file (PER-MADDPG-GAT first), loaded through the flight core
+// reader (CRC, validation, golden self-test) and run with the int8 actor exactly as onboard, flies
 // 5 UAVs in the in-process Simbody sim from random starts to the pentagon (R = 0.3 m around
 // (0, 0, 1)): E < 0.05 m after settling and no crash.
 #include <flight/core/auction.hpp>
@@ -26,12 +26,13 @@ namespace {
 
 constexpr int kUavs = 5;
 constexpr float kRadius_m = 0.3f;
-constexpr int kSteps = 800;        // 8 s: settle within 5 s (training episode), hold 3 s
-constexpr int kTailSteps = 100;    // E is averaged over the last 100 steps (metrics.json)
+constexpr int kSteps = 800;      // 8 s: settle within 5 s (training episode), hold 3 s
+constexpr int kTailSteps = 100;  // E is averaged over the last 100 steps (metrics.json)
 
 std::vector<std::uint8_t> readAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in),
+                                   std::istreambuf_iterator<char>());
 }
 
 flight::UavState toCore(const sim::UavState& s) {
@@ -65,10 +66,13 @@ FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
   flight::SlotArray slots{};
   EXPECT_EQ(flight::formationSlots(spec, kUavs, centre, &slots), flight::Status::kOk);
   std::array<flight::Vec3f, kUavs> pos{};
-  for (int i = 0; i < kUavs; ++i) pos[static_cast<std::size_t>(i)] = toCore(swarm.result().states[static_cast<std::size_t>(i)]).pos_m;
+  for (int i = 0; i < kUavs; ++i)
+    pos[static_cast<std::size_t>(i)] =
+        toCore(swarm.result().states[static_cast<std::size_t>(i)]).pos_m;
   std::vector<flight::AuctionAgent> agents(kUavs);
   flight::AuctionResult assignment;
-  EXPECT_EQ(flight::runAuction(pos.data(), kUavs, slots.data(), flight::AuctionConfig{}, agents.data(), &assignment),
+  EXPECT_EQ(flight::runAuction(pos.data(), kUavs, slots.data(), flight::AuctionConfig{},
+                               agents.data(), &assignment),
             flight::Status::kOk);
   std::array<flight::Action, kUavs> prev{};
   std::vector<sim::Action> cmd(kUavs);
@@ -85,10 +89,12 @@ FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
     }
     for (int i = 0; i < kUavs; ++i) {
       flight::Observation obs;
-      const auto slot = slots[static_cast<std::size_t>(assignment.slot_of[static_cast<std::size_t>(i)])];
+      const auto slot =
+          slots[static_cast<std::size_t>(assignment.slot_of[static_cast<std::size_t>(i)])];
       flight::Action u{};
-      if (flight::buildObservation(i, core[static_cast<std::size_t>(i)], nb.data(), kUavs, slot, prev[static_cast<std::size_t>(i)],
-                                   actor.obs_config, &obs) == flight::Status::kOk) {
+      if (flight::buildObservation(i, core[static_cast<std::size_t>(i)], nb.data(), kUavs, slot,
+                                   prev[static_cast<std::size_t>(i)], actor.obs_config,
+                                   &obs) == flight::Status::kOk) {
         EXPECT_EQ(flight::actorForwardInt8(actor, obs, &u), flight::Status::kOk);
       }
       prev[static_cast<std::size_t>(i)] = u;
@@ -103,12 +109,16 @@ FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
       double slot_err = 0.0;
       for (int i = 0; i < kUavs; ++i) {
         p[static_cast<std::size_t>(i)] = toCore(res.states[static_cast<std::size_t>(i)]).pos_m;
-        const auto slot = slots[static_cast<std::size_t>(assignment.slot_of[static_cast<std::size_t>(i)])];
+        const auto slot =
+            slots[static_cast<std::size_t>(assignment.slot_of[static_cast<std::size_t>(i)])];
         double d2 = 0.0;
-        for (std::size_t k = 0; k < 3; ++k) d2 += static_cast<double>((p[static_cast<std::size_t>(i)][k] - slot[k]) * (p[static_cast<std::size_t>(i)][k] - slot[k]));
+        for (std::size_t k = 0; k < 3; ++k)
+          d2 += static_cast<double>((p[static_cast<std::size_t>(i)][k] - slot[k]) *
+                                    (p[static_cast<std::size_t>(i)][k] - slot[k]));
         slot_err += std::sqrt(d2) / kUavs;
       }
-      r.tail_swarm_error_m += static_cast<double>(flight::swarmError(p.data(), kUavs, kRadius_m)) / kTailSteps;
+      r.tail_swarm_error_m +=
+          static_cast<double>(flight::swarmError(p.data(), kUavs, kRadius_m)) / kTailSteps;
       r.tail_slot_error_m += slot_err / kTailSteps;
     }
   }
@@ -124,7 +134,8 @@ class ShippedWeights : public ::testing::TestWithParam<Shipped> {};
 
 TEST_P(ShippedWeights, FormAndHoldThePentagon) {
   const Shipped sw = GetParam();
-  const auto bytes = readAll(std::string(SWARM_SOURCE_DIR) + "/configs/weights/" + sw.algo + "/actor.qw");
+  const auto bytes =
+      readAll(std::string(SWARM_SOURCE_DIR) + "/configs/weights/" + sw.algo + "/actor.qw");
   ASSERT_FALSE(bytes.empty()) << "configs/weights/" << sw.algo << "/actor.qw missing";
   flight::QuantisedActor actor;
   flight::WeightFileInfo info;
@@ -132,8 +143,8 @@ TEST_P(ShippedWeights, FormAndHoldThePentagon) {
   EXPECT_EQ(actor.desc.variant, sw.variant);
   for (std::uint64_t seed : {11u, 12u, 13u}) {
     const FlightResult r = fly(actor, seed);
-    std::printf("%s seed %u: E %.4f m, slot error %.4f m, crashes %d\n", sw.algo, static_cast<unsigned>(seed),
-                r.tail_swarm_error_m, r.tail_slot_error_m, r.crashes);
+    std::printf("%s seed %u: E %.4f m, slot error %.4f m, crashes %d\n", sw.algo,
+                static_cast<unsigned>(seed), r.tail_swarm_error_m, r.tail_slot_error_m, r.crashes);
     EXPECT_EQ(r.crashes, 0) << "seed " << seed;
     EXPECT_LT(r.tail_swarm_error_m, flight::kSettleThreshold_m) << "seed " << seed;
     EXPECT_LT(r.tail_slot_error_m, 0.10) << "seed " << seed;
@@ -146,10 +157,12 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, ShippedWeights,
                                            Shipped{"maddpg-gat", flight::ActorVariant::kGat},
                                            Shipped{"per-maddpg", flight::ActorVariant::kMlp},
                                            Shipped{"maddpg", flight::ActorVariant::kMlp},
-                                           Shipped{"per-maddpg-gat-varying-n", flight::ActorVariant::kGat}),
+                                           Shipped{"per-maddpg-gat-varying-n",
+                                                   flight::ActorVariant::kGat}),
                          [](const ::testing::TestParamInfo<Shipped>& i) {
                            std::string n = i.param.algo;
-                           for (char& c : n) if (c == '-') c = '_';
+                           for (char& c : n)
+                             if (c == '-') c = '_';
                            return n;
                          });
 

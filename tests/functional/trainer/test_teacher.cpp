@@ -18,20 +18,23 @@ namespace fs = std::filesystem;
 
 std::string writeConfig(const std::string& dir, const std::string& teacher) {
   const std::string path = dir + "/cfg_" + teacher + ".yaml";
-  std::ofstream(path) << "env:\n  uavs: 1\n  groups: 2\n  episode_steps: 60\n  init_around_slot: true\n"
-                         "  terminate_dist_m: 0.6\n"
-                      << "algo:\n  teacher: " << teacher << "\n"
-                      << (teacher == "pid" ? "  warmup_policy: pid\n  bc_updates_per_step: 0.5\n  bc_during_rl: true\n"
-                                           : "  warmup_policy: random\n")
-                      << "  warmup_random_steps: 200\n  warmup_critic_steps: 100\n  warmup_actor_steps: 200\n"
-                         "  critic_every: 2\n  actor_every: 4\n  batch: 32\n  buffer_transitions: 5000\n"
-                         "  eval_every_steps: 200\n  eval_episodes: 2\n  checkpoint_every_steps: 100000\n"
-                         "  total_steps: 400\n";
+  std::ofstream(path)
+      << "env:\n  uavs: 1\n  groups: 2\n  episode_steps: 60\n  init_around_slot: true\n"
+         "  terminate_dist_m: 0.6\n"
+      << "algo:\n  teacher: " << teacher << "\n"
+      << (teacher == "pid"
+              ? "  warmup_policy: pid\n  bc_updates_per_step: 0.5\n  bc_during_rl: true\n"
+              : "  warmup_policy: random\n")
+      << "  warmup_random_steps: 200\n  warmup_critic_steps: 100\n  warmup_actor_steps: 200\n"
+         "  critic_every: 2\n  actor_every: 4\n  batch: 32\n  buffer_transitions: 5000\n"
+         "  eval_every_steps: 200\n  eval_episodes: 2\n  checkpoint_every_steps: 100000\n"
+         "  total_steps: 400\n";
   return path;
 }
 
 long long pidCallsOfRun(const std::string& teacher, nlohmann::json* manifest) {
-  const std::string dir = ::testing::TempDir() + "teacher_test_" + std::to_string(::getpid()) + "_" + teacher;
+  const std::string dir =
+      ::testing::TempDir() + "teacher_test_" + std::to_string(::getpid()) + "_" + teacher;
   fs::remove_all(dir);
   fs::create_directories(dir);
   RunOptions opt;
@@ -51,7 +54,7 @@ TEST(Teacher, NoneNeverCallsThePidAndPidDoes) {
   nlohmann::json m_none, m_pid;
   EXPECT_EQ(pidCallsOfRun("none", &m_none), 0);
   EXPECT_EQ(m_none.at("teacher"), "none");
-  EXPECT_EQ(m_none.at("env_steps"), 400);  // the run did train and evaluate
+  EXPECT_EQ(m_none.at("env_steps"), 400);        // the run did train and evaluate
   EXPECT_GT(pidCallsOfRun("pid", &m_pid), 400);  // one call per env step and UAV at least
   EXPECT_EQ(m_pid.at("teacher"), "pid");
 }

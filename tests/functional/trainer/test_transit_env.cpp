@@ -27,10 +27,13 @@ EnvConfig transitConfig(bool transit, float prob = 1.0f) {
 }
 
 flight::Vec3f goalVector(const flight::Observation& raw) {
-  return {raw.self[flight::kObsGoal], raw.self[flight::kObsGoal + 1], raw.self[flight::kObsGoal + 2]};
+  return {raw.self[flight::kObsGoal], raw.self[flight::kObsGoal + 1],
+          raw.self[flight::kObsGoal + 2]};
 }
 
-float norm(const flight::Vec3f& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+float norm(const flight::Vec3f& v) {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 // At the episode start the reference is where the UAV is, at rest: the goal input is ~0
 // (with the slot as goal it is the whole way, clipped at 1 m).
@@ -84,8 +87,9 @@ TEST(TransitEnv, ThePidTeacherArrivesWithTheReferenceAndHolds) {
       for (int i = 0; i < 5; ++i) {
         const auto& p = st[static_cast<std::size_t>(env.sim().slot(0, i))].pos_m;
         const flight::Vec3f& sl = env.slot(0, i);
-        const float to_slot = static_cast<float>(std::hypot(static_cast<double>(sl[0]) - p[0], static_cast<double>(sl[1]) - p[1],
-                                                                static_cast<double>(sl[2]) - p[2]));
+        const float to_slot = static_cast<float>(std::hypot(static_cast<double>(sl[0]) - p[0],
+                                                            static_cast<double>(sl[1]) - p[1],
+                                                            static_cast<double>(sl[2]) - p[2]));
         lead_over_goal = std::max(lead_over_goal, to_slot - norm(goalVector(env.rawObs(0, i))));
       }
     }
@@ -93,7 +97,8 @@ TEST(TransitEnv, ThePidTeacherArrivesWithTheReferenceAndHolds) {
       for (int j = i + 1; j < 5; ++j) {
         const auto& a = st[static_cast<std::size_t>(env.sim().slot(0, i))].pos_m;
         const auto& b = st[static_cast<std::size_t>(env.sim().slot(0, j))].pos_m;
-        min_sep = std::min(min_sep, static_cast<float>(std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2])));
+        min_sep = std::min(min_sep,
+                           static_cast<float>(std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2])));
       }
     }
   }

@@ -49,7 +49,8 @@ TEST(VaryingN, EpisodesDrawEverySizeAndAbsentAgentsAreInert) {
       ASSERT_LE(n, cfg.uavs);
       sizes.insert(n);
       // Present agents occupy the n-gon of radius R: side 2 R sin(pi / n).
-      EXPECT_NEAR(minSlotSpacing(env, g), 2.0f * cfg.radius_m * std::sin(3.14159265f / static_cast<float>(n)), 1e-4f)
+      EXPECT_NEAR(minSlotSpacing(env, g),
+                  2.0f * cfg.radius_m * std::sin(3.14159265f / static_cast<float>(n)), 1e-4f)
           << "n = " << n;
       for (int i = 0; i < N; ++i) {
         const float* o = env.obs(g) + static_cast<std::size_t>(i * D);
@@ -61,11 +62,13 @@ TEST(VaryingN, EpisodesDrawEverySizeAndAbsentAgentsAreInert) {
         const std::uint8_t* ord = env.order(g) + static_cast<std::size_t>(i * N);
         EXPECT_EQ(ord[0], i);
         if (env.present(g, i)) {
-          for (int k = 1; k < N; ++k) EXPECT_EQ(env.present(g, ord[k]), k < n) << "agent " << i << " rank " << k;
+          for (int k = 1; k < N; ++k)
+            EXPECT_EQ(env.present(g, ord[k]), k < n) << "agent " << i << " rank " << k;
         }
         // A present agent sees at most n - 1 neighbours (mask entries after the features).
         float mask = 0.0f;
-        for (int j = 0; j < flight::kMaxNeighbours; ++j) mask += o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j];
+        for (int j = 0; j < flight::kMaxNeighbours; ++j)
+          mask += o[flight::kSelfDim + flight::kMaxNeighbours * flight::kNeighbourDim + j];
         EXPECT_LE(mask, static_cast<float>(n - 1));
       }
     }
@@ -75,7 +78,8 @@ TEST(VaryingN, EpisodesDrawEverySizeAndAbsentAgentsAreInert) {
     for (int g = 0; g < cfg.groups; ++g) {
       for (int i = 0; i < N; ++i) {
         if (env.present(g, i)) continue;
-        for (int k = 0; k < 4; ++k) EXPECT_EQ(u[static_cast<std::size_t>((g * N + i) * 4 + k)], 0.0f);
+        for (int k = 0; k < 4; ++k)
+          EXPECT_EQ(u[static_cast<std::size_t>((g * N + i) * 4 + k)], 0.0f);
         EXPECT_EQ(env.rewards(g)[i], 0.0f);
       }
       EXPECT_FALSE(env.done(g));

@@ -14,7 +14,8 @@
 
 namespace flight::test {
 
-inline ActorDescriptor gatDesc(uint32_t hidden, uint32_t dn = 3, uint32_t dk = 16, uint32_t dh = 16) {
+inline ActorDescriptor gatDesc(uint32_t hidden, uint32_t dn = 3, uint32_t dk = 16,
+                               uint32_t dh = 16) {
   ActorDescriptor d;
   d.variant = ActorVariant::kGat;
   d.neighbour_dim = dn;
@@ -67,7 +68,8 @@ struct RandomActor {
   }
   FloatTensors tensors() const {
     FloatTensors t;
-    for (int i = 0; i < kTensorCount; ++i) t.t[i] = storage[i].empty() ? nullptr : storage[i].data();
+    for (int i = 0; i < kTensorCount; ++i)
+      t.t[i] = storage[i].empty() ? nullptr : storage[i].data();
     return t;
   }
   float& at(TensorId id, int k) { return storage[static_cast<int>(id)][static_cast<size_t>(k)]; }
@@ -121,7 +123,8 @@ inline Observation randomObservation(std::mt19937& rng, const ObservationConfig&
   return o;
 }
 
-inline std::vector<uint8_t> makeWeightFile(const RandomActor& a, const Normalisation& norm = realisticNorm(),
+inline std::vector<uint8_t> makeWeightFile(const RandomActor& a,
+                                           const Normalisation& norm = realisticNorm(),
                                            const Observation* golden = nullptr) {
   WeightFileSource src;
   src.desc = a.desc;

@@ -23,15 +23,20 @@ using test::RandomActor;
 // node disagree too.
 Action specForward(const ActorDescriptor& d, const RandomActor& a, const Observation& n) {
   auto W = [&](TensorId id, int r, int c) {
-    return static_cast<double>(a.storage[static_cast<int>(id)][static_cast<size_t>(r * tensorShape(d, id).cols + c)]);
+    return static_cast<double>(
+        a.storage[static_cast<int>(id)][static_cast<size_t>(r * tensorShape(d, id).cols + c)]);
   };
-  auto B = [&](TensorId id, int r) { return static_cast<double>(a.storage[static_cast<int>(id)][static_cast<size_t>(r)]); };
+  auto B = [&](TensorId id, int r) {
+    return static_cast<double>(a.storage[static_cast<int>(id)][static_cast<size_t>(r)]);
+  };
   std::vector<double> x(n.self.begin(), n.self.end());
   if (d.variant == ActorVariant::kGat) {
-    const int dk = static_cast<int>(d.key_dim), dh = static_cast<int>(d.attn_dim), dn = static_cast<int>(d.neighbour_dim);
+    const int dk = static_cast<int>(d.key_dim), dh = static_cast<int>(d.attn_dim),
+              dn = static_cast<int>(d.neighbour_dim);
     std::vector<double> q(dk, 0.0);
     for (int r = 0; r < dk; ++r)
-      for (int c = 0; c < 6; ++c) q[r] += W(TensorId::kWq, r, c) * static_cast<double>(n.self[12 + c]);
+      for (int c = 0; c < 6; ++c)
+        q[r] += W(TensorId::kWq, r, c) * static_cast<double>(n.self[12 + c]);
     // Entry 0 = self with n = 0.
     std::vector<std::vector<double>> keys(1, std::vector<double>(dk, 0.0)), vals = keys;
     for (int j = 0; j < n.neighbour_count; ++j) {
@@ -62,10 +67,12 @@ Action specForward(const ActorDescriptor& d, const RandomActor& a, const Observa
     }
   } else {
     for (int j = 0; j < kMaxNeighbours; ++j)
-      for (int c = 0; c < 6; ++c) x.push_back(j < n.neighbour_count ? static_cast<double>(n.neighbours[j][c]) : 0.0);
+      for (int c = 0; c < 6; ++c)
+        x.push_back(j < n.neighbour_count ? static_cast<double>(n.neighbours[j][c]) : 0.0);
   }
   // Action history, newest first, 4 per entry, not normalised.
-  for (uint32_t e = 0; e < 4 * d.action_history; ++e) x.push_back(static_cast<double>(n.history[e]));
+  for (uint32_t e = 0; e < 4 * d.action_history; ++e)
+    x.push_back(static_cast<double>(n.history[e]));
   const auto act = [&](double v) {
     return d.hidden_activation == HiddenActivation::kTanh ? std::tanh(v) : std::max(0.0, v);
   };
@@ -140,8 +147,8 @@ TEST_P(ActorVariants, Int8WithinTwoHundredthsOfFloatOn10kObservations) {
   EXPECT_GT(with_neighbours, kSamples / 2);  // the attention path is really exercised
   EXPECT_LE(max_du, 0.02f);
   RecordProperty("max_abs_du", std::to_string(max_du));
-  std::printf("[%s] int8 vs float: max |du| = %.5f, mean |du| = %.6f\n", GetParam().name, static_cast<double>(max_du),
-              sum_du / (4.0 * kSamples));
+  std::printf("[%s] int8 vs float: max |du| = %.5f, mean |du| = %.6f\n", GetParam().name,
+              static_cast<double>(max_du), sum_du / (4.0 * kSamples));
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -149,12 +156,13 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(VariantCase{"gat_dist_2x256", gatDesc(256, 3)},
                       VariantCase{"gat_kin_2x256", gatDesc(256, 6, 32, 32)},
                       VariantCase{"gat_dist_2x64", gatDesc(64, 3, 8, 8)},
-                      VariantCase{"mlp_2x256", mlpDesc(256)},
-                      VariantCase{"mlp_2x64", mlpDesc(64)},
+                      VariantCase{"mlp_2x256", mlpDesc(256)}, VariantCase{"mlp_2x64", mlpDesc(64)},
                       // L2F's actor: 32 past actions in the input, tanh hidden layers.
                       VariantCase{"mlp_2x64_h32_tanh", test::withHistory(mlpDesc(64), 32)},
-                      VariantCase{"gat_dist_2x64_h32_tanh", test::withHistory(gatDesc(64, 3, 8, 8), 32)},
-                      VariantCase{"mlp_2x64_h8_relu", test::withHistory(mlpDesc(64), 8, HiddenActivation::kRelu)}),
+                      VariantCase{"gat_dist_2x64_h32_tanh",
+                                  test::withHistory(gatDesc(64, 3, 8, 8), 32)},
+                      VariantCase{"mlp_2x64_h8_relu",
+                                  test::withHistory(mlpDesc(64), 8, HiddenActivation::kRelu)}),
     [](const ::testing::TestParamInfo<VariantCase>& i) { return std::string(i.param.name); });
 
 TEST(GatActor, NeighbourOrderDoesNotMatter) {
@@ -214,7 +222,8 @@ TEST(GatActor, NeighboursChangeTheOutput) {
 TEST(HistoryActor, EveryEntryOfTheHistoryReachesTheOutputAndNothingBeyondH) {
   // A reader that drops, truncates or mis-offsets the history input fails this: changing
   // entry j < H moves u (float and int8 alike), changing an entry >= H does not.
-  for (const ActorDescriptor& d : {test::withHistory(mlpDesc(64), 5), test::withHistory(gatDesc(64, 3, 8, 8), 5)}) {
+  for (const ActorDescriptor& d :
+       {test::withHistory(mlpDesc(64), 5), test::withHistory(gatDesc(64, 3, 8, 8), 5)}) {
     const RandomActor a(d, 12);
     const Normalisation norm = test::realisticNorm();
     const std::vector<uint8_t> file = test::makeWeightFile(a, norm);
@@ -227,7 +236,8 @@ TEST(HistoryActor, EveryEntryOfTheHistoryReachesTheOutputAndNothingBeyondH) {
     ASSERT_EQ(actorForwardInt8(q, base, &q0), Status::kOk);
     for (int j = 0; j <= 5; ++j) {
       Observation o = base;
-      for (int k = 0; k < 4; ++k) o.history[static_cast<size_t>(4 * j + k)] = k % 2 == 0 ? 0.9f : -0.9f;
+      for (int k = 0; k < 4; ++k)
+        o.history[static_cast<size_t>(4 * j + k)] = k % 2 == 0 ? 0.9f : -0.9f;
       Action f1{}, q1{};
       ASSERT_EQ(actorForwardFloat(d, a.tensors(), norm, o, &f1), Status::kOk);
       ASSERT_EQ(actorForwardInt8(q, o, &q1), Status::kOk);

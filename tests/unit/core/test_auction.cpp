@@ -16,7 +16,9 @@ namespace flight {
 namespace {
 
 // The auction's cost (squared distance), in double for the references below.
-double cost(const Vec3f& a, const Vec3f& b) { return static_cast<double>(squaredDistance(a, b)); }
+double cost(const Vec3f& a, const Vec3f& b) {
+  return static_cast<double>(squaredDistance(a, b));
+}
 
 // Exact optimum by DP over subsets of slots: O(n 2^n), fine for n <= 8.
 double optimalCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
@@ -83,18 +85,21 @@ double hungarianCost(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s) {
   }
   double total = 0.0;
   for (int j = 1; j <= n; ++j)
-    total += cost(p[static_cast<size_t>(match[static_cast<size_t>(j)] - 1)], s[static_cast<size_t>(j - 1)]);
+    total += cost(p[static_cast<size_t>(match[static_cast<size_t>(j)] - 1)],
+                  s[static_cast<size_t>(j - 1)]);
   return total;
 }
 
 // The largest gain any pair would make by exchanging slots (<= tolerance: swap-stable).
-double bestPairGain(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s, const AuctionResult& r, int n) {
+double bestPairGain(const std::vector<Vec3f>& p, const std::vector<Vec3f>& s,
+                    const AuctionResult& r, int n) {
   double best = 0.0;
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
       const auto& sa = s[static_cast<size_t>(r.slot_of[a])];
       const auto& sb = s[static_cast<size_t>(r.slot_of[b])];
-      const double gain = cost(p[static_cast<size_t>(a)], sa) + cost(p[static_cast<size_t>(b)], sb) -
+      const double gain = cost(p[static_cast<size_t>(a)], sa) +
+                          cost(p[static_cast<size_t>(b)], sb) -
                           cost(p[static_cast<size_t>(a)], sb) - cost(p[static_cast<size_t>(b)], sa);
       best = std::max(best, gain);
     }
@@ -116,45 +121,46 @@ TEST(Auction, WithinNEpsilonOfOptimumOnThousandsOfRandomInstances) {
   std::vector<AuctionAgent> agents(kMaxAgents);
   uint32_t worst_rounds = 0;
   for (int n = 2; n <= 8; ++n) {
-   for (float eps_start : {0.32f, 0.16f, 0.0f}) {  // with and without epsilon-scaling
-    cfg.epsilon_start_m2 = eps_start;
-    cfg.scaling_min_agents = 1;  // force scaling on at these small N
-    double worst_gap = 0;
-    for (int inst = 0; inst < 1000; ++inst) {
-      const auto p = randomPoints(rng, n);
-      // Half the instances use a real formation (many near-ties), half random slots.
-      std::vector<Vec3f> s;
-      if (inst % 2 == 0) {
-        s = randomPoints(rng, n);
-      } else {
-        SlotArray slots{};
-        ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
-        s.assign(slots.begin(), slots.begin() + n);
+    for (float eps_start : {0.32f, 0.16f, 0.0f}) {  // with and without epsilon-scaling
+      cfg.epsilon_start_m2 = eps_start;
+      cfg.scaling_min_agents = 1;  // force scaling on at these small N
+      double worst_gap = 0;
+      for (int inst = 0; inst < 1000; ++inst) {
+        const auto p = randomPoints(rng, n);
+        // Half the instances use a real formation (many near-ties), half random slots.
+        std::vector<Vec3f> s;
+        if (inst % 2 == 0) {
+          s = randomPoints(rng, n);
+        } else {
+          SlotArray slots{};
+          ASSERT_EQ(formationSlots({}, n, {0.0f, 0.0f, 1.0f}, &slots), Status::kOk);
+          s.assign(slots.begin(), slots.begin() + n);
+        }
+        AuctionResult r;
+        ASSERT_EQ(runAuction(p.data(), n, s.data(), cfg, agents.data(), &r), Status::kOk);
+        ASSERT_TRUE(r.converged);
+        std::vector<int> seen(static_cast<size_t>(n), 0);
+        for (int i = 0; i < n; ++i) {
+          ASSERT_GE(r.slot_of[i], 0);
+          ASSERT_LT(r.slot_of[i], n);
+          ++seen[static_cast<size_t>(r.slot_of[i])];
+        }
+        for (int c : seen) ASSERT_EQ(c, 1) << "not a permutation";
+        const double opt = optimalCost(p, s);
+        const double gap = static_cast<double>(r.total_cost_m2) - opt;
+        // Bertsekas bound n*eps, plus float round-off on the sums.
+        ASSERT_LE(gap, n * static_cast<double>(cfg.epsilon_m2) + 1e-4)
+            << "n=" << n << " inst=" << inst;
+        // The swap pass: no pair gains by exchanging slots (beyond the float tolerance).
+        ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-5)
+            << "n=" << n << " inst=" << inst;
+        ASSERT_TRUE(agents[0].swapStable());
+        worst_gap = std::max(worst_gap, gap);
+        worst_rounds = std::max(worst_rounds, r.rounds);
       }
-      AuctionResult r;
-      ASSERT_EQ(runAuction(p.data(), n, s.data(), cfg, agents.data(), &r), Status::kOk);
-      ASSERT_TRUE(r.converged);
-      std::vector<int> seen(static_cast<size_t>(n), 0);
-      for (int i = 0; i < n; ++i) {
-        ASSERT_GE(r.slot_of[i], 0);
-        ASSERT_LT(r.slot_of[i], n);
-        ++seen[static_cast<size_t>(r.slot_of[i])];
-      }
-      for (int c : seen) ASSERT_EQ(c, 1) << "not a permutation";
-      const double opt = optimalCost(p, s);
-      const double gap = static_cast<double>(r.total_cost_m2) - opt;
-      // Bertsekas bound n*eps, plus float round-off on the sums.
-      ASSERT_LE(gap, n * static_cast<double>(cfg.epsilon_m2) + 1e-4) << "n=" << n << " inst=" << inst;
-      // The swap pass: no pair gains by exchanging slots (beyond the float tolerance).
-      ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-5)
-          << "n=" << n << " inst=" << inst;
-      ASSERT_TRUE(agents[0].swapStable());
-      worst_gap = std::max(worst_gap, gap);
-      worst_rounds = std::max(worst_rounds, r.rounds);
+      std::printf("n=%d eps_start=%.2f worst gap to optimum %.5f m^2 (bound %.3f)\n", n,
+                  static_cast<double>(eps_start), worst_gap, n * 0.005);
     }
-    std::printf("n=%d eps_start=%.2f worst gap to optimum %.5f m^2 (bound %.3f)\n", n,
-                static_cast<double>(eps_start), worst_gap, n * 0.005);
-   }
   }
   EXPECT_LT(worst_rounds, static_cast<uint32_t>(kMaxAuctionRounds));
 }
@@ -177,7 +183,8 @@ TEST(Auction, SwapStableAndNearOptimalAgainstHungarianUpTo64) {
       const double gap = static_cast<double>(r.total_cost_m2) - opt;
       ASSERT_GE(gap, -1e-3) << "n=" << n << ": below the optimum, the reference is wrong";
       ASSERT_LE(gap, n * static_cast<double>(AuctionConfig{}.epsilon_m2) + 1e-3) << "n=" << n;
-      ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-4) << "n=" << n;
+      ASSERT_LE(bestPairGain(p, s, r, n), static_cast<double>(kSwapToleranceM2) + 1e-4)
+          << "n=" << n;
       for (int i = 1; i < n; ++i) {  // every agent applied the same pass
         ASSERT_EQ(agents[static_cast<size_t>(i)].assignedSlot(), r.slot_of[i]);
         ASSERT_EQ(agents[static_cast<size_t>(i)].slotOwner(r.slot_of[0]), 0);
@@ -218,12 +225,14 @@ TEST(Auction, StartsAndTheTransitClockAreSharedByEveryAgent) {
   const uint32_t steps[n] = {100, 103, 101, 102};
   for (int i = 0; i < n; ++i) {
     ASSERT_EQ(agents[static_cast<size_t>(i)].init(i, {}), Status::kOk);
-    ASSERT_EQ(agents[static_cast<size_t>(i)].startEpoch(1, mask, s, n, p[i], steps[i]), Status::kOk);
+    ASSERT_EQ(agents[static_cast<size_t>(i)].startEpoch(1, mask, s, n, p[i], steps[i]),
+              Status::kOk);
   }
   for (int guard = 0; guard < 1000 && !agents[0].converged(); ++guard) {
     std::vector<BidMessage> round;
     for (int i = 0; i < n; ++i)
-      if (agents[static_cast<size_t>(i)].mustPublish()) round.push_back(agents[static_cast<size_t>(i)].outgoing());
+      if (agents[static_cast<size_t>(i)].mustPublish())
+        round.push_back(agents[static_cast<size_t>(i)].outgoing());
     for (int i = 0; i < n; ++i)
       for (const auto& m : round) ASSERT_EQ(agents[static_cast<size_t>(i)].receive(m), Status::kOk);
   }
@@ -317,7 +326,9 @@ TEST(Auction, RandomDeliveryOrderGivesTheSameAssignment) {
     };
     for (int i = 0; i < n; ++i) {
       ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
-      ASSERT_EQ(ag[static_cast<size_t>(i)].startEpoch(3, mask, s.data(), n, p[static_cast<size_t>(i)]), Status::kOk);
+      ASSERT_EQ(
+          ag[static_cast<size_t>(i)].startEpoch(3, mask, s.data(), n, p[static_cast<size_t>(i)]),
+          Status::kOk);
       broadcast(ag[static_cast<size_t>(i)].outgoing());
     }
     int steps = 0;
@@ -328,13 +339,15 @@ TEST(Auction, RandomDeliveryOrderGivesTheSameAssignment) {
       // Pick a random agent with mail; deliver a random one of its pending messages
       // (FIFO per sender is what DDS reliable gives, so keep per-sender order).
       std::vector<int> ready;
-      for (int i = 0; i < n; ++i) if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
+      for (int i = 0; i < n; ++i)
+        if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
       ASSERT_FALSE(ready.empty()) << "deadlock";
       const int i = ready[std::uniform_int_distribution<size_t>(0, ready.size() - 1)(rng)];
       auto& q = inbox[static_cast<size_t>(i)];
       // Choose the first pending message of a random sender.
       const int sender = q[std::uniform_int_distribution<size_t>(0, q.size() - 1)(rng)].bidder;
-      auto it = std::find_if(q.begin(), q.end(), [&](const BidMessage& m) { return m.bidder == sender; });
+      auto it =
+          std::find_if(q.begin(), q.end(), [&](const BidMessage& m) { return m.bidder == sender; });
       const BidMessage m = *it;
       q.erase(it);
       AuctionAgent& a = ag[static_cast<size_t>(i)];
@@ -343,7 +356,8 @@ TEST(Auction, RandomDeliveryOrderGivesTheSameAssignment) {
       ASSERT_TRUE(st == Status::kOk) << statusMessage(st);
       if (a.round() != before && a.mustPublish()) broadcast(a.outgoing());  // its next turn
     }
-    for (int i = 0; i < n; ++i) EXPECT_EQ(ag[static_cast<size_t>(i)].assignedSlot(), ref.slot_of[i]) << trial;
+    for (int i = 0; i < n; ++i)
+      EXPECT_EQ(ag[static_cast<size_t>(i)].assignedSlot(), ref.slot_of[i]) << trial;
   }
 }
 
@@ -369,7 +383,9 @@ TEST(Auction, PeersRunAheadOfASlowHolderByAtMostTheSyncWindow) {
     };
     for (int i = 0; i < n; ++i) {
       ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
-      ASSERT_EQ(ag[static_cast<size_t>(i)].startEpoch(4, mask, slots.data(), n, p[static_cast<size_t>(i)]), Status::kOk);
+      ASSERT_EQ(ag[static_cast<size_t>(i)].startEpoch(4, mask, slots.data(), n,
+                                                      p[static_cast<size_t>(i)]),
+                Status::kOk);
       broadcast(ag[static_cast<size_t>(i)].outgoing());
     }
     std::bernoulli_distribution serve_slow(0.01);
@@ -378,7 +394,8 @@ TEST(Auction, PeersRunAheadOfASlowHolderByAtMostTheSyncWindow) {
       for (auto& a : ag) all = all && a.converged();
       if (all) break;
       std::vector<int> ready;
-      for (int i = 0; i < n; ++i) if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
+      for (int i = 0; i < n; ++i)
+        if (!inbox[static_cast<size_t>(i)].empty()) ready.push_back(i);
       ASSERT_FALSE(ready.empty()) << "deadlock";
       int i = ready[std::uniform_int_distribution<size_t>(0, ready.size() - 1)(rng)];
       if (i == 0 && ready.size() > 1 && !serve_slow(rng)) i = ready[1];  // agent 0 is starved
@@ -427,9 +444,16 @@ TEST(Auction, OnlyTheExpectedSetSpeaks) {
   ASSERT_EQ(a.init(0, plain), Status::kOk);
   ASSERT_EQ(a.startEpoch(1, 0b111, s3, 3, {0, 0, 1}), Status::kOk);
   BidMessage m1, m2;
-  m1.bidder = 1; m1.epoch = 1; m1.live_mask = 0b111; m1.round = 0; m1.slot = 0; m1.price = 0.5f;
+  m1.bidder = 1;
+  m1.epoch = 1;
+  m1.live_mask = 0b111;
+  m1.round = 0;
+  m1.slot = 0;
+  m1.price = 0.5f;
   m2 = m1;
-  m2.bidder = 2; m2.slot = 2; m2.price = 0.5f;
+  m2.bidder = 2;
+  m2.slot = 2;
+  m2.price = 0.5f;
   ASSERT_EQ(a.receive(m1), Status::kOk);
   ASSERT_EQ(a.receive(m2), Status::kOk);
   ASSERT_EQ(a.receive(a.outgoing()), Status::kOk);  // 0 bid slot 0 at ~1.0 and won it
@@ -437,7 +461,8 @@ TEST(Auction, OnlyTheExpectedSetSpeaks) {
   EXPECT_EQ(a.expectedMask(), 0b010u);  // only the displaced agent 1 bids in round 1
   EXPECT_FALSE(a.mustPublish());
   BidMessage restate = m2;
-  restate.round = 1; restate.assigned = true;
+  restate.round = 1;
+  restate.assigned = true;
   EXPECT_EQ(a.receive(restate), Status::kAuctionInconsistent);
 }
 
@@ -509,7 +534,7 @@ TEST(AuctionAgent, MessageFromAFutureEpochIsReplayedOnStart) {
   ASSERT_EQ(a1.init(1, plain), Status::kOk);
   ASSERT_EQ(a1.startEpoch(2, 0b11, s, 2, {1, 0, 1}), Status::kOk);
   EXPECT_EQ(a0.receive(a1.outgoing()), Status::kOk);  // buffered, a0 not in epoch 2 yet
-  EXPECT_EQ(a0.newestEpochSeen(), 2u);                 // the node can see it is behind
+  EXPECT_EQ(a0.newestEpochSeen(), 2u);                // the node can see it is behind
   ASSERT_EQ(a0.startEpoch(2, 0b11, s, 2, {0, 0, 1}), Status::kOk);
   // Only a0's own message is still missing for round 0 at a0.
   const BidMessage a0_round0 = a0.outgoing();
@@ -531,11 +556,15 @@ TEST(AuctionAgent, NewEpochAfterNodeLossReassignsTheSurvivors) {
   for (int i = 0; i < 5; ++i) ASSERT_EQ(ag[static_cast<size_t>(i)].init(i, {}), Status::kOk);
   const uint64_t live = 0b10111;
   const int ids[4] = {0, 1, 2, 4};
-  for (int id : ids) ASSERT_EQ(ag[static_cast<size_t>(id)].startEpoch(2, live, square.data(), 4, pent[static_cast<size_t>(id)]), Status::kOk);
+  for (int id : ids)
+    ASSERT_EQ(ag[static_cast<size_t>(id)].startEpoch(2, live, square.data(), 4,
+                                                     pent[static_cast<size_t>(id)]),
+              Status::kOk);
   for (int round = 0; round < 100; ++round) {
     std::vector<BidMessage> msgs;  // holders are silent: only the round's expected set speaks
     for (int id : ids)
-      if (ag[static_cast<size_t>(id)].mustPublish()) msgs.push_back(ag[static_cast<size_t>(id)].outgoing());
+      if (ag[static_cast<size_t>(id)].mustPublish())
+        msgs.push_back(ag[static_cast<size_t>(id)].outgoing());
     for (int id : ids)
       for (const auto& m : msgs) ASSERT_EQ(ag[static_cast<size_t>(id)].receive(m), Status::kOk);
     if (ag[0].converged()) break;
@@ -558,7 +587,7 @@ TEST(AuctionAgent, RejectsBadEpochArguments) {
   bad.epsilon_m2 = 0.0f;
   EXPECT_EQ(a.init(0, bad), Status::kInvalidArgument);
   ASSERT_EQ(a.init(0, {}), Status::kOk);
-  EXPECT_EQ(a.startEpoch(1, 0b10, s, 1, {0, 0, 1}), Status::kInvalidArgument);  // not live
+  EXPECT_EQ(a.startEpoch(1, 0b10, s, 1, {0, 0, 1}), Status::kInvalidArgument);   // not live
   EXPECT_EQ(a.startEpoch(1, 0b111, s, 2, {0, 0, 1}), Status::kInvalidArgument);  // 3 live, 2 slots
   EXPECT_EQ(a.startEpoch(1, 0b11, s, 2, {NAN, 0, 1}), Status::kNonFiniteInput);
 }

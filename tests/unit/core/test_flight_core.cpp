@@ -59,13 +59,16 @@ TEST_F(FlightCoreTest, ActorModeRunsTheInt8ActorOnTheBuiltObservation) {
   // Same u as calling the pieces by hand (prev action 0 on the first step).
   Observation obs;
   const NeighbourState n = nb(4, 0.2f, 0, 1);
-  ASSERT_EQ(buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, Action{}, core.actor().obs_config, &obs), Status::kOk);
+  ASSERT_EQ(
+      buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, Action{}, core.actor().obs_config, &obs),
+      Status::kOk);
   Action u{};
   ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
   for (int k = 0; k < 4; ++k) EXPECT_EQ(out.u[k], u[k]);
   // Second step feeds this u back as the previous action.
   const StepOutput out2 = core.step(s, 1);
-  ASSERT_EQ(buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, out.u, core.actor().obs_config, &obs), Status::kOk);
+  ASSERT_EQ(buildObservation(2, s, &n, 1, {0.3f, 0.0f, 1.0f}, out.u, core.actor().obs_config, &obs),
+            Status::kOk);
   ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
   for (int k = 0; k < 4; ++k) EXPECT_EQ(out2.u[k], u[k]);
 }
@@ -89,8 +92,9 @@ TEST(FlightCoreHistory, KeepsTheLastHCommandsSentAndForgetsThemOnRearmAndReset) 
   for (uint32_t k = 0; k < 7; ++k) {
     s.vel_m_s = {0.05f * static_cast<float>(k), 0.0f, -0.02f};
     Observation obs;
-    ASSERT_EQ(buildObservation(1, s, nullptr, 0, {0.2f, -0.1f, 1.1f}, sent.empty() ? Action{} : sent.back(),
-                               core.actor().obs_config, &obs, &expect),
+    ASSERT_EQ(buildObservation(1, s, nullptr, 0, {0.2f, -0.1f, 1.1f},
+                               sent.empty() ? Action{} : sent.back(), core.actor().obs_config, &obs,
+                               &expect),
               Status::kOk);
     Action u{};
     ASSERT_EQ(actorForwardInt8(core.actor(), obs, &u), Status::kOk);
@@ -188,7 +192,7 @@ TEST_F(FlightCoreTest, StaleNeighboursExpire) {
   ASSERT_TRUE(core.updateNeighbour(nb(1, 0.3f, 0, 1), 10));
   ASSERT_TRUE(core.updateNeighbour(nb(3, -0.3f, 0, 1), 10));
   EXPECT_EQ(core.step(hover(0, 0, 1), 12).neighbour_count, 2);
-  ASSERT_TRUE(core.updateNeighbour(nb(3, -0.3f, 0, 1), 14));  // only 3 keeps talking
+  ASSERT_TRUE(core.updateNeighbour(nb(3, -0.3f, 0, 1), 14));    // only 3 keeps talking
   EXPECT_EQ(core.step(hover(0, 0, 1), 15).neighbour_count, 2);  // age 5 = max: still in
   EXPECT_EQ(core.step(hover(0, 0, 1), 16).neighbour_count, 1);  // 1 is 6 steps old: gone
   EXPECT_EQ(core.step(hover(0, 0, 1), 20).neighbour_count, 0);
@@ -214,11 +218,14 @@ TEST_F(FlightCoreTest, FuzzedInputsNeverProduceAnOutOfRangeCommand) {
   FlightCore core;
   ASSERT_EQ(core.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
   std::mt19937 rng(123);
-  const float specials[] = {NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f,
-                            std::numeric_limits<float>::denorm_min()};
+  const float specials[] = {
+      NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f, std::numeric_limits<float>::denorm_min()};
   std::uniform_real_distribution<float> u(-5.0f, 5.0f);
   std::uniform_int_distribution<int> pick(0, 9);
-  auto val = [&]() { const int p = pick(rng); return p < 7 && pick(rng) == 0 ? specials[p] : u(rng); };
+  auto val = [&]() {
+    const int p = pick(rng);
+    return p < 7 && pick(rng) == 0 ? specials[p] : u(rng);
+  };
   for (uint32_t k = 0; k < 20000; ++k) {
     UavState s;
     for (auto& x : s.pos_m) x = val();
@@ -243,8 +250,10 @@ TEST_F(FlightCoreTest, ResetControllerForgetsTheIntegratorsAndPreviousAction) {
   for (const ControllerMode mode : {ControllerMode::kPid, ControllerMode::kActor}) {
     FlightCore used, fresh;
     const bool actor = mode == ControllerMode::kActor;
-    ASSERT_EQ(used.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0), Status::kOk);
-    ASSERT_EQ(fresh.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0), Status::kOk);
+    ASSERT_EQ(used.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0),
+              Status::kOk);
+    ASSERT_EQ(fresh.init(cfg(mode), actor ? file_.data() : nullptr, actor ? file_.size() : 0),
+              Status::kOk);
     used.setSlot({0, 0, 1.0f});
     fresh.setSlot({0, 0, 1.0f});
     NeighbourState n;
@@ -291,8 +300,8 @@ TEST(NeighbourTable, AgeSurvivesStepCounterWrapAndFutureStampsExpire) {
   EXPECT_EQ(t.collectFresh(2u, 0, &out), 1);  // age 4 across the wrap
   EXPECT_EQ(out[0].id, 7);
   n.id = 9;
-  ASSERT_TRUE(t.update(n, 100u));  // stamped in the future relative to "now" = 3
-  EXPECT_EQ(t.collectFresh(3u, 0, &out), 1);  // only 7; 9 treated as stale and evicted
+  ASSERT_TRUE(t.update(n, 100u));               // stamped in the future relative to "now" = 3
+  EXPECT_EQ(t.collectFresh(3u, 0, &out), 1);    // only 7; 9 treated as stale and evicted
   EXPECT_EQ(t.collectFresh(100u, 0, &out), 0);  // 7 is old now, 9 was evicted
 }
 

@@ -9,7 +9,8 @@ namespace flight {
 namespace {
 
 float dist(const Vec3f& a, const Vec3f& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 Vec3f centroid(const SlotArray& s, int n) {
@@ -90,12 +91,14 @@ TEST_P(OtherShapes, CentredAndNoTwoSlotsCloserThanTheSpacing) {
     ASSERT_EQ(formationSlots(spec, n, c, &s), Status::kOk);
     EXPECT_NEAR(dist(centroid(s, n), c), 0.0f, 1e-4f) << n;
     for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) EXPECT_GE(dist(s[i], s[j]), 0.4f - 1e-4f) << n << " " << i << " " << j;
+      for (int j = i + 1; j < n; ++j)
+        EXPECT_GE(dist(s[i], s[j]), 0.4f - 1e-4f) << n << " " << i << " " << j;
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(All, OtherShapes,
-                         ::testing::Values(FormationShape::kLine, FormationShape::kV, FormationShape::kGrid));
+                         ::testing::Values(FormationShape::kLine, FormationShape::kV,
+                                           FormationShape::kGrid));
 
 TEST(Formation, LineIsColinearWithEqualSpacing) {
   FormationSpec spec;
@@ -139,8 +142,11 @@ TEST(SwarmError, TheToolsDoubleIsTheSameFormula) {
   EXPECT_NEAR(swarmError(q, 2, 0.3), 0.2, 1e-15);
   EXPECT_EQ(swarmError(p, 0, 0.3), 0.0);
   EXPECT_EQ(swarmError(static_cast<const std::array<double, 3>*>(nullptr), 3, 0.3), 0.0);
-  const Vec3f s[5] = {{-1.2f, -0.8f, 0.6f}, {0.9f, -1.1f, 1.3f}, {1.1f, 0.7f, 0.8f},
-                      {-0.3f, 1.2f, 1.1f}, {-1.0f, 0.3f, 1.4f}};
+  const Vec3f s[5] = {{-1.2f, -0.8f, 0.6f},
+                      {0.9f, -1.1f, 1.3f},
+                      {1.1f, 0.7f, 0.8f},
+                      {-0.3f, 1.2f, 1.1f},
+                      {-1.0f, 0.3f, 1.4f}};
   std::array<double, 3> sd[5];
   for (int i = 0; i < 5; ++i) sd[i] = {s[i][0], s[i][1], s[i][2]};
   EXPECT_NEAR(swarmError(sd, 5, 0.3), static_cast<double>(swarmError(s, 5, 0.3f)), 1e-6);

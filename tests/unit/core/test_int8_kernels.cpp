@@ -24,8 +24,10 @@ TEST(Int8Kernels, AllPathsEqualTheExactSumAtExtremeValues) {
       // Unaligned starts (+1): weights are zero-copy views into an arbitrary file buffer.
       std::vector<int8_t> wbuf(static_cast<size_t>(4 * n + 1));
       std::vector<int16_t> x(static_cast<size_t>(n));
-      for (auto& v : wbuf) v = static_cast<int8_t>(pick(rng) == 0 ? (wd(rng) > 0 ? 127 : -127) : wd(rng));
-      for (auto& v : x) v = static_cast<int16_t>(pick(rng) == 0 ? (xd(rng) > 0 ? 32767 : -32767) : xd(rng));
+      for (auto& v : wbuf)
+        v = static_cast<int8_t>(pick(rng) == 0 ? (wd(rng) > 0 ? 127 : -127) : wd(rng));
+      for (auto& v : x)
+        v = static_cast<int16_t>(pick(rng) == 0 ? (xd(rng) > 0 ? 32767 : -32767) : xd(rng));
       const int8_t* w = wbuf.data() + 1;
       int32_t rows4[4], dsp4[4];
       kernels::dotInt8x16Rows4(w, n, x.data(), rows4);

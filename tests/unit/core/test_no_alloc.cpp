@@ -63,13 +63,27 @@ void* operator new(size_t n) {
   if (p == nullptr) std::abort();
   return p;
 }
-void* operator new[](size_t n) { return operator new(n); }
-void* operator new(size_t n, const std::nothrow_t&) noexcept { return operator new(n); }
-void* operator new[](size_t n, const std::nothrow_t&) noexcept { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, size_t) noexcept { std::free(p); }
-void operator delete[](void* p, size_t) noexcept { std::free(p); }
+void* operator new[](size_t n) {
+  return operator new(n);
+}
+void* operator new(size_t n, const std::nothrow_t&) noexcept {
+  return operator new(n);
+}
+void* operator new[](size_t n, const std::nothrow_t&) noexcept {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, size_t) noexcept {
+  std::free(p);
+}
 
 namespace flight {
 namespace {
@@ -198,7 +212,8 @@ TEST(NoAlloc, SafetyFilterInitAndFilter) {
         nb[id].pos_m = {2.0f * u(rng), 2.0f * u(rng), 1.0f + 0.3f * u(rng)};
       }
       BvcResult r;
-      ASSERT_EQ(filter.filter({0.0f, 0.0f, 1.0f}, {0.3f * u(rng), 0.3f * u(rng), 0.0f}, {u(rng), u(rng), 1.0f}, nb.data(), kMaxAgents, 0, &r),
+      ASSERT_EQ(filter.filter({0.0f, 0.0f, 1.0f}, {0.3f * u(rng), 0.3f * u(rng), 0.0f},
+                              {u(rng), u(rng), 1.0f}, nb.data(), kMaxAgents, 0, &r),
                 Status::kOk);
       if (r.flags & kBvcProjected) ++projected;
     }

@@ -41,7 +41,8 @@ TEST(Observation, SelfLayoutMatchesContract) {
   const Observation o = build(s, {}, {0.6f, -0.4f, 1.0f}, {}, prev);
   // Identity attitude -> identity matrix.
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(o.self[kObsRotation + 3 * r + c], r == c ? 1.0f : 0.0f);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_FLOAT_EQ(o.self[kObsRotation + 3 * r + c], r == c ? 1.0f : 0.0f);
   EXPECT_FLOAT_EQ(o.self[kObsPosition + 2], 1.2f);
   EXPECT_FLOAT_EQ(o.self[kObsVelocity + 1], 0.2f);
   EXPECT_FLOAT_EQ(o.self[kObsOmega + 2], -3.0f);
@@ -96,9 +97,9 @@ TEST(Observation, KeepsTheThreeNearestSortedAndRelative) {
                                          nb(9, 1.0f, 0.0f, 1.0f)};
   const Observation o = build(s, c);
   ASSERT_EQ(o.neighbour_count, 3);
-  EXPECT_EQ(o.neighbour_ids[0], 2);  // 0.2 m
-  EXPECT_EQ(o.neighbour_ids[1], 3);  // 0.3 m
-  EXPECT_EQ(o.neighbour_ids[2], 7);  // 0.5 m
+  EXPECT_EQ(o.neighbour_ids[0], 2);              // 0.2 m
+  EXPECT_EQ(o.neighbour_ids[1], 3);              // 0.3 m
+  EXPECT_EQ(o.neighbour_ids[2], 7);              // 0.5 m
   EXPECT_NEAR(o.neighbours[0][0], 0.2f, 1e-6f);  // dp = p_j - p_i
   EXPECT_NEAR(o.neighbours[0][3], 0.5f, 1e-6f);  // dv = v_j - v_i
   EXPECT_NEAR(o.neighbours[1][2], 0.3f, 1e-6f);
@@ -155,7 +156,8 @@ TEST(Observation, NonFiniteOwnStateOrSlotIsAnError) {
   s.vel_m_s[2] = NAN;
   EXPECT_EQ(buildObservation(0, s, nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
   s = hoverAt(0, 0, 1);
-  EXPECT_EQ(buildObservation(0, s, nullptr, 0, {INFINITY, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
+  EXPECT_EQ(buildObservation(0, s, nullptr, 0, {INFINITY, 0, 1}, {}, {}, &o),
+            Status::kNonFiniteInput);
   s.att_q = {0, 0, 0, 0};
   EXPECT_EQ(buildObservation(0, s, nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
   EXPECT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 2, {0, 0, 1}, {}, {}, &o),
@@ -227,9 +229,11 @@ TEST(ActionHistory, BuilderAppendsItNewestFirstAndNormalisationLeavesItAlone) {
   h.reset(4);
   for (int t = 0; t < 6; ++t) h.push({0.01f * static_cast<float>(t), 0.2f, -0.3f, 0.4f});
   Observation o;
-  ASSERT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 0, {0, 0, 1}, {}, {}, &o, &h), Status::kOk);
+  ASSERT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 0, {0, 0, 1}, {}, {}, &o, &h),
+            Status::kOk);
   EXPECT_EQ(o.history_length, 4);
-  for (int j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(o.history[static_cast<size_t>(4 * j)], 0.01f * static_cast<float>(5 - j));
+  for (int j = 0; j < 4; ++j)
+    EXPECT_FLOAT_EQ(o.history[static_cast<size_t>(4 * j)], 0.01f * static_cast<float>(5 - j));
   for (size_t e = 16; e < o.history.size(); ++e) EXPECT_EQ(o.history[e], 0.0f);
   Normalisation n = identityNormalisation();
   n.self_scale.fill(3.0f);

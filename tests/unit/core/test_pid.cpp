@@ -217,7 +217,8 @@ TEST(PidClosedLoop, TurnsToTheYawSetpoint) {
     q.step(u, kDt);
   }
   const auto& a = q.s.att_q;
-  const float yaw = std::atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3]));
+  const float yaw =
+      std::atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3]));
   EXPECT_NEAR(yaw, 0.8f, 0.05f);
   EXPECT_LT(distTo(q.s, sp.pos_m), 0.02f);
 }

@@ -22,13 +22,15 @@ namespace {
 
 constexpr float kDt = static_cast<float>(kControlDt_s);  // control step of the stack [s]
 constexpr float kContact_m = static_cast<float>(kCollisionDistance_m);  // 0.10f
-const Vec3f kStill{};         // own velocity of the single-call tests
+const Vec3f kStill{};  // own velocity of the single-call tests
 
 float dist(const Vec3f& a, const Vec3f& b) {
   const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
-float len(const Vec3f& a) { return dist(a, Vec3f{0.0f, 0.0f, 0.0f}); }
+float len(const Vec3f& a) {
+  return dist(a, Vec3f{0.0f, 0.0f, 0.0f});
+}
 
 // How a UAV follows its setpoint. kFirstOrder: v = 2/s * error, |v| <= the filter's max
 // speed (a UAV that tracks perfectly). kPid: a double integrator under the position loop of
@@ -47,11 +49,11 @@ struct Agent {
 };
 
 struct Outcome {
-  float min_separation_m = 1e9f;  // over all pairs and steps
+  float min_separation_m = 1e9f;    // over all pairs and steps
   float final_goal_error_m = 0.0f;  // worst agent, last step
-  int arrival_step = -1;           // first step with every agent within 0.05 m of its goal
-  int sidestep_steps = 0;          // agent-steps with kBvcSidestep
-  float final_separation_m = 1e9f; // closest pair at the last step
+  int arrival_step = -1;            // first step with every agent within 0.05 m of its goal
+  int sidestep_steps = 0;           // agent-steps with kBvcSidestep
+  float final_separation_m = 1e9f;  // closest pair at the last step
 };
 
 // Flies the agents for `steps`; each hears the others' positions `latency` steps late.
@@ -153,11 +155,13 @@ std::vector<Agent> fourWay() {
 
 const BvcConfig kDefaults{};
 const float k2R = 2.0f * kDefaults.safety_radius_m;
-constexpr int kSteps = 1500;           // 15 s; unhindered, either model arrives within 3 s
+constexpr int kSteps = 1500;  // 15 s; unhindered, either model arrives within 3 s
 // Final goal error of an agent that got there: the point models land on it; the PID on the
 // rigid-body model holds its slot ~2 cm off (a known limit of today's PID, not the filter's).
-float arrived(Model m) { return m == Model::kQuad ? 0.03f : 0.01f; }
-constexpr float kSlack_m = 0.01f;      // 2R may be undercut by the model's tracking lag
+float arrived(Model m) {
+  return m == Model::kQuad ? 0.03f : 0.01f;
+}
+constexpr float kSlack_m = 0.01f;  // 2R may be undercut by the model's tracking lag
 
 class Encounter : public ::testing::TestWithParam<Model> {};
 // Deadlocks are a property of the geometry under exact symmetry; the rigid-body model's
@@ -188,7 +192,7 @@ TEST_P(IdealTracking, HeadOnWithoutSidestepStaysApartButDeadlocks) {
   const Outcome o = fly(headOn(), no_sidestep, GetParam(), kSteps);
   EXPECT_GE(o.min_separation_m, k2R - kSlack_m);
   EXPECT_LE(o.min_separation_m, k2R + kSlack_m);  // they close in to the buffer, not further
-  EXPECT_GT(o.final_goal_error_m, 1.0f);  // stuck face to face, ~1.9 m from the goals
+  EXPECT_GT(o.final_goal_error_m, 1.0f);          // stuck face to face, ~1.9 m from the goals
   EXPECT_EQ(o.sidestep_steps, 0);
 }
 
@@ -222,8 +226,7 @@ TEST(BvcClosedLoop, HeadOnAtSpeedCollidesWithoutTheBrakingMargin) {
   BvcConfig no_brake;
   no_brake.reaction_time_s = 0.0f;
   no_brake.brake_accel_m_s2 = 1.0e6f;
-  EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps, 0, fast).min_separation_m,
-            kContact_m);
+  EXPECT_LT(fly(headOn(), no_brake, Model::kQuad, kSteps, 0, fast).min_separation_m, kContact_m);
   EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps, 0, fast).min_separation_m, k2R);
   EXPECT_GE(fly(headOn(), kDefaults, Model::kQuad, kSteps).min_separation_m, k2R);
 }
@@ -304,8 +307,8 @@ std::string modelName(const ::testing::TestParamInfo<Model>& i) {
 INSTANTIATE_TEST_SUITE_P(Models, Encounter,
                          ::testing::Values(Model::kFirstOrder, Model::kPid, Model::kQuad),
                          modelName);
-INSTANTIATE_TEST_SUITE_P(Models, IdealTracking,
-                         ::testing::Values(Model::kFirstOrder, Model::kPid), modelName);
+INSTANTIATE_TEST_SUITE_P(Models, IdealTracking, ::testing::Values(Model::kFirstOrder, Model::kPid),
+                         modelName);
 
 // --- single calls ---------------------------------------------------------------------------
 
@@ -439,7 +442,8 @@ TEST(BvcFilter, SidestepTurnsToTheRightOfTheGoalDirection) {
   EXPECT_TRUE(r.flags & kBvcSidestep);
   EXPECT_LT(r.setpoint_m[1], -0.1f);
   EXPECT_NEAR(r.setpoint_m[0], 0.25f - geometryConfig().safety_radius_m, 1e-4f);
-  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-2.0f, 0.0f, 1.0f}, &west, 1, 0, &r), Status::kOk);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {-2.0f, 0.0f, 1.0f}, &west, 1, 0, &r),
+            Status::kOk);
   EXPECT_GT(r.setpoint_m[1], 0.1f);
   // A goal short of the wall is not turned.
   ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.1f, 0.0f, 1.0f}, &east, 1, 0, &r), Status::kOk);
@@ -545,8 +549,8 @@ TEST(BvcFilter, NonFiniteOrOwnNeighbourIsIgnored) {
   const Vec3f own{0.0f, 0.0f, 1.0f}, sp{0.9f, 0.3f, 1.0f};
   const float nan = std::nanf("");
   const NeighbourState good = nbAt(1, 1.0f, 0.0f, 1.0f);
-  const NeighbourState list[4] = {nbAt(2, nan, 0.0f, 1.0f), good,
-                                  nbAt(3, 0.2f, INFINITY, 1.0f), nbAt(0, 0.1f, 0.0f, 1.0f)};
+  const NeighbourState list[4] = {nbAt(2, nan, 0.0f, 1.0f), good, nbAt(3, 0.2f, INFINITY, 1.0f),
+                                  nbAt(0, 0.1f, 0.0f, 1.0f)};
   BvcResult with_bad, clean;
   ASSERT_EQ(f.filter(own, kStill, sp, list, 4, 0, &with_bad), Status::kOk);
   ASSERT_EQ(f.filter(own, kStill, sp, &good, 1, 0, &clean), Status::kOk);
@@ -568,7 +572,8 @@ TEST(BvcFilter, BadInputsAreReportedAndStillGiveAFiniteSetpoint) {
   EXPECT_TRUE(bitEqual(r.setpoint_m, own));
   EXPECT_EQ(f.filter(own, kStill, sp, nullptr, -1, 0, &r), Status::kInvalidArgument);
   std::array<NeighbourState, kMaxAgents + 1> many{};
-  EXPECT_EQ(f.filter(own, kStill, sp, many.data(), kMaxAgents + 1, 0, &r), Status::kCapacityExceeded);
+  EXPECT_EQ(f.filter(own, kStill, sp, many.data(), kMaxAgents + 1, 0, &r),
+            Status::kCapacityExceeded);
   EXPECT_TRUE(bitEqual(r.setpoint_m, own));
   EXPECT_EQ(f.filter(own, kStill, sp, nullptr, 0, 0, nullptr), Status::kInvalidArgument);
 }
@@ -577,8 +582,11 @@ TEST(BvcFilter, ExtremeFiniteInputsGiveAFiniteSetpoint) {
   // Huge, tiny and mixed magnitudes (overflow in differences and squares): never NaN/inf.
   BvcFilter f = makeFilter();
   const float big = 3.0e38f, huge = 1.0e30f, tiny = 1.0e-40f;
-  const Vec3f points[] = {{0.0f, 0.0f, 1.0f}, {big, -big, big}, {-huge, 0.0f, huge},
-                          {tiny, tiny, -tiny}, {0.05f, 0.0f, 1.0f}};
+  const Vec3f points[] = {{0.0f, 0.0f, 1.0f},
+                          {big, -big, big},
+                          {-huge, 0.0f, huge},
+                          {tiny, tiny, -tiny},
+                          {0.05f, 0.0f, 1.0f}};
   for (const Vec3f& own : points) {
     for (const Vec3f& sp : points) {
       for (const Vec3f& other : points) {

@@ -15,7 +15,9 @@ namespace {
 
 constexpr float kDt = static_cast<float>(kControlDt_s);  // control step [s]
 
-float dist(const Vec3f& a, const Vec3f& b) { return std::sqrt(squaredDistance(a, b)); }
+float dist(const Vec3f& a, const Vec3f& b) {
+  return std::sqrt(squaredDistance(a, b));
+}
 
 // n points in a box, pairwise more than `sep` apart (rejection sampling).
 std::vector<Vec3f> separatedPoints(std::mt19937& rng, int n, float half_width, float sep) {
@@ -132,12 +134,12 @@ TEST(Transit, SCurveStaysWithinItsLimitsAndUsesThem) {
   c.max_accel_m_s2 = 4.0f;
   c.max_jerk_m_s3 = 40.0f;
   c.min_duration_s = 0.0f;
-  checkScaling(c, 3.0f, true, true);   // cruise
-  checkScaling(c, 1.0f, false, true);  // a reached, v not
+  checkScaling(c, 3.0f, true, true);     // cruise
+  checkScaling(c, 1.0f, false, true);    // a reached, v not
   checkScaling(c, 0.02f, false, false);  // jerk ramps only
-  c.max_jerk_m_s3 = 5.0f;              // v j < a^2: v is reached before a
+  c.max_jerk_m_s3 = 5.0f;                // v j < a^2: v is reached before a
   checkScaling(c, 3.0f, true, false);
-  c.min_duration_s = 1.0f;             // stretched: below every limit
+  c.min_duration_s = 1.0f;  // stretched: below every limit
   checkScaling(c, 0.05f, false, false);
   c.profile = TransitProfile::kMinJerk;
   c.min_duration_s = 0.0f;
@@ -170,44 +172,46 @@ TEST(Transit, SCurveEntersTheGoalBallSoonerThanMinimumJerk) {
 
 TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
   for (const TransitProfile profile : {TransitProfile::kSCurve, TransitProfile::kMinJerk}) {
-  TransitConfig c;
-  c.profile = profile;
-  TransitPlan plan;
-  plan.start_m = {0, 0, 1};
-  plan.goal_m = {1.5f, -0.5f, 1.2f};
-  plan.start_step = 50;
-  plan.scaling = transitScaling(dist(plan.start_m, plan.goal_m), c);
-  plan.valid = true;
-  const auto before = sampleTransit(plan, 10, kDt);
-  EXPECT_EQ(before.pos_m, plan.start_m);
-  float vmax = 0, amax = 0;
-  Vec3f prev = plan.start_m, prev_v{};
-  const uint32_t end = plan.start_step + static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 2;
-  for (uint32_t k = plan.start_step; k <= end; ++k) {
-    const auto r = sampleTransit(plan, k, kDt);
-    const float v = dist(r.pos_m, prev) / kDt;  // finite difference: the analytic ff must match
-    vmax = std::max(vmax, v);
-    amax = std::max(amax, dist(r.vel_m_s, prev_v) / kDt);
-    if (k > plan.start_step && !r.arrived) EXPECT_NEAR(dist(r.vel_m_s, Vec3f{}), v, 0.05f);
-    prev = r.pos_m;
-    prev_v = r.vel_m_s;
-  }
-  EXPECT_LE(vmax, c.max_speed_m_s * 1.01f);
-  EXPECT_GE(vmax, c.max_speed_m_s * 0.95f);  // the longest path uses the whole limit
-  EXPECT_LE(amax, c.max_accel_m_s2 * 1.05f);
-  const auto after = sampleTransit(plan, end + 100, kDt);
-  EXPECT_TRUE(after.arrived);
-  EXPECT_EQ(after.pos_m, plan.goal_m);
-  EXPECT_EQ(after.vel_m_s, Vec3f{});
+    TransitConfig c;
+    c.profile = profile;
+    TransitPlan plan;
+    plan.start_m = {0, 0, 1};
+    plan.goal_m = {1.5f, -0.5f, 1.2f};
+    plan.start_step = 50;
+    plan.scaling = transitScaling(dist(plan.start_m, plan.goal_m), c);
+    plan.valid = true;
+    const auto before = sampleTransit(plan, 10, kDt);
+    EXPECT_EQ(before.pos_m, plan.start_m);
+    float vmax = 0, amax = 0;
+    Vec3f prev = plan.start_m, prev_v{};
+    const uint32_t end = plan.start_step + static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 2;
+    for (uint32_t k = plan.start_step; k <= end; ++k) {
+      const auto r = sampleTransit(plan, k, kDt);
+      const float v = dist(r.pos_m, prev) / kDt;  // finite difference: the analytic ff must match
+      vmax = std::max(vmax, v);
+      amax = std::max(amax, dist(r.vel_m_s, prev_v) / kDt);
+      if (k > plan.start_step && !r.arrived) EXPECT_NEAR(dist(r.vel_m_s, Vec3f{}), v, 0.05f);
+      prev = r.pos_m;
+      prev_v = r.vel_m_s;
+    }
+    EXPECT_LE(vmax, c.max_speed_m_s * 1.01f);
+    EXPECT_GE(vmax, c.max_speed_m_s * 0.95f);  // the longest path uses the whole limit
+    EXPECT_LE(amax, c.max_accel_m_s2 * 1.05f);
+    const auto after = sampleTransit(plan, end + 100, kDt);
+    EXPECT_TRUE(after.arrived);
+    EXPECT_EQ(after.pos_m, plan.goal_m);
+    EXPECT_EQ(after.vel_m_s, Vec3f{});
   }
 }
 
 // Plans every agent's transit from a converged auction and returns the smallest distance
 // between any two references over the whole transit.
-float minReferenceSeparation(const std::vector<AuctionAgent>& agents, int n, const TransitConfig& c) {
+float minReferenceSeparation(const std::vector<AuctionAgent>& agents, int n,
+                             const TransitConfig& c) {
   std::vector<TransitPlan> plans(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
-    EXPECT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]), Status::kOk);
+    EXPECT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]),
+              Status::kOk);
     EXPECT_EQ(plans[static_cast<size_t>(i)].scaling.duration_s, plans[0].scaling.duration_s);
     EXPECT_EQ(plans[static_cast<size_t>(i)].start_step, plans[0].start_step);
   }
@@ -216,8 +220,9 @@ float minReferenceSeparation(const std::vector<AuctionAgent>& agents, int n, con
   for (uint32_t k = 0; k <= steps; ++k) {
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b)
-        min_sep = std::min(min_sep, dist(sampleTransit(plans[static_cast<size_t>(a)], k, kDt).pos_m,
-                                         sampleTransit(plans[static_cast<size_t>(b)], k, kDt).pos_m));
+        min_sep =
+            std::min(min_sep, dist(sampleTransit(plans[static_cast<size_t>(a)], k, kDt).pos_m,
+                                   sampleTransit(plans[static_cast<size_t>(b)], k, kDt).pos_m));
   }
   return min_sep;
 }
@@ -258,7 +263,8 @@ TEST(Transit, ACrossedAssignmentWouldCollideSoTheGuaranteeIsNotVacuous) {
   a.valid = b.valid = true;
   float crossed = INFINITY;
   for (uint32_t k = 0; k <= static_cast<uint32_t>(a.scaling.duration_s / kDt) + 1; ++k)
-    crossed = std::min(crossed, dist(sampleTransit(a, k, kDt).pos_m, sampleTransit(b, k, kDt).pos_m));
+    crossed =
+        std::min(crossed, dist(sampleTransit(a, k, kDt).pos_m, sampleTransit(b, k, kDt).pos_m));
   EXPECT_LT(crossed, 0.15f);
   std::vector<AuctionAgent> agents(kMaxAgents);
   AuctionResult r;

@@ -18,11 +18,11 @@ namespace {
 // Format v2.
 constexpr size_t kOffVersion = 4;
 constexpr size_t kOffTotal = 8;
-constexpr size_t kOffDesc = 12;       // 11 x u32
+constexpr size_t kOffDesc = 12;  // 11 x u32
 constexpr size_t kOffHistoryLen = kOffDesc + 36;
 constexpr size_t kOffActivation = kOffDesc + 40;
 constexpr size_t kOffObsCfg = 56;
-constexpr size_t kOffNorm = 64;       // self_offset[25], self_scale[25], n_off[6], n_scale[6]
+constexpr size_t kOffNorm = 64;  // self_offset[25], self_scale[25], n_off[6], n_scale[6]
 constexpr size_t kOffAlgo = 312 + 24;
 constexpr size_t kOffGoldenIn = 376;
 constexpr size_t kOffGoldenOut = 564;
@@ -40,7 +40,8 @@ void putU32(std::vector<uint8_t>& b, size_t off, uint32_t v) {
 }
 uint32_t getU32(const std::vector<uint8_t>& b, size_t off) {
   uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(b[off + static_cast<size_t>(i)]) << (8 * i);
+  for (int i = 0; i < 4; ++i)
+    v |= static_cast<uint32_t>(b[off + static_cast<size_t>(i)]) << (8 * i);
   return v;
 }
 void putF32(std::vector<uint8_t>& b, size_t off, float f) {
@@ -54,7 +55,9 @@ float getF32(const std::vector<uint8_t>& b, size_t off) {
   std::memcpy(&f, &v, 4);
   return f;
 }
-void reseal(std::vector<uint8_t>& b) { ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk); }
+void reseal(std::vector<uint8_t>& b) {
+  ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk);
+}
 
 std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2) {
   std::vector<uint8_t> b(v2.begin(), v2.begin() + static_cast<std::ptrdiff_t>(kOffHistoryLen));
@@ -66,7 +69,9 @@ std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2) {
 }
 
 // Odd dims so that the int8 blocks need padding (dk * 6 = 30 bytes -> 2 pad bytes).
-ActorDescriptor smallGat() { return test::gatDesc(9, 3, 5, 7); }
+ActorDescriptor smallGat() {
+  return test::gatDesc(9, 3, 5, 7);
+}
 
 class WeightFileTest : public ::testing::Test {
  protected:
@@ -213,7 +218,8 @@ TEST_F(WeightFileTest, WrongVersion) {
 
 TEST_F(WeightFileTest, CrcMismatchOnAnySingleBitFlip) {
   // Flip one bit at several places (header, norm, int8 data, golden, CRC itself).
-  for (size_t off : {size_t{20}, kOffNorm + 8, kOffTensors + 40, kOffGoldenOut + 1, file_.size() - 2}) {
+  for (size_t off :
+       {size_t{20}, kOffNorm + 8, kOffTensors + 40, kOffGoldenOut + 1, file_.size() - 2}) {
     std::vector<uint8_t> b = file_;
     b[off] ^= 0x10;
     EXPECT_EQ(load(b), Status::kCrcMismatch) << "offset " << off;
@@ -229,7 +235,7 @@ TEST_F(WeightFileTest, TotalSizeFieldDisagrees) {
 
 struct DescCase {
   const char* name;
-  int field;       // index of the u32 in the descriptor
+  int field;  // index of the u32 in the descriptor
   uint32_t value;
   Status expect;
 };
@@ -277,9 +283,9 @@ TEST_F(WeightFileTest, ZeroAndNegativeAndInfRowScale) {
 
 TEST_F(WeightFileTest, NanBias) {
   // bo follows Wq, Wk, Wv, Wo: find it from the shapes (dk = 5, dn = 3, dh = 7).
-  const size_t wq = 5 * 4 + 32;      // scales + 30 bytes int8 padded to 32
-  const size_t wk = 5 * 4 + 16;      // 15 -> 16
-  const size_t wo = 7 * 4 + 36;      // 35 -> 36
+  const size_t wq = 5 * 4 + 32;  // scales + 30 bytes int8 padded to 32
+  const size_t wk = 5 * 4 + 16;  // 15 -> 16
+  const size_t wo = 7 * 4 + 36;  // 35 -> 36
   std::vector<uint8_t> b = file_;
   putF32(b, kOffTensors + wq + wk + wk + wo + 8, NAN);
   reseal(b);
@@ -343,7 +349,8 @@ TEST_F(WeightFileTest, SealedButAlteredWeightsFailBootSelfTest) {
   // every int8 weight of the output layer W3 (the last matrix before b3).
   std::vector<uint8_t> b = file_;
   const size_t w3_data = b.size() - 4 - 4 * 4 /*b3*/ - 36 /*4x9 int8*/;
-  for (size_t i = 0; i < 36; ++i) b[w3_data + i] = static_cast<uint8_t>(-static_cast<int8_t>(b[w3_data + i]));
+  for (size_t i = 0; i < 36; ++i)
+    b[w3_data + i] = static_cast<uint8_t>(-static_cast<int8_t>(b[w3_data + i]));
   reseal(b);
   EXPECT_EQ(load(b), Status::kGoldenMismatch);
 }
@@ -498,10 +505,12 @@ TEST_F(HistoryFileTest, RoundTripCarriesHistoryLengthActivationAndGoldenHistory)
   float spread = 0.0f;
   for (uint32_t e = 0; e < 4 * kH; ++e) {
     EXPECT_EQ(info.golden_input.history[e], getF32(file_, kOffGoldenHistory + 4 * e));
-    spread = std::max(spread, std::fabs(info.golden_input.history[e] - info.golden_input.history[0]));
+    spread =
+        std::max(spread, std::fabs(info.golden_input.history[e] - info.golden_input.history[0]));
   }
   EXPECT_GT(spread, 0.01f);
-  for (uint32_t e = 4 * kH; e < info.golden_input.history.size(); ++e) EXPECT_EQ(info.golden_input.history[e], 0.0f);
+  for (uint32_t e = 4 * kH; e < info.golden_input.history.size(); ++e)
+    EXPECT_EQ(info.golden_input.history[e], 0.0f);
 }
 
 TEST_F(HistoryFileTest, CorruptHistoryLengthIsRefusedWithItsStatus) {
@@ -554,7 +563,8 @@ TEST_F(HistoryFileTest, GoldenHistoryIsCheckedAndUsedBySelfTest) {
   EXPECT_GT(du, 10.0f * kGoldenTolerance);
   // In range but different: the self-test runs on the stored history.
   b = file_;
-  for (uint32_t e = 0; e < 4 * kH; ++e) putF32(b, kOffGoldenHistory + 4 * e, e % 2 ? 0.95f : -0.95f);
+  for (uint32_t e = 0; e < 4 * kH; ++e)
+    putF32(b, kOffGoldenHistory + 4 * e, e % 2 ? 0.95f : -0.95f);
   reseal(b);
   EXPECT_EQ(load(b), Status::kGoldenMismatch);
 }

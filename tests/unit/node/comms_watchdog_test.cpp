@@ -87,7 +87,8 @@ TEST(CommsWatchdog, NoLinkOnANetworkProfilePostponesAndReportsOnce) {
   const auto down = idle(w, 0.05, 20.0, kLinkDown);
   ASSERT_GE(down.size(), 2u);
   EXPECT_EQ(down[0].second, WatchdogDecision::kPostponed);
-  for (std::size_t i = 1; i < down.size(); ++i) EXPECT_EQ(down[i].second, WatchdogDecision::kStillPostponed);
+  for (std::size_t i = 1; i < down.size(); ++i)
+    EXPECT_EQ(down[i].second, WatchdogDecision::kStillPostponed);
   EXPECT_EQ(w.rebuilds(), 0);
   EXPECT_DOUBLE_EQ(w.periodS(), 3.0);  // a postponement does not double the period
   // The link returns: the old participant gets a whole period from the last postponement.
@@ -100,7 +101,10 @@ TEST(CommsWatchdog, NoLinkOnANetworkProfilePostponesAndReportsOnce) {
 
 TEST(CommsWatchdog, TheLinkIsCheckedOnlyOnANetworkProfileAndOnlyWhenSilent) {
   int calls = 0;
-  const auto counting = [&calls] { ++calls; return false; };
+  const auto counting = [&calls] {
+    ++calls;
+    return false;
+  };
   CommsWatchdog loopback(CommsWatchdogConfig{});
   loopback.beginTurn(0.0);
   loopback.onOwnState(0.0);

@@ -158,7 +158,7 @@ TEST(NodeLogic, HostileStatesAreRejectedAndCounted) {
   EXPECT_FALSE(n.onState(state(0, 1, nan, 0, 1)));
   EXPECT_FALSE(n.onState(state(0, 1, 0, inf, 1)));
   EXPECT_FALSE(n.onState(state(0, 1, 1e9, 0, 1)));
-  EXPECT_FALSE(n.onState(state(64, 1, 0, 0, 1)));   // id beyond capacity
+  EXPECT_FALSE(n.onState(state(64, 1, 0, 0, 1)));    // id beyond capacity
   EXPECT_FALSE(n.onState(state(1, 1, 0, 0, 1, 9)));  // unknown status
   auto bad_q = state(0, 1, 0, 0, 1);
   bad_q.quat_wxyz({0, 0, 0, 0});
@@ -340,13 +340,14 @@ std::vector<uint8_t> historyActorFile(uint32_t h) {
   std::vector<std::vector<float>> store(flight::kTensorCount);
   uint32_t x = 12345;
   for (int i = 0; i < flight::kTensorCount; ++i) {
-    store[static_cast<size_t>(i)].resize(
-        static_cast<size_t>(flight::tensorShape(src.desc, static_cast<flight::TensorId>(i)).size()));
+    store[static_cast<size_t>(i)].resize(static_cast<size_t>(
+        flight::tensorShape(src.desc, static_cast<flight::TensorId>(i)).size()));
     for (float& v : store[static_cast<size_t>(i)]) {
       x = x * 1664525u + 1013904223u;  // LCG: deterministic weights in [-0.3, 0.3)
       v = 0.3f * (static_cast<float>(x >> 8) / 8388608.0f - 1.0f);
     }
-    src.tensors.t[static_cast<size_t>(i)] = store[static_cast<size_t>(i)].empty() ? nullptr : store[static_cast<size_t>(i)].data();
+    src.tensors.t[static_cast<size_t>(i)] =
+        store[static_cast<size_t>(i)].empty() ? nullptr : store[static_cast<size_t>(i)].data();
   }
   src.norm = flight::identityNormalisation();
   size_t need = 0;
@@ -376,7 +377,8 @@ TEST(NodeLogic, ActorHistoryHoldsTheCommandsSentAndRestartsWithTheSimulator) {
   }
   for (uint32_t j = 0; j < kH; ++j) {
     const flight::Action h = node.core().actionHistory().at(static_cast<int>(j));
-    for (int i = 0; i < 4; ++i) EXPECT_EQ(h[static_cast<size_t>(i)], sent[sent.size() - 1 - j][static_cast<size_t>(i)]);
+    for (int i = 0; i < 4; ++i)
+      EXPECT_EQ(h[static_cast<size_t>(i)], sent[sent.size() - 1 - j][static_cast<size_t>(i)]);
   }
   // The restarted simulator (a new writer): its first command is computed from an empty
   // history, which then holds that command only.
@@ -385,8 +387,10 @@ TEST(NodeLogic, ActorHistoryHoldsTheCommandsSentAndRestartsWithTheSimulator) {
   ASSERT_TRUE(cmd.has_value());
   EXPECT_EQ(node.counters().sim_restarts, 1u);
   const flight::Action h0 = node.core().actionHistory().at(0);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(h0[static_cast<size_t>(i)], cmd->u()[static_cast<size_t>(i)]);
-  for (uint32_t j = 1; j < kH; ++j) EXPECT_EQ(node.core().actionHistory().at(static_cast<int>(j)), flight::Action{});
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(h0[static_cast<size_t>(i)], cmd->u()[static_cast<size_t>(i)]);
+  for (uint32_t j = 1; j < kH; ++j)
+    EXPECT_EQ(node.core().actionHistory().at(static_cast<int>(j)), flight::Action{});
 }
 
 }  // namespace

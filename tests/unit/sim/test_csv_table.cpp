@@ -11,7 +11,9 @@
 
 namespace {
 
-std::string tempPath(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+std::string tempPath(const std::string& name) {
+  return ::testing::TempDir() + "/" + name;
+}
 
 TEST(CsvTable, ReadsColumnsByNameAndNamesTheMissingOne) {
   const std::string path = tempPath("log.csv");
@@ -24,7 +26,8 @@ TEST(CsvTable, ReadsColumnsByNameAndNamesTheMissingOne) {
     t.column("reward");
     FAIL() << "expected a throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("reward_mean"), std::string::npos) << "lists available columns";
+    EXPECT_NE(std::string(e.what()).find("reward_mean"), std::string::npos)
+        << "lists available columns";
   }
   std::remove(path.c_str());
 }

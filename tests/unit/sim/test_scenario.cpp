@@ -85,13 +85,14 @@ events:
   - {step: 150, add: [1, 1, 1]}
   - {step: 50, remove: 1}
   - {step: 160, remove: 2}
-)", "t.yaml");
+)",
+                                             "t.yaml");
   EXPECT_EQ(s.shape, flight::FormationShape::kLine);
   ASSERT_EQ(s.start_m.size(), 2u);
   EXPECT_DOUBLE_EQ(s.start_m[1][0], 0.5);
   EXPECT_EQ(s.waypoints[1].at_step, 100);
   ASSERT_EQ(s.events.size(), 3u);
-  EXPECT_EQ(s.events[0].step, 50);  // sorted by step
+  EXPECT_EQ(s.events[0].step, 50);      // sorted by step
   EXPECT_EQ(s.events[2].remove_id, 2);  // UAV 2 exists: added at step 150
   EXPECT_EQ(s.addCount(), 1);
 }
@@ -135,8 +136,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"uavs: 65\n", "uavs: value 65 out of range"},
         BadCase{"uavs: five\n", "uavs: must be an integer"},
         BadCase{"radius: -0.3\n", "radius: value -0.3 out of range"},
-        BadCase{"steps: 0\n", "steps: value 0 out of range"},
-        BadCase{"reach_m: 9\n", "reach_m"},
+        BadCase{"steps: 0\n", "steps: value 0 out of range"}, BadCase{"reach_m: 9\n", "reach_m"},
         BadCase{"shape: blob\n", "shape: unknown shape"},
         BadCase{"uavs: 2\nstart: [[0, 0, 1]]\n", "start: has 1 positions"},
         BadCase{"uavs: 1\nstart: [[5, 0, 1]]\n", "start[0]"},
@@ -149,14 +149,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"steps: 100\nevents:\n  - {step: 100, remove: 1}\n", "events[0].step"},
         BadCase{"events:\n  - {step: 10}\n", "needs exactly one of 'remove' or 'add'"},
         BadCase{"events:\n  - {step: 10, remove: 1, add: [0, 0, 1]}\n", "needs exactly one"},
-        BadCase{"uavs: 5\nevents:\n  - {step: 10, remove: 5}\n", "events[0].remove: UAV 5 does not exist"},
+        BadCase{"uavs: 5\nevents:\n  - {step: 10, remove: 5}\n",
+                "events[0].remove: UAV 5 does not exist"},
         BadCase{"events:\n  - {step: 10, add: [0, 0, 4]}\n", "events[0].add"},
         BadCase{"events:\n  - {step: 1, when: 2, remove: 0}\n", "events[0].when: unknown key"},
-        BadCase{"uavs: [1\n", "YAML syntax error"},
-        BadCase{"- 1\n- 2\n", "must be a mapping"},
+        BadCase{"uavs: [1\n", "YAML syntax error"}, BadCase{"- 1\n- 2\n", "must be a mapping"},
         // F5: the second value would be neither read nor range-checked.
         BadCase{"uavs: 3\nuavs: 70\n", "uavs: repeated key"},
-        BadCase{"waypoints:\n  - {pos: [0, 0, 1], pos: [9, 9, 9]}\n", "waypoints[0].pos: repeated key"},
+        BadCase{"waypoints:\n  - {pos: [0, 0, 1], pos: [9, 9, 9]}\n",
+                "waypoints[0].pos: repeated key"},
         // F1b: a non-scalar key used to escape as yaml-cpp's bare "bad conversion".
         BadCase{"? [a]\n: 1\n", "document: keys must be plain names"},
         BadCase{"events:\n  - {? {x: 1} : 2}\n", "events[0]: keys must be plain names"},

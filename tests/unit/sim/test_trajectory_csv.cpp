@@ -67,12 +67,14 @@ TEST(TrajectoryCsv, RejectsWrongHeaderAndBadRows) {
     sim::readTrajectoryCsv(path);
     FAIL();
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(":2: 3 cells, header has 25"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":2: 3 cells, header has 25"), std::string::npos)
+        << e.what();
   }
   {
     // A NaN id would be undefined behaviour in the cast to int: refused, naming the column.
     std::ofstream out(path);
-    out << sim::trajectoryCsvHeader() << "\n1,0.01,nan,1,0,0,1,0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,2\n";
+    out << sim::trajectoryCsvHeader()
+        << "\n1,0.01,nan,1,0,0,1,0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,2\n";
   }
   try {
     sim::readTrajectoryCsv(path);

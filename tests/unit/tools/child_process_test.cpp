@@ -30,7 +30,8 @@ bool becomesReady(ChildProcess& c, int timeout_ms = 5000) {
 }
 
 TEST(ChildProcess, ReportsTheExitCodeAndTheLastLogLine) {
-  ChildProcess c("sh", {"/bin/sh", "-c", "echo first; echo 'last words' >&2; exit 7"}, logPath("exit"));
+  ChildProcess c("sh", {"/bin/sh", "-c", "echo first; echo 'last words' >&2; exit 7"},
+                 logPath("exit"));
   ASSERT_TRUE(c.waitExit(5000));
   EXPECT_EQ(c.exitCode(), 7);
   EXPECT_EQ(c.lastLogLine(), "last words");
@@ -51,19 +52,22 @@ TEST(ChildProcess, ReadyOnlyWhenTheChildSaysSoOnItsPipe) {
   EXPECT_TRUE(becomesReady(yes));
   EXPECT_TRUE(yes.running());
   // Writes something else, or "ready" only to its log: never ready.
-  ChildProcess other("sh", {"/bin/sh", "-c", "echo not-yet >&3; echo ready; exit 0"}, logPath("other"),
-                     true);
+  ChildProcess other("sh", {"/bin/sh", "-c", "echo not-yet >&3; echo ready; exit 0"},
+                     logPath("other"), true);
   EXPECT_FALSE(becomesReady(other));
   // The line may arrive in pieces.
-  ChildProcess pieces("sh", {"/bin/sh", "-c", "printf rea >&3; sleep 0.05; printf 'dy\\n' >&3; sleep 60"},
+  ChildProcess pieces("sh",
+                      {"/bin/sh", "-c", "printf rea >&3; sleep 0.05; printf 'dy\\n' >&3; sleep 60"},
                       logPath("pieces"), true);
   EXPECT_TRUE(becomesReady(pieces));
 }
 
 TEST(ChildProcess, ReadyLinesKeepEveryWholeLineInOrder) {
   // swarm_view's handshake: where it listens, later "ready".
-  ChildProcess c("sh", {"/bin/sh", "-c", "echo 'listening ws://127.0.0.1:1/' >&3; sleep 0.05; "
-                                       "printf 'rea' >&3; sleep 0.05; echo dy >&3; sleep 60"},
+  ChildProcess c("sh",
+                 {"/bin/sh", "-c",
+                  "echo 'listening ws://127.0.0.1:1/' >&3; sleep 0.05; "
+                  "printf 'rea' >&3; sleep 0.05; echo dy >&3; sleep 60"},
                  logPath("lines"), true);
   ASSERT_TRUE(becomesReady(c));
   const auto& lines = c.readyLines();

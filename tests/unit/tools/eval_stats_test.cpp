@@ -68,9 +68,9 @@ TEST(EvalPercentile, InterpolatesBetweenClosestRanks) {
 TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
   std::vector<eval::RunRow> rows = {
       row(10, 0, 0, 0.31, 0.010, 200),
-      row(11, 1, 2, 0.08, 0.020, 300),        // a collision: two UAVs lost
+      row(11, 1, 2, 0.08, 0.020, 300),           // a collision: two UAVs lost
       row(12, 2, 2, 0.05, 0.030, std::nullopt),  // never settled
-      row(13, 0, 1, 0.29, 0.040, 250),        // a crash without a collision
+      row(13, 0, 1, 0.29, 0.040, 250),           // a crash without a collision
   };
   const double tracking[] = {0.01, 0.03, 0.0, 0.02};
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i].tracking_error_max_m = tracking[i];
@@ -80,9 +80,9 @@ TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
   info.uavs = 5;
   info.seeds = {10, 13};
   const auto j = eval::summaryJson(rows, info);
-  for (const char* key : {"runs", "runs_with_collision", "collisions_total", "crashes_total",
-                          "min_separation_m", "swarm_error_final_mean", "swarm_error_final_p95",
-                          "settle_step_mean", "settle_step_p95"}) {
+  for (const char* key :
+       {"runs", "runs_with_collision", "collisions_total", "crashes_total", "min_separation_m",
+        "swarm_error_final_mean", "swarm_error_final_p95", "settle_step_mean", "settle_step_p95"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["runs"], 4);
@@ -93,10 +93,12 @@ TEST(EvalSummary, CountsCollisionsAndAveragesOnlyWhatIsPresent) {
   EXPECT_EQ(j["seeds_with_collision"], (std::vector<std::uint64_t>{11, 12}));
   EXPECT_EQ(j["seeds_with_crash"], (std::vector<std::uint64_t>{11, 12, 13}));
   EXPECT_DOUBLE_EQ(j["min_separation_m"].get<double>(), 0.05);
-  EXPECT_DOUBLE_EQ(j["min_separation_p05_m"].get<double>(), eval::percentile({0.31, 0.08, 0.05, 0.29}, 5));
+  EXPECT_DOUBLE_EQ(j["min_separation_p05_m"].get<double>(),
+                   eval::percentile({0.31, 0.08, 0.05, 0.29}, 5));
   EXPECT_GT(j["min_separation_p05_m"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(j["swarm_error_final_mean"].get<double>(), 0.025);
-  EXPECT_DOUBLE_EQ(j["swarm_error_final_p95"].get<double>(), eval::percentile({0.01, 0.02, 0.03, 0.04}, 95));
+  EXPECT_DOUBLE_EQ(j["swarm_error_final_p95"].get<double>(),
+                   eval::percentile({0.01, 0.02, 0.03, 0.04}, 95));
   EXPECT_EQ(j["runs_settled"], 3);
   EXPECT_DOUBLE_EQ(j["settle_step_mean"].get<double>(), 250.0);  // seed 12 left out
   EXPECT_DOUBLE_EQ(j["settle_step_p95"].get<double>(), 295.0);
@@ -119,7 +121,8 @@ TEST(EvalSummary, NoRunsGiveNullsNotZeros) {
 TEST(EvalRunsCsv, OneCellPerHeaderColumnAndEmptyForNull) {
   const std::string header = eval::runsCsvHeader();
   const auto cols = sim::splitCsvLine(header);
-  const auto cells = sim::splitCsvLine(eval::runsCsvLine(row(7, 1, 2, 0.08, 0.02, std::nullopt, 42)));
+  const auto cells =
+      sim::splitCsvLine(eval::runsCsvLine(row(7, 1, 2, 0.08, 0.02, std::nullopt, 42)));
   ASSERT_EQ(cells.size(), cols.size());
   auto at = [&](const std::string& name) {
     for (std::size_t i = 0; i < cols.size(); ++i)

@@ -38,7 +38,8 @@ TEST(TrajectoryFigure, MarksAScheduledRemovalInDarkRedAndGoalsInAmber) {
   const cv::Mat a = plot::renderTrajectoryFigure(t, with);
   const cv::Mat b = plot::renderTrajectoryFigure(t, without);
   EXPECT_GT(pixelsNear(a, plot::kRed, 30.0), 60) << "no removal marker";
-  EXPECT_LT(pixelsNear(b, plot::kRed, 30.0), 10) << "without the scenario the loss is not a removal";
+  EXPECT_LT(pixelsNear(b, plot::kRed, 30.0), 10)
+      << "without the scenario the loss is not a removal";
   const cv::Scalar amber(0, 170, 255);
   EXPECT_GT(pixelsNear(a, amber, 30.0), 100) << "no waypoint stars";
   EXPECT_LT(pixelsNear(b, amber, 30.0), 10);
@@ -53,7 +54,8 @@ TEST(RunVideo, NeighbourLinksFollowTheCommRadius) {
   far.comm_radius_m = 5.0;
   const std::size_t frame = 120;  // step 240, formed square of 4
   cv::Mat diff;
-  cv::absdiff(plot::renderRunVideoFrame(t, e, frame, near), plot::renderRunVideoFrame(t, e, frame, far), diff);
+  cv::absdiff(plot::renderRunVideoFrame(t, e, frame, near),
+              plot::renderRunVideoFrame(t, e, frame, far), diff);
   cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
   // 4 UAVs, each linked to its 3 nearest: 6 links of ~0.4 m (~100 px in the top view).
   EXPECT_GT(cv::countNonZero(diff > 30), 400) << "links not drawn";

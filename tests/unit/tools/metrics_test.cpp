@@ -70,10 +70,10 @@ metrics::Trajectory pairRun(const std::vector<double>& d, int dead_from = -1) {
 
 }  // namespace
 
-
 TEST(SwarmError, IsZeroOnARegularPolygonOfRadiusR) {
   for (int n : {2, 3, 4, 5, 6, 12}) {
-    const auto f = polygonFrame(0, std::vector<int>(static_cast<std::size_t>(n), 0), kR, 1.0, {1.0, -2.0, 1.5});
+    const auto f = polygonFrame(0, std::vector<int>(static_cast<std::size_t>(n), 0), kR, 1.0,
+                                {1.0, -2.0, 1.5});
     std::vector<Vec3> p;
     for (const auto& u : f.uavs) p.push_back(u.pos_m);
     EXPECT_NEAR(metrics::swarmError(p, kR), 0.0, 1e-12) << "n = " << n;
@@ -138,7 +138,8 @@ TEST(SwarmError, IsTheFlightCoresE) {
       p.push_back(u->pos_m);
       q.push_back({u->pos_m.x, u->pos_m.y, u->pos_m.z});
     }
-    EXPECT_EQ(metrics::swarmError(p, kR), flight::swarmError(q.data(), static_cast<int>(q.size()), kR));
+    EXPECT_EQ(metrics::swarmError(p, kR),
+              flight::swarmError(q.data(), static_cast<int>(q.size()), kR));
   }
 }
 
@@ -197,7 +198,8 @@ TEST(RunMetrics, ScheduledRemovalIsNoCrashAndPolygonIsNoCollision) {
 TEST(RunMetrics, FinalWindowAveragesTheLastHundredSteps) {
   // E = 0.3 on the last 50 steps only: the final mean over 100 steps is 0.15.
   metrics::Trajectory t;
-  for (int k = 0; k < 300; ++k) t.push_back(polygonFrame(k, {0, 1, 2, 3, 4}, kR, k >= 250 ? 2.0 : 1.0));
+  for (int k = 0; k < 300; ++k)
+    t.push_back(polygonFrame(k, {0, 1, 2, 3, 4}, kR, k >= 250 ? 2.0 : 1.0));
   sim::Scenario s;
   s.radius_m = kR;
   const auto m = metrics::computeRunMetrics(t, s, {});
@@ -220,7 +222,8 @@ TEST(RunMetrics, SettleNeedsEveryLaterStepBelowTheThreshold) {
 TEST(RunMetrics, RecoveryIsNullWithoutEventsOrWhenItNeverRecovers) {
   sim::Scenario s = nodeLossScenario();
   auto t = tools_test::knownErrorRun(kR);
-  for (int k = 500; k < 600; ++k) t[static_cast<std::size_t>(k)] = polygonFrame(k, {0, 1, 2, 3}, kR, 1.5);
+  for (int k = 500; k < 600; ++k)
+    t[static_cast<std::size_t>(k)] = polygonFrame(k, {0, 1, 2, 3}, kR, 1.5);
   EXPECT_FALSE(metrics::computeRunMetrics(t, s, {}).recovery_steps.has_value());
   s.events.clear();
   const auto m = metrics::computeRunMetrics(tools_test::knownErrorRun(kR), s, {});
@@ -253,7 +256,9 @@ TEST(RunMetrics, RemovalMatchesTheEventStepOrTheStepAfter) {
 TEST(RunMetrics, MissingRowsCountAsNotAlive) {
   auto t = tools_test::knownErrorRun(kR);
   for (auto& f : t) {
-    f.uavs.erase(std::remove_if(f.uavs.begin(), f.uavs.end(), [](const auto& u) { return !u.alive; }), f.uavs.end());
+    f.uavs.erase(
+        std::remove_if(f.uavs.begin(), f.uavs.end(), [](const auto& u) { return !u.alive; }),
+        f.uavs.end());
   }
   const auto m = metrics::computeRunMetrics(t, nodeLossScenario(), {});
   EXPECT_EQ(m.uavs_final, 4);
@@ -274,7 +279,9 @@ TEST(RunMetrics, CollisionsAreCountedOncePerContact) {
 TEST(RunMetrics, ExactlyTheCollisionDistanceIsNoContact) {
   const double d = flight::kCollisionDistance_m;
   EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, d, 0.5}), {}, {}).collisions, 0);
-  EXPECT_EQ(metrics::computeRunMetrics(pairRun({0.5, std::nextafter(d, 0.0), 0.5}), {}, {}).collisions, 1);
+  EXPECT_EQ(
+      metrics::computeRunMetrics(pairRun({0.5, std::nextafter(d, 0.0), 0.5}), {}, {}).collisions,
+      1);
 }
 
 TEST(RunMetrics, ContactThatKillsBothUavsIsOneCollisionAndTwoCrashes) {
@@ -283,7 +290,8 @@ TEST(RunMetrics, ContactThatKillsBothUavsIsOneCollisionAndTwoCrashes) {
   EXPECT_EQ(m.collisions, 1);
   EXPECT_EQ(m.crashes, 2);
   EXPECT_EQ(m.uavs_final, 0);
-  EXPECT_NEAR(m.min_separation_m.value_or(-1.0), 0.3, 1e-12) << "dead UAVs do not count for separation";
+  EXPECT_NEAR(m.min_separation_m.value_or(-1.0), 0.3, 1e-12)
+      << "dead UAVs do not count for separation";
 }
 
 TEST(RunMetrics, NullsWhereNothingHappened) {
@@ -302,10 +310,12 @@ TEST(RunMetrics, EmptyTrajectoryIsAnError) {
 
 TEST(MetricsJson, HasExactlyTheDesignKeysWithNulls) {
   const auto j = metrics::toJson(nodeLossMetrics());
-  const std::set<std::string> want = {"scenario", "controller", "weights", "uavs_initial", "uavs_final", "steps",
-                                      "swarm_error_final", "swarm_error_mean", "slot_error_final", "settle_step",
-                                      "recovery_steps", "collisions", "crashes", "min_separation_m",
-                                      "goal_error_final", "real_time_factor"};
+  const std::set<std::string> want = {"scenario",          "controller",       "weights",
+                                      "uavs_initial",      "uavs_final",       "steps",
+                                      "swarm_error_final", "swarm_error_mean", "slot_error_final",
+                                      "settle_step",       "recovery_steps",   "collisions",
+                                      "crashes",           "min_separation_m", "goal_error_final",
+                                      "real_time_factor"};
   std::set<std::string> got;
   for (const auto& [k, v] : j.items()) got.insert(k);
   EXPECT_EQ(got, want);
@@ -383,7 +393,8 @@ TEST(TopologyChanges, FindsJoinsAndLossesWithPositions) {
   EXPECT_EQ(changes[1].kind, metrics::TopologyChange::Kind::kJoined);
   EXPECT_EQ(changes[1].id, 5);
   EXPECT_EQ(changes[1].step, 300);
-  EXPECT_NEAR(changes[1].pos_m.x, -1.0 + 0.03 * (tools_test::polygonVertex(4, 5, {0, 0, 1}, kR).x + 1.0), 1e-9);
+  EXPECT_NEAR(changes[1].pos_m.x,
+              -1.0 + 0.03 * (tools_test::polygonVertex(4, 5, {0, 0, 1}, kR).x + 1.0), 1e-9);
 }
 
 TEST(RunMetrics, EventStepsAreSortedAndUnique) {
@@ -394,4 +405,3 @@ TEST(RunMetrics, EventStepsAreSortedAndUnique) {
       "events.yaml");
   EXPECT_EQ(metrics::eventSteps(s), (std::vector<int>{200, 300}));
 }
-

@@ -69,9 +69,9 @@ FaultPlan parseArgs(std::vector<std::string> args) {
 }
 
 TEST(FaultPlan, Cli11FillsTheTypedPlan) {
-  const FaultPlan plan = parseArgs({"--kill", "1:700", "--kill", "3:710", "--pause", "2:5:9",
-                                    "--at-step", "40:echo cut here", "--restart-sim", "60",
-                                    "--restart-gap-ms", "250"});
+  const FaultPlan plan =
+      parseArgs({"--kill", "1:700", "--kill", "3:710", "--pause", "2:5:9", "--at-step",
+                 "40:echo cut here", "--restart-sim", "60", "--restart-gap-ms", "250"});
   ASSERT_EQ(plan.kills.size(), 2u);
   EXPECT_EQ(plan.kills[1].id, 3);
   EXPECT_EQ(plan.kills[1].step, 710u);
@@ -87,9 +87,11 @@ TEST(FaultPlan, Cli11FillsTheTypedPlan) {
 }
 
 TEST(FaultPlan, Cli11RefusesAMalformedPlanWithOneLine) {
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--kill", "1:700", "--kill", "3:x"}, {"--pause", "2:9:5"}, {"--at-step", "soon"},
-           {"--restart-sim", "-4"}}) {
+  for (const auto& args :
+       std::vector<std::vector<std::string>>{{"--kill", "1:700", "--kill", "3:x"},
+                                             {"--pause", "2:9:5"},
+                                             {"--at-step", "soon"},
+                                             {"--restart-sim", "-4"}}) {
     try {
       parseArgs(args);
       ADD_FAILURE() << "accepted " << args[0] << " " << args.back();
@@ -208,8 +210,8 @@ TEST(BootGate, ReadyOnlyOnceEveryNodeAndTheViewerSaidSo) {
 }
 
 TEST(BootGate, ANodeThatExitsRefusedToStartWithItsReason) {
-  const std::vector<ChildSnapshot> nodes = {
-      child("flight_node 0", true), exited("flight_node 1", 2, "weights: CRC-32 mismatch")};
+  const std::vector<ChildSnapshot> nodes = {child("flight_node 0", true),
+                                            exited("flight_node 1", 2, "weights: CRC-32 mismatch")};
   const auto v = judgeBoot(nodes, child("swarm_ground", false), nullptr, false, false);
   EXPECT_EQ(v.state, State::kFailed);
   EXPECT_EQ(v.exit_code, kExitBootFailed);

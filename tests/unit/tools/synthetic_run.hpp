@@ -14,7 +14,8 @@ namespace tools_test {
 constexpr double kPi = 3.14159265358979323846;
 
 // A UAV row at a position, alive, with a slot.
-inline metrics::UavSample uav(int step, int id, metrics::Vec3 pos, int slot = -1, bool alive = true) {
+inline metrics::UavSample uav(int step, int id, metrics::Vec3 pos, int slot = -1,
+                              bool alive = true) {
   metrics::UavSample s;
   s.step = step;
   s.time_s = step * flight::kControlDt_s;
@@ -36,8 +37,8 @@ inline metrics::Vec3 polygonVertex(int k, int n, const metrics::Vec3& c, double 
 
 // UAV k of `ids` at polygon vertex k (polygonVertex) of radius scale*R about centre,
 // holding slot k.
-inline metrics::Frame polygonFrame(int step, const std::vector<int>& ids, double radius_m, double scale,
-                                   metrics::Vec3 centre = {0.0, 0.0, 1.0}) {
+inline metrics::Frame polygonFrame(int step, const std::vector<int>& ids, double radius_m,
+                                   double scale, metrics::Vec3 centre = {0.0, 0.0, 1.0}) {
   metrics::Frame f;
   f.step = step;
   f.time_s = step * flight::kControlDt_s;
@@ -96,7 +97,8 @@ inline metrics::Trajectory flightRun(double radius_m = 0.3) {
     for (int id = 0; id < 6; ++id) {
       const auto it = std::find(live.begin(), live.end(), id);
       if (it == live.end()) {
-        if (id < 5 || k >= 300) f.uavs.push_back(uav(k, id, pos[static_cast<std::size_t>(id)], -1, false));
+        if (id < 5 || k >= 300)
+          f.uavs.push_back(uav(k, id, pos[static_cast<std::size_t>(id)], -1, false));
         continue;
       }
       const int slot = static_cast<int>(it - live.begin());

@@ -129,11 +129,13 @@ metrics::Trajectory makeRun(int steps, int lose_at) {
 struct RunDir {
   fs::path dir;
   explicit RunDir(const metrics::Trajectory& traj) {
-    dir = fs::temp_directory_path() / ("view_replay_test_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = fs::temp_directory_path() /
+          ("view_replay_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir);
     metrics::writeTrajectoryCsv((dir / "trajectory.csv").string(), traj);
-    metrics::writeSwarmErrorCsv((dir / "swarm_error.csv").string(), metrics::swarmErrorSeries(traj, 0.3));
+    metrics::writeSwarmErrorCsv((dir / "swarm_error.csv").string(),
+                                metrics::swarmErrorSeries(traj, 0.3));
   }
   ~RunDir() { fs::remove_all(dir); }
   void write(const std::string& name, const std::string& text) const {
@@ -159,7 +161,8 @@ TEST(ReplayRun, MissingOrCorruptFilesAreOneLineErrorsNamingTheFile) {
   EXPECT_NE(errors.back().find("swarm_error.csv: missing"), std::string::npos) << errors.back();
   d.write("swarm_error.csv", "step,time_s,n_alive,swarm_error_m,slot_error_m\n0,0,3,0.1,x\n");
   errors.push_back(loadError(d));
-  EXPECT_NE(errors.back().find("swarm_error.csv:2: not a number"), std::string::npos) << errors.back();
+  EXPECT_NE(errors.back().find("swarm_error.csv:2: not a number"), std::string::npos)
+      << errors.back();
   // A swarm_error.csv of another run (fewer steps).
   metrics::writeSwarmErrorCsv((d.dir / "swarm_error.csv").string(),
                               metrics::swarmErrorSeries(makeRun(5, 100), 0.3));
@@ -190,7 +193,8 @@ TEST(ReplayRun, AnUnreadableGroundCsvIsAWarningNotAnError) {
 // Position of UAV `id` in a /swarm/tf message; NaN when absent.
 double tfX(const json& tf, int id) {
   for (const auto& t : tf["transforms"])
-    if (t["child_frame_id"] == "uav_" + std::to_string(id)) return t["translation"]["x"].get<double>();
+    if (t["child_frame_id"] == "uav_" + std::to_string(id))
+      return t["translation"]["x"].get<double>();
   return std::nan("");
 }
 
@@ -204,7 +208,8 @@ TEST(ReplayScene, EachFrameShowsTheRecordedPositionsForwardAndBack) {
     const json tf = scene.model().frameTransforms();
     for (const auto& s : traj[k].uavs) EXPECT_DOUBLE_EQ(tfX(tf, s.id), s.pos_m.x) << "frame " << k;
     EXPECT_EQ(tf["transforms"].size(), traj[k].uavs.size()) << "frame " << k;
-    EXPECT_EQ(scene.model().timeNs(), static_cast<std::uint64_t>(std::llround(traj[k].time_s * 1e9)));
+    EXPECT_EQ(scene.model().timeNs(),
+              static_cast<std::uint64_t>(std::llround(traj[k].time_s * 1e9)));
   }
 }
 
@@ -234,7 +239,8 @@ TEST(ReplayScene, MetricsAreTheRecordedOnesAndTheLossIsAnEvent) {
 
 // --- protocol: parameters and Time -------------------------------------------------------
 
-const std::vector<swarm_view::Channel> kChannels = {{1, "/swarm/scene", "foxglove.SceneUpdate", "{}"}};
+const std::vector<swarm_view::Channel> kChannels = {
+    {1, "/swarm/scene", "foxglove.SceneUpdate", "{}"}};
 
 std::vector<json> texts(swarm_view::ClientProtocol& p) {
   std::vector<json> out;
@@ -257,7 +263,8 @@ TEST(ViewProtocolReplay, TimeMessageIsOpcode2AndLittleEndianNanoseconds) {
   ASSERT_EQ(m.size(), 9u);
   EXPECT_EQ(static_cast<unsigned char>(m[0]), 0x02);
   std::uint64_t t = 0;
-  for (int i = 0; i < 8; ++i) t |= static_cast<std::uint64_t>(static_cast<unsigned char>(m[1 + i])) << (8 * i);
+  for (int i = 0; i < 8; ++i)
+    t |= static_cast<std::uint64_t>(static_cast<unsigned char>(m[1 + i])) << (8 * i);
   EXPECT_EQ(t, ts);
 }
 
@@ -289,7 +296,8 @@ TEST(ViewProtocolReplay, SetAndGetParametersGoThroughTheHandler) {
   EXPECT_EQ(out[0]["parameters"].size(), 2u);
   EXPECT_FALSE(out[0].contains("id"));
   // Refused values and unknown names: one error status each, nothing changes.
-  p.onText(R"({"op":"setParameters","parameters":[{"name":"a","value":"fast"},{"name":"zz","value":1}]})");
+  p.onText(
+      R"({"op":"setParameters","parameters":[{"name":"a","value":"fast"},{"name":"zz","value":1}]})");
   out = texts(p);
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0]["level"], 2);
@@ -306,15 +314,20 @@ TEST(ViewProtocolReplay, WithoutAHandlerParameterOpsAreUnsupported) {
   p.onText(R"({"op":"setParameters","parameters":[]})");
   const auto out = texts(p);
   ASSERT_EQ(out.size(), 1u);
-  EXPECT_NE(out[0]["message"].get<std::string>().find("unsupported op 'setParameters'"), std::string::npos);
+  EXPECT_NE(out[0]["message"].get<std::string>().find("unsupported op 'setParameters'"),
+            std::string::npos);
 }
 
 // --- the shipped Foxglove layout ---------------------------------------------------------
 
-std::string topicOf(const std::string& path) { return path.substr(0, path.find('.')); }
+std::string topicOf(const std::string& path) {
+  return path.substr(0, path.find('.'));
+}
 std::string fieldOf(const std::string& path) {
   const auto dot = path.find('.');
-  return dot == std::string::npos ? "" : path.substr(dot + 1, path.find_first_of(".[", dot + 1) - dot - 1);
+  return dot == std::string::npos
+             ? ""
+             : path.substr(dot + 1, path.find_first_of(".[", dot + 1) - dot - 1);
 }
 
 void collectPanels(const json& node, std::vector<std::string>& out) {
@@ -339,7 +352,8 @@ TEST(FoxgloveLayout, IsJsonAndUsesOnlyAdvertisedTopicsAndMetricsFields) {
   collectPanels(layout.at("layout"), panels);
   std::set<std::string> kinds, topics_3d, plotted;
   for (const auto& id : panels) {
-    ASSERT_TRUE(layout["configById"].contains(id)) << "layout names panel " << id << " without a config";
+    ASSERT_TRUE(layout["configById"].contains(id))
+        << "layout names panel " << id << " without a config";
     const json& cfg = layout["configById"][id];
     const std::string kind = id.substr(0, id.find('!'));
     kinds.insert(kind);
@@ -352,7 +366,8 @@ TEST(FoxgloveLayout, IsJsonAndUsesOnlyAdvertisedTopicsAndMetricsFields) {
       for (const auto& p : cfg.at("paths")) {
         const std::string path = p.at("value");
         EXPECT_EQ(topicOf(path), swarm_view::kMetricsChannel.topic) << id << ": " << path;
-        EXPECT_TRUE(metrics_fields.contains(fieldOf(path))) << id << ": " << path << " is no /swarm/metrics field";
+        EXPECT_TRUE(metrics_fields.contains(fieldOf(path)))
+            << id << ": " << path << " is no /swarm/metrics field";
         plotted.insert(fieldOf(path));
       }
     } else if (kind == "RawMessages") {

@@ -81,8 +81,10 @@ TEST(ViewProtocol, MessageDataCarriesSubscriptionIdAndTimestampLittleEndian) {
   EXPECT_EQ(static_cast<unsigned char>(d[0]), 0x01);
   std::uint32_t sub = 0;
   std::uint64_t t = 0;
-  for (int i = 0; i < 4; ++i) sub |= static_cast<std::uint32_t>(static_cast<unsigned char>(d[1 + i])) << (8 * i);
-  for (int i = 0; i < 8; ++i) t |= static_cast<std::uint64_t>(static_cast<unsigned char>(d[5 + i])) << (8 * i);
+  for (int i = 0; i < 4; ++i)
+    sub |= static_cast<std::uint32_t>(static_cast<unsigned char>(d[1 + i])) << (8 * i);
+  for (int i = 0; i < 8; ++i)
+    t |= static_cast<std::uint64_t>(static_cast<unsigned char>(d[5 + i])) << (8 * i);
   EXPECT_EQ(sub, 258u);
   EXPECT_EQ(t, ts);
   EXPECT_EQ(d.substr(13), "{\"a\":1}");
@@ -161,7 +163,8 @@ TEST(ViewProtocol, ClientThatDoesNotDrainHoldsAtMostItsQueue) {
   const auto frames = drain(p);
   std::uint64_t t = 0;
   for (int i = 0; i < 8; ++i)
-    t |= static_cast<std::uint64_t>(static_cast<unsigned char>(frames.back().data[5 + i])) << (8 * i);
+    t |= static_cast<std::uint64_t>(static_cast<unsigned char>(frames.back().data[5 + i]))
+         << (8 * i);
   EXPECT_EQ(t, static_cast<std::uint64_t>(published - 1));
 }
 
@@ -386,8 +389,8 @@ TEST(ViewModel, CachedBodyFollowsTimestampSlotAndLagging) {
 
 TEST(ViewModel, TrailKeepsABoundedHistory) {
   swarm_view::SwarmModel model;
-  const std::uint32_t steps = static_cast<std::uint32_t>(swarm_view::kTrailPoints) *
-                              swarm_view::kTrailEverySteps * 2;
+  const std::uint32_t steps =
+      static_cast<std::uint32_t>(swarm_view::kTrailPoints) * swarm_view::kTrailEverySteps * 2;
   for (std::uint32_t k = 0; k <= steps; ++k) model.onState(state(0, k, 0.001 * k, 0.0, 1.0));
   const auto scene = json::parse(model.sceneText());
   for (const auto& e : scene["entities"]) {

@@ -22,7 +22,8 @@ inline Mat randomMat(int rows, int cols, Rng& rng, float scale = 1.0f) {
 
 inline double dotLoss(const Mat& y, const Mat& c) {
   double s = 0.0;
-  for (int i = 0; i < y.size(); ++i) s += static_cast<double>(y.data()[i]) * static_cast<double>(c.data()[i]);
+  for (int i = 0; i < y.size(); ++i)
+    s += static_cast<double>(y.data()[i]) * static_cast<double>(c.data()[i]);
   return s;
 }
 
@@ -90,7 +91,8 @@ inline void expectInputGradsMatch(Mat& x, const Mat& analytic, const std::functi
     const double err = std::fabs(numeric - static_cast<double>(analytic.data()[i]));
     if (err > abs_tol + rel_tol * std::fabs(numeric)) {
       ++bad;
-      ADD_FAILURE() << "input " << i << ": analytic " << analytic.data()[i] << " numeric " << numeric;
+      ADD_FAILURE() << "input " << i << ": analytic " << analytic.data()[i] << " numeric "
+                    << numeric;
       if (bad > 5) return;
     }
   }

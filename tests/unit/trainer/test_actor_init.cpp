@@ -60,7 +60,7 @@ TEST(ActorInit, HoverSourceFliesEachSwarmUavLikeTheSourceIgnoringNeighbours) {
   without.middleRows(L.nbrOffset(), L.k * L.nbr_feat + L.k).setZero();
   const Mat a_src = src.forward(without);  // what the hover actor saw: no neighbours
   EXPECT_TRUE(a_src == dst.forward(without));
-  EXPECT_TRUE(a_src == dst.forward(with));  // neighbours present: the same commands
+  EXPECT_TRUE(a_src == dst.forward(with));   // neighbours present: the same commands
   EXPECT_FALSE(a_src == src.forward(with));  // the source's own neighbour weights are not zero
 }
 

@@ -34,7 +34,9 @@ Vec flatten(const flight::Observation& o, int hist = 0) {
   for (int e = 0; e < 4 * hist; ++e) x(L.histOffset() + e) = o.history[static_cast<std::size_t>(e)];
   for (int e = 0; e < L.self_dim; ++e) x(e) = o.self[static_cast<std::size_t>(e)];
   for (int j = 0; j < o.neighbour_count; ++j) {
-    for (int e = 0; e < 6; ++e) x(L.nbrOffset() + j * 6 + e) = o.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)];
+    for (int e = 0; e < 6; ++e)
+      x(L.nbrOffset() + j * 6 + e) =
+          o.neighbours[static_cast<std::size_t>(j)][static_cast<std::size_t>(e)];
     x(L.maskOffset() + j) = 1.0f;
   }
   return x;
@@ -60,7 +62,8 @@ flight::Observation withHistory(flight::Observation o, const flight::ActionHisto
   o.history.fill(0.0f);
   o.history_length = h.length();
   for (int j = 0; j < h.length(); ++j) {
-    for (int k = 0; k < 4; ++k) o.history[static_cast<std::size_t>(4 * j + k)] = h.at(j)[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 4; ++k)
+      o.history[static_cast<std::size_t>(4 * j + k)] = h.at(j)[static_cast<std::size_t>(k)];
   }
   return o;
 }
@@ -80,22 +83,26 @@ TEST_P(ExportParity, EigenActorEqualsCoreFloatReference) {
   actor.initWeights(rng);
   const ExportedTensors t = exportTensors(actor);
   EXPECT_EQ(t.desc.action_history, static_cast<std::uint32_t>(GetParam().hist));
-  EXPECT_EQ(t.desc.hidden_activation,
-            GetParam().tanh_hidden ? flight::HiddenActivation::kTanh : flight::HiddenActivation::kRelu);
+  EXPECT_EQ(t.desc.hidden_activation, GetParam().tanh_hidden ? flight::HiddenActivation::kTanh
+                                                             : flight::HiddenActivation::kRelu);
   const flight::Normalisation norm = flight::identityNormalisation();
   for (int count = 0; count <= 3; ++count) {
-    const flight::Observation raw = withHistory(randomRawObs(rng, count), randomHistory(rng, GetParam().hist));
+    const flight::Observation raw =
+        withHistory(randomRawObs(rng, count), randomHistory(rng, GetParam().hist));
     flight::Action u{};
     ASSERT_EQ(flight::actorForwardFloat(t.desc, t.view(), norm, raw, &u), flight::Status::kOk);
     const Mat& y = actor.forward(flatten(raw, GetParam().hist));
-    for (int k = 0; k < 4; ++k) EXPECT_NEAR(y(k, 0), u[static_cast<std::size_t>(k)], 1e-5f) << "count " << count;
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(y(k, 0), u[static_cast<std::size_t>(k)], 1e-5f) << "count " << count;
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Variants, ExportParity,
                          ::testing::Values(Variant{ActorKind::kMlp, 6}, Variant{ActorKind::kGat, 3},
-                                           Variant{ActorKind::kGat, 6}, Variant{ActorKind::kMlp, 6, 32, true},
-                                           Variant{ActorKind::kGat, 3, 32, true}, Variant{ActorKind::kMlp, 6, 3, false}));
+                                           Variant{ActorKind::kGat, 6},
+                                           Variant{ActorKind::kMlp, 6, 32, true},
+                                           Variant{ActorKind::kGat, 3, 32, true},
+                                           Variant{ActorKind::kMlp, 6, 3, false}));
 
 TEST(Export, WeightFileLoadsAndInt8StaysCloseToFloat) {
   ActorConfig cfg;
@@ -108,7 +115,8 @@ TEST(Export, WeightFileLoadsAndInt8StaysCloseToFloat) {
   flight::Provenance prov;
   prov.seed = 5;
   prov.train_steps = 1234;
-  const auto bytes = buildWeightFile(actor, flight::identityNormalisation(), flight::ObservationConfig{}, prov);
+  const auto bytes =
+      buildWeightFile(actor, flight::identityNormalisation(), flight::ObservationConfig{}, prov);
   flight::QuantisedActor q;
   flight::WeightFileInfo info;
   ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &q, &info), flight::Status::kOk);
@@ -165,10 +173,12 @@ TEST(Export, HistoryTanhActorExportsAndFliesLikeTheTrainerActor) {
       flight::Action u{};
       ASSERT_EQ(flight::actorForwardInt8(q, raw, &u), flight::Status::kOk);
       const Mat y = actor.forward(flatten(n, kH));
-      for (int k = 0; k < 4; ++k) max_du = std::max(max_du, std::fabs(y(k, 0) - u[static_cast<std::size_t>(k)]));
+      for (int k = 0; k < 4; ++k)
+        max_du = std::max(max_du, std::fabs(y(k, 0) - u[static_cast<std::size_t>(k)]));
       // The same observation without its history gives another action: the history is an input.
       const Mat y0 = actor.forward(flatten(withHistory(n, flight::ActionHistory{}), kH));
-      for (int k = 0; k < 4; ++k) history_effect = std::max(history_effect, std::fabs(y(k, 0) - y0(k, 0)));
+      for (int k = 0; k < 4; ++k)
+        history_effect = std::max(history_effect, std::fabs(y(k, 0) - y0(k, 0)));
     }
     EXPECT_LE(max_du, kInt8Budget) << (kind == ActorKind::kMlp ? "mlp" : "gat");
     EXPECT_GT(history_effect, 10.0f * kInt8Budget);

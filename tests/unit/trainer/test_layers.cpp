@@ -18,7 +18,10 @@ TEST(Linear, BackwardMatchesFiniteDifferences) {
   Mat x = randomMat(5, 7, rng);
   const Mat c = randomMat(3, 7, rng);
   Mat y, dx;
-  auto loss = [&] { lin.forward(p, x, y); return dotLoss(y, c); };
+  auto loss = [&] {
+    lin.forward(p, x, y);
+    return dotLoss(y, c);
+  };
   p.zeroGrad();
   lin.forward(p, x, y);
   lin.backward(p, x, c, &dx);

@@ -21,7 +21,8 @@ LearnerConfig banditConfig(bool gat, bool per, bool twin, int agents) {
   tc.algo.policy_delay = twin ? 2 : 1;
   tc.algo.target_noise = twin ? 0.1f : 0.0f;
   tc.algo.tau = 0.05f;
-  const Algo algo = gat ? (per ? Algo::kPerMaddpgGat : Algo::kMaddpgGat) : (per ? Algo::kPerMaddpg : Algo::kMaddpg);
+  const Algo algo = gat ? (per ? Algo::kPerMaddpgGat : Algo::kMaddpgGat)
+                        : (per ? Algo::kPerMaddpg : Algo::kMaddpg);
   return makeLearnerConfig(tc, algo, ObsLayout{}.dim());
 }
 
@@ -35,13 +36,16 @@ ReplayBuffer banditReplay(const LearnerConfig& lc, const Eigen::Vector4f& u_star
   rc.beta_steps = 2000;  // the trainer anneals beta to 1 over the run; PER is biased until then
   ReplayBuffer rb(rc);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::vector<float> obs(static_cast<std::size_t>(N * D)), act(static_cast<std::size_t>(N * 4)), rew(static_cast<std::size_t>(N));
+  std::vector<float> obs(static_cast<std::size_t>(N * D)), act(static_cast<std::size_t>(N * 4)),
+      rew(static_cast<std::size_t>(N));
   std::vector<std::uint8_t> order(static_cast<std::size_t>(N * N));
   for (int i = 0; i < N; ++i)
-    for (int k = 0; k < N; ++k) order[static_cast<std::size_t>(i * N + k)] = static_cast<std::uint8_t>((i + k) % N);
+    for (int k = 0; k < N; ++k)
+      order[static_cast<std::size_t>(i * N + k)] = static_cast<std::uint8_t>((i + k) % N);
   for (std::size_t r = 0; r < rc.capacity_steps; ++r) {
     for (float& x : obs) x = 0.3f * u(rng);
-    for (int i = 0; i < N; ++i) obs[static_cast<std::size_t>(i * D + ObsLayout{}.maskOffset())] = 1.0f;  // one neighbour
+    for (int i = 0; i < N; ++i)
+      obs[static_cast<std::size_t>(i * D + ObsLayout{}.maskOffset())] = 1.0f;  // one neighbour
     for (float& x : act) x = u(rng);
     for (int i = 0; i < N; ++i) {
       float c = 0.0f;
@@ -152,7 +156,9 @@ TEST(Learner, AnchorHoldsTheActorAtItsInitialCommands) {
   const Eigen::Vector4f u_star(0.5f, -0.3f, 0.1f, 0.6f);
   Mat obs = Mat::Zero(ObsLayout{}.dim(), 1);
   obs(ObsLayout{}.maskOffset(), 0) = 1.0f;
-  struct Out { float moved, to_star, start_to_star; };
+  struct Out {
+    float moved, to_star, start_to_star;
+  };
   const auto run = [&](float alpha, float* anchor_dist) {
     LearnerConfig lc = banditConfig(false, false, true, 1);
     lc.algo.anchor_init_alpha = alpha;

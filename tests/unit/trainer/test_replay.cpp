@@ -85,7 +85,8 @@ TEST(Replay, PrioritisedSamplingMatchesTheExactDistribution) {
   double tv = 0.0;
   for (std::size_t r = 0; r < 20; ++r)
     for (int a = 0; a < 2; ++a)
-      tv += std::fabs(counts[r * 2 + static_cast<std::size_t>(a)] / (kBatches * kBatch) - rb.probability(r, a));
+      tv += std::fabs(counts[r * 2 + static_cast<std::size_t>(a)] / (kBatches * kBatch) -
+                      rb.probability(r, a));
   tv *= 0.5;
   // 128k draws over 40 cells: sampling noise puts TV near 0.01; a wrong tree is >> 0.03.
   EXPECT_LT(tv, 0.02);
@@ -187,7 +188,8 @@ void fillWithAbsent(ReplayBuffer& rb, int rows) {
   const std::uint8_t order[4] = {0, 1, 1, 0};
   for (int r = 0; r < rows; ++r) {
     const float rew[2] = {static_cast<float>(r), 0.0f};
-    const std::uint8_t live[2] = {1, static_cast<std::uint8_t>(r % 2)};  // agent 1 flies on odd rows
+    const std::uint8_t live[2] = {1,
+                                  static_cast<std::uint8_t>(r % 2)};  // agent 1 flies on odd rows
     rb.add(obs, act, rew, obs, false, order, order, live);
   }
 }
@@ -195,7 +197,7 @@ void fillWithAbsent(ReplayBuffer& rb, int rows) {
 TEST(Replay, AbsentAgentsAreNeverSampled) {
   for (const bool per : {false, true}) {
     ReplayBuffer rb(smallConfig(per, 8));
-    fillWithAbsent(rb, 12);  // ring: rows hold r = 8..11, 4..7
+    fillWithAbsent(rb, 12);                       // ring: rows hold r = 8..11, 4..7
     EXPECT_EQ(rb.liveTransitions(), 12u) << per;  // 8 rows x agent 0 + 4 odd rows x agent 1
     double psum = 0.0;
     for (std::size_t r = 0; r < 8; ++r) {
@@ -295,7 +297,8 @@ TEST(Replay, RelabelledRewardsEqualAFreshComputationExactly) {
       std::copy(t.begin(), t.end(), terms + a * kRewardTerms);
       rew[a] = computeReward(w0, in);
     }
-    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr, terms);
+    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr,
+           terms);
   }
   CurriculumConfig k;
   k.every_steps = 100;
@@ -355,7 +358,8 @@ TEST(Replay, RelabellingCoversTheAnnealedCollisionWeight) {
       std::copy(t.begin(), t.end(), terms + a * kRewardTerms);
       rew[a] = computeReward(w, in);
     }
-    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr, terms);
+    rb.add(obs.data(), act.data(), rew, obs.data(), false, order.data(), order.data(), nullptr,
+           terms);
   }
   for (long long later : {20000LL, 40000LL, 90000LL}) {  // mid-ramp, its end, after
     const RewardConfig w = rewardAt(k, c0, later, total);
@@ -364,7 +368,8 @@ TEST(Replay, RelabellingCoversTheAnnealedCollisionWeight) {
     for (std::size_t row = 0; row < rb.size(); ++row) {
       for (int a = 0; a < 3; ++a) {
         const RewardInput& in = inputs[row * 3 + static_cast<std::size_t>(a)];
-        EXPECT_EQ(rb.reward(row, a), computeReward(w, in)) << "at " << later << " row " << row << " agent " << a;  // exact
+        EXPECT_EQ(rb.reward(row, a), computeReward(w, in))
+            << "at " << later << " row " << row << " agent " << a;  // exact
         near += collisionTerm(w, in.nearest_m) < 0.0f ? 1 : 0;
       }
     }
@@ -384,17 +389,21 @@ TEST(Replay, RewardTermsAreRequiredExactlyWhenStored) {
   const std::vector<float> o(1, 0.0f), a(4, 0.0f), r(1, 0.0f), t(kRewardTerms, 0.0f);
   const std::uint8_t ord[1] = {0};
   ReplayBuffer plain(rc);
-  EXPECT_THROW(plain.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord, nullptr, t.data()), std::invalid_argument);
+  EXPECT_THROW(
+      plain.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord, nullptr, t.data()),
+      std::invalid_argument);
   EXPECT_THROW(plain.relabel(RewardConfig{}), std::logic_error);
   rc.store_reward_terms = true;
   ReplayBuffer with(rc);
-  EXPECT_THROW(with.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord), std::invalid_argument);
+  EXPECT_THROW(with.add(o.data(), a.data(), r.data(), o.data(), false, ord, ord),
+               std::invalid_argument);
 }
 
 // The chunked-lag schedule collects into a staging buffer and appends it: the result is the
 // buffer that adding the same rows directly gives (contents, mask, PER priorities, ring).
 TEST(Replay, AppendFromStagingEqualsAddingDirectly) {
-  ReplayBuffer direct(smallConfig(true, 6)), joined(smallConfig(true, 6)), staging(smallConfig(false, 4));
+  ReplayBuffer direct(smallConfig(true, 6)), joined(smallConfig(true, 6)),
+      staging(smallConfig(false, 4));
   fill(direct, 3);
   fill(joined, 3);
   std::vector<ReplaySample> s{{1, 0, 1.0f}};

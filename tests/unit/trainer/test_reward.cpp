@@ -51,24 +51,74 @@ TEST_P(RewardTerm, ScalesWithItsWeightOnly) {
 INSTANTIATE_TEST_SUITE_P(
     Terms, RewardTerm,
     ::testing::Values(
-        TermCase{"goal", &RewardConfig::w_goal, [](RewardInput& i) { i.pos_err_m = {3.0f, 0.0f, 4.0f}; }, -5.0f},
+        TermCase{"goal", &RewardConfig::w_goal,
+                 [](RewardInput& i) {
+                   i.pos_err_m = {3.0f, 0.0f, 4.0f};
+                 },
+                 -5.0f},
         TermCase{"progress", &RewardConfig::w_step,
-                 [](RewardInput& i) { i.pos_err_m = {1.0f, 0.0f, 0.0f}; i.prev_dist_m = 1.5f; }, 0.5f},
-        TermCase{"altitude", &RewardConfig::w_alt, [](RewardInput& i) { i.pos_err_m = {1.0f, 0.0f, -0.25f}; }, -0.25f},
-        TermCase{"velocity", &RewardConfig::w_vel, [](RewardInput& i) { i.vel_m_s = {0.0f, 3.0f, 4.0f}; }, -5.0f},
-        TermCase{"attitude", &RewardConfig::w_att, [](RewardInput& i) { i.roll_rad = -0.1f; i.pitch_rad = 0.2f; }, -0.3f},
-        TermCase{"omega", &RewardConfig::w_ang, [](RewardInput& i) { i.omega_rad_s = {0.0f, 0.0f, 2.0f}; }, -2.0f},
+                 [](RewardInput& i) {
+                   i.pos_err_m = {1.0f, 0.0f, 0.0f};
+                   i.prev_dist_m = 1.5f;
+                 },
+                 0.5f},
+        TermCase{"altitude", &RewardConfig::w_alt,
+                 [](RewardInput& i) {
+                   i.pos_err_m = {1.0f, 0.0f, -0.25f};
+                 },
+                 -0.25f},
+        TermCase{"velocity", &RewardConfig::w_vel,
+                 [](RewardInput& i) {
+                   i.vel_m_s = {0.0f, 3.0f, 4.0f};
+                 },
+                 -5.0f},
+        TermCase{"attitude", &RewardConfig::w_att,
+                 [](RewardInput& i) {
+                   i.roll_rad = -0.1f;
+                   i.pitch_rad = 0.2f;
+                 },
+                 -0.3f},
+        TermCase{"omega", &RewardConfig::w_ang,
+                 [](RewardInput& i) {
+                   i.omega_rad_s = {0.0f, 0.0f, 2.0f};
+                 },
+                 -2.0f},
         TermCase{"yaw", &RewardConfig::w_yaw, [](RewardInput& i) { i.yaw_rad = 0.0f; }, 1.0f},
         TermCase{"smoothness", &RewardConfig::w_act,
-                 [](RewardInput& i) { i.u = {0.5f, 0.0f, 0.0f, 0.0f}; i.u_prev = {0.0f, 0.0f, 0.0f, 0.0f}; }, -0.25f},
-        TermCase{"collision", &RewardConfig::w_coll, [](RewardInput& i) { i.nearest_m = 0.01f; }, -1.0f},
-        TermCase{"q_pos", &RewardConfig::q_pos, [](RewardInput& i) { i.pos_err_m = {0.0f, 2.0f, 0.0f}; }, -4.0f},
+                 [](RewardInput& i) {
+                   i.u = {0.5f, 0.0f, 0.0f, 0.0f};
+                   i.u_prev = {0.0f, 0.0f, 0.0f, 0.0f};
+                 },
+                 -0.25f},
+        TermCase{"collision", &RewardConfig::w_coll, [](RewardInput& i) { i.nearest_m = 0.01f; },
+                 -1.0f},
+        TermCase{"q_pos", &RewardConfig::q_pos,
+                 [](RewardInput& i) {
+                   i.pos_err_m = {0.0f, 2.0f, 0.0f};
+                 },
+                 -4.0f},
         TermCase{"q_ori", &RewardConfig::q_ori, [](RewardInput& i) { i.quat_w = 0.5f; }, -0.75f},
-        TermCase{"q_vel", &RewardConfig::q_vel, [](RewardInput& i) { i.vel_m_s = {1.0f, 1.0f, 0.0f}; }, -2.0f},
-        TermCase{"q_omega", &RewardConfig::q_omega, [](RewardInput& i) { i.omega_rad_s = {3.0f, 0.0f, 0.0f}; }, -9.0f},
-        TermCase{"q_act", &RewardConfig::q_act, [](RewardInput& i) { i.u = {1.0f, -1.0f, 0.0f, 0.0f}; }, -2.0f},
+        TermCase{"q_vel", &RewardConfig::q_vel,
+                 [](RewardInput& i) {
+                   i.vel_m_s = {1.0f, 1.0f, 0.0f};
+                 },
+                 -2.0f},
+        TermCase{"q_omega", &RewardConfig::q_omega,
+                 [](RewardInput& i) {
+                   i.omega_rad_s = {3.0f, 0.0f, 0.0f};
+                 },
+                 -9.0f},
+        TermCase{"q_act", &RewardConfig::q_act,
+                 [](RewardInput& i) {
+                   i.u = {1.0f, -1.0f, 0.0f, 0.0f};
+                 },
+                 -2.0f},
         // Yaw rate only: roll and pitch rates do not count.
-        TermCase{"q_yaw_rate", &RewardConfig::q_yaw_rate, [](RewardInput& i) { i.omega_rad_s = {5.0f, -4.0f, 3.0f}; }, -9.0f}));
+        TermCase{"q_yaw_rate", &RewardConfig::q_yaw_rate,
+                 [](RewardInput& i) {
+                   i.omega_rad_s = {5.0f, -4.0f, 3.0f};
+                 },
+                 -9.0f}));
 
 TEST(Reward, AliveBonusIsUnscaledAndCrashPenaltyApplies) {
   RewardConfig c = zeroWeights();
@@ -158,10 +208,10 @@ TEST(CollAnneal, RampsLinearlyFromZeroToWcollOverTheFraction) {
   const long long total = 200000;  // ramp over the first 100000 steps
   EXPECT_EQ(collWeightAt(c0, 0, total), 0.0f);
   EXPECT_EQ(collAnnealStage(c0, 0, total), 0);
-  EXPECT_FLOAT_EQ(collWeightAt(c0, 50000, total), 2.0f);      // half way
+  EXPECT_FLOAT_EQ(collWeightAt(c0, 50000, total), 2.0f);  // half way
   EXPECT_FLOAT_EQ(collWeightAt(c0, 25000, total), 1.0f);
-  EXPECT_FLOAT_EQ(collWeightAt(c0, 100000, total), 4.0f);     // end of the ramp
-  EXPECT_EQ(collWeightAt(c0, 150000, total), 4.0f);           // and after
+  EXPECT_FLOAT_EQ(collWeightAt(c0, 100000, total), 4.0f);  // end of the ramp
+  EXPECT_EQ(collWeightAt(c0, 150000, total), 4.0f);        // and after
   EXPECT_EQ(collWeightAt(c0, 10 * total, total), 4.0f);
   // One stage is (frac * total) / kCollAnnealStages steps; the weight is flat inside it.
   const long long stage = 100000 / kCollAnnealStages;

@@ -50,11 +50,13 @@ TEST(RunRecord, RoundTripsThroughJsonAndRebuildsTheResumeOptions) {
 }
 
 TEST(RunRecord, OlderFilesKeepDefaultsAndTheRequiredKeysAreRequired) {
-  const RunRecord r = nlohmann::json::parse(R"({"algo_flag": "td3", "seed": 3, "total_steps": 10})").get<RunRecord>();
+  const RunRecord r = nlohmann::json::parse(R"({"algo_flag": "td3", "seed": 3, "total_steps": 10})")
+                          .get<RunRecord>();
   EXPECT_EQ(r.uavs_min, -1);
   EXPECT_EQ(r.td3, -1);
   EXPECT_FLOAT_EQ(r.obs_noise, -1.0f);
-  EXPECT_THROW(nlohmann::json::parse(R"({"seed": 3, "total_steps": 10})").get<RunRecord>(), nlohmann::json::exception);
+  EXPECT_THROW(nlohmann::json::parse(R"({"seed": 3, "total_steps": 10})").get<RunRecord>(),
+               nlohmann::json::exception);
 }
 
 TEST(Overrides, CliSwitchesChangeTheConfig) {

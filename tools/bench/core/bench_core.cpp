@@ -42,7 +42,8 @@ struct Model {
       const float a = s.is_bias ? 0.1f : std::sqrt(6.0f / static_cast<float>(s.rows + s.cols));
       std::uniform_real_distribution<float> u(-a, a);
       for (float& x : storage[static_cast<size_t>(i)]) x = u(rng);
-      tensors.t[static_cast<size_t>(i)] = s.size() > 0 ? storage[static_cast<size_t>(i)].data() : nullptr;
+      tensors.t[static_cast<size_t>(i)] =
+          s.size() > 0 ? storage[static_cast<size_t>(i)].data() : nullptr;
     }
     WeightFileSource src;
     src.desc = desc;
@@ -99,9 +100,7 @@ void BM_Actor(benchmark::State& state) {
                  (int8 ? " int8" : " float"));
 }
 // args: gat, hidden, int8
-BENCHMARK(BM_Actor)
-    ->ArgNames({"gat", "hidden", "int8"})
-    ->ArgsProduct({{1, 0}, {64, 256}, {1, 0}});
+BENCHMARK(BM_Actor)->ArgNames({"gat", "hidden", "int8"})->ArgsProduct({{1, 0}, {64, 256}, {1, 0}});
 
 // One int8 x int16 layer (the actor's hot spot): rows x cols = H2 x H1.
 void BM_QuantLinear(benchmark::State& state) {
@@ -122,7 +121,8 @@ void BM_QuantLinear(benchmark::State& state) {
     quantLinearForward(l, x.data(), y.data());
     benchmark::DoNotOptimize(y.data());
   }
-  state.counters["MAC/s"] = benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MAC/s"] =
+      benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_QuantLinear)->Arg(64)->Arg(256);
 
@@ -173,7 +173,8 @@ void BM_Auction(benchmark::State& state) {
   if (!scaling) cfg.epsilon_start_m2 = 0.0f;
   AuctionResult r;
   for (auto _ : state) {
-    if (runAuction(pos.data(), n, slots.data(), cfg, agents.data(), &r) != Status::kOk) std::abort();
+    if (runAuction(pos.data(), n, slots.data(), cfg, agents.data(), &r) != Status::kOk)
+      std::abort();
     benchmark::DoNotOptimize(r);
   }
   state.counters["rounds"] = static_cast<double>(r.rounds);
@@ -200,7 +201,8 @@ void BM_AuctionNodeLoss(benchmark::State& state) {
   }
   AuctionResult r;
   for (auto _ : state) {
-    if (runAuction(pos.data(), n - 1, after.data(), {}, agents.data(), &r) != Status::kOk) std::abort();
+    if (runAuction(pos.data(), n - 1, after.data(), {}, agents.data(), &r) != Status::kOk)
+      std::abort();
     benchmark::DoNotOptimize(r);
   }
   state.counters["rounds"] = static_cast<double>(r.rounds);

@@ -192,7 +192,8 @@ void BM_AuctionOverDds(benchmark::State& state) {
         min_round = std::min(min_round, a.round());
         max_round = std::max(max_round, a.round());
       }
-      std::fprintf(stderr, "not converged: %d agents, rounds %u..%u\n", unconverged, min_round, max_round);
+      std::fprintf(stderr, "not converged: %d agents, rounds %u..%u\n", unconverged, min_round,
+                   max_round);
       state.SkipWithError("auction did not converge over DDS within 20 s");
       return;
     }
@@ -208,15 +209,16 @@ void BM_AuctionOverDds(benchmark::State& state) {
     }
     for (const auto& a : agents) {
       for (int k = 0; k < n; ++k) {
-        if (a.slotOwner(k) != owner_of[static_cast<size_t>(k)] || a.slotPrice(k) != agents[0].slotPrice(k)) {
+        if (a.slotOwner(k) != owner_of[static_cast<size_t>(k)] ||
+            a.slotPrice(k) != agents[0].slotPrice(k)) {
           state.SkipWithError("auction over DDS: agents disagree on the table");
           return;
         }
       }
     }
     if (std::getenv("AUCTION_BENCH_TRACE")) {
-      std::fprintf(stderr, "n=%d %s %d: %.2f ms, %u rounds\n", n, warm_up ? "warm-up" : "run",
-                   runs, ms, agents[0].round());
+      std::fprintf(stderr, "n=%d %s %d: %.2f ms, %u rounds\n", n, warm_up ? "warm-up" : "run", runs,
+                   ms, agents[0].round());
     }
     if (warm_up) {
       warm_up = false;
@@ -237,7 +239,13 @@ void BM_AuctionOverDds(benchmark::State& state) {
   state.counters["participants"] = hosts;
 }
 // One warm-up auction + 20 counted ones (instances 1..20) per configuration.
-BENCHMARK(BM_AuctionOverDds)->Args({5, 4})->Args({20, 1})->Args({20, 4})->Args({64, 4})->Iterations(21)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AuctionOverDds)
+    ->Args({5, 4})
+    ->Args({20, 1})
+    ->Args({20, 4})
+    ->Args({64, 4})
+    ->Iterations(21)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_AuctionInMemoryBaseline(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -29,9 +29,9 @@ void runSteps(benchmark::State& state, sim::SimConfig c) {
     }
   }
   const double steps = static_cast<double>(state.iterations());
-  state.counters["RTF"] = benchmark::Counter(steps * flight::kControlDt_s, benchmark::Counter::kIsRate);
-  state.counters["env_steps/s"] =
-      benchmark::Counter(steps * c.groups, benchmark::Counter::kIsRate);
+  state.counters["RTF"] =
+      benchmark::Counter(steps * flight::kControlDt_s, benchmark::Counter::kIsRate);
+  state.counters["env_steps/s"] = benchmark::Counter(steps * c.groups, benchmark::Counter::kIsRate);
   state.counters["uav_steps/s"] =
       benchmark::Counter(steps * c.groups * c.uavs, benchmark::Counter::kIsRate);
 }
@@ -82,7 +82,12 @@ BENCHMARK(BM_Rk3Capacity64)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_SemiExplicitEuler2)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Rk2)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RkMerson1e4)->Arg(5)->Arg(50)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Rk3Groups)->Args({1, 16})->Args({5, 8})->Args({1, 64})->Args({1, 256})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Rk3Groups)
+    ->Args({1, 16})
+    ->Args({5, 8})
+    ->Args({1, 64})
+    ->Args({1, 256})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Se2Groups)->Args({1, 64})->Args({5, 8})->Unit(benchmark::kMicrosecond);
 
 }  // namespace

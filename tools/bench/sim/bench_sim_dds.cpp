@@ -26,7 +26,9 @@ std::unique_ptr<swarm_tools::ChildProcess> start(const std::vector<std::string>&
 }
 
 // Exit code (the benchmark's runs end by themselves; 10 min is a hung run).
-int waitFor(swarm_tools::ChildProcess& c) { return c.waitExit(600000) ? c.exitCode() : -1; }
+int waitFor(swarm_tools::ChildProcess& c) {
+  return c.waitExit(600000) ? c.exitCode() : -1;
+}
 
 // One lockstep run of swarm_sim with n clients under scheduling policy `sched`: returns the
 // exit codes and swarm_sim's summary line, and sets `rtf` (0 when the run failed).
@@ -40,14 +42,13 @@ std::string runOnce(int n, int steps, const char* sched, const std::string& dir,
   std::vector<std::unique_ptr<swarm_tools::ChildProcess>> clients;
   for (int id = 0; id < n; ++id) {
     clients.push_back(start({SIM_LOCKSTEP_CLIENT, "--ids", std::to_string(id), "--domain", dom,
-                             "--report", dir + "/r" + std::to_string(id) + ".txt",
-                             "--timeout-s", "300", "--hover", "--sched", sched},
+                             "--report", dir + "/r" + std::to_string(id) + ".txt", "--timeout-s",
+                             "300", "--hover", "--sched", sched},
                             dir + "/client" + std::to_string(id) + ".err"));
   }
   const std::string sim_err = dir + "/sim" + std::to_string(n) + ".err";
-  const auto sim = start({SWARM_SIM_BIN, "--scenario", scenario, "--domain", dom,
-                           "--start-timeout-s", "60"},
-                          sim_err);
+  const auto sim = start(
+      {SWARM_SIM_BIN, "--scenario", scenario, "--domain", dom, "--start-timeout-s", "60"}, sim_err);
   const int rc = waitFor(*sim);
   int bad_clients = 0;
   for (auto& c : clients) bad_clients += waitFor(*c) != 0;
@@ -61,8 +62,8 @@ std::string runOnce(int n, int steps, const char* sched, const std::string& dir,
   rtf = rc == 0 && bad_clients == 0 && at != std::string::npos
             ? std::atof(line.substr(line.find_last_of(' ', at) + 1).c_str())
             : 0.0;
-  return "rc " + std::to_string(rc) + ", " + std::to_string(bad_clients) + " clients failed: " +
-         line;
+  return "rc " + std::to_string(rc) + ", " + std::to_string(bad_clients) +
+         " clients failed: " + line;
 }
 
 }  // namespace
@@ -85,8 +86,10 @@ int main(int argc, char** argv) {
       std::printf("  N = %2d, clients %s: %s\n", n, policies[p], line.c_str());
     }
     if (rtf[0] > 0.0 && rtf[1] > 0.0) {
-      std::printf("  N = %2d: %.1fx (other) -> %.1fx (batch) real time after start-up, "
-                  "ratio %.2f\n", n, rtf[0], rtf[1], rtf[1] / rtf[0]);
+      std::printf(
+          "  N = %2d: %.1fx (other) -> %.1fx (batch) real time after start-up, "
+          "ratio %.2f\n",
+          n, rtf[0], rtf[1], rtf[1] / rtf[0]);
     }
   }
   std::system(("rm -rf " + dir).c_str());

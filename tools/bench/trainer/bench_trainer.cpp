@@ -49,9 +49,16 @@ void BM_EnvStep(benchmark::State& state) {
     env.step(actions.data());
   }
   state.SetItemsProcessed(state.iterations() * cfg.groups);
-  state.counters["uav_steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations() * cfg.groups * cfg.uavs), benchmark::Counter::kIsRate);
+  state.counters["uav_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * cfg.groups * cfg.uavs), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_EnvStep)->Args({1, 1})->Args({1, 8})->Args({5, 1})->Args({5, 4})->Args({5, 8})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnvStep)
+    ->Args({1, 1})
+    ->Args({1, 8})
+    ->Args({5, 1})
+    ->Args({5, 4})
+    ->Args({5, 8})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_Update(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
@@ -63,7 +70,8 @@ void BM_Update(benchmark::State& state) {
   tc.net.critic_hidden = {width, width};
   tc.algo.batch = 256;
   tc.algo.policy_delay = 2;
-  LearnerConfig lc = makeLearnerConfig(tc, gat ? Algo::kPerMaddpgGat : Algo::kPerMaddpg, SwarmEnv::kObsDim);
+  LearnerConfig lc =
+      makeLearnerConfig(tc, gat ? Algo::kPerMaddpgGat : Algo::kPerMaddpg, SwarmEnv::kObsDim);
   Learner learner(lc, 3);
   ReplayConfig rc;
   rc.capacity_steps = 4096;
@@ -73,11 +81,12 @@ void BM_Update(benchmark::State& state) {
   ReplayBuffer rb(rc);
   Rng rng(4);
   std::normal_distribution<float> n(0.0f, 1.0f);
-  std::vector<float> obs(static_cast<std::size_t>(agents * SwarmEnv::kObsDim)), act(static_cast<std::size_t>(agents * 4)),
-      rew(static_cast<std::size_t>(agents));
+  std::vector<float> obs(static_cast<std::size_t>(agents * SwarmEnv::kObsDim)),
+      act(static_cast<std::size_t>(agents * 4)), rew(static_cast<std::size_t>(agents));
   std::vector<std::uint8_t> order(static_cast<std::size_t>(agents * agents));
   for (int i = 0; i < agents; ++i)
-    for (int k = 0; k < agents; ++k) order[static_cast<std::size_t>(i * agents + k)] = static_cast<std::uint8_t>((i + k) % agents);
+    for (int k = 0; k < agents; ++k)
+      order[static_cast<std::size_t>(i * agents + k)] = static_cast<std::uint8_t>((i + k) % agents);
   for (std::size_t r = 0; r < rc.capacity_steps; ++r) {
     for (float& x : obs) x = n(rng);
     for (float& x : act) x = std::tanh(n(rng));
@@ -88,7 +97,12 @@ void BM_Update(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 // Args: width, gat, agents
-BENCHMARK(BM_Update)->Args({64, 1, 1})->Args({64, 1, 5})->Args({64, 0, 5})->Args({256, 1, 5})->Args({256, 0, 5})
+BENCHMARK(BM_Update)
+    ->Args({64, 1, 1})
+    ->Args({64, 1, 5})
+    ->Args({64, 0, 5})
+    ->Args({256, 1, 5})
+    ->Args({256, 0, 5})
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
@@ -98,7 +112,8 @@ namespace {
 double cpuSeconds() {  // this process, all threads
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 struct PathRate {
@@ -111,21 +126,26 @@ struct PathRate {
 // One quiet swarm_train run of `steps` env steps; evaluation and checkpoints pushed past
 // the end (the final evaluation and checkpoint still run, as in every real run).
 // extra_algo: lines added to the config's algo section (e.g. threads, chunk_steps).
-PathRate runPath(const std::string& config, trainer::Algo algo, long long steps, const std::string& tag,
-                 const std::string& extra_algo = "", bool l2f_ratio = false) {
+PathRate runPath(const std::string& config, trainer::Algo algo, long long steps,
+                 const std::string& tag, const std::string& extra_algo = "",
+                 bool l2f_ratio = false) {
   std::ifstream in(std::string(SWARM_SOURCE_DIR) + "/" + config);
   if (!in) throw std::runtime_error(config + ": cannot open");
   std::stringstream ss;
   ss << in.rdbuf();
-  std::string text = std::regex_replace(ss.str(), std::regex("eval_every_steps: *[0-9]+"), "eval_every_steps: 1000000000");
-  text = std::regex_replace(text, std::regex("checkpoint_every_steps: *[0-9]+"), "checkpoint_every_steps: 1000000000");
+  std::string text = std::regex_replace(ss.str(), std::regex("eval_every_steps: *[0-9]+"),
+                                        "eval_every_steps: 1000000000");
+  text = std::regex_replace(text, std::regex("checkpoint_every_steps: *[0-9]+"),
+                            "checkpoint_every_steps: 1000000000");
   text = std::regex_replace(text, std::regex("stop_on_pass: *true"), "stop_on_pass: false");
   if (l2f_ratio) {
     text = std::regex_replace(text, std::regex("critic_every: *[0-9]+"), "critic_every: 10");
     text = std::regex_replace(text, std::regex("actor_every: *[0-9]+"), "actor_every: 20");
   }
-  if (!extra_algo.empty()) text = std::regex_replace(text, std::regex("\nalgo:\n"), "\nalgo:\n" + extra_algo);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("bench_trainer_" + std::to_string(::getpid()) + "_" + tag);
+  if (!extra_algo.empty())
+    text = std::regex_replace(text, std::regex("\nalgo:\n"), "\nalgo:\n" + extra_algo);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("bench_trainer_" + std::to_string(::getpid()) + "_" + tag);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream((dir / "config.yaml").string()) << text;
@@ -177,28 +197,38 @@ int main(int argc, char** argv) {
       if (keep.wall_s == 0.0 || r.wall_s < keep.wall_s) keep = r;
     };
     for (int k = 0; k < repeat; ++k) {
-      best(old, runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps, "old"));
-      best(one, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one"));
-      best(par, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two", two));
-      best(one_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one_l2f", "", true));
-      best(par_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "two_l2f", two, true));
+      best(old, runPath("configs/train/hover_2x64.yaml", trainer::Algo::kPerMaddpgGat, recipe_steps,
+                        "old"));
+      best(one,
+           runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps, "one"));
+      best(par, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps,
+                        "two", two));
+      best(one_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps,
+                            "one_l2f", "", true));
+      best(par_l2f, runPath("configs/train/hover_scratch.yaml", trainer::Algo::kTd3, recipe_steps,
+                            "two_l2f", two, true));
     }
     auto sps = [](const PathRate& r) { return static_cast<double>(r.env_steps) / r.wall_s; };
     auto ups = [](const PathRate& r) { return static_cast<double>(r.updates) / r.wall_s; };
     auto line = [&](const std::string& name, const PathRate& r) {
-      std::printf("  %-62s %9.0f %10.1f %8.2f %7.2f\n", name.c_str(), sps(r), ups(r), r.wall_s, r.cpu_s);
+      std::printf("  %-62s %9.0f %10.1f %8.2f %7.2f\n", name.c_str(), sps(r), ups(r), r.wall_s,
+                  r.cpu_s);
     };
     auto ratio = [&](const char* name, const PathRate& a, const PathRate& b) {
-      std::printf("  ratio %-40s env steps/s %.2fx, updates/s %.2fx\n", name, sps(a) / sps(b), ups(a) / ups(b));
+      std::printf("  ratio %-40s env steps/s %.2fx, updates/s %.2fx\n", name, sps(a) / sps(b),
+                  ups(a) / ups(b));
     };
-    std::printf("swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included), best of %d:\n",
-                recipe_steps, repeat);
+    std::printf(
+        "swarm_train code path, N = 1, 64-64, batch 256, %lld env steps each (warm-up included), "
+        "best of %d:\n",
+        recipe_steps, repeat);
     std::printf("  %-62s %9s %10s %8s %7s\n", "path", "steps/s", "updates/s", "wall s", "CPU s");
     line("old: hover_2x64.yaml, per-maddpg-gat, 0.5 updates/step", old);
     line("recipe, 1 thread: hover_scratch.yaml, td3 (critic 5, actor 10)", one);
     line("recipe, 2 threads (chunk_steps " + std::to_string(chunk_steps) + ")", par);
     line("recipe at L2F's ratio (critic 10, actor 20), 1 thread", one_l2f);
-    line("recipe at L2F's ratio, 2 threads (chunk_steps " + std::to_string(chunk_steps) + ")", par_l2f);
+    line("recipe at L2F's ratio, 2 threads (chunk_steps " + std::to_string(chunk_steps) + ")",
+         par_l2f);
     ratio("recipe 1 thread / old:", one, old);
     ratio("recipe 2 threads / old:", par, old);
     ratio("recipe 2 threads / 1 thread:", par, one);

@@ -47,8 +47,8 @@ swarm_view::SwarmModel flownModel(std::uint32_t steps) {
   return model;
 }
 
-const std::uint32_t kFlown = static_cast<std::uint32_t>(swarm_view::kTrailPoints) *
-                             swarm_view::kTrailEverySteps * 2;
+const std::uint32_t kFlown =
+    static_cast<std::uint32_t>(swarm_view::kTrailPoints) * swarm_view::kTrailEverySteps * 2;
 
 void BM_SceneUpdate(benchmark::State& st) {
   const auto model = flownModel(kFlown);
@@ -87,4 +87,3 @@ void BM_Metrics(benchmark::State& st) {
 BENCHMARK(BM_Metrics)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
-

@@ -11,9 +11,9 @@
 //   qw_tool check --qw FILE.qw --log FW.log [--tol T] [--max-stack BYTES]
 //       Replays firmware::DemoScenario through the same extern "C" facade on the host and
 //       compares every STEP (actor) and PID (PID mode) line of the firmware's semihosting
-//       log: rc, flags, neighbour count equal, |u_host - u_fw| <= T (default kGoldenTolerance). With --max-stack,
-//       the firmware's measured stack high-water mark (STACK line) must not exceed it.
-//       Prints the max |du| and, from the BENCH line, instructions per step and per
+//       log: rc, flags, neighbour count equal, |u_host - u_fw| <= T (default kGoldenTolerance).
+//       With --max-stack, the firmware's measured stack high-water mark (STACK line) must not
+//       exceed it. Prints the max |du| and, from the BENCH line, instructions per step and per
 //       inference.
 //   qw_tool expect --qw FILE.qw
 //       Prints the STEP lines the firmware must produce (debugging aid).
@@ -46,7 +46,8 @@ std::map<std::string, std::string> parseArgs(int argc, char** argv, int first) {
   std::map<std::string, std::string> a;
   for (int i = first; i < argc; ++i) {
     const std::string k = argv[i];
-    if (k.rfind("--", 0) != 0 || i + 1 >= argc) die("bad argument '" + k + "' (see the header of qw_tool.cpp)");
+    if (k.rfind("--", 0) != 0 || i + 1 >= argc)
+      die("bad argument '" + k + "' (see the header of qw_tool.cpp)");
     a[k.substr(2)] = argv[++i];
   }
   return a;
@@ -112,7 +113,8 @@ int cmdGen(const std::map<std::string, std::string>& a) {
     die("--activation must be relu or tanh");
   }
   if (src.desc.action_history > static_cast<uint32_t>(flight::kMaxActionHistory)) {
-    die("--history above flight::kMaxActionHistory (" + std::to_string(flight::kMaxActionHistory) + ")");
+    die("--history above flight::kMaxActionHistory (" + std::to_string(flight::kMaxActionHistory) +
+        ")");
   }
   if (flight::validateDescriptor(src.desc) != flight::Status::kOk) die("hidden width out of range");
   // Xavier-uniform matrices, small biases: the value ranges of a freshly initialised actor,
@@ -174,14 +176,16 @@ std::vector<StepLine> replay(const std::vector<uint8_t>& qw, bool use_pid) {
   swarm_flight_default_config(&config);
   config.uav_id = firmware::kDemoUavId;
   config.use_pid = use_pid ? 1 : 0;
-  const int rc = use_pid ? swarm_flight_init(&config, nullptr, 0) : swarm_flight_init(&config, qw.data(), qw.size());
+  const int rc = use_pid ? swarm_flight_init(&config, nullptr, 0)
+                         : swarm_flight_init(&config, qw.data(), qw.size());
   if (rc != SWARM_FLIGHT_OK) die(std::string("host init: ") + swarm_flight_status_message(rc));
   firmware::DemoScenario scenario;
   firmware::DemoStep s{};
   std::vector<StepLine> out;
   for (uint32_t k = 0; k < firmware::kDemoSteps; ++k) {
     scenario.next(k, &s);
-    for (int j = 0; j < s.neighbour_count; ++j) (void)swarm_flight_update_neighbour(&s.neighbours[j], k);
+    for (int j = 0; j < s.neighbour_count; ++j)
+      (void)swarm_flight_update_neighbour(&s.neighbours[j], k);
     if (s.new_slot) (void)swarm_flight_set_slot(s.slot_pos_m, 0.0f);
     swarm_flight_output_t o;
     StepLine l;
@@ -227,7 +231,8 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
   std::ifstream log(need(a, "log"));
   if (!log) die("cannot open " + a.at("log"));
   // Actor run ("STEP" lines) and PID run ("PID" lines), each against its host replay.
-  std::map<std::string, std::vector<StepLine>> refs{{"STEP", replay(qw, false)}, {"PID", replay(qw, true)}};
+  std::map<std::string, std::vector<StepLine>> refs{{"STEP", replay(qw, false)},
+                                                    {"PID", replay(qw, true)}};
   std::map<std::string, std::vector<bool>> seen;
   std::map<std::string, double> max_du;
   std::map<std::string, int> exact;
@@ -260,7 +265,8 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     got.rc = std::atoi(f["rc"].c_str());
     got.flags = static_cast<uint32_t>(std::strtoul(f["flags"].c_str(), nullptr, 16));
     got.n = std::atoi(f["n"].c_str());
-    for (int i = 0; i < 4; ++i) got.u[i] = fromBits(static_cast<uint32_t>(std::strtoul(toks[3 + i].c_str(), nullptr, 16)));
+    for (int i = 0; i < 4; ++i)
+      got.u[i] = fromBits(static_cast<uint32_t>(std::strtoul(toks[3 + i].c_str(), nullptr, 16)));
     const StepLine& r = ref[k];
     seen[tag][k] = true;
     bool ok = got.rc == r.rc && got.flags == r.flags && got.n == r.n;
@@ -274,10 +280,13 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     exact[tag] += same_bits ? 1 : 0;
     if (!ok) {
       ++bad;
-      std::fprintf(stderr, "%s %zu: firmware rc=%d flags=%08x n=%d u=(%g %g %g %g), host rc=%d flags=%08x n=%d u=(%g %g %g %g)\n",
-                   tag.c_str(), k, got.rc, got.flags, got.n, static_cast<double>(got.u[0]), static_cast<double>(got.u[1]),
-                   static_cast<double>(got.u[2]), static_cast<double>(got.u[3]), r.rc, r.flags, r.n,
-                   static_cast<double>(r.u[0]), static_cast<double>(r.u[1]), static_cast<double>(r.u[2]),
+      std::fprintf(stderr,
+                   "%s %zu: firmware rc=%d flags=%08x n=%d u=(%g %g %g %g), host rc=%d flags=%08x "
+                   "n=%d u=(%g %g %g %g)\n",
+                   tag.c_str(), k, got.rc, got.flags, got.n, static_cast<double>(got.u[0]),
+                   static_cast<double>(got.u[1]), static_cast<double>(got.u[2]),
+                   static_cast<double>(got.u[3]), r.rc, r.flags, r.n, static_cast<double>(r.u[0]),
+                   static_cast<double>(r.u[1]), static_cast<double>(r.u[2]),
                    static_cast<double>(r.u[3]));
     }
   }
@@ -295,12 +304,15 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
     if (stack.count("used_bytes") == 0) die("firmware log has no STACK line");
     const unsigned long used = toUnsigned(stack["used_bytes"], "STACK used_bytes");
     if (used > limit) {
-      die("stack high-water mark " + std::to_string(used) + " B exceeds --max-stack " + std::to_string(limit) + " B");
+      die("stack high-water mark " + std::to_string(used) + " B exceeds --max-stack " +
+          std::to_string(limit) + " B");
     }
     std::printf("stack_used=%lu max_stack=%lu\n", used, limit);
   }
-  std::printf("steps=%zu bit_identical=%d max_abs_du=%.3g pid_bit_identical=%d pid_max_abs_du=%.3g tol=%.3g mismatches=%d\n",
-              refs["STEP"].size(), exact["STEP"], max_du["STEP"], exact["PID"], max_du["PID"], tol, bad);
+  std::printf(
+      "steps=%zu bit_identical=%d max_abs_du=%.3g pid_bit_identical=%d pid_max_abs_du=%.3g "
+      "tol=%.3g mismatches=%d\n",
+      refs["STEP"].size(), exact["STEP"], max_du["STEP"], exact["PID"], max_du["PID"], tol, bad);
   if (!bench.empty()) {
     // ticks -> instructions with the in-run calibration (only meaningful under -icount).
     const double ci = std::strtod(bench["calib_insns"].c_str(), nullptr);
@@ -309,11 +321,13 @@ int cmdCheck(const std::map<std::string, std::string>& a) {
       const double ipt = ci / ct;
       const double steps = std::strtod(bench["steps"].c_str(), nullptr);
       const double inf = std::strtod(bench["inferences"].c_str(), nullptr);
-      std::printf("insns_per_tick=%.2f insns_per_step=%.0f insns_per_inference=%.0f insns_init=%.0f insns_per_pid_step=%.0f\n",
-                  ipt, ipt * std::strtod(bench["step_ticks"].c_str(), nullptr) / steps,
-                  ipt * std::strtod(bench["actor_ticks"].c_str(), nullptr) / inf,
-                  ipt * std::strtod(bench["init_ticks"].c_str(), nullptr),
-                  ipt * std::strtod(bench["pid_step_ticks"].c_str(), nullptr) / steps);
+      std::printf(
+          "insns_per_tick=%.2f insns_per_step=%.0f insns_per_inference=%.0f insns_init=%.0f "
+          "insns_per_pid_step=%.0f\n",
+          ipt, ipt * std::strtod(bench["step_ticks"].c_str(), nullptr) / steps,
+          ipt * std::strtod(bench["actor_ticks"].c_str(), nullptr) / inf,
+          ipt * std::strtod(bench["init_ticks"].c_str(), nullptr),
+          ipt * std::strtod(bench["pid_step_ticks"].c_str(), nullptr) / steps);
     }
   }
   return bad == 0 ? 0 : 1;

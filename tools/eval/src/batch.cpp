@@ -23,8 +23,8 @@ RunRow evaluateSeed(const BatchConfig& config, std::uint64_t seed,
   run.weights = config.weights_path;
   RunRow row;
   row.seed = seed;
-  row.metrics = metrics::computeRunMetrics(rec.trajectory, config.scenario,
-                                           run, metrics::metricsOptionsFor(config.scenario));
+  row.metrics = metrics::computeRunMetrics(rec.trajectory, config.scenario, run,
+                                           metrics::metricsOptionsFor(config.scenario));
   row.fallback_steps = rec.fallback_steps;
   row.epochs = rec.epochs;
   row.tracking_error_max_m = rec.tracking_error_max_m;
@@ -56,8 +56,8 @@ nlohmann::json runBatch(const BatchConfig& config,
     metrics::Trajectory traj;
     RunRow row = evaluateSeed(config, seed, config.trajectories ? &traj : nullptr);
     if (config.trajectories) {
-      metrics::writeTrajectoryCsv((dir / "trajectories" / fmt::format("seed_{}.csv", seed)).string(),
-                                  traj);
+      metrics::writeTrajectoryCsv(
+          (dir / "trajectories" / fmt::format("seed_{}.csv", seed)).string(), traj);
     }
     csv << runsCsvLine(row) << '\n' << std::flush;
     if (!csv) throw std::runtime_error("cannot write " + (dir / "runs.csv").string());

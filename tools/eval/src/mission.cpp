@@ -89,8 +89,8 @@ class Flight {
     const bool have_w = w != nullptr && !w->empty();
     const flight::Status st = node->init(nc, have_w ? w->data() : nullptr, have_w ? w->size() : 0);
     if (st != flight::Status::kOk) {
-      throw std::runtime_error(fmt::format("node {}: weights rejected: {}", id,
-                                           flight::statusMessage(st)));
+      throw std::runtime_error(
+          fmt::format("node {}: weights rejected: {}", id, flight::statusMessage(st)));
     }
     if (!node->onMission(mission_)) {
       throw std::runtime_error(fmt::format("node {}: mission rejected", id));
@@ -133,7 +133,8 @@ class Flight {
     const int cap = swarm_.capacity();
     states_.clear();
     for (int id = 0; id < cap; ++id) {
-      if (swarm_.alive(0, id)) states_.push_back(wireState(states[static_cast<std::size_t>(id)], k, msg::UAV_ALIVE));
+      if (swarm_.alive(0, id))
+        states_.push_back(wireState(states[static_cast<std::size_t>(id)], k, msg::UAV_ALIVE));
     }
     // Peers first, then each node's own state, which it answers.
     for (const auto& s : states_) {
@@ -173,7 +174,8 @@ class Flight {
       }
       carried += bids_.size();
       if (carried > kMaxBidsPerStep) {
-        throw std::runtime_error(fmt::format("auction did not settle: {} bids in one step", carried));
+        throw std::runtime_error(
+            fmt::format("auction did not settle: {} bids in one step", carried));
       }
     }
     rec_.bids += carried;
@@ -183,7 +185,8 @@ class Flight {
     std::vector<metrics::Vec3> pos;
     for (const auto& s : states_) pos.push_back({s.pos_m()[0], s.pos_m()[1], s.pos_m()[2]});
     const metrics::Vec3 c = pos.empty() ? metrics::Vec3{} : metrics::centroid(pos);
-    if (!ground_.update(static_cast<std::uint32_t>(k), static_cast<int>(pos.size()), {c.x, c.y, c.z})) {
+    if (!ground_.update(static_cast<std::uint32_t>(k), static_cast<int>(pos.size()),
+                        {c.x, c.y, c.z})) {
       return;
     }
     mission_ = ground_.nextMission();
@@ -209,13 +212,15 @@ class Flight {
       if (n == nullptr) continue;
       const flight::TransitPlan& plan = n->transitPlan();
       if (!plan.valid || k < static_cast<long long>(plan.start_step)) continue;
-      if (static_cast<double>(k - plan.start_step) * flight::kControlDt_s >= plan.scaling.duration_s)
+      if (static_cast<double>(k - plan.start_step) * flight::kControlDt_s >=
+          plan.scaling.duration_s)
         continue;
       const auto& p = states[static_cast<std::size_t>(id)].pos_m;
       const flight::Vec3f& r = n->reference();
       double e2 = 0.0;
       for (int a = 0; a < 3; ++a) {
-        const double d = p[static_cast<std::size_t>(a)] - static_cast<double>(r[static_cast<std::size_t>(a)]);
+        const double d =
+            p[static_cast<std::size_t>(a)] - static_cast<double>(r[static_cast<std::size_t>(a)]);
         e2 += d * d;
       }
       rec_.tracking_error_max_m = std::max(rec_.tracking_error_max_m, std::sqrt(e2));
@@ -262,8 +267,10 @@ sim::SimConfig simConfigOf(const sim::Scenario& scenario) {
 void checkScenario(const sim::Scenario& scenario) {
   const int ids = simConfigOf(scenario).capacity;
   if (ids > flight::kMaxAgents) {
-    throw std::runtime_error(fmt::format("scenario {} needs {} UAV ids (uavs + adds), the flight "
-                                         "core has {}", scenario.name, ids, flight::kMaxAgents));
+    throw std::runtime_error(
+        fmt::format("scenario {} needs {} UAV ids (uavs + adds), the flight "
+                    "core has {}",
+                    scenario.name, ids, flight::kMaxAgents));
   }
   swarm_app::GroundLogic ground(scenario);
   flight_node::NodeLogic probe;
@@ -274,13 +281,15 @@ void checkScenario(const sim::Scenario& scenario) {
   }
   const swarm_msgs::msg::FormationCommand m = ground.nextMission();
   if (!probe.onMission(m)) {
-    throw std::runtime_error(fmt::format("scenario {}: the flight nodes refuse its mission "
-                                         "(radius {} m, target or shape out of their range)",
-                                         scenario.name, m.radius_m()));
+    throw std::runtime_error(
+        fmt::format("scenario {}: the flight nodes refuse its mission "
+                    "(radius {} m, target or shape out of their range)",
+                    scenario.name, m.radius_m()));
   }
 }
 
-FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed, const MissionConfig& config) {
+FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed,
+                     const MissionConfig& config) {
   Flight f(scenario, seed, config);
   return f.run();
 }

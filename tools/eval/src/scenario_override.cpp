@@ -8,7 +8,9 @@ namespace eval {
 
 namespace {
 
-std::string num(double v) { return fmt::format("{:.17g}", v); }
+std::string num(double v) {
+  return fmt::format("{:.17g}", v);
+}
 std::string vec(const sim::Vec3& p) {
   return fmt::format("[{}, {}, {}]", num(p[0]), num(p[1]), num(p[2]));
 }

@@ -24,7 +24,8 @@ std::uint64_t parseSeed(const std::string& whole, const std::string& part) {
   errno = 0;
   char* end = nullptr;
   const unsigned long long v = std::strtoull(part.c_str(), &end, 10);
-  if (errno == ERANGE || v > kMaxSeed) throw bad(fmt::format("seed {} is above {}", part, kMaxSeed));
+  if (errno == ERANGE || v > kMaxSeed)
+    throw bad(fmt::format("seed {} is above {}", part, kMaxSeed));
   return v;
 }
 
@@ -54,7 +55,9 @@ double mean(const std::vector<double>& v) {
 std::string cell(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? fmt::format("{:.9g}", *v) : std::string();
 }
-std::string cell(const std::optional<int>& v) { return v ? std::to_string(*v) : std::string(); }
+std::string cell(const std::optional<int>& v) {
+  return v ? std::to_string(*v) : std::string();
+}
 
 }  // namespace
 
@@ -67,8 +70,8 @@ SeedRange parseSeedRange(const std::string& text) {
     r.first = parseSeed(text, text.substr(0, dash));
     r.last = parseSeed(text, text.substr(dash + 1));
     if (r.last < r.first) {
-      throw std::invalid_argument(fmt::format("--seeds '{}': the last seed {} is below the first {}",
-                                              text, r.last, r.first));
+      throw std::invalid_argument(fmt::format(
+          "--seeds '{}': the last seed {} is below the first {}", text, r.last, r.first));
     }
   }
   if (r.last - r.first >= kMaxSeedCount) {
@@ -95,11 +98,12 @@ std::string runsCsvHeader() {
 
 std::string runsCsvLine(const RunRow& r) {
   const metrics::RunMetrics& m = r.metrics;
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4f},{:.3f}", r.seed, m.uavs_initial,
-                     m.uavs_final, m.steps, m.collisions, m.crashes, cell(m.min_separation_m),
-                     cell(m.swarm_error_final), cell(m.swarm_error_mean), cell(m.slot_error_final),
-                     cell(m.settle_step), cell(m.recovery_steps), cell(m.goal_error_final),
-                     r.fallback_steps, r.epochs, r.tracking_error_max_m, r.wall_s);
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4f},{:.3f}", r.seed,
+                     m.uavs_initial, m.uavs_final, m.steps, m.collisions, m.crashes,
+                     cell(m.min_separation_m), cell(m.swarm_error_final), cell(m.swarm_error_mean),
+                     cell(m.slot_error_final), cell(m.settle_step), cell(m.recovery_steps),
+                     cell(m.goal_error_final), r.fallback_steps, r.epochs, r.tracking_error_max_m,
+                     r.wall_s);
 }
 
 nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& info) {
@@ -165,7 +169,8 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["recovery_steps_mean"] = orNull(mean(recovery));
   j["recovery_steps_p95"] = orNull(percentile(recovery, 95.0));
   j["tracking_error_max_m"] =
-      tracking.empty() ? nlohmann::json(nullptr) : nlohmann::json(*std::max_element(tracking.begin(), tracking.end()));
+      tracking.empty() ? nlohmann::json(nullptr)
+                       : nlohmann::json(*std::max_element(tracking.begin(), tracking.end()));
   j["tracking_error_max_p95_m"] = orNull(percentile(tracking, 95.0));
   j["seeds_with_collision"] = seeds_collision;
   j["seeds_with_crash"] = seeds_crash;

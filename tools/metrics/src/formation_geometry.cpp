@@ -13,7 +13,8 @@ SlotGeometry coreSlotGeometry(flight::FormationShape s) {
     flight::SlotArray slots{};
     const flight::Vec3f c = {static_cast<float>(centre_m.x), static_cast<float>(centre_m.y),
                              static_cast<float>(centre_m.z)};
-    if (slot < 0 || slot >= count || flight::formationSlots(spec, count, c, &slots) != flight::Status::kOk) {
+    if (slot < 0 || slot >= count ||
+        flight::formationSlots(spec, count, c, &slots) != flight::Status::kOk) {
       return Vec3{kNaN, kNaN, kNaN};
     }
     const auto& p = slots[static_cast<std::size_t>(slot)];

@@ -25,7 +25,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 template <typename Get>
 std::optional<double> meanOfLast(const std::vector<StepError>& series, int window, Get get) {
   const std::size_t n = series.size();
-  const std::size_t first = window > 0 && static_cast<std::size_t>(window) < n ? n - static_cast<std::size_t>(window) : 0;
+  const std::size_t first =
+      window > 0 && static_cast<std::size_t>(window) < n ? n - static_cast<std::size_t>(window) : 0;
   double sum = 0.0;
   int count = 0;
   for (std::size_t i = first; i < n; ++i) {
@@ -65,7 +66,8 @@ bool isScheduledRemoval(const sim::Scenario& scenario, int id, int lost_step) {
 
 }  // namespace
 
-std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const std::string& run_dir) {
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path,
+                                          const std::string& run_dir) {
   if (!name_or_path.empty()) return sim::loadScenario(name_or_path);
   // swarm_run may leave the scenario it flew next to the results.
   for (const char* name : {"scenario.yaml", "scenario.yml"}) {
@@ -193,7 +195,8 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& 
     std::size_t begin = 0;
     while (begin < series.size() && series[begin].step < last_event) ++begin;
     if (begin < series.size()) {
-      if (const auto s = firstStaysBelow(series, begin, series.size(), options.settle_threshold_m)) {
+      if (const auto s =
+              firstStaysBelow(series, begin, series.size(), options.settle_threshold_m)) {
         m.recovery_steps = series[*s].step - last_event;
       }
     }
@@ -227,11 +230,13 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& 
     // A UAV lost this very step without a scheduled removal may have been killed by the sim for
     // the contact we are looking for, so it still takes part in this step's contact check: at
     // its row's position if it still has a finite one, else where it was last alive.
-    for (auto it = lost_at.lower_bound({f.step, -1}); it != lost_at.end() && it->first == f.step; ++it) {
+    for (auto it = lost_at.lower_bound({f.step, -1}); it != lost_at.end() && it->first == f.step;
+         ++it) {
       const int id = it->second;
       Vec3 pos = prev_pos[id];
       for (const auto& s : f.uavs) {
-        if (s.id == id && std::isfinite(s.pos_m.x) && std::isfinite(s.pos_m.y) && std::isfinite(s.pos_m.z)) {
+        if (s.id == id && std::isfinite(s.pos_m.x) && std::isfinite(s.pos_m.y) &&
+            std::isfinite(s.pos_m.z)) {
           pos = s.pos_m;
         }
       }
@@ -259,7 +264,8 @@ RunMetrics computeRunMetrics(const Trajectory& trajectory, const sim::Scenario& 
   if (!scenario.waypoints.empty()) {
     std::vector<Vec3> pos;
     for (const auto* s : aliveUavs(trajectory.back())) pos.push_back(s->pos_m);
-    if (!pos.empty()) m.goal_error_final = distance(centroid(pos), toVec3(scenario.waypoints.back().pos_m));
+    if (!pos.empty())
+      m.goal_error_final = distance(centroid(pos), toVec3(scenario.waypoints.back().pos_m));
   }
   if (run.wall_time_s && *run.wall_time_s > 0.0) {
     m.real_time_factor = m.steps * run.dt_s / *run.wall_time_s;
@@ -303,7 +309,9 @@ void writeSwarmErrorCsv(const std::string& path, const std::vector<StepError>& s
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
   out << "step,time_s,n_alive,swarm_error_m,slot_error_m\n";
-  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string("nan"); };
+  auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string("nan");
+  };
   for (const auto& e : series) {
     out << e.step << ',' << num(e.time_s) << ',' << e.n_alive << ',' << num(e.swarm_error_m) << ','
         << num(e.slot_error_m) << '\n';
@@ -322,7 +330,8 @@ std::vector<StepError> readSwarmErrorCsv(const std::string& path) {
   out.reserve(t.rowCount());
   for (std::size_t r = 0; r < t.rowCount(); ++r) {
     if (!std::isfinite(t.at(r, step)) || !std::isfinite(t.at(r, n))) {
-      throw std::runtime_error(fmt::format("{}: row {}: step and n_alive must be numbers", path, r + 1));
+      throw std::runtime_error(
+          fmt::format("{}: row {}: step and n_alive must be numbers", path, r + 1));
     }
     out.push_back({static_cast<int>(t.at(r, step)), t.at(r, time), static_cast<int>(t.at(r, n)),
                    t.at(r, e), t.at(r, se)});

@@ -12,8 +12,12 @@
 
 namespace metrics {
 
-double norm(const Vec3& v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
-double distance(const Vec3& a, const Vec3& b) { return norm(a - b); }
+double norm(const Vec3& v) {
+  return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+}
+double distance(const Vec3& a, const Vec3& b) {
+  return norm(a - b);
+}
 
 UavSample sampleOf(const sim::TrajectoryRow& r) {
   UavSample s;
@@ -66,7 +70,8 @@ Trajectory readTrajectoryCsv(const std::string& path) {
     if (s.id < 0 || rows[r].step > static_cast<std::uint64_t>(1) << 30) {
       throw std::runtime_error(where + ": negative id or absurd step");
     }
-    if (s.alive && !(std::isfinite(s.pos_m.x) && std::isfinite(s.pos_m.y) && std::isfinite(s.pos_m.z))) {
+    if (s.alive &&
+        !(std::isfinite(s.pos_m.x) && std::isfinite(s.pos_m.y) && std::isfinite(s.pos_m.z))) {
       throw std::runtime_error(where + ": alive UAV with a non-finite position");
     }
     Frame& f = by_step[s.step];
@@ -74,7 +79,8 @@ Trajectory readTrajectoryCsv(const std::string& path) {
     f.time_s = s.time_s;
     for (const auto& other : f.uavs) {
       if (other.id == s.id) {
-        throw std::runtime_error(fmt::format("{}: UAV {} appears twice at step {}", where, s.id, s.step));
+        throw std::runtime_error(
+            fmt::format("{}: UAV {} appears twice at step {}", where, s.id, s.step));
       }
     }
     f.uavs.push_back(s);

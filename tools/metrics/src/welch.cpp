@@ -47,9 +47,11 @@ WelchResult welchTTest(const std::vector<double>& a, const std::vector<double>& 
 }
 
 double tailMean(const std::vector<double>& y, double fraction) {
-  if (!(fraction > 0.0 && fraction <= 1.0)) throw std::invalid_argument("tailMean: fraction must be in (0, 1]");
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("tailMean: fraction must be in (0, 1]");
   const std::size_t n = y.size();
-  const std::size_t count = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(n))));
+  const std::size_t count = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(n))));
   double sum = 0.0;
   int used = 0;
   for (std::size_t i = n > count ? n - count : 0; i < n; ++i) {

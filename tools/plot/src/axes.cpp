@@ -21,16 +21,19 @@ cv::Point fixedPoint(cv::Point2d p) {
   constexpr double kLimit = 1e6;
   const double x = std::clamp(p.x, -kLimit, kLimit);
   const double y = std::clamp(p.y, -kLimit, kLimit);
-  return {static_cast<int>(std::lround(x * kShiftScale)), static_cast<int>(std::lround(y * kShiftScale))};
+  return {static_cast<int>(std::lround(x * kShiftScale)),
+          static_cast<int>(std::lround(y * kShiftScale))};
 }
 
-int px(double v) { return std::max(1, static_cast<int>(std::lround(v))); }
+int px(double v) {
+  return std::max(1, static_cast<int>(std::lround(v)));
+}
 
 }  // namespace
 
 const cv::Scalar& paletteColour(std::size_t i) {
   static const cv::Scalar kPalette[] = {
-      {180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},  {189, 103, 148},
+      {180, 119, 31}, {14, 127, 255},  {44, 160, 44},   {40, 39, 214},  {189, 103, 148},
       {75, 86, 140},  {194, 119, 227}, {127, 127, 127}, {34, 189, 188}, {207, 190, 23}};
   return kPalette[i % (sizeof(kPalette) / sizeof(kPalette[0]))];
 }
@@ -42,10 +45,14 @@ double niceStep(double lo, double hi, int target) {
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   const double f = raw / mag;
   double nice = 10.0;
-  if (f <= 1.0) nice = 1.0;
-  else if (f <= 2.0) nice = 2.0;
-  else if (f <= 2.5) nice = 2.5;
-  else if (f <= 5.0) nice = 5.0;
+  if (f <= 1.0)
+    nice = 1.0;
+  else if (f <= 2.0)
+    nice = 2.0;
+  else if (f <= 2.5)
+    nice = 2.5;
+  else if (f <= 5.0)
+    nice = 5.0;
   return nice * mag;
 }
 
@@ -75,7 +82,8 @@ std::string formatTick(double v, double step, double max_abs) {
   const double s = step / div;
   int decimals = 0;
   // Enough decimals that consecutive ticks differ in their label (2.5 x 10^k needs one more).
-  while (decimals < 6 && std::fabs(s * std::pow(10.0, decimals) - std::round(s * std::pow(10.0, decimals))) > 1e-6) {
+  while (decimals < 6 && std::fabs(s * std::pow(10.0, decimals) -
+                                   std::round(s * std::pow(10.0, decimals))) > 1e-6) {
     ++decimals;
   }
   if (v == 0.0 && !suffix.empty()) return "0";  // not "0k"
@@ -110,10 +118,12 @@ void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& co
     case Marker::kNone:
       break;
     case Marker::kCircle:
-      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, t, cv::LINE_AA, kShift);
+      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, t, cv::LINE_AA,
+                 kShift);
       break;
     case Marker::kCircleFilled:
-      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, cv::FILLED, cv::LINE_AA, kShift);
+      cv::circle(canvas, fixedPoint(c), static_cast<int>(r * kShiftScale), colour, cv::FILLED,
+                 cv::LINE_AA, kShift);
       break;
     case Marker::kSquare:
       poly({{c.x - r, c.y - r}, {c.x + r, c.y - r}, {c.x + r, c.y + r}, {c.x - r, c.y + r}}, false);
@@ -127,12 +137,16 @@ void drawMarkerPx(cv::Mat& canvas, cv::Point2d c, Marker m, const cv::Scalar& co
       poly({{c.x, c.y - r * 1.2}, {c.x + r, c.y}, {c.x, c.y + r * 1.2}, {c.x - r, c.y}}, true);
       break;
     case Marker::kCross:
-      cv::line(canvas, fixedPoint({c.x - r, c.y}), fixedPoint({c.x + r, c.y}), colour, t, cv::LINE_AA, kShift);
-      cv::line(canvas, fixedPoint({c.x, c.y - r}), fixedPoint({c.x, c.y + r}), colour, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y}), fixedPoint({c.x + r, c.y}), colour, t,
+               cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x, c.y - r}), fixedPoint({c.x, c.y + r}), colour, t,
+               cv::LINE_AA, kShift);
       break;
     case Marker::kX:
-      cv::line(canvas, fixedPoint({c.x - r, c.y - r}), fixedPoint({c.x + r, c.y + r}), colour, t, cv::LINE_AA, kShift);
-      cv::line(canvas, fixedPoint({c.x - r, c.y + r}), fixedPoint({c.x + r, c.y - r}), colour, t, cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y - r}), fixedPoint({c.x + r, c.y + r}), colour, t,
+               cv::LINE_AA, kShift);
+      cv::line(canvas, fixedPoint({c.x - r, c.y + r}), fixedPoint({c.x + r, c.y - r}), colour, t,
+               cv::LINE_AA, kShift);
       break;
     case Marker::kStar: {
       std::vector<cv::Point2d> pts;
@@ -154,7 +168,8 @@ cv::Mat downsample(const cv::Mat& canvas, double scale) {
   return out;
 }
 
-Axes::Axes(cv::Mat& canvas, cv::Rect outer, double scale) : canvas_(canvas), scale_(scale), outer_(outer) {
+Axes::Axes(cv::Mat& canvas, cv::Rect outer, double scale)
+    : canvas_(canvas), scale_(scale), outer_(outer) {
   // Margins (output px): room for the y tick labels + y label on the left, x tick labels +
   // x label below, the title above.
   const int left = 78, right = 16, top = 40, bottom = 58;
@@ -218,21 +233,27 @@ void Axes::drawBackground() {
   const double font = 0.5;
   for (double v : xt) {
     const auto p = toCanvas(v, y0_);
-    cv::line(canvas_, fixedPoint({p.x, static_cast<double>(plot_.y)}), fixedPoint({p.x, static_cast<double>(plot_.y + plot_.height)}),
-             kLightGrey, px(s), cv::LINE_AA, kShift);
-    cv::line(canvas_, fixedPoint({p.x, p.y}), fixedPoint({p.x, p.y + 6 * s}), kBlack, px(s), cv::LINE_AA, kShift);
+    cv::line(canvas_, fixedPoint({p.x, static_cast<double>(plot_.y)}),
+             fixedPoint({p.x, static_cast<double>(plot_.y + plot_.height)}), kLightGrey, px(s),
+             cv::LINE_AA, kShift);
+    cv::line(canvas_, fixedPoint({p.x, p.y}), fixedPoint({p.x, p.y + 6 * s}), kBlack, px(s),
+             cv::LINE_AA, kShift);
     const std::string label = formatTick(v, xstep, xmax);
     const auto ts = textSize(label, font, s);
-    putTextScaled(canvas_, label, {p.x - ts.width / 2.0, p.y + 10 * s + ts.height}, font, kBlack, s);
+    putTextScaled(canvas_, label, {p.x - ts.width / 2.0, p.y + 10 * s + ts.height}, font, kBlack,
+                  s);
   }
   for (double v : yt) {
     const auto p = toCanvas(x0_, v);
-    cv::line(canvas_, fixedPoint({static_cast<double>(plot_.x), p.y}), fixedPoint({static_cast<double>(plot_.x + plot_.width), p.y}),
-             kLightGrey, px(s), cv::LINE_AA, kShift);
-    cv::line(canvas_, fixedPoint({p.x - 6 * s, p.y}), fixedPoint({p.x, p.y}), kBlack, px(s), cv::LINE_AA, kShift);
+    cv::line(canvas_, fixedPoint({static_cast<double>(plot_.x), p.y}),
+             fixedPoint({static_cast<double>(plot_.x + plot_.width), p.y}), kLightGrey, px(s),
+             cv::LINE_AA, kShift);
+    cv::line(canvas_, fixedPoint({p.x - 6 * s, p.y}), fixedPoint({p.x, p.y}), kBlack, px(s),
+             cv::LINE_AA, kShift);
     const std::string label = formatTick(v, ystep, ymax);
     const auto ts = textSize(label, font, s);
-    putTextScaled(canvas_, label, {p.x - 10 * s - ts.width, p.y + ts.height / 2.0}, font, kBlack, s);
+    putTextScaled(canvas_, label, {p.x - 10 * s - ts.width, p.y + ts.height / 2.0}, font, kBlack,
+                  s);
   }
   const double label_font = 0.55;
   if (!xlabel_.empty()) {
@@ -244,13 +265,16 @@ void Axes::drawBackground() {
   if (!ylabel_.empty()) {
     // OpenCV has no rotated text: draw it on a strip, rotate the strip, darken-blend it in.
     const auto ts = textSize(ylabel_, label_font, s);
-    cv::Mat strip(ts.height + static_cast<int>(8 * s), ts.width + static_cast<int>(4 * s), canvas_.type(), kWhite);
-    putTextScaled(strip, ylabel_, {2 * s, static_cast<double>(ts.height) + 2 * s}, label_font, kBlack, s);
+    cv::Mat strip(ts.height + static_cast<int>(8 * s), ts.width + static_cast<int>(4 * s),
+                  canvas_.type(), kWhite);
+    putTextScaled(strip, ylabel_, {2 * s, static_cast<double>(ts.height) + 2 * s}, label_font,
+                  kBlack, s);
     cv::Mat rotated;
     cv::rotate(strip, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int x = std::max(0, static_cast<int>(outer_.x * s + 4 * s));
     const int y = std::max(0, static_cast<int>(plot_.y + plot_.height / 2.0 - rotated.rows / 2.0));
-    const cv::Rect dst = cv::Rect(x, y, rotated.cols, rotated.rows) & cv::Rect(0, 0, canvas_.cols, canvas_.rows);
+    const cv::Rect dst =
+        cv::Rect(x, y, rotated.cols, rotated.rows) & cv::Rect(0, 0, canvas_.cols, canvas_.rows);
     cv::Mat roi = canvas_(dst);
     cv::min(roi, rotated(cv::Rect(0, 0, dst.width, dst.height)), roi);
   }
@@ -262,7 +286,9 @@ void Axes::drawBackground() {
   }
 }
 
-void Axes::drawFrame() { cv::rectangle(canvas_, plot_, kBlack, px(scale_), cv::LINE_AA); }
+void Axes::drawFrame() {
+  cv::rectangle(canvas_, plot_, kBlack, px(scale_), cv::LINE_AA);
+}
 
 void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv::Scalar& colour,
                     double thickness, LineStyle style, double scale) {
@@ -299,8 +325,8 @@ void drawPolylinePx(cv::Mat& roi, const std::vector<cv::Point2d>& pts, const cv:
   }
 }
 
-void Axes::line(const std::vector<double>& xs, const std::vector<double>& ys, const cv::Scalar& colour,
-                double thickness_px, LineStyle style) {
+void Axes::line(const std::vector<double>& xs, const std::vector<double>& ys,
+                const cv::Scalar& colour, double thickness_px, LineStyle style) {
   cv::Mat roi = canvas_(plot_);
   std::vector<cv::Point2d> run;
   const std::size_t n = std::min(xs.size(), ys.size());
@@ -341,7 +367,8 @@ void Axes::band(const std::vector<double>& xs, const std::vector<double>& lo,
   cv::addWeighted(overlay, alpha, roi, 1.0 - alpha, 0.0, roi);
 }
 
-void Axes::marker(double x, double y, Marker m, const cv::Scalar& colour, double size_px, double thickness_px) {
+void Axes::marker(double x, double y, Marker m, const cv::Scalar& colour, double size_px,
+                  double thickness_px) {
   if (!std::isfinite(x) || !std::isfinite(y)) return;
   cv::Mat roi = canvas_(plot_);
   drawMarkerPx(roi, toPlot(x, y), m, colour, size_px * scale_, thickness_px * scale_);
@@ -350,13 +377,15 @@ void Axes::marker(double x, double y, Marker m, const cv::Scalar& colour, double
 void Axes::vline(double x, const cv::Scalar& colour, LineStyle style, double thickness_px) {
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x, y0_);
-  drawPolylinePx(roi, {{p.x, 0.0}, {p.x, static_cast<double>(plot_.height)}}, colour, thickness_px * scale_, style, scale_);
+  drawPolylinePx(roi, {{p.x, 0.0}, {p.x, static_cast<double>(plot_.height)}}, colour,
+                 thickness_px * scale_, style, scale_);
 }
 
 void Axes::hline(double y, const cv::Scalar& colour, LineStyle style, double thickness_px) {
   cv::Mat roi = canvas_(plot_);
   const auto p = toPlot(x0_, y);
-  drawPolylinePx(roi, {{0.0, p.y}, {static_cast<double>(plot_.width), p.y}}, colour, thickness_px * scale_, style, scale_);
+  drawPolylinePx(roi, {{0.0, p.y}, {static_cast<double>(plot_.width), p.y}}, colour,
+                 thickness_px * scale_, style, scale_);
 }
 
 void Axes::text(double x, double y, const std::string& s, const cv::Scalar& colour, double dx_px,
@@ -369,7 +398,8 @@ void Axes::text(double x, double y, const std::string& s, const cv::Scalar& colo
   putTextScaled(roi, s, org, font_scale, colour, scale_);
 }
 
-void Axes::circle(double x, double y, double r, const cv::Scalar& colour, double thickness_px, LineStyle style) {
+void Axes::circle(double x, double y, double r, const cv::Scalar& colour, double thickness_px,
+                  LineStyle style) {
   std::vector<double> xs, ys;
   constexpr int kSegments = 120;
   for (int k = 0; k <= kSegments; ++k) {
@@ -387,14 +417,15 @@ constexpr double kLegendRow = 22.0, kLegendSample = 34.0, kLegendPad = 8.0;
 
 cv::Size legendSize(const std::vector<LegendEntry>& entries, double scale) {
   double text_w = 0.0;
-  for (const auto& e : entries) text_w = std::max(text_w, static_cast<double>(textSize(e.label, kLegendFont, scale).width));
+  for (const auto& e : entries)
+    text_w = std::max(text_w, static_cast<double>(textSize(e.label, kLegendFont, scale).width));
   const double w = kLegendPad * scale * 3 + kLegendSample * scale + text_w;
   const double h = kLegendPad * scale * 2 + kLegendRow * scale * entries.size();
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
-void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Point origin, double scale,
-                double band_alpha) {
+void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Point origin,
+                double scale, double band_alpha) {
   if (entries.empty()) return;
   const double s = scale;
   const double row_h = kLegendRow * s, sample_w = kLegendSample * s, pad = kLegendPad * s;
@@ -410,14 +441,16 @@ void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Po
     const double cy = y + pad + row_h * (static_cast<double>(i) + 0.5);
     const double sx0 = x + pad, sx1 = x + pad + sample_w;
     if (e.band) {
-      cv::Rect patch(static_cast<int>(sx0), static_cast<int>(cy - 7 * s), static_cast<int>(sample_w), static_cast<int>(14 * s));
+      cv::Rect patch(static_cast<int>(sx0), static_cast<int>(cy - 7 * s),
+                     static_cast<int>(sample_w), static_cast<int>(14 * s));
       patch &= cv::Rect(0, 0, canvas.cols, canvas.rows);
       cv::Mat pr = canvas(patch);
       cv::Mat col(pr.size(), pr.type(), e.colour);
       cv::addWeighted(col, band_alpha, pr, 1.0 - band_alpha, 0.0, pr);
     }
     if (e.line) drawPolylinePx(canvas, {{sx0, cy}, {sx1, cy}}, e.colour, 2.0 * s, e.style, s);
-    if (e.marker != Marker::kNone) drawMarkerPx(canvas, {(sx0 + sx1) / 2.0, cy}, e.marker, e.colour, 9 * s, 2 * s);
+    if (e.marker != Marker::kNone)
+      drawMarkerPx(canvas, {(sx0 + sx1) / 2.0, cy}, e.marker, e.colour, 9 * s, 2 * s);
     const auto ts = textSize(e.label, kLegendFont, s);
     putTextScaled(canvas, e.label, {sx1 + pad, cy + ts.height / 2.0}, kLegendFont, kBlack, s);
   }
@@ -428,14 +461,17 @@ void Axes::legend(const std::vector<LegendEntry>& entries, Corner corner, double
   const cv::Size size = legendSize(entries, scale_);
   auto origin = [&](Corner c) {
     double x = plot_.x + pad, y = plot_.y + pad;
-    if (c == Corner::kTopRight || c == Corner::kBottomRight) x = plot_.x + plot_.width - pad - size.width;
-    if (c == Corner::kBottomLeft || c == Corner::kBottomRight) y = plot_.y + plot_.height - pad - size.height;
+    if (c == Corner::kTopRight || c == Corner::kBottomRight)
+      x = plot_.x + plot_.width - pad - size.width;
+    if (c == Corner::kBottomLeft || c == Corner::kBottomRight)
+      y = plot_.y + plot_.height - pad - size.height;
     return cv::Point(static_cast<int>(x), static_cast<int>(y));
   };
   if (corner == Corner::kAuto) {
     // Data pixels are whatever is neither white nor grid grey.
     int best = -1;
-    for (Corner c : {Corner::kTopRight, Corner::kTopLeft, Corner::kBottomRight, Corner::kBottomLeft}) {
+    for (Corner c :
+         {Corner::kTopRight, Corner::kTopLeft, Corner::kBottomRight, Corner::kBottomLeft}) {
       const cv::Rect box = cv::Rect(origin(c), size) & cv::Rect(0, 0, canvas_.cols, canvas_.rows);
       cv::Mat gray;
       cv::cvtColor(canvas_(box), gray, cv::COLOR_BGR2GRAY);

@@ -13,7 +13,8 @@ namespace plot {
 cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigureOptions& opt) {
   if (runs.empty()) throw std::runtime_error("error figure: no runs");
   const double s = opt.size.supersample;
-  cv::Mat canvas(static_cast<int>(opt.size.height_px * s), static_cast<int>(opt.size.width_px * s), CV_8UC3, kWhite);
+  cv::Mat canvas(static_cast<int>(opt.size.height_px * s), static_cast<int>(opt.size.width_px * s),
+                 CV_8UC3, kWhite);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, ymax = 0.0;
   std::vector<std::vector<double>> xs(runs.size()), ys(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -41,7 +42,8 @@ cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigur
   }
   for (std::size_t k = 0; k < opt.event_steps.size(); ++k) {
     ax.vline(opt.event_steps[k], kBlack, LineStyle::kDashed, 1.5);
-    ax.text(opt.event_steps[k], ax.y1(), fmt::format("event @ {}", opt.event_steps[k]), kBlack, 6.0, 18.0, 0.5);
+    ax.text(opt.event_steps[k], ax.y1(), fmt::format("event @ {}", opt.event_steps[k]), kBlack, 6.0,
+            18.0, 0.5);
   }
   if (!opt.event_steps.empty()) legend.push_back({"topology event", kBlack, LineStyle::kDashed});
   if (opt.threshold_m) {

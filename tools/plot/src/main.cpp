@@ -90,8 +90,9 @@ std::vector<fs::path> seedLogs(const std::string& spec, const std::string& log_n
       }
     }
     if (found == 0) {
-      throw std::runtime_error(item + ": no training log found" +
-                               (log_name.empty() ? std::string(" (name it with --log NAME)") : " named " + log_name));
+      throw std::runtime_error(
+          item + ": no training log found" +
+          (log_name.empty() ? std::string(" (name it with --log NAME)") : " named " + log_name));
     }
   }
   return logs;
@@ -104,7 +105,8 @@ struct RowFilter {
 
 RowFilter parseFilter(const std::string& text) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) throw std::runtime_error("--where wants COLUMN=VALUE, got '" + text + "'");
+  if (eq == std::string::npos || eq == 0)
+    throw std::runtime_error("--where wants COLUMN=VALUE, got '" + text + "'");
   RowFilter f;
   f.column = text.substr(0, eq);
   try {
@@ -119,8 +121,8 @@ RowFilter parseFilter(const std::string& text) {
 
 // x and y of the rows that pass every filter. Without filters, rows with eval = 1 are dropped
 // when the log has that column: swarm_train puts evaluation rows (reward 0) among the episodes.
-plot::SeedCurve selectCurve(const sim::CsvTable& table, const std::string& x_col, const std::string& y_col,
-                            const std::vector<RowFilter>& filters) {
+plot::SeedCurve selectCurve(const sim::CsvTable& table, const std::string& x_col,
+                            const std::string& y_col, const std::vector<RowFilter>& filters) {
   std::vector<RowFilter> use = filters;
   if (use.empty() && table.hasColumn("eval")) use.push_back({"eval", 0.0});
   const auto xi = table.columnIndex(x_col);
@@ -135,11 +137,13 @@ plot::SeedCurve selectCurve(const sim::CsvTable& table, const std::string& x_col
     c.x.push_back(table.at(r, xi));
     c.y.push_back(table.at(r, yi));
   }
-  if (c.x.empty()) throw std::runtime_error(table.path() + ": no rows left after the --where filters");
+  if (c.x.empty())
+    throw std::runtime_error(table.path() + ": no rows left after the --where filters");
   return c;
 }
 
-void checkLabels(std::vector<std::string>& labels, const std::vector<std::string>& runs, const char* what) {
+void checkLabels(std::vector<std::string>& labels, const std::vector<std::string>& runs,
+                 const char* what) {
   if (labels.empty()) {
     for (std::size_t i = 0; i < runs.size(); ++i) {
       const bool list = runs[i].find(',') != std::string::npos;
@@ -149,20 +153,24 @@ void checkLabels(std::vector<std::string>& labels, const std::vector<std::string
     }
   }
   if (labels.size() != runs.size()) {
-    throw std::runtime_error(fmt::format("{} {} given but {} --label", runs.size(), what, labels.size()));
+    throw std::runtime_error(
+        fmt::format("{} {} given but {} --label", runs.size(), what, labels.size()));
   }
 }
 
 // --scenario: a built-in name or a YAML path; without it, RUN/scenario.yaml if present
 // (metrics::findScenario, the strict reader).
-std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const fs::path& run_dir) {
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path,
+                                          const fs::path& run_dir) {
   return metrics::findScenario(name_or_path, run_dir.string());
 }
 
 std::vector<metrics::StepError> loadErrors(const fs::path& dir, double radius_m) {
-  if (fs::is_regular_file(dir / "swarm_error.csv")) return metrics::readSwarmErrorCsv((dir / "swarm_error.csv").string());
+  if (fs::is_regular_file(dir / "swarm_error.csv"))
+    return metrics::readSwarmErrorCsv((dir / "swarm_error.csv").string());
   if (fs::is_regular_file(dir / "trajectory.csv")) {
-    return metrics::swarmErrorSeries(metrics::readTrajectoryCsv((dir / "trajectory.csv").string()), radius_m);
+    return metrics::swarmErrorSeries(metrics::readTrajectoryCsv((dir / "trajectory.csv").string()),
+                                     radius_m);
   }
   throw std::runtime_error(dir.string() + ": neither swarm_error.csv nor trajectory.csv");
 }
@@ -189,19 +197,27 @@ int main(int argc, char** argv) {
   std::vector<std::string> train_runs, train_labels;
   std::string train_out, train_log, x_col = "env_steps", y_col = "reward_mean";
   plot::TrainingFigureOptions train_opt;
-  auto* train = app.add_subcommand("training", "training curves, mean +- std over seeds per algorithm (paper Fig. 2)");
-  train->add_option("--runs", train_runs,
-                    "one per algorithm: an algorithm folder with one subfolder per seed, or seed folders / CSV "
-                    "files joined by commas")->required();
+  auto* train = app.add_subcommand(
+      "training", "training curves, mean +- std over seeds per algorithm (paper Fig. 2)");
+  train
+      ->add_option("--runs", train_runs,
+                   "one per algorithm: an algorithm folder with one subfolder per seed, or seed "
+                   "folders / CSV "
+                   "files joined by commas")
+      ->required();
   train->add_option("--label", train_labels, "legend label per --runs (default: folder name)");
   std::vector<std::string> train_where;
   train->add_option("--log", train_log,
-                    "log file name inside each seed folder (default: episodes.csv, else the folder's only *.csv)");
-  train->add_option("--where", train_where,
-                    "keep rows with COLUMN=VALUE (repeatable; default: eval=0 when the log has an eval column)");
+                    "log file name inside each seed folder (default: episodes.csv, else the "
+                    "folder's only *.csv)");
+  train->add_option(
+      "--where", train_where,
+      "keep rows with COLUMN=VALUE (repeatable; default: eval=0 when the log has an eval column)");
   train->add_option("--x", x_col, "column for x")->capture_default_str();
   train->add_option("--y", y_col, "column for y")->capture_default_str();
-  train->add_option("--smooth", train_opt.smooth_window, "moving-average window in log rows (0 = rows/50)")
+  train
+      ->add_option("--smooth", train_opt.smooth_window,
+                   "moving-average window in log rows (0 = rows/50)")
       ->check(CLI::Range(0, 100000));
   train->add_option("--title", train_opt.title, "figure title");
   train->add_option("--xlabel", train_opt.xlabel, "x axis label");
@@ -215,17 +231,21 @@ int main(int argc, char** argv) {
   std::string err_out;
   double err_radius = 0.3, err_threshold = 0.0, err_ymax = 0.0;
   plot::ErrorFigureOptions err_opt;
-  auto* err = app.add_subcommand("error", "swarm error E against step for several runs (paper Figs. 4, 7, 10)");
-  err->add_option("--run", err_runs, "run folders (swarm_error.csv, else trajectory.csv)")->required();
+  auto* err = app.add_subcommand(
+      "error", "swarm error E against step for several runs (paper Figs. 4, 7, 10)");
+  err->add_option("--run", err_runs, "run folders (swarm_error.csv, else trajectory.csv)")
+      ->required();
   err->add_option("--label", err_labels, "legend label per --run (default: folder name)");
   std::string err_scenario;
-  err->add_option("--event-step", err_events, "step of a topology event, drawn dashed (repeatable)");
+  err->add_option("--event-step", err_events,
+                  "step of a topology event, drawn dashed (repeatable)");
   err->add_option("--scenario", err_scenario,
                   "scenario YAML or built-in name: its event steps when --event-step is absent "
                   "(default: FIRST_RUN/scenario.yaml if present)");
   err->add_option("--threshold", err_threshold, "draw E = this [m] dotted (e.g. 0.05); 0 = none");
   err->add_option("--ymax", err_ymax, "upper limit of E axis [m]; 0 = auto");
-  err->add_option("--radius", err_radius, "R [m], only when E is computed from trajectory.csv")->capture_default_str();
+  err->add_option("--radius", err_radius, "R [m], only when E is computed from trajectory.csv")
+      ->capture_default_str();
   err->add_option("--title", err_opt.title, "figure title");
   err->add_option("--out", err_out, "output PNG")->required();
   addSize(err, err_opt.size);
@@ -234,7 +254,8 @@ int main(int argc, char** argv) {
   std::string traj_run, traj_out, traj_scenario;
   double traj_radius = 0.0;
   plot::TrajectoryFigureOptions traj_opt;
-  auto* traj = app.add_subcommand("trajectory", "top (x-y) and side (x-z) views of one run (paper Figs. 3, 5, 8)");
+  auto* traj = app.add_subcommand(
+      "trajectory", "top (x-y) and side (x-z) views of one run (paper Figs. 3, 5, 8)");
   traj->add_option("--run", traj_run, "run folder (or trajectory.csv)")->required();
   traj->add_option("--scenario", traj_scenario,
                    "scenario YAML or built-in name, for goals, R, shape and removal events "
@@ -249,22 +270,36 @@ int main(int argc, char** argv) {
   std::string vid_run, vid_out, vid_scenario;
   double vid_radius = 0.0;
   plot::RunVideoOptions vid_opt;
-  auto* vid = app.add_subcommand("video", "MP4 of one run: top and side views, ids, slots, neighbour links, E");
-  vid->add_option("--run", vid_run, "run folder (trajectory.csv, swarm_error.csv optional)")->required();
+  auto* vid = app.add_subcommand(
+      "video", "MP4 of one run: top and side views, ids, slots, neighbour links, E");
+  vid->add_option("--run", vid_run, "run folder (trajectory.csv, swarm_error.csv optional)")
+      ->required();
   vid->add_option("--scenario", vid_scenario,
                   "scenario YAML or built-in name (default: RUN/scenario.yaml if present)");
   vid->add_option("--radius", vid_radius, "R [m] (default: the scenario's, else 0.3)");
   vid->add_option("--comm-radius", vid_opt.comm_radius_m, "neighbour link distance d_c [m]")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  vid->add_option("--neighbours", vid_opt.max_neighbours, "links to the K nearest within d_c (0 = all)")
-      ->capture_default_str()->check(CLI::Range(0, 64));
-  vid->add_option("--stride", vid_opt.stride, "steps per video frame")->capture_default_str()->check(CLI::Range(1, 1000));
-  vid->add_option("--fps", vid_opt.fps, "frames per second")->capture_default_str()->check(CLI::Range(1.0, 240.0));
-  vid->add_option("--width", vid_opt.width_px, "frame width [px]")->capture_default_str()->check(CLI::Range(320, 3840));
-  vid->add_option("--height", vid_opt.height_px, "frame height [px]")->capture_default_str()->check(CLI::Range(240, 2160));
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  vid->add_option("--neighbours", vid_opt.max_neighbours,
+                  "links to the K nearest within d_c (0 = all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
+  vid->add_option("--stride", vid_opt.stride, "steps per video frame")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  vid->add_option("--fps", vid_opt.fps, "frames per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 240.0));
+  vid->add_option("--width", vid_opt.width_px, "frame width [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(320, 3840));
+  vid->add_option("--height", vid_opt.height_px, "frame height [px]")
+      ->capture_default_str()
+      ->check(CLI::Range(240, 2160));
   vid->add_option("--fourcc", vid_opt.fourcc, "codec fourcc")->capture_default_str();
   int vid_frame = -1;
-  vid->add_option("--frame", vid_frame, "with --out F.png: write this one frame as a still (default: the last)")
+  vid->add_option("--frame", vid_frame,
+                  "with --out F.png: write this one frame as a still (default: the last)")
       ->check(CLI::NonNegativeNumber);
   vid->add_option("--out", vid_out, "output MP4 (or a .png for one still frame)")->required();
 
@@ -273,18 +308,24 @@ int main(int argc, char** argv) {
   std::vector<std::string> welch_runs, welch_labels, welch_where;
   double welch_tail = 0.1;
   auto* welch = app.add_subcommand(
-      "welch", "Welch's t-test (JSON) on two samples, or on two algorithms' converged training values");
+      "welch",
+      "Welch's t-test (JSON) on two samples, or on two algorithms' converged training values");
   welch->add_option("--a", welch_a, "sample A: comma-separated numbers");
   welch->add_option("--b", welch_b, "sample B: comma-separated numbers");
-  welch->add_option("--runs", welch_runs,
-                    "two training run specs, as for `training --runs`; one value per seed: the mean of "
-                    "the last --tail of its log rows");
+  welch->add_option(
+      "--runs", welch_runs,
+      "two training run specs, as for `training --runs`; one value per seed: the mean of "
+      "the last --tail of its log rows");
   welch->add_option("--label", welch_labels, "labels for the two --runs");
-  welch->add_option("--log", welch_log, "log file name inside each seed folder (default: episodes.csv)");
-  welch->add_option("--where", welch_where, "keep rows with COLUMN=VALUE (default: eval=0 when present)");
-  welch->add_option("--y", welch_y, "column whose converged value is compared")->capture_default_str();
+  welch->add_option("--log", welch_log,
+                    "log file name inside each seed folder (default: episodes.csv)");
+  welch->add_option("--where", welch_where,
+                    "keep rows with COLUMN=VALUE (default: eval=0 when present)");
+  welch->add_option("--y", welch_y, "column whose converged value is compared")
+      ->capture_default_str();
   welch->add_option("--tail", welch_tail, "fraction of the last log rows averaged per seed")
-      ->capture_default_str()->check(CLI::Range(1e-6, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(1e-6, 1.0));
   welch->add_option("--out", welch_out, "also write the JSON here");
 
   try {
@@ -308,8 +349,10 @@ int main(int argc, char** argv) {
         }
         algos.push_back(std::move(a));
       }
-      if (train_opt.xlabel == plot::TrainingFigureOptions{}.xlabel && x_col != "env_steps") train_opt.xlabel = x_col;
-      if (train_opt.ylabel == plot::TrainingFigureOptions{}.ylabel && y_col != "reward_mean") train_opt.ylabel = y_col;
+      if (train_opt.xlabel == plot::TrainingFigureOptions{}.xlabel && x_col != "env_steps")
+        train_opt.xlabel = x_col;
+      if (train_opt.ylabel == plot::TrainingFigureOptions{}.ylabel && y_col != "reward_mean")
+        train_opt.ylabel = y_col;
       plot::writePng(train_out, plot::renderTrainingFigure(algos, train_opt));
     } else if (*welch) {
       std::vector<double> a, b;
@@ -324,13 +367,15 @@ int main(int argc, char** argv) {
           } catch (const std::exception&) {
             used = 0;
           }
-          if (used != item.size()) throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
+          if (used != item.size())
+            throw std::runtime_error(fmt::format("{}: '{}' is not a number", what, item));
           v.push_back(x);
         }
         return v;
       };
       if (!welch_runs.empty()) {
-        if (!welch_a.empty() || !welch_b.empty()) throw std::runtime_error("give --runs or --a/--b, not both");
+        if (!welch_a.empty() || !welch_b.empty())
+          throw std::runtime_error("give --runs or --a/--b, not both");
         if (welch_runs.size() != 2) throw std::runtime_error("welch compares exactly two --runs");
         checkLabels(welch_labels, welch_runs, "--runs");
         std::vector<RowFilter> filters;
@@ -346,7 +391,8 @@ int main(int argc, char** argv) {
         label_a = welch_labels[0];
         label_b = welch_labels[1];
       } else {
-        if (welch_a.empty() || welch_b.empty()) throw std::runtime_error("welch needs --a and --b, or two --runs");
+        if (welch_a.empty() || welch_b.empty())
+          throw std::runtime_error("welch needs --a and --b, or two --runs");
         a = numbers(welch_a, "--a");
         b = numbers(welch_b, "--b");
       }
@@ -376,7 +422,8 @@ int main(int argc, char** argv) {
       err_opt.event_steps = err_events;
       if (err_events.empty()) {
         const fs::path first(err_runs.front());
-        if (const auto sc = findScenario(err_scenario, fs::is_directory(first) ? first : first.parent_path())) {
+        if (const auto sc =
+                findScenario(err_scenario, fs::is_directory(first) ? first : first.parent_path())) {
           err_opt.event_steps = metrics::eventSteps(*sc);
         }
       }
@@ -386,21 +433,28 @@ int main(int argc, char** argv) {
     } else if (*traj) {
       const fs::path path = trajectoryPath(traj_run);
       traj_opt.scenario = findScenario(traj_scenario, path.parent_path());
-      traj_opt.radius_m = traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
-      traj_opt.slot_geometry = metrics::coreSlotGeometry(traj_opt.scenario ? traj_opt.scenario->shape : flight::FormationShape::kPolygon);
-      plot::writePng(traj_out, plot::renderTrajectoryFigure(metrics::readTrajectoryCsv(path.string()), traj_opt));
+      traj_opt.radius_m =
+          traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
+      traj_opt.slot_geometry = metrics::coreSlotGeometry(
+          traj_opt.scenario ? traj_opt.scenario->shape : flight::FormationShape::kPolygon);
+      plot::writePng(traj_out, plot::renderTrajectoryFigure(
+                                   metrics::readTrajectoryCsv(path.string()), traj_opt));
     } else if (*vid) {
       const fs::path path = trajectoryPath(vid_run);
       vid_opt.scenario = findScenario(vid_scenario, path.parent_path());
-      vid_opt.radius_m = vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
-      vid_opt.slot_geometry = metrics::coreSlotGeometry(vid_opt.scenario ? vid_opt.scenario->shape : flight::FormationShape::kPolygon);
+      vid_opt.radius_m =
+          vid_radius > 0.0 ? vid_radius : (vid_opt.scenario ? vid_opt.scenario->radius_m : 0.3);
+      vid_opt.slot_geometry = metrics::coreSlotGeometry(
+          vid_opt.scenario ? vid_opt.scenario->shape : flight::FormationShape::kPolygon);
       const auto trajectory = metrics::readTrajectoryCsv(path.string());
       const fs::path err_csv = path.parent_path() / "swarm_error.csv";
-      const auto errors = fs::is_regular_file(err_csv) ? metrics::readSwarmErrorCsv(err_csv.string())
-                                                       : metrics::swarmErrorSeries(trajectory, vid_opt.radius_m);
+      const auto errors = fs::is_regular_file(err_csv)
+                              ? metrics::readSwarmErrorCsv(err_csv.string())
+                              : metrics::swarmErrorSeries(trajectory, vid_opt.radius_m);
       if (fs::path(vid_out).extension() == ".png") {
         const std::size_t last = plot::videoFrameCount(trajectory.size(), vid_opt.stride) - 1;
-        const std::size_t k = vid_frame < 0 ? last : std::min(last, static_cast<std::size_t>(vid_frame));
+        const std::size_t k =
+            vid_frame < 0 ? last : std::min(last, static_cast<std::size_t>(vid_frame));
         plot::writePng(vid_out, plot::renderRunVideoFrame(trajectory, errors, k, vid_opt));
       } else {
         const int frames = plot::writeRunVideo(trajectory, errors, vid_out, vid_opt);

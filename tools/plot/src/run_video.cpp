@@ -27,8 +27,8 @@ const cv::Scalar kCurveColour(180, 119, 31);
 // once into base_; each frame copies it and draws the moving parts.
 class VideoRenderer {
  public:
-  VideoRenderer(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
-                const RunVideoOptions& opt)
+  VideoRenderer(const metrics::Trajectory& trajectory,
+                const std::vector<metrics::StepError>& errors, const RunVideoOptions& opt)
       : traj_(trajectory), errors_(errors), opt_(opt) {
     if (traj_.empty()) throw std::runtime_error("video: empty trajectory");
     W_ = opt.width_px;
@@ -97,14 +97,17 @@ class VideoRenderer {
   std::size_t frameCount() const { return videoFrameCount(traj_.size(), opt_.stride); }
 
   cv::Mat render(std::size_t frame_index) const {
-    const std::size_t i = std::min(traj_.size() - 1, frame_index * static_cast<std::size_t>(std::max(1, opt_.stride)));
+    const std::size_t i = std::min(
+        traj_.size() - 1, frame_index * static_cast<std::size_t>(std::max(1, opt_.stride)));
     cv::Mat img = base_.clone();
     Panels p = panels(img);
     const metrics::Frame& f = traj_[i];
     const auto alive = metrics::aliveUavs(f);
 
     // Trails.
-    const double dt = traj_.size() > 1 ? (traj_.back().time_s - traj_.front().time_s) / static_cast<double>(traj_.size() - 1) : flight::kControlDt_s;
+    const double dt = traj_.size() > 1 ? (traj_.back().time_s - traj_.front().time_s) /
+                                             static_cast<double>(traj_.size() - 1)
+                                       : flight::kControlDt_s;
     const std::size_t trail = static_cast<std::size_t>(opt_.trail_s / std::max(dt, 1e-6));
     const std::size_t first = i > trail ? i - trail : 0;
     for (const auto& [id, t] : tracks_) {
@@ -189,8 +192,9 @@ class VideoRenderer {
     if (std::isfinite(e_now)) p.err.marker(f.step, e_now, Marker::kCircleFilled, kCurveColour, 8.0);
     p.err.drawFrame();
 
-    const std::string head = fmt::format("step {}   t = {:.2f} s   alive {}   E = {}", f.step, f.time_s,
-                                         alive.size(), std::isfinite(e_now) ? fmt::format("{:.3f} m", e_now) : "-");
+    const std::string head =
+        fmt::format("step {}   t = {:.2f} s   alive {}   E = {}", f.step, f.time_s, alive.size(),
+                    std::isfinite(e_now) ? fmt::format("{:.3f} m", e_now) : "-");
     putTextScaled(img, head, {left_w_ + 20.0, 30.0}, 0.62, kBlack, 1.0);
     return img;
   }
@@ -210,7 +214,8 @@ class VideoRenderer {
   Panels panels(cv::Mat& img) const {
     const int right_w = W_ - left_w_;
     const int side_h = static_cast<int>((H_ - 40) * 0.5);
-    Panels p{Axes(img, cv::Rect(0, 0, left_w_, H_), 1.0), Axes(img, cv::Rect(left_w_, 40, right_w, side_h), 1.0),
+    Panels p{Axes(img, cv::Rect(0, 0, left_w_, H_), 1.0),
+             Axes(img, cv::Rect(left_w_, 40, right_w, side_h), 1.0),
              Axes(img, cv::Rect(left_w_, 40 + side_h, right_w, H_ - 40 - side_h), 1.0)};
     p.top.setLimits(lim_.x0, lim_.x1, lim_.y0, lim_.y1);
     p.top.setEqualAspect();
@@ -259,7 +264,8 @@ std::size_t videoFrameCount(std::size_t rows, int stride) {
 namespace {
 
 void checkOptions(const RunVideoOptions& opt) {
-  if (opt.width_px < 320 || opt.height_px < 240) throw std::runtime_error("video: frame size must be at least 320x240");
+  if (opt.width_px < 320 || opt.height_px < 240)
+    throw std::runtime_error("video: frame size must be at least 320x240");
   if (opt.stride < 1) throw std::runtime_error("video: stride must be >= 1");
   if (!(opt.fps > 0.0)) throw std::runtime_error("video: fps must be > 0");
   if (opt.fourcc.size() != 4) throw std::runtime_error("video: fourcc must have 4 characters");
@@ -267,21 +273,26 @@ void checkOptions(const RunVideoOptions& opt) {
 
 }  // namespace
 
-cv::Mat renderRunVideoFrame(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
-                            std::size_t frame_index, const RunVideoOptions& opt) {
+cv::Mat renderRunVideoFrame(const metrics::Trajectory& trajectory,
+                            const std::vector<metrics::StepError>& errors, std::size_t frame_index,
+                            const RunVideoOptions& opt) {
   checkOptions(opt);
   const VideoRenderer r(trajectory, errors, opt);
   return r.render(frame_index);
 }
 
-int writeRunVideo(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
-                  const std::string& out_path, const RunVideoOptions& opt) {
+int writeRunVideo(const metrics::Trajectory& trajectory,
+                  const std::vector<metrics::StepError>& errors, const std::string& out_path,
+                  const RunVideoOptions& opt) {
   checkOptions(opt);
   const VideoRenderer r(trajectory, errors, opt);
-  const int fourcc = cv::VideoWriter::fourcc(opt.fourcc[0], opt.fourcc[1], opt.fourcc[2], opt.fourcc[3]);
-  cv::VideoWriter writer(out_path, cv::CAP_FFMPEG, fourcc, opt.fps, cv::Size(opt.width_px, opt.height_px), true);
+  const int fourcc =
+      cv::VideoWriter::fourcc(opt.fourcc[0], opt.fourcc[1], opt.fourcc[2], opt.fourcc[3]);
+  cv::VideoWriter writer(out_path, cv::CAP_FFMPEG, fourcc, opt.fps,
+                         cv::Size(opt.width_px, opt.height_px), true);
   if (!writer.isOpened()) {
-    throw std::runtime_error(out_path + ": cannot open an MP4 writer (FFmpeg backend, fourcc '" + opt.fourcc +
+    throw std::runtime_error(out_path + ": cannot open an MP4 writer (FFmpeg backend, fourcc '" +
+                             opt.fourcc +
                              "'); is the folder writable and OpenCV built with FFmpeg?");
   }
   int frames = 0;

@@ -54,12 +54,14 @@ BandCurve meanStdBand(const std::vector<SeedCurve>& seeds, int smooth_window, in
     SeedCurve c;
     for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
       if (!std::isfinite(s.x[i])) continue;
-      if (!c.x.empty() && s.x[i] <= c.x.back()) continue;  // keep x strictly increasing (resumed runs)
+      if (!c.x.empty() && s.x[i] <= c.x.back())
+        continue;  // keep x strictly increasing (resumed runs)
       c.x.push_back(s.x[i]);
       c.y.push_back(s.y[i]);
     }
     if (c.x.empty()) continue;
-    const int w = smooth_window > 0 ? smooth_window : std::max(1, static_cast<int>(c.x.size()) / 50);
+    const int w =
+        smooth_window > 0 ? smooth_window : std::max(1, static_cast<int>(c.x.size()) / 50);
     c.y = movingAverage(c.y, w);
     lo = std::min(lo, c.x.front());
     hi = std::max(hi, c.x.back());
@@ -87,15 +89,18 @@ BandCurve meanStdBand(const std::vector<SeedCurve>& seeds, int smooth_window, in
     }
     const double mean = sum / count;
     b.mean.push_back(mean);
-    b.std.push_back(count >= 2 ? std::sqrt(std::max(0.0, (sum2 - count * mean * mean) / (count - 1))) : kNaN);
+    b.std.push_back(
+        count >= 2 ? std::sqrt(std::max(0.0, (sum2 - count * mean * mean) / (count - 1))) : kNaN);
   }
   return b;
 }
 
-cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const TrainingFigureOptions& opt) {
+cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos,
+                             const TrainingFigureOptions& opt) {
   if (algos.empty()) throw std::runtime_error("training figure: no runs");
   const double s = opt.size.supersample;
-  cv::Mat canvas(static_cast<int>(opt.size.height_px * s), static_cast<int>(opt.size.width_px * s), CV_8UC3, kWhite);
+  cv::Mat canvas(static_cast<int>(opt.size.height_px * s), static_cast<int>(opt.size.width_px * s),
+                 CV_8UC3, kWhite);
   std::vector<BandCurve> bands;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const auto& a : algos) {
@@ -131,8 +136,9 @@ cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const Tr
   for (std::size_t i = 0; i < bands.size(); ++i) {
     ax.line(bands[i].x, bands[i].mean, paletteColour(i), 2.2);
     const int seeds = static_cast<int>(algos[i].seeds.size());
-    legend.push_back({algos[i].label + " (" + std::to_string(seeds) + (seeds == 1 ? " seed)" : " seeds)"),
-                      paletteColour(i), LineStyle::kSolid, true, Marker::kNone, true});
+    legend.push_back(
+        {algos[i].label + " (" + std::to_string(seeds) + (seeds == 1 ? " seed)" : " seeds)"),
+         paletteColour(i), LineStyle::kSolid, true, Marker::kNone, true});
   }
   ax.drawFrame();
   ax.legend(legend, Corner::kAuto, 0.22);

@@ -15,8 +15,8 @@ namespace plot {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const cv::Scalar kGoalColour(0, 170, 255);    // amber
-const cv::Scalar kJoinColour(60, 160, 30);    // green
+const cv::Scalar kGoalColour(0, 170, 255);  // amber
+const cv::Scalar kJoinColour(60, 160, 30);  // green
 const cv::Scalar kCrashColour(30, 30, 30);
 
 struct Track {
@@ -38,7 +38,8 @@ bool scheduledRemoval(const std::optional<sim::Scenario>& sc, int id, int step) 
 
 }  // namespace
 
-cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const TrajectoryFigureOptions& opt) {
+cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory,
+                               const TrajectoryFigureOptions& opt) {
   if (trajectory.empty()) throw std::runtime_error("trajectory figure: empty trajectory");
   const double s = opt.size.supersample;
   const int W = opt.size.width_px, H = opt.size.height_px;
@@ -157,7 +158,8 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
       any_joined = true;
       top.marker(c.pos_m.x, c.pos_m.y, Marker::kTriangleFilled, kJoinColour, 14.0);
       side.marker(c.pos_m.x, c.pos_m.z, Marker::kTriangleFilled, kJoinColour, 14.0);
-      top.text(c.pos_m.x, c.pos_m.y, fmt::format("{} joined @{}", c.id, c.step), kJoinColour, 10.0, 16.0);
+      top.text(c.pos_m.x, c.pos_m.y, fmt::format("{} joined @{}", c.id, c.step), kJoinColour, 10.0,
+               16.0);
       continue;
     }
     const bool removed = scheduledRemoval(opt.scenario, c.id, c.step);
@@ -187,7 +189,8 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
     if (polygon && alive.size() >= 3) {
       std::vector<const metrics::UavSample*> ring(alive.begin(), alive.end());
       std::sort(ring.begin(), ring.end(), [&](auto* a, auto* b) {
-        return std::atan2(a->pos_m.y - c.y, a->pos_m.x - c.x) < std::atan2(b->pos_m.y - c.y, b->pos_m.x - c.x);
+        return std::atan2(a->pos_m.y - c.y, a->pos_m.x - c.x) <
+               std::atan2(b->pos_m.y - c.y, b->pos_m.x - c.x);
       });
       std::vector<double> px, py;
       for (const auto* u : ring) {
@@ -219,20 +222,28 @@ cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const Traj
   for (const auto& [id, col] : colour_of) uavs.push_back({fmt::format("UAV {}", id), col});
   symbols.push_back({"start", kBlack, LineStyle::kSolid, false, Marker::kCircle});
   symbols.push_back({"end", kBlack, LineStyle::kSolid, false, Marker::kCircleFilled});
-  if (any_slot) symbols.push_back({"slot at end", kBlack, LineStyle::kSolid, false, Marker::kSquare});
+  if (any_slot)
+    symbols.push_back({"slot at end", kBlack, LineStyle::kSolid, false, Marker::kSquare});
   symbols.push_back({fmt::format("R = {:.2f} m ring", opt.radius_m), kGrey, LineStyle::kDashed});
   symbols.push_back({"centroid", kBlack, LineStyle::kDotted});
-  if (opt.scenario && !opt.scenario->waypoints.empty()) symbols.push_back({"goal (waypoint)", kGoalColour, LineStyle::kSolid, false, Marker::kStar});
-  if (any_removed) symbols.push_back({"removed (event)", kRed, LineStyle::kSolid, false, Marker::kX});
-  if (any_crashed) symbols.push_back({opt.scenario ? "crashed" : "lost", kCrashColour, LineStyle::kSolid, false, Marker::kX});
-  if (any_joined) symbols.push_back({"joined (event)", kJoinColour, LineStyle::kSolid, false, Marker::kTriangleFilled});
+  if (opt.scenario && !opt.scenario->waypoints.empty())
+    symbols.push_back({"goal (waypoint)", kGoalColour, LineStyle::kSolid, false, Marker::kStar});
+  if (any_removed)
+    symbols.push_back({"removed (event)", kRed, LineStyle::kSolid, false, Marker::kX});
+  if (any_crashed)
+    symbols.push_back(
+        {opt.scenario ? "crashed" : "lost", kCrashColour, LineStyle::kSolid, false, Marker::kX});
+  if (any_joined)
+    symbols.push_back(
+        {"joined (event)", kJoinColour, LineStyle::kSolid, false, Marker::kTriangleFilled});
   // Split the UAV list into columns of at most the symbol count so many UAVs still fit.
   const int legend_y = static_cast<int>((side_h + 10) * s);
   int legend_x = static_cast<int>((left_w + 80) * s);
   const std::size_t per_col = std::max<std::size_t>(symbols.size(), 6);
   for (std::size_t i = 0; i < uavs.size(); i += per_col) {
-    std::vector<LegendEntry> col(uavs.begin() + static_cast<long>(i),
-                                 uavs.begin() + static_cast<long>(std::min(uavs.size(), i + per_col)));
+    std::vector<LegendEntry> col(
+        uavs.begin() + static_cast<long>(i),
+        uavs.begin() + static_cast<long>(std::min(uavs.size(), i + per_col)));
     drawLegend(canvas, col, {legend_x, legend_y}, s);
     legend_x += legendSize(col, s).width + static_cast<int>(12 * s);
   }

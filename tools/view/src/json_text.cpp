@@ -1,13 +1,14 @@
 #include "swarm_view/json_text.hpp"
 
-
 namespace swarm_view {
 
 namespace {
 constexpr const char* kHoleMarker = "<swarm_view json hole ";
 }  // namespace
 
-nlohmann::json JsonTemplate::hole(int k) { return kHoleMarker + std::to_string(k) + ">"; }
+nlohmann::json JsonTemplate::hole(int k) {
+  return kHoleMarker + std::to_string(k) + ">";
+}
 
 JsonTemplate::JsonTemplate(const nlohmann::json& j) {
   const std::string text = j.dump();

@@ -34,9 +34,13 @@ json stamp(double t_s) {
 // What the scene draws travels rounded (kSceneResolution_m, kSceneColourStep): a double
 // prints with up to 17 digits, a rounded one with its few (the division, not a multiplication
 // by the inverse, makes the result the double nearest the short decimal).
-double roundTo(double v, double step) { return std::round(v / step) * step; }
+double roundTo(double v, double step) {
+  return std::round(v / step) * step;
+}
 constexpr double kSceneColourStep = 1e-3;
-json vec(double x, double y, double z) { return {{"x", x}, {"y", y}, {"z", z}}; }
+json vec(double x, double y, double z) {
+  return {{"x", x}, {"y", y}, {"z", z}};
+}
 json point(double x, double y, double z) {  // a scene position, rounded
   const double r = kSceneResolution_m;
   return vec(roundTo(x, r), roundTo(y, r), roundTo(z, r));
@@ -57,12 +61,24 @@ json uavColour(int id, double a = 1.0) {
   const double x = 1.0 - std::fabs(std::fmod(h, 2.0) - 1.0);
   double r = 0, g = 0, b = 0;
   switch (static_cast<int>(h)) {
-    case 0: r = 1, g = x; break;
-    case 1: r = x, g = 1; break;
-    case 2: g = 1, b = x; break;
-    case 3: g = x, b = 1; break;
-    case 4: r = x, b = 1; break;
-    default: r = 1, b = x; break;
+    case 0:
+      r = 1, g = x;
+      break;
+    case 1:
+      r = x, g = 1;
+      break;
+    case 2:
+      g = 1, b = x;
+      break;
+    case 3:
+      g = x, b = 1;
+      break;
+    case 4:
+      r = x, b = 1;
+      break;
+    default:
+      r = 1, b = x;
+      break;
   }
   return rgba(0.2 + 0.7 * r, 0.2 + 0.7 * g, 0.2 + 0.7 * b, a);
 }
@@ -105,25 +121,48 @@ json line(int type, int points_hole, const json& colour, double thickness) {
 constexpr int kLineStrip = 0, kLineLoop = 1, kLineList = 2;
 constexpr int kDeleteAll = 1;
 
-json numberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json numberOrNull(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
-std::string uavFrame(int id) { return "uav_" + std::to_string(id); }
+std::string uavFrame(int id) {
+  return "uav_" + std::to_string(id);
+}
 
 }  // namespace
 
 std::string describeEvent(const msg::SimEvent& e) {
   const char* what = "event";
   switch (e.kind()) {
-    case msg::EVENT_REMOVED: what = "removed"; break;
-    case msg::EVENT_ADDED: what = "joined"; break;
-    case msg::EVENT_CRASHED: what = "crashed"; break;
-    case msg::EVENT_COLLIDED: what = "collided"; break;
-    case msg::EVENT_LAGGING: what = "lagging"; break;
-    case msg::EVENT_FAILED: what = "failed (silent)"; break;
-    case msg::EVENT_STARTED: what = "simulator started"; break;
-    case msg::EVENT_FINISHED: what = "run finished"; break;
-    case msg::EVENT_READMITTED: what = "re-admitted"; break;
-    default: break;
+    case msg::EVENT_REMOVED:
+      what = "removed";
+      break;
+    case msg::EVENT_ADDED:
+      what = "joined";
+      break;
+    case msg::EVENT_CRASHED:
+      what = "crashed";
+      break;
+    case msg::EVENT_COLLIDED:
+      what = "collided";
+      break;
+    case msg::EVENT_LAGGING:
+      what = "lagging";
+      break;
+    case msg::EVENT_FAILED:
+      what = "failed (silent)";
+      break;
+    case msg::EVENT_STARTED:
+      what = "simulator started";
+      break;
+    case msg::EVENT_FINISHED:
+      what = "run finished";
+      break;
+    case msg::EVENT_READMITTED:
+      what = "re-admitted";
+      break;
+    default:
+      break;
   }
   std::string out = "step " + std::to_string(e.step()) + ": ";
   if (e.id() != 0xFFFF) out += "uav " + std::to_string(e.id()) + " ";
@@ -260,8 +299,8 @@ Metrics SwarmModel::metrics() const {
   m.live = static_cast<int>(frame.uavs.size());
   m.last_event = last_event_;
   const double radius = have_mission_ ? mission_.radius_m() : 0.0;
-  const auto series = metrics::swarmErrorSeries({frame}, radius,
-                                                metrics::coreSlotGeometry(shape()));
+  const auto series =
+      metrics::swarmErrorSeries({frame}, radius, metrics::coreSlotGeometry(shape()));
   m.swarm_error_m = series.front().swarm_error_m;
   m.slot_error_m = series.front().slot_error_m;
   return m;
@@ -338,10 +377,10 @@ void SwarmModel::buildUavText(int id, const Uav& u) const {
 
   // The slot marker and a line from the UAV to it.
   json slot = entity("slot_" + std::to_string(id), "world", false);
-  slot["spheres"].push_back({{"pose", {{"position", JsonTemplate::hole(kPositionHole)},
-                                       {"orientation", quatZ(0.0)}}},
-                             {"size", vec(kSlotMarker_m, kSlotMarker_m, kSlotMarker_m)},
-                             {"color", uavColour(id, 0.35)}});
+  slot["spheres"].push_back(
+      {{"pose", {{"position", JsonTemplate::hole(kPositionHole)}, {"orientation", quatZ(0.0)}}},
+       {"size", vec(kSlotMarker_m, kSlotMarker_m, kSlotMarker_m)},
+       {"color", uavColour(id, 0.35)}});
   slot["lines"].push_back(line(kLineList, kEndsHole, uavColour(id, 0.5), 1.0));
   slot["metadata"].push_back({{"key", "slot"}, {"value", std::to_string(u.slot)}});
   t.slot_marker = JsonTemplate(slot);
@@ -365,9 +404,8 @@ std::string SwarmModel::sceneText() const {
   // A foxglove.SceneUpdate {"deletions": [...], "entities": [...]}. Every update replaces the
   // whole scene (delete all, then every entity): the entities of UAVs that are gone disappear.
   if (deletions_.empty()) {
-    const json deletion = {{"timestamp", JsonTemplate::hole(kStampHole)},
-                           {"type", kDeleteAll},
-                           {"id", ""}};
+    const json deletion = {
+        {"timestamp", JsonTemplate::hole(kStampHole)}, {"type", kDeleteAll}, {"id", ""}};
     deletions_ = JsonTemplate(json{{"deletions", json::array({deletion})},
                                    {"entities", JsonTemplate::hole(kPointsHole)}});
   }

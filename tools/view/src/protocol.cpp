@@ -8,12 +8,9 @@ using nlohmann::json;
 
 std::string serverInfoJson(const std::string& name, const std::string& session_id,
                            const std::vector<std::string>& capabilities) {
-  return json{{"op", "serverInfo"},
-              {"name", name},
-              {"capabilities", capabilities},
-              {"supportedEncodings", json::array()},
-              {"metadata", json::object()},
-              {"sessionId", session_id}}
+  return json{{"op", "serverInfo"},           {"name", name},
+              {"capabilities", capabilities}, {"supportedEncodings", json::array()},
+              {"metadata", json::object()},   {"sessionId", session_id}}
       .dump();
 }
 
@@ -143,8 +140,8 @@ void ClientProtocol::onBinary(std::size_t bytes) {
 void ClientProtocol::subscribe(const void* json_subscriptions) {
   for (const auto& s : *static_cast<const json*>(json_subscriptions)) {
     std::uint32_t sub_id = 0, channel_id = 0;
-    if (!s.is_object() || !s.contains("id") || !s.contains("channelId") ||
-        !asId(s["id"], sub_id) || !asId(s["channelId"], channel_id)) {
+    if (!s.is_object() || !s.contains("id") || !s.contains("channelId") || !asId(s["id"], sub_id) ||
+        !asId(s["channelId"], channel_id)) {
       error("subscribe: each subscription needs integer 'id' and 'channelId'");
       continue;
     }
@@ -231,7 +228,9 @@ void ClientProtocol::setParameters(const json& msg) {
   if (!names.empty()) parameterValues(names, msg.value("id", json()));
 }
 
-void ClientProtocol::time(std::uint64_t timestamp_ns) { queue_.push({true, timeMessage(timestamp_ns)}); }
+void ClientProtocol::time(std::uint64_t timestamp_ns) {
+  queue_.push({true, timeMessage(timestamp_ns)});
+}
 
 bool ClientProtocol::subscribed(std::uint32_t channel_id) const {
   return by_channel_.count(channel_id) != 0;

@@ -26,7 +26,8 @@ void ReplayTimeline::moveTo(double t_s) {
   position_s_ = std::clamp(t_s, startS(), endS());
   // The last frame at or before the position.
   const auto it = std::upper_bound(times_.begin(), times_.end(), position_s_);
-  const std::size_t k = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - times_.begin() - 1));
+  const std::size_t k =
+      static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - times_.begin() - 1));
   if (k != frame_) ++revision_;
   frame_ = k;
 }
@@ -56,7 +57,9 @@ bool ReplayTimeline::seek(double t_s) {
   return true;
 }
 
-void ReplayTimeline::seekFrame(std::size_t k) { seek(times_[std::min(k, times_.size() - 1)]); }
+void ReplayTimeline::seekFrame(std::size_t k) {
+  seek(times_[std::min(k, times_.size() - 1)]);
+}
 
 void ReplayTimeline::advance(double wall_dt_s) {
   if (!playing_ || !(wall_dt_s > 0.0)) return;
@@ -96,12 +99,15 @@ ReplayRun loadReplayRun(const std::string& dir, std::optional<sim::Scenario> sce
       for (std::size_t r = 0; r < t.rowCount(); ++r) {
         if (!std::isfinite(step[r]) || !std::isfinite(wp[r]) || !std::isfinite(x[r]) ||
             !std::isfinite(y[r]) || !std::isfinite(z[r]))
-          throw std::runtime_error(ground + ": data row " + std::to_string(r + 1) + ": non-finite value");
-        run.targets.push_back({static_cast<int>(step[r]), static_cast<int>(wp[r]), {x[r], y[r], z[r]}});
+          throw std::runtime_error(ground + ": data row " + std::to_string(r + 1) +
+                                   ": non-finite value");
+        run.targets.push_back(
+            {static_cast<int>(step[r]), static_cast<int>(wp[r]), {x[r], y[r], z[r]}});
       }
     } catch (const std::exception& e) {
       run.targets.clear();
-      run.warning = std::string(e.what()) + " (no waypoint track; the scenario's first waypoint if given)";
+      run.warning =
+          std::string(e.what()) + " (no waypoint track; the scenario's first waypoint if given)";
     }
   }
   return run;
@@ -140,13 +146,15 @@ void ReplayScene::feed(std::size_t k) {
     }
     c.radius_m(run_.scenario ? run_.scenario->radius_m : 0.0);
     c.shape(flight_node::shapeToWire(run_.scenario ? run_.scenario->shape
-                                                    : flight::FormationShape::kPolygon));
+                                                   : flight::FormationShape::kPolygon));
     model_.onMission(c);
   }
   if (k > 0) {
     for (const auto& change : metrics::topologyChanges({run_.trajectory[k - 1], f})) {
-      const std::string what = change.kind == metrics::TopologyChange::Kind::kJoined ? " joined" : " lost";
-      model_.onNote("step " + std::to_string(change.step) + ": uav " + std::to_string(change.id) + what);
+      const std::string what =
+          change.kind == metrics::TopologyChange::Kind::kJoined ? " joined" : " lost";
+      model_.onNote("step " + std::to_string(change.step) + ": uav " + std::to_string(change.id) +
+                    what);
       if (change.kind == metrics::TopologyChange::Kind::kLost) model_.drop(change.id);
     }
   }

@@ -29,7 +29,8 @@ constexpr int kMaxChannels = 16;
 constexpr std::size_t kMaxLatencySamples = 1000000;
 std::int64_t wallNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch()).count();
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 }  // namespace
 
@@ -65,11 +66,14 @@ struct Server::Impl {
 class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(Impl& server, tcp::socket socket)
-      : server_(server), ws_(std::move(socket)), proto_(server.channels, server.opts.queue_frames, server.opts.parameters) {}
+      : server_(server),
+        ws_(std::move(socket)),
+        proto_(server.channels, server.opts.queue_frames, server.opts.parameters) {}
 
   ~WsSession() {
     for (const auto& c : server_.channels) {
-      if (proto_.subscribed(c.id)) server_.subscribers[static_cast<std::size_t>(server_.slot(c.id))]--;
+      if (proto_.subscribed(c.id))
+        server_.subscribers[static_cast<std::size_t>(server_.slot(c.id))]--;
     }
     server_.dropped_closed += proto_.queue().dropped();
     server_.errors_closed += proto_.errors();
@@ -79,10 +83,9 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
   void start() {
     server_.clients++;
     // Read the upgrade request first: the client must offer our subprotocol.
-    http::async_read(ws_.next_layer(), buffer_, request_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                       self->onRequest(ec);
-                     });
+    http::async_read(
+        ws_.next_layer(), buffer_, request_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRequest(ec); });
   }
 
   void publish(std::uint32_t channel_id, std::uint64_t ts, const std::string& payload,
@@ -115,9 +118,8 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
       res.set(http::field::server, "swarm_view");
     }));
     ws_.read_message_max(kMaxClientMessage);
-    ws_.async_accept(request_, [self = shared_from_this()](beast::error_code e) {
-      self->onAccept(e);
-    });
+    ws_.async_accept(request_,
+                     [self = shared_from_this()](beast::error_code e) { self->onAccept(e); });
   }
 
   void reject(const std::string& why) {
@@ -127,11 +129,11 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
     res->body() = why;
     res->prepare_payload();
     res->keep_alive(false);
-    http::async_write(ws_.next_layer(), *res,
-                      [self = shared_from_this(), res](beast::error_code, std::size_t) {
-                        beast::error_code ignored;
-                        self->ws_.next_layer().socket().shutdown(tcp::socket::shutdown_send, ignored);
-                      });
+    http::async_write(
+        ws_.next_layer(), *res, [self = shared_from_this(), res](beast::error_code, std::size_t) {
+          beast::error_code ignored;
+          self->ws_.next_layer().socket().shutdown(tcp::socket::shutdown_send, ignored);
+        });
   }
 
   void log(const std::string& what) const {
@@ -142,7 +144,8 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
     if (ec) return;
     open_ = true;
     number_ = server_.next_client++;
-    log("connected from " + beast::get_lowest_layer(ws_).socket().remote_endpoint(ec).address().to_string());
+    log("connected from " +
+        beast::get_lowest_layer(ws_).socket().remote_endpoint(ec).address().to_string());
     proto_.open(server_.opts.name, server_.session_id, server_.opts.capabilities);
     flush();
     read();
@@ -185,18 +188,18 @@ class Server::Impl::WsSession : public std::enable_shared_from_this<WsSession> {
     if (!proto_.queue().pop(current_)) return;
     writing_ = true;
     ws_.binary(current_.binary);
-    ws_.async_write(net::buffer(current_.data),
-                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                      self->writing_ = false;
-                      if (ec) {
-                        self->open_ = false;
-                        return;
-                      }
-                      auto& lat = self->server_.latency_ms;
-                      if (self->current_.origin_ns > 0 && lat.size() < kMaxLatencySamples)
-                        lat.push_back(1e-6 * static_cast<double>(wallNs() - self->current_.origin_ns));
-                      self->flush();
-                    });
+    ws_.async_write(
+        net::buffer(current_.data), [self = shared_from_this()](beast::error_code ec, std::size_t) {
+          self->writing_ = false;
+          if (ec) {
+            self->open_ = false;
+            return;
+          }
+          auto& lat = self->server_.latency_ms;
+          if (self->current_.origin_ns > 0 && lat.size() < kMaxLatencySamples)
+            lat.push_back(1e-6 * static_cast<double>(wallNs() - self->current_.origin_ns));
+          self->flush();
+        });
   }
 
   Impl& server_;
@@ -222,10 +225,11 @@ constexpr Route kRoutes[] = {
     {"/", "index.html", "text/html; charset=utf-8"},
     {"/index.html", "index.html", "text/html; charset=utf-8"},
     {"/app.js", "app.js", "text/javascript; charset=utf-8"},
-    {"/three.module.js", "node_modules/three/build/three.module.js", "text/javascript; charset=utf-8"},
-    {"/three.core.js", "node_modules/three/build/three.core.js", "text/javascript; charset=utf-8"},
-    {"/addons/controls/OrbitControls.js", "node_modules/three/examples/jsm/controls/OrbitControls.js",
+    {"/three.module.js", "node_modules/three/build/three.module.js",
      "text/javascript; charset=utf-8"},
+    {"/three.core.js", "node_modules/three/build/three.core.js", "text/javascript; charset=utf-8"},
+    {"/addons/controls/OrbitControls.js",
+     "node_modules/three/examples/jsm/controls/OrbitControls.js", "text/javascript; charset=utf-8"},
 };
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
@@ -245,8 +249,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void respond() {
-    auto res = std::make_shared<http::response<http::string_body>>(http::status::ok,
-                                                                   request_.version());
+    auto res =
+        std::make_shared<http::response<http::string_body>>(http::status::ok, request_.version());
     res->set(http::field::server, "swarm_view");
     res->set(http::field::cache_control, "no-cache");
     res->keep_alive(request_.keep_alive());
@@ -278,15 +282,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     }
     res->prepare_payload();
     if (request_.method() == http::verb::head) res->body().clear();
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
-      if (ec) return;
-      if (res->keep_alive()) {
-        self->read();
-      } else {
-        beast::error_code ignored;
-        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-      }
-    });
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
+                        if (ec) return;
+                        if (res->keep_alive()) {
+                          self->read();
+                        } else {
+                          beast::error_code ignored;
+                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                        }
+                      });
   }
 
   beast::tcp_stream stream_;
@@ -336,12 +341,14 @@ Server::Server(ServerOptions options, std::vector<Channel> channels) : impl_(new
   if (channels.size() > kMaxChannels) throw std::runtime_error("too many channels");
   impl_->opts = std::move(options);
   impl_->channels = std::move(channels);
-  impl_->session_id = std::to_string(
-      std::chrono::duration_cast<std::chrono::milliseconds>(
-          std::chrono::system_clock::now().time_since_epoch()).count());
+  impl_->session_id = std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                         std::chrono::system_clock::now().time_since_epoch())
+                                         .count());
 }
 
-Server::~Server() { stop(); }
+Server::~Server() {
+  stop();
+}
 
 void Server::start() {
   listen(impl_->ws_acceptor, impl_->opts.bind, impl_->opts.ws_port, "WebSocket");
@@ -359,7 +366,9 @@ void Server::stop() {
   impl_->thread.join();
 }
 
-std::uint16_t Server::wsPort() const { return impl_->ws_acceptor.local_endpoint().port(); }
+std::uint16_t Server::wsPort() const {
+  return impl_->ws_acceptor.local_endpoint().port();
+}
 std::uint16_t Server::httpPort() const {
   return impl_->http_acceptor.is_open() ? impl_->http_acceptor.local_endpoint().port() : 0;
 }
@@ -406,7 +415,8 @@ LatencySummary Server::latency() const {
   if (v.empty()) return out;
   std::sort(v.begin(), v.end());
   const auto at = [&](double q) {
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+    return v[std::min(v.size() - 1,
+                      static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
   };
   out.median_ms = at(0.5);
   out.p99_ms = at(0.99);

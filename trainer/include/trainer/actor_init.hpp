@@ -30,6 +30,7 @@ struct ActorInitInfo {
 /// UAV and this one has more, an MLP actor's first-layer weights on the neighbour inputs
 /// (which the source never saw non-zero, so never trained) are set to zero: the new actor
 /// then flies each UAV exactly like the source actor until training changes it.
-ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, int uavs, Actor& actor);
+ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, int uavs,
+                            Actor& actor);
 
 }  // namespace trainer

@@ -22,7 +22,8 @@ class Adam {
       double sq = 0.0;
       for (float x : g) sq += static_cast<double>(x) * static_cast<double>(x);
       const double norm = std::sqrt(sq);
-      if (norm > static_cast<double>(clip_norm)) scale = static_cast<float>(static_cast<double>(clip_norm) / norm);
+      if (norm > static_cast<double>(clip_norm))
+        scale = static_cast<float>(static_cast<double>(clip_norm) / norm);
     }
     ++t_;
     const float bc1 = 1.0f - std::pow(beta1_, static_cast<float>(t_));

@@ -18,12 +18,12 @@ struct AlgoConfig {
   // scratch: no PID is constructed or called anywhere in training or evaluation).
   std::string teacher = "pid";
   float gamma = 0.99f;
-  float tau = 0.005f;          // soft target update
+  float tau = 0.005f;  // soft target update
   float actor_lr = 1e-4f;
   float critic_lr = 1e-3f;
   int batch = 256;
   std::size_t buffer_transitions = 1000000;  // agent transitions (rows = this / N)
-  long long warmup_random_steps = 3000;   // env steps of warm-up data collection
+  long long warmup_random_steps = 3000;      // env steps of warm-up data collection
   // Warm-up policy: "random" (uniform actions, L2F) or "pid" (the flight core's PID
   // fallback + Gaussian noise pid_noise; its clean commands also train the actor by
   // behaviour cloning, bc_updates_per_step per env step; the second half of the warm-up
@@ -36,9 +36,9 @@ struct AlgoConfig {
   // without it the RL phase destroyed the cloned policy, see trainer/README.md).
   bool bc_during_rl = false;
   float bc_rl_updates_per_step = -1.0f;  // BC rate after the warm-up (-1: bc_updates_per_step)
-  long long warmup_critic_steps = 3000;   // no updates before this many env steps
-  long long warmup_actor_steps = 6000;    // no actor updates before this many env steps
-  float updates_per_step = 1.0f;          // gradient updates per env step (all groups)
+  long long warmup_critic_steps = 3000;  // no updates before this many env steps
+  long long warmup_actor_steps = 6000;   // no actor updates before this many env steps
+  float updates_per_step = 1.0f;         // gradient updates per env step (all groups)
   // Update-to-data ratio in L2F's terms (0 = off; then updates_per_step / policy_delay
   // rule): one critic update every critic_every env steps, one actor (+ target) update
   // every actor_every env steps (a multiple of critic_every). They set updates_per_step =
@@ -84,22 +84,22 @@ struct AlgoConfig {
   // value of staying alive, alive_bonus / (1 - gamma), the critic starts at the level it would
   // otherwise take ~1/(1 - gamma) target time constants to reach by bootstrapping.
   float critic_init_q = 0.0f;
-  bool twin_critics = true;               // TD3: min of two critics
-  int policy_delay = 2;                   // TD3: actor and targets every d critic updates
-  float target_noise = 0.2f;              // TD3 target smoothing std
+  bool twin_critics = true;   // TD3: min of two critics
+  int policy_delay = 2;       // TD3: actor and targets every d critic updates
+  float target_noise = 0.2f;  // TD3 target smoothing std
   float target_noise_clip = 0.5f;
-  float grad_clip = 0.0f;                 // global-norm clip (0 = off)
+  float grad_clip = 0.0f;  // global-norm clip (0 = off)
   NoiseConfig noise{};
   // PER (used by per-* algorithms).
   float per_alpha = 0.6f;
   float per_beta_start = 0.4f;
-  long long per_beta_steps = 0;           // 0: anneal over the whole run
+  long long per_beta_steps = 0;  // 0: anneal over the whole run
   float per_eps = 1e-6f;
   // Evaluation.
   long long eval_every_steps = 20000;
   int eval_episodes = 10;
   long long checkpoint_every_steps = 50000;
-  long long total_steps = 300000;         // env steps (overridden by --steps)
+  long long total_steps = 300000;  // env steps (overridden by --steps)
 };
 
 struct NetworkConfig {
@@ -107,9 +107,10 @@ struct NetworkConfig {
   std::vector<int> critic_hidden{64, 64};
   int dk = 16;
   int dh = 16;
-  std::string attention = "distance";  // distance (dn = 3) | kinematic (dn = 6)
+  std::string attention = "distance";      // distance (dn = 3) | kinematic (dn = 6)
   std::string critic_activation = "relu";  // hidden layers: relu | tanh (L2F)
-  std::string actor_activation = "relu";   // hidden layers: relu (the flight core's) | tanh (trainer only, no .qw)
+  std::string actor_activation =
+      "relu";  // hidden layers: relu (the flight core's) | tanh (trainer only, no .qw)
 };
 
 struct TrainConfig {
@@ -133,7 +134,11 @@ enum class Algo { kMaddpg, kPerMaddpg, kMaddpgGat, kPerMaddpgGat, kTd3 };
 Algo parseAlgo(const std::string& name);  // throws std::invalid_argument
 const char* algoName(Algo a);             // "PER-MADDPG-GAT" etc.
 const char* algoFlag(Algo a);             // "per-maddpg-gat" etc. (what --algo takes)
-inline bool algoUsesPer(Algo a) { return a == Algo::kPerMaddpg || a == Algo::kPerMaddpgGat; }
-inline bool algoUsesGat(Algo a) { return a == Algo::kMaddpgGat || a == Algo::kPerMaddpgGat; }
+inline bool algoUsesPer(Algo a) {
+  return a == Algo::kPerMaddpg || a == Algo::kPerMaddpgGat;
+}
+inline bool algoUsesGat(Algo a) {
+  return a == Algo::kMaddpgGat || a == Algo::kPerMaddpgGat;
+}
 
 }  // namespace trainer

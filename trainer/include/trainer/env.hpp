@@ -29,11 +29,11 @@ struct EpisodeStats {
   double swarm_error_m = 0.0;  // E at the end of the episode (mean over the last 100 steps)
   double slot_error_m = 0.0;   // mean distance UAV -> slot, last 100 steps
   int steps = 0;
-  int uavs = 0;                // UAVs that flew the episode (varying N)
+  int uavs = 0;  // UAVs that flew the episode (varying N)
   bool crashed = false;
-  int settle_step = -1;        // first step after which E (N>1) or slot error (N=1) stays < 0.05
-  bool held = false;           // no crash and that metric < 0.05 m over the last 1 s (100 steps)
-  bool left_box = false;       // ended by env.terminate_dist_m (counted in crashed too)
+  int settle_step = -1;   // first step after which E (N>1) or slot error (N=1) stays < 0.05
+  bool held = false;      // no crash and that metric < 0.05 m over the last 1 s (100 steps)
+  bool left_box = false;  // ended by env.terminate_dist_m (counted in crashed too)
   std::array<double, 3> err_tail_m{};  // agent 0: mean signed p - p_slot over the last 100 steps
   double yaw_rate_tail = 0.0;          // agent 0: mean |omega_z| over the last 100 steps [rad/s]
 };
@@ -49,14 +49,14 @@ struct AgentSnapshot {
   std::array<double, 3> force_n{};  // disturbance force
   flight::Vec3f slot{};
   flight::Action prev_u{};
-  flight::TransitPlan plan{};  // env.transit reference (invalid: the slot is the goal)
+  flight::TransitPlan plan{};    // env.transit reference (invalid: the slot is the goal)
   flight::ActionHistory hist{};  // env.action_history
 };
 
 /// A group's full swarm state at one step: what an episode restarts from.
 struct SwarmSnapshot {
-  int live = 0;                      // agents 0..live-1 fly
-  int transit_clock = 0;             // steps since the group's transit plans started
+  int live = 0;                       // agents 0..live-1 fly
+  int transit_clock = 0;              // steps since the group's transit plans started
   std::vector<AgentSnapshot> agents;  // uavs entries (absent ones unused)
 };
 
@@ -81,7 +81,9 @@ class SwarmEnv {
   /// Normalised observations of group g, agent-major N x kObsDim.
   const float* obs(int g) const { return &obs_[static_cast<std::size_t>(g) * stride()]; }
   /// Critic agent order of group g (N x N, own agent first, then by distance).
-  const std::uint8_t* order(int g) const { return &order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)]; }
+  const std::uint8_t* order(int g) const {
+    return &order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)];
+  }
 
   /// Steps every group with actions (groups x N x 4, in [-1, 1]). Afterwards, for each
   /// group: rewards(g), nextObs(g), nextOrder(g) describe the transition, terminal(g) says
@@ -90,12 +92,21 @@ class SwarmEnv {
   void step(const float* actions);
   const float* rewards(int g) const { return &rew_[static_cast<std::size_t>(g * cfg_.uavs)]; }
   const float* nextObs(int g) const { return &next_obs_[static_cast<std::size_t>(g) * stride()]; }
-  const std::uint8_t* nextOrder(int g) const { return &next_order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)]; }
+  const std::uint8_t* nextOrder(int g) const {
+    return &next_order_[static_cast<std::size_t>(g * cfg_.uavs * cfg_.uavs)];
+  }
   /// Reward terms of the transition (N x kRewardTerms, reward.hpp), for relabelling.
-  const float* rewardTerms(int g) const { return &terms_[static_cast<std::size_t>(g * cfg_.uavs * kRewardTerms)]; }
-  /// Privileged state of the current (priv) and the transition's next (nextPriv) state, N x kPrivDim.
-  const float* priv(int g) const { return &priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)]; }
-  const float* nextPriv(int g) const { return &next_priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)]; }
+  const float* rewardTerms(int g) const {
+    return &terms_[static_cast<std::size_t>(g * cfg_.uavs * kRewardTerms)];
+  }
+  /// Privileged state of the current (priv) and the transition's next (nextPriv) state, N x
+  /// kPrivDim.
+  const float* priv(int g) const {
+    return &priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)];
+  }
+  const float* nextPriv(int g) const {
+    return &next_priv_[static_cast<std::size_t>(g * cfg_.uavs * kPrivDim)];
+  }
   /// New reward weights (curriculum) from the next step on.
   void setReward(const RewardConfig& r) { reward_cfg_ = r; }
   const RewardConfig& reward() const { return reward_cfg_; }
@@ -107,7 +118,9 @@ class SwarmEnv {
   /// Agents flying in group g's current episode (uavs unless uavs_min < uavs).
   int liveCount(int g) const { return live_n_[static_cast<std::size_t>(g)]; }
   /// N presence flags of group g (the replay's live mask).
-  const std::uint8_t* presentMask(int g) const { return &present_[static_cast<std::size_t>(g * cfg_.uavs)]; }
+  const std::uint8_t* presentMask(int g) const {
+    return &present_[static_cast<std::size_t>(g * cfg_.uavs)];
+  }
   /// Current swarm error E of group g [m].
   float swarmError(int g) const;
   /// Deterministic seeds for evaluation: group g of an evaluation env spawns from
@@ -119,15 +132,21 @@ class SwarmEnv {
   /// integrators, so call it once per env step while it is in use.
   void pidActions(float* out);
   /// Slot of agent i in group g (world, m).
-  const flight::Vec3f& slot(int g, int i) const { return slots_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
+  const flight::Vec3f& slot(int g, int i) const {
+    return slots_[static_cast<std::size_t>(g * cfg_.uavs + i)];
+  }
   /// Raw (unnormalised) observation of agent i in group g, as the onboard node builds it.
-  const flight::Observation& rawObs(int g, int i) const { return raw_[static_cast<std::size_t>(g * cfg_.uavs + i)]; }
+  const flight::Observation& rawObs(int g, int i) const {
+    return raw_[static_cast<std::size_t>(g * cfg_.uavs + i)];
+  }
 
   /// Collision replay (env_config.hpp): the stored pre-collision snapshots, how many were
   /// stored in all (the store keeps the last collision_replay_capacity), how many episodes
   /// started from one, and whether group g's current episode did.
   int collisionSnapshotCount() const { return static_cast<int>(coll_store_.size()); }
-  const SwarmSnapshot& collisionSnapshot(int k) const { return coll_store_[static_cast<std::size_t>(k)]; }
+  const SwarmSnapshot& collisionSnapshot(int k) const {
+    return coll_store_[static_cast<std::size_t>(k)];
+  }
   long long collisionSnapshotsStored() const { return coll_stored_; }
   long long episodesFromSnapshot() const { return coll_restarts_; }
   bool episodeFromSnapshot(int g) const { return from_snapshot_[static_cast<std::size_t>(g)] != 0; }
@@ -171,7 +190,8 @@ class SwarmEnv {
   std::vector<float> prev_goal_dist_;
   std::vector<EpisodeStats> running_, last_;
   std::vector<double> err_tail_, slot_tail_;
-  std::vector<std::array<double, 4>> diag_tail_;  // per group: agent 0's e_x, e_y, e_z, |omega_z| sums
+  std::vector<std::array<double, 4>>
+      diag_tail_;  // per group: agent 0's e_x, e_y, e_z, |omega_z| sums
   std::vector<int> tail_count_, settle_;
   std::vector<int> steps_;
   std::vector<int> live_n_;

@@ -10,16 +10,16 @@
 namespace trainer {
 
 struct EnvConfig {
-  int uavs = 5;          // agents per group (the critic's size)
+  int uavs = 5;  // agents per group (the critic's size)
   // Varying swarm size (beyond the paper): each episode of a group flies n ~ U{uavs_min..uavs}
   // UAVs in the n-gon; the others are absent (parked, zero observation, zero action, never
   // sampled). 0 = always uavs.
   int uavs_min = 0;
   int groups = 4;
-  int episode_steps = 500;        // 5 s at 100 Hz (paper Table 1)
-  float radius_m = 0.3f;          // pentagon circumradius R
+  int episode_steps = 500;                          // 5 s at 100 Hz (paper Table 1)
+  float radius_m = 0.3f;                            // pentagon circumradius R
   std::array<float, 3> centre_m{0.0f, 0.0f, 1.0f};  // formation centre (paper target)
-  double spawn_half_width_m = 2.0;  // random initial x, y in [-w, w]
+  double spawn_half_width_m = 2.0;                  // random initial x, y in [-w, w]
   double spawn_z_min_m = 0.5;
   double spawn_z_max_m = 1.5;
   double min_separation_m = 0.3;

@@ -56,7 +56,10 @@ class Learner {
   /// Slow moving average of the actor (algo.eval_ema_tau per actor update; eval_policy ema).
   Actor& actorEma() { return actor_ema_; }
   /// Freezes the current actor as the anchor mu_0 (algo.anchor_init_alpha > 0).
-  void setAnchorFromActor() { anchor_ = actor_; has_anchor_ = true; }
+  void setAnchorFromActor() {
+    anchor_ = actor_;
+    has_anchor_ = true;
+  }
   bool hasAnchor() const { return has_anchor_; }
   void setActorLr(float lr) { actor_opt_.setLr(lr); }
   float actorLr() const { return actor_opt_.lr(); }

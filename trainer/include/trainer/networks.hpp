@@ -19,7 +19,7 @@ struct ObsLayout {
   int nbr_feat = 6;
   int s_offset = 12;  // index of v in the self block; s = self[s_offset, s_offset + 6)
   int s_dim = 6;
-  int hist = 0;       // action history: the last hist actions (4 each, newest first) after the mask
+  int hist = 0;  // action history: the last hist actions (4 each, newest first) after the mask
   int dim() const { return self_dim + k * nbr_feat + k + 4 * hist; }
   int histOffset() const { return self_dim + k * nbr_feat + k; }
   int nbrOffset() const { return self_dim; }

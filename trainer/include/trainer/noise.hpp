@@ -26,10 +26,12 @@ class ExplorationNoise {
   ExplorationNoise(const NoiseConfig& cfg, int channels) : cfg_(cfg), state_(channels, 0.0f) {}
 
   float sigma(long long env_step) const {
-    const double f = cfg_.anneal_steps > 0
-                         ? std::min(1.0, static_cast<double>(env_step) / static_cast<double>(cfg_.anneal_steps))
-                         : 1.0;
-    return static_cast<float>(static_cast<double>(cfg_.sigma_start) + f * static_cast<double>(cfg_.sigma_end - cfg_.sigma_start));
+    const double f =
+        cfg_.anneal_steps > 0
+            ? std::min(1.0, static_cast<double>(env_step) / static_cast<double>(cfg_.anneal_steps))
+            : 1.0;
+    return static_cast<float>(static_cast<double>(cfg_.sigma_start) +
+                              f * static_cast<double>(cfg_.sigma_end - cfg_.sigma_start));
   }
   /// Noise for channel c (agent * act_dim + k) at this env step.
   float sample(int c, long long env_step, Rng& rng) {
@@ -43,7 +45,8 @@ class ExplorationNoise {
   }
   /// Resets the OU state of channels [first, first + count) (episode start).
   void resetChannels(int first, int count) {
-    for (int i = first; i < first + count && i < static_cast<int>(state_.size()); ++i) state_[static_cast<std::size_t>(i)] = 0.0f;
+    for (int i = first; i < first + count && i < static_cast<int>(state_.size()); ++i)
+      state_[static_cast<std::size_t>(i)] = 0.0f;
   }
 
  private:

@@ -27,7 +27,7 @@ struct ReplayConfig {
   float beta_start = 0.4f;  // importance-weight exponent, annealed to beta_end
   float beta_end = 1.0f;
   long long beta_steps = 1000000;  // gradient updates over which beta anneals
-  float eps = 1e-6f;        // p_i = |td_i| + eps, so no transition starves
+  float eps = 1e-6f;               // p_i = |td_i| + eps, so no transition starves
   // Store each agent transition's reward terms (reward.hpp, kRewardTerms floats) so that
   // relabel() can recompute the rewards when the curriculum changes the weights.
   bool store_reward_terms = false;
@@ -58,7 +58,9 @@ class ReplayBuffer {
   /// Recomputes every stored reward from its stored terms with weights c (requires
   /// store_reward_terms; absent agents keep reward 0).
   void relabel(const RewardConfig& c);
-  const float* rewardTerms(std::size_t row, int agent) const { return &terms_[idx(row, agent, kRewardTerms)]; }
+  const float* rewardTerms(std::size_t row, int agent) const {
+    return &terms_[idx(row, agent, kRewardTerms)];
+  }
 
   /// Draws batch samples (stratified over the priority mass when prioritised).
   void sample(int batch, long long update_step, Rng& rng, std::vector<ReplaySample>& out) const;
@@ -69,29 +71,45 @@ class ReplayBuffer {
   /// Exact sampling probability of leaf (row, agent) (for tests).
   double probability(std::size_t row, int agent) const;
 
-  std::size_t size() const { return size_; }        // rows filled
+  std::size_t size() const { return size_; }  // rows filled
   std::size_t transitions() const { return size_ * static_cast<std::size_t>(cfg_.agents); }
   /// Agent transitions that can be sampled (present agents only).
   std::size_t liveTransitions() const { return live_transitions_; }
   const ReplayConfig& config() const { return cfg_; }
 
-  const float* obs(std::size_t row, int agent) const { return &obs_[idx(row, agent, cfg_.obs_dim)]; }
-  const float* nextObs(std::size_t row, int agent) const { return &next_obs_[idx(row, agent, cfg_.obs_dim)]; }
-  const float* act(std::size_t row, int agent) const { return &act_[idx(row, agent, cfg_.act_dim)]; }
-  float reward(std::size_t row, int agent) const { return rew_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)]; }
+  const float* obs(std::size_t row, int agent) const {
+    return &obs_[idx(row, agent, cfg_.obs_dim)];
+  }
+  const float* nextObs(std::size_t row, int agent) const {
+    return &next_obs_[idx(row, agent, cfg_.obs_dim)];
+  }
+  const float* act(std::size_t row, int agent) const {
+    return &act_[idx(row, agent, cfg_.act_dim)];
+  }
+  float reward(std::size_t row, int agent) const {
+    return rew_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)];
+  }
   bool terminal(std::size_t row) const { return term_[row] != 0; }
   /// Whether agent was present (flying) in this row.
-  bool live(std::size_t row, int agent) const { return live_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)] != 0; }
+  bool live(std::size_t row, int agent) const {
+    return live_[row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)] !=
+           0;
+  }
   /// k-th agent in agent a's critic order.
-  int order(std::size_t row, int agent, int k) const { return ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
-  int nextOrder(std::size_t row, int agent, int k) const { return next_ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)]; }
+  int order(std::size_t row, int agent, int k) const {
+    return ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)];
+  }
+  int nextOrder(std::size_t row, int agent, int k) const {
+    return next_ord_[idx(row, agent, cfg_.agents) + static_cast<std::size_t>(k)];
+  }
 
   void save(std::ostream& os) const;
   void load(std::istream& is);
 
  private:
   std::size_t idx(std::size_t row, int agent, int dim) const {
-    return (row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)) * static_cast<std::size_t>(dim);
+    return (row * static_cast<std::size_t>(cfg_.agents) + static_cast<std::size_t>(agent)) *
+           static_cast<std::size_t>(dim);
   }
   ReplayConfig cfg_;
   std::size_t size_ = 0;

@@ -6,7 +6,8 @@
 //   r = alive_bonus + scale * (  - w_goal * d                      r_goal   (Table 1 w_dist)
 //                                + w_step * (d_prev - d)           r_step   (Table 1 w_prox)
 //                                - w_alt  * |z - z_g|              altitude (Table 1 w_h)
-//                                - w_vel  * ||v||                  velocity tracking, v_des = 0 (Table 1 w_v)
+//                                - w_vel  * ||v||                  velocity tracking, v_des = 0
+//                                (Table 1 w_v)
 //                                - w_att  * (|roll| + |pitch|)     r_att    (Table 1 w_pose)
 //                                - w_ang  * ||omega||              r_ang    (l_w, not in Table 1)
 //                                + w_yaw  * exp(-l_psi |yaw|)      r_yaw
@@ -55,24 +56,26 @@ struct RewardConfig {
   float q_vel = 0.0f;
   float q_omega = 0.0f;
   float q_act = 0.0f;
-  float q_yaw_rate = 0.0f;   // squared body yaw rate (a curriculum never changes it)
+  float q_yaw_rate = 0.0f;     // squared body yaw rate (a curriculum never changes it)
   bool ori_tilt_only = false;  // ori_cost: tilt (true) | quat (false, L2F)
 };
 
 struct RewardInput {
-  std::array<float, 3> pos_err_m{};   // p - p_slot after the step
-  float prev_dist_m = 0.0f;           // ||p - p_slot|| before the step
+  std::array<float, 3> pos_err_m{};  // p - p_slot after the step
+  float prev_dist_m = 0.0f;          // ||p - p_slot|| before the step
   std::array<float, 3> vel_m_s{};
   std::array<float, 3> omega_rad_s{};
   float roll_rad = 0.0f, pitch_rad = 0.0f, yaw_rad = 0.0f;
   float quat_w = 1.0f;
   std::array<float, 4> u{};
   std::array<float, 4> u_prev{};
-  float nearest_m = 1e9f;             // distance to the nearest other UAV (1e9: none)
+  float nearest_m = 1e9f;  // distance to the nearest other UAV (1e9: none)
   bool crashed = false;
 };
 
-inline float norm3(const std::array<float, 3>& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+inline float norm3(const std::array<float, 3>& a) {
+  return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
 
 /// Collision term c(d) in [-1, 0]: -1 below d_min, 0 at and above d_avoid, linear between.
 inline float collisionTerm(const RewardConfig& c, float d_m) {
@@ -101,8 +104,9 @@ inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
     du2 += du * du;
     u2 += in.u[static_cast<std::size_t>(k)] * in.u[static_cast<std::size_t>(k)];
   }
-  const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
-                      c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
+  const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) -
+                      c.w_alt * std::fabs(in.pos_err_m[2]) - c.w_vel * v -
+                      c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
                       c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 -
                       c.q_yaw_rate * in.omega_rad_s[2] * in.omega_rad_s[2];
   const float ori = c.ori_tilt_only ? 0.5f * (1.0f - std::cos(in.roll_rad) * std::cos(in.pitch_rad))
@@ -119,7 +123,9 @@ inline float combineReward(const RewardConfig& c, const RewardTerms& t) {
   return r;
 }
 
-inline float computeReward(const RewardConfig& c, const RewardInput& in) { return combineReward(c, rewardTerms(c, in)); }
+inline float computeReward(const RewardConfig& c, const RewardInput& in) {
+  return combineReward(c, rewardTerms(c, in));
+}
 
 /// Reward curriculum (L2F): every every_steps env steps the position weight q_pos is
 /// multiplied by pos_factor up to pos_cap, and q_vel and q_act by vel_act_factor up to
@@ -142,7 +148,8 @@ inline void curriculumStep(const CurriculumConfig& k, RewardConfig& c) {
 }
 
 /// The weights in force after env_steps steps from the configured start c0.
-inline RewardConfig curriculumAt(const CurriculumConfig& k, const RewardConfig& c0, long long env_steps) {
+inline RewardConfig curriculumAt(const CurriculumConfig& k, const RewardConfig& c0,
+                                 long long env_steps) {
   RewardConfig c = c0;
   if (k.every_steps > 0) {
     for (long long i = 0; i < env_steps / k.every_steps; ++i) curriculumStep(k, c);
@@ -160,17 +167,21 @@ inline int collAnnealStage(const RewardConfig& c0, long long env_steps, long lon
   const double span = static_cast<double>(c0.w_coll_anneal_frac) * static_cast<double>(total_steps);
   if (!(span > 0.0)) return kCollAnnealStages;
   const double stage = std::floor(static_cast<double>(env_steps) * kCollAnnealStages / span);
-  return stage >= kCollAnnealStages ? kCollAnnealStages : static_cast<int>(stage < 0.0 ? 0.0 : stage);
+  return stage >= kCollAnnealStages ? kCollAnnealStages
+                                    : static_cast<int>(stage < 0.0 ? 0.0 : stage);
 }
 
 /// w_coll in force after env_steps: c0.w_coll * stage / kCollAnnealStages.
 inline float collWeightAt(const RewardConfig& c0, long long env_steps, long long total_steps) {
   const int stage = collAnnealStage(c0, env_steps, total_steps);
-  return stage >= kCollAnnealStages ? c0.w_coll : c0.w_coll * static_cast<float>(stage) / static_cast<float>(kCollAnnealStages);
+  return stage >= kCollAnnealStages
+             ? c0.w_coll
+             : c0.w_coll * static_cast<float>(stage) / static_cast<float>(kCollAnnealStages);
 }
 
 /// Every scheduled weight in force after env_steps: the curriculum's and the annealed w_coll.
-inline RewardConfig rewardAt(const CurriculumConfig& k, const RewardConfig& c0, long long env_steps, long long total_steps) {
+inline RewardConfig rewardAt(const CurriculumConfig& k, const RewardConfig& c0, long long env_steps,
+                             long long total_steps) {
   RewardConfig c = curriculumAt(k, c0, env_steps);
   c.w_coll = collWeightAt(c0, env_steps, total_steps);
   return c;

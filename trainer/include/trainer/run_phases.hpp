@@ -22,16 +22,16 @@ struct RunOptions {
   std::string resume_dir;  // non-empty: continue the run stored there
   Algo algo = Algo::kPerMaddpgGat;
   std::uint64_t seed = 1;
-  long long steps = 0;     // 0: config's algo.total_steps
+  long long steps = 0;  // 0: config's algo.total_steps
   std::string command_line;
   // Beyond-paper switches (override the config when set).
-  std::string attention;   // "", distance, kinematic
-  int td3 = -1;            // -1 keep config, 0 plain DDPG critic, 1 twin + smoothing + delay
-  float obs_noise = -1.0f; // multiplier of L2F's noise levels (-1 keep config)
-  float randomise = -1.0f; // mass and motor-lag randomisation fraction (-1 keep config)
-  int groups = 0;          // 0 keep config
-  int uavs = 0;            // 0 keep config: agents per group (the critic's size)
-  int uavs_min = -1;       // -1 keep config: varying N, each episode flies U{uavs_min..uavs}
+  std::string attention;    // "", distance, kinematic
+  int td3 = -1;             // -1 keep config, 0 plain DDPG critic, 1 twin + smoothing + delay
+  float obs_noise = -1.0f;  // multiplier of L2F's noise levels (-1 keep config)
+  float randomise = -1.0f;  // mass and motor-lag randomisation fraction (-1 keep config)
+  int groups = 0;           // 0 keep config
+  int uavs = 0;             // 0 keep config: agents per group (the critic's size)
+  int uavs_min = -1;        // -1 keep config: varying N, each episode flies U{uavs_min..uavs}
   bool quiet = false;
 };
 
@@ -67,12 +67,13 @@ struct EvalResult {
   double swarm_error_m = 0.0;  // mean over episodes of E (last 100 steps)
   double slot_error_m = 0.0;
   double crash_rate = 0.0;
-  double settle_s = -1.0;      // mean settle time of the episodes that settled
-  int settled = 0;             // episodes with E (N>1) / slot error (N=1) < 0.05 m at the end, no crash
-  int held = 0;                // episodes without crash whose metric stayed < 0.05 m over the last 1 s
+  double settle_s = -1.0;  // mean settle time of the episodes that settled
+  int settled = 0;         // episodes with E (N>1) / slot error (N=1) < 0.05 m at the end, no crash
+  int held = 0;            // episodes without crash whose metric stayed < 0.05 m over the last 1 s
   int episodes = 0;
-  std::array<double, 3> abs_err_tail_m{};  // agent 0: mean over episodes of |mean signed error| per axis
-  double yaw_rate_tail = 0.0;              // agent 0: mean |omega_z| over the last 100 steps
+  std::array<double, 3>
+      abs_err_tail_m{};        // agent 0: mean over episodes of |mean signed error| per axis
+  double yaw_rate_tail = 0.0;  // agent 0: mean |omega_z| over the last 100 steps
   /// The pass criterion of issue 13: every episode held, none crashed.
   bool passes() const { return episodes > 0 && crash_rate == 0.0 && held == episodes; }
 };
@@ -91,7 +92,8 @@ bool finalEvalExported(const EvalResult& final_eval, bool stop_on_pass);
 /// replay rows the learner sees.
 class UpdateSchedule {
  public:
-  UpdateSchedule(const AlgoConfig& a, int groups, int agents) : a_(a), groups_(groups), agents_(agents) {}
+  UpdateSchedule(const AlgoConfig& a, int groups, int agents)
+      : a_(a), groups_(groups), agents_(agents) {}
   /// Updates due after the iteration that brought the run to env_steps_after, with
   /// replay_rows rows visible to the learner; credit is the carried fraction (checkpointed).
   int due(long long env_steps_after, std::size_t replay_rows, double& credit) const;
@@ -110,8 +112,9 @@ struct WeightChange {
   bool anneal = false;
   bool any() const { return curriculum || anneal; }
 };
-WeightChange weightChangeBetween(const CurriculumConfig& k, const RewardConfig& r, long long steps_before,
-                                 long long steps_after, long long total_steps);
+WeightChange weightChangeBetween(const CurriculumConfig& k, const RewardConfig& r,
+                                 long long steps_before, long long steps_after,
+                                 long long total_steps);
 /// Whether the run has scheduled weights at all (then the replay stores reward terms).
 bool hasScheduledWeights(const CurriculumConfig& k, const RewardConfig& r);
 
@@ -122,15 +125,15 @@ bool hasScheduledWeights(const CurriculumConfig& k, const RewardConfig& r);
 /// plan is fixed before the chunk starts, so one thread (collect, then learn) and two
 /// threads (both at once) compute the same thing.
 struct ChunkPlan {
-  int iterations = 0;                     // collection iterations in this chunk (the last may be shorter)
-  std::vector<int> updates;               // per iteration: learner updates due
-  std::vector<std::uint8_t> actor_on;     // per iteration: whether they may move the actor
+  int iterations = 0;        // collection iterations in this chunk (the last may be shorter)
+  std::vector<int> updates;  // per iteration: learner updates due
+  std::vector<std::uint8_t> actor_on;  // per iteration: whether they may move the actor
   int totalUpdates() const;
 };
 /// Collection iterations per chunk for chunk_steps env steps and groups sim groups.
 int chunkIterations(long long chunk_steps, int groups);
 /// The plan of the chunk that starts at env_steps (credit carried in and out).
-ChunkPlan planChunk(const UpdateSchedule& s, int iterations, int groups, long long env_steps, long long total_steps,
-                    std::size_t replay_rows, double& credit);
+ChunkPlan planChunk(const UpdateSchedule& s, int iterations, int groups, long long env_steps,
+                    long long total_steps, std::size_t replay_rows, double& credit);
 
 }  // namespace trainer

@@ -18,10 +18,10 @@
 namespace flight_node {
 
 struct CommsWatchdogConfig {
-  double period_s = 3.0;        // 0: off
-  double max_period_s = 60.0;   // the doubling stops here
-  double stall_gap_s = 0.5;     // a longer gap between loop turns: the process was stopped
-  bool network_profile = false; // a link check applies (--dds-profile)
+  double period_s = 3.0;         // 0: off
+  double max_period_s = 60.0;    // the doubling stops here
+  double stall_gap_s = 0.5;      // a longer gap between loop turns: the process was stopped
+  bool network_profile = false;  // a link check applies (--dds-profile)
 };
 
 enum class WatchdogDecision {

@@ -19,16 +19,27 @@ static_assert(static_cast<uint8_t>(flight::FormationShape::kLine) == swarm_msgs:
 static_assert(static_cast<uint8_t>(flight::FormationShape::kV) == swarm_msgs::msg::SHAPE_V);
 static_assert(static_cast<uint8_t>(flight::FormationShape::kGrid) == swarm_msgs::msg::SHAPE_GRID);
 
-inline uint8_t shapeToWire(flight::FormationShape shape) { return static_cast<uint8_t>(shape); }
+inline uint8_t shapeToWire(flight::FormationShape shape) {
+  return static_cast<uint8_t>(shape);
+}
 
 // kInvalidArgument (and *shape unchanged) for a code that names no shape.
 inline flight::Status shapeFromWire(uint8_t code, flight::FormationShape* shape) {
   switch (code) {
-    case swarm_msgs::msg::SHAPE_POLYGON: *shape = flight::FormationShape::kPolygon; break;
-    case swarm_msgs::msg::SHAPE_LINE: *shape = flight::FormationShape::kLine; break;
-    case swarm_msgs::msg::SHAPE_V: *shape = flight::FormationShape::kV; break;
-    case swarm_msgs::msg::SHAPE_GRID: *shape = flight::FormationShape::kGrid; break;
-    default: return flight::Status::kInvalidArgument;
+    case swarm_msgs::msg::SHAPE_POLYGON:
+      *shape = flight::FormationShape::kPolygon;
+      break;
+    case swarm_msgs::msg::SHAPE_LINE:
+      *shape = flight::FormationShape::kLine;
+      break;
+    case swarm_msgs::msg::SHAPE_V:
+      *shape = flight::FormationShape::kV;
+      break;
+    case swarm_msgs::msg::SHAPE_GRID:
+      *shape = flight::FormationShape::kGrid;
+      break;
+    default:
+      return flight::Status::kInvalidArgument;
   }
   return flight::Status::kOk;
 }

@@ -38,7 +38,7 @@ namespace msg = swarm_msgs::msg;
 struct NodeConfig {
   int32_t id = 0;
   flight::ControllerMode mode = flight::ControllerMode::kActor;
-  uint32_t fail_after_steps = 25;    ///< peer silent this many own steps -> failed (0.25 s)
+  uint32_t fail_after_steps = 25;  ///< peer silent this many own steps -> failed (0.25 s)
   float epsilon_m2 = flight::AuctionConfig{}.epsilon_m2;  ///< auction bid increment [m^2]
   /// Synchronised transit to the slots after each assignment (transit.hpp).
   flight::TransitConfig transit{};
@@ -115,10 +115,10 @@ class NodeLogic {
   flight::FlightCore core_{};
   flight::AuctionAgent agent_{};
   bool have_auction_ = false;
-  uint32_t epoch_ = 0;          // epoch of the running/finished auction
+  uint32_t epoch_ = 0;  // epoch of the running/finished auction
   uint32_t max_epoch_seen_ = 0;
-  uint64_t live_mask_ = 0;      // our view of the live set
-  uint64_t epoch_mask_ = 0;     // live set of the running auction
+  uint64_t live_mask_ = 0;                                    // our view of the live set
+  uint64_t epoch_mask_ = 0;                                   // live set of the running auction
   std::array<int64_t, flight::kMaxAgents> last_seen_step_{};  // -1 never
   std::array<flight::Vec3f, flight::kMaxAgents> last_pos_{};
   bool own_seen_ = false, own_alive_ = true;

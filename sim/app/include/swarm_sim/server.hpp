@@ -38,33 +38,33 @@
 namespace swarm_sim {
 
 struct ServerOptions {
-  long long seed = -1;          // initial positions (-1: the scenario's)
-  std::string out_dir;          // trajectory.csv goes here (empty: none)
+  long long seed = -1;            // initial positions (-1: the scenario's)
+  std::string out_dir;            // trajectory.csv goes here (empty: none)
   std::string mode = "lockstep";  // lockstep | realtime
-  int domain = -1;              // DDS domain (-1: $SWARM_DDS_DOMAIN or 0)
-  std::string profile;          // Fast DDS XML profile (empty: the loopback default)
+  int domain = -1;                // DDS domain (-1: $SWARM_DDS_DOMAIN or 0)
+  std::string profile;            // Fast DDS XML profile (empty: the loopback default)
   int lag_timeout_ms = 200;
   int fail_timeout_ms = 2000;
   double start_timeout_s = 30.0;
-  int resend_ms = 20;           // lockstep: re-publish unanswered states this often
-  long long steps = 0;          // 0: the scenario's length
-  bool open_loop = false;       // no clients: u = 0 for everyone, never waits
+  int resend_ms = 20;      // lockstep: re-publish unanswered states this often
+  long long steps = 0;     // 0: the scenario's length
+  bool open_loop = false;  // no clients: u = 0 for everyone, never waits
   bool pace_allocation = true;
   bool readmit = true;
-  bool verbose = false;         // print events as they happen
+  bool verbose = false;  // print events as they happen
 };
 
 // What a finished run did (also printed on stderr as one summary line).
 struct ServerStats {
-  long long steps = 0;          // steps simulated
-  double wall_s = 0.0;          // whole run
-  double run_s = 0.0;           // after every node answered step 0
-  int live = 0;                 // UAVs live at the end
+  long long steps = 0;  // steps simulated
+  double wall_s = 0.0;  // whole run
+  double run_s = 0.0;   // after every node answered step 0
+  int live = 0;         // UAVs live at the end
   int lag_reports = 0;
-  int failed = 0;               // failed for silence
+  int failed = 0;  // failed for silence
   int readmitted = 0;
-  long rejected_commands = 0;   // malformed or for an unknown UAV
-  long long paced_steps = 0;    // lockstep steps paced to real time (allocation)
+  long rejected_commands = 0;  // malformed or for an unknown UAV
+  long long paced_steps = 0;   // lockstep steps paced to real time (allocation)
 };
 
 class Server {

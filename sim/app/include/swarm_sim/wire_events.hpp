@@ -13,7 +13,7 @@
 namespace swarm_sim {
 
 struct WireEvent {
-  bool from_physics = false;  // false: kRemoved / kAdded (sent when applied)
+  bool from_physics = false;    // false: kRemoved / kAdded (sent when applied)
   std::uint8_t event_kind = 0;  // swarm_msgs::msg::EVENT_*
   std::uint8_t status = 0;      // swarm_msgs::msg::UAV_*: the UAV's final state
 };

@@ -1,6 +1,6 @@
 #pragma once
-// Strict YAML reading shared by the airframe, scenario and training-config loaders: every key must be
-// known, every value range-checked, and every error is one line "file: key: reason".
+// Strict YAML reading shared by the airframe, scenario and training-config loaders: every key must
+// be known, every value range-checked, and every error is one line "file: key: reason".
 #include <yaml-cpp/yaml.h>
 
 #include <array>

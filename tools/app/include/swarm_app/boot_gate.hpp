@@ -12,10 +12,10 @@ namespace swarm_app {
 struct ChildSnapshot {
   std::string name;
   bool running = true;
-  bool ready = false;          ///< said "ready" on its readiness pipe
-  bool listening = false;      ///< (swarm_view) said "listening ..." on it
-  int exit_code = -1;          ///< once it exited
-  std::string last_log_line;   ///< once it exited: its last words
+  bool ready = false;         ///< said "ready" on its readiness pipe
+  bool listening = false;     ///< (swarm_view) said "listening ..." on it
+  int exit_code = -1;         ///< once it exited
+  std::string last_log_line;  ///< once it exited: its last words
 };
 
 struct BootVerdict {

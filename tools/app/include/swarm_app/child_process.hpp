@@ -57,9 +57,9 @@ class ChildProcess {
   std::string log_path_;
   pid_t pid_ = -1;
   int exit_code_ = -1;
-  int ready_fd_ = -1;       // the parent's (read) end of the readiness pipe
+  int ready_fd_ = -1;  // the parent's (read) end of the readiness pipe
   bool ready_ = false;
-  std::string ready_buf_;   // the line arriving on it
+  std::string ready_buf_;                 // the line arriving on it
   std::vector<std::string> ready_lines_;  // the whole lines that arrived
 };
 

@@ -14,13 +14,13 @@
 namespace eval {
 
 struct BatchConfig {
-  sim::Scenario scenario;          // with the overrides applied (overrideScenario)
+  sim::Scenario scenario;  // with the overrides applied (overrideScenario)
   MissionConfig mission;
   std::string controller = "pid";  // "pid" | "actor" (metrics.json's controller)
   std::optional<std::string> weights_path;
   SeedRange seeds;
-  std::string out_dir;             // runs.csv, summary.json, scenario.yaml
-  bool trajectories = false;       // also DIR/trajectories/seed_S.csv (trajectory.csv format)
+  std::string out_dir;        // runs.csv, summary.json, scenario.yaml
+  bool trajectories = false;  // also DIR/trajectories/seed_S.csv (trajectory.csv format)
 };
 
 // One seed: flight + metrics.

@@ -45,20 +45,20 @@ namespace eval {
 struct MissionConfig {
   flight::ControllerMode mode = flight::ControllerMode::kPid;
   const std::vector<std::uint8_t>* weights = nullptr;  // .qw bytes; required for the actor
-  bool safety_filter = true;  // --safety on|off: NodeConfig::safety.enabled
+  bool safety_filter = true;   // --safety on|off: NodeConfig::safety.enabled
   flight::BvcConfig safety{};  // the filter's parameters (--safety-radius, --safety-horizon)
-  bool transit = true;        // --transit on|off: NodeConfig::transit.enabled
+  bool transit = true;         // --transit on|off: NodeConfig::transit.enabled
   // The transit's limits and profile (--transit-speed, --transit-accel, --transit-profile);
   // its `enabled` is ignored (`transit` above decides).
   flight::TransitConfig transit_params{};
 };
 
 struct FlightRecord {
-  metrics::Trajectory trajectory;    // what swarm_sim writes to trajectory.csv
-  std::uint64_t fallback_steps = 0;  // actor steps that fell back to the PID, all nodes
-  std::uint64_t epochs = 0;          // auction epochs started, summed over the nodes
-  std::uint64_t missed_commands = 0; // own states a node did not answer (kept its last)
-  std::uint64_t bids = 0;            // bids carried by the bus
+  metrics::Trajectory trajectory;     // what swarm_sim writes to trajectory.csv
+  std::uint64_t fallback_steps = 0;   // actor steps that fell back to the PID, all nodes
+  std::uint64_t epochs = 0;           // auction epochs started, summed over the nodes
+  std::uint64_t missed_commands = 0;  // own states a node did not answer (kept its last)
+  std::uint64_t bids = 0;             // bids carried by the bus
   // The largest distance between a UAV and its transit reference while the reference moves
   // (0 without transit): what the CAPT tracking budget bounds (flight/core transit.hpp).
   double tracking_error_max_m = 0.0;
@@ -67,7 +67,8 @@ struct FlightRecord {
 // Flies `scenario` from the random start of `seed` (or its explicit start). Throws
 // std::runtime_error (one line) when a node refuses its weights or the mission, or the
 // scenario needs more UAVs than the flight core has ids for.
-FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed, const MissionConfig& config);
+FlightRecord flySeed(const sim::Scenario& scenario, std::uint64_t seed,
+                     const MissionConfig& config);
 
 // Throws std::runtime_error (one line) when a flight of `scenario` could not start: more
 // UAV ids (uavs + adds) than the flight core has, or a mission the flight nodes refuse

@@ -37,11 +37,11 @@ double percentile(std::vector<double> values, double p);
 // One flown seed: what runs.csv holds.
 struct RunRow {
   std::uint64_t seed = 0;
-  metrics::RunMetrics metrics;      // computeRunMetrics of the flight
-  std::uint64_t fallback_steps = 0; // actor steps that fell back to the PID (all nodes)
-  std::uint64_t epochs = 0;         // auction epochs started, summed over the nodes
+  metrics::RunMetrics metrics;        // computeRunMetrics of the flight
+  std::uint64_t fallback_steps = 0;   // actor steps that fell back to the PID (all nodes)
+  std::uint64_t epochs = 0;           // auction epochs started, summed over the nodes
   double tracking_error_max_m = 0.0;  // FlightRecord::tracking_error_max_m
-  double wall_s = 0.0;              // wall time of the flight and its metrics
+  double wall_s = 0.0;                // wall time of the flight and its metrics
 };
 
 // runs.csv: header, then one line per row. Empty cell = null (no settle step, ...).
@@ -57,8 +57,8 @@ struct BatchInfo {
   double radius_m = 0.0;
   long long steps = 0;
   SeedRange seeds;
-  bool safety_filter = false;           // requested (--safety on|off)
-  bool transit = true;                  // --transit: the synchronised transit to the slots
+  bool safety_filter = false;              // requested (--safety on|off)
+  bool transit = true;                     // --transit: the synchronised transit to the slots
   flight::TransitConfig transit_params{};  // its profile and limits (--transit-*)
 };
 

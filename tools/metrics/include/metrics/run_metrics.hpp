@@ -54,9 +54,9 @@ std::vector<StepError> swarmErrorSeries(
     const SlotGeometry& geometry = coreSlotGeometry(flight::FormationShape::kPolygon));
 
 struct MetricsOptions {
-  double settle_threshold_m = flight::kSettleThreshold_m;  // E below this: "in formation"
+  double settle_threshold_m = flight::kSettleThreshold_m;      // E below this: "in formation"
   double collision_distance_m = flight::kCollisionDistance_m;  // closer: a contact
-  int final_window_steps = 100;         // "_final" metrics average the last this many steps
+  int final_window_steps = 100;  // "_final" metrics average the last this many steps
   SlotGeometry slot_geometry = coreSlotGeometry(flight::FormationShape::kPolygon);
 };
 
@@ -64,7 +64,8 @@ struct MetricsOptions {
 // read by the strict reader (sim::loadScenario): a built-in name or a YAML path; empty:
 // RUN_DIR/scenario.yaml (or .yml) when swarm_run left one there, else none. Throws
 // std::runtime_error with the reader's one-line reason.
-std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const std::string& run_dir);
+std::optional<sim::Scenario> findScenario(const std::string& name_or_path,
+                                          const std::string& run_dir);
 
 // Default options with the flight core's slot geometry for the scenario's shape, i.e. the
 // slots the UAVs were sent to: what every tool that measures a flown scenario uses
@@ -72,10 +73,10 @@ std::optional<sim::Scenario> findScenario(const std::string& name_or_path, const
 MetricsOptions metricsOptionsFor(const sim::Scenario& scenario);
 
 struct RunInfo {
-  std::string controller;               // "pid" or the actor variant
-  std::optional<std::string> weights;   // weight file path; null for pid
-  std::optional<double> wall_time_s;    // wall time of the run, for real_time_factor
-  double dt_s = flight::kControlDt_s;   // control step
+  std::string controller;              // "pid" or the actor variant
+  std::optional<std::string> weights;  // weight file path; null for pid
+  std::optional<double> wall_time_s;   // wall time of the run, for real_time_factor
+  double dt_s = flight::kControlDt_s;  // control step
 };
 
 struct RunMetrics {

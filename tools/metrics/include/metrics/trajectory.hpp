@@ -17,11 +17,19 @@ struct Vec3 {
   double z = 0.0;
 };
 
-inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(double s, const Vec3& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline Vec3 operator+(const Vec3& a, const Vec3& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline Vec3 operator-(const Vec3& a, const Vec3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline Vec3 operator*(double s, const Vec3& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
 // From the simulator's and the scenarios' std::array (sim/vec3.hpp).
-inline Vec3 toVec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+inline Vec3 toVec3(const std::array<double, 3>& v) {
+  return {v[0], v[1], v[2]};
+}
 double norm(const Vec3& v);
 double distance(const Vec3& a, const Vec3& b);
 
@@ -37,9 +45,9 @@ struct UavSample {
   double roll_rad = 0.0;
   double pitch_rad = 0.0;
   double yaw_rad = 0.0;
-  Vec3 omega_rad_s;  // body frame
+  Vec3 omega_rad_s;                             // body frame
   std::array<double, 4> u{0.0, 0.0, 0.0, 0.0};  // normalised motor commands in [-1, 1]
-  int slot = -1;     // assigned formation slot, -1 = none
+  int slot = -1;                                // assigned formation slot, -1 = none
 };
 
 // Every UAV row of one step, in file order. A UAV with no row at a step is not alive there.
@@ -71,8 +79,8 @@ struct TopologyChange {
   enum class Kind { kJoined, kLost };
   Kind kind = Kind::kJoined;
   int id = 0;
-  int step = 0;   // first step with the new state
-  Vec3 pos_m;     // first alive position (joined) or last alive position (lost)
+  int step = 0;  // first step with the new state
+  Vec3 pos_m;    // first alive position (joined) or last alive position (lost)
 };
 std::vector<TopologyChange> topologyChanges(const Trajectory& trajectory);
 

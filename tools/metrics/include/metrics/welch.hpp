@@ -9,10 +9,10 @@ namespace metrics {
 struct WelchResult {
   double mean_a = 0.0;
   double mean_b = 0.0;
-  double var_a = 0.0;      // sample variance (n - 1 denominator)
+  double var_a = 0.0;  // sample variance (n - 1 denominator)
   double var_b = 0.0;
-  double t = 0.0;          // (mean_a - mean_b) / sqrt(var_a/n_a + var_b/n_b)
-  double dof = 0.0;        // Welch–Satterthwaite degrees of freedom
+  double t = 0.0;    // (mean_a - mean_b) / sqrt(var_a/n_a + var_b/n_b)
+  double dof = 0.0;  // Welch–Satterthwaite degrees of freedom
   double p_two_sided = 1.0;
 };
 

@@ -11,7 +11,18 @@
 namespace plot {
 
 enum class LineStyle { kSolid, kDashed, kDotted };
-enum class Marker { kNone, kCircle, kCircleFilled, kSquare, kTriangle, kTriangleFilled, kCross, kX, kStar, kDiamond };
+enum class Marker {
+  kNone,
+  kCircle,
+  kCircleFilled,
+  kSquare,
+  kTriangle,
+  kTriangleFilled,
+  kCross,
+  kX,
+  kStar,
+  kDiamond
+};
 
 // Ten distinguishable colours (matplotlib "tab10"), BGR.
 const cv::Scalar& paletteColour(std::size_t i);
@@ -72,8 +83,8 @@ class Axes {
   void hline(double y, const cv::Scalar& colour, LineStyle style, double thickness_px = 1.5);
   // Text at data point (x, y), offset by (dx, dy) output pixels, clipped to the plot area,
   // on a white halo so it stays readable over lines.
-  void text(double x, double y, const std::string& s, const cv::Scalar& colour,
-            double dx_px = 6.0, double dy_px = -6.0, double font_scale = 0.5);
+  void text(double x, double y, const std::string& s, const cv::Scalar& colour, double dx_px = 6.0,
+            double dy_px = -6.0, double font_scale = 0.5);
   // Circle of radius r (data units of x) around (x, y).
   void circle(double x, double y, double r, const cv::Scalar& colour, double thickness_px,
               LineStyle style = LineStyle::kSolid);
@@ -112,8 +123,8 @@ void drawPolylinePx(cv::Mat& canvas, const std::vector<cv::Point2d>& pts, const 
                     double thickness, LineStyle style, double scale);
 // Legend box with its top-left corner at a canvas pixel; legendSize gives its size first.
 cv::Size legendSize(const std::vector<LegendEntry>& entries, double scale);
-void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Point origin, double scale,
-                double band_alpha = 0.25);
+void drawLegend(cv::Mat& canvas, const std::vector<LegendEntry>& entries, cv::Point origin,
+                double scale, double band_alpha = 0.25);
 // Shrinks a supersampled canvas to the output size (area averaging = anti-aliasing).
 cv::Mat downsample(const cv::Mat& canvas, double scale);
 

@@ -47,7 +47,8 @@ struct BandCurve {
 };
 BandCurve meanStdBand(const std::vector<SeedCurve>& seeds, int smooth_window, int grid_points);
 std::vector<double> movingAverage(const std::vector<double>& y, int window);
-cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos, const TrainingFigureOptions& opt);
+cv::Mat renderTrainingFigure(const std::vector<AlgorithmCurves>& algos,
+                             const TrainingFigureOptions& opt);
 
 // ---- Swarm error against step (Figures 4, 7, 10) ----
 struct ErrorSeries {
@@ -56,9 +57,9 @@ struct ErrorSeries {
 };
 struct ErrorFigureOptions {
   std::string title = "Swarm error";
-  std::vector<int> event_steps;           // dashed vertical lines
-  std::optional<double> threshold_m;      // dotted horizontal line (e.g. 0.05 m settle bound)
-  std::optional<double> y_max_m;          // clip tall spikes; auto when absent
+  std::vector<int> event_steps;       // dashed vertical lines
+  std::optional<double> threshold_m;  // dotted horizontal line (e.g. 0.05 m settle bound)
+  std::optional<double> y_max_m;      // clip tall spikes; auto when absent
   FigureSize size;
 };
 cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigureOptions& opt);
@@ -66,13 +67,14 @@ cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigur
 // ---- Trajectories, top and side view (Figures 3, 5, 8) ----
 struct TrajectoryFigureOptions {
   std::string title;
-  double radius_m = 0.3;                  // R, for the final formation ring and slots
+  double radius_m = 0.3;  // R, for the final formation ring and slots
   metrics::SlotGeometry slot_geometry = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   std::optional<sim::Scenario> scenario;  // waypoints (goal markers), removal events
   bool full_map = false;                  // show the whole 6 x 6 x 3 m map instead of the data
   FigureSize size{1600, 820, 2.0};
 };
-cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory, const TrajectoryFigureOptions& opt);
+cv::Mat renderTrajectoryFigure(const metrics::Trajectory& trajectory,
+                               const TrajectoryFigureOptions& opt);
 
 // ---- Video of a run ----
 struct RunVideoOptions {
@@ -80,18 +82,19 @@ struct RunVideoOptions {
   metrics::SlotGeometry slot_geometry = metrics::coreSlotGeometry(flight::FormationShape::kPolygon);
   std::optional<sim::Scenario> scenario;
   double comm_radius_m = flight::kCommRadius_m;  // neighbour links drawn within this (d_c)
-  int max_neighbours = flight::kMaxNeighbours;  // links to the K nearest inside d_c; 0 = all
-  int stride = 2;              // one video frame every this many steps
-  double fps = 50.0;           // 100 Hz / stride 2 at 50 fps = real time
-  double trail_s = 1.0;        // length of the fading track behind each UAV
+  int max_neighbours = flight::kMaxNeighbours;   // links to the K nearest inside d_c; 0 = all
+  int stride = 2;                                // one video frame every this many steps
+  double fps = 50.0;                             // 100 Hz / stride 2 at 50 fps = real time
+  double trail_s = 1.0;                          // length of the fading track behind each UAV
   int width_px = 1280;
   int height_px = 720;
   std::string fourcc = "mp4v";
 };
 // Writes the MP4; returns the number of frames written. Throws std::runtime_error when the
 // writer cannot be opened (codec missing) or the trajectory is empty.
-int writeRunVideo(const metrics::Trajectory& trajectory, const std::vector<metrics::StepError>& errors,
-                  const std::string& out_path, const RunVideoOptions& opt);
+int writeRunVideo(const metrics::Trajectory& trajectory,
+                  const std::vector<metrics::StepError>& errors, const std::string& out_path,
+                  const RunVideoOptions& opt);
 // Frames of a video of `rows` trajectory rows: every stride-th row, and the last row always
 // (a run of 800 steps has rows 0..800; at stride 2 that is 401 frames ending on step 800).
 std::size_t videoFrameCount(std::size_t rows, int stride);

@@ -73,7 +73,7 @@ class ReplayTimeline {
 struct ReplayRun {
   metrics::Trajectory trajectory;
   std::vector<metrics::StepError> errors;  ///< one per frame, same steps
-  std::optional<sim::Scenario> scenario;  ///< radius and shape for the ring and slots
+  std::optional<sim::Scenario> scenario;   ///< radius and shape for the ring and slots
   struct Target {
     int step = 0;
     int waypoint_index = 0;

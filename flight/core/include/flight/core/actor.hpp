@@ -43,9 +43,9 @@ Status actorForwardFloatNormalised(const ActorDescriptor& desc, const FloatTenso
 
 // One int8 matrix with per-row scales and (optional) float bias; non-owning.
 struct QuantLinear {
-  const int8_t* w = nullptr;       // rows x cols, row-major
+  const int8_t* w = nullptr;         // rows x cols, row-major
   const float* row_scale = nullptr;  // rows
-  const float* bias = nullptr;     // rows, or null (no bias)
+  const float* bias = nullptr;       // rows, or null (no bias)
   int rows = 0;
   int cols = 0;
 };

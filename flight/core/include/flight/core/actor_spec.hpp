@@ -72,24 +72,23 @@ constexpr int kObsGoal = 18;        // 3
 constexpr int kObsPrevAction = 21;  // 4
 static_assert(kObsPrevAction + kActionDim == kSelfDim, "self layout must tile D_self");
 
-constexpr int kNeighbourDim = 6;    // [dp (3), dv (3)]
-constexpr int kStateQueryDim = 6;   // s = [v, omega]
+constexpr int kNeighbourDim = 6;   // [dp (3), dv (3)]
+constexpr int kStateQueryDim = 6;  // s = [v, omega]
 constexpr int kStateQueryOffset = kObsVelocity;
 static_assert(kObsOmega == kObsVelocity + 3, "s = [v, omega] must be contiguous");
 constexpr int kMlpInputDim = kSelfDim + kMaxNeighbours * kNeighbourDim;  // 43
 
 // Capacities of the actor (compile-time; files beyond them are rejected as absurd).
 constexpr int kMaxHidden = 256;
-constexpr int kMaxAttnDim = 32;     // dk and dh
+constexpr int kMaxAttnDim = 32;  // dk and dh
 // Longest action history H (L2F: 32). Every Observation carries room for it (16 B per
 // entry), whatever H the loaded actor uses.
 constexpr int kMaxActionHistory = 32;
 constexpr int kMaxHistoryInput = kActionDim * kMaxActionHistory;
-constexpr int kMaxLayerInput = kSelfDim +
-                               (kMaxAttnDim > kMaxNeighbours * kNeighbourDim
-                                    ? kMaxAttnDim
-                                    : kMaxNeighbours * kNeighbourDim) +
-                               kMaxHistoryInput;
+constexpr int kMaxLayerInput =
+    kSelfDim +
+    (kMaxAttnDim > kMaxNeighbours * kNeighbourDim ? kMaxAttnDim : kMaxNeighbours * kNeighbourDim) +
+    kMaxHistoryInput;
 static_assert(kMaxLayerInput <= kMaxHidden, "scratch buffers are sized by kMaxHidden");
 
 enum class ActorVariant : uint32_t { kMlp = 1, kGat = 2 };
@@ -101,22 +100,19 @@ enum class HiddenActivation : uint32_t { kRelu = 1, kTanh = 2 };
 // first 9 and mean action_history 0, ReLU) in the weight file.
 struct ActorDescriptor {
   ActorVariant variant = ActorVariant::kGat;
-  uint32_t self_dim = kSelfDim;            // D_self, must equal kSelfDim
-  uint32_t neighbour_dim = 3;              // dn: GAT 3 or 6; MLP: 6 (per-neighbour width)
+  uint32_t self_dim = kSelfDim;              // D_self, must equal kSelfDim
+  uint32_t neighbour_dim = 3;                // dn: GAT 3 or 6; MLP: 6 (per-neighbour width)
   uint32_t max_neighbours = kMaxNeighbours;  // K, must equal kMaxNeighbours
-  uint32_t key_dim = 16;                   // dk (GAT), 0 for MLP
-  uint32_t attn_dim = 16;                  // dh (GAT), 0 for MLP
-  uint32_t hidden1 = 256;                  // H1
-  uint32_t hidden2 = 256;                  // H2
-  uint32_t action_dim = kActionDim;        // must equal kActionDim
-  uint32_t action_history = 0;             // H, 0..kMaxActionHistory
+  uint32_t key_dim = 16;                     // dk (GAT), 0 for MLP
+  uint32_t attn_dim = 16;                    // dh (GAT), 0 for MLP
+  uint32_t hidden1 = 256;                    // H1
+  uint32_t hidden2 = 256;                    // H2
+  uint32_t action_dim = kActionDim;          // must equal kActionDim
+  uint32_t action_history = 0;               // H, 0..kMaxActionHistory
   HiddenActivation hidden_activation = HiddenActivation::kRelu;
 };
 
-enum class TensorId : int {
-  kWq = 0, kWk, kWv, kWo, kBo, kW1, kB1, kW2, kB2, kW3, kB3,
-  kCount
-};
+enum class TensorId : int { kWq = 0, kWk, kWv, kWo, kBo, kW1, kB1, kW2, kB2, kW3, kB3, kCount };
 constexpr int kTensorCount = static_cast<int>(TensorId::kCount);
 
 struct TensorShape {

@@ -64,13 +64,13 @@ constexpr float kSwapToleranceM2 = 1e-5f;
 constexpr int kMaxSwapSweeps = 64;
 
 struct BidMessage {
-  int32_t bidder = -1;     // UAV id, 0..kMaxAgents-1
+  int32_t bidder = -1;  // UAV id, 0..kMaxAgents-1
   uint32_t epoch = 0;
   uint64_t live_mask = 0;  // the live set this epoch's auction is over
   uint32_t round = 0;
-  int32_t slot = -1;       // bid slot, or the held slot if assigned
-  float price = 0.0f;      // bid price, or the held slot's current price if assigned
-  bool assigned = false;   // true: restatement of a held slot, not a bid
+  int32_t slot = -1;      // bid slot, or the held slot if assigned
+  float price = 0.0f;     // bid price, or the held slot's current price if assigned
+  bool assigned = false;  // true: restatement of a held slot, not a bid
   // The bidder's position when it started this epoch (its costs are computed from it) and
   // its control step then; the same in every message of the epoch. The swap pass and the
   // shared transit timing (transit.hpp) are computed from these by every agent alike.
@@ -128,7 +128,8 @@ class AuctionAgent {
   // set): publish outgoing() once per such round (and feed it to receive() unless the
   // transport echoes it). False while silent, and once converged.
   bool mustPublish() const {
-    return active_ && !converged_ && (expected_mask_ & (uint64_t{1} << static_cast<unsigned>(id_))) != 0;
+    return active_ && !converged_ &&
+           (expected_mask_ & (uint64_t{1} << static_cast<unsigned>(id_))) != 0;
   }
   // The message for the current round (idempotent: republishing it is harmless). Valid
   // after startEpoch and until converged(); only meaningful while mustPublish().
@@ -195,19 +196,19 @@ class AuctionAgent {
   int32_t own_slot_ = -1;
   float eps_m2_ = 0.0f;  // current phase's increment [m^2]
   uint64_t expected_mask_ = 0;
-  std::array<float, kMaxAgents> cost_{};    // own cost to each slot [m^2]
-  std::array<Vec3f, kMaxAgents> slots_{};   // slot positions of the epoch
-  std::array<Vec3f, kMaxAgents> start_pos_{};        // bidder id -> announced start [m]
-  std::array<uint32_t, kMaxAgents> start_step_{};    // bidder id -> announced start step
-  uint64_t start_known_mask_ = 0;                    // bidders whose start is known
+  std::array<float, kMaxAgents> cost_{};           // own cost to each slot [m^2]
+  std::array<Vec3f, kMaxAgents> slots_{};          // slot positions of the epoch
+  std::array<Vec3f, kMaxAgents> start_pos_{};      // bidder id -> announced start [m]
+  std::array<uint32_t, kMaxAgents> start_step_{};  // bidder id -> announced start step
+  uint64_t start_known_mask_ = 0;                  // bidders whose start is known
   uint32_t transit_start_step_ = 0;
   int swaps_applied_ = 0;
   bool swap_stable_ = false;
-  std::array<float, kMaxAgents> price_{};   // slot prices
-  std::array<int32_t, kMaxAgents> owner_{};  // slot -> bidder id, -1 free
-  std::array<int32_t, kMaxAgents> slot_of_{};  // bidder id -> slot, -1 none (inverse of owner_)
+  std::array<float, kMaxAgents> price_{};          // slot prices
+  std::array<int32_t, kMaxAgents> owner_{};        // slot -> bidder id, -1 free
+  std::array<int32_t, kMaxAgents> slot_of_{};      // bidder id -> slot, -1 none (inverse of owner_)
   std::array<uint32_t, kMaxAgents> last_spoke_{};  // bidder id -> last round it spoke in
-  Vec3f own_pos_m_{};          // this agent's start of the epoch
+  Vec3f own_pos_m_{};                              // this agent's start of the epoch
   uint32_t own_start_step_ = 0;
   BidMessage own_msg_{};
   // Ring of round buffers (round % kInboxRounds): a peer is at most kAuctionSyncRounds

@@ -49,8 +49,9 @@ typedef struct {
 } swarm_flight_config_t;
 
 typedef struct {
-  float u[SWARM_FLIGHT_ACTION_DIM]; /* in [-1, 1]: Omega_k = (1 + c u_k) Omega_hover (c: airframe) */
-  uint32_t flags;                   /* SWARM_FLIGHT_STEP_* */
+  float
+      u[SWARM_FLIGHT_ACTION_DIM]; /* in [-1, 1]: Omega_k = (1 + c u_k) Omega_hover (c: airframe) */
+  uint32_t flags;                 /* SWARM_FLIGHT_STEP_* */
   int32_t neighbour_count;
 } swarm_flight_output_t;
 

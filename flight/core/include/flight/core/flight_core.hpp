@@ -77,9 +77,10 @@ class FlightCore {
 
   // One control step at step index `step` (the lockstep stamp). Never allocates.
   // Actor mode: fresh neighbours -> buildObservation (config from the weight file, previous
-  // output as u(t-1), the last H outputs as the action history) -> int8 actor; a non-finite actor output falls back to the PID for
-  // this step. The PID runs every step in both modes so its integrators are warm for a
-  // bumpless fallback. Own state non-finite: u = 0 (nominal hover speed) and nothing else.
+  // output as u(t-1), the last H outputs as the action history) -> int8 actor; a non-finite actor
+  // output falls back to the PID for this step. The PID runs every step in both modes so its
+  // integrators are warm for a bumpless fallback. Own state non-finite: u = 0 (nominal hover speed)
+  // and nothing else.
   StepOutput step(const UavState& self, uint32_t step);
 
   bool initialised() const { return initialised_; }

@@ -30,7 +30,7 @@ inline int32_t dotInt8x16(const int8_t* __restrict w, const int16_t* __restrict 
   return acc;
 }
 inline void dotInt8x16Rows4(const int8_t* __restrict w, int n, const int16_t* __restrict x,
-                     int32_t* acc) {
+                            int32_t* acc) {
   const int8_t* __restrict w0 = w;
   const int8_t* __restrict w1 = w + n;
   const int8_t* __restrict w2 = w + 2 * n;
@@ -66,7 +66,8 @@ inline void dotInt8x16Rows4(const int8_t* __restrict w, int n, const int16_t* __
     t3 = _mm_add_epi32(t3, row(w3));
   }
   const auto fold = [](__m256i v, __m128i t) {
-    return _mm_add_epi32(_mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1)), t);
+    return _mm_add_epi32(_mm_add_epi32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1)),
+                         t);
   };
   // One hadd tree for the four row sums instead of four horizontal reductions.
   const __m128i r = _mm_hadd_epi32(_mm_hadd_epi32(fold(s0, t0), fold(s1, t1)),
@@ -89,15 +90,16 @@ inline void dotInt8x16Rows4(const int8_t* __restrict w, int n, const int16_t* __
   acc[3] = a3;
 }
 
-
-
 // ---- Arm DSP (SIMD32) path --------------------------------------------------------------
 // sxtb16(x): two int16 lanes from bytes 0 and 2; sxtb16Ror8: from bytes 1 and 3;
 // smlad(a, b, acc) = acc + lo(a) lo(b) + hi(a) hi(b), lanes signed 16 bit.
 #if defined(FLIGHT_CORE_ARM_DSP)
-inline uint32_t sxtb16(uint32_t x) { return static_cast<uint32_t>(__sxtb16(static_cast<int8x4_t>(x))); }
+inline uint32_t sxtb16(uint32_t x) {
+  return static_cast<uint32_t>(__sxtb16(static_cast<int8x4_t>(x)));
+}
 inline uint32_t sxtb16Ror8(uint32_t x) {
-  return static_cast<uint32_t>(__sxtb16(static_cast<int8x4_t>((x >> 8) | (x << 24))  /* ROR #8, folded into SXTB16 */));
+  return static_cast<uint32_t>(
+      __sxtb16(static_cast<int8x4_t>((x >> 8) | (x << 24)) /* ROR #8, folded into SXTB16 */));
 }
 inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
   return __smlad(static_cast<int16x2_t>(a), static_cast<int16x2_t>(b), acc);
@@ -110,9 +112,12 @@ inline int32_t lane(uint32_t x, int k) {
   return static_cast<int16_t>(static_cast<uint16_t>(x >> (16 * k)));
 }
 inline uint32_t sxtb16(uint32_t x) {
-  return lanes(static_cast<int8_t>(static_cast<uint8_t>(x)), static_cast<int8_t>(static_cast<uint8_t>(x >> 16)));
+  return lanes(static_cast<int8_t>(static_cast<uint8_t>(x)),
+               static_cast<int8_t>(static_cast<uint8_t>(x >> 16)));
 }
-inline uint32_t sxtb16Ror8(uint32_t x) { return sxtb16((x >> 8) | (x << 24)); }
+inline uint32_t sxtb16Ror8(uint32_t x) {
+  return sxtb16((x >> 8) | (x << 24));
+}
 inline int32_t smlad(uint32_t a, uint32_t b, int32_t acc) {
   return acc + lane(a, 0) * lane(b, 0) + lane(a, 1) * lane(b, 1);
 }
@@ -151,7 +156,8 @@ inline void dotInt8x16DspRows4(const int8_t* __restrict w, int n, const int16_t*
     }
   }
   for (int i = n4; i < n; ++i) {
-    for (int r = 0; r < 4; ++r) a[r] += static_cast<int32_t>(static_cast<int16_t>(w[r * n + i]) * xr[i]);
+    for (int r = 0; r < 4; ++r)
+      a[r] += static_cast<int32_t>(static_cast<int16_t>(w[r * n + i]) * xr[i]);
   }
   for (int r = 0; r < 4; ++r) acc[r] = a[r];
 }

@@ -17,7 +17,7 @@ constexpr float kCommRadius_m = 1.5f;
 // what the network was trained on.
 struct ObservationConfig {
   float comm_radius_m = kCommRadius_m;  // d_c
-  float goal_clip_m = 1.0f;    // ||p_slot - p_i|| is clipped to this
+  float goal_clip_m = 1.0f;             // ||p_slot - p_i|| is clipped to this
 };
 
 // The last `length` actions sent (L2F's action history, actor_spec.hpp): a fixed ring of
@@ -46,7 +46,7 @@ class ActionHistory {
 struct Observation {
   std::array<float, kSelfDim> self{};
   std::array<std::array<float, kNeighbourDim>, kMaxNeighbours> neighbours{};  // zero-padded
-  std::array<int32_t, kMaxNeighbours> neighbour_ids{-1, -1, -1};  // -1 for padding rows
+  std::array<int32_t, kMaxNeighbours> neighbour_ids{-1, -1, -1};              // -1 for padding rows
   int neighbour_count = 0;  // rows [0, count) are valid, nearest first
   // Action history, newest first, 4 per entry: [0, 4 * history_length) valid, rest zero.
   // Never normalised (normaliseObservation copies it).

@@ -47,18 +47,18 @@ struct PidGains {
   // (tests/functional/node/pid_sitl_test.cpp): the rate loop must stay well below the lag's
   // ~14 rad/s corner (rate_kp 25 oscillated in pitch and crashed), and the position
   // integrators stay small because they wind up over a 1 m step and overshoot.
-  std::array<float, 3> pos_kp{9.0f, 9.0f, 10.0f};   // [1/s^2]  a = kp * e_p
-  std::array<float, 3> pos_ki{0.2f, 0.2f, 0.2f};    // [1/s^3]
-  std::array<float, 3> pos_kd{5.5f, 5.5f, 6.0f};    // [1/s]
-  float pos_i_limit_m_s2 = 2.0f;                     // |ki * integral| cap (anti-windup)
+  std::array<float, 3> pos_kp{9.0f, 9.0f, 10.0f};  // [1/s^2]  a = kp * e_p
+  std::array<float, 3> pos_ki{0.2f, 0.2f, 0.2f};   // [1/s^3]
+  std::array<float, 3> pos_kd{5.5f, 5.5f, 6.0f};   // [1/s]
+  float pos_i_limit_m_s2 = 2.0f;                   // |ki * integral| cap (anti-windup)
   // Conditional integration (anti-windup): the position integral only accumulates while the
   // position error is below this [m]. Integrating through a long move (or while the safety
   // filter holds the UAV back) wound it up, and at ki = 0.2 it then took tens of seconds
   // to unwind: the 1-2 cm steady slot error the PID used to hold.
   float pos_i_zone_m = 0.1f;
-  float max_accel_xy_m_s2 = 5.0f;                    // ~27 deg tilt at hover
+  float max_accel_xy_m_s2 = 5.0f;  // ~27 deg tilt at hover
   float max_accel_z_m_s2 = 5.0f;
-  std::array<float, 3> att_kp{7.0f, 7.0f, 6.0f};  // [1/s]  omega_des = kp * e_R
+  std::array<float, 3> att_kp{7.0f, 7.0f, 6.0f};      // [1/s]  omega_des = kp * e_R
   std::array<float, 3> rate_kp{14.0f, 14.0f, 12.0f};  // [1/s]  alpha = kp * e_w
   std::array<float, 3> rate_ki{0.0f, 0.0f, 2.0f};     // [1/s^2]
   float rate_i_limit_rad_s2 = 50.0f;
@@ -68,8 +68,8 @@ struct PidGains {
 
 struct PidSetpoint {
   Vec3f pos_m{};
-  Vec3f vel_m_s{};      // feed-forward: the reference's velocity
-  Vec3f acc_m_s2{};     // feed-forward: the reference's acceleration (added before limits)
+  Vec3f vel_m_s{};   // feed-forward: the reference's velocity
+  Vec3f acc_m_s2{};  // feed-forward: the reference's acceleration (added before limits)
   float yaw_rad = 0.0f;
 };
 

@@ -8,7 +8,9 @@
 
 namespace flight {
 
-inline bool isFinite(float x) { return std::isfinite(x); }
+inline bool isFinite(float x) {
+  return std::isfinite(x);
+}
 bool isFinite(const Vec3f& v);
 bool isFinite(const UavState& s);
 bool isFinite(const Action& u);

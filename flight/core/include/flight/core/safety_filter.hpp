@@ -50,15 +50,15 @@
 // (up to ~v (2 tau + dt) at that bound): an error budget, not a closed-loop proof, and the
 // unit tests measure the closed loop. Example: R = 0.10 m, tau = dt = 0.01 s, v = 1 m/s
 // give 0.20 - 2e - 0.05 m, so the 0.10 m contact distance (kCollisionDistance_m) is kept
-// while e <= 0.025 m (the default R is 0.07 m, see BvcConfig). e is what the braking margin (below) keeps small: the wall is moved
-// in by the stopping distance at our speed towards it, so a controller that really brakes
-// at brake_accel_m_s2 after reaction_time_s does not overshoot it; the rest of e is the
-// controller's position error while holding (today's PID: ~2 cm). A pair already closer than 2R (a disturbance, a start inside the
-// keep-out volume) puts our own position outside the cell: the output is then the nearest
-// point of the cell (within L) to the setpoint, a setpoint away from the neighbours, flagged
-// kBvcOwnOutsideCell. When neighbours squeeze a UAV so that its cell is empty, the output
-// is Dykstra's best effort after the cap: finite and within L, not guaranteed.
-// Use: once per control step, in front of the controller, with the positions from
+// while e <= 0.025 m (the default R is 0.07 m, see BvcConfig). e is what the braking margin (below)
+// keeps small: the wall is moved in by the stopping distance at our speed towards it, so a
+// controller that really brakes at brake_accel_m_s2 after reaction_time_s does not overshoot it;
+// the rest of e is the controller's position error while holding (today's PID: ~2 cm). A pair
+// already closer than 2R (a disturbance, a start inside the keep-out volume) puts our own position
+// outside the cell: the output is then the nearest point of the cell (within L) to the setpoint, a
+// setpoint away from the neighbours, flagged kBvcOwnOutsideCell. When neighbours squeeze a UAV so
+// that its cell is empty, the output is Dykstra's best effort after the cap: finite and within L,
+// not guaranteed. Use: once per control step, in front of the controller, with the positions from
 // NeighbourTable::collectFresh; tau is then bounded by the table's max age, and the budget
 // above only holds for ages of a few steps (10 steps = 0.1 s at 1 m/s costs 0.32 m).
 //
@@ -131,23 +131,23 @@ struct BvcConfig {
 // What filter() did (bit flags in BvcResult::flags).
 enum BvcFlag : uint32_t {
   kBvcNominal = 0,
-  kBvcProjected = 1u << 0,           // the setpoint was moved
-  kBvcSidestep = 1u << 1,            // the goal was turned to the right
-  kBvcOwnOutsideCell = 1u << 2,      // a neighbour is closer than 2R (stretched): recovery
-  kBvcNeighbourIgnored = 1u << 3,    // a neighbour with non-finite position (or our id)
-  kBvcNeighboursDropped = 1u << 4,   // more walls than max_neighbours: ball shrunk
-  kBvcNotConverged = 1u << 5,        // iteration cap hit; the result was pulled back
-                                     // (or, with kBvcOwnOutsideCell / kBvcBraking, is
-                                     // best effort)
-  kBvcBraking = 1u << 6,             // inside the cell, but too fast towards a wall: the
-                                     // setpoint lies behind us
+  kBvcProjected = 1u << 0,          // the setpoint was moved
+  kBvcSidestep = 1u << 1,           // the goal was turned to the right
+  kBvcOwnOutsideCell = 1u << 2,     // a neighbour is closer than 2R (stretched): recovery
+  kBvcNeighbourIgnored = 1u << 3,   // a neighbour with non-finite position (or our id)
+  kBvcNeighboursDropped = 1u << 4,  // more walls than max_neighbours: ball shrunk
+  kBvcNotConverged = 1u << 5,       // iteration cap hit; the result was pulled back
+                                    // (or, with kBvcOwnOutsideCell / kBvcBraking, is
+                                    // best effort)
+  kBvcBraking = 1u << 6,            // inside the cell, but too fast towards a wall: the
+                                    // setpoint lies behind us
 };
 
 struct BvcResult {
-  Vec3f setpoint_m{};     // filtered setpoint, world ENU
+  Vec3f setpoint_m{};  // filtered setpoint, world ENU
   uint32_t flags = kBvcNominal;
-  int walls = 0;          // neighbour walls in the projection
-  int iterations = 0;     // Dykstra cycles run
+  int walls = 0;       // neighbour walls in the projection
+  int iterations = 0;  // Dykstra cycles run
 };
 
 class BvcFilter {

@@ -46,14 +46,14 @@ constexpr float kBetaPeakAccel = 5.7735027f;
 enum class TransitProfile : uint8_t { kSCurve = 0, kMinJerk = 1 };
 
 struct TransitConfig {
-  bool enabled = true;           // false: the reference jumps to the slot (the old behaviour)
+  bool enabled = true;  // false: the reference jumps to the slot (the old behaviour)
   // kMinJerk stays the default: the shipped actors were trained on it and the SITL table
   // was flown with it; kSCurve settles sooner but not in every scenario (docs/collision.md).
   TransitProfile profile = TransitProfile::kMinJerk;
-  float max_speed_m_s = 1.0f;    // peak reference speed on the longest path
-  float max_accel_m_s2 = 1.0f;   // peak reference acceleration on the longest path
-  float max_jerk_m_s3 = 10.0f;   // kSCurve: peak jerk (kMinJerk ignores it)
-  float min_duration_s = 0.5f;   // short re-plans still take this long (no step inputs)
+  float max_speed_m_s = 1.0f;   // peak reference speed on the longest path
+  float max_accel_m_s2 = 1.0f;  // peak reference acceleration on the longest path
+  float max_jerk_m_s3 = 10.0f;  // kSCurve: peak jerk (kMinJerk ignores it)
+  float min_duration_s = 0.5f;  // short re-plans still take this long (no step inputs)
   // The acceleration feed-forward is sampled this much ahead of the position: thrust
   // reaches the airframe through the rotor lag (72 ms) and the attitude loop. Measured in
   // SITL (pid_sitl_test, a 1.8 m diagonal move): worst tracking error 4.1 cm without lead,
@@ -106,8 +106,8 @@ struct TransitPlan {
 
 struct TransitReference {
   Vec3f pos_m{};
-  Vec3f vel_m_s{};     // feed-forward
-  Vec3f acc_m_s2{};    // feed-forward
+  Vec3f vel_m_s{};   // feed-forward
+  Vec3f acc_m_s2{};  // feed-forward
   bool arrived = false;
 };
 

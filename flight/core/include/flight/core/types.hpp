@@ -7,7 +7,7 @@
 namespace flight {
 
 constexpr int kMaxAgents = 64;     // swarm capacity (one bit each in a uint64 live mask)
-constexpr int kMaxNeighbours = 3;   // K nearest neighbours in the observation (paper: K = 3)
+constexpr int kMaxNeighbours = 3;  // K nearest neighbours in the observation (paper: K = 3)
 constexpr int kActionDim = 4;      // one command per rotor, u in [-1, 1]
 
 using Vec3f = std::array<float, 3>;
@@ -16,10 +16,10 @@ using Action = std::array<float, kActionDim>;
 
 // Own state as the state estimator / simulator reports it.
 struct UavState {
-  Vec3f pos_m{};          // world ENU
-  Vec3f vel_m_s{};        // world ENU
+  Vec3f pos_m{};                        // world ENU
+  Vec3f vel_m_s{};                      // world ENU
   Quatf att_q{1.0f, 0.0f, 0.0f, 0.0f};  // body FLU -> world ENU
-  Vec3f omega_rad_s{};    // body FLU
+  Vec3f omega_rad_s{};                  // body FLU
 };
 
 // A neighbour's broadcast (the paper: each UAV shares only position and velocity).

@@ -41,7 +41,7 @@ namespace flight {
 constexpr uint32_t kWeightFormatVersion = 2;    // what the writer writes
 constexpr uint32_t kWeightFormatVersionV1 = 1;  // still read (H = 0, ReLU)
 constexpr std::array<uint8_t, 4> kWeightMagic{{'S', 'W', 'Q', 'W'}};
-constexpr size_t kWeightHeaderSize = 580;    // v2 fixed part (tensors start at 580 + 16 H)
+constexpr size_t kWeightHeaderSize = 580;  // v2 fixed part (tensors start at 580 + 16 H)
 constexpr size_t kWeightHeaderSizeV1 = 572;
 constexpr size_t kProvenanceAlgoLen = 40;
 // Boot self-test tolerance on each |u_k - golden_k|: the int8 path is deterministic, but a
@@ -59,7 +59,7 @@ struct Provenance {
 // Everything the writer needs; pointers are non-owning.
 struct WeightFileSource {
   ActorDescriptor desc{};
-  FloatTensors tensors{};           // float weights in TensorId order (see actor_spec.hpp)
+  FloatTensors tensors{};  // float weights in TensorId order (see actor_spec.hpp)
   ObservationConfig obs_config{};
   Normalisation norm{};
   Provenance provenance{};
@@ -75,8 +75,7 @@ size_t weightFileSize(const ActorDescriptor& desc);
 // weights/normalisation -> kNonFiniteWeight, bad descriptor -> its status. The golden
 // output is produced by parsing the bytes just written and running actorForwardInt8 on
 // them, so it is exactly what the reader computes.
-Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacity,
-                       size_t* written);
+Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacity, size_t* written);
 
 // Recomputes and stores the CRC of a complete file in place (used by the writer; tests use
 // it to build files that are corrupt in one field but correctly sealed).
