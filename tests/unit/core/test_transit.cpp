@@ -150,6 +150,7 @@ TEST(Transit, SCurveEntersTheGoalBallSoonerThanMinimumJerk) {
   // The point of the profile: under the same speed and acceleration limits the reference
   // comes within 5 % of the path's end earlier, as well as arriving earlier.
   TransitConfig sc;
+  sc.profile = TransitProfile::kSCurve;  // opt-in; minimum jerk is the default
   sc.max_speed_m_s = 1.0f;
   sc.max_accel_m_s2 = 1.0f;
   TransitConfig mj = sc;
