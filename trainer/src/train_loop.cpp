@@ -232,7 +232,9 @@ class TrainingRun {
   double recent_reward_ = 0.0, recent_err_ = 0.0, recent_slot_ = 0.0;
   int recent_n_ = 0;
   UpdateStats ust_;
-  bool eval_target_;
+  // eval_policy target / ema: the smoothed actor evaluation flies (and export writes);
+  // nullptr for eval_policy actor.
+  const Actor* eval_smoothed_;
   FloatBuffer trained_params_;
 };
 
@@ -288,7 +290,9 @@ TrainingRun::TrainingRun(ResolvedRun r)
       rng_(opt_.seed * 7919ULL + 3ULL),
       schedule_(cfg_.algo, G_, N_),
       pid_warmup_(cfg_.algo.teacher == "pid" && cfg_.algo.warmup_policy == "pid"),
-      eval_target_(cfg_.algo.eval_policy != "actor") {
+      eval_smoothed_(cfg_.algo.eval_policy == "ema"      ? &learner_.actorEma()
+                     : cfg_.algo.eval_policy == "target" ? &learner_.actorTarget()
+                                                         : nullptr) {
   if (!resuming_) {
     writeFileAtomic((dir_ / "config.yaml").string(), cfg_.source_text);
     writeFileAtomic((dir_ / "run.json").string(),
@@ -482,11 +486,9 @@ void TrainingRun::applyWeightsToLearnerSide() {
 
 void TrainingRun::runEval() {
   // eval_policy target / ema: fly (and remember) the smoothed parameters, then restore.
-  if (eval_target_) {
+  if (eval_smoothed_ != nullptr) {
     trained_params_ = learner_.actor().params().values();
-    const Actor& source =
-        cfg_.algo.eval_policy == "ema" ? learner_.actorEma() : learner_.actorTarget();
-    learner_.actor().params().values() = source.params().values();
+    learner_.actor().params().values() = eval_smoothed_->params().values();
   }
   const EvalResult e = evaluate(learner_, eval_env_, kEvalSeed);
   rs_.last_eval = e;
@@ -497,8 +499,10 @@ void TrainingRun::runEval() {
     rs_.best_eval = e;
     rs_.best_actor = learner_.actor().params().values();
   }
-  if (eval_target_) rs_.last_eval_actor = learner_.actor().params().values();
-  if (eval_target_) learner_.actor().params().values() = trained_params_;
+  if (eval_smoothed_ != nullptr) {
+    rs_.last_eval_actor = learner_.actor().params().values();
+    learner_.actor().params().values() = trained_params_;
+  }
   if (e.passes() && rs_.first_pass_step < 0) {
     rs_.first_pass_step = rs_.env_steps;
     rs_.first_pass_wall_s = wall();
@@ -649,7 +653,7 @@ int TrainingRun::finish() {
   if (final_passes) {
     rs_.best_step = rs_.env_steps;
     rs_.best_eval = final_eval;
-    if (eval_target_ && !rs_.last_eval_actor.empty())
+    if (eval_smoothed_ != nullptr && !rs_.last_eval_actor.empty())
       learner_.actor().params().values() = rs_.last_eval_actor;
   } else if (!rs_.best_actor.empty()) {
     learner_.actor().params().values() = rs_.best_actor;
