@@ -232,6 +232,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
        {"eval_ema_tau", num(c, &a.eval_ema_tau, 1e-6, 1.0)},
        {"actor_lr_end", num(c, &a.actor_lr_end, 1e-7, 1.0)},
        {"actor_lr_anneal_steps", num(c, &a.actor_lr_anneal_steps, 1, 1e10)},
+       {"critic_lr_end", num(c, &a.critic_lr_end, 1e-7, 1.0)},
+       {"critic_lr_anneal_steps", num(c, &a.critic_lr_anneal_steps, 1, 1e10)},
        {"init_actor",
         [&c, &a](const YAML::Node& v, const std::string& key) {
           a.init_actor = c.stringNode(v, key);
@@ -317,19 +319,34 @@ TrainConfig loadTrainConfig(const std::string& path) {
   if (a.actor_lr_end >= 0.0f && a.actor_lr_anneal_steps <= a.warmup_actor_steps) {
     c.fail("algo.actor_lr_anneal_steps", "must exceed warmup_actor_steps when actor_lr_end is set");
   }
+  if (a.critic_lr_end >= 0.0f && a.critic_lr_anneal_steps <= a.warmup_critic_steps) {
+    c.fail("algo.critic_lr_anneal_steps",
+           "must exceed warmup_critic_steps when critic_lr_end is set");
+  }
   e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
   if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
   return cfg;
 }
 
+namespace {
+// Linear from `start` at env step `from` to `end` at `to`, constant outside (end < 0: start).
+float linearLr(float start, float end, long long from, long long to, long long env_steps) {
+  if (end < 0.0f || env_steps <= from) return start;
+  if (env_steps >= to) return end;
+  const double f = static_cast<double>(env_steps - from) / static_cast<double>(to - from);
+  return static_cast<float>(static_cast<double>(start) + f * static_cast<double>(end - start));
+}
+}  // namespace
+
 float actorLrAt(const AlgoConfig& a, long long env_steps) {
-  if (a.actor_lr_end < 0.0f || env_steps <= a.warmup_actor_steps) return a.actor_lr;
-  if (env_steps >= a.actor_lr_anneal_steps) return a.actor_lr_end;
-  const double f = static_cast<double>(env_steps - a.warmup_actor_steps) /
-                   static_cast<double>(a.actor_lr_anneal_steps - a.warmup_actor_steps);
-  return static_cast<float>(static_cast<double>(a.actor_lr) +
-                            f * static_cast<double>(a.actor_lr_end - a.actor_lr));
+  return linearLr(a.actor_lr, a.actor_lr_end, a.warmup_actor_steps, a.actor_lr_anneal_steps,
+                  env_steps);
+}
+
+float criticLrAt(const AlgoConfig& a, long long env_steps) {
+  return linearLr(a.critic_lr, a.critic_lr_end, a.warmup_critic_steps, a.critic_lr_anneal_steps,
+                  env_steps);
 }
 
 Algo parseAlgo(const std::string& name) {

@@ -574,7 +574,10 @@ void TrainingRun::runInterleaved() {
     if (collectIteration(learner_.actor(), rb_).any()) applyWeightsToLearnerSide();
     const int n = schedule_.due(rs_.env_steps, rb_.size(), rs_.update_credit);
     const bool actor_on = schedule_.actorOn(rs_.env_steps);
-    if (n > 0) learner_.setActorLr(actorLrAt(cfg_.algo, rs_.env_steps));
+    if (n > 0) {
+      learner_.setActorLr(actorLrAt(cfg_.algo, rs_.env_steps));
+      learner_.setCriticLr(criticLrAt(cfg_.algo, rs_.env_steps));
+    }
     for (int u = 0; u < n; ++u) ust_ = learner_.update(rb_, actor_on);
     if (afterIteration()) return;
   }
@@ -591,12 +594,14 @@ void TrainingRun::runChunked() {
   sc.prioritized = false;
   ReplayBuffer staging(sc);
   Actor collect_actor = learner_.actor();
-  // The actor's learning rate (algo.actor_lr_end) follows each iteration's env step, taken
+  // The learning rates (algo.actor_lr_end, critic_lr_end) follow each iteration's env step, taken
   // from the chunk's start before the threads begin (the collector moves rs_.env_steps).
   auto learn = [this](const ChunkPlan& plan, long long chunk_start) {
     for (int i = 0; i < plan.iterations; ++i) {
       if (plan.updates[static_cast<std::size_t>(i)] > 0) {
-        learner_.setActorLr(actorLrAt(cfg_.algo, chunk_start + static_cast<long long>(i) * G_));
+        const long long step = chunk_start + static_cast<long long>(i) * G_;
+        learner_.setActorLr(actorLrAt(cfg_.algo, step));
+        learner_.setCriticLr(criticLrAt(cfg_.algo, step));
       }
       for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u)
         ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);

@@ -226,6 +226,21 @@ TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
                       "actor_lr_anneal_steps: 20000\n")
                 .find("algo.actor_lr_anneal_steps: must exceed warmup_actor_steps"),
             std::string::npos);
+  // The critics' schedule: the same form, from warmup_critic_steps, independent of the actor's.
+  for (long long t : {0LL, d.algo.warmup_critic_steps, 1000000LL})
+    EXPECT_FLOAT_EQ(criticLrAt(d.algo, t), d.algo.critic_lr);
+  const TrainConfig k =
+      loadTrainConfig(writeTemp("algo:\n  critic_lr: 0.001\n  critic_lr_end: 0.0002\n"
+                                "  warmup_critic_steps: 10000\n  critic_lr_anneal_steps: 90000\n"));
+  EXPECT_FLOAT_EQ(criticLrAt(k.algo, 10000), 1e-3f);
+  EXPECT_FLOAT_EQ(criticLrAt(k.algo, 50000), 6e-4f);
+  EXPECT_FLOAT_EQ(criticLrAt(k.algo, 90000), 2e-4f);
+  EXPECT_FLOAT_EQ(criticLrAt(k.algo, 500000), 2e-4f);
+  EXPECT_FLOAT_EQ(actorLrAt(k.algo, 50000), k.algo.actor_lr);
+  EXPECT_NE(loadError("algo:\n  critic_lr_end: 0.0001\n  warmup_critic_steps: 30000\n  "
+                      "critic_lr_anneal_steps: 30000\n")
+                .find("algo.critic_lr_anneal_steps: must exceed warmup_critic_steps"),
+            std::string::npos);
 }
 
 TEST(Config, AlgoNamesRoundTrip) {

@@ -72,6 +72,10 @@ struct AlgoConfig {
   // at actor_lr_anneal_steps env steps, then constant (actor_lr_end < 0: constant actor_lr).
   float actor_lr_end = -1.0f;
   long long actor_lr_anneal_steps = 0;
+  // Critic learning rate schedule, the same form: linear from critic_lr at
+  // warmup_critic_steps to critic_lr_end at critic_lr_anneal_steps (< 0: constant critic_lr).
+  float critic_lr_end = -1.0f;
+  long long critic_lr_anneal_steps = 0;
   // Start the actor (and its target) from an earlier run's actor_params.bin instead of a
   // random initialisation (trainer/actor_init.hpp); empty = random. Recorded in the manifest.
   std::string init_actor;
@@ -127,6 +131,9 @@ TrainConfig loadTrainConfig(const std::string& path);
 
 /// The actor learning rate in force at env_steps (algo.actor_lr_end / actor_lr_anneal_steps).
 float actorLrAt(const AlgoConfig& a, long long env_steps);
+/// The critics' learning rate in force at env_steps (algo.critic_lr_end /
+/// critic_lr_anneal_steps).
+float criticLrAt(const AlgoConfig& a, long long env_steps);
 
 // kTd3: single-agent TD3 view of the same learner (MLP actor, uniform replay, twin critics,
 // target smoothing and delayed actor forced on); with N > 1 it is MADDPG with TD3 parts.

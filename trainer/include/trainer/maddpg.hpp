@@ -63,6 +63,10 @@ class Learner {
   bool hasAnchor() const { return has_anchor_; }
   void setActorLr(float lr) { actor_opt_.setLr(lr); }
   float actorLr() const { return actor_opt_.lr(); }
+  void setCriticLr(float lr) {
+    for (auto& o : critic_opts_) o.setLr(lr);
+  }
+  float criticLr() const { return critic_opts_.front().lr(); }
   Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   long long updates() const { return updates_; }
   const LearnerConfig& config() const { return cfg_; }
