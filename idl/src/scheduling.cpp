@@ -16,18 +16,32 @@ bool parseSchedPolicy(const std::string& text, SchedPolicy& out, std::string& er
     out = SchedPolicy::kBatch;
     return true;
   }
-  error = "unknown scheduling policy '" + text + "' (expected other or batch)";
+  if (text == "idle") {
+    out = SchedPolicy::kIdle;
+    return true;
+  }
+  error = "unknown scheduling policy '" + text + "' (expected other, batch or idle)";
   return false;
 }
 
 const char* schedPolicyName(SchedPolicy p) {
-  return p == SchedPolicy::kBatch ? "batch" : "other";
+  switch (p) {
+    case SchedPolicy::kBatch:
+      return "batch";
+    case SchedPolicy::kIdle:
+      return "idle";
+    case SchedPolicy::kOther:
+      break;
+  }
+  return "other";
 }
 
 bool applySchedPolicy(SchedPolicy p, std::string& error) {
   sched_param param{};
-  param.sched_priority = 0;  // the only priority of SCHED_OTHER and SCHED_BATCH
-  const int policy = p == SchedPolicy::kBatch ? SCHED_BATCH : SCHED_OTHER;
+  param.sched_priority = 0;  // the only priority of SCHED_OTHER, SCHED_BATCH and SCHED_IDLE
+  const int policy = p == SchedPolicy::kBatch  ? SCHED_BATCH
+                     : p == SchedPolicy::kIdle ? SCHED_IDLE
+                                               : SCHED_OTHER;
   if (sched_setscheduler(0, policy, &param) != 0) {
     error = std::string("cannot set scheduling policy ") + schedPolicyName(p) + ": " +
             std::strerror(errno);

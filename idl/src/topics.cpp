@@ -95,4 +95,14 @@ dds::DataReaderQos readerQos(Kind kind, bool watch_deadline) {
   return q;
 }
 
+dds::DataReaderQos observerReaderQos(Kind kind) {
+  dds::DataReaderQos q = readerQos(kind, false);
+  q.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = 1;
+  q.resource_limits().max_samples_per_instance = 1;
+  q.resource_limits().max_samples = q.resource_limits().max_instances;
+  return q;
+}
+
 }  // namespace swarm_dds

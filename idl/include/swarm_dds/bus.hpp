@@ -142,20 +142,34 @@ class Bus {
   template <class T>
   std::unique_ptr<Reader<T>> reader(typename Reader<T>::Callback cb,
                                     typename Reader<T>::DeadlineCallback on_deadline = {}) {
-    dds::Topic* t = topic<T>();
     const bool watch_deadline = static_cast<bool>(on_deadline);
+    return makeReader<T>(std::move(cb), std::move(on_deadline),
+                         readerQos(TopicTraits<T>::kKind, watch_deadline));
+  }
+
+  /// An observer's reader on T's topic (observerReaderQos: best effort, keep last 1): for
+  /// monitors that must not load the writers; `cb` as for reader().
+  template <class T>
+  std::unique_ptr<Reader<T>> observer(typename Reader<T>::Callback cb) {
+    return makeReader<T>(std::move(cb), {}, observerReaderQos(TopicTraits<T>::kKind));
+  }
+
+  dds::DomainParticipant* participant() const { return participant_; }
+
+ private:
+  template <class T>
+  std::unique_ptr<Reader<T>> makeReader(typename Reader<T>::Callback cb,
+                                        typename Reader<T>::DeadlineCallback on_deadline,
+                                        const dds::DataReaderQos& qos) {
+    dds::Topic* t = topic<T>();
     auto r = std::make_unique<Reader<T>>(std::move(cb), std::move(on_deadline));
-    dds::DataReader* dr = subscriber_->create_datareader(
-        t, readerQos(TopicTraits<T>::kKind, watch_deadline), r.get(), dds::StatusMask::all());
+    dds::DataReader* dr = subscriber_->create_datareader(t, qos, r.get(), dds::StatusMask::all());
     if (dr == nullptr)
       throw std::runtime_error(std::string("cannot create reader on ") + t->get_name());
     r->attach(dr);
     return r;
   }
 
-  dds::DomainParticipant* participant() const { return participant_; }
-
- private:
   template <class T>
   dds::Topic* topic() {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -17,14 +17,15 @@
 
 namespace swarm_dds {
 
-enum class SchedPolicy { kOther, kBatch };
+enum class SchedPolicy { kOther, kBatch, kIdle };
 
 /// Help text of the programs' `--sched` option.
 inline constexpr const char* kSchedOptionHelp =
-    "CPU scheduling policy: other | batch (in lockstep SITL this process's woken DDS threads "
-    "then do not preempt the simulator)";
+    "CPU scheduling policy: other | batch | idle (batch: in lockstep SITL this process's woken "
+    "DDS threads then do not preempt the simulator; idle: it runs only on CPU time nobody "
+    "else wants, for observers such as swarm_view)";
 
-/// "other" or "batch"; false (with `error` set) for anything else.
+/// "other", "batch" or "idle"; false (with `error` set) for anything else.
 bool parseSchedPolicy(const std::string& text, SchedPolicy& out, std::string& error);
 const char* schedPolicyName(SchedPolicy p);
 

@@ -34,6 +34,11 @@ eprosima::fastdds::dds::DataWriterQos writerQos(Kind kind, int readers = 0);
 /// `watch_deadline`: request the kind's deadline (State only) so that missed deadlines are
 /// reported; readers that ignore the status leave it off (see topics.cpp for the cost).
 eprosima::fastdds::dds::DataReaderQos readerQos(Kind kind, bool watch_deadline = false);
+/// An observer's reader (a monitor such as swarm_view, not part of the control loop): the
+/// kind's QoS, but best effort and keep last 1, so a writer never keeps, repairs or resends a
+/// sample for it, and no deadline. It sees the newest sample of each instance; of a reliable
+/// kind it may miss one (docs/design.md#dds-topics-and-qos).
+eprosima::fastdds::dds::DataReaderQos observerReaderQos(Kind kind);
 
 template <class T>
 struct TopicTraits;

@@ -144,6 +144,45 @@ TEST_F(Roundtrip, MotorCommandReliableDeliversEveryStepInOrder) {
   EXPECT_FLOAT_EQ(in.last->u()[3], -0.4f);
 }
 
+// An observer (swarm_view) on the reliable command topic: best effort and keep last 1, so the
+// nodes' writers keep no acknowledgement state for it; it matches the reliable writer beside
+// a participant reader and ends up with the newest command.
+TEST_F(Roundtrip, ObserverOfReliableCommandsIsBestEffortAndSeesTheNewest) {
+  Inbox<msg::MotorCommand> all, watched;
+  auto r = sub_.reader<msg::MotorCommand>(all.callback());
+  auto o = sub_.observer<msg::MotorCommand>(watched.callback());
+  const auto oq = o->raw()->get_qos();
+  EXPECT_EQ(oq.reliability().kind, dds::BEST_EFFORT_RELIABILITY_QOS);
+  EXPECT_EQ(oq.history().kind, dds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(oq.history().depth, 1);
+  EXPECT_EQ(oq.durability().kind, r->raw()->get_qos().durability().kind);
+  auto w = pub_.writer<msg::MotorCommand>();
+  ASSERT_TRUE(w->waitMatched(2, 5s)) << "the observer did not match the reliable writer";
+  ASSERT_TRUE(o->waitMatched(1, 5s));
+  constexpr int kCount = 200;
+  msg::MotorCommand c;
+  c.id(1);
+  for (int k = 0; k < kCount; ++k) {
+    c.step(static_cast<uint32_t>(k));
+    c.slot(static_cast<int16_t>(k % 5));
+    ASSERT_TRUE(w->write(c));
+  }
+  ASSERT_TRUE(all.waitCount(kCount, 5s)) << "the participant reader lost commands: " << all.count;
+  // Best effort: the newest may be the one that is lost; write it again until it is seen.
+  for (int i = 0; i < 50; ++i) {
+    {
+      std::lock_guard<std::mutex> lock(watched.m);
+      if (watched.last && watched.last->step() == kCount - 1) break;
+    }
+    ASSERT_TRUE(w->write(c));
+    watched.waitCount(watched.count + 1, 20ms);
+  }
+  std::lock_guard<std::mutex> lock(watched.m);
+  ASSERT_TRUE(watched.last.has_value());
+  EXPECT_EQ(watched.last->step(), static_cast<uint32_t>(kCount - 1));
+  EXPECT_EQ(watched.last->slot(), (kCount - 1) % 5);
+}
+
 TEST_F(Roundtrip, AuctionBidIsTransientLocalForLateJoiners) {
   auto w = pub_.writer<msg::AuctionBid>();
   EXPECT_EQ(w->raw()->get_qos().durability().kind, dds::TRANSIENT_LOCAL_DURABILITY_QOS);

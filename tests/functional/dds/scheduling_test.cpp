@@ -29,16 +29,34 @@ std::set<pid_t> threadsOfThisProcess() {
 
 }  // namespace
 
-TEST(SchedPolicy, ParsesTheTwoNamesAndRejectsOthers) {
+TEST(SchedPolicy, ParsesTheThreeNamesAndRejectsOthers) {
   swarm_dds::SchedPolicy p = swarm_dds::SchedPolicy::kOther;
   std::string error;
   ASSERT_TRUE(swarm_dds::parseSchedPolicy("batch", p, error));
   EXPECT_EQ(p, swarm_dds::SchedPolicy::kBatch);
+  ASSERT_TRUE(swarm_dds::parseSchedPolicy("idle", p, error));
+  EXPECT_EQ(p, swarm_dds::SchedPolicy::kIdle);
+  EXPECT_STREQ(swarm_dds::schedPolicyName(p), "idle");
   ASSERT_TRUE(swarm_dds::parseSchedPolicy("other", p, error));
   EXPECT_EQ(p, swarm_dds::SchedPolicy::kOther);
   EXPECT_FALSE(swarm_dds::parseSchedPolicy("fifo", p, error));
   EXPECT_NE(error.find("fifo"), std::string::npos) << error;
   EXPECT_FALSE(swarm_dds::applySchedPolicy(std::string("Batch"), error));
+}
+
+// The observer's policy (swarm_run gives swarm_view `idle` in lockstep) reaches the kernel.
+TEST(SchedPolicy, IdleIsAppliedToTheCallingThread) {
+  int policy = -1;
+  bool applied = false;
+  std::string error;
+  std::thread t([&] {
+    applied = swarm_dds::applySchedPolicy(std::string("idle"), error);
+    policy = sched_getscheduler(0);
+  });
+  t.join();
+  ASSERT_TRUE(applied) << error;
+  EXPECT_EQ(policy, SCHED_IDLE);
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);  // the other threads keep theirs
 }
 
 TEST(SchedPolicy, ParticipantThreadsInheritBatchAndOtherThreadsKeepTheirs) {
