@@ -77,7 +77,7 @@ struct MissionSupervisor::Impl {
                                    "--ready-clients",
                                    std::to_string(o.view.clients)};
     va.insert(va.end(), dds_args.begin(), dds_args.end());
-    va.insert(va.end(), sched_args.begin(), sched_args.end());
+    va.insert(va.end(), {"--sched", o.view.sched});
     viewer = std::make_unique<ChildProcess>("swarm_view", va, log_dir + "swarm_view.log",
                                             /*ready_pipe=*/true);
   }

@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-transit", o.no_transit,
                "nodes fly straight to their slots (no shared transit)");
   app.add_option("--client-sched", client_sched,
-                 "CPU scheduling policy of the flight nodes, the ground station and swarm_view: "
+                 "CPU scheduling policy of the flight nodes and the ground station: "
                  "other | batch | auto (batch in lockstep, where it keeps them from preempting "
                  "the simulator's state fan-out; other with --realtime)")
       ->check(CLI::IsMember({"auto", "other", "batch"}))
@@ -172,6 +172,13 @@ int main(int argc, char** argv) {
                  "with --view: start the simulator only once "
                  "this many clients (a browser tab, Foxglove, a test) subscribed to /swarm/scene")
       ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  std::string view_sched = "auto";
+  app.add_option("--view-sched", view_sched,
+                 "with --view: swarm_view's CPU scheduling policy: other | batch | idle | auto "
+                 "(idle in lockstep: the bridge then runs only on CPU time the run leaves free, "
+                 "README \"What watching costs\"; other with --realtime)")
+      ->check(CLI::IsMember({"auto", "other", "batch", "idle"}))
       ->capture_default_str();
   app.add_option("--bin-sim", o.bins.sim, "swarm_sim binary")->capture_default_str();
   app.add_option("--bin-node", o.bins.node, "flight_node binary")->capture_default_str();
@@ -231,6 +238,7 @@ int main(int argc, char** argv) {
   o.domain = domain >= 0 ? domain : 20 + static_cast<int>(::getpid() % 200);
   if (o.timeout_s <= 0) o.timeout_s = 120.0 + sc.steps * (o.realtime ? 0.02 : 0.05);
   o.client_sched = client_sched != "auto" ? client_sched : (o.realtime ? "other" : "batch");
+  o.view.sched = view_sched != "auto" ? view_sched : (o.realtime ? "other" : "idle");
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

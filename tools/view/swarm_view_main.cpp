@@ -317,7 +317,9 @@ int main(int argc, char** argv) {
     // Source timestamp (the writer's wall clock) of the newest state: the origin of the
     // DDS -> WebSocket latency of the scene built from it.
     std::int64_t newest_state_ns = 0;
-    auto states = bus.reader<msg::UavState>([&](const msg::UavState& s, const auto& info) {
+    // An observer (Bus::observer: best effort, keep last 1): the writers of the control loop
+    // keep nothing, repair nothing and wait for nothing on the bridge's account.
+    auto states = bus.observer<msg::UavState>([&](const msg::UavState& s, const auto& info) {
       const std::int64_t src = info.source_timestamp.to_ns();
       std::lock_guard<std::mutex> lock(m);
       model.onState(s);
@@ -328,7 +330,7 @@ int main(int argc, char** argv) {
           std::lock_guard<std::mutex> lock(m);
           model.onMission(c);
         });
-    auto commands = bus.reader<msg::MotorCommand>([&](const msg::MotorCommand& c, const auto&) {
+    auto commands = bus.observer<msg::MotorCommand>([&](const msg::MotorCommand& c, const auto&) {
       std::lock_guard<std::mutex> lock(m);
       model.onCommand(c);
     });

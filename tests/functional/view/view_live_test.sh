@@ -33,9 +33,11 @@ reach_m: 0.15
 events:
   - {step: 600, remove: 3}
 YAML
-# 20 clients in all; the simulator starts once all of them subscribed to /swarm/scene.
+# 20 clients in all; the simulator starts once all of them subscribed to /swarm/scene. The
+# bridge under SCHED_OTHER (`--view-sched other`): this test asks for a rate, which the lockstep
+# default (idle: only the CPU time the run leaves) does not promise on a busy machine.
 "$run" --scenario "$dir/node-loss-late.yaml" --controller pid --no-plots --view --view-port "$port" \
-  --view-http-port 0 --view-clients 20 --domain "$domain" --out "$dir/out" > "$dir/run.log" 2>&1
+  --view-http-port 0 --view-sched other --view-clients 20 --domain "$domain" --out "$dir/out" > "$dir/run.log" 2>&1
 run_rc=$?
 wait "$client"
 client_rc=$?

@@ -304,7 +304,11 @@ TEST(ViewModel, RemovedAndSilentUavsLeaveTheScene) {
   EXPECT_EQ(countEntities(scene, "uav_"), 4);
   for (const auto& ent : scene["entities"]) EXPECT_NE(ent["id"], "uav_3");
 
-  // UAV 4 goes silent while the others fly on past the stale limit.
+  // UAV 4 goes silent: at the stale limit (states an observer lost) it is still drawn...
+  const std::uint32_t at_limit = 100 + swarm_view::kStaleSteps;
+  for (int i : {0, 1, 2}) p.model.onState(state(i, at_limit, p.pos[i].x, p.pos[i].y, p.pos[i].z));
+  EXPECT_EQ(p.model.liveCount(), 4);
+  // ...and once the others fly on past it, it is not.
   const std::uint32_t later = 100 + swarm_view::kStaleSteps + 1;
   for (int i : {0, 1, 2}) p.model.onState(state(i, later, p.pos[i].x, p.pos[i].y, p.pos[i].z));
   EXPECT_EQ(p.model.liveCount(), 3);

@@ -23,8 +23,9 @@ struct MissionBinaries {
 struct ViewOptions {
   bool enabled = false;
   int port = 8765;
-  int http_port = 8080;  ///< 0: no web page
-  int clients = 0;       ///< start the simulator once this many subscribed to /swarm/scene
+  int http_port = 8080;        ///< 0: no web page
+  int clients = 0;             ///< start the simulator once this many subscribed to /swarm/scene
+  std::string sched = "idle";  ///< resolved: other | batch | idle
 };
 
 struct MissionOptions {

@@ -24,8 +24,11 @@
 namespace swarm_view {
 
 /// A UAV silent for more than this many steps behind the newest state is no longer drawn
-/// (the simulator stops publishing a removed UAV's state).
-inline constexpr std::uint32_t kStaleSteps = 5;
+/// (a removed UAV also leaves on the simulator's event). The bridge reads states as an
+/// observer (best effort, and at the lowest CPU priority in lockstep), so it may lose a few
+/// of one UAV's states while it hears the others': 50 steps (0.5 s simulated) keeps such a
+/// UAV drawn.
+inline constexpr std::uint32_t kStaleSteps = 50;
 /// Trail: one point every kTrailEverySteps steps, the last kTrailPoints of them (10 s at
 /// 100 Hz, a point per 0.2 s; the trails are most of a scene message).
 inline constexpr std::uint32_t kTrailEverySteps = 20;
