@@ -265,6 +265,7 @@ TrainConfig loadTrainConfig(const std::string& path) {
        {"target_noise", num(c, &a.target_noise, 0.0, 2.0)},
        {"target_noise_clip", num(c, &a.target_noise_clip, 0.0, 2.0)},
        {"grad_clip", num(c, &a.grad_clip, 0.0, 1e6)},
+       {"weight_decay", num(c, &a.weight_decay, 0.0, 1.0)},
        {"noise_kind",
         [&c, &a](const YAML::Node& v, const std::string& key) {
           const std::string k = c.stringNode(v, key);

@@ -44,9 +44,11 @@ Learner::Learner(const LearnerConfig& cfg, std::uint64_t seed) : cfg_(cfg), rng_
     critics_.back().initWeights(rng_);
     if (cfg.algo.critic_init_q != 0.0f) critics_.back().setOutputBias(cfg.algo.critic_init_q);
     critic_opts_.emplace_back(critics_.back().params().size(), cfg.algo.critic_lr);
+    critic_opts_.back().setWeightDecay(cfg.algo.weight_decay);
   }
   critic_targets_ = critics_;
   actor_opt_ = Adam(actor_.params().size(), cfg.algo.actor_lr);
+  actor_opt_.setWeightDecay(cfg.algo.weight_decay);
 }
 
 void Learner::gatherBatch(const ReplayBuffer& rb) {

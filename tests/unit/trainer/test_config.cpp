@@ -226,6 +226,9 @@ TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
                       "actor_lr_anneal_steps: 20000\n")
                 .find("algo.actor_lr_anneal_steps: must exceed warmup_actor_steps"),
             std::string::npos);
+  EXPECT_FLOAT_EQ(d.algo.weight_decay, 0.0f);
+  EXPECT_FLOAT_EQ(loadTrainConfig(writeTemp("algo:\n  weight_decay: 0.0001\n")).algo.weight_decay,
+                  1e-4f);
   // The critics' schedule: the same form, from warmup_critic_steps, independent of the actor's.
   for (long long t : {0LL, d.algo.warmup_critic_steps, 1000000LL})
     EXPECT_FLOAT_EQ(criticLrAt(d.algo, t), d.algo.critic_lr);

@@ -23,6 +23,24 @@ TEST(Adam, MinimisesAQuadratic) {
   EXPECT_LT((p.value(b).col(0) - target).norm(), 1e-2f);
 }
 
+TEST(Adam, WeightDecayPullsTheMinimumTowardZero) {
+  // Minimising (w - 1)^2 with L2 decay lambda: the step follows 2 (w - 1) + lambda w, whose
+  // zero is w = 2 / (2 + lambda); without decay the minimum stays at 1.
+  for (const float lambda : {0.0f, 0.5f}) {
+    ParamSet p;
+    const Block b = p.add(1, 1);
+    p.value(b) << 3.0f;
+    Adam adam(p.size(), 0.02f);
+    adam.setWeightDecay(lambda);
+    for (int i = 0; i < 4000; ++i) {
+      p.zeroGrad();
+      p.grad(b) << 2.0f * (p.value(b)(0, 0) - 1.0f);
+      adam.step(p);
+    }
+    EXPECT_NEAR(p.value(b)(0, 0), 2.0f / (2.0f + lambda), 2e-3f) << "lambda " << lambda;
+  }
+}
+
 TEST(Adam, FirstStepMovesEachParameterByLr) {
   // Bias correction makes the first update exactly lr * sign(g).
   ParamSet p;

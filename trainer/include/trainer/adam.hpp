@@ -1,5 +1,6 @@
 #pragma once
-// Adam (Kingma & Ba 2015) over a flat ParamSet, with optional global-norm gradient clipping.
+// Adam (Kingma & Ba 2015) over a flat ParamSet, with optional global-norm gradient clipping
+// and optional L2 weight decay (added to the clipped gradient, as PyTorch's Adam does).
 #include <trainer/params.hpp>
 
 #include <cmath>
@@ -30,13 +31,15 @@ class Adam {
     const float bc2 = 1.0f - std::pow(beta2_, static_cast<float>(t_));
     const float step = lr_ * std::sqrt(bc2) / bc1;
     for (std::size_t i = 0; i < w.size(); ++i) {
-      const float gi = g[i] * scale;
+      const float gi = g[i] * scale + weight_decay_ * w[i];
       m_[i] = beta1_ * m_[i] + (1.0f - beta1_) * gi;
       v_[i] = beta2_ * v_[i] + (1.0f - beta2_) * gi * gi;
       w[i] -= step * m_[i] / (std::sqrt(v_[i]) + eps_);
     }
   }
   void setLr(float lr) { lr_ = lr; }
+  /// L2 weight decay lambda: the step follows grad + lambda * w (0 = off).
+  void setWeightDecay(float lambda) { weight_decay_ = lambda; }
   float lr() const { return lr_; }
   long long t() const { return t_; }
   // State access for checkpoints.
@@ -47,7 +50,7 @@ class Adam {
   void setT(long long t) { t_ = t; }
 
  private:
-  float lr_ = 1e-3f, beta1_ = 0.9f, beta2_ = 0.999f, eps_ = 1e-8f;
+  float lr_ = 1e-3f, beta1_ = 0.9f, beta2_ = 0.999f, eps_ = 1e-8f, weight_decay_ = 0.0f;
   long long t_ = 0;
   std::vector<float> m_, v_;
 };

@@ -92,7 +92,8 @@ struct AlgoConfig {
   int policy_delay = 2;       // TD3: actor and targets every d critic updates
   float target_noise = 0.2f;  // TD3 target smoothing std
   float target_noise_clip = 0.5f;
-  float grad_clip = 0.0f;  // global-norm clip (0 = off)
+  float grad_clip = 0.0f;     // global-norm clip (0 = off)
+  float weight_decay = 0.0f;  // Adam's L2 weight decay for actor and critics (L2F: 1e-4)
   NoiseConfig noise{};
   // PER (used by per-* algorithms).
   float per_alpha = 0.6f;
