@@ -1,6 +1,7 @@
 // Trainer throughput: env steps/s (sim groups x UAVs) and gradient updates/s.
 //   bench_trainer --benchmark_filter=Env      (items/s = single-swarm env steps per second)
 //   bench_trainer --benchmark_filter=Update   (items/s = gradient updates per second)
+//   bench_trainer --benchmark_filter=DenseLayer  (one 64-64 layer, run-time vs compile-time sizes)
 // Before the micro-benchmarks it runs the whole swarm_train code path (runTraining) for
 // N = 1, 64-64, batch 256, several times in the same process: the earlier pure-RL path
 // (configs/train/hover_2x64.yaml, PER-MADDPG-GAT, 0.5 updates per env step), the
@@ -25,6 +26,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -104,6 +106,58 @@ BENCHMARK(BM_Update)
     ->Args({256, 1, 5})
     ->Args({256, 0, 5})
     ->Unit(benchmark::kMicrosecond);
+
+// One hidden 64-64 layer of the recipe's networks at batch 256, forward (y = W x + b) and
+// backward (dW += dy x^T, db += row sums, dx = W^T dy): the trainer's Linear on run-time
+// sized matrices (what every update runs) against the same arithmetic on Eigen matrices with
+// compile-time sizes (issue 13's "compile-time sizes where that pays"; items/s = layer
+// passes per second, compare the two in one run).
+void BM_DenseLayerRuntimeSizes(benchmark::State& state) {
+  constexpr int kIn = 64, kOut = 64, kBatch = 256;
+  ParamSet p;
+  Linear layer;
+  layer.declare(p, kIn, kOut);
+  Rng rng(5);
+  layer.initWeights(p, rng);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  Mat x(kIn, kBatch), y, dy(kOut, kBatch), dx;
+  for (int i = 0; i < x.size(); ++i) x.data()[i] = n(rng);
+  for (int i = 0; i < dy.size(); ++i) dy.data()[i] = n(rng);
+  for (auto _ : state) {
+    layer.forward(p, x, y);
+    layer.backward(p, x, dy, &dx);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::DoNotOptimize(dx.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DenseLayerRuntimeSizes)->Unit(benchmark::kMicrosecond);
+
+void BM_DenseLayerCompileTimeSizes(benchmark::State& state) {
+  constexpr int kIn = 64, kOut = 64, kBatch = 256;
+  using W = Eigen::Matrix<float, kOut, kIn>;
+  using X = Eigen::Matrix<float, kIn, kBatch>;
+  using Y = Eigen::Matrix<float, kOut, kBatch>;
+  auto w = std::make_unique<W>(W::Random());
+  auto dw = std::make_unique<W>(W::Zero());
+  Eigen::Matrix<float, kOut, 1> b = Eigen::Matrix<float, kOut, 1>::Random(), db;
+  db.setZero();
+  auto x = std::make_unique<X>(X::Random());
+  auto dx = std::make_unique<X>();
+  auto y = std::make_unique<Y>();
+  auto dy = std::make_unique<Y>(Y::Random());
+  for (auto _ : state) {
+    y->noalias() = *w * *x;
+    y->colwise() += b;
+    dw->noalias() += *dy * x->transpose();
+    db += dy->rowwise().sum();
+    dx->noalias() = w->transpose() * *dy;
+    benchmark::DoNotOptimize(y->data());
+    benchmark::DoNotOptimize(dx->data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DenseLayerCompileTimeSizes)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
