@@ -134,6 +134,10 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"collision_replay_prob", num(c, &e.collision_replay_prob, 0.0, 1.0)},
                 {"collision_replay_back_s", num(c, &e.collision_replay_back_s, 0.01, 10.0)},
                 {"collision_replay_capacity", num(c, &e.collision_replay_capacity, 1, 100000)},
+                {"topology_event_prob", num(c, &e.topology_event_prob, 0.0, 1.0)},
+                {"topology_event_step_min", num(c, &e.topology_event_step_min, 1, 1000000)},
+                {"topology_event_step_max", num(c, &e.topology_event_step_max, 1, 1000000)},
+                {"topology_join_frac", num(c, &e.topology_join_frac, 0.0, 1.0)},
                 {"fixed_step_s", num(c, &e.fixed_step_s, 0.0005, 0.01)},
                 {"transit", flag(c, &e.transit)},
                 {"transit_prob", num(c, &e.transit_prob, 0.0, 1.0)},
@@ -327,6 +331,13 @@ TrainConfig loadTrainConfig(const std::string& path) {
   e.pid_teacher = a.teacher == "pid";
   if (e.spawn_z_max_m < e.spawn_z_min_m) c.fail("env.spawn_z_max_m", "must be >= spawn_z_min_m");
   if (e.uavs_min > e.uavs) c.fail("env.uavs_min", "must be <= env.uavs (0 = fixed swarm size)");
+  if (e.topology_event_prob > 0.0f) {
+    if (e.uavs < 2) c.fail("env.topology_event_prob", "needs env.uavs >= 2 (a loss or a join)");
+    if (e.topology_event_step_min > e.topology_event_step_max)
+      c.fail("env.topology_event_step_max", "must be >= topology_event_step_min");
+    if (e.topology_event_step_max >= e.episode_steps)
+      c.fail("env.topology_event_step_max", "must be < env.episode_steps");
+  }
   return cfg;
 }
 

@@ -120,6 +120,9 @@ SwarmEnv::SwarmEnv(const EnvConfig& cfg, const RewardConfig& reward, std::uint64
   live_n_.assign(static_cast<std::size_t>(cfg.groups), cfg.uavs);
   present_.assign(gn, 1);
   from_snapshot_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  topo_step_.assign(static_cast<std::size_t>(cfg.groups), -1);
+  topo_join_.assign(static_cast<std::size_t>(cfg.groups), 0);
+  topo_seed_.assign(static_cast<std::size_t>(cfg.groups), 0);
   transit_clock0_.assign(static_cast<std::size_t>(cfg.groups), 0);
   if (replayOn()) {
     // The ring holds the states of the last back_s: its oldest entry is the one to keep.
@@ -238,7 +241,7 @@ void SwarmEnv::assignSlots(int g) {
     slots_[base + static_cast<std::size_t>(i)] = centre;  // absent: unused
 }
 
-void SwarmEnv::planTransits(int g) {
+void SwarmEnv::planTransits(int g, int start_clock) {
   const int n = liveCount(g);
   const std::size_t base = static_cast<std::size_t>(g * cfg_.uavs);
   const auto& st = sim_->result().states;
@@ -254,7 +257,7 @@ void SwarmEnv::planTransits(int g) {
   const flight::TransitScaling scaling = flight::transitScaling(longest, cfg_.transit_cfg);
   for (int i = 0; i < n; ++i) {
     flight::TransitPlan& p = plans_[base + static_cast<std::size_t>(i)];
-    p.start_step = 0;
+    p.start_step = static_cast<std::uint32_t>(start_clock);
     p.scaling = scaling;
     p.accel_lead_s = cfg_.transit_cfg.accel_lead_s;
     p.valid = true;
@@ -305,17 +308,32 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   int live = n;
   if (from != nullptr) {
     live = from->live;
-    for (int i = live; i < n; ++i) {
-      if (sim_->alive(g, i)) sim_->removeUav(g, i);
-    }
   } else if (cfg_.uavs_min > 0 && cfg_.uavs_min < n) {
     // Its own generator (not rng_), so a fixed-N run draws exactly what it always drew and
     // an evaluation seed always gives the same swarm sizes.
     Rng size_rng(seed ^ 0x5eed51ce0f5a3a11ULL);
     live = std::uniform_int_distribution<int>(cfg_.uavs_min, n)(size_rng);
-    for (int i = live; i < n; ++i) {
-      if (sim_->alive(g, i)) sim_->removeUav(g, i);
+  }
+  const std::size_t gi = static_cast<std::size_t>(g);
+  topo_step_[gi] = -1;
+  if (from == nullptr && cfg_.topology_event_prob > 0.0f) {
+    // Its own generator from the episode seed: evaluation episodes get the same events.
+    Rng topo_rng(seed ^ 0x70b0e7e17a11c0deULL);
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    if (u01(topo_rng) < cfg_.topology_event_prob) {
+      const bool join = u01(topo_rng) < cfg_.topology_join_frac;
+      const int at = std::uniform_int_distribution<int>(cfg_.topology_event_step_min,
+                                                        cfg_.topology_event_step_max)(topo_rng);
+      if (join && live == n) live = n - 1;  // the joining UAV waits outside the episode
+      if (join || live > 1) {
+        topo_step_[gi] = at;
+        topo_join_[gi] = join ? 1 : 0;
+        topo_seed_[gi] = seed;
+      }
     }
+  }
+  for (int i = live; i < n; ++i) {
+    if (sim_->alive(g, i)) sim_->removeUav(g, i);
   }
   live_n_[static_cast<std::size_t>(g)] = live;
   for (int i = 0; i < n; ++i) present_[base + static_cast<std::size_t>(i)] = i < live ? 1 : 0;
@@ -418,6 +436,53 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
     ring_head_[static_cast<std::size_t>(g)] = 0;
     ring_count_[static_cast<std::size_t>(g)] = 1;
     takeSnapshot(g, &ring_[static_cast<std::size_t>(g)][0]);
+  }
+}
+
+void SwarmEnv::applyTopologyEvent(int g) {
+  const int n = cfg_.uavs;
+  const std::size_t gi = static_cast<std::size_t>(g);
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  const int live = live_n_[gi];
+  const bool join = topo_join_[gi] != 0;
+  topo_step_[gi] = -1;
+  if (join) {
+    if (live >= n) return;
+    // At rest at a spawn point of the episode's own draw, raised clear of the flying UAVs.
+    Rng r(topo_seed_[gi] ^ 0x10e7a5c0de5eed02ULL);
+    std::uniform_real_distribution<double> xy(-cfg_.spawn_half_width_m, cfg_.spawn_half_width_m),
+        z(cfg_.spawn_z_min_m, cfg_.spawn_z_max_m);
+    sim::Vec3 p{xy(r), xy(r), z(r)};
+    if (!sim_->clearEntryPosition(g, &p)) return;  // no clear height on the map: no join
+    sim_->readmitUav(g, live, p);
+    const std::size_t ai = base + static_cast<std::size_t>(live);
+    prev_u_[ai] = flight::Action{};
+    hist_[ai].reset(cfg_.action_history);
+    dist_force_[ai] = {0.0, 0.0, 0.0};
+    if (!pid_.empty()) {
+      ++g_pid_calls;
+      pid_[ai].reset();
+    }
+    present_[ai] = 1;
+    live_n_[gi] = live + 1;
+  } else {
+    if (live <= 1) return;
+    if (sim_->alive(g, live - 1)) sim_->removeUav(g, live - 1);
+    present_[base + static_cast<std::size_t>(live - 1)] = 0;
+    live_n_[gi] = live - 1;
+  }
+  ++topo_events_;
+  // The present UAVs bid again from where they are; the new transit starts now.
+  assignSlots(g);
+  for (int i = 0; i < n; ++i) plans_[base + static_cast<std::size_t>(i)].valid = false;
+  if (cfg_.transit) planTransits(g, transit_clock0_[gi] + steps_[gi]);
+  buildObs(g, &obs_[gi * stride()], &order_[base * static_cast<std::size_t>(n)], true);
+  fillPriv(g, &priv_[base * kPrivDim]);
+  const auto& st = sim_->result().states;
+  for (int i = 0; i < n; ++i) {
+    prev_goal_dist_[base + static_cast<std::size_t>(i)] =
+        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m,
+              referenceAt(base + static_cast<std::size_t>(i), steps_[gi]).pos_m);
   }
 }
 
@@ -690,6 +755,8 @@ void SwarmEnv::step(const float* actions) {
       std::copy(&next_priv_[base * kPrivDim],
                 &next_priv_[base * kPrivDim] + static_cast<std::size_t>(n) * kPrivDim,
                 &priv_[base * kPrivDim]);
+      // This step's transition ends in the state before the event; the next starts after it.
+      if (steps_[gi] == topo_step_[gi]) applyTopologyEvent(g);
     }
   }
   // Mass and motor lag live in the Simbody system, so randomising them means a rebuild; the

@@ -14,6 +14,8 @@ add_dependencies(trainer_kill_resume_test swarm_train)
 # Varying swarm size in the training env (real Simbody).
 swarm_functional_test(trainer_varying_n_test test_varying_n.cpp)
 target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
+swarm_functional_test(trainer_topology_events_test test_topology_events.cpp)
+target_link_libraries(trainer_topology_events_test PRIVATE trainer_lib)
 
 # Learning from scratch (issue 13): algo.teacher none never calls the PID; initial states,
 # termination, privileged critic state, action history.

@@ -150,6 +150,12 @@ class SwarmEnv {
   long long collisionSnapshotsStored() const { return coll_stored_; }
   long long episodesFromSnapshot() const { return coll_restarts_; }
   bool episodeFromSnapshot(int g) const { return from_snapshot_[static_cast<std::size_t>(g)] != 0; }
+  /// Dynamic topology inside episodes (env.topology_event_prob): the step of group g's
+  /// pending event (-1: none left in this episode), whether it is a join, and how many
+  /// events were applied in all.
+  int topologyEventStep(int g) const { return topo_step_[static_cast<std::size_t>(g)]; }
+  bool topologyEventIsJoin(int g) const { return topo_join_[static_cast<std::size_t>(g)] != 0; }
+  long long topologyEvents() const { return topo_events_; }
 
  private:
   std::size_t stride() const { return static_cast<std::size_t>(cfg_.uavs * obsDim()); }
@@ -161,8 +167,11 @@ class SwarmEnv {
   bool replayOn() const { return cfg_.collision_replay_prob > 0.0f; }
   void buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noise);
   void assignSlots(int g);
-  // env.transit: plans every live agent's transit from where it is now to its slot.
-  void planTransits(int g);
+  // env.transit: plans every live agent's transit from where it is now to its slot, starting
+  // at transit clock `start_clock` (0 at an episode start).
+  void planTransits(int g, int start_clock = 0);
+  // Applies group g's pending loss or join (env.topology_event_prob) between two steps.
+  void applyTopologyEvent(int g);
   // Agent ai's reference at control step `step` of its episode (the slot, at rest, without
   // env.transit).
   flight::TransitReference referenceAt(std::size_t ai, int step) const;
@@ -206,6 +215,11 @@ class SwarmEnv {
   long long coll_stored_ = 0, coll_restarts_ = 0;
   std::vector<std::uint8_t> from_snapshot_;
   std::vector<int> transit_clock0_;  // per group: the transit clock at the episode start
+  // Dynamic topology: per group the pending event's step (-1 none), kind, episode seed.
+  std::vector<int> topo_step_;
+  std::vector<std::uint8_t> topo_join_;
+  std::vector<std::uint64_t> topo_seed_;
+  long long topo_events_ = 0;
 };
 
 }  // namespace trainer

@@ -94,6 +94,20 @@ struct EnvConfig {
   float collision_replay_prob = 0.0f;
   float collision_replay_back_s = 0.5f;
   int collision_replay_capacity = 100;
+  // Dynamic topology inside an episode (the paper's UAV loss and join, during training and
+  // evaluation alike): with probability topology_event_prob an episode has one event at a
+  // step drawn from U{topology_event_step_min..topology_event_step_max}, drawn from the
+  // episode seed. A join (probability topology_join_frac) starts the episode one UAV short
+  // when it would fly all `uavs`, and readmits that UAV at rest at a free spawn point; a
+  // loss removes the highest present agent (never the last one). Either way the present
+  // UAVs re-run the auction from where they are and, with env.transit, start a new shared
+  // transit at the event. The transition of the event's step bootstraps from the state
+  // before the event (an exogenous change, like a time limit); the next starts after it.
+  // 0 = off (nothing drawn: the run is what it was without the keys).
+  float topology_event_prob = 0.0f;
+  int topology_event_step_min = 100;
+  int topology_event_step_max = 250;
+  float topology_join_frac = 0.5f;
 };
 
 }  // namespace trainer
