@@ -137,12 +137,15 @@ TEST(Readmission, StalledNodeIsFailedThenReadmittedAndThePentagonReforms) {
 // re-forms. Without the watchdog (--comms-watchdog-s 0) it stays deaf: never re-admitted.
 // The rebuild comes 3 s of wall time after the last state and the rediscovery takes up to
 // ~2.5 s more (Fast DDS's built-in endpoints' 3 s heartbeat repairs a lost announcement), so
-// this run is longer: 4000 lockstep steps (~4.7x real time on 2 cores).
+// this run is longer, and its length is in steps while the watchdog's is in wall time: a
+// faster host leaves less wall time after the deafness. 4000 steps were enough at ~4.7x real
+// time on 2 cores and failed at 11.7x (2.9 s left, 2026-12-24); 16000 steps leave ~13 s at
+// 11.7x (34 s of test at 4.7x).
 TEST(Readmission, DeafNodeRebuildsItsParticipantAndIsReadmitted) {
 #ifndef SWARM_FAULT_INJECTION
   GTEST_SKIP() << "flight_node built without SWARM_FAULT_INJECTION (no SWARM_NODE_DEAF hook)";
 #endif
-  constexpr int kDeafSteps = 4000;
+  constexpr int kDeafSteps = 16000;
   const fs::path dir = freshDir("readmit_deaf");
   writeScenario(dir / "s.yaml", kDeafSteps);
   const int domain = 200 + (::getpid() + 7) % 30;
