@@ -101,8 +101,9 @@ TEST(TopologyEvents, AJoinMidEpisodeReadmitsTheWaitingUavClearOfTheOthers) {
     const auto& joined = st[static_cast<std::size_t>(env.sim().slot(g, 3))];
     for (int i = 0; i < 3; ++i) {
       const auto& other = st[static_cast<std::size_t>(env.sim().slot(g, i))];
-      const double d = std::hypot(joined.pos_m[0] - other.pos_m[0], joined.pos_m[1] - other.pos_m[1],
-                                  joined.pos_m[2] - other.pos_m[2]);
+      const double d =
+          std::hypot(joined.pos_m[0] - other.pos_m[0], joined.pos_m[1] - other.pos_m[1],
+                     joined.pos_m[2] - other.pos_m[2]);
       EXPECT_GT(d, 0.2) << "group " << g << " agent " << i;
     }
   }
