@@ -1,7 +1,8 @@
 #pragma once
 // CPU scheduling policy of a lockstep SITL client process (flight_node, swarm_ground, the
-// test clients): `--sched other|batch`; swarm_run gives its nodes and ground station `batch`
-// in lockstep.
+// test clients, swarm_view): `--sched other|batch|idle`; swarm_run gives its nodes and ground
+// station `batch` in lockstep, and swarm_view `idle` (an observer: only CPU time nobody else
+// wants).
 //
 // In lockstep the simulator is the one serial stage: each step it writes N states, which
 // Fast DDS sends as N*N shared-memory messages, each waking the receiving process's listener
