@@ -237,8 +237,12 @@ int main(int argc, char** argv) {
   o.seed = sc.seed;
   o.domain = domain >= 0 ? domain : 20 + static_cast<int>(::getpid() % 200);
   if (o.timeout_s <= 0) o.timeout_s = 120.0 + sc.steps * (o.realtime ? 0.02 : 0.05);
-  o.client_sched = client_sched != "auto" ? client_sched : (o.realtime ? "other" : "batch");
-  o.view.sched = view_sched != "auto" ? view_sched : (o.realtime ? "other" : "idle");
+  // "auto": the lockstep policy, or other with --realtime (plenty of idle CPU there).
+  const auto resolve = [&o](const std::string& arg, const char* lockstep) {
+    return arg != "auto" ? arg : std::string(o.realtime ? "other" : lockstep);
+  };
+  o.client_sched = resolve(client_sched, "batch");
+  o.view.sched = resolve(view_sched, "idle");
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);

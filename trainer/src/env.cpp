@@ -425,12 +425,7 @@ void SwarmEnv::startEpisode(int g, std::uint64_t seed, const SwarmSnapshot* from
   steps_[static_cast<std::size_t>(g)] = 0;
   buildObs(g, &obs_[static_cast<std::size_t>(g) * stride()],
            &order_[base * static_cast<std::size_t>(n)], true);
-  const auto& st = sim_->result().states;
-  for (int i = 0; i < n; ++i) {
-    prev_goal_dist_[base + static_cast<std::size_t>(i)] =
-        dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m,
-              referenceAt(base + static_cast<std::size_t>(i), 0).pos_m);
-  }
+  resetGoalDistances(g);
   from_snapshot_[static_cast<std::size_t>(g)] = from != nullptr ? 1 : 0;
   if (replayOn()) {  // the ring restarts with the episode's first state
     ring_head_[static_cast<std::size_t>(g)] = 0;
@@ -478,11 +473,18 @@ void SwarmEnv::applyTopologyEvent(int g) {
   if (cfg_.transit) planTransits(g, transit_clock0_[gi] + steps_[gi]);
   buildObs(g, &obs_[gi * stride()], &order_[base * static_cast<std::size_t>(n)], true);
   fillPriv(g, &priv_[base * kPrivDim]);
+  resetGoalDistances(g);
+}
+
+void SwarmEnv::resetGoalDistances(int g) {
+  const int n = cfg_.uavs;
+  const std::size_t base = static_cast<std::size_t>(g * n);
+  const int step = steps_[static_cast<std::size_t>(g)];
   const auto& st = sim_->result().states;
   for (int i = 0; i < n; ++i) {
     prev_goal_dist_[base + static_cast<std::size_t>(i)] =
         dist3(toCore(st[static_cast<std::size_t>(sim_->slot(g, i))]).pos_m,
-              referenceAt(base + static_cast<std::size_t>(i), steps_[gi]).pos_m);
+              referenceAt(base + static_cast<std::size_t>(i), step).pos_m);
   }
 }
 

@@ -51,6 +51,12 @@ Learner::Learner(const LearnerConfig& cfg, std::uint64_t seed) : cfg_(cfg), rng_
   actor_opt_.setWeightDecay(cfg.algo.weight_decay);
 }
 
+void Learner::followLrSchedule(long long env_steps) {
+  actor_opt_.setLr(actorLrAt(cfg_.algo, env_steps));
+  const float critic_lr = criticLrAt(cfg_.algo, env_steps);
+  for (auto& o : critic_opts_) o.setLr(critic_lr);
+}
+
 void Learner::gatherBatch(const ReplayBuffer& rb) {
   const int B = cfg_.algo.batch;
   const int N = cfg_.critic.agents;

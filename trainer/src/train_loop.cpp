@@ -574,10 +574,7 @@ void TrainingRun::runInterleaved() {
     if (collectIteration(learner_.actor(), rb_).any()) applyWeightsToLearnerSide();
     const int n = schedule_.due(rs_.env_steps, rb_.size(), rs_.update_credit);
     const bool actor_on = schedule_.actorOn(rs_.env_steps);
-    if (n > 0) {
-      learner_.setActorLr(actorLrAt(cfg_.algo, rs_.env_steps));
-      learner_.setCriticLr(criticLrAt(cfg_.algo, rs_.env_steps));
-    }
+    if (n > 0) learner_.followLrSchedule(rs_.env_steps);
     for (int u = 0; u < n; ++u) ust_ = learner_.update(rb_, actor_on);
     if (afterIteration()) return;
   }
@@ -598,11 +595,8 @@ void TrainingRun::runChunked() {
   // from the chunk's start before the threads begin (the collector moves rs_.env_steps).
   auto learn = [this](const ChunkPlan& plan, long long chunk_start) {
     for (int i = 0; i < plan.iterations; ++i) {
-      if (plan.updates[static_cast<std::size_t>(i)] > 0) {
-        const long long step = chunk_start + static_cast<long long>(i) * G_;
-        learner_.setActorLr(actorLrAt(cfg_.algo, step));
-        learner_.setCriticLr(criticLrAt(cfg_.algo, step));
-      }
+      if (plan.updates[static_cast<std::size_t>(i)] > 0)
+        learner_.followLrSchedule(chunk_start + static_cast<long long>(i) * G_);
       for (int u = 0; u < plan.updates[static_cast<std::size_t>(i)]; ++u)
         ust_ = learner_.update(rb_, plan.actor_on[static_cast<std::size_t>(i)] != 0);
     }

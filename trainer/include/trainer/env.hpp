@@ -172,6 +172,9 @@ class SwarmEnv {
   void planTransits(int g, int start_clock = 0);
   // Applies group g's pending loss or join (env.topology_event_prob) between two steps.
   void applyTopologyEvent(int g);
+  // Each agent's distance to its reference at the group's current step (the reward's
+  // progress term starts from it): at an episode start and after a topology event.
+  void resetGoalDistances(int g);
   // Agent ai's reference at control step `step` of its episode (the slot, at rest, without
   // env.transit).
   flight::TransitReference referenceAt(std::size_t ai, int step) const;

@@ -63,10 +63,9 @@ class Learner {
   bool hasAnchor() const { return has_anchor_; }
   void setActorLr(float lr) { actor_opt_.setLr(lr); }
   float actorLr() const { return actor_opt_.lr(); }
-  void setCriticLr(float lr) {
-    for (auto& o : critic_opts_) o.setLr(lr);
-  }
-  float criticLr() const { return critic_opts_.front().lr(); }
+  /// Sets the actor's and the critics' learning rates to their schedules' values at env_steps
+  /// (actorLrAt, criticLrAt of algo).
+  void followLrSchedule(long long env_steps);
   Critic& critic(int i) { return critics_[static_cast<std::size_t>(i)]; }
   long long updates() const { return updates_; }
   const LearnerConfig& config() const { return cfg_; }
