@@ -92,10 +92,15 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
     (void)bvc_.filter(self.pos_m, self.vel_m_s, slot_m_, fresh_.data(), n_fresh, config_.uav_id,
                       &filtered);
     if ((filtered.flags & (kBvcProjected | kBvcSidestep | kBvcOwnOutsideCell | kBvcBraking)) != 0) {
-      // Moved: the reference's feed-forward would push past the cell's wall.
       sp.pos_m = filtered.setpoint_m;
-      sp.vel_m_s = Vec3f{};
-      sp.acc_m_s2 = Vec3f{};
+      if ((filtered.flags & kBvcSidestep) != 0) {
+        // Turned aside: the reference's feed-forward still points at the neighbour.
+        sp.vel_m_s = Vec3f{};
+        sp.acc_m_s2 = Vec3f{};
+      } else {
+        // Moved onto walls: keep the feed-forward, less what would push through them.
+        bvc_.limitFeedForward(filtered, &sp.vel_m_s, &sp.acc_m_s2);
+      }
       out.flags |= kStepSetpointFiltered;
     }
   }

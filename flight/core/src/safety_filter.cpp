@@ -82,6 +82,7 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
     return Status::kCapacityExceeded;
   }
   if (!config_.enabled) return Status::kOk;
+  own_ = own;
 
   const BvcConfig& c = config_;
   const float R = c.safety_radius_m;
@@ -125,9 +126,12 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
             : b_cell;
     if (b < 0.0f && b_cell >= 0.0f) result->flags |= kBvcBraking;
     if (!(b < ball_full)) continue;  // the whole ball is on our side: cannot matter
+    const float away = isFinite(nb[i].vel_m_s) ? dot(nb[i].vel_m_s, a) : 0.0f;
+    const float wall_speed = away > 0.0f ? away : 0.0f;
     if (m < c.max_neighbours) {
       a_[m] = a;
       b_[m] = b;
+      wall_speed_[m] = wall_speed;
       ++m;
       continue;
     }
@@ -141,6 +145,7 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
       out_b = b_[worst];
       a_[worst] = a;
       b_[worst] = b;
+      wall_speed_[worst] = wall_speed;
     }
     if (out_b < dropped_b) dropped_b = out_b;
     result->flags |= kBvcNeighboursDropped;
@@ -224,6 +229,22 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
   if (norm(sub(x, g_in)) > c.tolerance_m) result->flags |= kBvcProjected;
   result->setpoint_m = add(own, x);
   return Status::kOk;
+}
+
+void BvcFilter::limitFeedForward(const BvcResult& result, Vec3f* vel, Vec3f* acc) const {
+  const Vec3f x = sub(result.setpoint_m, own_);
+  const int m = result.walls < kMaxAgents ? result.walls : kMaxAgents;
+  for (int w = 0; w < m; ++w) {
+    if (dot(a_[w], x) < b_[w] - wall_contact_m) continue;  // the point is not on this wall
+    if (vel != nullptr) {
+      const float excess = dot(a_[w], *vel) - wall_speed_[w];
+      if (excess > 0.0f) *vel = sub(*vel, scale(a_[w], excess));
+    }
+    if (acc != nullptr) {
+      const float towards = dot(a_[w], *acc);
+      if (towards > 0.0f) *acc = sub(*acc, scale(a_[w], towards));
+    }
+  }
 }
 
 }  // namespace flight

@@ -432,6 +432,56 @@ TEST(BvcFilter, SetpointBehindAWallIsProjectedOntoIt) {
   EXPECT_FALSE(r.flags & kBvcSidestep);
 }
 
+TEST(BvcFilter, FeedForwardIntoAParkedNeighboursWallIsCutAlongTheWallKept) {
+  // The projection of SetpointBehindAWallIsProjectedOntoIt: the point lies on the wall
+  // x <= 0.4 of a parked neighbour. The velocity's and acceleration's x parts (towards the
+  // wall) go, their y and z parts (along it) stay; a part away from the wall stays too.
+  BvcFilter f = makeFilter();
+  const NeighbourState nb = nbAt(1, 1.0f, 0.0f, 1.0f);
+  BvcResult r;
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.9f, 0.3f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_TRUE(r.flags & kBvcProjected);
+  Vec3f v{1.0f, 0.5f, -0.2f}, a{2.0f, -1.0f, 0.3f};
+  f.limitFeedForward(r, &v, &a);
+  EXPECT_NEAR(v[0], 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(v[1], 0.5f);
+  EXPECT_FLOAT_EQ(v[2], -0.2f);
+  EXPECT_NEAR(a[0], 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(a[1], -1.0f);
+  EXPECT_FLOAT_EQ(a[2], 0.3f);
+  Vec3f back{-1.0f, 0.0f, 0.0f}, back_acc{-2.0f, 0.0f, 0.0f};
+  f.limitFeedForward(r, &back, &back_acc);
+  EXPECT_TRUE(bitEqual(back, {-1.0f, 0.0f, 0.0f}));
+  EXPECT_TRUE(bitEqual(back_acc, {-2.0f, 0.0f, 0.0f}));
+  f.limitFeedForward(r, nullptr, nullptr);  // nothing to limit: no effect, no crash
+}
+
+TEST(BvcFilter, FeedForwardBehindANeighbourFlyingAwayKeepsItsSpeed) {
+  // A shared transit: both fly +x at 0.8 m/s, the setpoint past the wall. The wall moves on
+  // at the neighbour's 0.8 m/s, so a 1 m/s feed-forward is cut to 0.8 (not to 0: the UAV
+  // behind would fall back from its reference), and 0.5 m/s passes whole.
+  BvcFilter f = makeFilter();
+  NeighbourState nb = nbAt(1, 1.0f, 0.0f, 1.0f);
+  nb.vel_m_s = {0.8f, 0.0f, 0.0f};
+  const Vec3f own_vel{0.8f, 0.0f, 0.0f};
+  BvcResult r;
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, own_vel, {0.9f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  ASSERT_TRUE(r.flags & kBvcProjected);
+  ASSERT_FALSE(r.flags & kBvcSidestep);
+  Vec3f fast{1.0f, 0.0f, 0.0f}, slow{0.5f, 0.0f, 0.0f};
+  f.limitFeedForward(r, &fast, nullptr);
+  f.limitFeedForward(r, &slow, nullptr);
+  EXPECT_NEAR(fast[0], 0.8f, 1e-6f);
+  EXPECT_FLOAT_EQ(slow[0], 0.5f);
+  // The same neighbour coming towards us is a parked wall for the feed-forward (never a push
+  // backwards: the braking margin handles closing speed).
+  nb.vel_m_s = {-0.8f, 0.0f, 0.0f};
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, {0.9f, 0.0f, 1.0f}, &nb, 1, 0, &r), Status::kOk);
+  Vec3f towards{1.0f, 0.0f, 0.0f};
+  f.limitFeedForward(r, &towards, nullptr);
+  EXPECT_NEAR(towards[0], 0.0f, 1e-6f);
+}
+
 TEST(BvcFilter, SidestepTurnsToTheRightOfTheGoalDirection) {
   // Neighbour 0.5 m ahead on the goal ray: its wall is 0.15 m away (< 0.2 m threshold), so
   // the goal turns clockwise seen from above: heading +x steps to -y, heading -x to +y.

@@ -170,12 +170,29 @@ class BvcFilter {
   Status filter(const Vec3f& own_pos_m, const Vec3f& own_vel_m_s, const Vec3f& setpoint_m,
                 const NeighbourState* neighbours, int n, int32_t self_id, BvcResult* result);
 
+  // The feed-forward of a moved setpoint. A reference point comes with the reference's
+  // velocity and acceleration; once filter() has moved the point onto walls of the cell,
+  // the feed-forward must not push the UAV through them, but dropping it altogether makes
+  // a UAV that follows a moving neighbour fall behind its reference (the wall moves too).
+  // A wall through the filtered point moves away from us at the neighbour's speed along
+  // its normal (the wall sits between the two UAVs; with us on it, both move alike). So at
+  // each wall within wall_contact_m of the filtered point: the velocity's component towards
+  // the wall is cut to the neighbour's speed away from us (0 for a parked or approaching
+  // one, or one without a finite velocity), and the acceleration's component towards the
+  // wall is cut to 0. Components along the walls and away from them pass unchanged. Uses the
+  // walls and the own position of the last filter() call (the setpoint of `result`, which
+  // must be that call's result); with no walls it changes nothing. Null pointers are skipped.
+  void limitFeedForward(const BvcResult& result, Vec3f* vel_m_s, Vec3f* acc_m_s2) const;
+  static constexpr float wall_contact_m = 1.0e-3f;
+
  private:
   BvcConfig config_{};
   // Walls a . x <= b in coordinates relative to own position (a unit, world metric), and
   // Dykstra's correction vector per set (walls, then the ball).
   std::array<Vec3f, kMaxAgents> a_{};
   std::array<float, kMaxAgents> b_{};
+  std::array<float, kMaxAgents> wall_speed_{};  // neighbour's speed away along a_ (>= 0)
+  Vec3f own_{};                                 // own position of the last filter() call
   std::array<Vec3f, kMaxAgents + 1> corr_{};
 };
 
