@@ -99,6 +99,11 @@ int main(int argc, char** argv) {
                  "the transit's acceleration feed-forward is sampled this much ahead [s]")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--transit-entry-decel", cfg_transit.entry_decel_m_s2,
+                 "a re-plan keeps the reference's velocity and brakes it at up to this [m/s^2]; "
+                 "0: restart at rest")
+      ->check(CLI::Range(0.0, 20.0))
+      ->capture_default_str();
   std::string transit_profile = flight::transitProfileName(cfg_transit.profile);
   app.add_option("--transit-profile", transit_profile,
                  "time scaling of the synchronised transit: s-curve | min-jerk")

@@ -27,7 +27,7 @@ Status validateTransitConfig(const TransitConfig& c) {
   if (!isFinite(c.max_speed_m_s) || !(c.max_speed_m_s > 0.0f) || !isFinite(c.max_accel_m_s2) ||
       !(c.max_accel_m_s2 > 0.0f) || !isFinite(c.max_jerk_m_s3) || !(c.max_jerk_m_s3 > 0.0f) ||
       !isFinite(c.min_duration_s) || c.min_duration_s < 0.0f || !isFinite(c.accel_lead_s) ||
-      c.accel_lead_s < 0.0f ||
+      c.accel_lead_s < 0.0f || !isFinite(c.entry_decel_m_s2) || c.entry_decel_m_s2 < 0.0f ||
       (c.profile != TransitProfile::kSCurve && c.profile != TransitProfile::kMinJerk)) {
     return Status::kInvalidArgument;
   }
@@ -164,12 +164,53 @@ Status planTransit(const AuctionAgent& agent, const TransitConfig& config, Trans
   return Status::kOk;
 }
 
+TransitEntry transitEntry(const Vec3f& vel, uint32_t step, const TransitConfig& c) {
+  TransitEntry e;
+  const float speed = std::sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
+  if (!isFinite(speed) || !(speed >= 1.0e-3f) || !(c.entry_decel_m_s2 > 0.0f)) return e;
+  e.vel_m_s = vel;
+  e.step = step;
+  e.duration_s = 4.0f * speed / c.entry_decel_m_s2;
+  return e;
+}
+
+namespace {
+
+// The bump's shape b / v0, b' / v0, b'' / v0 at time t (0 outside [0, T)).
+void bumpAt(float t, float T, float* h, float* dh, float* ddh) {
+  *h = *dh = *ddh = 0.0f;
+  if (!(T > 0.0f) || !(t >= 0.0f) || t >= T) return;
+  const float x = 1.0f - t / T;
+  *h = t * x * x;
+  *dh = x * (1.0f - 3.0f * t / T);
+  *ddh = (-4.0f + 6.0f * t / T) / T;
+}
+
+}  // namespace
+
+void addEntryBlend(const TransitEntry& e, uint32_t step, float dt_s, float lead_s,
+                   TransitReference* r) {
+  if (r == nullptr || !(e.duration_s > 0.0f) || step < e.step) return;
+  const float t = static_cast<float>(step - e.step) * dt_s;
+  if (t >= e.duration_s) return;
+  float h = 0.0f, dh = 0.0f, ddh = 0.0f, unused = 0.0f;
+  bumpAt(t, e.duration_s, &h, &dh, &unused);
+  bumpAt(t + lead_s, e.duration_s, &unused, &unused, &ddh);
+  for (int a = 0; a < 3; ++a) {
+    r->pos_m[a] += h * e.vel_m_s[a];
+    r->vel_m_s[a] += dh * e.vel_m_s[a];
+    r->acc_m_s2[a] += ddh * e.vel_m_s[a];
+  }
+  r->arrived = false;
+}
+
 TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_s) {
   TransitReference r;
   const float t = step > plan.start_step ? static_cast<float>(step - plan.start_step) * dt_s : 0.0f;
   if (!plan.valid || !(plan.scaling.duration_s > 0.0f) || t >= plan.scaling.duration_s) {
     r.pos_m = plan.goal_m;
     r.arrived = true;
+    if (plan.valid) addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &r);
     return r;
   }
   float beta = 0.0f, dbeta = 0.0f, ddbeta = 0.0f, unused = 0.0f;
@@ -181,6 +222,7 @@ TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_
     r.vel_m_s[a] = dbeta * d;
     r.acc_m_s2[a] = ddbeta * d;
   }
+  addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &r);
   return r;
 }
 

@@ -185,6 +185,11 @@ int main(int argc, char** argv) {
   app.add_option("--transit-jerk", cfg.transit.max_jerk_m_s3,
                  "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
       ->check(CLI::Range(0.5, 1000.0));
+  app.add_option("--transit-entry-decel", cfg.transit.entry_decel_m_s2,
+                 "a re-plan keeps the reference's velocity and brakes it at up to this [m/s^2]; "
+                 "0: restart at rest")
+      ->check(CLI::Range(0.0, 20.0))
+      ->capture_default_str();
   std::string transit_profile = flight::transitProfileName(cfg.transit.profile);
   app.add_option("--transit-profile", transit_profile,
                  "time scaling of the synchronised transit: s-curve | min-jerk")

@@ -190,9 +190,14 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   // plan starts from separated points), or where we are before any plan; the costs and the
   // next transit start there. Without it (the old behaviour), at the last slot, which may
   // be taken by someone else now (flying back to the start would break the formation).
+  // The reference keeps its velocity through the re-plan (the entry bump, transit.hpp).
   flight::Vec3f start = own_pos_;
   if (config_.transit.enabled) {
-    if (plan_.valid) start = flight::sampleTransit(plan_, own_step_, kDt_s).pos_m;
+    const flight::TransitReference now = referenceAt(own_step_);
+    if (plan_.valid || !now.arrived) start = now.pos_m;
+    entry_ = flight::TransitEntry{};
+    if (plan_.valid || !now.arrived)
+      entry_ = flight::transitEntry(now.vel_m_s, own_step_, config_.transit);
     hold_pos_ = start;
   } else {
     const auto previous = currentTarget();
@@ -297,6 +302,15 @@ bool NodeLogic::onMission(const msg::FormationCommand& m) {
   return true;
 }
 
+flight::TransitReference NodeLogic::referenceAt(uint32_t step) const {
+  if (plan_.valid) return flight::sampleTransit(plan_, step, kDt_s);
+  flight::TransitReference r;
+  r.pos_m = hold_pos_;
+  r.arrived = true;
+  flight::addEntryBlend(entry_, step, kDt_s, config_.transit.accel_lead_s, &r);
+  return r;
+}
+
 std::optional<flight::Vec3f> NodeLogic::currentTarget() const {
   if (!auctionConverged()) return std::nullopt;
   const int n = popcount(epoch_mask_);
@@ -314,6 +328,7 @@ void NodeLogic::answerWhileFailed(const msg::UavState& s) {
     failed_by_sim_ = true;
     have_auction_ = false;
     plan_ = flight::TransitPlan{};
+    entry_ = flight::TransitEntry{};
     epoch_mask_ = 0;
     ++counters_.sim_failures;
   }
@@ -334,11 +349,17 @@ void NodeLogic::answerWhileFailed(const msg::UavState& s) {
 void NodeLogic::computeCommand(const msg::UavState& s) {
   const auto target = currentTarget();
   if (target && config_.transit.enabled) {
-    if (!plan_.valid) (void)flight::planTransit(agent_, config_.transit, &plan_);
+    if (!plan_.valid && flight::planTransit(agent_, config_.transit, &plan_) == flight::Status::kOk)
+      plan_.entry = entry_;
     const flight::TransitReference ref = flight::sampleTransit(plan_, s.step(), kDt_s);
     reference_ = plan_.valid ? ref.pos_m : *target;
     core_.setReference(reference_, plan_.valid ? ref.vel_m_s : flight::Vec3f{},
                        plan_.valid ? ref.acc_m_s2 : flight::Vec3f{});
+  } else if (config_.transit.enabled) {
+    // Holding while the auction runs: the hold point plus the entry bump.
+    const flight::TransitReference ref = referenceAt(s.step());
+    reference_ = ref.pos_m;
+    core_.setReference(ref.pos_m, ref.vel_m_s, ref.acc_m_s2);
   } else {
     reference_ = target ? *target : hold_pos_;
     core_.setSlot(reference_);

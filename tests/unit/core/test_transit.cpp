@@ -283,5 +283,58 @@ TEST(Transit, PlanNeedsAConvergedAuction) {
   EXPECT_EQ(planTransit(a, {}, nullptr), Status::kInvalidArgument);
 }
 
+TEST(Transit, EntryBumpKeepsTheVelocityBrakesAtTheLimitAndReturnsToTheSlot) {
+  // A re-plan while the reference moves at v0 = (0.6, -0.3, 0): the plan from the point it
+  // had reached plus the bump. At the re-plan the reference is at its start moving at v0;
+  // the bump's deceleration peaks at entry_decel_m_s2 (at t = 0), its excursion at
+  // (4/27) T |v0| (at T / 3), and the reference still ends at the goal, at rest.
+  TransitConfig c;
+  c.accel_lead_s = 0.0f;
+  const Vec3f v0{0.6f, -0.3f, 0.0f};
+  const float speed = std::sqrt(0.45f);
+  const uint32_t e0 = 40;
+  TransitPlan plan;
+  plan.start_m = {0.0f, 0.0f, 1.0f};
+  plan.goal_m = {0.0f, 1.0f, 1.0f};
+  plan.start_step = e0 + 3;  // the auction took three steps
+  plan.scaling = transitScaling(1.0f, c);
+  plan.entry = transitEntry(v0, e0, c);
+  plan.valid = true;
+  const float T = plan.entry.duration_s;
+  EXPECT_FLOAT_EQ(T, 4.0f * speed / c.entry_decel_m_s2);
+  const TransitReference at0 = sampleTransit(plan, e0, kDt);
+  EXPECT_LT(dist(at0.pos_m, plan.start_m), 1e-6f);
+  EXPECT_LT(dist(at0.vel_m_s, v0), 1e-6f);
+  EXPECT_NEAR(std::sqrt(squaredDistance(at0.acc_m_s2, {})), c.entry_decel_m_s2, 1e-4f);
+  EXPECT_FALSE(at0.arrived);
+  float worst_jump = 0.0f;
+  Vec3f prev = at0.pos_m;
+  const uint32_t end = e0 + 3 + static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 2;
+  for (uint32_t k = e0 + 1; k <= end; ++k) {
+    const TransitReference r = sampleTransit(plan, k, kDt);
+    worst_jump = std::max(worst_jump, dist(r.pos_m, prev));
+    prev = r.pos_m;
+  }
+  EXPECT_LT(worst_jump, 0.011f);  // <= ~1 m/s x 10 ms: no step anywhere
+  TransitPlan bump_only = plan;   // the bump alone: the plan held at its start
+  bump_only.goal_m = bump_only.start_m;
+  float peak = 0.0f;
+  for (uint32_t k = e0; k < e0 + static_cast<uint32_t>(T / kDt) + 2; ++k)
+    peak = std::max(peak, dist(sampleTransit(bump_only, k, kDt).pos_m, plan.start_m));
+  EXPECT_NEAR(peak, 4.0f / 27.0f * T * speed, 1e-3f);
+  const TransitReference last = sampleTransit(plan, end, kDt);
+  EXPECT_TRUE(last.arrived);
+  EXPECT_LT(dist(last.pos_m, plan.goal_m), 1e-6f);
+  EXPECT_LT(std::sqrt(squaredDistance(last.vel_m_s, {})), 1e-6f);
+  // Off (0), at rest or non-finite: no bump.
+  TransitConfig off = c;
+  off.entry_decel_m_s2 = 0.0f;
+  EXPECT_EQ(transitEntry(v0, e0, off).duration_s, 0.0f);
+  EXPECT_EQ(transitEntry({}, e0, c).duration_s, 0.0f);
+  EXPECT_EQ(transitEntry({NAN, 0.0f, 0.0f}, e0, c).duration_s, 0.0f);
+  off.entry_decel_m_s2 = -1.0f;
+  EXPECT_EQ(validateTransitConfig(off), Status::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace flight

@@ -45,11 +45,13 @@ msg::FormationCommand mission(uint32_t seq, double radius = 0.3) {
 
 class Swarm {
  public:
-  explicit Swarm(int n) : nodes_(static_cast<size_t>(n)), pos_(static_cast<size_t>(n)) {
+  explicit Swarm(int n, const flight::TransitConfig& transit = {})
+      : nodes_(static_cast<size_t>(n)), pos_(static_cast<size_t>(n)) {
     for (int i = 0; i < n; ++i) {
       NodeConfig c;
       c.id = i;
       c.mode = flight::ControllerMode::kPid;
+      c.transit = transit;
       EXPECT_EQ(nodes_[i].init(c, nullptr, 0), flight::Status::kOk);
       const double a = 2.0 * M_PI * i / n + 0.4;
       pos_[i] = {1.2 * std::cos(a), 1.2 * std::sin(a), 1.0};
@@ -112,6 +114,46 @@ TEST(NodeLogic, FiveNodesAgreeOnAPermutationOfFiveSlots) {
   expectPermutation(s, 5);
   for (const auto& n : s.nodes_) EXPECT_EQ(n.liveMask(), 0b11111u);
 }
+
+// A waypoint change mid-transit re-plans. With the entry bump (the default) the reference
+// keeps its position and velocity through the re-plan; with it off (entry_decel 0) it stops
+// dead at the point it had reached, which the UAV then overshoots.
+class EntryBump : public ::testing::TestWithParam<float> {};
+
+TEST_P(EntryBump, WaypointChangeMidTransit) {
+  const float decel = GetParam();
+  flight::TransitConfig transit;
+  transit.entry_decel_m_s2 = decel;
+  Swarm s(3, transit);
+  for (int k = 0; k < 60; ++k) s.step();
+  ASSERT_TRUE(s.nodes_[0].transitPlan().valid);
+  const flight::TransitReference before = s.nodes_[0].referenceAt(s.step_);
+  const float v_before = std::sqrt(flight::squaredDistance(before.vel_m_s, {}));
+  ASSERT_GT(v_before, 0.2f) << "not mid-transit";
+  msg::FormationCommand next = mission(2);
+  next.target_m({1.0, 0.5, 1.0});
+  for (auto& node : s.nodes_) node.onMission(next);
+  float worst_dv = 0.0f, worst_dp = 0.0f;
+  flight::TransitReference prev = before;
+  for (int k = 0; k < 5; ++k) {
+    s.step();
+    const flight::TransitReference r = s.nodes_[0].referenceAt(s.step_);
+    worst_dv = std::max(worst_dv, std::sqrt(flight::squaredDistance(r.vel_m_s, prev.vel_m_s)));
+    flight::Vec3f coast = prev.pos_m;
+    for (int a = 0; a < 3; ++a)
+      coast[a] += prev.vel_m_s[a] * static_cast<float>(flight::kControlDt_s);
+    worst_dp = std::max(worst_dp, std::sqrt(flight::squaredDistance(r.pos_m, coast)));
+    prev = r;
+  }
+  if (decel > 0.0f) {
+    EXPECT_LT(worst_dv, 0.05f);  // <= (1 + 2) m/s^2 x 10 ms, and some rounding
+    EXPECT_LT(worst_dp, 0.002f);
+  } else {
+    EXPECT_GT(worst_dv, 0.8f * v_before);  // stops dead
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Decel, EntryBump, ::testing::Values(2.0f, 0.0f));
 
 TEST(NodeLogic, SilentPeerIsFailedAfterItsDeadlineAndTheRestReauction) {
   Swarm s(5);

@@ -122,6 +122,7 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
     j["transit_speed_m_s"] = info.transit_params.max_speed_m_s;
     j["transit_accel_m_s2"] = info.transit_params.max_accel_m_s2;
     j["transit_jerk_m_s3"] = info.transit_params.max_jerk_m_s3;
+    j["transit_entry_decel_m_s2"] = info.transit_params.entry_decel_m_s2;
   }
 
   int with_collision = 0, collisions = 0, crashes = 0;

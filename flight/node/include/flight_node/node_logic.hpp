@@ -96,6 +96,9 @@ class NodeLogic {
   // history).
   const flight::FlightCore& core() const { return core_; }
   std::optional<flight::Vec3f> currentTarget() const;  ///< assigned slot position, if any
+  /// The transit reference at `step`: this epoch's plan, or while none is planned the hold
+  /// point plus the last re-plan's entry bump (arrived when neither moves).
+  flight::TransitReference referenceAt(uint32_t step) const;
   /// The reference the controllers fly to at the latest own step (the transit's point, the
   /// slot once arrived, or the hold point before an assignment).
   const flight::Vec3f& reference() const { return reference_; }
@@ -126,8 +129,9 @@ class NodeLogic {
   uint32_t own_step_ = 0;
   uint64_t own_source_ = 0;  // simulator instance of the last own state (0 = unknown)
   flight::Vec3f own_pos_{};
-  flight::Vec3f hold_pos_{};    // hover point until a slot is assigned
-  flight::TransitPlan plan_{};  // this epoch's transit (valid once planned)
+  flight::Vec3f hold_pos_{};      // hover point until a slot is assigned
+  flight::TransitPlan plan_{};    // this epoch's transit (valid once planned)
+  flight::TransitEntry entry_{};  // the last re-plan's entry bump (transit.hpp)
   flight::Vec3f reference_{};
   bool have_mission_ = false;
   flight::FormationSpec formation_{};

@@ -59,6 +59,10 @@ struct TransitConfig {
   // SITL (pid_sitl_test, a 1.8 m diagonal move): worst tracking error 4.1 cm without lead,
   // 3.0 cm with 0.1 s, 3.6 cm with 0.15 s.
   float accel_lead_s = 0.1f;
+  // Entry blend (TransitEntry below): a re-plan keeps the reference's velocity and brakes it
+  // at up to this deceleration, instead of restarting at rest. 0 = off (restart at rest).
+  // 2 m/s^2: the transit's own 1 m/s^2 plus this stay inside the PID's 5 m/s^2 clamp.
+  float entry_decel_m_s2 = 2.0f;
 };
 
 // "s-curve" | "min-jerk" (the command-line and config spelling).
@@ -95,20 +99,50 @@ float transitDuration(float longest_path_m, const TransitConfig& config);
 void sampleScaling(const TransitScaling& scaling, float t_s, float* beta, float* dbeta,
                    float* ddbeta);
 
+struct TransitReference {
+  Vec3f pos_m{};
+  Vec3f vel_m_s{};   // feed-forward
+  Vec3f acc_m_s2{};  // feed-forward
+  bool arrived = false;
+};
+
+// Entry blend. A re-plan (a new waypoint, a node lost or joining) while the reference moves
+// would restart it at rest at the point it had reached; the UAV, still flying at the old
+// reference speed, overshoots that point (0.14 m at a rectangle corner, reached at
+// 0.55 m/s), and a reference far behind its UAV is one the safety filter projects against
+// the neighbour behind. Instead the reference keeps its velocity v0 at the re-plan and
+// brakes it along the bump
+//     b(t) = v0 t (1 - t / T)^2  for 0 <= t < T, 0 after;  b(0) = 0, b'(0) = v0,
+//     b(T) = b'(T) = 0,  |b''| <= 4 |v0| / T,  |b| <= (4/27) T |v0| at t = T / 3,
+// added to whatever the reference is (the hold while the auction runs, then the new plan's
+// line), with T = 4 |v0| / entry_decel_m_s2 so the bump's deceleration peaks at that value.
+// The bump is back at 0 with zero slope at T, so the reference still ends at the slot.
+// Separation: UAVs that enter with the same v0 (a formation flying as one, the common case
+// at a waypoint) get the same bump, so their references keep the CAPT plan's distance; two
+// that enter with different velocities differ by at most (4/27) (T_i |v0_i| + T_j |v0_j|),
+// a term the guarantee above does not cover (the safety filter does).
+struct TransitEntry {
+  Vec3f vel_m_s{};          // v0: the old reference's velocity at the re-plan
+  uint32_t step = 0;        // the control step of the re-plan (t = 0)
+  float duration_s = 0.0f;  // T; 0: no bump
+};
+
+// The entry bump for a reference moving at `vel_m_s` at control step `step` (duration 0 when
+// the config has entry_decel_m_s2 = 0, or the velocity is below 1 mm/s or not finite).
+TransitEntry transitEntry(const Vec3f& vel_m_s, uint32_t step, const TransitConfig& config);
+// Adds the bump's position, velocity and acceleration at control step `step` (acceleration
+// `lead_s` ahead, like the plan's) to `r`; clears r->arrived while the bump runs.
+void addEntryBlend(const TransitEntry& entry, uint32_t step, float dt_s, float lead_s,
+                   TransitReference* r);
+
 struct TransitPlan {
   Vec3f start_m{};
   Vec3f goal_m{};
   uint32_t start_step = 0;  // the shared clock's zero (a control step stamp)
   TransitScaling scaling{};
   float accel_lead_s = 0.0f;  // TransitConfig::accel_lead_s
+  TransitEntry entry{};       // set by the caller after planTransit (none by default)
   bool valid = false;
-};
-
-struct TransitReference {
-  Vec3f pos_m{};
-  Vec3f vel_m_s{};   // feed-forward
-  Vec3f acc_m_s2{};  // feed-forward
-  bool arrived = false;
 };
 
 // The plan of agent `agent.id()` after its auction converged: its announced start, its slot,
@@ -118,7 +152,7 @@ Status planTransit(const AuctionAgent& agent, const TransitConfig& config, Trans
 
 // The reference at control step `step` (dt_s per step). Before start_step: at the start; at
 // or after start_step + t_f: at the goal, at rest (arrived). acc_m_s2 is taken
-// plan.accel_lead_s ahead (see TransitConfig).
+// plan.accel_lead_s ahead (see TransitConfig). plan.entry's bump is added (addEntryBlend).
 TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_s);
 
 }  // namespace flight
