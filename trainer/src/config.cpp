@@ -170,6 +170,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"q_omega", num(c, &r.q_omega, 0.0, 1e4)},
                 {"q_act", num(c, &r.q_act, 0.0, 1e4)},
                 {"q_yaw_rate", num(c, &r.q_yaw_rate, 0.0, 1e4)},
+                {"w_precision", num(c, &r.w_precision, 0.0, 1e4)},
+                {"precision_sigma_m", num(c, &r.precision_sigma_m, 1e-3, 2.0)},
                 {"ori_cost",
                  [&c, &r](const YAML::Node& v, const std::string& key) {
                    const std::string k = c.stringNode(v, key);

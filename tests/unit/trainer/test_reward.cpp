@@ -118,7 +118,13 @@ INSTANTIATE_TEST_SUITE_P(
                  [](RewardInput& i) {
                    i.omega_rad_s = {5.0f, -4.0f, 3.0f};
                  },
-                 -9.0f}));
+                 -9.0f},
+        // One sigma (0.05 m) off the slot: exp(-1/2).
+        TermCase{"w_precision", &RewardConfig::w_precision,
+                 [](RewardInput& i) {
+                   i.pos_err_m = {0.0f, 0.03f, 0.04f};
+                 },
+                 0.60653066f}));
 
 TEST(Reward, AliveBonusIsUnscaledAndCrashPenaltyApplies) {
   RewardConfig c = zeroWeights();

@@ -19,6 +19,7 @@
 //                                - q_pos * d^2 - q_ori * (1 - qw^2) - q_vel * ||v||^2
 //                                - q_omega * ||omega||^2 - q_act * ||u||^2 )   L2F squared costs
 //                                - q_yaw_rate * omega_z^2          body yaw rate only
+//                                + w_precision * exp(-d^2 / (2 sigma^2))   precision bonus
 //       - crash_penalty on the step that ends in a crash.
 // The orientation cost c_ori is 1 - qw^2 (L2F; ori_cost quat: tilt and heading) or, with
 // ori_cost tilt, (1 - cos(roll) cos(pitch)) / 2 = (1 - R_zz) / 2 (tilt only; equals 1 - qw^2
@@ -58,6 +59,11 @@ struct RewardConfig {
   float q_act = 0.0f;
   float q_yaw_rate = 0.0f;     // squared body yaw rate (a curriculum never changes it)
   bool ori_tilt_only = false;  // ori_cost: tilt (true) | quat (false, L2F)
+  // Precision bonus: a Gaussian peak of height w_precision and width precision_sigma_m at
+  // the slot. Positive everywhere, so leaving the box never pays, and steep near the slot,
+  // where the squared cost q_pos d^2 is flat (a curriculum never changes it).
+  float w_precision = 0.0f;
+  float precision_sigma_m = 0.05f;
 };
 
 struct RewardInput {
@@ -87,7 +93,8 @@ inline float collisionTerm(const RewardConfig& c, float d_m) {
 /// The reward's ingredients after one step, kept apart so that stored transitions can be
 /// relabelled when the weights change (curriculum): computeReward(c, in) is by definition
 /// combineReward(c, rewardTerms(c, in)), so a relabelled reward equals a fresh one bit for bit.
-/// [0] paper terms (unscaled sum of the w_* terms but w_coll, and the q_yaw_rate cost; their
+/// [0] paper terms (unscaled sum of the w_* terms but w_coll, the q_yaw_rate cost and the
+/// precision bonus; their
 /// weights never change in a run), [1] d, [2] the orientation cost (1 - qw^2 or the tilt cost),
 /// [3] ||v||, [4] ||omega||, [5] ||u||^2, [6] crashed (0/1), [7] c(d_nn) (collisionTerm; its
 /// weight w_coll may be annealed).
@@ -104,11 +111,14 @@ inline RewardTerms rewardTerms(const RewardConfig& c, const RewardInput& in) {
     du2 += du * du;
     u2 += in.u[static_cast<std::size_t>(k)] * in.u[static_cast<std::size_t>(k)];
   }
-  const float paper = -c.w_goal * d + c.w_step * (in.prev_dist_m - d) -
-                      c.w_alt * std::fabs(in.pos_err_m[2]) - c.w_vel * v -
-                      c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
-                      c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 -
-                      c.q_yaw_rate * in.omega_rad_s[2] * in.omega_rad_s[2];
+  const float paper =
+      -c.w_goal * d + c.w_step * (in.prev_dist_m - d) - c.w_alt * std::fabs(in.pos_err_m[2]) -
+      c.w_vel * v - c.w_att * (std::fabs(in.roll_rad) + std::fabs(in.pitch_rad)) - c.w_ang * w +
+      c.w_yaw * std::exp(-c.l_psi * std::fabs(in.yaw_rad)) - c.w_act * du2 -
+      c.q_yaw_rate * in.omega_rad_s[2] * in.omega_rad_s[2] +
+      (c.w_precision > 0.0f
+           ? c.w_precision * std::exp(-0.5f * d * d / (c.precision_sigma_m * c.precision_sigma_m))
+           : 0.0f);
   const float ori = c.ori_tilt_only ? 0.5f * (1.0f - std::cos(in.roll_rad) * std::cos(in.pitch_rad))
                                     : 1.0f - in.quat_w * in.quat_w;
   return {paper, d, ori, v, w, u2, in.crashed ? 1.0f : 0.0f, collisionTerm(c, in.nearest_m)};
