@@ -10,7 +10,9 @@
 # update-to-data 0.2 (critic every 5 env steps, actor every 10; L2F 10 / 20), the
 # curriculum every 20k env steps (L2F 100k), evaluation every 5k steps, and ReLU hidden
 # layers with no action history (network.*_activation and env.action_history left at their
-# defaults relu / 0: tanh and H = 32 were slower here, trainer/README.md section 5).
+# defaults relu / 0: tanh and H = 32 were slower here, trainer/README.md section 5), and a
+# precision bonus at the slot (reward.w_precision 2, a Gaussian of 0.05 m; not in L2F):
+# without it 4 of 5 seeds passed, each failing seed holding 5-10 cm off; with it 10 of 10.
 name: hover_scratch
 env:
   uavs: 1
@@ -48,6 +50,8 @@ reward:
   q_ori: 5.0
   q_vel: 0.01
   q_act: 0.01
+  w_precision: 2.0            # + 2 exp(-d^2 / (2 sigma^2)) before the 0.5 scale
+  precision_sigma_m: 0.05
   curriculum_every_steps: 20000      # L2F: 100000
   curriculum_pos_factor: 1.2
   curriculum_pos_cap: 40.0

@@ -194,6 +194,22 @@ TEST(Config, OrientationCostYawRateAndInitActorKeys) {
   EXPECT_FALSE(loadTrainConfig(writeTemp("reward:\n  ori_cost: quat\n")).reward.ori_tilt_only);
 }
 
+TEST(Config, PrecisionBonusKeys) {
+  const TrainConfig d = loadTrainConfig(writeTemp("name: defaults\n"));
+  EXPECT_EQ(d.reward.w_precision, 0.0f);
+  const TrainConfig c =
+      loadTrainConfig(writeTemp("reward:\n  w_precision: 2.5\n  precision_sigma_m: 0.02\n"));
+  EXPECT_FLOAT_EQ(c.reward.w_precision, 2.5f);
+  EXPECT_FLOAT_EQ(c.reward.precision_sigma_m, 0.02f);
+  try {
+    loadTrainConfig(writeTemp("reward:\n  precision_sigma_m: 0\n"));
+    FAIL() << "a zero-width bonus was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("reward.precision_sigma_m"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
   const TrainConfig d = loadTrainConfig(writeTemp("name: defaults\n"));
   EXPECT_EQ(d.algo.eval_policy, "actor");
