@@ -2,11 +2,15 @@
 # the from-scratch recipe of configs/train/hover_scratch.yaml (TD3 parts, update-to-data 0.2,
 # L2F squared-cost reward with alive bonus, termination at 0.6 m, rotor lag, observation
 # noise, disturbance force, asymmetric critic) plus the paper's collision ramp, for a
-# centralised critic over the five UAVs and a parameter-shared MLP actor (--algo maddpg or
-# per-maddpg; td3 is the same learner with TD3 parts forced on).
-# The actor starts from a from-scratch hover actor (algo.init_actor: a hover_scratch run's
-# actor_params.bin; its never-trained neighbour input weights are zeroed, so step 0 flies
-# each UAV like the hover actor); the manifest records the file and its hash. No random
+# centralised critic over the five UAVs and a parameter-shared actor (any --algo: MLP for
+# maddpg / per-maddpg / td3, GAT for maddpg-gat / per-maddpg-gat).
+# The actor starts from a from-scratch hover actor: algo.pretrain_config first trains
+# configs/train/hover_scratch.yaml (N = 1) with this run's algorithm and seed into
+# OUT/pretrain, and the run starts from its actor_params.bin (the weights that carry
+# neighbours in, never trained alone, are zeroed: an MLP's first-layer neighbour columns, a
+# GAT's attention values; step 0 flies each UAV like the hover actor). So every algorithm,
+# the GAT ones included, and every seed has its own from-scratch initial actor, and one
+# command reproduces both stages; the manifest records the file and its hash. No random
 # warm-up: the critic learns the initial policy's value first (critic from 5k env steps,
 # actor from 60k, actor lr 1e-4: with the actor from 20k at 3e-4 the far-spawn variant went
 # from 40 % to 100 % crash at the first actor updates, and actor from 60k at 1e-4 went from
@@ -62,6 +66,8 @@ reward:
   q_ori: 5.0
   q_vel: 0.1
   q_act: 0.1
+  w_precision: 2.0            # as in hover_scratch.yaml, which the actor starts from
+  precision_sigma_m: 0.05
   curriculum_every_steps: 20000
   curriculum_pos_factor: 1.2
   curriculum_pos_cap: 40.0
@@ -72,7 +78,7 @@ network:
   critic_hidden: [64, 64]
 algo:
   teacher: none
-  init_actor: runs/hs_s3/actor_params.bin   # swarm_train --config configs/train/hover_scratch.yaml --algo td3 --seed 3 --out runs/hs_s3
+  pretrain_config: configs/train/hover_scratch.yaml
   warmup_policy: random
   warmup_random_steps: 0
   warmup_critic_steps: 5000
@@ -97,5 +103,5 @@ algo:
   eval_episodes: 10
   checkpoint_every_steps: 50000
   anchor_init_alpha: 2.5
-  stop_on_pass: true
-  total_steps: 200000
+  stop_on_pass: false        # the first pass (eval.csv) comes at the first evaluation
+  total_steps: 90000         # the anchored actor trains from 60k

@@ -97,6 +97,12 @@ ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, i
     const Linear& first = actor.mlp().layers().front();
     actor.params().value(first.w).middleCols(c.obs.nbrOffset(), c.obs.k * c.obs.nbr_feat).setZero();
     info.neighbour_inputs_zeroed = true;
+  } else if (src_uavs == 1 && uavs > 1 && c.kind == ActorKind::kGat) {
+    // Alone, the attention only ever saw its own entry (v = 0): z = 0 and h = tanh(bo).
+    // Wv = 0 keeps z = 0 with neighbours too, so h and the commands are the source's; Wv
+    // (and through it Wq, Wk) then learns from the first update.
+    actor.params().value(actor.attention().wv()).setZero();
+    info.neighbour_inputs_zeroed = true;
   }
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char ch : bytes) {

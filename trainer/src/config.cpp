@@ -246,6 +246,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
           if (a.init_actor.empty())
             c.fail(key, "empty path (leave the key out for a random initialisation)");
         }},
+       {"pretrain_config",
+        [&c, &a](const YAML::Node& v, const std::string& key) {
+          a.pretrain_config = c.stringNode(v, key);
+          if (a.pretrain_config.empty())
+            c.fail(key, "empty path (leave the key out for no pretrain stage)");
+        }},
        {"gamma", num(c, &a.gamma, 0.0, 0.9999)},
        {"tau", num(c, &a.tau, 1e-5, 1.0)},
        {"actor_lr", num(c, &a.actor_lr, 1e-7, 1.0)},
@@ -320,8 +326,12 @@ TrainConfig loadTrainConfig(const std::string& path) {
            "the lagged schedule cannot run warmup_policy: pid (behaviour cloning moves the actor "
            "during collection)");
   }
-  if (a.anchor_init_alpha > 0.0f && a.init_actor.empty()) {
-    c.fail("algo.anchor_init_alpha", "anchors to algo.init_actor, which is not set");
+  if (a.anchor_init_alpha > 0.0f && a.init_actor.empty() && a.pretrain_config.empty()) {
+    c.fail("algo.anchor_init_alpha",
+           "anchors to algo.init_actor (or pretrain_config), neither of which is set");
+  }
+  if (!a.init_actor.empty() && !a.pretrain_config.empty()) {
+    c.fail("algo.pretrain_config", "is an alternative to algo.init_actor; set one of them");
   }
   if (a.actor_lr_end >= 0.0f && a.actor_lr_anneal_steps <= a.warmup_actor_steps) {
     c.fail("algo.actor_lr_anneal_steps", "must exceed warmup_actor_steps when actor_lr_end is set");

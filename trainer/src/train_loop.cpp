@@ -800,7 +800,31 @@ EvalResult evaluate(Learner& learner, SwarmEnv& env, std::uint64_t seed) {
 }
 
 int runTraining(const RunOptions& opt) {
-  TrainingRun run(resolveRun(opt));
+  ResolvedRun r = resolveRun(opt);
+  const std::string pre = r.cfg.algo.pretrain_config;
+  if (!pre.empty()) {
+    const fs::path dir = fs::path(r.opt.out_dir) / "pretrain";
+    const fs::path params = dir / "actor_params.bin";
+    if (!fs::exists(params)) {
+      RunOptions p;
+      p.config_path = pre;
+      p.out_dir = dir.string();
+      p.algo = r.opt.algo;
+      p.seed = r.opt.seed;
+      p.quiet = r.opt.quiet;
+      p.command_line = r.opt.command_line + "  [pretrain stage: algo.pretrain_config " + pre + "]";
+      if (!r.opt.quiet)
+        fmt::print("pretrain: the initial actor from {} ({}, seed {}) in {}\n", pre,
+                   algoFlag(p.algo), p.seed, dir.string());
+      TrainingRun pre_run(resolveRun(p));
+      const int rc = pre_run.run();
+      if (rc != 0)
+        throw std::runtime_error("pretrain stage " + pre + " ended with exit code " +
+                                 std::to_string(rc));
+    }
+    r.cfg.algo.init_actor = params.string();
+  }
+  TrainingRun run(std::move(r));
   return run.run();
 }
 

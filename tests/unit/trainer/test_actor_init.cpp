@@ -64,6 +64,30 @@ TEST(ActorInit, HoverSourceFliesEachSwarmUavLikeTheSourceIgnoringNeighbours) {
   EXPECT_FALSE(a_src == src.forward(with));  // the source's own neighbour weights are not zero
 }
 
+TEST(ActorInit, HoverGatSourceFliesEachSwarmUavLikeTheSource) {
+  ActorConfig gat = mlpConfig();
+  gat.kind = ActorKind::kGat;
+  Actor src(gat), dst(gat);
+  Rng r1(8), r2(9);
+  src.initWeights(r1);
+  dst.initWeights(r2);
+  const ActorInitInfo info = initActorFrom(serialiseActorParams(src, 1), "p", 5, dst);
+  EXPECT_TRUE(info.neighbour_inputs_zeroed);
+  const ObsLayout& L = src.config().obs;
+  Rng r3(10);
+  const Mat with = randomObs(L, r3, 8, true);
+  Mat without = with;
+  without.middleRows(L.nbrOffset(), L.k * L.nbr_feat + L.k).setZero();
+  const Mat a_src = src.forward(without);
+  EXPECT_TRUE(a_src == dst.forward(without));
+  EXPECT_TRUE(a_src == dst.forward(with));
+  EXPECT_FALSE(a_src == src.forward(with));  // the source's attention does see neighbours
+  // Same run size: copied as is (Wv kept).
+  Actor same(gat);
+  EXPECT_FALSE(initActorFrom(serialiseActorParams(src, 5), "p", 5, same).neighbour_inputs_zeroed);
+  EXPECT_TRUE(src.forward(with) == same.forward(with));
+}
+
 TEST(ActorInit, RefusesAnotherArchitectureOrAForeignFileInOneLine) {
   Actor src(mlpConfig());
   Rng r1(7);

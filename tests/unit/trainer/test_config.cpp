@@ -235,6 +235,14 @@ TEST(Config, EvalPolicyEmaAndActorLrSchedule) {
       loadTrainConfig(writeTemp("algo:\n  init_actor: a.bin\n  anchor_init_alpha: 2.5\n"))
           .algo.anchor_init_alpha,
       2.5f);
+  // A pretrain stage stands for init_actor (the anchor may use it), never both.
+  const TrainConfig p =
+      loadTrainConfig(writeTemp("algo:\n  pretrain_config: configs/train/hover_scratch.yaml\n  "
+                                "anchor_init_alpha: 2.5\n"));
+  EXPECT_EQ(p.algo.pretrain_config, "configs/train/hover_scratch.yaml");
+  EXPECT_NE(loadError("algo:\n  init_actor: a.bin\n  pretrain_config: h.yaml\n")
+                .find("algo.pretrain_config: is an alternative to algo.init_actor"),
+            std::string::npos);
   EXPECT_NE(
       loadError("algo:\n  eval_policy: smooth\n").find("algo.eval_policy: actor, target or ema"),
       std::string::npos);

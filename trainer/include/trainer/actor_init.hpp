@@ -27,9 +27,10 @@ struct ActorInitInfo {
 /// Loads `bytes` (serialiseActorParams) into `actor`, which must have the same architecture
 /// (kind, observation dim, history, activation, widths, attention sizes): otherwise a one-line
 /// std::runtime_error naming `what` and the first difference. When the source run had one
-/// UAV and this one has more, an MLP actor's first-layer weights on the neighbour inputs
-/// (which the source never saw non-zero, so never trained) are set to zero: the new actor
-/// then flies each UAV exactly like the source actor until training changes it.
+/// UAV and this one has more, the weights that carry neighbours into the actor (never
+/// trained in the source) are set to zero: an MLP actor's first-layer weights on the
+/// neighbour inputs, a GAT actor's attention values Wv (alone, z = 0 and h = tanh(bo)). The
+/// new actor then flies each UAV exactly like the source actor until training changes it.
 ActorInitInfo initActorFrom(const std::string& bytes, const std::string& what, int uavs,
                             Actor& actor);
 

@@ -79,6 +79,12 @@ struct AlgoConfig {
   // Start the actor (and its target) from an earlier run's actor_params.bin instead of a
   // random initialisation (trainer/actor_init.hpp); empty = random. Recorded in the manifest.
   std::string init_actor;
+  // Pretrain stage instead of a file: the run first trains this config (e.g. the N = 1
+  // hover_scratch.yaml) with its own algorithm and seed into OUT/pretrain, then starts its
+  // actor from that run's actor_params.bin as init_actor would (so one command reproduces
+  // both, and every seed has its own initial actor). An existing OUT/pretrain/actor_params.bin
+  // is reused (--resume). Exclusive with init_actor.
+  std::string pretrain_config;
   // Anchor to the initial actor (TD3+BC-style behaviour regularisation toward init_actor's
   // own commands, no classical controller): the actor minimises
   // -lambda Q(s, mu(s)) + |mu(s) - mu_0(s)|^2 with lambda = anchor_init_alpha / mean|Q|
