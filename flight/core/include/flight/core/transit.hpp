@@ -30,8 +30,9 @@
 // below (2 R - 0.10) / 2 = 0.038 m is the budget; the default limits (TransitConfig) are
 // chosen so the PID, with its feed-forward, stays inside it while the safety filter leaves
 // its setpoint alone. Random starts closer than 2 sqrt(2) R, or a tracking error beyond
-// the budget (the actor's; the PID's while the filter moves its setpoint), are what the
-// onboard safety filter is for (safety_filter.hpp).
+// the budget (the actor's; the PID's while the filter moves its setpoint; a re-plan's entry
+// bump between UAVs that enter with different velocities, below), are what the onboard
+// safety filter is for (safety_filter.hpp).
 #include "flight/core/auction.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
