@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -52,7 +53,10 @@ struct FlightResult {
   int crashes = 0;
 };
 
-FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
+// near_slots: every UAV starts at rest within +-0.1 m of its own slot (the from-scratch
+// recipe's start distribution, configs/train/pentagon_scratch.yaml) instead of anywhere in
+// the spawn box with an auction.
+FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed, bool near_slots) {
   sim::SimConfig cfg;
   cfg.groups = 1;
   cfg.uavs = kUavs;
@@ -71,9 +75,20 @@ FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
         toCore(swarm.result().states[static_cast<std::size_t>(i)]).pos_m;
   std::vector<flight::AuctionAgent> agents(kUavs);
   flight::AuctionResult assignment;
-  EXPECT_EQ(flight::runAuction(pos.data(), kUavs, slots.data(), flight::AuctionConfig{},
-                               agents.data(), &assignment),
-            flight::Status::kOk);
+  if (near_slots) {
+    std::uniform_real_distribution<double> off(-0.1, 0.1);
+    std::mt19937_64 rng(seed);
+    for (int i = 0; i < kUavs; ++i) {
+      const auto& sl = slots[static_cast<std::size_t>(i)];
+      swarm.setUavState(0, i, {sl[0] + off(rng), sl[1] + off(rng), sl[2] + off(rng)}, {},
+                        {1.0, 0.0, 0.0, 0.0}, {});
+      assignment.slot_of[static_cast<std::size_t>(i)] = i;
+    }
+  } else {
+    EXPECT_EQ(flight::runAuction(pos.data(), kUavs, slots.data(), flight::AuctionConfig{},
+                                 agents.data(), &assignment),
+              flight::Status::kOk);
+  }
   std::array<flight::Action, kUavs> prev{};
   std::vector<sim::Action> cmd(kUavs);
   FlightResult r;
@@ -126,11 +141,19 @@ FlightResult fly(const flight::QuantisedActor& actor, std::uint64_t seed) {
 }
 
 struct Shipped {
-  const char* algo;
+  const char* algo;  // the directory under configs/weights/
   flight::ActorVariant variant;
+  bool near_slots = false;
 };
 
 class ShippedWeights : public ::testing::TestWithParam<Shipped> {};
+
+std::string paramName(const ::testing::TestParamInfo<Shipped>& i) {
+  std::string n = i.param.algo;
+  for (char& c : n)
+    if (c == '-' || c == '/') c = '_';
+  return n;
+}
 
 TEST_P(ShippedWeights, FormAndHoldThePentagon) {
   const Shipped sw = GetParam();
@@ -142,7 +165,7 @@ TEST_P(ShippedWeights, FormAndHoldThePentagon) {
   ASSERT_EQ(flight::loadWeightFile(bytes.data(), bytes.size(), &actor, &info), flight::Status::kOk);
   EXPECT_EQ(actor.desc.variant, sw.variant);
   for (std::uint64_t seed : {11u, 12u, 13u}) {
-    const FlightResult r = fly(actor, seed);
+    const FlightResult r = fly(actor, seed, sw.near_slots);
     std::printf("%s seed %u: E %.4f m, slot error %.4f m, crashes %d\n", sw.algo,
                 static_cast<unsigned>(seed), r.tail_swarm_error_m, r.tail_slot_error_m, r.crashes);
     EXPECT_EQ(r.crashes, 0) << "seed " << seed;
@@ -159,11 +182,17 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, ShippedWeights,
                                            Shipped{"maddpg", flight::ActorVariant::kMlp},
                                            Shipped{"per-maddpg-gat-varying-n",
                                                    flight::ActorVariant::kGat}),
-                         [](const ::testing::TestParamInfo<Shipped>& i) {
-                           std::string n = i.param.algo;
-                           for (char& c : n)
-                             if (c == '-') c = '_';
-                           return n;
-                         });
+                         paramName);
+
+// The from-scratch actors (configs/weights/scratch/, issue 13) learnt the pentagon from
+// starts near the slots, and are held to that: from the random spawn box they are not safe
+// (trainer/README.md section 6).
+INSTANTIATE_TEST_SUITE_P(
+    Scratch, ShippedWeights,
+    ::testing::Values(Shipped{"scratch/per-maddpg-gat", flight::ActorVariant::kGat, true},
+                      Shipped{"scratch/maddpg-gat", flight::ActorVariant::kGat, true},
+                      Shipped{"scratch/per-maddpg", flight::ActorVariant::kMlp, true},
+                      Shipped{"scratch/maddpg", flight::ActorVariant::kMlp, true}),
+    paramName);
 
 }  // namespace
