@@ -204,6 +204,29 @@ void addEntryBlend(const TransitEntry& e, uint32_t step, float dt_s, float lead_
   r->arrived = false;
 }
 
+Vec3f meanTransitVelocity(const AuctionAgent& agent, const TransitPlan& plan, uint32_t step,
+                          float dt_s) {
+  Vec3f v{};
+  if (!plan.valid || !agent.converged()) return v;
+  Vec3f path{};
+  int n = 0;
+  for (int k = 0; k < agent.slotCount(); ++k) {
+    const int32_t b = agent.slotOwner(k);
+    if (b < 0) continue;
+    for (int a = 0; a < 3; ++a) path[a] += agent.slotPosition(k)[a] - agent.startPosition(b)[a];
+    ++n;
+  }
+  const float t = step > plan.start_step ? static_cast<float>(step - plan.start_step) * dt_s : 0.0f;
+  float beta = 0.0f, dbeta = 0.0f, ddbeta = 0.0f;
+  sampleScaling(plan.scaling, t, &beta, &dbeta, &ddbeta);
+  if (n > 0 && t < plan.scaling.duration_s)
+    for (int a = 0; a < 3; ++a) v[a] = dbeta * path[a] / static_cast<float>(n);
+  TransitReference bump;
+  addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &bump);
+  for (int a = 0; a < 3; ++a) v[a] += bump.vel_m_s[a];
+  return v;
+}
+
 TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_s) {
   TransitReference r;
   const float t = step > plan.start_step ? static_cast<float>(step - plan.start_step) * dt_s : 0.0f;

@@ -190,14 +190,19 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   // plan starts from separated points), or where we are before any plan; the costs and the
   // next transit start there. Without it (the old behaviour), at the last slot, which may
   // be taken by someone else now (flying back to the start would break the formation).
-  // The reference keeps its velocity through the re-plan (the entry bump, transit.hpp).
+  // The references keep the epoch's common velocity through the re-plan (the entry bump,
+  // transit.hpp): the mean over the old plan's agents, from the table every node shares
+  // (agent_ still holds the old epoch here), or the hold's own bump, common already.
   flight::Vec3f start = own_pos_;
   if (config_.transit.enabled) {
     const flight::TransitReference now = referenceAt(own_step_);
     if (plan_.valid || !now.arrived) start = now.pos_m;
     entry_ = flight::TransitEntry{};
-    if (plan_.valid || !now.arrived)
-      entry_ = flight::transitEntry(now.vel_m_s, own_step_, config_.transit);
+    if (plan_.valid || !now.arrived) {
+      const flight::Vec3f v0 =
+          plan_.valid ? flight::meanTransitVelocity(agent_, plan_, own_step_, kDt_s) : now.vel_m_s;
+      entry_ = flight::transitEntry(v0, own_step_, config_.transit);
+    }
     hold_pos_ = start;
   } else {
     const auto previous = currentTarget();

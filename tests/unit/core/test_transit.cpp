@@ -336,5 +336,37 @@ TEST(Transit, EntryBumpKeepsTheVelocityBrakesAtTheLimitAndReturnsToTheSlot) {
   EXPECT_EQ(validateTransitConfig(off), Status::kInvalidArgument);
 }
 
+TEST(Transit, MeanVelocityIsTheEpochsAverageAndTheSameForEveryAgent) {
+  // Three agents on a shared plan: beta'(t) times the mean path, whichever agent asks.
+  const std::vector<Vec3f> p{{-1.0f, 0.0f, 1.0f}, {0.0f, -1.0f, 1.0f}, {1.0f, 0.5f, 1.2f}};
+  const std::vector<Vec3f> s{{0.0f, 1.0f, 1.0f}, {1.0f, 1.0f, 1.0f}, {2.0f, 1.0f, 1.0f}};
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p.data(), 3, s.data(), {}, agents.data(), &r), Status::kOk);
+  const TransitConfig c;
+  std::vector<TransitPlan> plans(3);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]),
+              Status::kOk);
+  const uint32_t k = plans[0].start_step + 60;
+  Vec3f mean{};
+  for (int i = 0; i < 3; ++i)
+    for (int a = 0; a < 3; ++a)
+      mean[a] += sampleTransit(plans[static_cast<size_t>(i)], k, kDt).vel_m_s[a] / 3.0f;
+  ASSERT_GT(std::sqrt(squaredDistance(mean, {})), 0.05f);
+  for (int i = 0; i < 3; ++i) {
+    const Vec3f v =
+        meanTransitVelocity(agents[static_cast<size_t>(i)], plans[static_cast<size_t>(i)], k, kDt);
+    EXPECT_LT(dist(v, mean), 1e-5f) << "agent " << i;
+  }
+  // After the transit, at rest; an invalid plan: 0.
+  const uint32_t after =
+      plans[0].start_step + static_cast<uint32_t>(plans[0].scaling.duration_s / kDt) + 2;
+  EXPECT_LT(std::sqrt(squaredDistance(meanTransitVelocity(agents[0], plans[0], after, kDt), {})),
+            1e-6f);
+  EXPECT_EQ(std::sqrt(squaredDistance(meanTransitVelocity(agents[0], TransitPlan{}, k, kDt), {})),
+            0.0f);
+}
+
 }  // namespace
 }  // namespace flight

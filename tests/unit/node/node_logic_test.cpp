@@ -115,9 +115,10 @@ TEST(NodeLogic, FiveNodesAgreeOnAPermutationOfFiveSlots) {
   for (const auto& n : s.nodes_) EXPECT_EQ(n.liveMask(), 0b11111u);
 }
 
-// A waypoint change mid-transit re-plans. With the entry bump (the default) the reference
-// keeps its position and velocity through the re-plan; with it off (entry_decel 0) it stops
-// dead at the point it had reached, which the UAV then overshoots.
+// A waypoint change mid-transit re-plans. With the entry bump (the default) every node's
+// reference moves on at the old plan's mean velocity, the same for all (so the bump is a
+// common translation), and each position is continuous; with it off (entry_decel 0) the
+// references stop dead at the points they had reached.
 class EntryBump : public ::testing::TestWithParam<float> {};
 
 TEST_P(EntryBump, WaypointChangeMidTransit) {
@@ -125,31 +126,36 @@ TEST_P(EntryBump, WaypointChangeMidTransit) {
   flight::TransitConfig transit;
   transit.entry_decel_m_s2 = decel;
   Swarm s(3, transit);
+  msg::FormationCommand first = mission(2);  // off-centre, so the references move together
+  first.target_m({0.8, 0.0, 1.0});
+  for (auto& node : s.nodes_) node.onMission(first);
   for (int k = 0; k < 60; ++k) s.step();
-  ASSERT_TRUE(s.nodes_[0].transitPlan().valid);
-  const flight::TransitReference before = s.nodes_[0].referenceAt(s.step_);
-  const float v_before = std::sqrt(flight::squaredDistance(before.vel_m_s, {}));
-  ASSERT_GT(v_before, 0.2f) << "not mid-transit";
-  msg::FormationCommand next = mission(2);
-  next.target_m({1.0, 0.5, 1.0});
-  for (auto& node : s.nodes_) node.onMission(next);
-  float worst_dv = 0.0f, worst_dp = 0.0f;
-  flight::TransitReference prev = before;
-  for (int k = 0; k < 5; ++k) {
-    s.step();
-    const flight::TransitReference r = s.nodes_[0].referenceAt(s.step_);
-    worst_dv = std::max(worst_dv, std::sqrt(flight::squaredDistance(r.vel_m_s, prev.vel_m_s)));
-    flight::Vec3f coast = prev.pos_m;
-    for (int a = 0; a < 3; ++a)
-      coast[a] += prev.vel_m_s[a] * static_cast<float>(flight::kControlDt_s);
-    worst_dp = std::max(worst_dp, std::sqrt(flight::squaredDistance(r.pos_m, coast)));
-    prev = r;
+  std::array<flight::TransitReference, 3> before{};
+  flight::Vec3f mean{};
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(s.nodes_[static_cast<size_t>(i)].transitPlan().valid);
+    before[static_cast<size_t>(i)] = s.nodes_[static_cast<size_t>(i)].referenceAt(s.step_);
+    for (int a = 0; a < 3; ++a) mean[a] += before[static_cast<size_t>(i)].vel_m_s[a] / 3.0f;
   }
-  if (decel > 0.0f) {
-    EXPECT_LT(worst_dv, 0.05f);  // <= (1 + 2) m/s^2 x 10 ms, and some rounding
-    EXPECT_LT(worst_dp, 0.002f);
-  } else {
-    EXPECT_GT(worst_dv, 0.8f * v_before);  // stops dead
+  const float v_mean = std::sqrt(flight::squaredDistance(mean, {}));
+  ASSERT_GT(v_mean, 0.05f) << "the references do not move together";
+  ASSERT_GT(std::sqrt(flight::squaredDistance(before[0].vel_m_s, mean)), 0.05f)
+      << "node 0 moves like the mean: the test would not tell common from own";
+  msg::FormationCommand next = mission(3);
+  next.target_m({0.8, 0.8, 1.0});
+  for (auto& node : s.nodes_) node.onMission(next);
+  s.step();
+  for (int i = 0; i < 3; ++i) {
+    const flight::TransitReference r = s.nodes_[static_cast<size_t>(i)].referenceAt(s.step_);
+    const flight::TransitReference& b = before[static_cast<size_t>(i)];
+    flight::Vec3f coast = b.pos_m;  // the old reference one step on
+    for (int a = 0; a < 3; ++a) coast[a] += b.vel_m_s[a] * static_cast<float>(flight::kControlDt_s);
+    EXPECT_LT(std::sqrt(flight::squaredDistance(r.pos_m, coast)), 0.011f) << "node " << i;
+    if (decel > 0.0f) {
+      EXPECT_LT(std::sqrt(flight::squaredDistance(r.vel_m_s, mean)), 0.05f) << "node " << i;
+    } else {
+      EXPECT_LT(std::sqrt(flight::squaredDistance(r.vel_m_s, {})), 0.05f) << "node " << i;
+    }
   }
 }
 

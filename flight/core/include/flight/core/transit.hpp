@@ -111,25 +111,30 @@ struct TransitReference {
 // would restart it at rest at the point it had reached; the UAV, still flying at the old
 // reference speed, overshoots that point (0.14 m at a rectangle corner, reached at
 // 0.55 m/s), and a reference far behind its UAV is one the safety filter projects against
-// the neighbour behind. Instead the reference keeps its velocity v0 at the re-plan and
-// brakes it along the bump
+// the neighbour behind. Instead the reference keeps the epoch's common velocity v0 at the
+// re-plan (meanTransitVelocity: the mean over every UAV of the plan, which every node
+// computes alike) and brakes it along the bump
 //     b(t) = v0 t (1 - t / T)^2  for 0 <= t < T, 0 after;  b(0) = 0, b'(0) = v0,
 //     b(T) = b'(T) = 0,  |b''| <= 4 |v0| / T,  |b| <= (4/27) T |v0| at t = T / 3,
 // added to whatever the reference is (the hold while the auction runs, then the new plan's
 // line), with T = 4 |v0| / entry_decel_m_s2 so the bump's deceleration peaks at that value.
 // The bump is back at 0 with zero slope at T, so the reference still ends at the slot.
-// Separation: UAVs that enter with the same v0 (a formation flying as one, the common case
-// at a waypoint) get the same bump, so their references keep the CAPT plan's distance; two
-// that enter with different velocities differ by at most (4/27) (T_i |v0_i| + T_j |v0_j|),
-// a term the guarantee above does not cover (the safety filter does).
+// Separation: every UAV gets the same bump, a common translation, so the references keep
+// the CAPT plan's distances exactly. The price is at the re-plan: a UAV whose own reference
+// moved differently from the mean sees its reference velocity jump by the difference (none
+// when the formation flies as one, the common case at a waypoint). A per-UAV bump (each its
+// own velocity) was tried: continuous for everyone, but two UAVs entering with different
+// velocities drift apart or together by up to (4/27) (T_i |v0_i| + T_j |v0_j|); the
+// shipped actor, filter off, then collided in 1 of 100 node-join starts (docs/collision.md).
 struct TransitEntry {
   Vec3f vel_m_s{};          // v0: the old reference's velocity at the re-plan
   uint32_t step = 0;        // the control step of the re-plan (t = 0)
   float duration_s = 0.0f;  // T; 0: no bump
 };
 
-// The entry bump for a reference moving at `vel_m_s` at control step `step` (duration 0 when
-// the config has entry_decel_m_s2 = 0, or the velocity is below 1 mm/s or not finite).
+// The entry bump for a re-plan at control step `step` with common velocity `vel_m_s`
+// (duration 0 when the config has entry_decel_m_s2 = 0, or the velocity is below 1 mm/s or
+// not finite).
 TransitEntry transitEntry(const Vec3f& vel_m_s, uint32_t step, const TransitConfig& config);
 // Adds the bump's position, velocity and acceleration at control step `step` (acceleration
 // `lead_s` ahead, like the plan's) to `r`; clears r->arrived while the bump runs.
@@ -150,6 +155,13 @@ struct TransitPlan {
 // the live set's latest start step and the scaling of the longest assigned path. Every agent
 // of the epoch computes the same start_step and scaling. kNotInitialised before convergence.
 Status planTransit(const AuctionAgent& agent, const TransitConfig& config, TransitPlan* plan);
+
+// The mean reference velocity of the plan's epoch at control step `step`: beta'(t) times
+// the mean of every assigned agent's path (slot - announced start), plus the plan's own
+// entry bump (common already). Every agent of the epoch computes the same value from the
+// shared table (`agent` must still hold the epoch `plan` came from); 0 for an invalid plan.
+Vec3f meanTransitVelocity(const AuctionAgent& agent, const TransitPlan& plan, uint32_t step,
+                          float dt_s);
 
 // The reference at control step `step` (dt_s per step). Before start_step: at the start; at
 // or after start_step + t_f: at the goal, at rest (arrived). acc_m_s2 is taken
