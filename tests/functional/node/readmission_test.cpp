@@ -231,7 +231,20 @@ TEST(Readmission, SeveralHostsLinkCutLongerThanTheWatchdogKeepsTheParticipant) {
   const std::string node_log = readText(dir / "out" / "logs" / "flight_node_3.log");
   EXPECT_NE(node_log.find("participant rebuild postponed until a link is back"), std::string::npos)
       << node_log;
-  EXPECT_EQ(node_log.find("rebuilding its DDS participant"), std::string::npos) << node_log;
+  // No rebuild during the run. One after its last step (the simulator has stopped, the node
+  // not yet: swarm_run's teardown can take longer than this 1 s watchdog on a loaded host)
+  // is not the link cut's.
+  const std::regex rebuild("last at its step (\\d+)\\): rebuilding its DDS participant");
+  int with_step = 0;
+  for (std::sregex_iterator it(node_log.begin(), node_log.end(), rebuild), end; it != end; ++it) {
+    EXPECT_GE(std::stoi((*it)[1].str()), kSteps) << node_log;
+    ++with_step;
+  }
+  int all = 0;
+  for (auto p = node_log.find("rebuilding its DDS participant"); p != std::string::npos;
+       p = node_log.find("rebuilding its DDS participant", p + 1))
+    ++all;
+  EXPECT_EQ(all, with_step) << "a rebuild line without its step:\n" << node_log;
   if (!HasFailure()) fs::remove_all(dir);
 }
 
