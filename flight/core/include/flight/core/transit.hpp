@@ -30,9 +30,8 @@
 // below (2 R - 0.10) / 2 = 0.038 m is the budget; the default limits (TransitConfig) are
 // chosen so the PID, with its feed-forward, stays inside it while the safety filter leaves
 // its setpoint alone. Random starts closer than 2 sqrt(2) R, or a tracking error beyond
-// the budget (the actor's; the PID's while the filter moves its setpoint; a re-plan's entry
-// bump between UAVs that enter with different velocities, below), are what the onboard
-// safety filter is for (safety_filter.hpp).
+// the budget (the actor's; the PID's while the filter moves its setpoint, or just after a
+// re-plan, below), are what the onboard safety filter is for (safety_filter.hpp).
 #include "flight/core/auction.hpp"
 #include "flight/core/status.hpp"
 #include "flight/core/types.hpp"
@@ -60,8 +59,9 @@ struct TransitConfig {
   // SITL (pid_sitl_test, a 1.8 m diagonal move): worst tracking error 4.1 cm without lead,
   // 3.0 cm with 0.1 s, 3.6 cm with 0.15 s.
   float accel_lead_s = 0.1f;
-  // Entry blend (TransitEntry below): a re-plan keeps the reference's velocity and brakes it
-  // at up to this deceleration, instead of restarting at rest. 0 = off (restart at rest).
+  // Entry blend (TransitEntry below): a re-plan keeps the references moving at the swarm's
+  // common velocity and brakes it at up to this deceleration, instead of restarting them at
+  // rest. 0 = off (restart at rest).
   // 2 m/s^2: the transit's own 1 m/s^2 plus this stay inside the PID's 5 m/s^2 clamp.
   float entry_decel_m_s2 = 2.0f;
 };
@@ -127,7 +127,7 @@ struct TransitReference {
 // velocities drift apart or together by up to (4/27) (T_i |v0_i| + T_j |v0_j|); the
 // shipped actor, filter off, then collided in 1 of 100 node-join starts (docs/collision.md).
 struct TransitEntry {
-  Vec3f vel_m_s{};          // v0: the old reference's velocity at the re-plan
+  Vec3f vel_m_s{};          // v0: the old plan's mean velocity at the re-plan
   uint32_t step = 0;        // the control step of the re-plan (t = 0)
   float duration_s = 0.0f;  // T; 0: no bump
 };
