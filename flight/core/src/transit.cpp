@@ -166,7 +166,7 @@ Status planTransit(const AuctionAgent& agent, const TransitConfig& config, Trans
 
 TransitEntry transitEntry(const Vec3f& vel, uint32_t step, const TransitConfig& c) {
   TransitEntry e;
-  const float speed = std::sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
+  const float speed = std::sqrt(squaredDistance(vel, Vec3f{}));
   if (!isFinite(speed) || !(speed >= 1.0e-3f) || !(c.entry_decel_m_s2 > 0.0f)) return e;
   e.vel_m_s = vel;
   e.step = step;
@@ -233,19 +233,18 @@ TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_
   if (!plan.valid || !(plan.scaling.duration_s > 0.0f) || t >= plan.scaling.duration_s) {
     r.pos_m = plan.goal_m;
     r.arrived = true;
-    if (plan.valid) addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &r);
-    return r;
+  } else {
+    float beta = 0.0f, dbeta = 0.0f, ddbeta = 0.0f, unused = 0.0f;
+    sampleScaling(plan.scaling, t, &beta, &dbeta, &unused);
+    sampleScaling(plan.scaling, t + plan.accel_lead_s, &unused, &unused, &ddbeta);
+    for (int a = 0; a < 3; ++a) {
+      const float d = plan.goal_m[a] - plan.start_m[a];
+      r.pos_m[a] = plan.start_m[a] + beta * d;
+      r.vel_m_s[a] = dbeta * d;
+      r.acc_m_s2[a] = ddbeta * d;
+    }
   }
-  float beta = 0.0f, dbeta = 0.0f, ddbeta = 0.0f, unused = 0.0f;
-  sampleScaling(plan.scaling, t, &beta, &dbeta, &unused);
-  sampleScaling(plan.scaling, t + plan.accel_lead_s, &unused, &unused, &ddbeta);
-  for (int a = 0; a < 3; ++a) {
-    const float d = plan.goal_m[a] - plan.start_m[a];
-    r.pos_m[a] = plan.start_m[a] + beta * d;
-    r.vel_m_s[a] = dbeta * d;
-    r.acc_m_s2[a] = ddbeta * d;
-  }
-  addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &r);
+  if (plan.valid) addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &r);
   return r;
 }
 

@@ -196,9 +196,9 @@ void NodeLogic::startEpoch(uint32_t epoch) {
   flight::Vec3f start = own_pos_;
   if (config_.transit.enabled) {
     const flight::TransitReference now = referenceAt(own_step_);
-    if (plan_.valid || !now.arrived) start = now.pos_m;
     entry_ = flight::TransitEntry{};
     if (plan_.valid || !now.arrived) {
+      start = now.pos_m;
       const flight::Vec3f v0 =
           plan_.valid ? flight::meanTransitVelocity(agent_, plan_, own_step_, kDt_s) : now.vel_m_s;
       entry_ = flight::transitEntry(v0, own_step_, config_.transit);

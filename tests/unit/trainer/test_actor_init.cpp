@@ -30,6 +30,21 @@ Mat randomObs(const ObsLayout& L, Rng& rng, int cols, bool neighbours) {
   return x;
 }
 
+// dst was initialised from the one-UAV source src: with or without neighbours it gives the
+// commands src gives without them (what the hover actor saw), while src itself does react
+// to neighbours (its own neighbour weights are not zero).
+void expectFliesLikeTheHoverSource(Actor& src, Actor& dst, std::uint64_t seed) {
+  const ObsLayout& L = src.config().obs;
+  Rng rng(seed);
+  const Mat with = randomObs(L, rng, 8, true);
+  Mat without = with;
+  without.middleRows(L.nbrOffset(), L.k * L.nbr_feat + L.k).setZero();
+  const Mat a_src = src.forward(without);
+  EXPECT_TRUE(a_src == dst.forward(without));
+  EXPECT_TRUE(a_src == dst.forward(with));
+  EXPECT_FALSE(a_src == src.forward(with));
+}
+
 TEST(ActorInit, SameRunSizeCopiesTheActorExactly) {
   Actor src(mlpConfig()), dst(mlpConfig());
   Rng r1(1), r2(2);
@@ -53,15 +68,7 @@ TEST(ActorInit, HoverSourceFliesEachSwarmUavLikeTheSourceIgnoringNeighbours) {
   const ActorInitInfo info = initActorFrom(serialiseActorParams(src, 1), "p", 5, dst);
   EXPECT_EQ(info.source_uavs, 1);
   EXPECT_TRUE(info.neighbour_inputs_zeroed);
-  const ObsLayout& L = src.config().obs;
-  Rng r3(6);
-  const Mat with = randomObs(L, r3, 8, true);
-  Mat without = with;
-  without.middleRows(L.nbrOffset(), L.k * L.nbr_feat + L.k).setZero();
-  const Mat a_src = src.forward(without);  // what the hover actor saw: no neighbours
-  EXPECT_TRUE(a_src == dst.forward(without));
-  EXPECT_TRUE(a_src == dst.forward(with));   // neighbours present: the same commands
-  EXPECT_FALSE(a_src == src.forward(with));  // the source's own neighbour weights are not zero
+  expectFliesLikeTheHoverSource(src, dst, 6);
 }
 
 TEST(ActorInit, HoverGatSourceFliesEachSwarmUavLikeTheSource) {
@@ -73,15 +80,7 @@ TEST(ActorInit, HoverGatSourceFliesEachSwarmUavLikeTheSource) {
   dst.initWeights(r2);
   const ActorInitInfo info = initActorFrom(serialiseActorParams(src, 1), "p", 5, dst);
   EXPECT_TRUE(info.neighbour_inputs_zeroed);
-  const ObsLayout& L = src.config().obs;
-  Rng r3(10);
-  const Mat with = randomObs(L, r3, 8, true);
-  Mat without = with;
-  without.middleRows(L.nbrOffset(), L.k * L.nbr_feat + L.k).setZero();
-  const Mat a_src = src.forward(without);
-  EXPECT_TRUE(a_src == dst.forward(without));
-  EXPECT_TRUE(a_src == dst.forward(with));
-  EXPECT_FALSE(a_src == src.forward(with));  // the source's attention does see neighbours
+  expectFliesLikeTheHoverSource(src, dst, 10);
   // Same run size: copied as is (Wv kept).
   Actor same(gat);
   EXPECT_FALSE(initActorFrom(serialiseActorParams(src, 5), "p", 5, same).neighbour_inputs_zeroed);
