@@ -84,6 +84,8 @@ TEST(ActorInit, HoverGatSourceFliesEachSwarmUavLikeTheSource) {
   // Same run size: copied as is (Wv kept).
   Actor same(gat);
   EXPECT_FALSE(initActorFrom(serialiseActorParams(src, 5), "p", 5, same).neighbour_inputs_zeroed);
+  Rng r3(10);
+  const Mat with = randomObs(gat.obs, r3, 8, true);  // the observations the helper used
   EXPECT_TRUE(src.forward(with) == same.forward(with));
 }
 
