@@ -66,6 +66,11 @@ int main(int argc, char** argv) {
   app.add_option("--safety-horizon", cfg_safety.horizon_s, "safety filter: horizon [s]")
       ->check(CLI::Range(0.05, 5.0))
       ->capture_default_str();
+  app.add_option("--safety-certified-clearance", cfg_safety.certified_clearance_m,
+                 "safety filter: a neighbour whose planned reference stays this far from ours, "
+                 "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
+      ->check(CLI::Range(0.0, 5.0))
+      ->capture_default_str();
   app.add_option("--safety-sidestep", cfg_safety.sidestep_threshold_m,
                  "safety filter: wall distance that starts the sidestep [m]")
       ->check(CLI::Range(0.0, 1.0))

@@ -63,6 +63,8 @@ bool FlightCore::updateNeighbour(const NeighbourState& n, uint32_t step) {
 
 StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   StepOutput out;
+  const uint64_t certified = certified_mask_;  // this step's only
+  certified_mask_ = 0;
   if (!initialised_) {
     out.flags = kStepSelfStateInvalid;
     return out;  // u = 0: nominal hover speed, nothing better is known
@@ -90,7 +92,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
     // The filter's output is finite whatever its status (own state is finite here).
     BvcResult filtered;
     (void)bvc_.filter(self.pos_m, self.vel_m_s, slot_m_, fresh_.data(), n_fresh, config_.uav_id,
-                      &filtered);
+                      &filtered, certified);
     if ((filtered.flags & (kBvcProjected | kBvcSidestep | kBvcOwnOutsideCell | kBvcBraking)) != 0) {
       sp.pos_m = filtered.setpoint_m;
       if ((filtered.flags & kBvcSidestep) != 0) {

@@ -57,14 +57,16 @@ Status BvcFilter::init(const BvcConfig& c) {
                   c.max_neighbours <= kMaxAgents && c.max_iterations >= 1 &&
                   c.max_iterations <= 1000 && positiveFinite(c.tolerance_m) &&
                   positiveFinite(c.horizon_s * c.max_speed_m_s) && isFinite(c.reaction_time_s) &&
-                  c.reaction_time_s >= 0.0f && positiveFinite(c.brake_accel_m_s2);
+                  c.reaction_time_s >= 0.0f && positiveFinite(c.brake_accel_m_s2) &&
+                  isFinite(c.certified_clearance_m) && c.certified_clearance_m >= 0.0f;
   if (!ok) return Status::kInvalidArgument;
   config_ = c;
   return Status::kOk;
 }
 
 Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& setpoint,
-                         const NeighbourState* nb, int n, int32_t self_id, BvcResult* result) {
+                         const NeighbourState* nb, int n, int32_t self_id, BvcResult* result,
+                         uint64_t exempt_mask) {
   if (result == nullptr) return Status::kInvalidArgument;
   *result = BvcResult{};
   result->setpoint_m = setpoint;
@@ -98,6 +100,10 @@ Status BvcFilter::filter(const Vec3f& own, const Vec3f& own_vel, const Vec3f& se
   for (int i = 0; i < n; ++i) {
     if (nb[i].id == self_id || !isFinite(nb[i].pos_m)) {
       result->flags |= kBvcNeighbourIgnored;
+      continue;
+    }
+    if (nb[i].id >= 0 && nb[i].id < kMaxAgents && ((exempt_mask >> nb[i].id) & 1u) != 0) {
+      ++result->certified;
       continue;
     }
     const Vec3f r = sub(nb[i].pos_m, own);

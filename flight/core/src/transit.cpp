@@ -1,7 +1,9 @@
 #include "flight/core/transit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "flight/core/safety.hpp"
 
@@ -225,6 +227,61 @@ Vec3f meanTransitVelocity(const AuctionAgent& agent, const TransitPlan& plan, ui
   addEntryBlend(plan.entry, step, dt_s, plan.accel_lead_s, &bump);
   for (int a = 0; a < 3; ++a) v[a] += bump.vel_m_s[a];
   return v;
+}
+
+float remainingClearance(const TransitPlan& plan, const Vec3f& peer_start, const Vec3f& peer_goal,
+                         uint32_t step, float dt_s) {
+  if (!plan.valid) return std::numeric_limits<float>::infinity();
+  float beta0 = 1.0f;
+  const float t = step > plan.start_step ? static_cast<float>(step - plan.start_step) * dt_s : 0.0f;
+  if (plan.scaling.duration_s > 0.0f && t < plan.scaling.duration_s) {
+    float dbeta = 0.0f, ddbeta = 0.0f;
+    sampleScaling(plan.scaling, t, &beta0, &dbeta, &ddbeta);
+  }
+  // d(beta) = a + beta b, minimised over beta in [beta0, 1].
+  Vec3f a{}, b{};
+  for (int k = 0; k < 3; ++k) {
+    a[k] = peer_start[k] - plan.start_m[k];
+    b[k] = (peer_goal[k] - peer_start[k]) - (plan.goal_m[k] - plan.start_m[k]);
+  }
+  const float bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2];
+  float beta = beta0;
+  if (bb > 0.0f) {
+    const float ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    beta = std::min(1.0f, std::max(beta0, -ab / bb));
+  }
+  Vec3f d{};
+  for (int k = 0; k < 3; ++k) d[k] = a[k] + beta * b[k];
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
+                             const Vec3f& own_pos, const Vec3f* heard_pos,
+                             const int64_t* heard_step, uint32_t step, float dt_s,
+                             float clearance_m, uint32_t max_age_steps) {
+  if (!plan.valid || !(clearance_m > 0.0f) || heard_pos == nullptr || heard_step == nullptr ||
+      !agent.converged() || agent.assignedSlot() < 0 || !isFinite(own_pos))
+    return 0;
+  const float e_own = std::sqrt(squaredDistance(own_pos, sampleTransit(plan, step, dt_s).pos_m));
+  uint64_t mask = 0;
+  for (int k = 0; k < agent.slotCount(); ++k) {
+    const int32_t j = agent.slotOwner(k);
+    if (j < 0 || j >= kMaxAgents || j == agent.id()) continue;
+    const int64_t heard = heard_step[j];
+    if (heard < 0 || heard > static_cast<int64_t>(step) ||
+        static_cast<int64_t>(step) - heard > static_cast<int64_t>(max_age_steps) ||
+        !isFinite(heard_pos[j]))
+      continue;
+    TransitPlan peer = plan;
+    peer.start_m = agent.startPosition(j);
+    peer.goal_m = agent.slotPosition(k);
+    const uint32_t at = static_cast<uint32_t>(heard);
+    const float e_peer =
+        std::sqrt(squaredDistance(heard_pos[j], sampleTransit(peer, at, dt_s).pos_m));
+    const float clearance = remainingClearance(plan, peer.start_m, peer.goal_m, at, dt_s);
+    if (clearance - e_own - e_peer >= clearance_m) mask |= uint64_t{1} << j;
+  }
+  return mask;
 }
 
 TransitReference sampleTransit(const TransitPlan& plan, uint32_t step, float dt_s) {

@@ -179,6 +179,11 @@ int main(int argc, char** argv) {
   app.add_option("--safety-horizon", cfg.safety.horizon_s, "safety filter: horizon [s]")
       ->check(CLI::Range(0.05, 5.0))
       ->capture_default_str();
+  app.add_option("--safety-certified-clearance", cfg.safety.certified_clearance_m,
+                 "safety filter: a neighbour whose planned reference stays this far from ours, "
+                 "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
+      ->check(CLI::Range(0.0, 5.0))
+      ->capture_default_str();
   app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
                  "peak acceleration of the synchronised transit [m/s^2]")
       ->check(CLI::Range(0.05, 20.0));

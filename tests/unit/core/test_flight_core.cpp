@@ -384,6 +384,42 @@ TEST(FlightCoreSafety, BadFilterConfigIsRefusedAtInit) {
   c.safety.safety_radius_m = -1.0f;
   FlightCore core;
   EXPECT_EQ(core.init(c, nullptr, 0), Status::kInvalidArgument);
+  c.safety.safety_radius_m = BvcConfig{}.safety_radius_m;
+  c.safety.certified_clearance_m = -0.1f;
+  EXPECT_EQ(core.init(c, nullptr, 0), Status::kInvalidArgument);
+  c.safety.certified_clearance_m = NAN;
+  EXPECT_EQ(core.init(c, nullptr, 0), Status::kInvalidArgument);
+}
+
+// A certified neighbour (setCertifiedNeighbours) gets no wall, for that one step only: the
+// certificate lapses unless the caller renews it, and it covers only the ids it names.
+TEST(FlightCoreSafety, ACertificateLeavesOutItsNeighbourForOneStep) {
+  FlightCoreConfig c;
+  c.uav_id = 1;
+  c.mode = ControllerMode::kPid;
+  FlightCore core;
+  ASSERT_EQ(core.init(c, nullptr, 0), Status::kOk);
+  const Vec3f ref{1.0f, 0.0f, 1.0f};
+  core.setReference(ref, {0.5f, 0.0f, 0.0f}, {});
+  NeighbourState n;
+  n.id = 3;
+  n.pos_m = {0.15f, 0.0f, 1.0f};  // on the way, as above
+  UavState s;
+  s.pos_m = {0.0f, 0.0f, 1.0f};
+  s.att_q = {1, 0, 0, 0};
+  for (uint32_t k = 0; k < 4; ++k) {
+    ASSERT_TRUE(core.updateNeighbour(n, k));
+    if (k == 1) core.setCertifiedNeighbours(uint64_t{1} << 3);
+    if (k == 2) core.setCertifiedNeighbours(uint64_t{1} << 2);  // another id: no effect
+    const StepOutput out = core.step(s, k);
+    if (k == 1) {
+      EXPECT_EQ(out.flags & kStepSetpointFiltered, 0u);
+      EXPECT_EQ(out.setpoint_m, ref);
+    } else {
+      EXPECT_NE(out.flags & kStepSetpointFiltered, 0u) << "step " << k;
+      EXPECT_LT(out.setpoint_m[0], 0.075f) << "step " << k;
+    }
+  }
 }
 
 }  // namespace

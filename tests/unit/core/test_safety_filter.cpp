@@ -432,6 +432,25 @@ TEST(BvcFilter, SetpointBehindAWallIsProjectedOntoIt) {
   EXPECT_FALSE(r.flags & kBvcSidestep);
 }
 
+TEST(BvcFilter, ExemptNeighboursGetNoWallTheOthersStill) {
+  // The setup above plus a second neighbour off to the side: exempting neighbour 1 lets the
+  // goal through, exempting only neighbour 2 leaves the projection as it was.
+  BvcFilter f = makeFilter();
+  const NeighbourState nb[2] = {nbAt(1, 1.0f, 0.0f, 1.0f), nbAt(2, 0.0f, 2.0f, 1.0f)};
+  const Vec3f goal{0.9f, 0.3f, 1.0f};
+  BvcResult r;
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, goal, nb, 2, 0, &r, uint64_t{1} << 1),
+            Status::kOk);
+  EXPECT_EQ(r.setpoint_m, goal);
+  EXPECT_EQ(r.flags, kBvcNominal);
+  EXPECT_EQ(r.certified, 1);
+  ASSERT_EQ(f.filter({0.0f, 0.0f, 1.0f}, kStill, goal, nb, 2, 0, &r, uint64_t{1} << 2),
+            Status::kOk);
+  EXPECT_NEAR(r.setpoint_m[0], 0.5f - geometryConfig().safety_radius_m, 1e-4f);
+  EXPECT_TRUE(r.flags & kBvcProjected);
+  EXPECT_EQ(r.certified, 1);
+}
+
 TEST(BvcFilter, FeedForwardIntoAParkedNeighboursWallIsCutAlongTheWallKept) {
   // The projection of SetpointBehindAWallIsProjectedOntoIt: the point lies on the wall
   // x <= 0.4 of a parked neighbour. The velocity's and acceleration's x parts (towards the
@@ -672,6 +691,8 @@ TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->max_neighbours = kMaxAgents + 1; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->max_iterations = 0; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->tolerance_m = 0.0f; }));
+  EXPECT_TRUE(rejects([](BvcConfig* c) { c->certified_clearance_m = -0.01f; }));
+  EXPECT_TRUE(rejects([](BvcConfig* c) { c->certified_clearance_m = INFINITY; }));
   BvcFilter f;
   EXPECT_EQ(f.init(BvcConfig{}), Status::kOk);
 }

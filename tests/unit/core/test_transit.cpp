@@ -2,6 +2,7 @@
 // limits, and the separation guarantee on swap-stable assignments.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -366,6 +367,111 @@ TEST(Transit, MeanVelocityIsTheEpochsAverageAndTheSameForEveryAgent) {
             1e-6f);
   EXPECT_EQ(std::sqrt(squaredDistance(meanTransitVelocity(agents[0], TransitPlan{}, k, kDt), {})),
             0.0f);
+}
+
+// remainingClearance is the smallest distance two references of one plan still come to:
+// against the sampled references from that step on (the sampling can only find more).
+TEST(Transit, RemainingClearanceIsTheClosestTheReferencesStillComeTo) {
+  std::mt19937 rng(21);
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  for (int inst = 0; inst < 40; ++inst) {
+    const int n = 3 + inst % 6;
+    const auto p = separatedPoints(rng, n, 1.2f, 0.3f);
+    const auto g = separatedPoints(rng, n, 1.2f, 0.3f);
+    AuctionResult r;
+    ASSERT_EQ(runAuction(p.data(), n, g.data(), {}, agents.data(), &r), Status::kOk);
+    TransitConfig c;
+    c.profile = inst % 2 == 0 ? TransitProfile::kMinJerk : TransitProfile::kSCurve;
+    std::vector<TransitPlan> plans(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i)
+      ASSERT_EQ(planTransit(agents[static_cast<size_t>(i)], c, &plans[static_cast<size_t>(i)]),
+                Status::kOk);
+    const uint32_t end =
+        plans[0].start_step + static_cast<uint32_t>(plans[0].scaling.duration_s / kDt) + 2;
+    for (uint32_t from :
+         {plans[0].start_step, plans[0].start_step + (end - plans[0].start_step) / 2, end}) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          if (i == j) continue;
+          const TransitPlan& pi = plans[static_cast<size_t>(i)];
+          const TransitPlan& pj = plans[static_cast<size_t>(j)];
+          float sampled = INFINITY;
+          for (uint32_t k = from; k <= end; ++k)
+            sampled = std::min(
+                sampled, dist(sampleTransit(pi, k, kDt).pos_m, sampleTransit(pj, k, kDt).pos_m));
+          const float exact = remainingClearance(pi, pj.start_m, pj.goal_m, from, kDt);
+          EXPECT_LE(exact, sampled + 1e-4f) << "instance " << inst << " pair " << i << "," << j;
+          // One step of relative motion is the most the sampling can miss (< 4 mm here).
+          EXPECT_GE(exact, sampled - 4e-3f) << "instance " << inst << " pair " << i << "," << j;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(remainingClearance(TransitPlan{}, {}, {1, 0, 0}, 0, kDt), INFINITY);
+}
+
+// Two UAVs whose lines cross at different times: the pair is certified while both are on
+// their references, and the certificate lapses when either one's tracking error (ours, or
+// the peer's where it was heard) eats the clearance, when the peer was heard too long ago,
+// and when certificates are off.
+TEST(Transit, CertifiedNeighboursNeedTheClearanceLeftAfterBothTrackingErrors) {
+  // Agent 0 flies along y = 0 from x = -1 to 1; agent 1 crosses that line diagonally at
+  // x = 0.7 when agent 0 is at x = 0 (swap-stable: (s0 - s1).(g0 - g1) = 0.24 > 0), so the
+  // references come no closer than 0.7 m; agent 2 stays far off.
+  const Vec3f p[3] = {{-1.0f, 0.0f, 1.0f}, {-0.3f, -0.5f, 1.0f}, {1.0f, 2.0f, 1.0f}};
+  const Vec3f g[3] = {{1.0f, 0.0f, 1.0f}, {1.7f, 0.5f, 1.0f}, {1.0f, 2.25f, 1.0f}};
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p, 3, g, {}, agents.data(), &r), Status::kOk);
+  ASSERT_EQ(r.slot_of[0], 0);
+  ASSERT_EQ(r.slot_of[1], 1);
+  ASSERT_EQ(r.slot_of[2], 2);
+  std::vector<TransitPlan> plans(3);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(planTransit(agents[static_cast<size_t>(i)], {}, &plans[static_cast<size_t>(i)]),
+              Status::kOk);
+  const uint32_t k = plans[0].start_step + 20;
+  const float c01 = remainingClearance(plans[0], p[1], g[1], k, kDt);
+  const float c02 = remainingClearance(plans[0], p[2], g[2], k, kDt);
+  EXPECT_NEAR(c01, 0.7f, 1e-4f);  // the paths cross, half a transit apart
+  ASSERT_GT(c02, c01);
+  std::array<Vec3f, kMaxAgents> heard{};
+  std::array<int64_t, kMaxAgents> heard_step{};
+  heard_step.fill(-1);
+  for (int i = 1; i < 3; ++i) {
+    heard[static_cast<size_t>(i)] = sampleTransit(plans[static_cast<size_t>(i)], k, kDt).pos_m;
+    heard_step[static_cast<size_t>(i)] = k;
+  }
+  const Vec3f own = sampleTransit(plans[0], k, kDt).pos_m;
+  auto certify = [&](const Vec3f& own_pos, float clearance, uint32_t step) {
+    return certifiedNeighbours(agents[0], plans[0], own_pos, heard.data(), heard_step.data(), step,
+                               kDt, clearance, 2);
+  };
+  // On the references: every peer whose clearance reaches the threshold.
+  EXPECT_EQ(certify(own, 0.16f, k), 0b110u);
+  EXPECT_EQ(certify(own, 0.5f * (c01 + c02), k), 0b100u);
+  // Our error counts, towards the peer or not.
+  const float e = c01 - 0.16f + 0.01f;
+  EXPECT_EQ(certify({own[0], own[1], own[2] + e}, 0.16f, k) & 0b010u, 0u);
+  EXPECT_NE(certify({own[0], own[1], own[2] + e - 0.02f}, 0.16f, k) & 0b010u, 0u);
+  // The peer's error counts, taken where it was heard.
+  heard[1][0] += e;
+  EXPECT_EQ(certify(own, 0.16f, k) & 0b010u, 0u);
+  heard[1][0] -= e;
+  // Heard 3 steps ago (the cap is 2): no certificate; 2 steps ago, taken there: certified.
+  heard_step[1] = k - 3;
+  heard[1] = sampleTransit(plans[1], k - 3, kDt).pos_m;
+  EXPECT_EQ(certify(own, 0.16f, k) & 0b010u, 0u);
+  heard_step[1] = k - 2;
+  heard[1] = sampleTransit(plans[1], k - 2, kDt).pos_m;
+  EXPECT_NE(certify(own, 0.16f, k) & 0b010u, 0u);
+  // Never heard, off, no plan.
+  heard_step[1] = -1;
+  EXPECT_EQ(certify(own, 0.16f, k) & 0b010u, 0u);
+  EXPECT_EQ(certify(own, 0.0f, k), 0u);
+  EXPECT_EQ(certifiedNeighbours(agents[0], TransitPlan{}, own, heard.data(), heard_step.data(), k,
+                                kDt, 0.16f, 2),
+            0u);
 }
 
 }  // namespace

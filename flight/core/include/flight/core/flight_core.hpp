@@ -61,6 +61,10 @@ class FlightCore {
   // velocity / acceleration feed-forward. Non-finite input is ignored like setSlot's.
   void setReference(const Vec3f& pos_m, const Vec3f& vel_m_s, const Vec3f& acc_m_s2,
                     float yaw_rad = 0.0f);
+  // Neighbours (bit per id) whose pair the transit plan certifies (transit.hpp,
+  // certifiedNeighbours): the next step()'s safety filter leaves them out of the cell. Valid
+  // for that one step only, so a certificate nobody renews lapses by itself.
+  void setCertifiedNeighbours(uint64_t mask) { certified_mask_ = mask; }
   // A neighbour broadcast heard at control step `step`.
   bool updateNeighbour(const NeighbourState& n, uint32_t step);
   void removeNeighbour(int32_t id) { neighbours_.remove(id); }
@@ -107,6 +111,7 @@ class FlightCore {
   bool slot_valid_ = false;
   bool slot_rejected_ = false;
   bool neighbour_rejected_ = false;
+  uint64_t certified_mask_ = 0;  // setCertifiedNeighbours, cleared by each step()
   Action prev_u_{};
   ActionHistory history_{};
   bool initialised_ = false;

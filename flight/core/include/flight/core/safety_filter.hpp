@@ -126,6 +126,16 @@ struct BvcConfig {
   // no run came closer than 0.26 m.
   float reaction_time_s = 0.10f;
   float brake_accel_m_s2 = 5.0f;
+  // Plan certificates (transit.hpp, certifiedNeighbours): a neighbour of our transit epoch
+  // whose planned reference stays at least this far from ours, after both current tracking
+  // errors are taken off, is left out of the cell, so the filter does not brake a pair the
+  // plan already keeps apart (a crossing CAPT staggers in time). 0.16 m: the 0.10 m contact
+  // distance plus 3 cm for each UAV's error to grow before the wall is back (the next step
+  // re-checks). 0 = off: every neighbour gets a wall, as without a plan.
+  float certified_clearance_m = 0.16f;
+  // A certificate needs the neighbour heard within this many control steps (its error is
+  // taken where it was heard; an older position says little about where it is now).
+  uint32_t certificate_max_age_steps = 2;
 };
 
 // What filter() did (bit flags in BvcResult::flags).
@@ -148,13 +158,15 @@ struct BvcResult {
   uint32_t flags = kBvcNominal;
   int walls = 0;       // neighbour walls in the projection
   int iterations = 0;  // Dykstra cycles run
+  int certified = 0;   // neighbours left out by exempt_mask
 };
 
 class BvcFilter {
  public:
   // kInvalidArgument for a non-finite or out-of-range parameter (R, horizon, speed,
   // tolerance > 0; stretch >= 1; threshold >= 0; angle in [0, pi/2 = 1.5708]; max_neighbours in
-  // [1, kMaxAgents]; max_iterations in [1, 1000]). The filter keeps the previous config then.
+  // [1, kMaxAgents]; max_iterations in [1, 1000]; certified_clearance_m >= 0). The filter keeps the
+  // previous config then.
   Status init(const BvcConfig& config);
   const BvcConfig& config() const { return config_; }
 
@@ -167,8 +179,11 @@ class BvcFilter {
   // (n > kMaxAgents): hold own position; kNonFiniteInput: own position non-finite -> the
   // setpoint unchanged (nothing to filter against), setpoint or velocity non-finite -> own
   // position.
+  // Neighbours whose id bit is set in `exempt_mask` get no wall (their pair is certified by
+  // the plan, BvcConfig::certified_clearance_m); they are counted in result->certified.
   Status filter(const Vec3f& own_pos_m, const Vec3f& own_vel_m_s, const Vec3f& setpoint_m,
-                const NeighbourState* neighbours, int n, int32_t self_id, BvcResult* result);
+                const NeighbourState* neighbours, int n, int32_t self_id, BvcResult* result,
+                uint64_t exempt_mask = 0);
 
   // The feed-forward of a moved setpoint. A reference point comes with the reference's
   // velocity and acceleration; once filter() has moved the point onto walls of the cell,

@@ -163,6 +163,34 @@ Status planTransit(const AuctionAgent& agent, const TransitConfig& config, Trans
 Vec3f meanTransitVelocity(const AuctionAgent& agent, const TransitPlan& plan, uint32_t step,
                           float dt_s);
 
+// Plan certificate (runtime assurance: trust the verified plan while its assumptions hold,
+// fall back to the safety filter for the pairs where they do not). The references of two
+// agents of one epoch share beta and the entry bump, so their difference is linear in beta:
+//     r_j(t) - r_i(t) = (s_j - s_i) + beta(t) ((g_j - s_j) - (g_i - s_i)),
+// and the smallest distance they will still come to from step `step` on is a closed form
+// over beta in [beta(step), 1] (beta is monotone). This is that distance, for this plan's
+// agent and a peer of the same epoch with announced start `peer_start_m` and slot
+// `peer_goal_m`; infinity for an invalid plan.
+float remainingClearance(const TransitPlan& plan, const Vec3f& peer_start_m,
+                         const Vec3f& peer_goal_m, uint32_t step, float dt_s);
+
+// The peers of the plan's epoch whose pair the plan certifies at control step `step`: bit j
+// set when peer j holds a slot of the epoch, was heard at most max_age_steps ago
+// (heard_step[j] >= 0, its position heard_pos_m[j]; both arrays kMaxAgents long, indexed by
+// id), and
+//     remainingClearance - e_i - e_j >= clearance_m,
+// with e_i = |own_pos_m - r_i(step)| our tracking error and e_j = |heard_pos_m[j] -
+// r_j(heard step)| the peer's, taken where it was heard. While that holds, the two centres
+// stay at least clearance_m minus the growth of the two errors apart whatever the filter
+// does, so FlightCore leaves the pair to the plan (FlightCore::setCertifiedNeighbours).
+// Checked every control step: once an error grows, the certificate lapses and the filter's
+// wall is back, with the pair still about clearance_m apart. 0 for an invalid plan, an
+// agent that does not hold the plan's epoch, or clearance_m <= 0 (certificates off).
+uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
+                             const Vec3f& own_pos_m, const Vec3f* heard_pos_m,
+                             const int64_t* heard_step, uint32_t step, float dt_s,
+                             float clearance_m, uint32_t max_age_steps);
+
 // The reference at control step `step` (dt_s per step). Before start_step: at the start; at
 // or after start_step + t_f: at the goal, at rest (arrived). acc_m_s2 is taken
 // plan.accel_lead_s ahead (see TransitConfig). plan.entry's bump is added (addEntryBlend).
