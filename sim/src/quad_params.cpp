@@ -79,6 +79,7 @@ flight::QuadParams flightQuadParams(const QuadParams& q) {
   f.hover_rpm = static_cast<float>(q.omegaHoverRpm());
   f.motor_gain = static_cast<float>(q.action_scale);
   f.gravity_m_s2 = static_cast<float>(q.gravity_m_s2);
+  f.motor_tau_s = static_cast<float>(q.motor_tau_s);
   return f;
 }
 

@@ -189,7 +189,8 @@ void SwarmEnv::rebuildSim(std::uint64_t seed) {
   sim_->reset(seed, sim_cfg_);
   // The PID teacher knows the airframe it flies, randomised mass included (one airframe:
   // the sim's parameters, converted by sim::flightQuadParams).
-  const flight::QuadParams teacher_quad = sim::flightQuadParams(sim_cfg_.quad);
+  flight::QuadParams teacher_quad = sim::flightQuadParams(sim_cfg_.quad);
+  if (!sim_cfg_.motor_lag) teacher_quad.motor_tau_s = 0.0f;  // rotors jump: nothing to invert
   for (auto& c : pid_) {
     ++g_pid_calls;
     if (c.init(teacher_quad, flight::PidGains{}, static_cast<float>(flight::kControlDt_s)) !=

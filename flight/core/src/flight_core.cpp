@@ -75,6 +75,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   neighbour_rejected_ = false;
   if (!isFinite(self)) {
     out.flags |= kStepSelfStateInvalid;
+    pid_.commandSent(out.u);
     prev_u_ = out.u;
     history_.push(out.u);
     return out;
@@ -147,6 +148,7 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
     out.u = ps == Status::kOk ? u_pid : Action{};
   }
   if (clampAction(&out.u)) out.flags |= kStepActionClamped;
+  pid_.commandSent(out.u);  // the rotor-lag compensation follows what was sent
   prev_u_ = out.u;
   history_.push(out.u);  // the command actually sent
   return out;

@@ -42,12 +42,18 @@ Status PidController::init(const QuadParams& p, const PidGains& g, float dt_s) {
       !nonNegative(g.att_kp) || !nonNegative(g.rate_kp) || !nonNegative(g.rate_ki) ||
       !positive(g.pos_i_limit_m_s2) || !positive(g.max_accel_xy_m_s2) ||
       !positive(g.max_accel_z_m_s2) || !positive(g.rate_i_limit_rad_s2) ||
-      !positive(g.max_rate_rad_s) || !positive(g.max_goal_dist_m) || !positive(g.pos_i_zone_m)) {
+      !positive(g.max_rate_rad_s) || !positive(g.max_goal_dist_m) || !positive(g.pos_i_zone_m) ||
+      !isFinite(p.motor_tau_s) || p.motor_tau_s < 0.0f || !isFinite(g.rotor_response_s) ||
+      g.rotor_response_s < 0.0f) {
     return Status::kInvalidArgument;
   }
   params_ = p;
   gains_ = g;
   dt_s_ = dt_s;
+  lag_decay_ = p.motor_tau_s > 0.0f ? std::exp(-dt_s / p.motor_tau_s) : 0.0f;
+  lag_gain_ = 1.0f;
+  if (p.motor_tau_s > 0.0f && g.rotor_response_s > 0.0f && g.rotor_response_s < p.motor_tau_s)
+    lag_gain_ = (1.0f - std::exp(-dt_s / g.rotor_response_s)) / (1.0f - lag_decay_);
   reset();
   initialised_ = true;
   return Status::kOk;
@@ -56,6 +62,19 @@ Status PidController::init(const QuadParams& p, const PidGains& g, float dt_s) {
 void PidController::reset() {
   pos_int_ = {0.0f, 0.0f, 0.0f};
   rate_int_ = {0.0f, 0.0f, 0.0f};
+  rotor_est_ = Action{};  // at hover speed, where the simulator starts and re-admits a UAV
+  rotor_est_before_ = Action{};
+  own_command_pending_ = false;
+}
+
+void PidController::commandSent(const Action& u) {
+  // After step() this replaces its own command's update; otherwise it is a step of its own.
+  if (!own_command_pending_) rotor_est_before_ = rotor_est_;
+  own_command_pending_ = false;
+  for (int k = 0; k < kRotorCount; ++k) {
+    const float uk = isFinite(u[k]) ? clampf(u[k], -1.0f, 1.0f) : 0.0f;
+    rotor_est_[k] = uk + (rotor_est_before_[k] - uk) * lag_decay_;
+  }
 }
 
 float rotorThrustN(const QuadParams& p, float u_k) {
@@ -85,6 +104,7 @@ void mixToAction(const QuadParams& p, float thrust_N, const Vec3f& torque_Nm, Ac
 }
 
 Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) {
+  own_command_pending_ = false;  // a new control step
   if (u == nullptr) return Status::kInvalidArgument;
   *u = Action{};
   if (!initialised_) return Status::kNotInitialised;
@@ -175,6 +195,11 @@ Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) 
   for (int i = 0; i < 3; ++i) tau[i] += gyro[i];
 
   mixToAction(params_, thrust, tau, u);
+  // Rotor-lag compensation: drive the command ahead of the rotors' estimated state.
+  for (int k = 0; k < kRotorCount; ++k)
+    (*u)[k] = clampf(rotor_est_[k] + lag_gain_ * ((*u)[k] - rotor_est_[k]), -1.0f, 1.0f);
+  commandSent(*u);
+  own_command_pending_ = true;  // a commandSent() of the command really sent replaces it
   return Status::kOk;
 }
 

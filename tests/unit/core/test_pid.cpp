@@ -152,6 +152,85 @@ TEST(Pid, InitRejectsBadParameters) {
   EXPECT_EQ(c.step(at(0, 0, 1), {}, &u), Status::kNotInitialised);
 }
 
+TEST(Pid, InitRejectsBadRotorLagCompensation) {
+  PidController c;
+  QuadParams p;
+  p.motor_tau_s = -0.01f;
+  EXPECT_EQ(c.init(p, {}, kDt), Status::kInvalidArgument);
+  PidGains g;
+  g.rotor_response_s = NAN;
+  EXPECT_EQ(c.init({}, g, kDt), Status::kInvalidArgument);
+  g.rotor_response_s = -1.0f;
+  EXPECT_EQ(c.init({}, g, kDt), Status::kInvalidArgument);
+}
+
+// The rotor-lag compensation, open loop: a fixed state below its setpoint asks for one
+// constant mixer output; the rotors (the simulator's first-order lag, exact over each step,
+// run on the commands sent) reach 63 % of it after rotor_response_s instead of motor_tau_s,
+// and settle on it without overshoot. Off (rotor_response_s = 0) they take the motor's time.
+TEST(Pid, RotorLagCompensationMakesTheRotorsAnswerAtTheResponseTime) {
+  const QuadParams p;
+  const float decay = std::exp(-kDt / p.motor_tau_s);
+  for (float response : {0.024f, 0.0f}) {
+    PidGains g;
+    g.pos_ki = {0.0f, 0.0f, 0.0f};  // a constant demand while the state is held
+    g.rotor_response_s = response;
+    PidController c;
+    ASSERT_EQ(c.init(p, g, kDt), Status::kOk);
+    PidSetpoint sp;
+    sp.pos_m = {0.0f, 0.0f, 1.05f};  // 5 cm low: an unsaturated collective step
+    const float target = [&] {
+      PidGains off = g;
+      off.rotor_response_s = 0.0f;
+      PidController o;
+      EXPECT_EQ(o.init(p, off, kDt), Status::kOk);
+      Action u{};
+      EXPECT_EQ(o.step(at(0, 0, 1), sp, &u), Status::kOk);
+      return u[0];
+    }();
+    ASSERT_GT(target, 0.02f);
+    ASSERT_LT(target, 0.3f);
+    float rotor = 0.0f;  // command units, starting at hover like the simulator
+    int reach_63 = -1;
+    float peak = 0.0f;
+    for (int k = 0; k < 100; ++k) {
+      Action u{};
+      ASSERT_EQ(c.step(at(0, 0, 1), sp, &u), Status::kOk);
+      rotor = u[0] + (rotor - u[0]) * decay;
+      peak = std::max(peak, rotor);
+      if (reach_63 < 0 && rotor >= 0.632f * target) reach_63 = k + 1;
+    }
+    const float expected_s = response > 0.0f ? response : p.motor_tau_s;
+    EXPECT_NEAR(static_cast<float>(reach_63) * kDt, expected_s, 1.01f * kDt) << response;
+    EXPECT_NEAR(rotor, target, 1e-4f) << response;
+    EXPECT_LE(peak, target * 1.001f) << response;
+  }
+}
+
+// In actor mode the PID runs beside the actor, whose command is what the rotors get:
+// commandSent() makes the compensation's estimate follow that command instead of its own.
+TEST(Pid, CommandSentReplacesTheOwnCommandInTheRotorEstimate) {
+  PidGains g;
+  g.pos_ki = {0.0f, 0.0f, 0.0f};
+  PidController a, b;
+  ASSERT_EQ(a.init({}, g, kDt), Status::kOk);
+  ASSERT_EQ(b.init({}, g, kDt), Status::kOk);
+  PidSetpoint sp;
+  sp.pos_m = {0.0f, 0.0f, 1.02f};
+  Action ua{}, ub{};
+  ASSERT_EQ(a.step(at(0, 0, 1), sp, &ua), Status::kOk);
+  ASSERT_EQ(b.step(at(0, 0, 1), sp, &ub), Status::kOk);
+  ASSERT_EQ(ua, ub);
+  a.commandSent(Action{});  // the rotors got hover, not the PID's command: still at hover
+  Action ua2{}, ub2{};
+  ASSERT_EQ(a.step(at(0, 0, 1), sp, &ua2), Status::kOk);
+  ASSERT_EQ(b.step(at(0, 0, 1), sp, &ub2), Status::kOk);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_FLOAT_EQ(ua2[k], ua[k]);   // a's estimate is where it started
+    EXPECT_LT(ub2[k], 0.9f * ub[k]);  // b's rotors are on their way: less overdrive
+  }
+}
+
 // ---- closed loop on a minimal rigid-body model ------------------------------------
 using test::MiniQuad;
 
