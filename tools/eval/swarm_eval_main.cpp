@@ -14,6 +14,7 @@
 #include "eval/batch.hpp"
 #include "eval/scenario_override.hpp"
 #include "flight_node/node_logic.hpp"
+#include "flight_node/transit_options.hpp"
 
 namespace {
 
@@ -87,33 +88,8 @@ int main(int argc, char** argv) {
   app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
-  flight::TransitConfig cfg_transit;
-  app.add_option("--transit-speed", cfg_transit.max_speed_m_s,
-                 "peak speed of the synchronised transit on the longest path [m/s]")
-      ->check(CLI::Range(0.05, 5.0))
-      ->capture_default_str();
-  app.add_option("--transit-accel", cfg_transit.max_accel_m_s2,
-                 "peak acceleration of the synchronised transit [m/s^2]")
-      ->check(CLI::Range(0.05, 20.0))
-      ->capture_default_str();
-  app.add_option("--transit-jerk", cfg_transit.max_jerk_m_s3,
-                 "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
-      ->check(CLI::Range(0.5, 1000.0))
-      ->capture_default_str();
-  app.add_option("--transit-lead", cfg_transit.accel_lead_s,
-                 "the transit's acceleration feed-forward is sampled this much ahead [s]")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--transit-entry-decel", cfg_transit.entry_decel_m_s2,
-                 "a re-plan keeps the reference's velocity and brakes it at up to this [m/s^2]; "
-                 "0: restart at rest")
-      ->check(CLI::Range(0.0, 20.0))
-      ->capture_default_str();
-  std::string transit_profile = flight::transitProfileName(cfg_transit.profile);
-  app.add_option("--transit-profile", transit_profile,
-                 "time scaling of the synchronised transit: s-curve | min-jerk")
-      ->check(CLI::IsMember({"s-curve", "min-jerk"}))
-      ->capture_default_str();
+  flight_node::TransitOptions transit_options;
+  transit_options.add(app);
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
@@ -139,8 +115,7 @@ int main(int argc, char** argv) {
   cfg.mission.safety_filter = safety == "on";
   cfg.mission.transit = transit == "on";
   cfg.mission.safety = cfg_safety;
-  cfg.mission.transit_params = cfg_transit;
-  (void)flight::parseTransitProfile(transit_profile.c_str(), &cfg.mission.transit_params.profile);
+  cfg.mission.transit_params = transit_options.resolve(cfg.mission.mode);
   std::vector<std::uint8_t> weight_bytes;
   if (controller == "actor") {
     if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;

@@ -28,6 +28,7 @@
 
 #include "flight_node/comms_watchdog.hpp"
 #include "flight_node/node_logic.hpp"
+#include "flight_node/transit_options.hpp"
 #include "flight_node/transport_faults.hpp"
 #include "swarm_dds/bus.hpp"
 #include "swarm_dds/scheduling.hpp"
@@ -165,9 +166,8 @@ int main(int argc, char** argv) {
   bool no_transit = false;
   app.add_flag("--no-transit", no_transit,
                "fly straight to the slot after an assignment (no synchronised transit)");
-  app.add_option("--transit-speed", cfg.transit.max_speed_m_s,
-                 "peak speed of the synchronised transit on the longest path [m/s]")
-      ->check(CLI::Range(0.05, 5.0));
+  flight_node::TransitOptions transit_options;
+  transit_options.add(app);
   std::string safety = "on";
   app.add_option("--safety", safety, "onboard safety filter (buffered Voronoi cell): on | off")
       ->check(CLI::IsMember({"on", "off"}))
@@ -183,22 +183,6 @@ int main(int argc, char** argv) {
                  "safety filter: a neighbour whose planned reference stays this far from ours, "
                  "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
       ->check(CLI::Range(0.0, 5.0))
-      ->capture_default_str();
-  app.add_option("--transit-accel", cfg.transit.max_accel_m_s2,
-                 "peak acceleration of the synchronised transit [m/s^2]")
-      ->check(CLI::Range(0.05, 20.0));
-  app.add_option("--transit-jerk", cfg.transit.max_jerk_m_s3,
-                 "peak jerk of the synchronised transit (s-curve profile) [m/s^3]")
-      ->check(CLI::Range(0.5, 1000.0));
-  app.add_option("--transit-entry-decel", cfg.transit.entry_decel_m_s2,
-                 "a re-plan keeps the reference's velocity and brakes it at up to this [m/s^2]; "
-                 "0: restart at rest")
-      ->check(CLI::Range(0.0, 20.0))
-      ->capture_default_str();
-  std::string transit_profile = flight::transitProfileName(cfg.transit.profile);
-  app.add_option("--transit-profile", transit_profile,
-                 "time scaling of the synchronised transit: s-curve | min-jerk")
-      ->check(CLI::IsMember({"s-curve", "min-jerk"}))
       ->capture_default_str();
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
@@ -221,8 +205,6 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(3, 1023));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
-  cfg.transit.enabled = !no_transit;
-  (void)flight::parseTransitProfile(transit_profile.c_str(), &cfg.transit.profile);
   cfg.safety.enabled = safety == "on";
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
@@ -232,6 +214,8 @@ int main(int argc, char** argv) {
 
   cfg.id = id;
   cfg.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
+  cfg.transit = transit_options.resolve(cfg.mode);
+  cfg.transit.enabled = !no_transit;
   std::vector<uint8_t> weights;
   if (cfg.mode == flight::ControllerMode::kActor) {
     if (weights_path.empty()) {

@@ -86,34 +86,41 @@ TEST(PidSitl, ReachesASlotOneMetreAwayWithinThreeSeconds) {
 constexpr double kTransitTrackingBudget_m = 0.038;
 constexpr float kDt = static_cast<float>(flight::kControlDt_s);  // control step [s]
 
+// Both transits: the PID's own default, and the actor's (which the PID flies as the actor's
+// fallback, or when a swarm flies the actor's transit).
 TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillimetres) {
-  for (const sim::Vec3 goal : {sim::Vec3{1.5, 0.5, 1.2}, sim::Vec3{-1.0, 1.0, 0.8},
-                               sim::Vec3{0.0, 0.0, 2.0}, sim::Vec3{0.3, -0.2, 1.0}}) {
-    Sitl s({0.0, 0.0, 1.0});
-    flight::TransitPlan plan;
-    plan.start_m = {0.0f, 0.0f, 1.0f};
-    plan.goal_m = {float(goal[0]), float(goal[1]), float(goal[2])};
-    plan.start_step = 0;
-    plan.scaling = flight::transitScaling(float(dist({0.0, 0.0, 1.0}, goal)), {});
-    plan.accel_lead_s = flight::TransitConfig{}.accel_lead_s;
-    plan.valid = true;
-    const uint32_t arrive = static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 1;
-    double worst_track = 0.0, worst_hold = 0.0;
-    for (uint32_t k = 0; k < arrive + 500; ++k) {
-      const auto ref = flight::sampleTransit(plan, k, kDt);
-      s.core.setReference(ref.pos_m, ref.vel_m_s, ref.acc_m_s2);
-      s.step(k);
-      ASSERT_TRUE(s.state.alive);
-      const sim::Vec3 r{ref.pos_m[0], ref.pos_m[1], ref.pos_m[2]};
-      const sim::Vec3 next = s.state.pos_m;  // the state after the step answers the reference
-      if (k <= arrive) worst_track = std::max(worst_track, dist(next, r));
-      if (k >= arrive + 300) worst_hold = std::max(worst_hold, dist(next, goal));
+  for (const flight::TransitConfig& transit :
+       {flight::defaultTransitConfig(flight::ControllerMode::kPid),
+        flight::defaultTransitConfig(flight::ControllerMode::kActor)})
+    for (const sim::Vec3 goal : {sim::Vec3{1.5, 0.5, 1.2}, sim::Vec3{-1.0, 1.0, 0.8},
+                                 sim::Vec3{0.0, 0.0, 2.0}, sim::Vec3{0.3, -0.2, 1.0}}) {
+      Sitl s({0.0, 0.0, 1.0});
+      flight::TransitPlan plan;
+      plan.start_m = {0.0f, 0.0f, 1.0f};
+      plan.goal_m = {float(goal[0]), float(goal[1]), float(goal[2])};
+      plan.start_step = 0;
+      plan.scaling = flight::transitScaling(float(dist({0.0, 0.0, 1.0}, goal)), transit);
+      plan.accel_lead_s = transit.accel_lead_s;
+      plan.valid = true;
+      const uint32_t arrive = static_cast<uint32_t>(plan.scaling.duration_s / kDt) + 1;
+      double worst_track = 0.0, worst_hold = 0.0;
+      for (uint32_t k = 0; k < arrive + 500; ++k) {
+        const auto ref = flight::sampleTransit(plan, k, kDt);
+        s.core.setReference(ref.pos_m, ref.vel_m_s, ref.acc_m_s2);
+        s.step(k);
+        ASSERT_TRUE(s.state.alive);
+        const sim::Vec3 r{ref.pos_m[0], ref.pos_m[1], ref.pos_m[2]};
+        const sim::Vec3 next = s.state.pos_m;  // the state after the step answers the reference
+        if (k <= arrive) worst_track = std::max(worst_track, dist(next, r));
+        if (k >= arrive + 300) worst_hold = std::max(worst_hold, dist(next, goal));
+      }
+      std::printf(
+          "%s %.1f m/s: goal (%.1f %.1f %.1f): t_f %.2f s, worst tracking %.4f m, hold %.4f m\n",
+          flight::transitProfileName(transit.profile), double(transit.max_speed_m_s), goal[0],
+          goal[1], goal[2], double(plan.scaling.duration_s), worst_track, worst_hold);
+      EXPECT_LT(worst_track, kTransitTrackingBudget_m);
+      EXPECT_LT(worst_hold, 0.003) << "steady slot error 3 s after arrival";
     }
-    std::printf("goal (%.1f %.1f %.1f): t_f %.2f s, worst tracking %.4f m, hold %.4f m\n", goal[0],
-                goal[1], goal[2], double(plan.scaling.duration_s), worst_track, worst_hold);
-    EXPECT_LT(worst_track, kTransitTrackingBudget_m);
-    EXPECT_LT(worst_hold, 0.003) << "steady slot error 3 s after arrival";
-  }
 }
 
 TEST(PidSitl, NonFiniteStateGivesSafeFiniteCommand) {

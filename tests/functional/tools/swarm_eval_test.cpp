@@ -225,9 +225,13 @@ TEST(SwarmEval, NodeLossAndNodeJoinReForm) {
     EXPECT_EQ(t.column("crashes")[0], 0.0) << name << ": a scheduled removal is no crash";
     const double rec = t.column("recovery_steps")[0];
     EXPECT_TRUE(std::isfinite(rec)) << name << " never re-formed";
-    EXPECT_GT(rec, 0.0) << name;
+    // 0 when E never left the threshold: the PID re-forms a pentagon into a square along
+    // the circle (E measures the distance to it, not to the slots).
+    EXPECT_GE(rec, 0.0) << name;
     EXPECT_LT(rec, 400.0) << name;
     EXPECT_LT(t.column("swarm_error_final")[0], flight::kSettleThreshold_m) << name;
+    // At the new set's slots, not just on the circle.
+    EXPECT_LT(t.column("slot_error_final")[0], flight::kSettleThreshold_m) << name;
   }
 }
 
