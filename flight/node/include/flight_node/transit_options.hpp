@@ -22,7 +22,7 @@ inline CLI::Validator finiteNumber() {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         return end != text.c_str() && std::isfinite(v) ? std::string()
-                                                        : "'" + text + "' is not a finite number";
+                                                       : "'" + text + "' is not a finite number";
       },
       "FINITE");
 }
@@ -43,12 +43,12 @@ class TransitOptions {
                             "peak speed of the synchronised transit on the longest path [m/s]" +
                                 both(pid.max_speed_m_s, actor.max_speed_m_s))
                  ->check(finiteNumber())
-                ->check(CLI::Range(0.05, 5.0));
+                 ->check(CLI::Range(0.05, 5.0));
     accel_ = app.add_option("--transit-accel", given_.max_accel_m_s2,
                             "peak acceleration of the synchronised transit [m/s^2]" +
                                 both(pid.max_accel_m_s2, actor.max_accel_m_s2))
                  ->check(finiteNumber())
-                ->check(CLI::Range(0.05, 20.0));
+                 ->check(CLI::Range(0.05, 20.0));
     jerk_ = app.add_option("--transit-jerk", given_.max_jerk_m_s3,
                            "peak jerk of the synchronised transit (s-curve profile) [m/s^3]" +
                                both(pid.max_jerk_m_s3, actor.max_jerk_m_s3))
@@ -65,7 +65,7 @@ class TransitOptions {
                             "this [m/s^2]; 0: restart at rest" +
                                 both(pid.entry_decel_m_s2, actor.entry_decel_m_s2))
                  ->check(finiteNumber())
-                ->check(CLI::Range(0.0, 20.0));
+                 ->check(CLI::Range(0.0, 20.0));
     profile_ = app.add_option("--transit-profile", profile_name_,
                               std::string("time scaling of the synchronised transit: s-curve | "
                                           "min-jerk; default pid ") +
