@@ -1,7 +1,8 @@
 # configs/train/pentagon_2x64.yaml with the synchronised transit in the loop (env.transit):
-# each UAV's goal is the shared minimum-jerk reference from its start to its slot, as the
-# flight nodes fly it (goal input led 0.3 s along the reference's velocity, as onboard), and
-# the PID warm-up flies that reference with feed-forward. Half the episodes (transit_prob)
+# each UAV's goal is the shared transit reference from its start to its slot (the default
+# S-curve at 2 m/s, flight::TransitConfig), as the flight nodes fly it (goal input led 0.3 s
+# along the reference's velocity, as onboard), and the PID warm-up flies that reference
+# with feed-forward. Half the episodes (transit_prob)
 # keep the slot as goal from step 0, as a node flies with --no-transit, so the actor also
 # takes a step in its goal. Everything else is unchanged.
 name: pentagon_transit_2x64

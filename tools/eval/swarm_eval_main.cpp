@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   cfg.mission.safety_filter = safety == "on";
   cfg.mission.transit = transit == "on";
   cfg.mission.safety = cfg_safety;
-  cfg.mission.transit_params = transit_options.resolve(cfg.mission.mode);
+  cfg.mission.transit_params = transit_options.resolve();
   std::vector<std::uint8_t> weight_bytes;
   if (controller == "actor") {
     if (weights.empty()) weights = SWARM_DEFAULT_WEIGHTS;

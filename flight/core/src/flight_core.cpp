@@ -37,18 +37,6 @@ Status FlightCore::selfTest() const {
   return runGoldenSelfTest(actor_, info_);
 }
 
-TransitConfig defaultTransitConfig(ControllerMode mode) {
-  TransitConfig c;
-  if (mode == ControllerMode::kPid) {
-    c.profile = TransitProfile::kSCurve;
-    c.max_speed_m_s = 2.0f;
-    c.max_accel_m_s2 = 2.5f;
-    c.max_jerk_m_s3 = 25.0f;
-    c.accel_lead_s = 0.05f;
-  }
-  return c;
-}
-
 void FlightCore::setSlot(const Vec3f& slot_pos_m, float yaw_rad) {
   setReference(slot_pos_m, Vec3f{}, Vec3f{}, yaw_rad);
 }

@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
 
   cfg.id = id;
   cfg.mode = controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
-  cfg.transit = transit_options.resolve(cfg.mode);
+  cfg.transit = transit_options.resolve();
   cfg.transit.enabled = !no_transit;
   std::vector<uint8_t> weights;
   if (cfg.mode == flight::ControllerMode::kActor) {

@@ -86,12 +86,19 @@ TEST(PidSitl, ReachesASlotOneMetreAwayWithinThreeSeconds) {
 constexpr double kTransitTrackingBudget_m = 0.038;
 constexpr float kDt = static_cast<float>(flight::kControlDt_s);  // control step [s]
 
-// Both transits: the PID's own default, and the actor's (which the PID flies as the actor's
-// fallback, or when a swarm flies the actor's transit).
+// The default transit, and the gentler minimum-jerk one at 1 m/s and 1 m/s^2 (the default
+// until 2026-12-25).
+flight::TransitConfig gentleTransit() {
+  flight::TransitConfig c;
+  c.profile = flight::TransitProfile::kMinJerk;
+  c.max_speed_m_s = 1.0f;
+  c.max_accel_m_s2 = 1.0f;
+  c.accel_lead_s = 0.1f;
+  return c;
+}
+
 TEST(PidSitl, TracksTheSynchronisedTransitWithinItsBudgetThenHoldsToThreeMillimetres) {
-  for (const flight::TransitConfig& transit :
-       {flight::defaultTransitConfig(flight::ControllerMode::kPid),
-        flight::defaultTransitConfig(flight::ControllerMode::kActor)})
+  for (const flight::TransitConfig& transit : {flight::TransitConfig{}, gentleTransit()})
     for (const sim::Vec3 goal : {sim::Vec3{1.5, 0.5, 1.2}, sim::Vec3{-1.0, 1.0, 0.8},
                                  sim::Vec3{0.0, 0.0, 2.0}, sim::Vec3{0.3, -0.2, 1.0}}) {
       Sitl s({0.0, 0.0, 1.0});

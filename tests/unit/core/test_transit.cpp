@@ -178,7 +178,7 @@ TEST(Transit, ReferenceIsRestToRestWithinTheLimits) {
     c.profile = profile;
     TransitPlan plan;
     plan.start_m = {0, 0, 1};
-    plan.goal_m = {1.5f, -0.5f, 1.2f};
+    plan.goal_m = {3.6f, -1.2f, 1.2f};  // long enough to reach the default peak speed
     plan.start_step = 50;
     plan.scaling = transitScaling(dist(plan.start_m, plan.goal_m), c);
     plan.valid = true;
@@ -316,8 +316,9 @@ TEST(Transit, EntryBumpKeepsTheVelocityBrakesAtTheLimitAndReturnsToTheSlot) {
     worst_jump = std::max(worst_jump, dist(r.pos_m, prev));
     prev = r.pos_m;
   }
-  EXPECT_LT(worst_jump, 0.011f);  // <= ~1 m/s x 10 ms: no step anywhere
-  TransitPlan bump_only = plan;   // the bump alone: the plan held at its start
+  // No step anywhere: never faster than the plan's peak speed plus the bump's.
+  EXPECT_LT(worst_jump, (c.max_speed_m_s + speed) * kDt * 1.05f);
+  TransitPlan bump_only = plan;  // the bump alone: the plan held at its start
   bump_only.goal_m = bump_only.start_m;
   float peak = 0.0f;
   for (uint32_t k = e0; k < e0 + static_cast<uint32_t>(T / kDt) + 2; ++k)

@@ -1,5 +1,5 @@
-// flight_node and swarm_eval's --transit-* options: each controller's default transit, and an
-// option given on the command line replacing only its own field.
+// flight_node and swarm_eval's --transit-* options: the defaults, and an option given on the
+// command line replacing only its own field.
 #include "flight_node/transit_options.hpp"
 
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 namespace flight_node {
 namespace {
 
-flight::TransitConfig parse(std::vector<std::string> args, flight::ControllerMode mode) {
+flight::TransitConfig parse(std::vector<std::string> args) {
   CLI::App app;
   TransitOptions options;
   options.add(app);
@@ -18,7 +18,7 @@ flight::TransitConfig parse(std::vector<std::string> args, flight::ControllerMod
   std::vector<const char*> argv;
   for (const auto& a : args) argv.push_back(a.c_str());
   app.parse(static_cast<int>(argv.size()), argv.data());
-  return options.resolve(mode);
+  return options.resolve();
 }
 
 void expectSame(const flight::TransitConfig& a, const flight::TransitConfig& b) {
@@ -30,43 +30,31 @@ void expectSame(const flight::TransitConfig& a, const flight::TransitConfig& b) 
   EXPECT_EQ(a.entry_decel_m_s2, b.entry_decel_m_s2);
 }
 
-TEST(TransitOptions, EachControllerFliesItsOwnDefaults) {
-  using flight::ControllerMode;
-  const auto pid = flight::defaultTransitConfig(ControllerMode::kPid);
-  const auto actor = flight::defaultTransitConfig(ControllerMode::kActor);
-  EXPECT_EQ(flight::validateTransitConfig(pid), flight::Status::kOk);
-  EXPECT_EQ(flight::validateTransitConfig(actor), flight::Status::kOk);
-  // The actor's is what the trainer's env.transit uses (TransitConfig's own defaults).
-  expectSame(actor, flight::TransitConfig{});
-  EXPECT_GT(pid.max_speed_m_s, actor.max_speed_m_s);
-  expectSame(parse({}, ControllerMode::kPid), pid);
-  expectSame(parse({}, ControllerMode::kActor), actor);
+TEST(TransitOptions, NoOptionsGiveTheDefaults) {
+  EXPECT_EQ(flight::validateTransitConfig(flight::TransitConfig{}), flight::Status::kOk);
+  expectSame(parse({}), flight::TransitConfig{});
 }
 
 TEST(TransitOptions, AGivenOptionReplacesOnlyItsField) {
-  using flight::ControllerMode;
-  for (ControllerMode mode : {ControllerMode::kPid, ControllerMode::kActor}) {
-    auto want = flight::defaultTransitConfig(mode);
-    want.max_speed_m_s = 0.8f;
-    want.profile = flight::TransitProfile::kMinJerk;
-    expectSame(parse({"--transit-speed", "0.8", "--transit-profile", "min-jerk"}, mode), want);
-    want = flight::defaultTransitConfig(mode);
-    want.max_accel_m_s2 = 3.0f;
-    want.max_jerk_m_s3 = 40.0f;
-    want.accel_lead_s = 0.0f;
-    want.entry_decel_m_s2 = 0.0f;
-    expectSame(parse({"--transit-accel", "3", "--transit-jerk", "40", "--transit-lead", "0",
-                      "--transit-entry-decel", "0"},
-                     mode),
-               want);
-  }
+  auto want = flight::TransitConfig{};
+  want.max_speed_m_s = 0.8f;
+  want.profile = flight::TransitProfile::kMinJerk;
+  expectSame(parse({"--transit-speed", "0.8", "--transit-profile", "min-jerk"}), want);
+  want = flight::TransitConfig{};
+  want.max_accel_m_s2 = 3.0f;
+  want.max_jerk_m_s3 = 40.0f;
+  want.accel_lead_s = 0.0f;
+  want.entry_decel_m_s2 = 0.0f;
+  expectSame(parse({"--transit-accel", "3", "--transit-jerk", "40", "--transit-lead", "0",
+                    "--transit-entry-decel", "0"}),
+             want);
 }
 
 TEST(TransitOptions, OutOfRangeOrUnknownValuesAreRefused) {
-  EXPECT_THROW(parse({"--transit-speed", "0"}, flight::ControllerMode::kPid), CLI::ParseError);
-  EXPECT_THROW(parse({"--transit-profile", "bang-bang"}, flight::ControllerMode::kPid),
-               CLI::ParseError);
-  EXPECT_THROW(parse({"--transit-lead", "nan"}, flight::ControllerMode::kActor), CLI::ParseError);
+  EXPECT_THROW(parse({"--transit-speed", "0"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--transit-profile", "bang-bang"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--transit-lead", "nan"}), CLI::ParseError);
+  EXPECT_THROW(parse({"--transit-accel", "inf"}), CLI::ParseError);
 }
 
 }  // namespace

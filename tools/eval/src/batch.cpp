@@ -75,7 +75,7 @@ nlohmann::json runBatch(const BatchConfig& config,
   info.seeds = config.seeds;
   info.safety_filter = config.mission.safety_filter;
   info.transit = config.mission.transit;
-  info.transit_params = config.mission.transitParams();
+  info.transit_params = config.mission.transit_params;
   const nlohmann::json summary = summaryJson(rows, info);
   writeText(dir / "summary.json", summary.dump(2) + "\n");
   return summary;

@@ -83,7 +83,7 @@ class Flight {
     nc.mode = mc_.mode;
     nc.safety = mc_.safety;
     nc.safety.enabled = mc_.safety_filter;
-    nc.transit = mc_.transitParams();
+    nc.transit = mc_.transit_params;
     nc.transit.enabled = mc_.transit;
     const std::vector<std::uint8_t>* w = mc_.weights;
     const bool have_w = w != nullptr && !w->empty();

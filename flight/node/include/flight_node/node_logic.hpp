@@ -40,8 +40,8 @@ struct NodeConfig {
   flight::ControllerMode mode = flight::ControllerMode::kActor;
   uint32_t fail_after_steps = 25;  ///< peer silent this many own steps -> failed (0.25 s)
   float epsilon_m2 = flight::AuctionConfig{}.epsilon_m2;  ///< auction bid increment [m^2]
-  /// Synchronised transit to the slots after each assignment (transit.hpp); flight_node sets
-  /// the controller's own, flight::defaultTransitConfig(mode), plus its --transit-* options.
+  /// Synchronised transit to the slots after each assignment (transit.hpp); flight_node
+  /// applies its --transit-* options to it.
   flight::TransitConfig transit{};
   /// The onboard safety filter in front of both controllers (safety_filter.hpp).
   flight::BvcConfig safety{};

@@ -31,7 +31,6 @@
 // the simulator does, and is counted), and a joining UAV's node is up at once (in SITL it
 // boots and discovers the ground station first, 135-190 steps after the join).
 #include <cstdint>
-#include <optional>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -50,12 +49,8 @@ struct MissionConfig {
   flight::BvcConfig safety{};  // the filter's parameters (--safety-radius, --safety-horizon)
   bool transit = true;         // --transit on|off: NodeConfig::transit.enabled
   // The transit's limits and profile (--transit-speed, --transit-accel, --transit-profile);
-  // its `enabled` is ignored (`transit` above decides). Unset: the controller's own
-  // (flight::defaultTransitConfig(mode)), as flight_node flies it.
-  std::optional<flight::TransitConfig> transit_params;
-  flight::TransitConfig transitParams() const {
-    return transit_params ? *transit_params : flight::defaultTransitConfig(mode);
-  }
+  // its `enabled` is ignored (`transit` above decides).
+  flight::TransitConfig transit_params{};
 };
 
 struct FlightRecord {

@@ -16,24 +16,11 @@
 #include "flight/core/safety.hpp"
 #include "flight/core/safety_filter.hpp"
 #include "flight/core/status.hpp"
-#include "flight/core/transit.hpp"
 #include "flight/core/weight_file.hpp"
 
 namespace flight {
 
 enum class ControllerMode : uint8_t { kActor = 0, kPid = 1 };
-
-// The synchronised transit (transit.hpp) each controller flies by default; the limits are
-// what it tracks within the guarantee's budget. Every node of a swarm must use the same
-// config (each computes t_f from it), so a swarm flies one controller's.
-//  - kActor: TransitConfig's own defaults (minimum jerk, 1 m/s, 1 m/s^2, lead 0.1 s), the
-//    reference the shipped actors were trained on (the trainer's env.transit uses them). At
-//    the PID's limits the shipped actor, filter off, collided in 1 of 10 N = 20 starts.
-//  - kPid: the S-curve at 2 m/s, 2.5 m/s^2, 25 m/s^3 with the acceleration sampled 0.05 s
-//    ahead. With its rotor-lag compensation the PID tracks it within 0.021 m (formation,
-//    N = 8, 10 seeds; the budget is 0.038 m) and settles about as soon as a UAV flying
-//    straight to its slot did (docs/collision.md).
-TransitConfig defaultTransitConfig(ControllerMode mode);
 
 struct FlightCoreConfig {
   int32_t uav_id = 0;

@@ -27,9 +27,9 @@
 // e_track keeps its centre more than 2 (R - e_track) from every other such UAV. With the
 // default formation spacing (slots >= 0.25 m apart) and the collision distance of the
 // metrics (0.10 m between centres), R = 0.25 / (2 sqrt 2) = 0.088 m, so a tracking error
-// below (2 R - 0.10) / 2 = 0.038 m is the budget; each controller's default limits
-// (defaultTransitConfig, flight_core.hpp) are chosen so it stays inside it: the PID, with its
-// feed-forward and rotor-lag compensation, tracks its own within 0.021 m. Random starts
+// below (2 R - 0.10) / 2 = 0.038 m is the budget; the default limits (TransitConfig) are
+// chosen so the PID, with its feed-forward and rotor-lag compensation, stays inside it
+// (0.021-0.029 m over 100 seeds of every case, docs/collision.md). Random starts
 // closer than 2 sqrt(2) R, or a tracking error beyond the budget (the actor's, 6 cm and
 // more; the PID's while the filter moves its setpoint, or just after a re-plan, below), are
 // what the onboard safety filter is for (safety_filter.hpp). At run
@@ -50,26 +50,27 @@ enum class TransitProfile : uint8_t { kSCurve = 0, kMinJerk = 1 };
 
 struct TransitConfig {
   bool enabled = true;  // false: the reference jumps to the slot (the old behaviour)
-  // These member defaults are the actor's transit, the one the shipped actors were trained
-  // on (the trainer's env.transit uses them); the PID flies a faster one
-  // (defaultTransitConfig in flight_core.hpp gives each controller's).
-  TransitProfile profile = TransitProfile::kMinJerk;
-  float max_speed_m_s = 1.0f;   // peak reference speed on the longest path
-  float max_accel_m_s2 = 1.0f;  // peak reference acceleration on the longest path
-  float max_jerk_m_s3 = 10.0f;  // kSCurve: peak jerk (kMinJerk ignores it)
+  // The defaults: the S-curve at 2 m/s, 2.5 m/s^2, 25 m/s^3. The PID (rotor-lag compensated)
+  // tracks it within 0.021-0.029 m and settles as soon as it did flying straight to its
+  // slot; the shipped actors are trained on it (the trainer's env.transit uses these
+  // defaults). Measured against minimum jerk at 1 m/s and 1 m/s^2 (the defaults until
+  // 2026-12-25), and the steps between, in docs/collision.md.
+  TransitProfile profile = TransitProfile::kSCurve;
+  float max_speed_m_s = 2.0f;   // peak reference speed on the longest path
+  float max_accel_m_s2 = 2.5f;  // peak reference acceleration on the longest path
+  float max_jerk_m_s3 = 25.0f;  // kSCurve: peak jerk (kMinJerk ignores it)
   float min_duration_s = 0.5f;  // short re-plans still take this long (no step inputs)
   // The acceleration feed-forward is sampled this much ahead of the position: thrust
   // reaches the airframe through the rotor lag (72 ms) and the attitude loop. Measured in
   // SITL (pid_sitl_test, a 1.8 m diagonal move, the PID before its rotor-lag compensation):
   // worst tracking error 4.1 cm without lead, 3.0 cm with 0.1 s, 3.6 cm with 0.15 s. The
-  // compensated PID needs less (its default: 0.05 s; swarm_eval, N = 8, 2.0 cm against 2.9
-  // at 0.1 s).
-  float accel_lead_s = 0.1f;
+  // compensated PID needs less: 0.05 s (swarm_eval, N = 8, 10 seeds, S-curve 1.5 m/s:
+  // 3.0 cm without lead, 2.0 cm with 0.05 s, 2.9 cm with 0.1 s).
+  float accel_lead_s = 0.05f;
   // Entry blend (TransitEntry below): a re-plan keeps the references moving at the swarm's
   // common velocity and brakes it at up to this deceleration, instead of restarting them at
   // rest. 0 = off (restart at rest).
-  // 2 m/s^2: the transit's own (1 m/s^2, the PID's 2.5) plus this stay inside the PID's
-  // 5 m/s^2 clamp.
+  // 2 m/s^2: the transit's own 2.5 m/s^2 plus this stay inside the PID's 5 m/s^2 clamp.
   float entry_decel_m_s2 = 2.0f;
 };
 
