@@ -67,14 +67,15 @@ void PidController::reset() {
   own_command_pending_ = false;
 }
 
-void PidController::commandSent(const Action& u) {
+void PidController::commandSent(const Action& sent) {
+  if (!initialised_) return;
+  Action u = sent;
+  (void)clampAction(&u);  // what the motors can do with it: NaN -> hover, range [-1, 1]
   // After step() this replaces its own command's update; otherwise it is a step of its own.
   if (!own_command_pending_) rotor_est_before_ = rotor_est_;
   own_command_pending_ = false;
-  for (int k = 0; k < kRotorCount; ++k) {
-    const float uk = isFinite(u[k]) ? clampf(u[k], -1.0f, 1.0f) : 0.0f;
-    rotor_est_[k] = uk + (rotor_est_before_[k] - uk) * lag_decay_;
-  }
+  for (int k = 0; k < kRotorCount; ++k)
+    rotor_est_[k] = u[k] + (rotor_est_before_[k] - u[k]) * lag_decay_;
 }
 
 float rotorThrustN(const QuadParams& p, float u_k) {

@@ -113,11 +113,13 @@ class PidController {
   Vec3f rate_int_{};  // integral of rate error [rad]
   // Rotor-lag compensation (PidGains::rotor_response_s): the rotors' estimated state in
   // command units after the last command, and before it (commandSent replaces the last).
-  Action rotor_est_{};
-  Action rotor_est_before_{};
-  float lag_decay_ = 0.0f;            // exp(-dt / motor_tau_s)
-  float lag_gain_ = 1.0f;             // K
-  bool own_command_pending_ = false;  // step() counted its own command; commandSent redoes it
+  // Set by init() and reset(), not before: no constructor code for them (flash, see
+  // docs/embedded.md).
+  Action rotor_est_;
+  Action rotor_est_before_;
+  float lag_decay_;           // exp(-dt / motor_tau_s)
+  float lag_gain_;            // K
+  bool own_command_pending_;  // step() counted its own command; commandSent redoes it
   bool initialised_ = false;
 };
 
