@@ -6,13 +6,13 @@
 // beta is laid out for the longest path L of the assignment, so the UAV on it flies the
 // profile exactly and every other UAV a scaled-down copy: no UAV exceeds the limits.
 // Two profiles (TransitProfile):
-//  - kSCurve (opt-in): the time-optimal rest-to-rest profile of L under the speed,
+//  - kSCurve (default): the time-optimal rest-to-rest profile of L under the speed,
 //    acceleration and jerk limits (seven segments of constant jerk +j, 0, -j, cruise, -j, 0,
 //    +j; the cruise and the constant-acceleration segments vanish on short paths). It
 //    reaches the slot sooner than the minimum-jerk curve under the same limits and decelerates
 //    at the full limit to the end, where minimum jerk creeps in (its last 5 % of the path
 //    take 19 % of t_f).
-//  - kMinJerk (default): beta(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / t_f, with
+//  - kMinJerk (opt-in): beta(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / t_f, with
 //    t_f = max(kBetaPeakRate L / v_max, sqrt(kBetaPeakAccel L / a_max)).
 // Either way t_f is at least min_duration_s (a shorter profile is slowed down uniformly).
 // Every node computes t_f from the same data (the start positions every agent announced in
