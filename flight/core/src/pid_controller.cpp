@@ -105,7 +105,7 @@ void mixToAction(const QuadParams& p, float thrust_N, const Vec3f& torque_Nm, Ac
 }
 
 Status PidController::step(const UavState& s, const PidSetpoint& sp, Action* u) {
-  own_command_pending_ = false;  // a new control step
+  own_command_pending_ = false;  // this call starts the next control step
   if (u == nullptr) return Status::kInvalidArgument;
   *u = Action{};
   if (!initialised_) return Status::kNotInitialised;
