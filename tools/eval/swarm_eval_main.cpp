@@ -72,6 +72,11 @@ int main(int argc, char** argv) {
                  "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
       ->check(CLI::Range(0.0, 5.0))
       ->capture_default_str();
+  app.add_option("--safety-certificate-lag", cfg_safety.certificate_max_lag_steps,
+                 "safety filter: a certificate may take both tracking errors against the plan "
+                 "delayed by up to this many control steps; 0: the plan as it is")
+      ->check(CLI::Range(0u, flight::kMaxCertificateLagSteps))
+      ->capture_default_str();
   app.add_option("--safety-sidestep", cfg_safety.sidestep_threshold_m,
                  "safety filter: wall distance that starts the sidestep [m]")
       ->check(CLI::Range(0.0, 1.0))

@@ -58,7 +58,8 @@ Status BvcFilter::init(const BvcConfig& c) {
                   c.max_iterations <= 1000 && positiveFinite(c.tolerance_m) &&
                   positiveFinite(c.horizon_s * c.max_speed_m_s) && isFinite(c.reaction_time_s) &&
                   c.reaction_time_s >= 0.0f && positiveFinite(c.brake_accel_m_s2) &&
-                  isFinite(c.certified_clearance_m) && c.certified_clearance_m >= 0.0f;
+                  isFinite(c.certified_clearance_m) && c.certified_clearance_m >= 0.0f &&
+                  c.certificate_max_lag_steps <= kMaxCertificateLagSteps;
   if (!ok) return Status::kInvalidArgument;
   config_ = c;
   return Status::kOk;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "flight/core/safety.hpp"
+#include "flight/core/safety_filter.hpp"
 
 namespace flight {
 
@@ -258,11 +259,12 @@ float remainingClearance(const TransitPlan& plan, const Vec3f& peer_start, const
 uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
                              const Vec3f& own_pos, const Vec3f* heard_pos,
                              const int64_t* heard_step, uint32_t step, float dt_s,
-                             float clearance_m, uint32_t max_age_steps) {
+                             float clearance_m, uint32_t max_age_steps, uint32_t max_lag_steps) {
   if (!plan.valid || !(clearance_m > 0.0f) || heard_pos == nullptr || heard_step == nullptr ||
       !agent.converged() || agent.assignedSlot() < 0 || !isFinite(own_pos))
     return 0;
-  const float e_own = std::sqrt(squaredDistance(own_pos, sampleTransit(plan, step, dt_s).pos_m));
+  const uint32_t lag_max =
+      max_lag_steps < kMaxCertificateLagSteps ? max_lag_steps : kMaxCertificateLagSteps;
   uint64_t mask = 0;
   for (int k = 0; k < agent.slotCount(); ++k) {
     const int32_t j = agent.slotOwner(k);
@@ -275,11 +277,19 @@ uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
     TransitPlan peer = plan;
     peer.start_m = agent.startPosition(j);
     peer.goal_m = agent.slotPosition(k);
-    const uint32_t at = static_cast<uint32_t>(heard);
-    const float e_peer =
-        std::sqrt(squaredDistance(heard_pos[j], sampleTransit(peer, at, dt_s).pos_m));
-    const float clearance = remainingClearance(plan, peer.start_m, peer.goal_m, at, dt_s);
-    if (clearance - e_own - e_peer >= clearance_m) mask |= uint64_t{1} << j;
+    // The smallest delay first: the plan as it is, then ever older references.
+    for (uint32_t d = 0; d <= lag_max && d <= static_cast<uint32_t>(heard); ++d) {
+      const uint32_t at = static_cast<uint32_t>(heard) - d;
+      const float e_own =
+          std::sqrt(squaredDistance(own_pos, sampleTransit(plan, step - d, dt_s).pos_m));
+      const float e_peer =
+          std::sqrt(squaredDistance(heard_pos[j], sampleTransit(peer, at, dt_s).pos_m));
+      const float clearance = remainingClearance(plan, peer.start_m, peer.goal_m, at, dt_s);
+      if (clearance - e_own - e_peer >= clearance_m) {
+        mask |= uint64_t{1} << j;
+        break;
+      }
+    }
   }
   return mask;
 }

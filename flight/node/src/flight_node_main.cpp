@@ -184,6 +184,11 @@ int main(int argc, char** argv) {
                  "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
       ->check(CLI::Range(0.0, 5.0))
       ->capture_default_str();
+  app.add_option("--safety-certificate-lag", cfg.safety.certificate_max_lag_steps,
+                 "safety filter: a certificate may take both tracking errors against the plan "
+                 "delayed by up to this many control steps; 0: the plan as it is")
+      ->check(CLI::Range(0u, flight::kMaxCertificateLagSteps))
+      ->capture_default_str();
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
       ->check(CLI::Range(0.0, 100.0));

@@ -363,7 +363,8 @@ void NodeLogic::computeCommand(const msg::UavState& s) {
     // The pairs the plan keeps apart on its own get no wall this step (transit.hpp).
     core_.setCertifiedNeighbours(flight::certifiedNeighbours(
         agent_, plan_, toVec3f(s.pos_m()), last_pos_.data(), last_seen_step_.data(), s.step(),
-        kDt_s, config_.safety.certified_clearance_m, config_.safety.certificate_max_age_steps));
+        kDt_s, config_.safety.certified_clearance_m, config_.safety.certificate_max_age_steps,
+        config_.safety.certificate_max_lag_steps));
   } else if (config_.transit.enabled) {
     // Holding while the auction runs: the hold point plus the entry bump.
     const flight::TransitReference ref = referenceAt(s.step());

@@ -693,6 +693,10 @@ TEST(BvcFilter, InitRejectsEachBadParameterAndKeepsTheOldConfig) {
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->tolerance_m = 0.0f; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->certified_clearance_m = -0.01f; }));
   EXPECT_TRUE(rejects([](BvcConfig* c) { c->certified_clearance_m = INFINITY; }));
+  EXPECT_TRUE(
+      rejects([](BvcConfig* c) { c->certificate_max_lag_steps = kMaxCertificateLagSteps + 1; }));
+  EXPECT_FALSE(
+      rejects([](BvcConfig* c) { c->certificate_max_lag_steps = kMaxCertificateLagSteps; }));
   BvcFilter f;
   EXPECT_EQ(f.init(BvcConfig{}), Status::kOk);
 }

@@ -9,6 +9,7 @@
 
 #include "flight/core/auction.hpp"
 #include "flight/core/frames.hpp"
+#include "flight/core/safety_filter.hpp"
 #include "flight/core/transit.hpp"
 
 namespace flight {
@@ -473,6 +474,51 @@ TEST(Transit, CertifiedNeighboursNeedTheClearanceLeftAfterBothTrackingErrors) {
   EXPECT_EQ(certifiedNeighbours(agents[0], TransitPlan{}, own, heard.data(), heard_step.data(), k,
                                 kDt, 0.16f, 2),
             0u);
+}
+
+TEST(Transit, LaggedCertificatesMeasureBothErrorsAgainstTheDelayedPlan) {
+  // Two agents fly parallel lines 0.25 m apart (the clearance never changes), each 5 steps
+  // behind its reference at mid-transit: the lag puts each about 0.1 m off its reference,
+  // so the plan as it is certifies nothing, while against the plan 5 steps back both errors
+  // vanish. A UAV off its line sideways is not rescued by any delay.
+  const Vec3f p[2] = {{-1.0f, 0.0f, 1.0f}, {-1.0f, 0.25f, 1.0f}};
+  const Vec3f g[2] = {{1.0f, 0.0f, 1.0f}, {1.0f, 0.25f, 1.0f}};
+  std::vector<AuctionAgent> agents(kMaxAgents);
+  AuctionResult r;
+  ASSERT_EQ(runAuction(p, 2, g, {}, agents.data(), &r), Status::kOk);
+  ASSERT_EQ(r.slot_of[0], 0);
+  ASSERT_EQ(r.slot_of[1], 1);
+  std::vector<TransitPlan> plans(2);
+  for (int i = 0; i < 2; ++i)
+    ASSERT_EQ(planTransit(agents[static_cast<size_t>(i)], {}, &plans[static_cast<size_t>(i)]),
+              Status::kOk);
+  const uint32_t k =
+      plans[0].start_step + static_cast<uint32_t>(0.5f * plans[0].scaling.duration_s / kDt);
+  constexpr uint32_t kLag = 5;
+  const Vec3f own = sampleTransit(plans[0], k - kLag, kDt).pos_m;
+  std::array<Vec3f, kMaxAgents> heard{};
+  std::array<int64_t, kMaxAgents> heard_step{};
+  heard_step.fill(-1);
+  heard[1] = sampleTransit(plans[1], k - kLag, kDt).pos_m;
+  heard_step[1] = k;
+  const float lag_error = std::sqrt(squaredDistance(own, sampleTransit(plans[0], k, kDt).pos_m));
+  ASSERT_GT(lag_error, 0.05f);  // 0.25 - 2 e < 0.16: the plan as it is cannot certify
+  auto certify = [&](const Vec3f& own_pos, uint32_t max_lag) {
+    return certifiedNeighbours(agents[0], plans[0], own_pos, heard.data(), heard_step.data(), k,
+                               kDt, 0.16f, 2, max_lag);
+  };
+  EXPECT_EQ(certify(own, 0), 0u);
+  EXPECT_EQ(certify(own, 2), 0u);  // 3 steps of lag left on each: still too much
+  EXPECT_EQ(certify(own, kLag), 0b10u);
+  EXPECT_EQ(certify(own, 10), 0b10u);  // the first delay that fits is enough
+  // Sideways 0.06 m towards the peer, and the peer as much towards us: 0.25 - 0.12 < 0.16
+  // against the plan at any delay.
+  heard[1][1] -= 0.06f;
+  EXPECT_EQ(certify({own[0], own[1] + 0.06f, own[2]}, 10), 0u);
+  EXPECT_EQ(certify({own[0], own[1] + 0.06f, own[2]}, kMaxCertificateLagSteps + 50), 0u);
+  // At most kMaxCertificateLagSteps are tried, and never before the plan's first step.
+  heard[1][1] += 0.06f;
+  EXPECT_EQ(certify(own, kMaxCertificateLagSteps + 50), 0b10u);
 }
 
 }  // namespace

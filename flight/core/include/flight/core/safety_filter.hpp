@@ -136,7 +136,20 @@ struct BvcConfig {
   // A certificate needs the neighbour heard within this many control steps (its error is
   // taken where it was heard; an older position says little about where it is now).
   uint32_t certificate_max_age_steps = 2;
+  // A certificate may take both tracking errors against the plan delayed by d steps, for any
+  // d up to this many (one d for both UAVs of the pair: their references d steps back are the
+  // same plan, and its remaining clearance from beta(t - d) on covers every later reference
+  // point too). A controller that lags its reference, as every tracking loop does, is then
+  // certified against where its reference was, not only where it is: an actor trained with
+  // the tracking input (observation.hpp) flies up to 5-10 cm, some 0.05 s, behind its
+  // reference at 2 m/s. 10 steps = 0.1 s (at most kMaxCertificateLagSteps; 0: the plan as it
+  // is). Measured with swarm_eval (formation N = 8, 20 seeds, that actor, filter on): settle
+  // 268 steps with 0, 172 with 5, 170 with 10 and 20. The PID mostly certifies at d = 0.
+  uint32_t certificate_max_lag_steps = 10;
 };
+// Upper bound of BvcConfig::certificate_max_lag_steps (1 s): the certificate check costs one
+// reference sample per delay tried.
+constexpr uint32_t kMaxCertificateLagSteps = 100;
 
 // What filter() did (bit flags in BvcResult::flags).
 enum BvcFlag : uint32_t {
@@ -165,7 +178,8 @@ class BvcFilter {
  public:
   // kInvalidArgument for a non-finite or out-of-range parameter (R, horizon, speed,
   // tolerance > 0; stretch >= 1; threshold >= 0; angle in [0, pi/2 = 1.5708]; max_neighbours in
-  // [1, kMaxAgents]; max_iterations in [1, 1000]; certified_clearance_m >= 0). The filter keeps the
+  // [1, kMaxAgents]; max_iterations in [1, 1000]; certified_clearance_m >= 0;
+  // certificate_max_lag_steps <= kMaxCertificateLagSteps). The filter keeps the
   // previous config then.
   Status init(const BvcConfig& config);
   const BvcConfig& config() const { return config_; }

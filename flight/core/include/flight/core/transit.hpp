@@ -185,10 +185,13 @@ float remainingClearance(const TransitPlan& plan, const Vec3f& peer_start_m,
 // The peers of the plan's epoch whose pair the plan certifies at control step `step`: bit j
 // set when peer j holds a slot of the epoch, was heard at most max_age_steps ago
 // (heard_step[j] >= 0, its position heard_pos_m[j]; both arrays kMaxAgents long, indexed by
-// id), and
-//     remainingClearance - e_i - e_j >= clearance_m,
-// with e_i = |own_pos_m - r_i(step)| our tracking error and e_j = |heard_pos_m[j] -
-// r_j(heard step)| the peer's, taken where it was heard. While that holds, the two centres
+// id), and for some delay d in [0, max_lag_steps] (d <= the heard step)
+//     remainingClearance(from heard step - d) - e_i - e_j >= clearance_m,
+// with e_i = |own_pos_m - r_i(step - d)| our tracking error and e_j = |heard_pos_m[j] -
+// r_j(heard step - d)| the peer's, taken where it was heard, both against the plan d steps
+// back (BvcConfig::certificate_max_lag_steps: a lagging pair is measured against where its
+// references were; the clearance from beta(heard step - d) on bounds every later reference
+// distance as well). While that holds, the two centres
 // stay at least clearance_m minus the growth of the two errors apart whatever the filter
 // does, so FlightCore leaves the pair to the plan (FlightCore::setCertifiedNeighbours).
 // Checked every control step: once an error grows, the certificate lapses and the filter's
@@ -197,7 +200,7 @@ float remainingClearance(const TransitPlan& plan, const Vec3f& peer_start_m,
 uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
                              const Vec3f& own_pos_m, const Vec3f* heard_pos_m,
                              const int64_t* heard_step, uint32_t step, float dt_s,
-                             float clearance_m, uint32_t max_age_steps);
+                             float clearance_m, uint32_t max_age_steps, uint32_t max_lag_steps = 0);
 
 // The reference at control step `step` (dt_s per step). Before start_step: at the start; at
 // or after start_step + t_f: at the goal, at rest (arrived). acc_m_s2 is taken
