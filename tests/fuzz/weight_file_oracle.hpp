@@ -50,17 +50,23 @@ inline bool isSelfTestRefusal(flight::Status s) {
   return s == flight::Status::kGoldenMismatch || s == flight::Status::kActorOverflow;
 }
 
-// True iff data[0, size) is a well-formed, correctly sealed v2 file, or v1 file (still
-// read: a 36-byte descriptor, H = 0, ReLU, every later field 8 bytes earlier, no golden
+// True iff data[0, size) is a well-formed, correctly sealed v3 file, or v2 file (still read:
+// an 8-byte observation config, every later field 8 bytes earlier) or v1 file (v2 with a
+// 36-byte descriptor, H = 0, ReLU, every later field another 8 bytes earlier, no golden
 // history).
 inline bool oracleAccepts(const uint8_t* d, size_t size) {
   using namespace flight;
   if (size < kWeightHeaderSizeV1 + 4) return false;
   if (std::memcmp(d, "SWQW", 4) != 0) return false;
   const uint32_t version = le32(d + 4);
-  if (version != kWeightFormatVersion && version != kWeightFormatVersionV1) return false;
+  if (version != kWeightFormatVersionV3 && version != kWeightFormatVersionV2 &&
+      version != kWeightFormatVersionV1)
+    return false;
   const bool v1 = version == kWeightFormatVersionV1;
-  const size_t shift = v1 ? 0 : 8;  // v2 descriptor is 2 words longer
+  const bool v3 = version == kWeightFormatVersionV3;
+  const size_t dshift = v1 ? 0 : 8;  // the v2/v3 descriptor is 2 words longer
+  const size_t oshift = v3 ? 8 : 0;  // the v3 observation config is 2 words longer
+  const size_t shift = dshift + oshift;
   if (size < kWeightHeaderSizeV1 + shift + 4) return false;
   if (le32(d + 8) != size) return false;
   if (bitwiseCrc32(d, size - 4) != le32(d + size - 4)) return false;
@@ -78,8 +84,14 @@ inline bool oracleAccepts(const uint8_t* d, size_t size) {
   desc.hidden_activation =
       v1 ? HiddenActivation::kRelu : static_cast<HiddenActivation>(le32(d + 52));
   if (validateDescriptor(desc) != Status::kOk) return false;
-  const float radius = lef32(d + 48 + shift), clip = lef32(d + 52 + shift);
+  const float radius = lef32(d + 48 + dshift), clip = lef32(d + 52 + dshift);
   if (!(std::isfinite(radius) && radius > 0.0f && std::isfinite(clip) && clip > 0.0f)) return false;
+  if (v3) {
+    const float lead = lef32(d + 56 + dshift);
+    const uint32_t state_input = le32(d + 60 + dshift);
+    if (!(std::isfinite(lead) && lead >= 0.0f && lead <= 2.0f)) return false;
+    if (state_input != 1u && state_input != 2u) return false;
+  }
   if (!finiteRange(d + 56 + shift, 2 * kSelfDim + 2 * kNeighbourDim)) return false;
   bool nul = false;
   for (size_t i = 0; i < kProvenanceAlgoLen; ++i) nul = nul || d[304 + shift + 24 + i] == 0;

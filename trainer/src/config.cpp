@@ -46,6 +46,20 @@ Setter transitProfile(const Ctx& c, flight::TransitProfile* dst) {
   };
 }
 
+// env.state_input: "tracking" (v_ref, v - v_ref) or "absolute" (p, v), observation.hpp.
+Setter stateInput(const Ctx& c, flight::StateInput* dst) {
+  return [&c, dst](const YAML::Node& n, const std::string& key) {
+    const std::string v = c.stringNode(n, key);
+    if (v == "tracking") {
+      *dst = flight::StateInput::kTracking;
+    } else if (v == "absolute") {
+      *dst = flight::StateInput::kAbsolute;
+    } else {
+      c.fail(key, "must be tracking or absolute, not '" + v + "'");
+    }
+  };
+}
+
 Setter intList(const Ctx& c, std::vector<int>* dst) {
   return [&c, dst](const YAML::Node& n, const std::string& key) {
     if (!n.IsSequence() || n.size() < 1 || n.size() > 4)
@@ -145,7 +159,8 @@ TrainConfig loadTrainConfig(const std::string& path) {
                 {"transit_accel_m_s2", num(c, &e.transit_cfg.max_accel_m_s2, 0.05, 20.0)},
                 {"transit_jerk_m_s3", num(c, &e.transit_cfg.max_jerk_m_s3, 0.5, 1000.0)},
                 {"transit_profile", transitProfile(c, &e.transit_cfg.profile)},
-                {"actor_goal_lead_s", num(c, &e.actor_goal_lead_s, 0.0, 2.0)}});
+                {"goal_lead_s", num(c, &e.obs.goal_lead_s, 0.0, 2.0)},
+                {"state_input", stateInput(c, &e.obs.state_input)}});
   RewardConfig& r = cfg.reward;
   applySection(c, root["reward"], "reward",
                {{"scale", num(c, &r.scale, 0.0, 1000.0)},

@@ -50,9 +50,14 @@ long long pidCallCount() {
 flight::Normalisation defaultNormalisation(const EnvConfig& cfg) {
   flight::Normalisation n = flight::identityNormalisation();
   // Absolute position gets scale 0: the policy sees the slot only through the goal vector,
-  // so it is translation invariant and flies formations around any centre or waypoint.
+  // so it is translation invariant and flies formations around any centre or waypoint. The
+  // tracking input puts the reference's velocity there instead (up to the 2 m/s transit:
+  // scale 0.5 brings it to O(1)); without env.transit it is always 0 in training, so it
+  // keeps scale 0 and the network never uses weights it was not trained on.
+  const bool v_ref_input = cfg.obs.state_input == flight::StateInput::kTracking && cfg.transit;
+  const float p_scale = v_ref_input ? 0.5f : 0.0f;
   for (int e = flight::kObsPosition; e < flight::kObsPosition + 3; ++e)
-    n.self_scale[static_cast<std::size_t>(e)] = 0.0f;
+    n.self_scale[static_cast<std::size_t>(e)] = p_scale;
   // Angular rates reach ~10 rad/s in a recovery; bring them to O(1).
   for (int e = flight::kObsOmega; e < flight::kObsOmega + 3; ++e)
     n.self_scale[static_cast<std::size_t>(e)] = 0.25f;
@@ -508,26 +513,26 @@ void SwarmEnv::buildObs(int g, float* dst, std::uint8_t* order_dst, bool add_noi
                     cfg_.obs_noise_vel_m_s > 0.0f || cfg_.obs_noise_omega_rad_s > 0.0f);
   for (int i = 0; i < n; ++i) {
     flight::Observation& raw = raw_[base + static_cast<std::size_t>(i)];
-    // The goal input as FlightCore builds it onboard: the reference, led along its velocity.
+    // The reference and its velocity, as FlightCore gives them onboard (cfg_.obs says how
+    // they enter, and travels in the exported weight file).
     const flight::TransitReference ref =
         referenceAt(base + static_cast<std::size_t>(i), steps_[static_cast<std::size_t>(g)]);
-    flight::Vec3f goal = ref.pos_m;
-    for (int k = 0; k < 3; ++k)
-      goal[static_cast<std::size_t>(k)] +=
-          ref.vel_m_s[static_cast<std::size_t>(k)] * cfg_.actor_goal_lead_s;
     const flight::Status s =
-        flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n, goal,
+        flight::buildObservation(i, core[static_cast<std::size_t>(i)], cands.data(), n, ref.pos_m,
                                  prev_u_[base + static_cast<std::size_t>(i)], cfg_.obs, &raw,
-                                 &hist_[base + static_cast<std::size_t>(i)]);
+                                 &hist_[base + static_cast<std::size_t>(i)], &ref.vel_m_s);
     if (s != flight::Status::kOk || !present(g, i))
       raw = flight::Observation{};  // crashed/parked/absent: zero obs
     flight::Observation obs = raw;
     if (noisy) {
       for (int e = 0; e < 9; ++e)
         obs.self[static_cast<std::size_t>(e)] += cfg_.obs_noise_rot * normal(rng_);
+      // Position noise on the position input only (the tracking input's v_ref is computed
+      // onboard, not measured); drawn either way, so the noise stream stays the same.
+      const float p_noise =
+          cfg_.obs.state_input == flight::StateInput::kAbsolute ? cfg_.obs_noise_pos_m : 0.0f;
       for (int e = 0; e < 3; ++e) {
-        obs.self[static_cast<std::size_t>(flight::kObsPosition + e)] +=
-            cfg_.obs_noise_pos_m * normal(rng_);
+        obs.self[static_cast<std::size_t>(flight::kObsPosition + e)] += p_noise * normal(rng_);
         obs.self[static_cast<std::size_t>(flight::kObsGoal + e)] +=
             cfg_.obs_noise_pos_m * normal(rng_);
         obs.self[static_cast<std::size_t>(flight::kObsVelocity + e)] +=

@@ -116,12 +116,10 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   bool use_pid = config_.mode == ControllerMode::kPid;
   if (!use_pid) {
     Observation obs;
-    // The goal is the reference taken actor_goal_lead_s ahead along the feed-forward
-    // velocity, as the trainer's env.transit builds it.
-    Vec3f goal = sp.pos_m;
-    for (int a = 0; a < 3; ++a) goal[a] += sp.vel_m_s[a] * config_.actor_goal_lead_s;
-    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, goal, prev_u_,
-                                       actor_.obs_config, &obs, &history_);
+    // The (filtered) reference and its feed-forward velocity, as the trainer's env.transit
+    // gives them; the weight file's observation config says how they enter.
+    const Status os = buildObservation(config_.uav_id, self, fresh_.data(), n_fresh, sp.pos_m,
+                                       prev_u_, actor_.obs_config, &obs, &history_, &sp.vel_m_s);
     out.neighbour_count = obs.neighbour_count;
     Action u_act{};
     const Status as = os == Status::kOk ? actorForwardInt8(actor_, obs, &u_act) : os;

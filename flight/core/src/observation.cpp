@@ -1,6 +1,7 @@
 #include "flight/core/observation.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "flight/core/safety.hpp"
 
@@ -58,19 +59,30 @@ bool nearer(const Candidate& a, const Candidate& b) {
 
 }  // namespace
 
+bool validObservationConfig(const ObservationConfig& c) {
+  // Each comparison is false for NaN, so no separate finiteness test is needed.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const uint32_t input = static_cast<uint32_t>(c.state_input);
+  return c.comm_radius_m > 0.0f && c.comm_radius_m < kInf && c.goal_clip_m > 0.0f &&
+         c.goal_clip_m < kInf && c.goal_lead_s >= 0.0f && c.goal_lead_s <= 2.0f &&
+         input - 1u <= 1u;  // kAbsolute (1) or kTracking (2)
+}
+
 Status buildObservation(int32_t self_id, const UavState& self, const NeighbourState* candidates,
-                        int candidate_count, const Vec3f& slot_pos_m, const Action& prev_action,
+                        int candidate_count, const Vec3f& ref_pos_m, const Action& prev_action,
                         const ObservationConfig& config, Observation* out,
-                        const ActionHistory* history) {
+                        const ActionHistory* history, const Vec3f* ref_vel_m_s) {
   if (out == nullptr) return Status::kInvalidArgument;
   *out = Observation{};
   if (candidate_count < 0 || (candidate_count > 0 && candidates == nullptr)) {
     return Status::kInvalidArgument;
   }
-  if (!isFinite(self) || !isFinite(slot_pos_m) || !isFinite(prev_action) ||
-      !isFinite(config.comm_radius_m) || !isFinite(config.goal_clip_m)) {
+  const Vec3f ref_vel = ref_vel_m_s != nullptr ? *ref_vel_m_s : Vec3f{};
+  if (!validObservationConfig(config)) return Status::kBadObservationConfig;
+  if (!isFinite(self) || !isFinite(ref_pos_m) || !isFinite(ref_vel) || !isFinite(prev_action)) {
     return Status::kNonFiniteInput;
   }
+  const bool tracking = config.state_input == StateInput::kTracking;
   const Quatf& q = self.att_q;
   const float qn = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (!(qn > 1e-6f) || !isFinite(qn)) return Status::kNonFiniteInput;
@@ -80,14 +92,14 @@ Status buildObservation(int32_t self_id, const UavState& self, const NeighbourSt
   const std::array<float, 9> r = rotationFromQuaternion(qu);
   for (int e = 0; e < 9; ++e) o.self[kObsRotation + e] = r[e];
   for (int a = 0; a < 3; ++a) {
-    o.self[kObsPosition + a] = self.pos_m[a];
-    o.self[kObsVelocity + a] = self.vel_m_s[a];
+    o.self[kObsPosition + a] = tracking ? ref_vel[a] : self.pos_m[a];
+    o.self[kObsVelocity + a] = tracking ? self.vel_m_s[a] - ref_vel[a] : self.vel_m_s[a];
     o.self[kObsOmega + a] = self.omega_rad_s[a];
   }
-  Vec3f g{slot_pos_m[0] - self.pos_m[0], slot_pos_m[1] - self.pos_m[1],
-          slot_pos_m[2] - self.pos_m[2]};
+  Vec3f g;
+  for (int a = 0; a < 3; ++a) g[a] = ref_pos_m[a] + config.goal_lead_s * ref_vel[a] - self.pos_m[a];
   const float gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-  const float clip = config.goal_clip_m > 0.0f ? config.goal_clip_m : 0.0f;
+  const float clip = config.goal_clip_m;          // > 0 (validObservationConfig)
   const float gs = gn > clip ? clip / gn : 1.0f;  // keeps the direction, caps the length
   for (int a = 0; a < 3; ++a) o.self[kObsGoal + a] = g[a] * gs;
   for (int k = 0; k < kActionDim; ++k) {

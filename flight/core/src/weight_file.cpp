@@ -11,36 +11,43 @@ namespace {
 
 // Field offsets (weight_file.hpp layout tables). v2 = v1 with the descriptor 8 bytes
 // longer (action_history, hidden_activation) and the golden history (16 H bytes) between
-// the golden output and the tensors.
+// the golden output and the tensors; v3 = v2 with the observation config 8 bytes longer
+// (goal_lead_s, state_input).
 constexpr size_t kOffMagic = 0;
 constexpr size_t kOffVersion = 4;
 constexpr size_t kOffTotalSize = 8;
 constexpr size_t kOffDescriptor = 12;
 constexpr size_t kDescriptorSizeV1 = 36;
 constexpr size_t kDescriptorSizeV2 = 44;
+constexpr size_t kObsConfigSizeV1 = 8;
+constexpr size_t kObsConfigSizeV3 = 16;
 constexpr size_t kCrcSize = 4;
 
 struct Layout {
   size_t obs_config, norm, provenance, golden_in, golden_out, golden_history, tensors;
 };
-constexpr Layout layoutFor(size_t descriptor_size, size_t history_floats) {
-  return Layout{kOffDescriptor + descriptor_size,
-                kOffDescriptor + descriptor_size + 8,
-                kOffDescriptor + descriptor_size + 8 + 248,
-                kOffDescriptor + descriptor_size + 8 + 248 + 64,
-                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188,
-                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188 + 16,
-                kOffDescriptor + descriptor_size + 8 + 248 + 64 + 188 + 16 + 4 * history_floats};
+constexpr Layout layoutFor(size_t descriptor_size, size_t obs_size, size_t history_floats) {
+  return Layout{
+      kOffDescriptor + descriptor_size,
+      kOffDescriptor + descriptor_size + obs_size,
+      kOffDescriptor + descriptor_size + obs_size + 248,
+      kOffDescriptor + descriptor_size + obs_size + 248 + 64,
+      kOffDescriptor + descriptor_size + obs_size + 248 + 64 + 188,
+      kOffDescriptor + descriptor_size + obs_size + 248 + 64 + 188 + 16,
+      kOffDescriptor + descriptor_size + obs_size + 248 + 64 + 188 + 16 + 4 * history_floats};
 }
 Layout layout(uint32_t version, const ActorDescriptor& d) {
-  return version == kWeightFormatVersionV1
-             ? layoutFor(kDescriptorSizeV1, 0)
-             : layoutFor(kDescriptorSizeV2, static_cast<size_t>(historyInputDim(d)));
+  if (version == kWeightFormatVersionV1) return layoutFor(kDescriptorSizeV1, kObsConfigSizeV1, 0);
+  const size_t h = static_cast<size_t>(historyInputDim(d));
+  return layoutFor(kDescriptorSizeV2,
+                   version == kWeightFormatVersionV2 ? kObsConfigSizeV1 : kObsConfigSizeV3, h);
 }
-constexpr Layout kV1 = layoutFor(kDescriptorSizeV1, 0);
-constexpr Layout kV2 = layoutFor(kDescriptorSizeV2, 0);
+constexpr Layout kV1 = layoutFor(kDescriptorSizeV1, kObsConfigSizeV1, 0);
+constexpr Layout kV2 = layoutFor(kDescriptorSizeV2, kObsConfigSizeV1, 0);
+constexpr Layout kV3 = layoutFor(kDescriptorSizeV2, kObsConfigSizeV3, 0);
 static_assert(kV1.tensors == kWeightHeaderSizeV1, "v1 layout table and code disagree");
-static_assert(kV2.tensors == kWeightHeaderSize, "v2 layout table and code disagree");
+static_assert(kV2.tensors == kWeightHeaderSizeV2, "v2 layout table and code disagree");
+static_assert(kV3.tensors == kWeightHeaderSize, "v3 layout table and code disagree");
 static_assert(kV1.golden_in == 368 && kV1.golden_out == 556, "v1 offsets are frozen");
 static_assert(kV1.provenance - kV1.norm == 4 * (2 * kSelfDim + 2 * kNeighbourDim), "norm");
 static_assert(kV1.golden_in - kV1.provenance == 24 + kProvenanceAlgoLen, "provenance");
@@ -90,14 +97,18 @@ size_t tensorBytes(const TensorShape& s) {
   return 4u * static_cast<size_t>(s.rows) + pad4(static_cast<size_t>(s.size()));
 }
 
+// CRC-32 by nibbles (a 16-entry table, 64 bytes, instead of the byte-wise 1 KiB one): the
+// file is checked once at boot, and the microcontroller's flash budget has the kilobyte
+// better spent (docs/embedded.md). Entry i is i run through 4 steps of the reflected
+// polynomial.
 struct CrcTable {
-  uint32_t v[256];
+  uint32_t v[16];
 };
 constexpr CrcTable makeCrcTable() {
   CrcTable t{};
-  for (uint32_t i = 0; i < 256; ++i) {
+  for (uint32_t i = 0; i < 16; ++i) {
     uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? (0xEDB88320u ^ (c >> 1)) : (c >> 1);
+    for (int k = 0; k < 4; ++k) c = (c & 1u) ? (0xEDB88320u ^ (c >> 1)) : (c >> 1);
     t.v[i] = c;
   }
   return t;
@@ -296,7 +307,11 @@ float* biasArrayFor(QuantisedActor* a, TensorId id) {
 
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
   uint32_t c = crc ^ 0xFFFFFFFFu;
-  for (size_t i = 0; i < size; ++i) c = kCrcTable.v[(c ^ data[i]) & 0xFFu] ^ (c >> 8);
+  for (size_t i = 0; i < size; ++i) {
+    c ^= data[i];
+    c = kCrcTable.v[c & 0xFu] ^ (c >> 4);
+    c = kCrcTable.v[c & 0xFu] ^ (c >> 4);
+  }
   return c ^ 0xFFFFFFFFu;
 }
 
@@ -329,10 +344,7 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
   const size_t size = weightFileSize(src.desc);
   if (written != nullptr) *written = size;
   if (out == nullptr || capacity < size) return Status::kBufferTooSmall;
-  if (!(src.obs_config.comm_radius_m > 0.0f) || !std::isfinite(src.obs_config.comm_radius_m) ||
-      !(src.obs_config.goal_clip_m > 0.0f) || !std::isfinite(src.obs_config.goal_clip_m)) {
-    return Status::kBadObservationConfig;
-  }
+  if (!validObservationConfig(src.obs_config)) return Status::kBadObservationConfig;
   if (!finiteNorm(src.norm)) return Status::kNonFiniteWeight;
   bool nul = false;
   for (char c : src.provenance.algo) nul = nul || c == '\0';
@@ -360,6 +372,8 @@ Status writeWeightFile(const WeightFileSource& src, uint8_t* out, size_t capacit
   writeDescriptor(out + kOffDescriptor, src.desc);
   putF32(out + L.obs_config, src.obs_config.comm_radius_m);
   putF32(out + L.obs_config + 4, src.obs_config.goal_clip_m);
+  putF32(out + L.obs_config + 8, src.obs_config.goal_lead_s);
+  putU32(out + L.obs_config + 12, static_cast<uint32_t>(src.obs_config.state_input));
   uint8_t* p = out + L.norm;
   for (int e = 0; e < kSelfDim; ++e) putF32(p + 4 * e, src.norm.self_offset[e]);
   p += 4 * kSelfDim;
@@ -430,10 +444,10 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
   }
   // v1 (no history, ReLU) still loads: docs/design.md#weight-file.
   const uint32_t version = getU32(data + kOffVersion);
-  if (version != kWeightFormatVersion && version != kWeightFormatVersionV1) {
+  if (version < kWeightFormatVersionV1 || version > kWeightFormatVersion) {
     return Status::kBadVersion;
   }
-  const size_t header = version == kWeightFormatVersionV1 ? kWeightHeaderSizeV1 : kWeightHeaderSize;
+  const size_t header = layout(version, ActorDescriptor{}).tensors;  // H = 0: the fixed part
   if (size < header + kCrcSize) return Status::kTruncated;
   const uint32_t total = getU32(data + kOffTotalSize);
   if (total > size) return Status::kTruncated;
@@ -450,10 +464,13 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
   a.desc = desc;
   a.obs_config.comm_radius_m = getF32(data + L.obs_config);
   a.obs_config.goal_clip_m = getF32(data + L.obs_config + 4);
-  if (!(a.obs_config.comm_radius_m > 0.0f) || !std::isfinite(a.obs_config.comm_radius_m) ||
-      !(a.obs_config.goal_clip_m > 0.0f) || !std::isfinite(a.obs_config.goal_clip_m)) {
-    return Status::kBadObservationConfig;
+  a.obs_config.goal_lead_s = kLegacyGoalLead_s;  // v1/v2: the lead they were flown with
+  a.obs_config.state_input = StateInput::kAbsolute;
+  if (version >= kWeightFormatVersionV3) {
+    a.obs_config.goal_lead_s = getF32(data + L.obs_config + 8);
+    a.obs_config.state_input = static_cast<StateInput>(getU32(data + L.obs_config + 12));
   }
+  if (!validObservationConfig(a.obs_config)) return Status::kBadObservationConfig;
   const uint8_t* p = data + L.norm;
   for (int e = 0; e < kSelfDim; ++e) a.norm.self_offset[e] = getF32(p + 4 * e);
   p += 4 * kSelfDim;

@@ -123,9 +123,10 @@ inline Observation randomObservation(std::mt19937& rng, const ObservationConfig&
   return o;
 }
 
-inline std::vector<uint8_t> makeWeightFile(const RandomActor& a,
-                                           const Normalisation& norm = realisticNorm(),
-                                           const Observation* golden = nullptr) {
+// What makeWeightFile writes (the default observation config); `a` must outlive it.
+inline WeightFileSource weightSource(const RandomActor& a,
+                                     const Normalisation& norm = realisticNorm(),
+                                     const Observation* golden = nullptr) {
   WeightFileSource src;
   src.desc = a.desc;
   src.tensors = a.tensors();
@@ -136,6 +137,13 @@ inline std::vector<uint8_t> makeWeightFile(const RandomActor& a,
   const char algo[] = "PER-MADDPG-GAT";
   for (size_t i = 0; i < sizeof algo; ++i) src.provenance.algo[i] = algo[i];
   src.golden_input = golden;
+  return src;
+}
+
+inline std::vector<uint8_t> makeWeightFile(const RandomActor& a,
+                                           const Normalisation& norm = realisticNorm(),
+                                           const Observation* golden = nullptr) {
+  const WeightFileSource src = weightSource(a, norm, golden);
   size_t need = 0;
   (void)writeWeightFile(src, nullptr, 0, &need);
   std::vector<uint8_t> buf(need);

@@ -73,6 +73,36 @@ TEST_F(FlightCoreTest, ActorModeRunsTheInt8ActorOnTheBuiltObservation) {
   for (int k = 0; k < 4; ++k) EXPECT_EQ(out2.u[k], u[k]);
 }
 
+TEST_F(FlightCoreTest, ActorSeesTheReferenceVelocityAsItsFileSays) {
+  // A moving reference: the tracking file (the writer's default) observes its velocity, as
+  // the trainer's env.transit does; the same file hand-built with the same velocity gives the
+  // same u, and a different velocity a different u.
+  const UavState s = hover(0, 0, 1);
+  const Vec3f ref{0.3f, 0.0f, 1.0f}, vel{1.5f, -0.5f, 0.0f};
+  auto fly = [&](const std::vector<uint8_t>& file, const Vec3f& v) {
+    FlightCore core;
+    EXPECT_EQ(core.init(cfg(ControllerMode::kActor), file.data(), file.size()), Status::kOk);
+    core.setReference(ref, v, Vec3f{});
+    return core.step(s, 0).u;
+  };
+  FlightCore probe;
+  ASSERT_EQ(probe.init(cfg(ControllerMode::kActor), file_.data(), file_.size()), Status::kOk);
+  ASSERT_EQ(probe.actor().obs_config.state_input, StateInput::kTracking);
+  Observation obs;
+  ASSERT_EQ(buildObservation(2, s, nullptr, 0, ref, Action{}, probe.actor().obs_config, &obs,
+                             nullptr, &vel),
+            Status::kOk);
+  Action by_hand{};
+  ASSERT_EQ(actorForwardInt8(probe.actor(), obs, &by_hand), Status::kOk);
+  const Action moving = fly(file_, vel), resting = fly(file_, Vec3f{});
+  bool differs = false;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(moving[k], by_hand[k]);
+    differs = differs || moving[k] != resting[k];
+  }
+  EXPECT_TRUE(differs);
+}
+
 TEST(FlightCoreHistory, KeepsTheLastHCommandsSentAndForgetsThemOnRearmAndReset) {
   constexpr int kH = 4;
   const test::RandomActor actor(test::withHistory(test::mlpDesc(32), kH), 78);
@@ -156,10 +186,11 @@ TEST_F(FlightCoreTest, PidModeNeedsNoWeights) {
 }
 
 TEST_F(FlightCoreTest, NonFiniteActorOutputFallsBackToPid) {
-  // Scale position by 1e38: finite for the golden input (|p| < 1), inf in flight at
-  // |p| > 3.4 m: the actor overflows (kActorOverflow, F8) and the PID must take over.
+  // Scale the x body rate input by 1e38: finite for the golden input (|omega| < 1), inf in
+  // flight at |omega_x| > 3.4 rad/s: the actor overflows (kActorOverflow, F8) and the PID
+  // must take over.
   Normalisation n = test::realisticNorm();
-  n.self_scale[kObsPosition + 0] = 1e38f;
+  n.self_scale[kObsOmega + 0] = 1e38f;
   const auto f = test::makeWeightFile(*actor_, n);
   ASSERT_FALSE(f.empty());
   FlightCore core;
@@ -167,7 +198,9 @@ TEST_F(FlightCoreTest, NonFiniteActorOutputFallsBackToPid) {
   core.setSlot({2.9f, 0.0f, 1.0f});
   StepOutput out = core.step(hover(0.5f, 0, 1), 0);
   EXPECT_EQ(out.flags & kStepActorNonFinite, 0u);
-  out = core.step(hover(3.5f, 0, 1), 1);
+  UavState s = hover(3.5f, 0, 1);
+  s.omega_rad_s[0] = 3.5f;
+  out = core.step(s, 1);
   EXPECT_NE(out.flags & kStepActorNonFinite, 0u);
   EXPECT_NE(out.flags & kStepUsedPid, 0u);
   for (float x : out.u) EXPECT_TRUE(std::isfinite(x) && x >= -1.0f && x <= 1.0f);

@@ -25,11 +25,18 @@ UavState hoverAt(float x, float y, float z) {
 
 Observation build(const UavState& self, const std::vector<NeighbourState>& c,
                   const Vec3f& slot = {0.0f, 0.0f, 1.0f}, const ObservationConfig& cfg = {},
-                  const Action& prev = {}) {
+                  const Action& prev = {}, const Vec3f* ref_vel = nullptr) {
   Observation o;
-  EXPECT_EQ(buildObservation(0, self, c.data(), static_cast<int>(c.size()), slot, prev, cfg, &o),
+  EXPECT_EQ(buildObservation(0, self, c.data(), static_cast<int>(c.size()), slot, prev, cfg, &o,
+                             nullptr, ref_vel),
             Status::kOk);
   return o;
+}
+
+ObservationConfig absoluteInput() {
+  ObservationConfig c;
+  c.state_input = StateInput::kAbsolute;
+  return c;
 }
 
 TEST(Observation, SelfLayoutMatchesContract) {
@@ -38,7 +45,7 @@ TEST(Observation, SelfLayoutMatchesContract) {
   s.vel_m_s = {0.1f, 0.2f, 0.3f};
   s.omega_rad_s = {-1.0f, 2.0f, -3.0f};
   const Action prev{0.25f, -0.5f, 0.75f, -1.0f};
-  const Observation o = build(s, {}, {0.6f, -0.4f, 1.0f}, {}, prev);
+  const Observation o = build(s, {}, {0.6f, -0.4f, 1.0f}, absoluteInput(), prev);
   // Identity attitude -> identity matrix.
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
@@ -51,6 +58,69 @@ TEST(Observation, SelfLayoutMatchesContract) {
   EXPECT_NEAR(o.self[kObsGoal + 2], -0.2f, 1e-6f);
   for (int k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(o.self[kObsPrevAction + k], prev[k]);
   EXPECT_EQ(o.neighbour_count, 0);
+}
+
+TEST(Observation, TrackingInputIsTheReferenceVelocityAndTheVelocityError) {
+  UavState s;
+  s.pos_m = {0.5f, -0.5f, 1.2f};
+  s.vel_m_s = {1.1f, 0.2f, -0.3f};
+  const Vec3f ref{0.6f, -0.4f, 1.0f}, ref_vel{1.5f, -0.5f, 0.25f};
+  const Observation o = build(s, {}, ref, ObservationConfig{}, {}, &ref_vel);  // the default
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_FLOAT_EQ(o.self[kObsPosition + a], ref_vel[a]);
+    EXPECT_FLOAT_EQ(o.self[kObsVelocity + a], s.vel_m_s[a] - ref_vel[a]);
+    EXPECT_NEAR(o.self[kObsGoal + a], ref[a] - s.pos_m[a], 1e-6f);  // lead 0: the error
+  }
+  // A reference at rest (no velocity given) is v_ref = 0: the tracking input is then the
+  // absolute velocity, and the position input reads 0.
+  const Observation rest = build(s, {}, ref);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(rest.self[kObsPosition + a], 0.0f);
+    EXPECT_EQ(rest.self[kObsVelocity + a], s.vel_m_s[a]);
+  }
+  // The absolute input ignores the reference's velocity except through the lead.
+  const Observation abs = build(s, {}, ref, absoluteInput(), {}, &ref_vel);
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(abs.self[kObsVelocity + a], s.vel_m_s[a]);
+}
+
+TEST(Observation, GoalLeadsTheReferenceAlongItsVelocity) {
+  UavState s = hoverAt(0.0f, 0.0f, 1.0f);
+  const Vec3f ref{0.2f, 0.0f, 1.0f}, ref_vel{1.0f, 0.5f, 0.0f};
+  ObservationConfig cfg;
+  cfg.goal_lead_s = 0.3f;  // what every v1/v2 file flies with (kLegacyGoalLead_s)
+  const Observation o = build(s, {}, ref, cfg, {}, &ref_vel);
+  EXPECT_NEAR(o.self[kObsGoal + 0], 0.2f + 0.3f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 1], 0.15f, 1e-6f);
+  EXPECT_NEAR(o.self[kObsGoal + 2], 0.0f, 1e-6f);
+}
+
+TEST(Observation, ConfigOutOfRangeIsRefused) {
+  const UavState s = hoverAt(0, 0, 1);
+  const Vec3f slot{0, 0, 1};
+  auto status = [&](auto mutate) {
+    ObservationConfig c;
+    mutate(&c);
+    Observation o;
+    o.neighbour_count = 2;
+    const Status st = buildObservation(0, s, nullptr, 0, slot, Action{}, c, &o);
+    EXPECT_EQ(o.neighbour_count, 0);  // zeroed
+    return st;
+  };
+  EXPECT_EQ(status([](ObservationConfig*) {}), Status::kOk);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->comm_radius_m = 0.0f; }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->goal_clip_m = -1.0f; }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->goal_lead_s = -0.1f; }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->goal_lead_s = 2.5f; }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->goal_lead_s = NAN; }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->state_input = static_cast<StateInput>(0); }),
+            Status::kBadObservationConfig);
+  EXPECT_EQ(status([](ObservationConfig* c) { c->state_input = static_cast<StateInput>(3); }),
+            Status::kBadObservationConfig);
 }
 
 TEST(Observation, RotationIsRowMajorBodyToWorld) {
@@ -124,13 +194,6 @@ TEST(Observation, CommRadiusIsInclusiveAndFilters) {
   EXPECT_EQ(o.neighbour_ids[0], 1);
 }
 
-TEST(Observation, NonPositiveCommRadiusSeesNobody) {
-  ObservationConfig cfg;
-  cfg.comm_radius_m = -2.0f;
-  const Observation o = build(hoverAt(0, 0, 1), {nb(1, 0.5f, 0, 1)}, {0, 0, 1}, cfg);
-  EXPECT_EQ(o.neighbour_count, 0);
-}
-
 TEST(Observation, SkipsSelfInvalidIdsAndNonFiniteCandidates) {
   std::vector<NeighbourState> c = {nb(0, 0.1f, 0, 1), nb(-1, 0.1f, 0, 1), nb(4, NAN, 0, 1),
                                    nb(5, 0.2f, 0, 1)};
@@ -162,6 +225,10 @@ TEST(Observation, NonFiniteOwnStateOrSlotIsAnError) {
   EXPECT_EQ(buildObservation(0, s, nullptr, 0, {0, 0, 1}, {}, {}, &o), Status::kNonFiniteInput);
   EXPECT_EQ(buildObservation(0, hoverAt(0, 0, 1), nullptr, 2, {0, 0, 1}, {}, {}, &o),
             Status::kInvalidArgument);
+  const Vec3f bad_vel{0.0f, NAN, 0.0f};
+  EXPECT_EQ(
+      buildObservation(0, hoverAt(0, 0, 1), nullptr, 0, {0, 0, 1}, {}, {}, &o, nullptr, &bad_vel),
+      Status::kNonFiniteInput);
 }
 
 TEST(Normalisation, AppliesOffsetThenScalePerElementAndKeepsPaddingZero) {
@@ -171,7 +238,8 @@ TEST(Normalisation, AppliesOffsetThenScalePerElementAndKeepsPaddingZero) {
   n.neighbour_offset[0] = 0.5f;
   n.neighbour_scale[0] = 4.0f;
   n.neighbour_offset[4] = 7.0f;  // would make padding non-zero if applied to it
-  const Observation raw = build(hoverAt(0, 0, 1.5f), {nb(1, 0.25f, 0, 1.5f)});
+  const Observation raw =
+      build(hoverAt(0, 0, 1.5f), {nb(1, 0.25f, 0, 1.5f)}, {0.0f, 0.0f, 1.0f}, absoluteInput());
   Observation o;
   normaliseObservation(raw, n, &o);
   EXPECT_FLOAT_EQ(o.self[kObsPosition + 2], (1.5f - 1.0f) * 2.0f);
@@ -185,7 +253,8 @@ TEST(Normalisation, AppliesOffsetThenScalePerElementAndKeepsPaddingZero) {
 }
 
 TEST(Normalisation, MlpInputIsSelfThenNeighboursRowMajor) {
-  const Observation raw = build(hoverAt(0, 0, 1), {nb(1, 0.1f, 0, 1), nb(2, 0, 0.2f, 1)});
+  const Observation raw = build(hoverAt(0, 0, 1), {nb(1, 0.1f, 0, 1), nb(2, 0, 0.2f, 1)},
+                                {0.0f, 0.0f, 1.0f}, absoluteInput());
   std::array<float, kMlpInputDim> x{};
   flattenMlpInput(raw, &x);
   EXPECT_EQ(x[kObsPosition + 2], 1.0f);

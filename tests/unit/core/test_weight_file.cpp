@@ -15,22 +15,30 @@
 namespace flight {
 namespace {
 
-// Format v2.
+// Format v3.
 constexpr size_t kOffVersion = 4;
 constexpr size_t kOffTotal = 8;
 constexpr size_t kOffDesc = 12;  // 11 x u32
 constexpr size_t kOffHistoryLen = kOffDesc + 36;
 constexpr size_t kOffActivation = kOffDesc + 40;
-constexpr size_t kOffObsCfg = 56;
-constexpr size_t kOffNorm = 64;  // self_offset[25], self_scale[25], n_off[6], n_scale[6]
-constexpr size_t kOffAlgo = 312 + 24;
-constexpr size_t kOffGoldenIn = 376;
-constexpr size_t kOffGoldenOut = 564;
-constexpr size_t kOffGoldenHistory = 580;  // 16 H bytes
-constexpr size_t kOffTensors = 580;        // with H = 0
-// Format v1 (still read): a 36-byte descriptor, no golden history.
+constexpr size_t kOffObsCfg = 56;  // comm radius, goal clip, goal lead (f32), state input (u32)
+constexpr size_t kOffGoalLead = kOffObsCfg + 8;
+constexpr size_t kOffStateInput = kOffObsCfg + 12;
+constexpr size_t kOffNorm = 72;  // self_offset[25], self_scale[25], n_off[6], n_scale[6]
+constexpr size_t kOffAlgo = 320 + 24;
+constexpr size_t kOffGoldenIn = 384;
+constexpr size_t kOffGoldenOut = 572;
+constexpr size_t kOffGoldenHistory = 588;  // 16 H bytes
+constexpr size_t kOffTensors = 588;        // with H = 0
+// Format v2 (still read): an 8-byte observation config (no lead, no state input).
+constexpr size_t kV2Shift = 8;
+// Format v1 (still read): v2 with a 36-byte descriptor and no golden history.
 constexpr size_t kV1Shift = 8;
 
+// The v2 file a v2 writer would have produced for the same actor: drop the observation
+// config's lead and state input, version 2, total size 8 smaller, resealed. The golden pair
+// is unchanged (the golden input is a raw observation; what built it does not matter).
+std::vector<uint8_t> toV2(const std::vector<uint8_t>& v3);
 // The v1 file a v1 writer would have produced for the same H = 0, ReLU actor: drop the two
 // v2 descriptor words, version 1, total size 8 smaller, resealed. Golden pair unchanged.
 std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2);
@@ -57,6 +65,15 @@ float getF32(const std::vector<uint8_t>& b, size_t off) {
 }
 void reseal(std::vector<uint8_t>& b) {
   ASSERT_EQ(sealWeightFile(b.data(), b.size()), Status::kOk);
+}
+
+std::vector<uint8_t> toV2(const std::vector<uint8_t>& v3) {
+  std::vector<uint8_t> b(v3.begin(), v3.begin() + static_cast<std::ptrdiff_t>(kOffGoalLead));
+  b.insert(b.end(), v3.begin() + static_cast<std::ptrdiff_t>(kOffNorm), v3.end());
+  putU32(b, kOffVersion, 2);
+  putU32(b, kOffTotal, static_cast<uint32_t>(b.size()));
+  (void)sealWeightFile(b.data(), b.size());
+  return b;
 }
 
 std::vector<uint8_t> toV1(const std::vector<uint8_t>& v2) {
@@ -306,6 +323,41 @@ TEST_F(WeightFileTest, BadObservationConfig) {
     reseal(b);
     EXPECT_EQ(load(b), Status::kBadObservationConfig);
   }
+  for (float bad : {-0.01f, 2.5f, NAN, INFINITY}) {
+    std::vector<uint8_t> b = file_;
+    putF32(b, kOffGoalLead, bad);
+    reseal(b);
+    EXPECT_EQ(load(b), Status::kBadObservationConfig);
+  }
+  for (uint32_t bad : {0u, 3u, 0x01000001u}) {
+    std::vector<uint8_t> b = file_;
+    putU32(b, kOffStateInput, bad);
+    reseal(b);
+    EXPECT_EQ(load(b), Status::kBadObservationConfig);
+  }
+}
+
+TEST_F(WeightFileTest, ObservationConfigRoundTrips) {
+  // The writer's defaults: tracking input, no lead.
+  QuantisedActor a;
+  ASSERT_EQ(loadWeightFile(file_.data(), file_.size(), &a, nullptr), Status::kOk);
+  EXPECT_EQ(a.obs_config.state_input, StateInput::kTracking);
+  EXPECT_EQ(a.obs_config.goal_lead_s, 0.0f);
+  EXPECT_EQ(getU32(file_, kOffStateInput), 2u);
+  // Another setting is carried as written.
+  WeightFileSource src = test::weightSource(*actor_);
+  src.obs_config.goal_lead_s = 0.125f;
+  src.obs_config.state_input = StateInput::kAbsolute;
+  size_t need = 0;
+  (void)writeWeightFile(src, nullptr, 0, &need);
+  std::vector<uint8_t> b(need);
+  ASSERT_EQ(writeWeightFile(src, b.data(), b.size(), &need), Status::kOk);
+  ASSERT_EQ(loadWeightFile(b.data(), b.size(), &a, nullptr), Status::kOk);
+  EXPECT_EQ(a.obs_config.goal_lead_s, 0.125f);
+  EXPECT_EQ(a.obs_config.state_input, StateInput::kAbsolute);
+  // The writer refuses a config the reader would refuse.
+  src.obs_config.goal_lead_s = -1.0f;
+  EXPECT_EQ(writeWeightFile(src, b.data(), b.size(), &need), Status::kBadObservationConfig);
 }
 
 TEST_F(WeightFileTest, NonZeroPadding) {
@@ -405,11 +457,14 @@ TEST(WeightFileFixture, FileWrittenOnX86LoadsAndSelfTestsHere) {
   EXPECT_EQ(info.provenance.seed, 7u);
   EXPECT_EQ(info.total_size, 1408u);
   // A v1 file (the format before the action history): still loads, as H = 0 with ReLU
-  // hidden layers (docs/design.md#weight-file), and its v2 twin is 8 bytes longer.
+  // hidden layers and the legacy observation (docs/design.md#weight-file), and its v3 twin
+  // is 16 bytes longer.
   EXPECT_EQ(info.format_version, kWeightFormatVersionV1);
   EXPECT_EQ(a.desc.action_history, 0u);
   EXPECT_EQ(a.desc.hidden_activation, HiddenActivation::kRelu);
-  EXPECT_EQ(weightFileSize(a.desc), sizeof kGoldenFile + kV1Shift);  // layout arithmetic
+  EXPECT_EQ(a.obs_config.state_input, StateInput::kAbsolute);
+  EXPECT_EQ(a.obs_config.goal_lead_s, kLegacyGoalLead_s);
+  EXPECT_EQ(weightFileSize(a.desc), sizeof kGoldenFile + kV1Shift + kV2Shift);  // layout
 }
 
 }  // namespace
@@ -569,36 +624,54 @@ TEST_F(HistoryFileTest, GoldenHistoryIsCheckedAndUsedBySelfTest) {
   EXPECT_EQ(load(b), Status::kGoldenMismatch);
 }
 
-TEST(WeightFileV1, OldVersionStillLoadsAndActsLikeItsV2Twin) {
+TEST(WeightFileV1, OldVersionsStillLoadAndActLikeTheirV3Twin) {
   const test::RandomActor actor(test::gatDesc(16, 6, 4, 4), 44);
-  const std::vector<uint8_t> v2 = test::makeWeightFile(actor);
+  const std::vector<uint8_t> v3 = test::makeWeightFile(actor);
+  const std::vector<uint8_t> v2 = toV2(v3);
   const std::vector<uint8_t> v1 = toV1(v2);
+  ASSERT_EQ(v2.size() + kV2Shift, v3.size());
   ASSERT_EQ(v1.size() + kV1Shift, v2.size());
-  QuantisedActor a1, a2;
-  WeightFileInfo i1, i2;
+  QuantisedActor a1, a2, a3;
+  WeightFileInfo i1, i2, i3;
   ASSERT_EQ(loadWeightFile(v1.data(), v1.size(), &a1, &i1), Status::kOk);
   ASSERT_EQ(loadWeightFile(v2.data(), v2.size(), &a2, &i2), Status::kOk);
+  ASSERT_EQ(loadWeightFile(v3.data(), v3.size(), &a3, &i3), Status::kOk);
   EXPECT_EQ(i1.format_version, 1u);
   EXPECT_EQ(i2.format_version, 2u);
+  EXPECT_EQ(i3.format_version, 3u);
+  // v1 and v2 observe as they were trained and flown: absolute state, a 0.3 s goal lead.
+  for (const QuantisedActor* a : {&a1, &a2}) {
+    EXPECT_EQ(a->obs_config.state_input, StateInput::kAbsolute);
+    EXPECT_EQ(a->obs_config.goal_lead_s, kLegacyGoalLead_s);
+    EXPECT_EQ(a->obs_config.comm_radius_m, a3.obs_config.comm_radius_m);
+  }
   std::mt19937 rng(3);
   for (int i = 0; i < 50; ++i) {
     const Observation o = test::randomObservation(rng);
-    Action u1{}, u2{};
+    Action u1{}, u2{}, u3{};
     ASSERT_EQ(actorForwardInt8(a1, o, &u1), Status::kOk);
     ASSERT_EQ(actorForwardInt8(a2, o, &u2), Status::kOk);
-    for (int k = 0; k < 4; ++k) EXPECT_EQ(u1[k], u2[k]);
+    ASSERT_EQ(actorForwardInt8(a3, o, &u3), Status::kOk);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(u1[k], u3[k]);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(u2[k], u3[k]);
   }
-  // v1 is read with v1's offsets: a v1 header with v2's total size is a size mismatch,
-  // and a version this build does not know is refused.
-  std::vector<uint8_t> b = v2;
+  // Each version is read with its own offsets: a v1 or v2 header on a longer layout is a
+  // size mismatch, and a version this build does not know is refused.
+  std::vector<uint8_t> b = v3;
+  putU32(b, kOffVersion, 2);
+  reseal(b);
+  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kSizeMismatch);
+  b = v2;
   putU32(b, kOffVersion, 1);
   reseal(b);
   EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kSizeMismatch);
-  b = v1;
-  putU32(b, kOffVersion, 3);
-  reseal(b);
-  EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kBadVersion);
-  EXPECT_FALSE(a1.valid);
+  for (uint32_t bad : {0u, 4u}) {
+    b = v1;
+    putU32(b, kOffVersion, bad);
+    reseal(b);
+    EXPECT_EQ(loadWeightFile(b.data(), b.size(), &a1, nullptr), Status::kBadVersion);
+    EXPECT_FALSE(a1.valid);
+  }
 }
 
 }  // namespace

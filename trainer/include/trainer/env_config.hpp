@@ -69,9 +69,10 @@ struct EnvConfig {
   bool eval_disturbance = false;
   // Synchronised transit in training, as the nodes fly it (flight/core transit.hpp): after
   // the episode's assignment every UAV's goal is the shared minimum-jerk reference from its
-  // start to its slot (t_f from the group's longest path and transit's limits). The actor's
-  // goal input is the reference led by actor_goal_lead_s along its velocity, exactly as
-  // FlightCore builds it onboard; the reward's position terms measure the distance to the
+  // start to its slot (t_f from the group's longest path and transit's limits). The actor
+  // observes the reference and its velocity as obs.goal_lead_s and obs.state_input say
+  // (keys goal_lead_s, state_input), exactly as FlightCore does onboard with the
+  // exported file's copy of obs; the reward's position terms measure the distance to the
   // reference; the PID teacher flies the reference with its feed-forward. The metrics (E,
   // slot error, settle) stay against the slots. Off: the goal is the slot from step 0.
   bool transit = false;
@@ -80,7 +81,6 @@ struct EnvConfig {
   // also learns to take a step in its goal. Drawn from the episode seed.
   float transit_prob = 1.0f;
   flight::TransitConfig transit_cfg{};
-  float actor_goal_lead_s = flight::FlightCoreConfig{}.actor_goal_lead_s;
   // Collision replay (quad-swarm-rl): each group keeps a ring of snapshots of its full swarm
   // state (position, attitude, velocity, body rates, rotor speeds, slots, previous command,
   // action history, disturbance force, env.transit references and their clock), one per

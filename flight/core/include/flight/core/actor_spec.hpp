@@ -10,12 +10,18 @@
 //     [ 0.. 8]  R_bw, rotation matrix body->world, row-major (R[0][0], R[0][1], ...).
 //               This is the paper's "attitude": a rotation matrix instead of roll/pitch/yaw
 //               because Euler angles wrap at +-pi (L2F does the same, docs/method.md).
-//     [ 9..11]  p_i, position, world ENU [m]
-//     [12..14]  v_i, velocity, world ENU [m/s]
+//     [ 9..11]  v_ref, the reference's velocity, world ENU [m/s] (state_input kTracking,
+//               the weight file's observation config), or p_i, the position, world ENU [m]
+//               (kAbsolute; every v1/v2 file)
+//     [12..14]  v_i - v_ref, the velocity error against the reference, world ENU [m/s]
+//               (kTracking), or v_i, the velocity (kAbsolute)
 //     [15..17]  omega_i, angular velocity, BODY FLU [rad/s] (the gyro's frame; the paper
 //               writes world frame, body is what an MCU measures without a rotation)
-//     [18..20]  g_i = p_slot - p_i, world [m], clipped to norm <= goal_clip_m (default
-//               1.0 m) so that waypoint jumps keep the input inside the training range
+//     [18..20]  g_i = (p_ref + goal_lead_s v_ref) - p_i, world [m]: the reference (the
+//               slot, or the transit reference and its velocity v_ref) led goal_lead_s
+//               (0 s by default; 0.3 s in every v1/v2 file) along v_ref, clipped to norm <=
+//               goal_clip_m (default 1.0 m) so that waypoint jumps keep the input inside the
+//               training range
 //     [21..24]  u_i(t-1), previous action in [-1, 1] (motor lag => action history)
 //   action history (descriptor field action_history = H, 0..kMaxActionHistory): the last H
 //     commands sent, newest first, 4 floats each, clamped to [-1, 1], zero after (re)arm

@@ -32,11 +32,8 @@ struct FlightCoreConfig {
   // The onboard collision-avoidance filter in front of both controllers (on by default;
   // safety.enabled = false flies the reference unfiltered).
   BvcConfig safety{};
-  // Actor mode: the goal input leads the reference by this much along its velocity. Actors
-  // trained on fixed goals lag a moving one by about their response time; the trainer's
-  // env.transit builds the same led goal (its default is this value), so the shipped,
-  // transit-trained actors see in training what they see onboard.
-  float actor_goal_lead_s = 0.3f;
+  // (Actor mode: how the reference enters the observation, its goal lead and velocity
+  // input, is the weight file's own ObservationConfig, what the actor was trained with.)
 };
 
 struct StepOutput {

@@ -3,30 +3,35 @@
 // CRC-32 sealed. Writer for the host (trainer export), zero-allocation reader/validator
 // for the node and the MCU.
 //
-// LAYOUT v2 (all integers uint32 LE unless noted, floats IEEE-754 binary32 LE):
+// LAYOUT v3 (all integers uint32 LE unless noted, floats IEEE-754 binary32 LE):
 //   off  size
 //     0     4  magic "SWQW"
-//     4     4  format_version (= kWeightFormatVersion = 2)
+//     4     4  format_version (= kWeightFormatVersion = 3)
 //     8     4  total_size  (bytes of the whole file, CRC included)
 //    12    44  descriptor: variant, self_dim, neighbour_dim, max_neighbours, key_dim,
 //              attn_dim, hidden1, hidden2, action_dim, action_history (H),
 //              hidden_activation (1 ReLU, 2 tanh)
-//    56     8  observation config: comm_radius_m, goal_clip_m (f32)
-//    64   248  normalisation: self_offset[25], self_scale[25], neighbour_offset[6],
+//    56    16  observation config: comm_radius_m, goal_clip_m, goal_lead_s (f32),
+//              state_input (u32: 1 absolute, 2 tracking; observation.hpp)
+//    72   248  normalisation: self_offset[25], self_scale[25], neighbour_offset[6],
 //              neighbour_scale[6] (f32)
-//   312    64  provenance: config_hash (u64), seed (u64), train_steps (u64),
+//   320    64  provenance: config_hash (u64), seed (u64), train_steps (u64),
 //              algo (char[40], NUL-terminated, zero-filled)
-//   376   188  golden input: raw Observation = self[25], neighbours[3][6] (f32),
+//   384   188  golden input: raw Observation = self[25], neighbours[3][6] (f32),
 //              neighbour_count (u32), neighbour_ids[3] (i32)
-//   564    16  golden output u[4] (f32), computed by the int8 actor at write time
-//   580   16H  golden input's action history, newest first, 4 f32 per entry in [-1, 1]
-//   580+16H -  tensors in TensorId order, only those present for the variant:
+//   572    16  golden output u[4] (f32), computed by the int8 actor at write time
+//   588   16H  golden input's action history, newest first, 4 f32 per entry in [-1, 1]
+//   588+16H -  tensors in TensorId order, only those present for the variant:
 //              matrix: row_scale[rows] (f32), data[rows * cols] (int8), zero padding to a
 //              multiple of 4 bytes;  bias: values[rows] (f32)
 //   end-4   4  CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes [0, end-4)
-// LAYOUT v1 (still read, never written): the same fields without action_history and
-// hidden_activation (a 36-byte descriptor, so every later offset is 8 smaller: tensors at
-// 572) and without the golden history; read as H = 0, ReLU hidden layers.
+// Older layouts (still read, never written):
+// v2: an 8-byte observation config (comm_radius_m, goal_clip_m), so every later offset is 8
+//     smaller (tensors at 580 + 16 H); read as goal_lead_s = kLegacyGoalLead_s (0.3 s) and
+//     state_input absolute, what every v2 file was trained and flown with.
+// v1: v2 without action_history and hidden_activation (a 36-byte descriptor, so every later
+//     offset is another 8 smaller: tensors at 572) and without the golden history; read as
+//     H = 0, ReLU hidden layers, and like v2.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -38,10 +43,13 @@
 
 namespace flight {
 
-constexpr uint32_t kWeightFormatVersion = 2;    // what the writer writes
-constexpr uint32_t kWeightFormatVersionV1 = 1;  // still read (H = 0, ReLU)
+constexpr uint32_t kWeightFormatVersion = 3;  // what the writer writes
+constexpr uint32_t kWeightFormatVersionV3 = 3;
+constexpr uint32_t kWeightFormatVersionV2 = 2;  // still read (lead 0.3 s, absolute state)
+constexpr uint32_t kWeightFormatVersionV1 = 1;  // still read (H = 0, ReLU, as v2)
 constexpr std::array<uint8_t, 4> kWeightMagic{{'S', 'W', 'Q', 'W'}};
-constexpr size_t kWeightHeaderSize = 580;  // v2 fixed part (tensors start at 580 + 16 H)
+constexpr size_t kWeightHeaderSize = 588;  // v3 fixed part (tensors start at 588 + 16 H)
+constexpr size_t kWeightHeaderSizeV2 = 580;
 constexpr size_t kWeightHeaderSizeV1 = 572;
 constexpr size_t kProvenanceAlgoLen = 40;
 // Boot self-test tolerance on each |u_k - golden_k|: the int8 path is deterministic, but a
@@ -90,7 +98,7 @@ struct WeightFileInfo {
 };
 
 // Validates every field of data[0, size) and fills *actor (views into `data`, which must
-// outlive it) and *info (optional). Reads v2 and v1 (docs/design.md#weight-file).
+// outlive it) and *info (optional). Reads v3, v2 and v1 (docs/design.md#weight-file).
 // Checks, in order: truncated header, magic, version,
 // total_size vs size, CRC, descriptor, descriptor vs size, observation config,
 // normalisation, provenance, golden input/output, then per tensor: biases, row scales,
