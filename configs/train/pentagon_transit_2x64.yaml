@@ -1,10 +1,13 @@
 # configs/train/pentagon_2x64.yaml with the synchronised transit in the loop (env.transit):
 # each UAV's goal is the shared transit reference from its start to its slot (the default
-# S-curve at 2 m/s, flight::TransitConfig), as the flight nodes fly it (goal input led 0.3 s
-# along the reference's velocity, as onboard), and the PID warm-up flies that reference
-# with feed-forward. Half the episodes (transit_prob)
-# keep the slot as goal from step 0, as a node flies with --no-transit, so the actor also
-# takes a step in its goal. Everything else is unchanged.
+# S-curve at 2 m/s, flight::TransitConfig), as the flight nodes fly it, and the PID warm-up
+# flies that reference with feed-forward. The actor observes it with the tracking input
+# (the trainer's default env.state_input: the reference's velocity and the velocity error,
+# goal lead 0), as onboard. Half the episodes (transit_prob) keep the slot as goal from step
+# 0, as a node flies with --no-transit, so the actor also takes a step in its goal. Starts
+# spread over x, y in [-2, 2] m (spawn_half_width_m), as swarm_eval's and swarm_run's
+# random starts do, so training sees the full 2 m/s of the longest paths (with 1 m, the
+# actor trained on at most ~1.5 m/s). Everything else is unchanged.
 name: pentagon_transit_2x64
 env:
   transit: true
@@ -13,7 +16,7 @@ env:
   groups: 2
   episode_steps: 500
   radius_m: 0.3
-  spawn_half_width_m: 1.0
+  spawn_half_width_m: 2.0
   spawn_z_min_m: 0.5
   spawn_z_max_m: 1.5
   min_separation_m: 0.3
