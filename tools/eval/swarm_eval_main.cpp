@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
   app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  std::string handover = "on";
+  app.add_option("--safety-handover", handover,
+                 "actor mode: the PID flies every step on which the safety filter acts: on | off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--safety-radius", cfg_safety.safety_radius_m,
                  "safety filter: half the kept centre distance [m]")
       ->check(CLI::Range(0.02, 1.0))
@@ -118,6 +123,7 @@ int main(int argc, char** argv) {
   cfg.mission.mode =
       controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
   cfg.mission.safety_filter = safety == "on";
+  cfg.mission.safety_handover = handover == "on";
   cfg.mission.transit = transit == "on";
   cfg.mission.safety = cfg_safety;
   cfg.mission.transit_params = transit_options.resolve();

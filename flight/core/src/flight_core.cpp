@@ -114,6 +114,10 @@ StepOutput FlightCore::step(const UavState& self, uint32_t step) {
   const Status ps = pid_.step(self, sp, &u_pid);
 
   bool use_pid = config_.mode == ControllerMode::kPid;
+  if (!use_pid && config_.safety_handover && (out.flags & kStepSetpointFiltered) != 0) {
+    use_pid = true;
+    out.flags |= kStepSafetyHandover;
+  }
   if (!use_pid) {
     Observation obs;
     // The (filtered) reference and its feed-forward velocity, as the trainer's env.transit

@@ -172,6 +172,11 @@ int main(int argc, char** argv) {
   app.add_option("--safety", safety, "onboard safety filter (buffered Voronoi cell): on | off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  std::string handover = "on";
+  app.add_option("--safety-handover", handover,
+                 "actor mode: the PID flies every step on which the safety filter acts: on | off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   app.add_option("--safety-radius", cfg.safety.safety_radius_m,
                  "safety filter: half the kept centre distance [m]")
       ->check(CLI::Range(0.02, 1.0))
@@ -211,6 +216,7 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
   cfg.safety.enabled = safety == "on";
+  cfg.safety_handover = handover == "on";
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
     std::fprintf(stderr, "flight_node %d: %s\n", id, error.c_str());

@@ -45,6 +45,7 @@ flight::Status NodeLogic::init(const NodeConfig& config, const uint8_t* weights,
   cc.uav_id = config.id;
   cc.mode = config.mode;
   cc.safety = config.safety;
+  cc.safety_handover = config.safety_handover;
   flight::Status st = core_.init(cc, weights, size);
   if (st != flight::Status::kOk) return st;
   flight::AuctionConfig ac;

@@ -393,6 +393,47 @@ TEST(FlightCoreSafety, NeighbourOnThePathMovesTheSetpointOfBothControllers) {
   }
 }
 
+TEST(FlightCoreSafety, ActorHandsTheStepsTheFilterActsOnToThePid) {
+  // Actor mode, a neighbour on the way: with the handover (the default) the PID flies the
+  // filtered setpoint, exactly what a PID-mode core commands; without it, the actor does.
+  // Nobody near: the actor flies either way.
+  test::RandomActor actor(test::gatDesc(64, 3, 8, 8), 5);
+  const auto file = test::makeWeightFile(actor);
+  UavState s;
+  s.pos_m = {0.0f, 0.0f, 1.0f};
+  s.att_q = {1, 0, 0, 0};
+  auto fly = [&](ControllerMode mode, bool handover, const Vec3f& neighbour) {
+    FlightCoreConfig c;
+    c.uav_id = 1;
+    c.mode = mode;
+    c.safety_handover = handover;
+    FlightCore core;
+    EXPECT_EQ(core.init(c, file.data(), file.size()), Status::kOk);
+    core.setReference({1.0f, 0.0f, 1.0f}, {0.5f, 0.0f, 0.0f}, {});
+    NeighbourState n;
+    n.id = 3;
+    n.pos_m = neighbour;
+    EXPECT_TRUE(core.updateNeighbour(n, 0));
+    return core.step(s, 0);
+  };
+  ASSERT_TRUE(FlightCoreConfig{}.safety_handover);
+  const Vec3f ahead{0.15f, 0.0f, 1.0f}, far{-1.0f, -1.0f, 1.0f};
+  const StepOutput pid = fly(ControllerMode::kPid, true, ahead);
+  const StepOutput handed = fly(ControllerMode::kActor, true, ahead);
+  const StepOutput own = fly(ControllerMode::kActor, false, ahead);
+  ASSERT_NE(handed.flags & kStepSetpointFiltered, 0u);
+  EXPECT_NE(handed.flags & kStepSafetyHandover, 0u);
+  EXPECT_NE(handed.flags & kStepUsedPid, 0u);
+  EXPECT_EQ(handed.u, pid.u);
+  EXPECT_EQ(handed.neighbour_count, 1);
+  EXPECT_EQ(pid.flags & kStepSafetyHandover, 0u);  // PID mode: nothing to hand over
+  EXPECT_NE(own.flags & kStepSetpointFiltered, 0u);
+  EXPECT_EQ(own.flags & (kStepSafetyHandover | kStepUsedPid), 0u);
+  EXPECT_NE(own.u, pid.u);
+  const StepOutput clear = fly(ControllerMode::kActor, true, far);
+  EXPECT_EQ(clear.flags & (kStepSetpointFiltered | kStepSafetyHandover | kStepUsedPid), 0u);
+}
+
 TEST(FlightCoreSafety, NobodyNearLeavesTheReferenceUnchanged) {
   FlightCoreConfig c;
   c.mode = ControllerMode::kPid;

@@ -129,6 +129,9 @@ TEST(NoAlloc, FlightCoreInitAndStepInActorMode) {
   static FlightCore core;  // static: how the MCU adapter holds it
   FlightCoreConfig cfg;
   cfg.uav_id = 0;
+  // The neighbours below crowd the UAV, so the filter acts on most steps: without the
+  // handover the actor (not the PID) flies every one of them, which is the path under test.
+  cfg.safety_handover = false;
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   long n = 0;

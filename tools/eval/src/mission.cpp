@@ -83,6 +83,7 @@ class Flight {
     nc.mode = mc_.mode;
     nc.safety = mc_.safety;
     nc.safety.enabled = mc_.safety_filter;
+    nc.safety_handover = mc_.safety_handover;
     nc.transit = mc_.transit_params;
     nc.transit.enabled = mc_.transit;
     const std::vector<std::uint8_t>* w = mc_.weights;

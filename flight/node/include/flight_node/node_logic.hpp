@@ -45,6 +45,8 @@ struct NodeConfig {
   flight::TransitConfig transit{};
   /// The onboard safety filter in front of both controllers (safety_filter.hpp).
   flight::BvcConfig safety{};
+  /// Actor mode: the PID flies the steps on which the filter acts (FlightCoreConfig).
+  bool safety_handover = flight::FlightCoreConfig{}.safety_handover;
   float max_speed_m_s = 20.0f;       ///< states faster than this are rejected as corrupt
   uint32_t max_step_jump = 100000;   ///< a peer state this far behind ours is stale
   uint32_t max_future_steps = 1000;  ///< a peer state this far ahead of ours is rejected

@@ -47,7 +47,9 @@ struct MissionConfig {
   const std::vector<std::uint8_t>* weights = nullptr;  // .qw bytes; required for the actor
   bool safety_filter = true;   // --safety on|off: NodeConfig::safety.enabled
   flight::BvcConfig safety{};  // the filter's parameters (--safety-radius, --safety-horizon)
-  bool transit = true;         // --transit on|off: NodeConfig::transit.enabled
+  // --safety-handover on|off: NodeConfig::safety_handover (the PID flies filtered steps)
+  bool safety_handover = flight::FlightCoreConfig{}.safety_handover;
+  bool transit = true;  // --transit on|off: NodeConfig::transit.enabled
   // The transit's limits and profile (--transit-speed, --transit-accel, --transit-profile);
   // its `enabled` is ignored (`transit` above decides).
   flight::TransitConfig transit_params{};

@@ -32,6 +32,14 @@ struct FlightCoreConfig {
   // The onboard collision-avoidance filter in front of both controllers (on by default;
   // safety.enabled = false flies the reference unfiltered).
   BvcConfig safety{};
+  // Actor mode: a step on which the safety filter moves the setpoint is flown by the PID
+  // (runtime assurance, the simplex architecture: the learned controller flies while the
+  // plan keeps the swarm apart, the verified one wherever the filter has to act). The
+  // filter's braking margin assumes the PID's acceleration cap, and the actor never
+  // trained on a setpoint that the filter holds back: flying it, a retrained actor turned
+  // over once in 100 formation-20 starts (swarm_eval, filter on). kStepSafetyHandover marks
+  // such steps. false: the actor flies the filtered setpoint itself.
+  bool safety_handover = true;
   // (Actor mode: how the reference enters the observation, its goal lead and velocity
   // input, is the weight file's own ObservationConfig, what the actor was trained with.)
 };

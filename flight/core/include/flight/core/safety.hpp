@@ -29,6 +29,7 @@ enum StepFlag : uint32_t {
   kStepActionClamped = 1u << 4,      // final u was clamped
   kStepNeighbourRejected = 1u << 5,  // a neighbour update was non-finite / bad id
   kStepSetpointFiltered = 1u << 6,   // the safety filter moved the setpoint (BvcFilter)
+  kStepSafetyHandover = 1u << 7,     // actor mode: the filter acted, the PID flew (above)
 };
 
 }  // namespace flight
