@@ -14,6 +14,7 @@
 #include "eval/batch.hpp"
 #include "eval/scenario_override.hpp"
 #include "flight_node/node_logic.hpp"
+#include "flight_node/safety_options.hpp"
 #include "flight_node/transit_options.hpp"
 
 namespace {
@@ -39,11 +40,10 @@ int main(int argc, char** argv) {
       "swarm_eval: fly a scenario over a range of start seeds in-process (Simbody + "
       "the flight nodes' logic and flight core, the ground station's mission logic, no "
       "DDS) and write DIR/runs.csv and DIR/summary.json"};
-  std::string scenario_arg, controller = "pid", weights, seeds_arg, safety = "on", out_dir;
+  std::string scenario_arg, controller = "pid", weights, seeds_arg, out_dir;
   std::optional<int> uavs;
   std::optional<double> radius;
   bool trajectories = false;
-  flight::BvcConfig cfg_safety;
   app.add_option("--scenario", scenario_arg,
                  "built-in name (formation, line, rectangle, "
                  "node-loss, node-join) or YAML file")
@@ -53,47 +53,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--weights", weights, "actor weights (.qw); default: shipped PER-MADDPG-GAT");
   app.add_option("--uavs", uavs, "override the scenario's UAV count (random starts only)");
-  app.add_option("--radius", radius, "override the formation radius R [m]");
+  app.add_option("--radius", radius, "override the formation radius R [m]")
+      ->check(flight_node::finiteNumber());
   app.add_option("--seeds", seeds_arg,
                  "start seeds A-B (inclusive) or one seed A; default: the "
                  "scenario's seed. Seed S starts the UAVs where swarm_run --seed S does");
-  app.add_option("--safety", safety, "every node's onboard safety filter: on | off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  std::string handover = "on";
-  app.add_option("--safety-handover", handover,
-                 "actor mode: the PID flies every step on which the safety filter acts: on | off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  app.add_option("--safety-radius", cfg_safety.safety_radius_m,
-                 "safety filter: half the kept centre distance [m]")
-      ->check(CLI::Range(0.02, 1.0))
-      ->capture_default_str();
-  app.add_option("--safety-horizon", cfg_safety.horizon_s, "safety filter: horizon [s]")
-      ->check(CLI::Range(0.05, 5.0))
-      ->capture_default_str();
-  app.add_option("--safety-certified-clearance", cfg_safety.certified_clearance_m,
-                 "safety filter: a neighbour whose planned reference stays this far from ours, "
-                 "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
-      ->check(CLI::Range(0.0, 5.0))
-      ->capture_default_str();
-  app.add_option("--safety-certificate-lag", cfg_safety.certificate_max_lag_steps,
-                 "safety filter: a certificate may take both tracking errors against the plan "
-                 "delayed by up to this many control steps; 0: the plan as it is")
-      ->check(CLI::Range(0u, flight::kMaxCertificateLagSteps))
-      ->capture_default_str();
-  app.add_option("--safety-sidestep", cfg_safety.sidestep_threshold_m,
-                 "safety filter: wall distance that starts the sidestep [m]")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--safety-downwash", cfg_safety.downwash_z_stretch,
-                 "safety filter: vertical stretch of the keep-out ellipsoid (1 = a sphere)")
-      ->check(CLI::Range(1.0, 5.0))
-      ->capture_default_str();
-  app.add_option("--safety-brake", cfg_safety.brake_accel_m_s2,
-                 "safety filter: braking deceleration the margin assumes [m/s^2]")
-      ->check(CLI::Range(0.1, 1e6))
-      ->capture_default_str();
+  flight_node::SafetyOptions safety_options;
+  safety_options.add(app);
   std::string transit = "on";
   app.add_option("--transit", transit, "every node's synchronised transit to its slot: on | off")
       ->check(CLI::IsMember({"on", "off"}))
@@ -122,10 +88,10 @@ int main(int argc, char** argv) {
   cfg.trajectories = trajectories;
   cfg.mission.mode =
       controller == "pid" ? flight::ControllerMode::kPid : flight::ControllerMode::kActor;
-  cfg.mission.safety_filter = safety == "on";
-  cfg.mission.safety_handover = handover == "on";
+  cfg.mission.safety_filter = safety_options.enabled();
+  cfg.mission.safety_handover = safety_options.handover();
   cfg.mission.transit = transit == "on";
-  cfg.mission.safety = cfg_safety;
+  cfg.mission.safety = safety_options.config();
   cfg.mission.transit_params = transit_options.resolve();
   std::vector<std::uint8_t> weight_bytes;
   if (controller == "actor") {
@@ -157,7 +123,7 @@ int main(int argc, char** argv) {
                "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, transit %s, "
                "seeds %llu-%llu -> %s\n",
                cfg.scenario.name.c_str(), cfg.scenario.uavs, cfg.scenario.radius_m,
-               controller.c_str(), safety.c_str(), transit.c_str(),
+               controller.c_str(), safety_options.enabled() ? "on" : "off", transit.c_str(),
                static_cast<unsigned long long>(cfg.seeds.first),
                static_cast<unsigned long long>(cfg.seeds.last), out_dir.c_str());
   using Clock = std::chrono::steady_clock;

@@ -442,7 +442,8 @@ Status parseWeightFile(const uint8_t* data, size_t size, QuantisedActor* actor,
   for (size_t i = 0; i < 4; ++i) {
     if (data[kOffMagic + i] != kWeightMagic[i]) return Status::kBadMagic;
   }
-  // v1 (no history, ReLU) still loads: docs/design.md#weight-file.
+  // v2 (absolute input, 0.3 s lead) and v1 (also no history, ReLU) still load:
+  // docs/design.md#weight-file.
   const uint32_t version = getU32(data + kOffVersion);
   if (version < kWeightFormatVersionV1 || version > kWeightFormatVersion) {
     return Status::kBadVersion;

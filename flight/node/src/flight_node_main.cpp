@@ -28,6 +28,7 @@
 
 #include "flight_node/comms_watchdog.hpp"
 #include "flight_node/node_logic.hpp"
+#include "flight_node/safety_options.hpp"
 #include "flight_node/transit_options.hpp"
 #include "flight_node/transport_faults.hpp"
 #include "swarm_dds/bus.hpp"
@@ -168,42 +169,21 @@ int main(int argc, char** argv) {
                "fly straight to the slot after an assignment (no synchronised transit)");
   flight_node::TransitOptions transit_options;
   transit_options.add(app);
-  std::string safety = "on";
-  app.add_option("--safety", safety, "onboard safety filter (buffered Voronoi cell): on | off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  std::string handover = "on";
-  app.add_option("--safety-handover", handover,
-                 "actor mode: the PID flies every step on which the safety filter acts: on | off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  app.add_option("--safety-radius", cfg.safety.safety_radius_m,
-                 "safety filter: half the kept centre distance [m]")
-      ->check(CLI::Range(0.02, 1.0))
-      ->capture_default_str();
-  app.add_option("--safety-horizon", cfg.safety.horizon_s, "safety filter: horizon [s]")
-      ->check(CLI::Range(0.05, 5.0))
-      ->capture_default_str();
-  app.add_option("--safety-certified-clearance", cfg.safety.certified_clearance_m,
-                 "safety filter: a neighbour whose planned reference stays this far from ours, "
-                 "less both tracking errors, gets no wall [m]; 0: every neighbour gets one")
-      ->check(CLI::Range(0.0, 5.0))
-      ->capture_default_str();
-  app.add_option("--safety-certificate-lag", cfg.safety.certificate_max_lag_steps,
-                 "safety filter: a certificate may take both tracking errors against the plan "
-                 "delayed by up to this many control steps; 0: the plan as it is")
-      ->check(CLI::Range(0u, flight::kMaxCertificateLagSteps))
-      ->capture_default_str();
+  flight_node::SafetyOptions safety_options;
+  safety_options.add(app);
   app.add_option("--state-loss", state_loss_pct,
                  "fault injection: drop this % of neighbour state messages")
+      ->check(flight_node::finiteNumber())
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--state-delay-ms", state_delay_ms,
                  "fault injection: deliver neighbour states this late (rounded to 10 ms steps)")
+      ->check(flight_node::finiteNumber())
       ->check(CLI::Range(0.0, 10000.0));
   double watchdog_s = 3.0;
   app.add_option("--comms-watchdog-s", watchdog_s,
                  "rebuild the DDS participant when no state of this UAV arrived for this long "
                  "after the first one (doubling while none arrives, up to 60 s); 0: off")
+      ->check(flight_node::finiteNumber())
       ->check(CLI::Range(0.0, 3600.0));
   std::string sched = "other";
   app.add_option("--sched", sched, swarm_dds::kSchedOptionHelp)->capture_default_str();
@@ -215,8 +195,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(3, 1023));
   app.add_flag("-v,--verbose", verbose, "print auction results and a summary");
   CLI11_PARSE(app, argc, argv);
-  cfg.safety.enabled = safety == "on";
-  cfg.safety_handover = handover == "on";
+  cfg.safety = safety_options.config();
+  cfg.safety_handover = safety_options.handover();
   // Before any thread exists: the DDS participant's threads inherit the policy.
   if (std::string error; !swarm_dds::applySchedPolicy(sched, error)) {
     std::fprintf(stderr, "flight_node %d: %s\n", id, error.c_str());
