@@ -265,6 +265,10 @@ uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
     return 0;
   const uint32_t lag_max =
       max_lag_steps < kMaxCertificateLagSteps ? max_lag_steps : kMaxCertificateLagSteps;
+  // Our error against the plan d steps back is the same for every peer: computed once per
+  // d, on first use (d < own_known).
+  float e_own[kMaxCertificateLagSteps + 1];
+  uint32_t own_known = 0;
   uint64_t mask = 0;
   for (int k = 0; k < agent.slotCount(); ++k) {
     const int32_t j = agent.slotOwner(k);
@@ -280,12 +284,14 @@ uint64_t certifiedNeighbours(const AuctionAgent& agent, const TransitPlan& plan,
     // The smallest delay first: the plan as it is, then ever older references.
     for (uint32_t d = 0; d <= lag_max && d <= static_cast<uint32_t>(heard); ++d) {
       const uint32_t at = static_cast<uint32_t>(heard) - d;
-      const float e_own =
-          std::sqrt(squaredDistance(own_pos, sampleTransit(plan, step - d, dt_s).pos_m));
+      for (; own_known <= d; ++own_known) {
+        e_own[own_known] =
+            std::sqrt(squaredDistance(own_pos, sampleTransit(plan, step - own_known, dt_s).pos_m));
+      }
       const float e_peer =
           std::sqrt(squaredDistance(heard_pos[j], sampleTransit(peer, at, dt_s).pos_m));
       const float clearance = remainingClearance(plan, peer.start_m, peer.goal_m, at, dt_s);
-      if (clearance - e_own - e_peer >= clearance_m) {
+      if (clearance - e_own[d] - e_peer >= clearance_m) {
         mask |= uint64_t{1} << j;
         break;
       }

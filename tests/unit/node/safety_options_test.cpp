@@ -4,20 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_parse.hpp"
+
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flight_node {
 namespace {
 
 SafetyOptions parse(std::vector<std::string> args) {
-  CLI::App app;
   SafetyOptions options;
-  options.add(app);
-  args.insert(args.begin(), "prog");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
-  app.parse(static_cast<int>(argv.size()), argv.data());
+  test::parseCli(&options, std::move(args));
   return options;
 }
 
@@ -47,8 +45,8 @@ TEST(SafetyOptions, AGivenOptionReplacesOnlyItsField) {
   want = flight::BvcConfig{};
   want.enabled = false;
   want.brake_accel_m_s2 = 3.0f;
-  const SafetyOptions o = parse({"--safety", "off", "--safety-brake", "3", "--safety-handover",
-                                 "off"});
+  const SafetyOptions o =
+      parse({"--safety", "off", "--safety-brake", "3", "--safety-handover", "off"});
   expectSame(o.config(), want);
   EXPECT_FALSE(o.enabled());
   EXPECT_FALSE(o.handover());

@@ -4,20 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include "cli_parse.hpp"
+
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flight_node {
 namespace {
 
 flight::TransitConfig parse(std::vector<std::string> args) {
-  CLI::App app;
   TransitOptions options;
-  options.add(app);
-  args.insert(args.begin(), "prog");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
-  app.parse(static_cast<int>(argv.size()), argv.data());
+  test::parseCli(&options, std::move(args));
   return options.resolve();
 }
 
