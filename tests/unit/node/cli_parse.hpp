@@ -1,7 +1,8 @@
 #pragma once
 // Parses `args` (without the program name) into an options object of flight_node's
-// (TransitOptions, SafetyOptions): add() to a fresh CLI::App, then parse. Throws
-// CLI::ParseError as the programs would exit on.
+// (TransitOptions, SafetyOptions): add() to `app`, then parse. Throws CLI::ParseError as the
+// programs would exit on. `app` must outlive the options' use (TransitOptions::resolve asks
+// its options whether they were given).
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -10,8 +11,7 @@
 namespace flight_node::test {
 
 template <class Options>
-void parseCli(Options* options, std::vector<std::string> args) {
-  CLI::App app;
+void parseCli(CLI::App& app, Options* options, std::vector<std::string> args) {
   options->add(app);
   args.insert(args.begin(), "prog");
   std::vector<const char*> argv;

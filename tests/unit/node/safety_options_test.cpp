@@ -14,8 +14,9 @@ namespace flight_node {
 namespace {
 
 SafetyOptions parse(std::vector<std::string> args) {
+  CLI::App app;
   SafetyOptions options;
-  test::parseCli(&options, std::move(args));
+  test::parseCli(app, &options, std::move(args));
   return options;
 }
 

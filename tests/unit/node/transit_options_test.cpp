@@ -14,8 +14,9 @@ namespace flight_node {
 namespace {
 
 flight::TransitConfig parse(std::vector<std::string> args) {
+  CLI::App app;
   TransitOptions options;
-  test::parseCli(&options, std::move(args));
+  test::parseCli(app, &options, std::move(args));
   return options.resolve();
 }
 
