@@ -1,5 +1,6 @@
 # sim/: the scenario library (sim/scenario, swarm_scenario: no Simbody), the Simbody swarm
 # model (library swarm_sim_lib) and the swarm_sim program.
+add_subdirectory(disturbance)
 add_subdirectory(scenario)
 
 add_library(swarm_sim_lib

@@ -37,6 +37,8 @@ class Server::Impl {
     seed_ = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : sc.seed;
     steps_ = o.steps > 0 ? o.steps : sc.steps;
     swarm_.reset(seed_, cfg);
+    sensor_.reset(cfg.disturbance, seed_, cfg.capacity);
+    seen_.assign(static_cast<std::size_t>(cfg.capacity), sim::UavState{});
     actions_.assign(static_cast<std::size_t>(cfg.capacity), sim::Action{});
     slots_.assign(static_cast<std::size_t>(cfg.capacity), -1);
     failed_pos_.assign(static_cast<std::size_t>(cfg.capacity), sim::Vec3{});
@@ -207,6 +209,7 @@ class Server::Impl {
         sim::Vec3 pos = e.add_pos_m;
         if (!swarm_.clearEntryPosition(0, &pos)) pos = e.add_pos_m;
         const int id = swarm_.addUav(0, pos);
+        sensor_.restart(id);
         appear(id, Clock::now());
         publishEvent(msg::EVENT_ADDED, id, pos, k);
         log("step %lld: UAV %d added at (%.2f, %.2f, %.2f)", k, id, pos[0], pos[1], pos[2]);
@@ -331,11 +334,20 @@ class Server::Impl {
     }
     const auto& states = swarm_.result().states;
     const int n = swarm_.capacity();
+    if (seen_step_ != k) {  // what the nodes are given: sensed once per step (noise, delay)
+      seen_step_ = k;
+      for (int id = 0; id < n; ++id) {
+        if (swarm_.alive(0, id)) {
+          seen_[static_cast<std::size_t>(id)] = sim::sensedUavState(
+              sensor_, id, states[static_cast<std::size_t>(id)], static_cast<std::uint64_t>(k));
+        }
+      }
+    }
     for (int i = 0; i < n; ++i) {
       const int id = (k % 2 == 0) ? i : n - 1 - i;
       if (!swarm_.alive(0, id)) continue;
       const bool lagging = !opt_.open_loop && table_.get(id).lagging;
-      fillWireState(state_msg_, states[static_cast<std::size_t>(id)], k,
+      fillWireState(state_msg_, seen_[static_cast<std::size_t>(id)], k,
                     lagging ? msg::UAV_LAGGING : msg::UAV_ALIVE);
       state_writer_->write(state_msg_);
     }
@@ -365,6 +377,7 @@ class Server::Impl {
       sim::Vec3 pos = failed_pos_[static_cast<std::size_t>(id)];
       if (!swarm_.clearEntryPosition(0, &pos)) continue;
       swarm_.readmitUav(0, id, pos);
+      sensor_.restart(id);
       suspended_[static_cast<std::size_t>(id)] = false;
       readmit_seen_[static_cast<std::size_t>(id)] = false;
       table_.readmit(id, Clock::now());
@@ -415,6 +428,9 @@ class Server::Impl {
   std::uint64_t seed_ = 0;
   long long steps_ = 0;
   sim::Swarm swarm_;
+  sim::StateSensor sensor_;          // the disturbance model's state noise and latency
+  std::vector<sim::UavState> seen_;  // this step's states as the nodes are given them
+  long long seen_step_ = -1;
   swarm_sim::CommandTable table_;
   std::vector<bool> existed_;
   std::vector<Clock::time_point> appeared_at_;

@@ -3,7 +3,7 @@
 # CSV reader (sim/csv_table.hpp). yaml-cpp and the flight core's headers (frames.hpp: the
 # map; formation.hpp: the formation shape), so the programs that only read a scenario or a
 # run (swarm_run, swarm_ground, swarm_plot, the metrics) stay free of the physics.
-set(_scenario_names formation line rectangle node-loss node-join)
+set(_scenario_names formation line rectangle node-loss node-join layers)
 set(_scenario_files)
 foreach(n IN LISTS _scenario_names)
   list(APPEND _scenario_files ${PROJECT_SOURCE_DIR}/configs/scenarios/${n}.yaml)
@@ -23,9 +23,9 @@ add_library(swarm_yaml INTERFACE)
 target_include_directories(swarm_yaml INTERFACE include)
 target_link_libraries(swarm_yaml INTERFACE yaml-cpp)
 
-add_library(swarm_scenario STATIC src/scenario.cpp src/csv_table.cpp ${_gen})
+add_library(swarm_scenario STATIC src/scenario.cpp src/disturbance_yaml.cpp src/csv_table.cpp ${_gen})
 target_include_directories(swarm_scenario
   PUBLIC include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
-target_link_libraries(swarm_scenario PUBLIC flight_core swarm_yaml)
+target_link_libraries(swarm_scenario PUBLIC flight_core swarm_yaml swarm_disturbance)
 swarm_warnings(swarm_scenario)

@@ -9,6 +9,7 @@ SimConfig simConfigFor(const Scenario& scenario, SimConfig base) {
   base.uavs = scenario.uavs;
   base.start_pos_m = scenario.start_m;
   base.capacity = std::max(base.capacity, scenario.uavs + scenario.addCount());
+  base.disturbance = scenario.disturbances;  // its battery_sag_steps: the scenario's steps
   return base;
 }
 

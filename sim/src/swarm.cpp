@@ -71,6 +71,13 @@ struct RotorSlot {
   double omega0_rad_s[flight::kRotorCount] = {};  // rotor speed at the start of the step
   double cmd_rad_s[flight::kRotorCount] = {};     // commanded speed (zero-order hold)
   double ext_force_N[3] = {};                     // external force, world frame
+  // The disturbance model's part (ForceData::disturbed only; nominal values otherwise).
+  double rotor_scale = 1.0;  // thrust and yaw reaction: airframe kf x battery sag
+  double inv_mass_scale = 1.0;  // every force but gravity and every torque / mass scale
+  double drag_scale = 1.0;
+  double inv_tau_1_s = 0.0;  // this airframe's rotor lag (0: none)
+  double downwash_N = 0.0;   // world z, from the UAVs above, held over the step
+  double dist_force_N[3] = {};  // the model's constant random force, world frame
 };
 
 struct ForceData {
@@ -87,6 +94,12 @@ struct ForceData {
   double ground_k_N_m = 0.0;
   double ground_c_N_s_m = 0.0;
   double ground_friction_N_s_m = 0.0;
+  // The disturbance model (sim/disturbance.hpp) is on: calcForce takes its own branch, so the
+  // nominal branch stays the nominal arithmetic, bit for bit.
+  bool disturbed = false;
+  bool ground_effect = false;
+  int capacity = 1;                              // slots per group (slot / capacity = group)
+  std::vector<std::array<double, 3>> air_m_s;   // per group: wind + gust over the step
 };
 
 namespace {
@@ -103,12 +116,16 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector_<SimTK::Vec3>& /*particle_forces*/,
                  SimTK::Vector& /*mobility_forces*/) const override {
     const ForceData& d = data_;
-    const double decay =
-        d.inv_tau_1_s > 0.0 ? std::exp(-(state.getTime() - d.step_start_s) * d.inv_tau_1_s) : 0.0;
+    const double t_step = state.getTime() - d.step_start_s;
+    const double decay = d.inv_tau_1_s > 0.0 ? std::exp(-t_step * d.inv_tau_1_s) : 0.0;
     const std::size_t n = d.slot.size();
     for (std::size_t i = 0; i < n; ++i) {
       const RotorSlot& rs = d.slot[i];
       if (!rs.active) continue;
+      if (d.disturbed) {
+        calcDisturbedForce(state, i, t_step, body_forces);
+        continue;
+      }
       const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(d.body[i]);
       const SimTK::Rotation& r_gb = mb.getBodyRotation(state);
       const SimTK::Vec3& p = mb.getBodyOriginLocation(state);
@@ -138,6 +155,52 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
       }
       body_forces[d.body[i]] += SimTK::SpatialVec(torque_G, force_G);
     }
+  }
+
+  // The same force with the disturbance model's effects: airframe scales, battery sag,
+  // ground effect on the thrust, drag against the air (wind + gust), downwash, the model's
+  // constant force; a heavier airframe (mass scale s) is the nominal body with every force
+  // but gravity, and every torque, divided by s (uniform scaling: inertia scales with mass).
+  void calcDisturbedForce(const SimTK::State& state, std::size_t i, double t_step,
+                          SimTK::Vector_<SimTK::SpatialVec>& body_forces) const {
+    const ForceData& d = data_;
+    const RotorSlot& rs = d.slot[i];
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(d.body[i]);
+    const SimTK::Rotation& r_gb = mb.getBodyRotation(state);
+    const SimTK::Vec3& p = mb.getBodyOriginLocation(state);
+    const SimTK::Vec3& v = mb.getBodyOriginVelocity(state);
+    const double decay = rs.inv_tau_1_s > 0.0 ? std::exp(-t_step * rs.inv_tau_1_s) : 0.0;
+    double thrust_N = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+    for (int k = 0; k < flight::kRotorCount; ++k) {
+      const double om = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
+      const double om2 = om * om;
+      const double t_k = d.kf_N_s2 * om2;
+      thrust_N += t_k;
+      tx += d.arm_m * rotorDir(flight::kRotorYSign[k]) * t_k;
+      ty -= d.arm_m * rotorDir(flight::kRotorXSign[k]) * t_k;
+      tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
+    }
+    const double ge = d.ground_effect ? groundEffectRatio(p[2]) : 1.0;
+    const double f_thrust = rs.rotor_scale * ge;
+    const SimTK::Vec3 torque_G =
+        (r_gb * SimTK::Vec3(f_thrust * tx, f_thrust * ty, rs.rotor_scale * tz)) *
+        rs.inv_mass_scale;
+    SimTK::Vec3 force_G = r_gb.z() * (thrust_N * f_thrust);
+    const std::array<double, 3>& air = d.air_m_s[i / static_cast<std::size_t>(d.capacity)];
+    for (int a = 0; a < 3; ++a) {
+      force_G[a] += rs.ext_force_N[a] + rs.dist_force_N[a] -
+                    rs.drag_scale * d.drag_N_s_per_m[a] * (v[a] - air[a]);
+    }
+    force_G[2] += rs.downwash_N;
+    if (p[2] < 0.0) {
+      const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
+      if (fn > 0.0) force_G[2] += fn;
+      force_G[0] -= d.ground_friction_N_s_m * v[0];
+      force_G[1] -= d.ground_friction_N_s_m * v[1];
+    }
+    force_G *= rs.inv_mass_scale;
+    force_G[2] -= d.mass_kg * d.gravity_m_s2;
+    body_forces[d.body[i]] += SimTK::SpatialVec(torque_G, force_G);
   }
 
   SimTK::Real calcPotentialEnergy(const SimTK::State& /*state*/) const override { return 0.0; }
@@ -175,7 +238,15 @@ struct Swarm::Impl {
   std::vector<int> dead_scratch;        // slots to park after a step's checks (reused)
   long long integrator_steps = 0;       // internal steps since the last reset()
   long long integrator_steps_base = 0;  // Simbody's running count at that reset()
+  // The disturbance model: per slot the airframe drawn at placement, per group the seed
+  // of its last reset and its gust.
+  std::vector<AirframeScales> airframe;
+  std::vector<std::uint64_t> group_seed;
+  std::vector<DrydenGust> gust;
   Impl() = default;
+
+  void applyAirframe(const SimConfig& config, int sl, std::uint64_t step);
+  void updateDisturbances(const SimConfig& config, const StepResult& result);
 
   // Swarm::step's parts (below it).
   void latchCommands(const SimConfig& config, const Action* actions, StepResult& result);
@@ -219,6 +290,11 @@ void validate(const SimConfig& c) {
   }
   if (!(c.min_separation_m >= 0.0)) bad("min_separation_m must be >= 0");
   if (!(c.quad.mass_kg > 0.0 && c.quad.kf_N_per_rpm2 > 0.0)) bad("quad mass and kf must be > 0");
+  try {
+    validateDisturbances(c.disturbance);
+  } catch (const std::invalid_argument& e) {
+    bad(e.what());
+  }
 }
 
 }  // namespace
@@ -332,6 +408,13 @@ void Swarm::reset(std::uint64_t seed, const SimConfig& config) {
   d.ground_k_N_m = q.mass_kg * g / kGroundStaticCompression_m;
   d.ground_c_N_s_m = 2.0 * std::sqrt(d.ground_k_N_m * q.mass_kg);
   d.ground_friction_N_s_m = kGroundFrictionPerMass_1_s * q.mass_kg;
+  d.disturbed = config.disturbance.physics();
+  d.ground_effect = config.disturbance.ground_effect;
+  d.capacity = config.capacity;
+  d.air_m_s.assign(static_cast<std::size_t>(config.groups), config.disturbance.wind_m_s);
+  m.airframe.assign(static_cast<std::size_t>(config.groups * config.capacity), AirframeScales{});
+  m.group_seed.assign(static_cast<std::size_t>(config.groups), seed);
+  m.gust.assign(static_cast<std::size_t>(config.groups), DrydenGust{});
   m.pending.clear();
   for (int grp = 0; grp < config.groups; ++grp) resetGroup(grp, seed);
   m.integrator_steps = 0;
@@ -356,6 +439,7 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
   Impl& m = *impl_;
   SimTK::State& s = m.integ->updAdvancedState();
   const int cap = config_.capacity;
+  const auto gi = static_cast<std::size_t>(group);
   // Positions first (may throw) so a failure leaves the group untouched.
   std::vector<Vec3> pos(config_.uavs);
   if (!config_.start_pos_m.empty()) {
@@ -415,6 +499,99 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
   m.next_id[group] = config_.uavs;
   result_.step[group] = 0;
   result_.time_s[group] = 0.0;
+  m.group_seed[gi] = seed;
+  const DisturbanceConfig& dc = config_.disturbance;
+  m.gust[gi].reset(dc.turbulence_sigma_m_s, dc.turbulence_length_m, dc.wind_m_s, groupSeed(seed, group));
+  m.data.air_m_s[gi] = dc.wind_m_s;
+  for (int id = 0; id < config_.uavs; ++id) m.applyAirframe(config_, slot(group, id), 0);
+}
+
+// The airframe of slot sl (drawn from its group's seed and its id) into its rotor slot.
+void Swarm::Impl::applyAirframe(const SimConfig& config, int sl, std::uint64_t step) {
+  const int cap = config.capacity;
+  const int g = sl / cap;
+  const AirframeScales a =
+      drawAirframe(config.disturbance, group_seed[static_cast<std::size_t>(g)], g, sl % cap);
+  airframe[static_cast<std::size_t>(sl)] = a;
+  RotorSlot& rs = data.slot[static_cast<std::size_t>(sl)];
+  rs.rotor_scale = a.thrust * batteryThrustScale(config.disturbance, static_cast<long long>(step));
+  rs.inv_mass_scale = 1.0 / a.mass;
+  rs.drag_scale = a.drag;
+  const double tau = config.quad.motor_tau_s * a.motor_tau;
+  rs.inv_tau_1_s = (config.motor_lag && tau > 0.0) ? 1.0 / tau : 0.0;
+  rs.downwash_N = 0.0;
+  for (int k = 0; k < 3; ++k) rs.dist_force_N[k] = a.force_N[static_cast<std::size_t>(k)];
+}
+
+// Before a step: battery sag, the air each group flies in (wind + its gust, which then
+// advances), and the downwash on every live UAV from the live UAVs above it (from the
+// states at the start of the step, held over it).
+void Swarm::Impl::updateDisturbances(const SimConfig& config, const StepResult& result) {
+  const DisturbanceConfig& dc = config.disturbance;
+  const int cap = config.capacity;
+  const double g = config.quad.gravity_m_s2;
+  for (int grp = 0; grp < config.groups; ++grp) {
+    const auto gi = static_cast<std::size_t>(grp);
+    const Vec3& gust_v = gust[gi].velocity();
+    for (int a = 0; a < 3; ++a) data.air_m_s[gi][a] = dc.wind_m_s[a] + gust_v[a];
+    gust[gi].step(flight::kControlDt_s);
+    const double battery = batteryThrustScale(dc, static_cast<long long>(result.step[gi]));
+    const int base = grp * cap;
+    for (int i = 0; i < cap; ++i) {
+      const int si = base + i;
+      if (!alive[si]) continue;
+      RotorSlot& rs = data.slot[static_cast<std::size_t>(si)];
+      rs.rotor_scale = airframe[static_cast<std::size_t>(si)].thrust * battery;
+      rs.downwash_N = 0.0;
+      if (!dc.downwash) continue;
+      const Vec3& pi = result.states[static_cast<std::size_t>(si)].pos_m;
+      for (int j = 0; j < cap; ++j) {
+        const int sj = base + j;
+        if (j == i || !alive[sj]) continue;
+        const Vec3& pj = result.states[static_cast<std::size_t>(sj)].pos_m;
+        const double dxy = std::hypot(pj[0] - pi[0], pj[1] - pi[1]);
+        rs.downwash_N += downwashForce_N(
+            pj[2] - pi[2], dxy, config.quad.mass_kg * airframe[static_cast<std::size_t>(sj)].mass, g);
+      }
+    }
+  }
+}
+
+UavState sensedUavState(StateSensor& sensor, int slot, const UavState& s, std::uint64_t step) {
+  if (!sensor.active()) return s;
+  SensedState k;
+  k.pos_m = s.pos_m;
+  k.vel_m_s = s.vel_m_s;
+  k.quat_wxyz = s.quat_wxyz;
+  k.roll_rad = s.roll_rad;
+  k.pitch_rad = s.pitch_rad;
+  k.yaw_rad = s.yaw_rad;
+  k.omega_rad_s = s.omega_rad_s;
+  const SensedState o = sensor.sense(slot, k, step);
+  UavState out = s;
+  out.pos_m = o.pos_m;
+  out.vel_m_s = o.vel_m_s;
+  out.quat_wxyz = o.quat_wxyz;
+  out.roll_rad = o.roll_rad;
+  out.pitch_rad = o.pitch_rad;
+  out.yaw_rad = o.yaw_rad;
+  out.omega_rad_s = o.omega_rad_s;
+  return out;
+}
+
+const AirframeScales& Swarm::airframe(int group, int id) const {
+  if (!impl_ || group < 0 || group >= config_.groups || id < 0 || id >= config_.capacity) {
+    throw std::invalid_argument("airframe: UAV " + std::to_string(id) + " of group " +
+                                std::to_string(group) + " out of range");
+  }
+  return impl_->airframe[static_cast<std::size_t>(slot(group, id))];
+}
+
+Vec3 Swarm::airVelocity(int group) const {
+  if (!impl_ || group < 0 || group >= config_.groups) {
+    throw std::invalid_argument("airVelocity: group " + std::to_string(group) + " out of range");
+  }
+  return impl_->data.air_m_s[static_cast<std::size_t>(group)];
 }
 
 namespace {
@@ -529,6 +706,7 @@ void Swarm::placeUav(int group, int id, const Vec3& pos_m) {
   }
   m.alive[sl] = 1;
   m.prev_vz_m_s[sl] = 0.0;
+  m.applyAirframe(config_, sl, result_.step[group]);
   SimEvent e;
   e.kind = EventKind::kAdded;
   e.group = group;
@@ -629,6 +807,7 @@ const StepResult& Swarm::step(const Action* actions, std::size_t count) {
   for (const SimEvent& e : m.pending) result_.events.push_back(e);
   m.pending.clear();
   m.latchCommands(config_, actions, result_);
+  if (m.data.disturbed) m.updateDisturbances(config_, result_);
   m.integrateControlInterval();
   m.readStates(config_, result_);
   for (int grp = 0; grp < config_.groups; ++grp) {
@@ -722,8 +901,11 @@ void Swarm::Impl::readStates(const SimConfig& config, StepResult& result) {
     if (yaw <= -M_PI) yaw = M_PI;  // keep yaw in (-pi, pi]
     st.yaw_rad = yaw;
     const RotorSlot& rs = data.slot[sl];
+    const double decay_sl =
+        !data.disturbed ? decay
+                        : (rs.inv_tau_1_s > 0.0 ? std::exp(-dt * rs.inv_tau_1_s) : 0.0);
     for (int k = 0; k < flight::kRotorCount; ++k) {
-      st.rotor_rad_s[k] = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
+      st.rotor_rad_s[k] = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay_sl;
     }
   }
 }

@@ -15,8 +15,8 @@ msg::FormationCommand GroundLogic::nextMission() {
   const auto& p = sc_.waypoints[wp_].pos_m;
   f.target_m({p[0], p[1], p[2]});
   f.waypoint_index(static_cast<uint16_t>(wp_));
-  f.shape(flight_node::shapeToWire(sc_.shape));
-  f.radius_m(sc_.radius_m);
+  flight_node::formationToWire(sc_.formation(), &f);
+  f.radius_m(sc_.radius_m);  // the scenario's double, not the core's float
   f.land(false);
   return f;
 }

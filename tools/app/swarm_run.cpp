@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   bool video = false, no_plots = false;
   app.add_option("--scenario", o.scenario_arg,
                  "built-in name (formation, line, rectangle, "
-                 "node-loss, node-join) or YAML file")
+                 "node-loss, node-join, layers) or YAML file")
       ->capture_default_str();
   app.add_option("--controller", o.controller, "pid | actor")
       ->check(CLI::IsMember({"pid", "actor"}))

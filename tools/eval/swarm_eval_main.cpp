@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "eval/batch.hpp"
+#include "eval/disturbance_options.hpp"
 #include "eval/scenario_override.hpp"
 #include "flight_node/node_logic.hpp"
 #include "flight_node/safety_options.hpp"
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   bool trajectories = false;
   app.add_option("--scenario", scenario_arg,
                  "built-in name (formation, line, rectangle, "
-                 "node-loss, node-join) or YAML file")
+                 "node-loss, node-join, layers) or YAML file")
       ->required();
   app.add_option("--controller", controller, "pid | actor")
       ->check(CLI::IsMember({"pid", "actor"}))
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   flight_node::TransitOptions transit_options;
   transit_options.add(app);
+  eval::DisturbanceOptions disturbance_options;
+  disturbance_options.add(app);
   app.add_option("--out", out_dir, "output directory")->required();
   app.add_flag("--trajectories", trajectories,
                "also write DIR/trajectories/seed_S.csv (trajectory.csv format) for every seed");
@@ -76,7 +79,10 @@ int main(int argc, char** argv) {
 
   eval::BatchConfig cfg;
   try {
-    cfg.scenario = eval::overrideScenario(sim::loadScenario(scenario_arg), uavs, radius);
+    const sim::Scenario base = sim::loadScenario(scenario_arg);
+    std::optional<sim::DisturbanceConfig> dist;
+    if (disturbance_options.given()) dist = disturbance_options.apply(base.disturbances);
+    cfg.scenario = eval::overrideScenario(base, uavs, radius, dist);
     eval::checkScenario(cfg.scenario);
     cfg.seeds = seeds_arg.empty() ? eval::SeedRange{cfg.scenario.seed, cfg.scenario.seed}
                                   : eval::parseSeedRange(seeds_arg);
@@ -121,9 +127,10 @@ int main(int argc, char** argv) {
   const std::uint64_t total = cfg.seeds.count();
   std::fprintf(stderr,
                "swarm_eval: %s, %d UAVs, R %.3g m, %s, safety filter %s, transit %s, "
-               "seeds %llu-%llu -> %s\n",
+               "disturbances %s, seeds %llu-%llu -> %s\n",
                cfg.scenario.name.c_str(), cfg.scenario.uavs, cfg.scenario.radius_m,
                controller.c_str(), safety_options.enabled() ? "on" : "off", transit.c_str(),
+               cfg.scenario.disturbances.any() ? "on" : "off",
                static_cast<unsigned long long>(cfg.seeds.first),
                static_cast<unsigned long long>(cfg.seeds.last), out_dir.c_str());
   using Clock = std::chrono::steady_clock;

@@ -23,6 +23,7 @@ add_library(swarm_plot_lib STATIC
   src/axes.cpp
   src/training_figure.cpp
   src/error_figure.cpp
+  src/levels_figure.cpp
   src/trajectory_figure.cpp
   src/run_video.cpp
   src/image_io.cpp)

@@ -15,9 +15,15 @@ Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, S
       !(spec.size_m > 0.0f) || !isFinite(spec.heading_rad)) {
     return Status::kInvalidArgument;
   }
+  if (spec.shape == FormationShape::kLayers &&
+      (spec.layer_count < 1 || spec.layer_count > kMaxLayerCount ||
+       !isFinite(spec.layer_spacing_m) || !(spec.layer_spacing_m > 0.0f) ||
+       !(spec.size_m > 0.5f * static_cast<float>(spec.layer_count - 1) * spec.layer_spacing_m))) {
+    return Status::kInvalidArgument;
+  }
   if (!isFinite(centre_m)) return Status::kNonFiniteInput;
   // Build in the shape frame (x along the heading, y to its left), centred, then rotate.
-  std::array<float, kMaxAgents> lx{}, ly{};
+  std::array<float, kMaxAgents> lx{}, ly{}, lz{};
   const float s = spec.size_m;
   switch (spec.shape) {
     case FormationShape::kPolygon:
@@ -51,34 +57,60 @@ Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, S
       }
       break;
     }
+    case FormationShape::kLayers: {
+      // Layer j (lowest first) holds n / L slots, one more for j < n % L; a polygon of
+      // circumradius sqrt(s^2 - h_j^2) at h_j, so every slot is s from the centre.
+      const int layers = spec.layer_count < n ? spec.layer_count : n;
+      int k = 0;
+      for (int j = 0; j < layers; ++j) {
+        const int m = n / layers + (j < n % layers ? 1 : 0);
+        const float h =
+            (static_cast<float>(j) - 0.5f * static_cast<float>(layers - 1)) * spec.layer_spacing_m;
+        const float r = std::sqrt(s * s - h * h);
+        for (int i = 0; i < m; ++i, ++k) {
+          const float a = 2.0f * kPi * static_cast<float>(i) / static_cast<float>(m);
+          lx[k] = r * std::cos(a);
+          ly[k] = r * std::sin(a);
+          lz[k] = h;
+        }
+      }
+      break;
+    }
     default:
       return Status::kInvalidArgument;
   }
   if (spec.shape != FormationShape::kPolygon) {
     // Put the centroid on the centre so E and "centre" mean the same for every shape.
-    float mx = 0.0f, my = 0.0f;
+    float mx = 0.0f, my = 0.0f, mz = 0.0f;
     for (int k = 0; k < n; ++k) {
       mx += lx[k];
       my += ly[k];
+      mz += lz[k];
     }
     mx /= static_cast<float>(n);
     my /= static_cast<float>(n);
+    mz /= static_cast<float>(n);
     for (int k = 0; k < n; ++k) {
       lx[k] -= mx;
       ly[k] -= my;
+      lz[k] -= mz;
     }
   }
   const float ch = std::cos(spec.heading_rad), sh = std::sin(spec.heading_rad);
   for (int k = 0; k < n; ++k) {
     (*slots)[k] = {centre_m[0] + ch * lx[k] - sh * ly[k], centre_m[1] + sh * lx[k] + ch * ly[k],
-                   centre_m[2]};
+                   centre_m[2] + lz[k]};
   }
   return Status::kOk;
 }
 
 float formationRadius(const FormationSpec& spec, int n) {
   if (n <= 1) return 0.0f;
-  if (spec.shape == FormationShape::kPolygon) return spec.size_m;
+  // Polygons, and layers whose slots all lie on the sphere of radius size_m (exactly so when
+  // every layer holds the same count, so that the slots' centroid is the centre).
+  if (spec.shape == FormationShape::kPolygon || spec.shape == FormationShape::kLayers) {
+    return spec.size_m;
+  }
   // Other shapes have no single radius; E is defined for the polygon (paper Eq. 10).
   return 0.0f;
 }

@@ -283,7 +283,7 @@ bool NodeLogic::onBid(const msg::AuctionBid& b) {
 bool NodeLogic::onMission(const msg::FormationCommand& m) {
   const auto& t = m.target_m();
   flight::FormationSpec spec;
-  const bool ok = shapeFromWire(m.shape(), &spec.shape) == flight::Status::kOk && finite3(t) &&
+  const bool ok = formationFromWire(m, &spec) == flight::Status::kOk && finite3(t) &&
                   std::fabs(t[0]) <= flight::kMapHalfWidth_m &&
                   std::fabs(t[1]) <= flight::kMapHalfWidth_m && t[2] > 0.0 &&
                   t[2] <= flight::kMapHeight_m && std::isfinite(m.radius_m()) &&
@@ -294,11 +294,12 @@ bool NodeLogic::onMission(const msg::FormationCommand& m) {
   }
   if (have_mission_ && m.seq() <= mission_seq_) return true;  // old or repeated
   ++counters_.missions;
-  spec.size_m = static_cast<float>(m.radius_m());
   // A new shape, size or waypoint re-assigns the slots, so that the transit to them starts
   // from a shared plan (transit.hpp); without the transit a waypoint only moves the slots.
   const flight::Vec3f new_target = toVec3f(t);
   if (!have_mission_ || spec.shape != formation_.shape || spec.size_m != formation_.size_m ||
+      spec.layer_spacing_m != formation_.layer_spacing_m ||
+      spec.layer_count != formation_.layer_count ||
       (config_.transit.enabled && new_target != target_))
     formation_changed_ = true;
   formation_ = spec;

@@ -37,6 +37,7 @@
 
 #include "flight/core/frames.hpp"
 #include "flight/core/safety_filter.hpp"
+#include "sim/disturbance.hpp"
 #include "sim/quad_params.hpp"
 #include "sim/vec3.hpp"
 
@@ -78,6 +79,13 @@ struct SimConfig {
   double collision_distance_m = flight::kCollisionDistance_m;  // both crash when closer
   bool detect_collisions = true;
   bool detect_crashes = true;
+
+  // The world that pushes back (sim/disturbance.hpp): downwash, ground effect, wind and
+  // turbulence, airframe mismatch per UAV, the random constant force and battery sag act
+  // in the rotor force. Off by default: then every step is the nominal arithmetic, bit for
+  // bit. (Its state noise and delay are StateSensor's, applied by whoever hands the state
+  // to a controller.) Draws are keyed by the reset seed, the group and the UAV id.
+  DisturbanceConfig disturbance{};
 };
 
 struct UavState {
@@ -124,6 +132,12 @@ struct StepResult {
 // the step a UAV is raised by until it has it.
 constexpr double kEntryClearance_m = 0.3;
 constexpr double kEntryRaise_m = 0.3;
+
+// What a controller is given of UAV state s at control step `step`: its kinematics
+// (position, velocity, attitude, rates) through `sensor` (the disturbance model's noise
+// and latency); everything else (id, alive, rotors, command) as it is. With an inactive
+// sensor, s itself.
+UavState sensedUavState(StateSensor& sensor, int slot, const UavState& s, std::uint64_t step);
 
 class Swarm {
  public:
@@ -175,6 +189,10 @@ class Swarm {
   // Constant external force on a live UAV (world frame, N; e.g. a disturbance), held until
   // set again; placing, re-spawning or parking the UAV clears it.
   void setExternalForce(int group, int id, const Vec3& force_N);
+  // The airframe a UAV flies with (the nominal one unless disturbance draws a mismatch),
+  // and the air velocity a group's UAVs fly in at the current step (steady wind + gust).
+  const AirframeScales& airframe(int group, int id) const;
+  Vec3 airVelocity(int group) const;
   const StepResult& result() const { return result_; }
   const SimConfig& config() const { return config_; }
   int groups() const { return config_.groups; }

@@ -10,6 +10,7 @@
 
 #include "builtin_scenarios.hpp"
 #include "flight/core/frames.hpp"
+#include "sim/disturbance_yaml.hpp"
 #include "sim/yaml_util.hpp"
 
 namespace sim {
@@ -26,19 +27,31 @@ const char* toString(FormationShape shape) {
       return "v";
     case FormationShape::kGrid:
       return "grid";
+    case FormationShape::kLayers:
+      return "layers";
   }
   return "unknown";
 }
 
 bool shapeFromName(const std::string& name, FormationShape* shape) {
   for (const FormationShape s : {FormationShape::kPolygon, FormationShape::kLine,
-                                 FormationShape::kV, FormationShape::kGrid}) {
+                                 FormationShape::kV, FormationShape::kGrid,
+                                 FormationShape::kLayers}) {
     if (name == toString(s)) {
       *shape = s;
       return true;
     }
   }
   return false;
+}
+
+flight::FormationSpec Scenario::formation() const {
+  flight::FormationSpec f;
+  f.shape = shape;
+  f.size_m = static_cast<float>(radius_m);
+  f.layer_spacing_m = static_cast<float>(layer_spacing_m);
+  f.layer_count = layer_count;
+  return f;
 }
 
 int Scenario::addCount() const {
@@ -81,8 +94,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   }
   if (!root || root.IsNull()) throw std::runtime_error(source + ": empty scenario");
   detail::YamlReader r(source, root);
-  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "steps", "waypoints", "reach_m",
-               "events"});
+  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "layer_spacing_m",
+               "layer_count", "steps", "waypoints", "reach_m", "events", "disturbances"});
   Scenario s;
   s.name = r.has("name") ? r.string("name") : stemOf(source);
   if (s.name.empty()) r.fail("name", "must not be empty");
@@ -102,10 +115,22 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   if (r.has("shape")) {
     const std::string shape = r.string("shape");
     if (!shapeFromName(shape, &s.shape)) {
-      r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid)");
+      r.fail("shape", "unknown shape '" + shape + "' (polygon, line, v, grid, layers)");
     }
   }
   s.radius_m = r.number("radius", 1e-3, flight::kMapHalfWidth_m, 0.3);  // at most the map
+  const bool layers = s.shape == FormationShape::kLayers;
+  if (!layers && (r.has("layer_spacing_m") || r.has("layer_count"))) {
+    r.fail(r.has("layer_spacing_m") ? "layer_spacing_m" : "layer_count",
+           "only for shape: layers");
+  }
+  s.layer_spacing_m = r.number("layer_spacing_m", 0.01, 1.0, flight::kDefaultLayerSpacing_m);
+  s.layer_count =
+      static_cast<int>(r.integer("layer_count", 2, flight::kMaxLayerCount, flight::kDefaultLayerCount));
+  if (layers && !(s.radius_m > 0.5 * (s.layer_count - 1) * s.layer_spacing_m)) {
+    r.fail("radius", "must exceed (layer_count - 1) / 2 * layer_spacing_m: every slot lies on "
+                     "the sphere of radius R");
+  }
   s.steps = r.integer("steps", 1, kMaxSteps, 800);
   s.reach_m = r.number("reach_m", 1e-3, 3.0, 0.15);
   if (r.has("waypoints")) {
@@ -169,6 +194,10 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
       s.events.push_back(ev);
     }
   }
+  if (r.has("disturbances")) {
+    s.disturbances = parseDisturbances(source, r.get("disturbances"), "disturbances");
+  }
+  s.disturbances.battery_sag_steps = s.steps;
   return s;
 }
 

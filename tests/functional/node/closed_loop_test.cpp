@@ -92,6 +92,59 @@ TEST(ClosedLoopDds, SwarmRunNodeLossScenarioEndToEnd) {
   fs::remove_all(dir);
 }
 
+// The world that pushes back, every effect on at once, in SITL over DDS: swarm_sim applies
+// the physics (downwash on the stacked layers, ground effect, wind with Dryden gusts,
+// mismatched airframes, battery sag) and publishes the noisy, delayed state the nodes fly
+// on. The PID still forms the layers; against the nominal run of the same seed its slot
+// error is larger, so the disturbances reached the flight.
+TEST(ClosedLoopDds, EveryDisturbanceOnOverDds) {
+  const fs::path dir = freshDir("disturbed");
+  auto fly = [&](const std::string& name, const std::string& block) {
+    const fs::path scenario = dir / (name + ".yaml");
+    std::ofstream(scenario) << "name: " << name
+                            << "\nuavs: 6\nseed: 5\nshape: layers\nradius: 0.35\n"
+                               "layer_spacing_m: 0.3\nsteps: 700\n"
+                               "waypoints:\n  - {pos: [0.0, 0.0, 1.0]}\n"
+                            << block;
+    const int domain = 200 + ::getpid() % 30;
+    const fs::path out = dir / name;
+    const std::string cmd = std::string(SWARM_RUN_BIN) + " --scenario " + scenario.string() +
+                            " --controller pid --no-plots --domain " + std::to_string(domain) +
+                            " --out " + out.string() + " > " + (dir / (name + ".log")).string() +
+                            " 2>&1";
+    EXPECT_EQ(run(cmd), 0) << "swarm_run failed, see " << (dir / (name + ".log"));
+    EXPECT_FALSE(processesOfDomainRemain(domain)) << "swarm_run left processes behind";
+    std::ifstream mf(out / "metrics.json");
+    return nlohmann::json::parse(mf);
+  };
+  const auto nominal = fly("nominal", "");
+  const auto pushed = fly("pushed",
+                          "disturbances:\n"
+                          "  downwash: true\n"
+                          "  ground_effect: true\n"
+                          "  wind_m_s: [1.0, 0.5, 0.0]\n"
+                          "  turbulence_sigma_m_s: 0.3\n"
+                          "  mass_scale_std: 0.05\n"
+                          "  thrust_scale_std: 0.03\n"
+                          "  motor_tau_scale_std: 0.05\n"
+                          "  drag_scale_std: 0.05\n"
+                          "  state_noise: {pos_m: 0.003, vel_m_s: 0.01, att_rad: 0.01, "
+                          "rate_rad_s: 0.03}\n"
+                          "  state_delay_steps: 1\n"
+                          "  battery_sag: 0.05\n");
+  for (const auto* m : {&nominal, &pushed}) {
+    EXPECT_EQ((*m)["crashes"], 0);
+    EXPECT_EQ((*m)["collisions"], 0);
+    ASSERT_TRUE((*m)["slot_error_final"].is_number());
+    EXPECT_LT((*m)["slot_error_final"].get<double>(), flight::kSettleThreshold_m);
+  }
+  const double e0 = nominal["slot_error_final"].get<double>();
+  const double e1 = pushed["slot_error_final"].get<double>();
+  std::printf("slot error final: nominal %.5f m, every disturbance on %.5f m\n", e0, e1);
+  EXPECT_GT(e1, 2.0 * e0) << "the disturbances left no mark on the flight";
+  fs::remove_all(dir);
+}
+
 // swarm_sim killed at step 60 and started again 0.5 s later (the world restarts from the
 // scenario's start): the flight nodes keep running, recognise the new simulator, re-auction
 // and fly the pentagon again. Step 60 is before the nodes' step-counter heuristic

@@ -4,7 +4,8 @@ swarm_functional_test(sim_functional_tests
   test_events.cpp
   test_integrator.cpp
   test_scenario_swarm.cpp
-  test_allocations.cpp)
+  test_allocations.cpp
+  test_disturbance_sim.cpp)
 target_link_libraries(sim_functional_tests PRIVATE swarm_sim_lib Threads::Threads)
 target_compile_definitions(sim_functional_tests PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

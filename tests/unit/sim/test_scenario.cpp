@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "sim/disturbance_yaml.hpp"
 #include "sim/scenario.hpp"
 
 namespace {
@@ -20,7 +21,7 @@ std::string errorOf(const std::string& yaml) {
 
 TEST(SimScenario, BuiltinsMatchThePaperSetups) {
   const auto names = sim::builtinScenarioNames();
-  ASSERT_EQ(names.size(), 5u);
+  ASSERT_EQ(names.size(), 6u);
   for (const char* n : {"formation", "line", "rectangle", "node-loss", "node-join"}) {
     const sim::Scenario s = sim::loadScenario(n);
     EXPECT_EQ(s.name, n);
@@ -40,6 +41,62 @@ TEST(SimScenario, BuiltinsMatchThePaperSetups) {
   EXPECT_EQ(join.addCount(), 1);
   EXPECT_EQ(sim::loadScenario("rectangle").waypoints.size(), 5u);
   EXPECT_EQ(sim::loadScenario("line").waypoints.size(), 2u);
+  // The paper's setups fly the nominal world.
+  for (const char* n : {"formation", "line", "rectangle", "node-loss", "node-join"}) {
+    EXPECT_FALSE(sim::loadScenario(n).disturbances.any()) << n;
+  }
+  const sim::Scenario layers = sim::loadScenario("layers");
+  EXPECT_EQ(layers.shape, flight::FormationShape::kLayers);
+  EXPECT_EQ(layers.layer_count, 2);
+  EXPECT_DOUBLE_EQ(layers.layer_spacing_m, 0.25);
+  EXPECT_TRUE(layers.disturbances.downwash);
+}
+
+TEST(SimScenario, DisturbanceBlockAsInTheSchema) {
+  const sim::Scenario s = sim::parseScenario(
+      "steps: 600\n"
+      "disturbances:\n"
+      "  downwash: true\n"
+      "  ground_effect: true\n"
+      "  wind_m_s: [1.5, 0.0, -0.25]\n"
+      "  turbulence_sigma_m_s: 0.5\n"
+      "  turbulence_length_m: 3\n"
+      "  mass_scale_std: 0.1\n"
+      "  thrust_scale_std: 0.05\n"
+      "  motor_tau_scale_std: 0.02\n"
+      "  drag_scale_std: 0.03\n"
+      "  force_std_N: 0.01\n"
+      "  state_noise: {pos_m: 0.005, vel_m_s: 0.02, att_rad: 0.02, rate_rad_s: 0.05}\n"
+      "  state_delay_steps: 2\n"
+      "  battery_sag: 0.1\n",
+      "t.yaml");
+  const sim::DisturbanceConfig& d = s.disturbances;
+  EXPECT_TRUE(d.downwash);
+  EXPECT_TRUE(d.ground_effect);
+  EXPECT_DOUBLE_EQ(d.wind_m_s[0], 1.5);
+  EXPECT_DOUBLE_EQ(d.wind_m_s[2], -0.25);
+  EXPECT_DOUBLE_EQ(d.turbulence_sigma_m_s, 0.5);
+  EXPECT_DOUBLE_EQ(d.turbulence_length_m, 3.0);
+  EXPECT_DOUBLE_EQ(d.mass_scale_std, 0.1);
+  EXPECT_DOUBLE_EQ(d.thrust_scale_std, 0.05);
+  EXPECT_DOUBLE_EQ(d.motor_tau_scale_std, 0.02);
+  EXPECT_DOUBLE_EQ(d.drag_scale_std, 0.03);
+  EXPECT_DOUBLE_EQ(d.force_std_N, 0.01);
+  EXPECT_DOUBLE_EQ(d.state_noise.pos_m, 0.005);
+  EXPECT_DOUBLE_EQ(d.state_noise.vel_m_s, 0.02);
+  EXPECT_DOUBLE_EQ(d.state_noise.att_rad, 0.02);
+  EXPECT_DOUBLE_EQ(d.state_noise.rate_rad_s, 0.05);
+  EXPECT_EQ(d.state_delay_steps, 2);
+  EXPECT_DOUBLE_EQ(d.battery_sag, 0.1);
+  EXPECT_EQ(d.battery_sag_steps, 600);  // the run's length
+  // Written back, the block reads the same (swarm_eval's scenario.yaml re-flies in SITL).
+  const sim::DisturbanceConfig back =
+      sim::parseDisturbances("b.yaml", YAML::Load(sim::disturbancesYaml(d))["disturbances"],
+                             "disturbances");
+  EXPECT_EQ(sim::disturbancesYaml(back), sim::disturbancesYaml(d));
+  EXPECT_EQ(back.wind_m_s, d.wind_m_s);
+  EXPECT_EQ(back.state_delay_steps, 2);
+  EXPECT_EQ(sim::disturbancesYaml(sim::DisturbanceConfig{}), "");
 }
 
 TEST(SimScenario, ShippedFilesLoadLikeTheBuiltins) {
@@ -99,7 +156,8 @@ events:
 
 TEST(SimScenario, ShapeNamesAreTheSchemasAndRoundTrip) {
   for (const auto shape : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
-                           flight::FormationShape::kV, flight::FormationShape::kGrid}) {
+                           flight::FormationShape::kV, flight::FormationShape::kGrid,
+                           flight::FormationShape::kLayers}) {
     flight::FormationShape back = flight::FormationShape::kPolygon;
     ASSERT_TRUE(sim::shapeFromName(sim::toString(shape), &back)) << sim::toString(shape);
     EXPECT_EQ(back, shape);
@@ -163,7 +221,28 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"events:\n  - {? {x: 1} : 2}\n", "events[0]: keys must be plain names"},
         // No truncation of fractions for integer keys.
         BadCase{"uavs: 1.9\n", "uavs: must be an integer, got '1.9'"},
-        BadCase{"steps: 0.5e3\n", "steps: must be an integer"}));
+        BadCase{"steps: 0.5e3\n", "steps: must be an integer"},
+        // The layers shape and the disturbances block.
+        BadCase{"layer_spacing_m: 0.2\n", "layer_spacing_m: only for shape: layers"},
+        BadCase{"shape: layers\nlayer_count: 9\n", "layer_count: value 9 out of range"},
+        BadCase{"shape: layers\nlayer_count: 1\n", "layer_count: value 1 out of range"},
+        BadCase{"shape: layers\nradius: 0.2\nlayer_spacing_m: 0.4\n",
+                "radius: must exceed (layer_count - 1) / 2 * layer_spacing_m"},
+        BadCase{"disturbances:\n  gusts: true\n", "disturbances.gusts: unknown key"},
+        BadCase{"disturbances:\n  wind_m_s: [11, 0, 0]\n", "disturbances.wind_m_s[0]: value 11"},
+        BadCase{"disturbances:\n  wind_m_s: [1, 0]\n", "disturbances.wind_m_s: must be a list"},
+        BadCase{"disturbances:\n  downwash: yes please\n", "disturbances.downwash: must be true"},
+        BadCase{"disturbances:\n  turbulence_sigma_m_s: -0.1\n",
+                "disturbances.turbulence_sigma_m_s: value -0.1 out of range"},
+        BadCase{"disturbances:\n  mass_scale_std: 0.5\n", "disturbances.mass_scale_std: value 0.5"},
+        BadCase{"disturbances:\n  state_noise: {pos_m: 0.01, yaw: 1}\n",
+                "disturbances.state_noise.yaw: unknown key"},
+        BadCase{"disturbances:\n  state_noise: {pos_m: .nan}\n", "disturbances.state_noise.pos_m"},
+        BadCase{"disturbances:\n  state_delay_steps: 51\n", "disturbances.state_delay_steps: value 51"},
+        BadCase{"disturbances:\n  battery_sag: 0.9\n", "disturbances.battery_sag: value 0.9"},
+        BadCase{"disturbances:\n  battery_sag: 0.1\n  battery_sag: 0.2\n",
+                "disturbances.battery_sag: repeated key"},
+        BadCase{"disturbances: [1, 2]\n", "disturbances: must be a mapping"}));
 
 // F1: raw input in a message (a quoted value, a yaml-cpp syntax error) is escaped, so the
 // error stays one line and names the key.

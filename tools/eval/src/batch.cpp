@@ -28,6 +28,9 @@ RunRow evaluateSeed(const BatchConfig& config, std::uint64_t seed,
   row.fallback_steps = rec.fallback_steps;
   row.epochs = rec.epochs;
   row.tracking_error_max_m = rec.tracking_error_max_m;
+  for (std::size_t k = 0; k + 1 < rec.trajectory.size(); ++k) {  // the final frame flies no step
+    for (const auto& u : rec.trajectory[k].uavs) row.uav_steps += u.alive ? 1 : 0;
+  }
   row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (trajectory_out != nullptr) *trajectory_out = std::move(rec.trajectory);
   return row;

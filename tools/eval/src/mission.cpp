@@ -42,6 +42,7 @@ class Flight {
     checkScenario(sc);
     const sim::SimConfig cfg = simConfigOf(sc);
     swarm_.reset(seed, cfg);
+    sensor_.reset(cfg.disturbance, seed, cfg.capacity);  // as swarm_sim's: the same draws
     const auto cap = static_cast<std::size_t>(cfg.capacity);
     nodes_.resize(cap);
     existed_.assign(cap, false);
@@ -124,7 +125,9 @@ class Flight {
       } else {
         sim::Vec3 pos = e.add_pos_m;  // as swarm_sim places a joiner
         if (!swarm_.clearEntryPosition(0, &pos)) pos = e.add_pos_m;
-        startNode(swarm_.addUav(0, pos));
+        const int id = swarm_.addUav(0, pos);
+        sensor_.restart(id);
+        startNode(id);
       }
     }
   }
@@ -134,8 +137,12 @@ class Flight {
     const int cap = swarm_.capacity();
     states_.clear();
     for (int id = 0; id < cap; ++id) {
-      if (swarm_.alive(0, id))
-        states_.push_back(wireState(states[static_cast<std::size_t>(id)], k, msg::UAV_ALIVE));
+      if (swarm_.alive(0, id)) {
+        states_.push_back(wireState(sim::sensedUavState(sensor_, id,
+                                                        states[static_cast<std::size_t>(id)],
+                                                        static_cast<std::uint64_t>(k)),
+                                    k, msg::UAV_ALIVE));
+      }
     }
     // Peers first, then each node's own state, which it answers.
     for (const auto& s : states_) {
@@ -247,6 +254,7 @@ class Flight {
   const MissionConfig& mc_;
   swarm_app::GroundLogic ground_;
   sim::Swarm swarm_;
+  sim::StateSensor sensor_;  // the disturbance model's state noise and latency
   std::vector<std::unique_ptr<flight_node::NodeLogic>> nodes_;
   std::vector<bool> existed_;
   std::vector<sim::Action> actions_;

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "sim/disturbance_yaml.hpp"
+
 namespace eval {
 
 namespace {
@@ -33,6 +35,10 @@ std::string scenarioYaml(const sim::Scenario& s) {
   }
   y += fmt::format("shape: {}\n", sim::toString(s.shape));
   y += fmt::format("radius: {}\n", num(s.radius_m));
+  if (s.shape == flight::FormationShape::kLayers) {
+    y += fmt::format("layer_spacing_m: {}\n", num(s.layer_spacing_m));
+    y += fmt::format("layer_count: {}\n", s.layer_count);
+  }
   y += fmt::format("steps: {}\n", s.steps);
   y += "waypoints:\n";
   for (const auto& w : s.waypoints) {
@@ -51,11 +57,13 @@ std::string scenarioYaml(const sim::Scenario& s) {
       }
     }
   }
+  y += sim::disturbancesYaml(s.disturbances);
   return y;
 }
 
 sim::Scenario overrideScenario(const sim::Scenario& base, std::optional<int> uavs,
-                               std::optional<double> radius_m) {
+                               std::optional<double> radius_m,
+                               const std::optional<sim::DisturbanceConfig>& disturbances) {
   sim::Scenario s = base;
   if (uavs && *uavs != s.uavs) {
     if (!s.start_m.empty()) {
@@ -66,8 +74,10 @@ sim::Scenario overrideScenario(const sim::Scenario& base, std::optional<int> uav
     s.uavs = *uavs;
   }
   if (radius_m) s.radius_m = *radius_m;
-  // The loader's rules (UAV count and radius ranges, event ids that exist) decide.
-  return sim::parseScenario(scenarioYaml(s), s.name + " (--uavs/--radius)");
+  if (disturbances) s.disturbances = *disturbances;
+  // The loader's rules (UAV count and radius ranges, event ids that exist, the disturbance
+  // block's ranges) decide.
+  return sim::parseScenario(scenarioYaml(s), s.name + " (overrides)");
 }
 
 }  // namespace eval

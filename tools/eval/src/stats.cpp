@@ -152,7 +152,16 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
     return std::nullopt;
   });
   std::vector<double> tracking;
-  for (const auto& r : rows) tracking.push_back(r.tracking_error_max_m);
+  std::uint64_t fallback = 0, uav_steps = 0;
+  for (const auto& r : rows) {
+    tracking.push_back(r.tracking_error_max_m);
+    fallback += r.fallback_steps;
+    uav_steps += r.uav_steps;
+  }
+  // The share of UAV-steps the PID flew for the actor (the safety handover, fallbacks).
+  j["handover_fraction"] =
+      uav_steps == 0 ? nlohmann::json(nullptr)
+                     : nlohmann::json(static_cast<double>(fallback) / static_cast<double>(uav_steps));
   j["runs"] = rows.size();
   j["runs_with_collision"] = with_collision;
   j["collisions_total"] = collisions;
@@ -163,6 +172,7 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   j["swarm_error_final_mean"] = orNull(mean(e_final));
   j["swarm_error_final_p95"] = orNull(percentile(e_final, 95.0));
   j["slot_error_final_mean"] = orNull(mean(slot_final));
+  j["slot_error_final_p95"] = orNull(percentile(slot_final, 95.0));
   j["runs_settled"] = settle.size();
   j["settle_step_mean"] = orNull(mean(settle));
   j["settle_step_p95"] = orNull(percentile(settle, 95.0));

@@ -5,10 +5,15 @@
 namespace metrics {
 
 SlotGeometry coreSlotGeometry(flight::FormationShape s) {
-  return [s](int slot, int count, const Vec3& centre_m, double size_m) {
+  flight::FormationSpec spec;
+  spec.shape = s;
+  return coreSlotGeometry(spec);
+}
+
+SlotGeometry coreSlotGeometry(const flight::FormationSpec& formation) {
+  return [formation](int slot, int count, const Vec3& centre_m, double size_m) {
     constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-    flight::FormationSpec spec;
-    spec.shape = s;
+    flight::FormationSpec spec = formation;
     spec.size_m = static_cast<float>(size_m);
     flight::SlotArray slots{};
     const flight::Vec3f c = {static_cast<float>(centre_m.x), static_cast<float>(centre_m.y),

@@ -79,7 +79,7 @@ std::optional<sim::Scenario> findScenario(const std::string& name_or_path,
 
 MetricsOptions metricsOptionsFor(const sim::Scenario& scenario) {
   MetricsOptions mo;
-  mo.slot_geometry = coreSlotGeometry(scenario.shape);
+  mo.slot_geometry = coreSlotGeometry(scenario.formation());
   return mo;
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -303,6 +304,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   vid->add_option("--out", vid_out, "output MP4 (or a .png for one still frame)")->required();
 
+  // levels
+  std::string lv_csv, lv_y = "slot_error_p95_m", lv_out, lv_title;
+  auto* lv = app.add_subcommand(
+      "levels", "a metric against named levels, one line per controller (tools/robustness-eval)");
+  lv->add_option("--csv", lv_csv, "CSV with columns level, controller and the metric")->required();
+  lv->add_option("--y", lv_y, "the metric's column")->capture_default_str();
+  lv->add_option("--title", lv_title, "figure title");
+  lv->add_option("--out", lv_out, "output PNG")->required();
+
   // welch
   std::string welch_a, welch_b, welch_log, welch_y = "reward_mean", welch_out;
   std::vector<std::string> welch_runs, welch_labels, welch_where;
@@ -354,6 +364,47 @@ int main(int argc, char** argv) {
       if (train_opt.ylabel == plot::TrainingFigureOptions{}.ylabel && y_col != "reward_mean")
         train_opt.ylabel = y_col;
       plot::writePng(train_out, plot::renderTrainingFigure(algos, train_opt));
+    } else if (*lv) {
+      std::ifstream in(lv_csv);
+      if (!in) throw std::runtime_error("cannot read " + lv_csv);
+      std::string line;
+      std::getline(in, line);
+      const auto header = splitComma(line);
+      const auto col = [&](const std::string& name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        if (it == header.end()) throw std::runtime_error(lv_csv + ": no column '" + name + "'");
+        return static_cast<std::size_t>(it - header.begin());
+      };
+      const std::size_t c_level = col("level"), c_ctl = col("controller"), c_y = col(lv_y);
+      std::vector<std::string> levels;
+      std::vector<plot::LevelSeries> series;
+      while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        const auto cells = splitComma(line);
+        if (cells.size() != header.size())
+          throw std::runtime_error(lv_csv + ": a row has " + std::to_string(cells.size()) +
+                                   " cells, the header " + std::to_string(header.size()));
+        const std::string& level = cells[c_level];
+        auto lit = std::find(levels.begin(), levels.end(), level);
+        if (lit == levels.end()) levels.push_back(level);
+        const std::size_t li =
+            static_cast<std::size_t>(std::find(levels.begin(), levels.end(), level) - levels.begin());
+        auto sit = std::find_if(series.begin(), series.end(),
+                                [&](const plot::LevelSeries& s) { return s.label == cells[c_ctl]; });
+        if (sit == series.end()) {
+          series.push_back({cells[c_ctl], {}});
+          sit = series.end() - 1;
+        }
+        sit->values.resize(std::max(sit->values.size(), li + 1),
+                           std::numeric_limits<double>::quiet_NaN());
+        sit->values[li] = cells[c_y].empty() ? std::numeric_limits<double>::quiet_NaN()
+                                              : std::stod(cells[c_y]);
+      }
+      for (auto& s : series) s.values.resize(levels.size(), std::numeric_limits<double>::quiet_NaN());
+      plot::LevelsFigureOptions o;
+      if (!lv_title.empty()) o.title = lv_title;
+      o.ylabel = lv_y;
+      plot::writePng(lv_out, plot::renderLevelsFigure(levels, series, o));
     } else if (*welch) {
       std::vector<double> a, b;
       std::string label_a = "a", label_b = "b";
@@ -436,7 +487,7 @@ int main(int argc, char** argv) {
       traj_opt.radius_m =
           traj_radius > 0.0 ? traj_radius : (traj_opt.scenario ? traj_opt.scenario->radius_m : 0.3);
       traj_opt.slot_geometry = metrics::coreSlotGeometry(
-          traj_opt.scenario ? traj_opt.scenario->shape : flight::FormationShape::kPolygon);
+          traj_opt.scenario ? traj_opt.scenario->formation() : flight::FormationSpec{});
       plot::writePng(traj_out, plot::renderTrajectoryFigure(
                                    metrics::readTrajectoryCsv(path.string()), traj_opt));
     } else if (*vid) {

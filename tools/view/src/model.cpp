@@ -269,9 +269,9 @@ void SwarmModel::addEvent(std::string text) {
   while (recent_.size() > kRecentEvents) recent_.pop_front();
 }
 
-flight::FormationShape SwarmModel::shape() const {
-  flight::FormationShape s = flight::FormationShape::kPolygon;  // also for a bad code
-  if (have_mission_) (void)flight_node::shapeFromWire(mission_.shape(), &s);
+flight::FormationSpec SwarmModel::shape() const {
+  flight::FormationSpec s;  // a polygon, also for a bad code
+  if (have_mission_) (void)flight_node::formationFromWire(mission_, &s);
   return s;
 }
 

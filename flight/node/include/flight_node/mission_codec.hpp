@@ -18,6 +18,8 @@ static_assert(static_cast<uint8_t>(flight::FormationShape::kPolygon) ==
 static_assert(static_cast<uint8_t>(flight::FormationShape::kLine) == swarm_msgs::msg::SHAPE_LINE);
 static_assert(static_cast<uint8_t>(flight::FormationShape::kV) == swarm_msgs::msg::SHAPE_V);
 static_assert(static_cast<uint8_t>(flight::FormationShape::kGrid) == swarm_msgs::msg::SHAPE_GRID);
+static_assert(static_cast<uint8_t>(flight::FormationShape::kLayers) ==
+              swarm_msgs::msg::SHAPE_LAYERS);
 
 inline uint8_t shapeToWire(flight::FormationShape shape) {
   return static_cast<uint8_t>(shape);
@@ -38,10 +40,43 @@ inline flight::Status shapeFromWire(uint8_t code, flight::FormationShape* shape)
     case swarm_msgs::msg::SHAPE_GRID:
       *shape = flight::FormationShape::kGrid;
       break;
+    case swarm_msgs::msg::SHAPE_LAYERS:
+      *shape = flight::FormationShape::kLayers;
+      break;
     default:
       return flight::Status::kInvalidArgument;
   }
   return flight::Status::kOk;
+}
+
+// The formation a command names (shape, R as size_m, the layers' spacing and count; heading
+// 0). kInvalidArgument (and *spec unchanged) for an unknown shape or a geometry
+// flight::formationSlots refuses (non-finite or non-positive sizes, bad layers).
+inline flight::Status formationFromWire(const swarm_msgs::msg::FormationCommand& m,
+                                        flight::FormationSpec* spec) {
+  flight::FormationSpec f;
+  if (shapeFromWire(m.shape(), &f.shape) != flight::Status::kOk) {
+    return flight::Status::kInvalidArgument;
+  }
+  f.size_m = static_cast<float>(m.radius_m());
+  if (f.shape == flight::FormationShape::kLayers) {
+    f.layer_spacing_m = static_cast<float>(m.layer_spacing_m());
+    f.layer_count = m.layer_count();
+  }
+  flight::SlotArray probe{};
+  if (flight::formationSlots(f, 1, {0.0f, 0.0f, 1.0f}, &probe) != flight::Status::kOk) {
+    return flight::Status::kInvalidArgument;
+  }
+  *spec = f;
+  return flight::Status::kOk;
+}
+
+inline void formationToWire(const flight::FormationSpec& f,
+                            swarm_msgs::msg::FormationCommand* m) {
+  m->shape(shapeToWire(f.shape));
+  m->radius_m(f.size_m);
+  m->layer_spacing_m(f.layer_spacing_m);
+  m->layer_count(static_cast<uint8_t>(f.layer_count));
 }
 
 }  // namespace flight_node

@@ -15,10 +15,11 @@ namespace eval {
 // The scenario as YAML (the schema of sim/scenario.hpp; numbers round-trip exactly).
 std::string scenarioYaml(const sim::Scenario& scenario);
 
-// `base` with its UAV count and/or formation radius replaced, re-validated by
-// sim::parseScenario (errors: std::runtime_error, one line). A scenario with explicit start
-// positions cannot take another UAV count.
+// `base` with its UAV count, formation radius and/or disturbances replaced, re-validated
+// by sim::parseScenario (errors: std::runtime_error, one line). A scenario with explicit
+// start positions cannot take another UAV count.
 sim::Scenario overrideScenario(const sim::Scenario& base, std::optional<int> uavs,
-                               std::optional<double> radius_m);
+                               std::optional<double> radius_m,
+                               const std::optional<sim::DisturbanceConfig>& disturbances = {});
 
 }  // namespace eval

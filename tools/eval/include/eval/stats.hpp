@@ -41,6 +41,7 @@ struct RunRow {
   std::uint64_t fallback_steps = 0;   // actor steps that fell back to the PID (all nodes)
   std::uint64_t epochs = 0;           // auction epochs started, summed over the nodes
   double tracking_error_max_m = 0.0;  // FlightRecord::tracking_error_max_m
+  std::uint64_t uav_steps = 0;        // control steps flown, summed over the live UAVs
   double wall_s = 0.0;                // wall time of the flight and its metrics
 };
 

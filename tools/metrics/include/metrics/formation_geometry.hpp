@@ -17,6 +17,9 @@ using SlotGeometry =
 // slot the core cannot place (index beyond the count it was asked for, n outside
 // 1..kMaxAgents) comes back as NaN: that step's slot error is NaN and the slot_error_final
 // mean skips it.
-SlotGeometry coreSlotGeometry(flight::FormationShape shape);
+// The spec's size_m is ignored (the geometry's radius_m argument is the size); its shape and
+// layer parameters are used.
+SlotGeometry coreSlotGeometry(const flight::FormationSpec& spec);
+SlotGeometry coreSlotGeometry(flight::FormationShape shape);  // default layers
 
 }  // namespace metrics

@@ -64,6 +64,19 @@ struct ErrorFigureOptions {
 };
 cv::Mat renderErrorFigure(const std::vector<ErrorSeries>& runs, const ErrorFigureOptions& opt);
 
+// ---- A metric against named levels (tools/robustness-eval: slot error per disturbance) ----
+struct LevelSeries {
+  std::string label;           // the controller
+  std::vector<double> values;  // one per level; NaN = no value
+};
+struct LevelsFigureOptions {
+  std::string title = "Slot error against disturbance level";
+  std::string ylabel = "slot error p95 [m]";
+  FigureSize size{1500, 800, 2.0};
+};
+cv::Mat renderLevelsFigure(const std::vector<std::string>& levels,
+                           const std::vector<LevelSeries>& series, const LevelsFigureOptions& opt);
+
 // ---- Trajectories, top and side view (Figures 3, 5, 8) ----
 struct TrajectoryFigureOptions {
   std::string title;

@@ -96,7 +96,7 @@ class SwarmModel {
   bool live(const Uav& u) const;
   /// The live UAVs as one frame of tools/metrics' trajectory type.
   metrics::Frame liveFrame() const;
-  flight::FormationShape shape() const;  // the mission's (polygon without one)
+  flight::FormationSpec shape() const;  // the mission's formation (a polygon without one)
 
   std::map<int, Uav> uavs_;
   std::map<int, int> slots_;  // slots heard before the UAV's first state

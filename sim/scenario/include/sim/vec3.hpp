@@ -1,9 +1,0 @@
-#pragma once
-// The simulator's and the scenarios' vector: world ENU, metres (flight/core/frames.hpp).
-#include <array>
-
-namespace sim {
-
-using Vec3 = std::array<double, 3>;
-
-}  // namespace sim
