@@ -198,7 +198,11 @@ SensedState StateSensor::sense(int slot, const SensedState& truth, std::uint64_t
   filled_[si] = std::min(filled_[si] + 1, len);
   // The oldest sample held: delay_ steps ago once the ring is full.
   const int oldest = filled_[si] < len ? 0 : head_[si];
-  SensedState s = ring[oldest];
+  // Latency on the external estimate (position, velocity: motion capture, Lighthouse, UWB);
+  // attitude and rates come from the onboard IMU at its own rate, without it.
+  SensedState s = truth;
+  s.pos_m = ring[oldest].pos_m;
+  s.vel_m_s = ring[oldest].vel_m_s;
   if (!noise_.any()) return s;
   const auto sl = static_cast<std::uint64_t>(slot);
   auto n = [&](std::uint64_t what) {

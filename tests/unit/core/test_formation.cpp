@@ -152,5 +152,42 @@ TEST(SwarmError, TheToolsDoubleIsTheSameFormula) {
   EXPECT_NEAR(swarmError(sd, 5, 0.3), static_cast<double>(swarmError(s, 5, 0.3f)), 1e-6);
 }
 
+// Layers: polygons stacked spacing apart, vertices above each other, every slot R from the
+// centre, so the paper's E is 0 in formation.
+TEST(Formation, LayersStackPolygonsOnTheSphereOfRadiusR) {
+  FormationSpec spec;
+  spec.shape = FormationShape::kLayers;
+  spec.size_m = 0.35f;
+  spec.layer_spacing_m = 0.25f;
+  spec.layer_count = 2;
+  SlotArray s{};
+  const Vec3f c{0.5f, -0.5f, 1.2f};
+  ASSERT_EQ(formationSlots(spec, 8, c, &s), Status::kOk);
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(dist(s[k], c), 0.35f, 1e-5f) << k;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(s[k][2], 1.2f - 0.125f, 1e-5f);      // lower layer
+    EXPECT_NEAR(s[k + 4][2], 1.2f + 0.125f, 1e-5f);  // upper layer, directly above
+    EXPECT_NEAR(s[k + 4][0], s[k][0], 1e-5f);
+    EXPECT_NEAR(s[k + 4][1], s[k][1], 1e-5f);
+  }
+  EXPECT_NEAR(swarmError(s.data(), 8, formationRadius(spec, 8)), 0.0f, 1e-5f);
+  // Three layers: the middle one at the centre's altitude with the full radius.
+  spec.layer_count = 3;
+  ASSERT_EQ(formationSlots(spec, 9, c, &s), Status::kOk);
+  EXPECT_NEAR(s[3][2], 1.2f, 1e-5f);
+  EXPECT_NEAR(std::hypot(s[3][0] - c[0], s[3][1] - c[1]), 0.35f, 1e-5f);
+  // Refused: the layers do not fit inside R, no layers, too many, a bad spacing.
+  spec.size_m = 0.25f;
+  EXPECT_EQ(formationSlots(spec, 9, c, &s), Status::kInvalidArgument);
+  spec.size_m = 0.35f;
+  for (const int bad : {0, kMaxLayerCount + 1}) {
+    spec.layer_count = bad;
+    EXPECT_EQ(formationSlots(spec, 9, c, &s), Status::kInvalidArgument) << bad;
+  }
+  spec.layer_count = 2;
+  spec.layer_spacing_m = -0.1f;
+  EXPECT_EQ(formationSlots(spec, 8, c, &s), Status::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace flight

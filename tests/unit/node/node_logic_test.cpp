@@ -447,18 +447,38 @@ TEST(NodeLogic, ActorHistoryHoldsTheCommandsSentAndRestartsWithTheSimulator) {
 // code the IDL does not define is refused with a status and leaves the output alone.
 TEST(MissionCodec, ShapesRoundTripAndUnknownCodesAreRefused) {
   for (const auto s : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
-                       flight::FormationShape::kV, flight::FormationShape::kGrid}) {
+                       flight::FormationShape::kV, flight::FormationShape::kGrid,
+                       flight::FormationShape::kLayers}) {
     flight::FormationShape back = flight::FormationShape::kGrid;
     if (s == back) back = flight::FormationShape::kPolygon;
     ASSERT_EQ(flight_node::shapeFromWire(flight_node::shapeToWire(s), &back), flight::Status::kOk);
     EXPECT_EQ(back, s);
   }
   EXPECT_EQ(flight_node::shapeToWire(flight::FormationShape::kV), swarm_msgs::msg::SHAPE_V);
-  for (const int code : {swarm_msgs::msg::SHAPE_GRID + 1, 42, 255}) {
+  for (const int code : {swarm_msgs::msg::SHAPE_LAYERS + 1, 42, 255}) {
     flight::FormationShape out = flight::FormationShape::kLine;
     EXPECT_EQ(flight_node::shapeFromWire(static_cast<uint8_t>(code), &out),
               flight::Status::kInvalidArgument)
         << code;
     EXPECT_EQ(out, flight::FormationShape::kLine);
   }
+  // The layers travel with their spacing and count; a geometry the core refuses (a radius
+  // the layers do not fit in, no layers) is refused on the wire too.
+  flight::FormationSpec f;
+  f.shape = flight::FormationShape::kLayers;
+  f.size_m = 0.35f;
+  f.layer_spacing_m = 0.25f;
+  f.layer_count = 3;
+  swarm_msgs::msg::FormationCommand m;
+  flight_node::formationToWire(f, &m);
+  flight::FormationSpec back;
+  ASSERT_EQ(flight_node::formationFromWire(m, &back), flight::Status::kOk);
+  EXPECT_EQ(back.shape, flight::FormationShape::kLayers);
+  EXPECT_EQ(back.layer_count, 3);
+  EXPECT_FLOAT_EQ(back.layer_spacing_m, 0.25f);
+  m.radius_m(0.2);  // (3 - 1) / 2 * 0.25 = 0.25 > 0.2
+  EXPECT_EQ(flight_node::formationFromWire(m, &back), flight::Status::kInvalidArgument);
+  m.radius_m(0.35);
+  m.layer_count(0);
+  EXPECT_EQ(flight_node::formationFromWire(m, &back), flight::Status::kInvalidArgument);
 }

@@ -119,7 +119,7 @@ struct DisturbanceConfig {
   // A constant random force per UAV, N(0, std) per world axis (L2F's disturbance) [N].
   double force_std_N = 0.0;
   StateNoise state_noise;
-  int state_delay_steps = 0;  // the node sees the state of k control steps ago
+  int state_delay_steps = 0;  // the node sees the position and velocity of k steps ago
   // Battery sag: the thrust scale falls linearly from 1 to 1 - battery_sag over
   // battery_sag_steps control steps (the run's length: the scenario's steps, the trainer's
   // episode), then stays there.
@@ -175,8 +175,9 @@ struct SensedState {
 };
 
 // Noise and latency per UAV slot. sense() is called once per slot and control step with the
-// true state; it returns the state of state_delay_steps steps ago (the oldest it holds until
-// it has that many) with Gaussian noise keyed by (seed, slot, step). restart(slot) forgets a
+// true state; it returns the position and velocity of state_delay_steps steps ago (the oldest
+// it holds until it has that many: the external estimate's latency) with the current
+// attitude and rates (the onboard IMU's), all with Gaussian noise keyed by (seed, slot, step). restart(slot) forgets a
 // slot's history (a UAV placed anew).
 class StateSensor {
  public:
