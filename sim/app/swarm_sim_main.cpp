@@ -35,8 +35,9 @@ int main(int argc, char** argv) {
       "swarm_sim: Simbody quadrotor swarm (SITL) served over DDS — publishes every "
       "live UAV's state each 0.01 s step and applies the flight nodes' motor commands "
       "(lockstep or 100 Hz real time); writes DIR/trajectory.csv"};
-  app.add_option("--scenario", o.scenario,
-                 "built-in name (formation, line, rectangle, node-loss, node-join, layers) or YAML file")
+  app.add_option(
+         "--scenario", o.scenario,
+         "built-in name (formation, line, rectangle, node-loss, node-join, layers) or YAML file")
       ->capture_default_str();
   app.add_option("--seed", o.server.seed, "initial-position seed (default: the scenario's)")
       ->check(CLI::NonNegativeNumber);

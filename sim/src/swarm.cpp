@@ -31,13 +31,6 @@ constexpr double kGroundFrictionPerMass_1_s = 20.0;  // viscous sliding friction
 constexpr double kParkOffset_m = 1000.0;
 constexpr double kParkSpacing_m = 10.0;
 
-std::uint64_t splitMix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 // Uniform double in [lo, hi) from 53 random bits; written out (instead of
 // std::uniform_real_distribution) so positions are identical across standard libraries.
 double uniform(std::uint64_t& rng, double lo, double hi) {
@@ -72,11 +65,11 @@ struct RotorSlot {
   double cmd_rad_s[flight::kRotorCount] = {};     // commanded speed (zero-order hold)
   double ext_force_N[3] = {};                     // external force, world frame
   // The disturbance model's part (ForceData::disturbed only; nominal values otherwise).
-  double rotor_scale = 1.0;  // thrust and yaw reaction: airframe kf x battery sag
+  double rotor_scale = 1.0;     // thrust and yaw reaction: airframe kf x battery sag
   double inv_mass_scale = 1.0;  // every force but gravity and every torque / mass scale
   double drag_scale = 1.0;
-  double inv_tau_1_s = 0.0;  // this airframe's rotor lag (0: none)
-  double downwash_N = 0.0;   // world z, from the UAVs above, held over the step
+  double inv_tau_1_s = 0.0;     // this airframe's rotor lag (0: none)
+  double downwash_N = 0.0;      // world z, from the UAVs above, held over the step
   double dist_force_N[3] = {};  // the model's constant random force, world frame
 };
 
@@ -98,11 +91,41 @@ struct ForceData {
   // nominal branch stays the nominal arithmetic, bit for bit.
   bool disturbed = false;
   bool ground_effect = false;
-  int capacity = 1;                              // slots per group (slot / capacity = group)
-  std::vector<std::array<double, 3>> air_m_s;   // per group: wind + gust over the step
+  int capacity = 1;                            // slots per group (slot / capacity = group)
+  std::vector<std::array<double, 3>> air_m_s;  // per group: wind + gust over the step
 };
 
 namespace {
+
+// Thrust [N] and the rotor torques (body frame) of one slot with its rotors at
+// cmd + (omega0 - cmd) * decay.
+struct RotorWrench {
+  double thrust_N = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+};
+inline RotorWrench rotorWrench(const ForceData& d, const RotorSlot& rs, double decay) {
+  RotorWrench w;
+  for (int k = 0; k < flight::kRotorCount; ++k) {
+    const double om = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
+    const double om2 = om * om;
+    const double t_k = d.kf_N_s2 * om2;
+    w.thrust_N += t_k;
+    // r x (0, 0, T): (r_y*T, -r_x*T, 0)
+    w.tx += d.arm_m * rotorDir(flight::kRotorYSign[k]) * t_k;
+    w.ty -= d.arm_m * rotorDir(flight::kRotorXSign[k]) * t_k;
+    w.tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
+  }
+  return w;
+}
+
+// The ground contact below z = 0: the penalty spring and damper, viscous sliding friction.
+inline void addGroundContact(const ForceData& d, const SimTK::Vec3& p, const SimTK::Vec3& v,
+                             SimTK::Vec3* force_G) {
+  if (p[2] >= 0.0) return;
+  const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
+  if (fn > 0.0) (*force_G)[2] += fn;
+  (*force_G)[0] -= d.ground_friction_N_s_m * v[0];
+  (*force_G)[1] -= d.ground_friction_N_s_m * v[1];
+}
 
 // The rotor, gravity, drag and ground force of every active UAV. Within a control
 // interval (time 0..dt, the system time restarts at 0 every step) the rotor speed follows
@@ -131,28 +154,13 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
       const SimTK::Vec3& p = mb.getBodyOriginLocation(state);
       const SimTK::Vec3& v = mb.getBodyOriginVelocity(state);
 
-      double thrust_N = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-      for (int k = 0; k < flight::kRotorCount; ++k) {
-        const double om = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
-        const double om2 = om * om;
-        const double t_k = d.kf_N_s2 * om2;
-        thrust_N += t_k;
-        // r x (0, 0, T): (r_y*T, -r_x*T, 0)
-        tx += d.arm_m * rotorDir(flight::kRotorYSign[k]) * t_k;
-        ty -= d.arm_m * rotorDir(flight::kRotorXSign[k]) * t_k;
-        tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
-      }
-      const SimTK::Vec3 torque_G = r_gb * SimTK::Vec3(tx, ty, tz);
-      SimTK::Vec3 force_G = r_gb.z() * thrust_N;
+      const RotorWrench w = rotorWrench(d, rs, decay);
+      const SimTK::Vec3 torque_G = r_gb * SimTK::Vec3(w.tx, w.ty, w.tz);
+      SimTK::Vec3 force_G = r_gb.z() * w.thrust_N;
       force_G[2] -= d.mass_kg * d.gravity_m_s2;
       for (int a = 0; a < 3; ++a) force_G[a] += rs.ext_force_N[a];
       for (int a = 0; a < 3; ++a) force_G[a] -= d.drag_N_s_per_m[a] * v[a];
-      if (p[2] < 0.0) {
-        const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
-        if (fn > 0.0) force_G[2] += fn;
-        force_G[0] -= d.ground_friction_N_s_m * v[0];
-        force_G[1] -= d.ground_friction_N_s_m * v[1];
-      }
+      addGroundContact(d, p, v, &force_G);
       body_forces[d.body[i]] += SimTK::SpatialVec(torque_G, force_G);
     }
   }
@@ -170,34 +178,20 @@ class RotorForceImpl : public SimTK::Force::Custom::Implementation {
     const SimTK::Vec3& p = mb.getBodyOriginLocation(state);
     const SimTK::Vec3& v = mb.getBodyOriginVelocity(state);
     const double decay = rs.inv_tau_1_s > 0.0 ? std::exp(-t_step * rs.inv_tau_1_s) : 0.0;
-    double thrust_N = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-    for (int k = 0; k < flight::kRotorCount; ++k) {
-      const double om = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay;
-      const double om2 = om * om;
-      const double t_k = d.kf_N_s2 * om2;
-      thrust_N += t_k;
-      tx += d.arm_m * rotorDir(flight::kRotorYSign[k]) * t_k;
-      ty -= d.arm_m * rotorDir(flight::kRotorXSign[k]) * t_k;
-      tz += flight::kRotorYawSign[k] * d.km_Nm_s2 * om2;
-    }
+    const RotorWrench w = rotorWrench(d, rs, decay);
     const double ge = d.ground_effect ? groundEffectRatio(p[2]) : 1.0;
     const double f_thrust = rs.rotor_scale * ge;
     const SimTK::Vec3 torque_G =
-        (r_gb * SimTK::Vec3(f_thrust * tx, f_thrust * ty, rs.rotor_scale * tz)) *
+        (r_gb * SimTK::Vec3(f_thrust * w.tx, f_thrust * w.ty, rs.rotor_scale * w.tz)) *
         rs.inv_mass_scale;
-    SimTK::Vec3 force_G = r_gb.z() * (thrust_N * f_thrust);
+    SimTK::Vec3 force_G = r_gb.z() * (w.thrust_N * f_thrust);
     const std::array<double, 3>& air = d.air_m_s[i / static_cast<std::size_t>(d.capacity)];
     for (int a = 0; a < 3; ++a) {
       force_G[a] += rs.ext_force_N[a] + rs.dist_force_N[a] -
                     rs.drag_scale * d.drag_N_s_per_m[a] * (v[a] - air[a]);
     }
     force_G[2] += rs.downwash_N;
-    if (p[2] < 0.0) {
-      const double fn = -d.ground_k_N_m * p[2] - d.ground_c_N_s_m * v[2];
-      if (fn > 0.0) force_G[2] += fn;
-      force_G[0] -= d.ground_friction_N_s_m * v[0];
-      force_G[1] -= d.ground_friction_N_s_m * v[1];
-    }
+    addGroundContact(d, p, v, &force_G);
     force_G *= rs.inv_mass_scale;
     force_G[2] -= d.mass_kg * d.gravity_m_s2;
     body_forces[d.body[i]] += SimTK::SpatialVec(torque_G, force_G);
@@ -245,7 +239,7 @@ struct Swarm::Impl {
   std::vector<DrydenGust> gust;
   Impl() = default;
 
-  void applyAirframe(const SimConfig& config, int sl, std::uint64_t step);
+  void applyAirframe(const SimConfig& config, int sl);
   void updateDisturbances(const SimConfig& config, const StepResult& result);
 
   // Swarm::step's parts (below it).
@@ -501,20 +495,21 @@ void Swarm::resetGroup(int group, std::uint64_t seed) {
   result_.time_s[group] = 0.0;
   m.group_seed[gi] = seed;
   const DisturbanceConfig& dc = config_.disturbance;
-  m.gust[gi].reset(dc.turbulence_sigma_m_s, dc.turbulence_length_m, dc.wind_m_s, groupSeed(seed, group));
+  m.gust[gi].reset(dc.turbulence_sigma_m_s, dc.turbulence_length_m, dc.wind_m_s,
+                   groupSeed(seed, group));
   m.data.air_m_s[gi] = dc.wind_m_s;
-  for (int id = 0; id < config_.uavs; ++id) m.applyAirframe(config_, slot(group, id), 0);
+  for (int id = 0; id < config_.uavs; ++id) m.applyAirframe(config_, slot(group, id));
 }
 
 // The airframe of slot sl (drawn from its group's seed and its id) into its rotor slot.
-void Swarm::Impl::applyAirframe(const SimConfig& config, int sl, std::uint64_t step) {
+void Swarm::Impl::applyAirframe(const SimConfig& config, int sl) {
   const int cap = config.capacity;
   const int g = sl / cap;
   const AirframeScales a =
       drawAirframe(config.disturbance, group_seed[static_cast<std::size_t>(g)], g, sl % cap);
   airframe[static_cast<std::size_t>(sl)] = a;
   RotorSlot& rs = data.slot[static_cast<std::size_t>(sl)];
-  rs.rotor_scale = a.thrust * batteryThrustScale(config.disturbance, static_cast<long long>(step));
+  rs.rotor_scale = a.thrust;  // times the battery's scale: updateDisturbances, every step
   rs.inv_mass_scale = 1.0 / a.mass;
   rs.drag_scale = a.drag;
   const double tau = config.quad.motor_tau_s * a.motor_tau;
@@ -550,8 +545,9 @@ void Swarm::Impl::updateDisturbances(const SimConfig& config, const StepResult& 
         if (j == i || !alive[sj]) continue;
         const Vec3& pj = result.states[static_cast<std::size_t>(sj)].pos_m;
         const double dxy = std::hypot(pj[0] - pi[0], pj[1] - pi[1]);
-        rs.downwash_N += downwashForce_N(
-            pj[2] - pi[2], dxy, config.quad.mass_kg * airframe[static_cast<std::size_t>(sj)].mass, g);
+        rs.downwash_N +=
+            downwashForce_N(pj[2] - pi[2], dxy,
+                            config.quad.mass_kg * airframe[static_cast<std::size_t>(sj)].mass, g);
       }
     }
   }
@@ -706,7 +702,7 @@ void Swarm::placeUav(int group, int id, const Vec3& pos_m) {
   }
   m.alive[sl] = 1;
   m.prev_vz_m_s[sl] = 0.0;
-  m.applyAirframe(config_, sl, result_.step[group]);
+  m.applyAirframe(config_, sl);
   SimEvent e;
   e.kind = EventKind::kAdded;
   e.group = group;
@@ -751,11 +747,7 @@ void Swarm::setUavState(int group, int id, const Vec3& pos_m, const Vec3& vel_m_
   st.vel_m_s = vel_m_s;
   st.omega_rad_s = omega_body_rad_s;
   st.quat_wxyz = {qw, qx, qy, qz};
-  st.roll_rad = std::atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
-  st.pitch_rad = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (qw * qy - qz * qx))));
-  double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
-  if (yaw <= -M_PI) yaw = M_PI;
-  st.yaw_rad = yaw;
+  eulerOf(st.quat_wxyz, &st.roll_rad, &st.pitch_rad, &st.yaw_rad);
   m.prev_vz_m_s[sl] = vel_m_s[2];
 }
 
@@ -895,15 +887,10 @@ void Swarm::Impl::readStates(const SimConfig& config, StepResult& result) {
     // Simbody keeps w >= 0 in convertRotationToQuaternion; report as is.
     const double qw = qt[0], qx = qt[1], qy = qt[2], qz = qt[3];
     st.quat_wxyz = {qw, qx, qy, qz};
-    st.roll_rad = std::atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
-    st.pitch_rad = std::asin(std::max(-1.0, std::min(1.0, 2.0 * (qw * qy - qz * qx))));
-    double yaw = std::atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
-    if (yaw <= -M_PI) yaw = M_PI;  // keep yaw in (-pi, pi]
-    st.yaw_rad = yaw;
+    eulerOf(st.quat_wxyz, &st.roll_rad, &st.pitch_rad, &st.yaw_rad);  // yaw in (-pi, pi]
     const RotorSlot& rs = data.slot[sl];
     const double decay_sl =
-        !data.disturbed ? decay
-                        : (rs.inv_tau_1_s > 0.0 ? std::exp(-dt * rs.inv_tau_1_s) : 0.0);
+        !data.disturbed ? decay : (rs.inv_tau_1_s > 0.0 ? std::exp(-dt * rs.inv_tau_1_s) : 0.0);
     for (int k = 0; k < flight::kRotorCount; ++k) {
       st.rotor_rad_s[k] = rs.cmd_rad_s[k] + (rs.omega0_rad_s[k] - rs.cmd_rad_s[k]) * decay_sl;
     }

@@ -20,10 +20,7 @@ enum Stream : std::uint64_t {
 };
 
 std::uint64_t mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
+  return splitMix64(x);
 }
 
 std::uint64_t key(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
@@ -53,6 +50,13 @@ void checkRange(double v, double lo, double hi, const char* name) {
 }
 
 }  // namespace
+
+std::uint64_t splitMix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
 
 double keyedNormal(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c) {
   const std::uint64_t k = key(seed, a, b, c);
@@ -140,7 +144,8 @@ AirframeScales drawAirframe(const DisturbanceConfig& c, std::uint64_t seed, int 
 double batteryThrustScale(const DisturbanceConfig& c, long long step) {
   if (!(c.battery_sag > 0.0)) return 1.0;
   if (c.battery_sag_steps <= 0) return 1.0 - c.battery_sag;
-  const double f = std::min(1.0, static_cast<double>(step) / static_cast<double>(c.battery_sag_steps));
+  const double f =
+      std::min(1.0, static_cast<double>(step) / static_cast<double>(c.battery_sag_steps));
   return 1.0 - c.battery_sag * f;
 }
 
@@ -159,10 +164,9 @@ std::array<double, 4> rotateBody(const std::array<double, 4>& q, const Vec3& r) 
   const double s = std::sin(0.5 * angle) / angle;
   const double dw = std::cos(0.5 * angle), dx = r[0] * s, dy = r[1] * s, dz = r[2] * s;
   // q * dq (the rotation in body axes)
-  std::array<double, 4> o{q[0] * dw - q[1] * dx - q[2] * dy - q[3] * dz,
-                          q[0] * dx + q[1] * dw + q[2] * dz - q[3] * dy,
-                          q[0] * dy - q[1] * dz + q[2] * dw + q[3] * dx,
-                          q[0] * dz + q[1] * dy - q[2] * dx + q[3] * dw};
+  std::array<double, 4> o{
+      q[0] * dw - q[1] * dx - q[2] * dy - q[3] * dz, q[0] * dx + q[1] * dw + q[2] * dz - q[3] * dy,
+      q[0] * dy - q[1] * dz + q[2] * dw + q[3] * dx, q[0] * dz + q[1] * dy - q[2] * dx + q[3] * dw};
   const double n = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2] + o[3] * o[3]);
   for (double& v : o) v /= n;
   if (o[0] < 0.0) {

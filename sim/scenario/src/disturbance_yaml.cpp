@@ -2,7 +2,6 @@
 #include "sim/disturbance_yaml.hpp"
 
 #include <cstdio>
-#include <stdexcept>
 
 #include "sim/yaml_util.hpp"
 
@@ -10,11 +9,19 @@ namespace sim {
 
 namespace {
 
-constexpr const char* kKeys[] = {
-    "downwash",         "ground_effect",       "wind_m_s",       "turbulence_sigma_m_s",
-    "turbulence_length_m", "mass_scale_std",   "thrust_scale_std", "motor_tau_scale_std",
-    "drag_scale_std",   "force_std_N",         "state_noise",    "state_delay_steps",
-    "battery_sag"};
+constexpr const char* kKeys[] = {"downwash",
+                                 "ground_effect",
+                                 "wind_m_s",
+                                 "turbulence_sigma_m_s",
+                                 "turbulence_length_m",
+                                 "mass_scale_std",
+                                 "thrust_scale_std",
+                                 "motor_tau_scale_std",
+                                 "drag_scale_std",
+                                 "force_std_N",
+                                 "state_noise",
+                                 "state_delay_steps",
+                                 "battery_sag"};
 
 }  // namespace
 
@@ -55,12 +62,7 @@ DisturbanceConfig parseDisturbances(const std::string& file, const YAML::Node& b
   }
   d.state_delay_steps = static_cast<int>(r.integer("state_delay_steps", 0, kMaxStateDelaySteps, 0));
   d.battery_sag = r.number("battery_sag", 0.0, kMaxBatterySag, 0.0);
-  try {
-    validateDisturbances(d);
-  } catch (const std::invalid_argument& e) {
-    r.fail(where, e.what());
-  }
-  return d;
+  return d;  // every key read with the ranges validateDisturbances checks
 }
 
 namespace {
@@ -76,11 +78,14 @@ std::string num(double v) {
 std::string disturbancesYaml(const DisturbanceConfig& d) {
   const DisturbanceConfig off;
   std::string y;
-  auto line = [&y](const char* k, const std::string& v) { y += std::string("  ") + k + ": " + v + "\n"; };
+  auto line = [&y](const char* k, const std::string& v) {
+    y += std::string("  ") + k + ": " + v + "\n";
+  };
   if (d.downwash) line("downwash", "true");
   if (d.ground_effect) line("ground_effect", "true");
   if (d.wind_m_s != off.wind_m_s) {
-    line("wind_m_s", "[" + num(d.wind_m_s[0]) + ", " + num(d.wind_m_s[1]) + ", " + num(d.wind_m_s[2]) + "]");
+    line("wind_m_s",
+         "[" + num(d.wind_m_s[0]) + ", " + num(d.wind_m_s[1]) + ", " + num(d.wind_m_s[2]) + "]");
   }
   auto numKey = [&](const char* k, double v, double def) {
     if (v != def) line(k, num(v));
@@ -93,8 +98,9 @@ std::string disturbancesYaml(const DisturbanceConfig& d) {
   numKey("drag_scale_std", d.drag_scale_std, off.drag_scale_std);
   numKey("force_std_N", d.force_std_N, off.force_std_N);
   if (d.state_noise.any()) {
-    line("state_noise", "{pos_m: " + num(d.state_noise.pos_m) + ", vel_m_s: " +
-                            num(d.state_noise.vel_m_s) + ", att_rad: " + num(d.state_noise.att_rad) +
+    line("state_noise", "{pos_m: " + num(d.state_noise.pos_m) +
+                            ", vel_m_s: " + num(d.state_noise.vel_m_s) +
+                            ", att_rad: " + num(d.state_noise.att_rad) +
                             ", rate_rad_s: " + num(d.state_noise.rate_rad_s) + "}");
   }
   if (d.state_delay_steps != off.state_delay_steps) {

@@ -34,9 +34,9 @@ const char* toString(FormationShape shape) {
 }
 
 bool shapeFromName(const std::string& name, FormationShape* shape) {
-  for (const FormationShape s : {FormationShape::kPolygon, FormationShape::kLine,
-                                 FormationShape::kV, FormationShape::kGrid,
-                                 FormationShape::kLayers}) {
+  for (const FormationShape s :
+       {FormationShape::kPolygon, FormationShape::kLine, FormationShape::kV, FormationShape::kGrid,
+        FormationShape::kLayers}) {
     if (name == toString(s)) {
       *shape = s;
       return true;
@@ -94,8 +94,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   }
   if (!root || root.IsNull()) throw std::runtime_error(source + ": empty scenario");
   detail::YamlReader r(source, root);
-  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "layer_spacing_m",
-               "layer_count", "steps", "waypoints", "reach_m", "events", "disturbances"});
+  r.allowOnly({"name", "uavs", "seed", "start", "shape", "radius", "layer_spacing_m", "layer_count",
+               "steps", "waypoints", "reach_m", "events", "disturbances"});
   Scenario s;
   s.name = r.has("name") ? r.string("name") : stemOf(source);
   if (s.name.empty()) r.fail("name", "must not be empty");
@@ -121,15 +121,15 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& source) 
   s.radius_m = r.number("radius", 1e-3, flight::kMapHalfWidth_m, 0.3);  // at most the map
   const bool layers = s.shape == FormationShape::kLayers;
   if (!layers && (r.has("layer_spacing_m") || r.has("layer_count"))) {
-    r.fail(r.has("layer_spacing_m") ? "layer_spacing_m" : "layer_count",
-           "only for shape: layers");
+    r.fail(r.has("layer_spacing_m") ? "layer_spacing_m" : "layer_count", "only for shape: layers");
   }
   s.layer_spacing_m = r.number("layer_spacing_m", 0.01, 1.0, flight::kDefaultLayerSpacing_m);
-  s.layer_count =
-      static_cast<int>(r.integer("layer_count", 2, flight::kMaxLayerCount, flight::kDefaultLayerCount));
+  s.layer_count = static_cast<int>(
+      r.integer("layer_count", 2, flight::kMaxLayerCount, flight::kDefaultLayerCount));
   if (layers && !(s.radius_m > 0.5 * (s.layer_count - 1) * s.layer_spacing_m)) {
-    r.fail("radius", "must exceed (layer_count - 1) / 2 * layer_spacing_m: every slot lies on "
-                     "the sphere of radius R");
+    r.fail("radius",
+           "must exceed (layer_count - 1) / 2 * layer_spacing_m: every slot lies on "
+           "the sphere of radius R");
   }
   s.steps = r.integer("steps", 1, kMaxSteps, 800);
   s.reach_m = r.number("reach_m", 1e-3, 3.0, 0.15);

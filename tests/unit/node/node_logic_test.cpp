@@ -373,7 +373,7 @@ TEST(NodeLogic, ActorModeRefusesMissingOrCorruptWeights) {
   EXPECT_NE(n.init(c, junk.data(), junk.size()), flight::Status::kOk);
 }
 
-// An actor with an action-history input (issue 13): the node's core records every command
+// An actor with an action-history input: the node's core records every command
 // it sends, newest first, and a simulator restart starts the history from zero.
 std::vector<uint8_t> historyActorFile(uint32_t h) {
   flight::WeightFileSource src;
@@ -446,9 +446,9 @@ TEST(NodeLogic, ActorHistoryHoldsTheCommandsSentAndRestartsWithTheSimulator) {
 // The wire shape codec (flight_node/mission_codec.hpp): every core shape round-trips, and a
 // code the IDL does not define is refused with a status and leaves the output alone.
 TEST(MissionCodec, ShapesRoundTripAndUnknownCodesAreRefused) {
-  for (const auto s : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
-                       flight::FormationShape::kV, flight::FormationShape::kGrid,
-                       flight::FormationShape::kLayers}) {
+  for (const auto s :
+       {flight::FormationShape::kPolygon, flight::FormationShape::kLine, flight::FormationShape::kV,
+        flight::FormationShape::kGrid, flight::FormationShape::kLayers}) {
     flight::FormationShape back = flight::FormationShape::kGrid;
     if (s == back) back = flight::FormationShape::kPolygon;
     ASSERT_EQ(flight_node::shapeFromWire(flight_node::shapeToWire(s), &back), flight::Status::kOk);

@@ -1,5 +1,6 @@
 // The disturbance model's formulas and draws (sim/disturbance.hpp, no Simbody): each test
-// fails if its effect is wrong. In the Simbody swarm: tests/functional/sim/test_disturbance_sim.cpp.
+// fails if its effect is wrong. In the Simbody swarm:
+// tests/functional/sim/test_disturbance_sim.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,9 +16,7 @@ constexpr double kMass = 0.027;
 TEST(Downwash, BelowMatchesTheMeasuredLinearFit) {
   // Neural-Swarm's figures for a 34 g Crazyflie above: 10 g at 0.2 m, 8 g at 0.3 m, 6 g at
   // 0.4 m, 4 g at 0.5 m (the fit 14 - 20 dz grams).
-  const struct {
-    double dz, grams;
-  } measured[] = {{0.2, 10.0}, {0.3, 8.0}, {0.4, 6.0}, {0.5, 4.0}};
+  const struct { double dz, grams; } measured[] = {{0.2, 10.0}, {0.3, 8.0}, {0.4, 6.0}, {0.5, 4.0}};
   for (const auto& m : measured) {
     EXPECT_NEAR(sim::downwashForce_N(m.dz, 0.0, sim::kDownwashRefMass_kg, kG), -m.grams * 1e-3 * kG,
                 1e-12)
@@ -77,7 +76,8 @@ TEST(DrydenTurbulence, VarianceAndCorrelationTimeOverALongSeededDraw) {
   for (int k = 0; k < n; ++k) {
     const sim::Vec3& v = g.step(dt);
     x[static_cast<std::size_t>(k)] = v[0];
-    for (int a = 0; a < 3; ++a) sum2[a] += v[static_cast<std::size_t>(a)] * v[static_cast<std::size_t>(a)];
+    for (int a = 0; a < 3; ++a)
+      sum2[a] += v[static_cast<std::size_t>(a)] * v[static_cast<std::size_t>(a)];
   }
   for (int a = 0; a < 3; ++a) {
     EXPECT_NEAR(std::sqrt(sum2[a] / n), sigma, 0.05 * sigma) << "axis " << a;
@@ -119,7 +119,7 @@ TEST(AirframeMismatch, DrawsReproduciblePerSeedWithTheirStd) {
   EXPECT_NE(sim::drawAirframe(c, 4, 0, 4).mass, a.mass);  // another seed
   EXPECT_NE(sim::drawAirframe(c, 3, 0, 5).mass, a.mass);  // another UAV
   EXPECT_NE(sim::drawAirframe(c, 3, 1, 4).mass, a.mass);  // another group
-  EXPECT_EQ(a.motor_tau, 1.0);  // its std is 0
+  EXPECT_EQ(a.motor_tau, 1.0);                            // its std is 0
   EXPECT_EQ(a.drag, 1.0);
   double m1 = 0, m2 = 0, t2 = 0, lo = 10, hi = 0;
   const int n = 20000;

@@ -90,9 +90,8 @@ TEST(SimScenario, DisturbanceBlockAsInTheSchema) {
   EXPECT_DOUBLE_EQ(d.battery_sag, 0.1);
   EXPECT_EQ(d.battery_sag_steps, 600);  // the run's length
   // Written back, the block reads the same (swarm_eval's scenario.yaml re-flies in SITL).
-  const sim::DisturbanceConfig back =
-      sim::parseDisturbances("b.yaml", YAML::Load(sim::disturbancesYaml(d))["disturbances"],
-                             "disturbances");
+  const sim::DisturbanceConfig back = sim::parseDisturbances(
+      "b.yaml", YAML::Load(sim::disturbancesYaml(d))["disturbances"], "disturbances");
   EXPECT_EQ(sim::disturbancesYaml(back), sim::disturbancesYaml(d));
   EXPECT_EQ(back.wind_m_s, d.wind_m_s);
   EXPECT_EQ(back.state_delay_steps, 2);
@@ -155,9 +154,9 @@ events:
 }
 
 TEST(SimScenario, ShapeNamesAreTheSchemasAndRoundTrip) {
-  for (const auto shape : {flight::FormationShape::kPolygon, flight::FormationShape::kLine,
-                           flight::FormationShape::kV, flight::FormationShape::kGrid,
-                           flight::FormationShape::kLayers}) {
+  for (const auto shape :
+       {flight::FormationShape::kPolygon, flight::FormationShape::kLine, flight::FormationShape::kV,
+        flight::FormationShape::kGrid, flight::FormationShape::kLayers}) {
     flight::FormationShape back = flight::FormationShape::kPolygon;
     ASSERT_TRUE(sim::shapeFromName(sim::toString(shape), &back)) << sim::toString(shape);
     EXPECT_EQ(back, shape);
@@ -238,7 +237,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"disturbances:\n  state_noise: {pos_m: 0.01, yaw: 1}\n",
                 "disturbances.state_noise.yaw: unknown key"},
         BadCase{"disturbances:\n  state_noise: {pos_m: .nan}\n", "disturbances.state_noise.pos_m"},
-        BadCase{"disturbances:\n  state_delay_steps: 51\n", "disturbances.state_delay_steps: value 51"},
+        BadCase{"disturbances:\n  state_delay_steps: 51\n",
+                "disturbances.state_delay_steps: value 51"},
         BadCase{"disturbances:\n  battery_sag: 0.9\n", "disturbances.battery_sag: value 0.9"},
         BadCase{"disturbances:\n  battery_sag: 0.1\n  battery_sag: 0.2\n",
                 "disturbances.battery_sag: repeated key"},

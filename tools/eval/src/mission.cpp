@@ -138,10 +138,10 @@ class Flight {
     states_.clear();
     for (int id = 0; id < cap; ++id) {
       if (swarm_.alive(0, id)) {
-        states_.push_back(wireState(sim::sensedUavState(sensor_, id,
-                                                        states[static_cast<std::size_t>(id)],
-                                                        static_cast<std::uint64_t>(k)),
-                                    k, msg::UAV_ALIVE));
+        states_.push_back(
+            wireState(sim::sensedUavState(sensor_, id, states[static_cast<std::size_t>(id)],
+                                          static_cast<std::uint64_t>(k)),
+                      k, msg::UAV_ALIVE));
       }
     }
     // Peers first, then each node's own state, which it answers.

@@ -160,8 +160,9 @@ nlohmann::json summaryJson(const std::vector<RunRow>& rows, const BatchInfo& inf
   }
   // The share of UAV-steps the PID flew for the actor (the safety handover, fallbacks).
   j["handover_fraction"] =
-      uav_steps == 0 ? nlohmann::json(nullptr)
-                     : nlohmann::json(static_cast<double>(fallback) / static_cast<double>(uav_steps));
+      uav_steps == 0
+          ? nlohmann::json(nullptr)
+          : nlohmann::json(static_cast<double>(fallback) / static_cast<double>(uav_steps));
   j["runs"] = rows.size();
   j["runs_with_collision"] = with_collision;
   j["collisions_total"] = collisions;

@@ -22,8 +22,8 @@ cv::Mat renderLevelsFigure(const std::vector<std::string>& levels,
       if (std::isfinite(v)) ymax = std::max(ymax, v);
   }
   const double sc = opt.size.supersample;
-  cv::Mat canvas(static_cast<int>(opt.size.height_px * sc), static_cast<int>(opt.size.width_px * sc),
-                 CV_8UC3, kWhite);
+  cv::Mat canvas(static_cast<int>(opt.size.height_px * sc),
+                 static_cast<int>(opt.size.width_px * sc), CV_8UC3, kWhite);
   Axes ax(canvas, cv::Rect(0, 0, opt.size.width_px, opt.size.height_px - 120), sc);
   const double n = static_cast<double>(levels.size());
   ax.setLimits(-0.5, n - 0.5, 0.0, ymax > 0.0 ? ymax * 1.15 : 1.0);
@@ -38,7 +38,8 @@ cv::Mat renderLevelsFigure(const std::vector<std::string>& levels,
     const cv::Scalar c = paletteColour(i);
     ax.line(xs, series[i].values, c, 2.0, LineStyle::kDashed);
     for (std::size_t k = 0; k < levels.size(); ++k) {
-      if (std::isfinite(series[i].values[k])) ax.marker(xs[k], series[i].values[k], Marker::kCircleFilled, c, 10.0);
+      if (std::isfinite(series[i].values[k]))
+        ax.marker(xs[k], series[i].values[k], Marker::kCircleFilled, c, 10.0);
     }
     legend.push_back({series[i].label, c, LineStyle::kDashed, true, Marker::kCircleFilled});
   }

@@ -41,6 +41,50 @@ std::vector<std::string> splitComma(const std::string& s) {
   return out;
 }
 
+// tools/robustness-eval's robustness.csv: one row per (level, controller), the levels in
+// file order; a level a controller lacks is NaN.
+std::vector<plot::LevelSeries> readLevels(const std::string& path, const std::string& column,
+                                          std::vector<std::string>* levels) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  const auto header = splitComma(line);
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw std::runtime_error(path + ": no column '" + name + "'");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c_level = col("level"), c_ctl = col("controller"), c_y = col(column);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  std::vector<plot::LevelSeries> series;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const auto cells = splitComma(line);
+    if (cells.size() != header.size())
+      throw std::runtime_error(
+          fmt::format("{}: a row has {} cells, the header {}", path, cells.size(), header.size()));
+    auto lit = std::find(levels->begin(), levels->end(), cells[c_level]);
+    if (lit == levels->end()) lit = levels->insert(levels->end(), cells[c_level]);
+    const auto li = static_cast<std::size_t>(lit - levels->begin());
+    auto sit = std::find_if(series.begin(), series.end(),
+                            [&](const plot::LevelSeries& s) { return s.label == cells[c_ctl]; });
+    if (sit == series.end()) sit = series.insert(series.end(), {cells[c_ctl], {}});
+    sit->values.resize(std::max(sit->values.size(), li + 1), kNaN);
+    std::size_t used = 0;
+    try {
+      sit->values[li] = std::stod(cells[c_y], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != cells[c_y].size())
+      throw std::runtime_error(
+          fmt::format("{}: {} '{}' is not a number", path, column, cells[c_y]));
+  }
+  for (auto& s : series) s.values.resize(levels->size(), kNaN);
+  return series;
+}
+
 constexpr const char* kDefaultLog = "episodes.csv";  // what swarm_train writes per run
 
 // The training log of one seed folder: DIR/<log> when --log is given, else DIR/episodes.csv,
@@ -365,42 +409,8 @@ int main(int argc, char** argv) {
         train_opt.ylabel = y_col;
       plot::writePng(train_out, plot::renderTrainingFigure(algos, train_opt));
     } else if (*lv) {
-      std::ifstream in(lv_csv);
-      if (!in) throw std::runtime_error("cannot read " + lv_csv);
-      std::string line;
-      std::getline(in, line);
-      const auto header = splitComma(line);
-      const auto col = [&](const std::string& name) {
-        const auto it = std::find(header.begin(), header.end(), name);
-        if (it == header.end()) throw std::runtime_error(lv_csv + ": no column '" + name + "'");
-        return static_cast<std::size_t>(it - header.begin());
-      };
-      const std::size_t c_level = col("level"), c_ctl = col("controller"), c_y = col(lv_y);
       std::vector<std::string> levels;
-      std::vector<plot::LevelSeries> series;
-      while (std::getline(in, line)) {
-        if (line.empty()) continue;
-        const auto cells = splitComma(line);
-        if (cells.size() != header.size())
-          throw std::runtime_error(lv_csv + ": a row has " + std::to_string(cells.size()) +
-                                   " cells, the header " + std::to_string(header.size()));
-        const std::string& level = cells[c_level];
-        auto lit = std::find(levels.begin(), levels.end(), level);
-        if (lit == levels.end()) levels.push_back(level);
-        const std::size_t li =
-            static_cast<std::size_t>(std::find(levels.begin(), levels.end(), level) - levels.begin());
-        auto sit = std::find_if(series.begin(), series.end(),
-                                [&](const plot::LevelSeries& s) { return s.label == cells[c_ctl]; });
-        if (sit == series.end()) {
-          series.push_back({cells[c_ctl], {}});
-          sit = series.end() - 1;
-        }
-        sit->values.resize(std::max(sit->values.size(), li + 1),
-                           std::numeric_limits<double>::quiet_NaN());
-        sit->values[li] = cells[c_y].empty() ? std::numeric_limits<double>::quiet_NaN()
-                                              : std::stod(cells[c_y]);
-      }
-      for (auto& s : series) s.values.resize(levels.size(), std::numeric_limits<double>::quiet_NaN());
+      const auto series = readLevels(lv_csv, lv_y, &levels);
       plot::LevelsFigureOptions o;
       if (!lv_title.empty()) o.title = lv_title;
       o.ylabel = lv_y;

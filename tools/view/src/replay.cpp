@@ -144,8 +144,8 @@ void ReplayScene::feed(std::size_t k) {
       const auto& p = run_.scenario->waypoints.front().pos_m;
       c.target_m(p);  // sim::Vec3, the message's std::array<double, 3>
     }
-    flight_node::formationToWire(run_.scenario ? run_.scenario->formation() : flight::FormationSpec{},
-                                 &c);
+    flight_node::formationToWire(
+        run_.scenario ? run_.scenario->formation() : flight::FormationSpec{}, &c);
     c.radius_m(run_.scenario ? run_.scenario->radius_m : 0.0);
     model_.onMission(c);
   }

@@ -71,8 +71,7 @@ inline flight::Status formationFromWire(const swarm_msgs::msg::FormationCommand&
   return flight::Status::kOk;
 }
 
-inline void formationToWire(const flight::FormationSpec& f,
-                            swarm_msgs::msg::FormationCommand* m) {
+inline void formationToWire(const flight::FormationSpec& f, swarm_msgs::msg::FormationCommand* m) {
   m->shape(shapeToWire(f.shape));
   m->radius_m(f.size_m);
   m->layer_spacing_m(f.layer_spacing_m);

@@ -30,10 +30,10 @@ namespace sim {
 //   F_z = -g * (kDownwashA_kg - kDownwashB_kg_per_m * dz) * (m_above / kDownwashRefMass_kg)
 // for 0 < dz < kDownwashA_kg / kDownwashB_kg_per_m (0.7 m), else 0. The measurement was on a
 // 34 g Crazyflie; the force scales with the upper UAV's weight (its rotor momentum flux).
-constexpr double kDownwashA_kg = 0.014;          // 14 g at dz -> 0
-constexpr double kDownwashB_kg_per_m = 0.020;    // -20 g per metre of separation
-constexpr double kDownwashRadius_m = 0.1;        // two arm lengths: the wake's cylinder
-constexpr double kDownwashRefMass_kg = 0.034;    // the measured airframe's mass
+constexpr double kDownwashA_kg = 0.014;        // 14 g at dz -> 0
+constexpr double kDownwashB_kg_per_m = 0.020;  // -20 g per metre of separation
+constexpr double kDownwashRadius_m = 0.1;      // two arm lengths: the wake's cylinder
+constexpr double kDownwashRefMass_kg = 0.034;  // the measured airframe's mass
 // Vertical downwash force [N, world z, <= 0] on a UAV from one of mass `mass_above_kg`
 // that is dz_m higher (positive: above) and dxy_m away horizontally.
 double downwashForce_N(double dz_m, double dxy_m, double mass_above_kg, double gravity_m_s2);
@@ -90,7 +90,7 @@ struct StateNoise {
 constexpr double kScaleTruncation = 3.0;
 constexpr double kScaleFloor = 0.5;
 // The schema's ranges (the YAML reader and validateDisturbances check these).
-constexpr double kMaxWind_m_s = 10.0;             // per axis
+constexpr double kMaxWind_m_s = 10.0;  // per axis
 constexpr double kMaxTurbulenceSigma_m_s = 5.0;
 constexpr double kMinTurbulenceLength_m = 0.01;
 constexpr double kMaxTurbulenceLength_m = 1000.0;
@@ -149,10 +149,10 @@ void validateDisturbances(const DisturbanceConfig& c);
 // One UAV's airframe against the nominal one.
 struct AirframeScales {
   double mass = 1.0;
-  double thrust = 1.0;     // kf
+  double thrust = 1.0;  // kf
   double motor_tau = 1.0;
   double drag = 1.0;
-  Vec3 force_N{};          // the constant random force
+  Vec3 force_N{};  // the constant random force
 };
 // The airframe UAV `id` of `group` flies with, from `seed`: the same (seed, group, id)
 // always gives the same airframe, whatever else was drawn.
@@ -160,6 +160,10 @@ AirframeScales drawAirframe(const DisturbanceConfig& c, std::uint64_t seed, int 
 
 // Thrust scale of battery sag after `step` control steps.
 double batteryThrustScale(const DisturbanceConfig& c, long long step);
+
+// SplitMix64: advances `state` and returns the next 64 random bits (the simulator's random
+// starts, and the mixing of every key below).
+std::uint64_t splitMix64(std::uint64_t& state);
 
 // A standard normal draw from a counter-based key (Box-Muller on two hashed uniforms).
 double keyedNormal(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c);
@@ -177,8 +181,8 @@ struct SensedState {
 // Noise and latency per UAV slot. sense() is called once per slot and control step with the
 // true state; it returns the position and velocity of state_delay_steps steps ago (the oldest
 // it holds until it has that many: the external estimate's latency) with the current
-// attitude and rates (the onboard IMU's), all with Gaussian noise keyed by (seed, slot, step). restart(slot) forgets a
-// slot's history (a UAV placed anew).
+// attitude and rates (the onboard IMU's), all with Gaussian noise keyed by (seed, slot, step).
+// restart(slot) forgets a slot's history (a UAV placed anew).
 class StateSensor {
  public:
   void reset(const DisturbanceConfig& c, std::uint64_t seed, int slots);

@@ -1,5 +1,6 @@
 #pragma once
-// The simulator's, the scenarios' and the disturbance model's vector: world ENU, metres (flight/core/frames.hpp).
+// The simulator's, the scenarios' and the disturbance model's vector: world ENU, metres
+// (flight/core/frames.hpp).
 #include <array>
 
 namespace sim {

@@ -28,7 +28,8 @@ class DisturbanceOptions {
     num(app, "--turbulence-length", &turbulence_length_, "Dryden length scale L [m]");
     num(app, "--mass-scale-std", &mass_, "airframe mismatch: std of the mass scale per UAV");
     num(app, "--thrust-scale-std", &thrust_, "airframe mismatch: std of the thrust constant scale");
-    num(app, "--motor-tau-scale-std", &tau_, "airframe mismatch: std of the rotor time constant scale");
+    num(app, "--motor-tau-scale-std", &tau_,
+        "airframe mismatch: std of the rotor time constant scale");
     num(app, "--drag-scale-std", &drag_, "airframe mismatch: std of the drag scale");
     num(app, "--force-std", &force_, "constant random force per UAV and axis, std [N]");
     app.add_option("--state-noise", noise_,

@@ -42,7 +42,8 @@ using SlotArray = std::array<Vec3f, kMaxAgents>;
 // Slot order is deterministic (counter-clockwise from the heading for polygons), so every
 // UAV computes the same list. kInvalidArgument for n outside [1, kMaxAgents] or a
 // non-finite / non-positive size, or kLayers with a layer count outside [1, kMaxLayerCount],
-// a non-positive spacing or size_m <= (L - 1) / 2 * spacing; kNonFiniteInput for a non-finite centre.
+// a non-positive spacing or size_m <= (L - 1) / 2 * spacing; kNonFiniteInput for a non-finite
+// centre.
 Status formationSlots(const FormationSpec& spec, int n, const Vec3f& centre_m, SlotArray* slots);
 
 // Radius to use in the swarm error for this shape and count: R for polygons and layers with
