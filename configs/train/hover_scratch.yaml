@@ -1,4 +1,4 @@
-# N = 1 position hold at (0, 0, 1) learned from scratch (issue 13): no classical teacher,
+# N = 1 position hold at (0, 0, 1) learned from scratch: no classical teacher,
 # the L2F recipe (trainer/README.md, "Making it learn"): TD3, 64-64 tanh actor and critic,
 # update-to-data ratio 0.1 (critic every 10 env steps, actor every 20), reward
 # r = alive - scale * (q_pos |e_p|^2 + q_ori (1 - qw^2) + q_vel |v|^2 + q_act |u - u_hover|^2)

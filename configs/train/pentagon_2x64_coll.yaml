@@ -1,5 +1,5 @@
 # configs/train/pentagon_2x64.yaml (the shipped actor's recipe) with collision-aware training
-# (issue 14): the proximity penalty w_coll raised 2 -> 5 and annealed in over the first 75 %
+# (docs/collision.md, "Collision-aware training"): the proximity penalty w_coll raised 2 -> 5 and annealed in over the first 75 %
 # of the run, and collision replay (half the episodes restart 0.5 s before a stored
 # collision once there is one). Measured in docs/collision.md.
 name: pentagon_2x64_coll

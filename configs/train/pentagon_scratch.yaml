@@ -1,4 +1,4 @@
-# N = 5 pentagon (R = 0.3 m around (0, 0, 1)) learned without a classical teacher (issue 13):
+# N = 5 pentagon (R = 0.3 m around (0, 0, 1)) learned without a classical teacher:
 # the from-scratch recipe of configs/train/hover_scratch.yaml (TD3 parts, update-to-data 0.2,
 # L2F squared-cost reward with alive bonus, termination at 0.6 m, rotor lag, observation
 # noise, disturbance force, asymmetric critic) plus the paper's collision ramp, for a

@@ -80,7 +80,7 @@ foreach(variant gat mlp)
     add_dependencies(fw_${variant}_2x${hidden} qw_${variant}_2x${hidden})
   endforeach()
 endforeach()
-# L2F's actor shape (issue 13): 2 x 64 tanh hidden layers and the last 32 actions in the
+# L2F's actor shape: 2 x 64 tanh hidden layers and the last 32 actions in the
 # input (flight::kMaxActionHistory).
 foreach(variant gat mlp)
   set(qw ${CMAKE_CURRENT_BINARY_DIR}/synthetic_${variant}_2x64_h32_tanh.qw)

@@ -39,7 +39,7 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # and its measured stack high-water mark (boot + steps) stays within
   # SWARM_M4_STACK_MAX. Logs land next to the tests (<image>.log, <image>.check) for
   # tools/cross/size-report.
-  # RAM budgets (ours, not the issue's): they keep the core inside what a Crazyflie
+  # RAM budgets (ours, beside the flash targets): they keep the core inside what a Crazyflie
   # controller task can give it (STM32F405: 192 KiB in all, shared with the rest of the
   # firmware). Measured: ~6.3 KiB stack, 12.5 KiB static (with the action-history ring,
   # docs/embedded.md).
@@ -62,7 +62,7 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
                    $<TARGET_FILE:fw_corrupt_gat_2x64> "CRC-32 mismatch")
   set_tests_properties(m4_refuses_corrupt_weights PROPERTIES LABELS cross TIMEOUT 120)
 
-  # Flash budgets from issue 7 (text + data as arm-none-eabi-size counts them: everything
+  # Flash budgets (docs/embedded.md; text + data as arm-none-eabi-size counts them: everything
   # the image stores in flash, weights included), and the static RAM budget.
   function(_m4_budget test image flash_max)
     add_test(NAME ${test}
@@ -75,7 +75,7 @@ if(SWARM_CROSS_TARGET STREQUAL "cortex-m4")
   # FlightCore; 36 KiB since (docs/embedded.md, "Measured").
   _m4_budget(m4_budget_gat_2x64_within_36KiB fw_gat_2x64 36864)
   _m4_budget(m4_budget_mlp_2x64_within_36KiB fw_mlp_2x64 36864)
-  # With the action-history input (H = 32, tanh hidden layers; issue 13): 48 KiB.
+  # With the action-history input (H = 32, tanh hidden layers): 48 KiB.
   _m4_budget(m4_budget_gat_2x64_h32_within_48KiB fw_gat_2x64_h32 49152)
   _m4_budget(m4_budget_mlp_2x64_h32_within_48KiB fw_mlp_2x64_h32 49152)
   _m4_budget(m4_budget_gat_2x256_within_128KiB fw_gat_2x256 131072)

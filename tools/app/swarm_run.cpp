@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
   app.add_option("--view-sched", view_sched,
                  "with --view: swarm_view's CPU scheduling policy: other | batch | idle | auto "
                  "(idle in lockstep: the bridge then runs only on CPU time the run leaves free, "
-                 "README \"What watching costs\"; other with --realtime)")
+                 "docs/viewer.md, \"What watching costs\"; other with --realtime)")
       ->check(CLI::IsMember({"auto", "other", "batch", "idle"}))
       ->capture_default_str();
   app.add_option("--bin-sim", o.bins.sim, "swarm_sim binary")->capture_default_str();

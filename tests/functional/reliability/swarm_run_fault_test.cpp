@@ -1,4 +1,4 @@
-// swarm_run with a corrupt weight file (issue 8: "a node started with a corrupt weight
+// swarm_run with a corrupt weight file ("a node started with a corrupt weight
 // file refuses to start, and swarm_run says which node and why and exits non-zero without
 // flying the others"). Each case starts the real programs (swarm_run -> swarm_ground,
 // flight_node x N, and swarm_sim only if the nodes start) on loopback DDS.

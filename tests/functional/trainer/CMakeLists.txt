@@ -17,13 +17,13 @@ target_link_libraries(trainer_varying_n_test PRIVATE trainer_lib)
 swarm_functional_test(trainer_topology_events_test test_topology_events.cpp)
 target_link_libraries(trainer_topology_events_test PRIVATE trainer_lib)
 
-# Learning from scratch (issue 13): algo.teacher none never calls the PID; initial states,
+# Learning from scratch: algo.teacher none never calls the PID; initial states,
 # termination, privileged critic state, action history.
 swarm_functional_test(trainer_scratch_test test_teacher.cpp test_scratch_env.cpp test_transit_env.cpp
                       test_pretrain.cpp)
 target_link_libraries(trainer_scratch_test PRIVATE trainer_lib)
 
-# Collision replay (issue 14): a forced collision's snapshot, restarts from it (real Simbody).
+# Collision replay: a forced collision's snapshot, restarts from it (real Simbody).
 swarm_functional_test(trainer_collision_replay_test test_collision_replay.cpp)
 target_link_libraries(trainer_collision_replay_test PRIVATE trainer_lib)
 

@@ -1,4 +1,4 @@
-// Collision replay in the training env (issue 14), real Simbody: a forced collision stores
+// Collision replay in the training env, real Simbody: a forced collision stores
 // the snapshot from back_s before it; with collision_replay_prob 1 the next episode starts
 // from exactly that state, with 0 it never does (and the env behaves as without the keys).
 #include <trainer/env.hpp>

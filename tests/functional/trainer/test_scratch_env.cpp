@@ -1,4 +1,4 @@
-// The from-scratch environment parts (issue 13), real Simbody: the L2F initial-state
+// The from-scratch environment parts, real Simbody: the L2F initial-state
 // distribution, termination by distance without penalty, the privileged critic state and
 // the action-history ring in the actor observation.
 #include <trainer/env.hpp>

@@ -184,7 +184,7 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, ShippedWeights,
                                                    flight::ActorVariant::kGat}),
                          paramName);
 
-// The from-scratch actors (configs/weights/scratch/, issue 13) learnt the pentagon from
+// The from-scratch actors (configs/weights/scratch/) learnt the pentagon from
 // starts near the slots, and are held to that: from the random spawn box they are not safe
 // (trainer/README.md section 6).
 INSTANTIATE_TEST_SUITE_P(

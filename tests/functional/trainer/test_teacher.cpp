@@ -1,4 +1,4 @@
-// algo.teacher (issue 13): a teacher-none run never constructs or calls the flight core's
+// algo.teacher: a teacher-none run never constructs or calls the flight core's
 // PID, in training or in evaluation; the same short run with teacher pid does (so the
 // counter is shown to count). Real Simbody, so a functional test.
 #include <trainer/env.hpp>

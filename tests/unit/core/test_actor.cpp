@@ -117,7 +117,7 @@ TEST_P(ActorVariants, FloatReferenceMatchesSpecTranscription) {
   }
 }
 
-// Issue #4 acceptance: int8 vs float max |du| <= 0.02 on >= 10,000 random observations.
+// Acceptance: int8 vs float max |du| <= 0.02 on >= 10,000 random observations.
 TEST_P(ActorVariants, Int8WithinTwoHundredthsOfFloatOn10kObservations) {
   const ActorDescriptor d = GetParam().desc;
   const RandomActor a(d, 21);

@@ -1,4 +1,4 @@
-// Zero heap allocations in the control step (docs/design.md#embedded-rules, issue #4).
+// Zero heap allocations in the control step (docs/design.md#embedded-rules).
 // This binary replaces the global operator new family and (on glibc) malloc/calloc/realloc
 // with counting versions; counting is switched on only around the code under test.
 #include <gtest/gtest.h>

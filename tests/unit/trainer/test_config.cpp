@@ -88,7 +88,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"algo:\n  batch: 2.5e0\n", "algo.batch: value 2.5e0 is not an integer"},
         BadCase{"algo:\n  total_steps: 1000.5\n",
                 "algo.total_steps: value 1000.5 is not an integer"},
-        // Issue 13: no teacher means no PID anywhere.
+        // No teacher means no PID anywhere.
         BadCase{"algo:\n  teacher: lqr\n", "algo.teacher: none or pid"},
         BadCase{"algo:\n  teacher: none\n  warmup_policy: pid\n", "algo.warmup_policy"},
         BadCase{"algo:\n  teacher: none\n  bc_during_rl: true\n", "algo.bc_during_rl"},
@@ -97,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"algo:\n  critic_every: 10\n  actor_every: 15\n",
                 "algo.actor_every: must be a multiple"},
         BadCase{"network:\n  critic_activation: gelu\n", "network.critic_activation"},
-        // Issue 14: collision-aware training.
+        // Collision-aware training.
         BadCase{"env:\n  collision_replay_prob: 1.5\n", "env.collision_replay_prob"},
         BadCase{"env:\n  collision_replay_back_s: 0\n", "env.collision_replay_back_s"},
         BadCase{"env:\n  collision_replay_capacity: 0\n", "env.collision_replay_capacity"},

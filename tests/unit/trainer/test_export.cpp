@@ -129,7 +129,7 @@ TEST(Export, WeightFileLoadsAndInt8StaysCloseToFloat) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(y(k, 0), u[static_cast<std::size_t>(k)], 0.05f);
 }
 
-// Issue 13: an L2F actor (H = 32 past actions, tanh hidden layers) exports to a .qw that
+// An L2F actor (H = 32 past actions, tanh hidden layers) exports to a .qw that
 // the flight core parses and self-tests, and its int8 output matches the float trainer
 // actor within the int8 budget (0.02, flight/core actor.hpp) on observations whose history
 // is non-trivial.

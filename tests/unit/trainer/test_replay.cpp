@@ -252,7 +252,7 @@ TEST(Replay, RowWithoutAgentZeroIsRefused) {
 namespace trainer {
 namespace {
 
-// Curriculum relabelling (issue 13): the replay stores each transition's reward terms; after
+// Curriculum relabelling: the replay stores each transition's reward terms; after
 // the weights change, relabel() must give exactly what a fresh computation with the new
 // weights gives for the same inputs (bit for bit, not approximately).
 TEST(Replay, RelabelledRewardsEqualAFreshComputationExactly) {
@@ -318,7 +318,7 @@ TEST(Replay, RelabelledRewardsEqualAFreshComputationExactly) {
   EXPECT_GT(changed, 70);  // the relabelling did something
 }
 
-// Proximity-penalty annealing (issue 14): transitions stored while w_coll was still low are
+// Proximity-penalty annealing: transitions stored while w_coll was still low are
 // relabelled with the weight in force later, exactly as a fresh computation gives them.
 TEST(Replay, RelabellingCoversTheAnnealedCollisionWeight) {
   ReplayConfig rc;

@@ -205,7 +205,7 @@ TEST(Curriculum, GrowsTheWeightsByTheirFactorsUpToTheCaps) {
 namespace trainer {
 namespace {
 
-// Proximity-penalty annealing (issue 14): w_coll ramps linearly from 0 over the first
+// Proximity-penalty annealing: w_coll ramps linearly from 0 over the first
 // w_coll_anneal_frac of the run, in kCollAnnealStages equal steps, then stays.
 TEST(CollAnneal, RampsLinearlyFromZeroToWcollOverTheFraction) {
   RewardConfig c0;

@@ -1,4 +1,4 @@
-// flight/core benchmarks. Targets (issue #4): int8 GAT actor 2x256 < 10 us per inference.
+// flight/core benchmarks. Targets: int8 GAT actor 2x256 < 10 us per inference.
 // Observations are pre-generated so the timed loop is inference only.
 #include <benchmark/benchmark.h>
 

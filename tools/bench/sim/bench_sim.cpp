@@ -1,5 +1,5 @@
 // Wall time per control step of sim::Swarm and the real-time factor (simulated seconds per
-// wall second, counter "RTF"). Targets (issue 3): >= 100x for 5 UAVs, >= 10x for 50.
+// wall second, counter "RTF"). Targets: >= 100x for 5 UAVs, >= 10x for 50.
 // Groups: G independent swarms of N UAVs in one Simbody system (the trainer's layout);
 // "env_steps/s" counts UAV-group steps, i.e. G per call.
 #include <benchmark/benchmark.h>

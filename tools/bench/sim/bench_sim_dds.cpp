@@ -4,7 +4,7 @@
 // by swarm_sim, with the clients under each CPU scheduling policy (swarm_dds/scheduling.hpp:
 // "other", the default, is the baseline; "batch" is what swarm_run gives flight nodes in
 // lockstep), run one after the other in the same process, and their ratio.
-// Target (issue 3): >= 20x real time for 5 UAVs.
+// Target: >= 20x real time for 5 UAVs.
 // Usage: bench_sim_dds [steps=1000] [N...]
 #include <unistd.h>
 

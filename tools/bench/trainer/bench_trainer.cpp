@@ -110,7 +110,7 @@ BENCHMARK(BM_Update)
 // One hidden 64-64 layer of the recipe's networks at batch 256, forward (y = W x + b) and
 // backward (dW += dy x^T, db += row sums, dx = W^T dy): the trainer's Linear on run-time
 // sized matrices (what every update runs) against the same arithmetic on Eigen matrices with
-// compile-time sizes (issue 13's "compile-time sizes where that pays"; items/s = layer
+// compile-time sizes (where that pays; items/s = layer
 // passes per second, compare the two in one run).
 void BM_DenseLayerRuntimeSizes(benchmark::State& state) {
   constexpr int kIn = 64, kOut = 64, kBatch = 256;

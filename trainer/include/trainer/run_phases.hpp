@@ -74,7 +74,7 @@ struct EvalResult {
   std::array<double, 3>
       abs_err_tail_m{};        // agent 0: mean over episodes of |mean signed error| per axis
   double yaw_rate_tail = 0.0;  // agent 0: mean |omega_z| over the last 100 steps
-  /// The pass criterion of issue 13: every episode held, none crashed.
+  /// The from-scratch pass criterion: every episode held, none crashed.
   bool passes() const { return episodes > 0 && crash_rate == 0.0 && held == episodes; }
 };
 /// The manifest's eval_best / eval_final block.
